@@ -1,0 +1,79 @@
+//! # Configuration
+//!
+//! Every knob of a run, in plain structs that the command line fills and passes down.
+//! Algorithms read their settings from these values only: no globals, no environment.
+
+use std::time::{Duration, Instant};
+
+/// How value iteration decides it has converged.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Stopping {
+    /// Largest change below epsilon.
+    Absolute,
+    /// Largest change relative to the new value below epsilon.
+    Relative,
+}
+
+/// Which value-iteration update the explicit engine uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum ViMethod {
+    /// All states updated from the previous vector.
+    Jacobi,
+    /// States updated in place, in order.
+    GaussSeidel,
+}
+
+/// Resource limits; each one ends the run with an error naming it.
+#[derive(Clone, Debug, Default)]
+pub struct Limits {
+    /// Stop when the run has taken this long.
+    pub timeout: Option<Duration>,
+    /// Explicit engine: stop when more states than this are found.
+    pub max_states: Option<usize>,
+    /// Symbolic engine: stop when the decision-diagram manager holds more nodes than this.
+    pub max_nodes: Option<usize>,
+    /// Set when the run starts, from `timeout`.
+    pub deadline: Option<Instant>,
+}
+
+impl Limits {
+    /// The limits with the deadline counted from now.
+    pub fn started(mut self) -> Self {
+        self.deadline = self.timeout.map(|t| Instant::now() + t);
+        self
+    }
+
+    /// Whether the deadline has passed.
+    pub fn expired(&self) -> bool {
+        self.deadline.is_some_and(|d| Instant::now() >= d)
+    }
+}
+
+/// Settings of the numerical solution (SPEC 5).
+#[derive(Clone, Debug)]
+pub struct SolveConfig {
+    /// Convergence threshold.
+    pub epsilon: f64,
+    /// Absolute or relative stopping rule.
+    pub stopping: Stopping,
+    /// Iteration bound: reaching it is an error, not a result.
+    pub max_iterations: u64,
+    /// Bounded version: the best probability within this many steps.
+    pub horizon: Option<u64>,
+    /// Update scheme of the explicit engine.
+    pub method: ViMethod,
+}
+
+impl Default for SolveConfig {
+    fn default() -> Self {
+        SolveConfig {
+            epsilon: 1e-6,
+            stopping: Stopping::Absolute,
+            max_iterations: 1_000_000,
+            horizon: None,
+            method: ViMethod::GaussSeidel,
+        }
+    }
+}

@@ -1,0 +1,45 @@
+//! # Errors
+//!
+//! The crate-level error: one variant per stage, each wrapping that stage's own error type.
+//! `main` renders it and chooses the exit status: 1 for a user error, 2 for a limit that
+//! ended the run.
+
+use crate::explicit::ExplicitError;
+use crate::ltlf::LtlfError;
+use crate::scenario::ScenarioError;
+
+/// Anything that ends a probsynth run early.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// The scenario file is unreadable or breaks a rule.
+    #[error("{0}")]
+    Scenario(#[from] ScenarioError),
+    /// A formula given on the command line is malformed.
+    #[error("{0}")]
+    Ltlf(#[from] LtlfError),
+    /// The explicit engine stopped.
+    #[error("{0}")]
+    Explicit(#[from] ExplicitError),
+    /// A command-line argument or a file it names is wrong.
+    #[error("{0}")]
+    Usage(String),
+    /// Writing an output file failed.
+    #[error("cannot write {path}: {message}")]
+    Output {
+        /// The file.
+        path: String,
+        /// What the OS said.
+        message: String,
+    },
+}
+
+impl Error {
+    /// The process exit status for this error: 2 when a resource limit ended the run, 1 for
+    /// every user error.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Error::Explicit(e) if e.is_limit() => 2,
+            _ => 1,
+        }
+    }
+}

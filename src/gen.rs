@@ -1,0 +1,220 @@
+//! # Scenario generator
+//!
+//! Writes scenario files (SPEC 2 text) of the scalable families used for scale studies:
+//! `tower`, `arches`, `pyramid` and `grid`. Generation is a pure function from parameters
+//! to TOML text; writing the file is the command line's job. Every generated file is read
+//! back by the scenario reader in the tests.
+
+use std::fmt::Write;
+
+/// A family of scalable scenarios.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Family {
+    /// N locations stacked on each other; the task is to fill the top one.
+    Tower,
+    /// A row of arches (supports and tops resting on two adjacent supports), with a cap on
+    /// the last top when N is even; the task is to fill every location. N = 3, 4, 5 are
+    /// the paper's blocks3, blocks4 and blocks5.
+    Arches,
+    /// A pyramid built row by row (each cell resting on the two below it), filled until N
+    /// locations; N = 6 is the 3-2-1 pyramid of blocks6.
+    Pyramid,
+    /// An R x C grid of cells with N blocks in `else`; the goal is N cells of the diagonal
+    /// (or of the first row) occupied, in any permutation.
+    Grid,
+}
+
+/// Goal of the `grid` family.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum GridGoal {
+    /// Cells `r0c0`, `r1c1`, ... occupied.
+    Diagonal,
+    /// Cells `r0c0`, `r0c1`, ... occupied.
+    Row,
+}
+
+/// Parameters of a generated scenario.
+#[derive(Clone, Debug)]
+pub struct GenParams {
+    /// Which family.
+    pub family: Family,
+    /// Number of blocks.
+    pub blocks: usize,
+    /// Grid rows (grid family; default: the number of blocks).
+    pub rows: Option<usize>,
+    /// Grid columns (grid family; default: the number of blocks).
+    pub cols: Option<usize>,
+    /// Grid goal.
+    pub goal: GridGoal,
+    /// `robot.success`.
+    pub success: f64,
+    /// `human.noop`.
+    pub noop: f64,
+}
+
+impl Default for GenParams {
+    fn default() -> Self {
+        GenParams { family: Family::Arches, blocks: 3, rows: None, cols: None, goal: GridGoal::Diagonal, success: 0.9, noop: 0.4 }
+    }
+}
+
+/// A location with what it rests on.
+struct Loc {
+    name: String,
+    rests_on: Vec<String>,
+}
+
+fn loc(name: impl Into<String>, rests_on: &[&str]) -> Loc {
+    Loc { name: name.into(), rests_on: rests_on.iter().map(|s| s.to_string()).collect() }
+}
+
+/// The locations of the `arches` family for `n >= 3` blocks.
+fn arches(n: usize) -> Vec<Loc> {
+    let k = (n - 1) / 2; // number of arches
+    let mut out: Vec<Loc> = (1..=k + 1).map(|i| loc(format!("s{i}"), &[])).collect();
+    for i in 1..=k {
+        out.push(loc(format!("a{i}"), &[&format!("s{i}"), &format!("s{}", i + 1)]));
+    }
+    if n % 2 == 0 {
+        out.push(loc("cap", &[&format!("a{k}")]));
+    }
+    out
+}
+
+/// The locations of the `pyramid` family: rows from the bottom, filled until `n` cells.
+fn pyramid(n: usize) -> Vec<Loc> {
+    let mut w = 1;
+    while w * (w + 1) / 2 < n {
+        w += 1;
+    }
+    let mut out = Vec::new();
+    'rows: for r in 0..w {
+        for i in 0..w - r {
+            if out.len() == n {
+                break 'rows;
+            }
+            if r == 0 {
+                out.push(loc(format!("p{r}_{i}"), &[]));
+            } else {
+                out.push(loc(format!("p{r}_{i}"), &[&format!("p{}_{i}", r - 1), &format!("p{}_{}", r - 1, i + 1)]));
+            }
+        }
+    }
+    out
+}
+
+/// Writes the scenario file of a family member.
+///
+/// # Errors
+/// A sentence when the parameters do not make a scenario (too few blocks for the family, a
+/// grid goal that does not fit the grid).
+pub fn generate(p: &GenParams) -> Result<String, String> {
+    let n = p.blocks;
+    let mut s = String::new();
+    let name = format!("{}{n}", match p.family {
+        Family::Tower => "tower",
+        Family::Arches => "arches",
+        Family::Pyramid => "pyramid",
+        Family::Grid => "grid",
+    });
+    let (locs, goal, grid, what): (Vec<Loc>, Vec<String>, Option<(usize, usize)>, String) = match p.family {
+        Family::Tower => {
+            if n < 1 {
+                return Err("tower needs at least 1 block".into());
+            }
+            let locs: Vec<Loc> = (1..=n)
+                .map(|i| if i == 1 { loc("t1", &[]) } else { loc(format!("t{i}"), &[&format!("t{}", i - 1)]) })
+                .collect();
+            (locs, vec![format!("t{n}")], None, format!("a tower of {n} blocks"))
+        }
+        Family::Arches => {
+            if n < 3 {
+                return Err("arches needs at least 3 blocks".into());
+            }
+            let locs = arches(n);
+            let goal = locs.iter().map(|l| l.name.clone()).collect();
+            (locs, goal, None, format!("a row of {} arch(es){}", (n - 1) / 2, if n % 2 == 0 { " with a cap" } else { "" }))
+        }
+        Family::Pyramid => {
+            if n < 1 {
+                return Err("pyramid needs at least 1 block".into());
+            }
+            let locs = pyramid(n);
+            let goal = locs.iter().map(|l| l.name.clone()).collect();
+            (locs, goal, None, format!("a pyramid of {n} blocks"))
+        }
+        Family::Grid => {
+            let rows = p.rows.unwrap_or(n);
+            let cols = p.cols.unwrap_or(n);
+            if n < 1 || rows < 1 || cols < 1 {
+                return Err("grid needs at least 1 block, row and column".into());
+            }
+            let goal: Vec<String> = match p.goal {
+                GridGoal::Diagonal => {
+                    if n > rows.min(cols) {
+                        return Err(format!("a diagonal of {n} cells does not fit a {rows} x {cols} grid"));
+                    }
+                    (0..n).map(|i| format!("r{i}c{i}")).collect()
+                }
+                GridGoal::Row => {
+                    if n > cols {
+                        return Err(format!("a row of {n} cells does not fit {cols} columns"));
+                    }
+                    (0..n).map(|i| format!("r0c{i}")).collect()
+                }
+            };
+            let g = match p.goal { GridGoal::Diagonal => "diagonal", GridGoal::Row => "first row" };
+            (Vec::new(), goal, Some((rows, cols)), format!("{n} blocks on the {g} of a {rows} x {cols} grid"))
+        }
+    };
+    let _ = writeln!(s, "# Generated by `probsynth gen`: {what}.");
+    let _ = writeln!(s, "# All blocks start in `else`; the robot's actions succeed with {}, the human", p.success);
+    let _ = writeln!(s, "# does nothing with {} and otherwise makes one of its legal moves, uniformly.", p.noop);
+    let _ = writeln!(s, "name = \"{name}\"");
+    let _ = writeln!(s, "description = \"{what}\"\n");
+    let _ = writeln!(s, "[domain]");
+    if !locs.is_empty() {
+        let names: Vec<String> = locs.iter().map(|l| format!("\"{}\"", l.name)).collect();
+        let _ = writeln!(s, "locations = [{}]", names.join(", "));
+        let rests: Vec<String> = locs
+            .iter()
+            .filter(|l| !l.rests_on.is_empty())
+            .map(|l| {
+                let on: Vec<String> = l.rests_on.iter().map(|r| format!("\"{r}\"")).collect();
+                format!("{} = [{}]", l.name, on.join(", "))
+            })
+            .collect();
+        if !rests.is_empty() {
+            let _ = writeln!(s, "rests_on = {{ {} }}", rests.join(", "));
+        }
+    }
+    if let Some((r, c)) = grid {
+        let _ = writeln!(s, "grid = {{ rows = {r}, cols = {c} }}");
+    }
+    let _ = writeln!(s, "objects = [");
+    for i in 1..=n {
+        let _ = writeln!(s, "  {{ name = \"b{i}\", at = \"else\" }},");
+    }
+    let _ = writeln!(s, "]\n");
+    let _ = writeln!(s, "[robot]\nsuccess = {}\non_failure = \"stay\"\n", p.success);
+    let _ = writeln!(s, "[human]\nnoop = {}\n", p.noop);
+    let conj: Vec<String> = goal.iter().map(|g| format!("occupied({g})")).collect();
+    let _ = writeln!(s, "[task]\nltlf = \"F goal\"\ndefine = {{ goal = \"{}\" }}", conj.join(" & "));
+    Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn families_have_the_documented_shapes() {
+        let names = |v: Vec<Loc>| v.into_iter().map(|l| l.name).collect::<Vec<_>>().join(" ");
+        assert_eq!(names(arches(3)), "s1 s2 a1");
+        assert_eq!(names(arches(4)), "s1 s2 a1 cap");
+        assert_eq!(names(arches(5)), "s1 s2 s3 a1 a2");
+        assert_eq!(names(pyramid(6)), "p0_0 p0_1 p0_2 p1_0 p1_1 p2_0");
+        assert_eq!(pyramid(6)[5].rests_on, vec!["p1_0", "p1_1"]);
+        assert_eq!(names(pyramid(4)), "p0_0 p0_1 p0_2 p1_0");
+    }
+}

@@ -1,0 +1,95 @@
+//! # Reports
+//!
+//! Everything probsynth prints or writes: human-readable summaries, the machine-readable
+//! JSON of SPEC 8, state dumps, files, and the progress display on stderr. With `scenario`
+//! and `cli`, the only module that does I/O.
+
+mod progress_bar;
+
+use std::io::Write;
+use std::path::Path;
+
+use serde::Serialize;
+
+use crate::domain::Domain;
+use crate::explicit::ExplicitMdp;
+use crate::Error;
+
+pub use progress_bar::StderrProgress;
+
+/// The figures of `probsynth explore`.
+#[derive(Clone, Debug, Serialize)]
+pub struct ExploreReport {
+    /// Scenario name.
+    pub scenario: String,
+    /// Reachable MDP states.
+    pub mdp_states: u64,
+    /// State-action pairs.
+    pub state_action_pairs: u64,
+    /// Non-zero transition entries.
+    pub transitions: u64,
+    /// Seconds the enumeration took.
+    pub time_s: f64,
+}
+
+/// Writes `value` as pretty JSON to stdout.
+///
+/// # Errors
+/// [`Error::Output`] when stdout is closed.
+pub fn print_json<T: Serialize>(value: &T) -> Result<(), Error> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| Error::Output { path: "stdout".into(), message: e.to_string() })?;
+    print_text(&format!("{text}\n"))
+}
+
+/// Writes text to stdout.
+///
+/// # Errors
+/// [`Error::Output`] when stdout is closed.
+pub fn print_text(text: &str) -> Result<(), Error> {
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes()).and_then(|_| out.flush()).map_err(|e| Error::Output { path: "stdout".into(), message: e.to_string() })
+}
+
+/// Writes text to a file (creating its folder).
+///
+/// # Errors
+/// [`Error::Output`] naming the file.
+pub fn write_file(path: &Path, text: &str) -> Result<(), Error> {
+    let fail = |e: std::io::Error| Error::Output { path: path.display().to_string(), message: e.to_string() };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(fail)?;
+    }
+    std::fs::write(path, text).map_err(fail)
+}
+
+/// The text summary of an exploration.
+pub fn explore_text(r: &ExploreReport) -> String {
+    format!(
+        "scenario {}: {} states, {} state-action pairs, {} transitions, explored in {:.3} s\n",
+        r.scenario, r.mdp_states, r.state_action_pairs, r.transitions, r.time_s
+    )
+}
+
+/// The first `n` states of an explored MDP, each with every action's distribution, in a
+/// form a person reads: `red@left yellow@right blue@else | pick(blue): 0.36 -> ...`.
+pub fn dump_states(domain: &Domain, mdp: &ExplicitMdp, n: usize) -> String {
+    let mut s = String::new();
+    for i in 0..n.min(mdp.num_states()) {
+        s.push_str(&format!("[{i}] {}\n", domain.show_state(&mdp.states[i])));
+        for c in mdp.choices(i) {
+            let parts: Vec<String> = mdp
+                .transitions(c)
+                .map(|(t, p)| format!("{} -> {}", fmt_prob(p), domain.show_state(&mdp.states[t])))
+                .collect();
+            s.push_str(&format!("    | {}: {}\n", domain.show_action(mdp.choice_action[c]), parts.join("; ")));
+        }
+    }
+    s
+}
+
+/// A probability with as few digits as show it exactly enough (up to 6 decimals).
+pub fn fmt_prob(p: f64) -> String {
+    let t = format!("{p:.6}");
+    let t = t.trim_end_matches('0').trim_end_matches('.');
+    if t.is_empty() { "0".into() } else { t.to_string() }
+}
