@@ -4,6 +4,7 @@
 //! `main` renders it and chooses the exit status: 1 for a user error, 2 for a limit that
 //! ended the run.
 
+use crate::dfa::DfaError;
 use crate::explicit::ExplicitError;
 use crate::ltlf::LtlfError;
 use crate::scenario::ScenarioError;
@@ -17,6 +18,9 @@ pub enum Error {
     /// A formula given on the command line is malformed.
     #[error("{0}")]
     Ltlf(#[from] LtlfError),
+    /// The task's DFA could not be built.
+    #[error("{0}")]
+    Dfa(#[from] DfaError),
     /// The explicit engine stopped.
     #[error("{0}")]
     Explicit(#[from] ExplicitError),
@@ -39,6 +43,7 @@ impl Error {
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Explicit(e) if e.is_limit() => 2,
+            Error::Dfa(DfaError::StateLimit { .. } | DfaError::Dd(_)) => 2,
             _ => 1,
         }
     }

@@ -31,6 +31,8 @@
 
 pub mod cli;
 pub mod config;
+pub mod dd;
+pub mod dfa;
 pub mod domain;
 pub mod error;
 pub mod explicit;

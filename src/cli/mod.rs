@@ -13,7 +13,8 @@ use clap::{Args, Parser, Subcommand};
 use crate::config::Limits;
 use crate::gen::{Family, GenParams, GridGoal};
 use crate::report::{self, ExploreReport, StderrProgress};
-use crate::{explicit, scenario, Error};
+use crate::dfa::{Dfa, DfaLimits};
+use crate::{explicit, ltlf, scenario, Error};
 
 /// probsynth: probabilistic synthesis for robot manipulation domains.
 #[derive(Parser, Debug)]
@@ -34,6 +35,8 @@ pub enum Command {
     Explore(ExploreArgs),
     /// Write a scenario file of a scalable family.
     Gen(GenArgs),
+    /// Translate a task (of a scenario, or given with --formula) into its minimal DFA.
+    Dfa(DfaArgs),
 }
 
 /// Limits shared by the commands that build models.
@@ -74,6 +77,23 @@ pub struct ExploreArgs {
     #[command(flatten)]
     #[allow(missing_docs)]
     pub limits: LimitArgs,
+}
+
+/// Arguments of `dfa`.
+#[derive(Args, Debug)]
+pub struct DfaArgs {
+    /// A scenario file whose task to translate.
+    #[arg(conflicts_with = "formula")]
+    pub scenario: Option<PathBuf>,
+    /// An LTLf formula to translate instead of a scenario's task.
+    #[arg(long, short)]
+    pub formula: Option<String>,
+    /// Write a Graphviz picture of the DFA to this file.
+    #[arg(long, value_name = "FILE")]
+    pub dot: Option<PathBuf>,
+    /// Print the SPEC 8 JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Arguments of `gen`.
@@ -129,6 +149,7 @@ where
     match cli.command {
         Command::Explore(a) => explore(a, &progress),
         Command::Gen(a) => gen(a),
+        Command::Dfa(a) => dfa(a),
     }
 }
 
@@ -163,5 +184,25 @@ fn gen(a: GenArgs) -> Result<(), Error> {
     match a.output {
         Some(path) => report::write_file(&path, &text),
         None => report::print_text(&text),
+    }
+}
+
+fn dfa(a: DfaArgs) -> Result<(), Error> {
+    let formula = match (&a.scenario, &a.formula) {
+        (_, Some(f)) => ltlf::parse_formula(f)?,
+        (Some(path), None) => scenario::load(path)?.task.formula,
+        (None, None) => return Err(Error::Usage("give a scenario file or --formula".into())),
+    };
+    let t0 = Instant::now();
+    let d = Dfa::from_formula(&formula, &DfaLimits::default())?;
+    let secs = t0.elapsed().as_secs_f64();
+    let shown = formula.to_string();
+    if let Some(path) = &a.dot {
+        report::write_file(path, &report::dfa_dot(&d, &shown))?;
+    }
+    if a.json {
+        report::print_json(&report::dfa_json(&d, &shown, secs))
+    } else {
+        report::print_text(&report::dfa_text(&d, &shown, secs))
     }
 }

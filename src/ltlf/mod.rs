@@ -172,6 +172,10 @@ mod tests {
         assert!(parse(&s).is_err());
         let s = "!".repeat(100_000) + "a";
         assert!(parse(&s).is_err());
+        let chain = vec!["a"; 5000].join(" & ");
+        assert!(parse(&chain).is_err());
+        let ok = vec!["a"; 500].join(" & ");
+        assert!(parse(&ok).is_ok());
     }
 
     #[test]

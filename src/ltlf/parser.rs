@@ -124,7 +124,7 @@ struct Parser<'a> {
 const MAX_TOKENS: usize = 20_000;
 
 /// Deepest nesting accepted, so that a hostile input cannot overflow the stack.
-const MAX_DEPTH: usize = 500;
+const MAX_DEPTH: usize = 1000;
 
 impl<'a> Parser<'a> {
     fn peek(&self) -> &Token {
@@ -148,7 +148,7 @@ impl<'a> Parser<'a> {
         self.depth += 1;
         if self.depth > MAX_DEPTH {
             let t = self.peek().clone();
-            return self.err(&t, format!("formula nested more than {MAX_DEPTH} levels deep"));
+            return self.err(&t, format!("formula nested more than {MAX_DEPTH} levels deep (parentheses, unary operators and chains of binary operators count)"));
         }
         Ok(())
     }
@@ -181,24 +181,32 @@ impl<'a> Parser<'a> {
         Ok(r)
     }
 
-    fn or(&mut self) -> Result<Formula, LtlfError> {
-        let mut lhs = self.and()?;
-        while self.peek().tok == Tok::Or {
+    /// A left-associative chain: each link deepens the tree by one, so links count
+    /// against the depth bound as nesting does.
+    fn chain(
+        &mut self,
+        op: Tok,
+        next: fn(&mut Self) -> Result<Formula, LtlfError>,
+        mk: fn(Box<Formula>, Box<Formula>) -> Formula,
+    ) -> Result<Formula, LtlfError> {
+        let base = self.depth;
+        let mut lhs = next(self)?;
+        while self.peek().tok == op {
+            self.enter()?;
             self.bump();
-            let rhs = self.and()?;
-            lhs = Formula::Or(Box::new(lhs), Box::new(rhs));
+            let rhs = next(self)?;
+            lhs = mk(Box::new(lhs), Box::new(rhs));
         }
+        self.depth = base;
         Ok(lhs)
     }
 
+    fn or(&mut self) -> Result<Formula, LtlfError> {
+        self.chain(Tok::Or, Self::and, Formula::Or)
+    }
+
     fn and(&mut self) -> Result<Formula, LtlfError> {
-        let mut lhs = self.temporal()?;
-        while self.peek().tok == Tok::And {
-            self.bump();
-            let rhs = self.temporal()?;
-            lhs = Formula::And(Box::new(lhs), Box::new(rhs));
-        }
-        Ok(lhs)
+        self.chain(Tok::And, Self::temporal, Formula::And)
     }
 
     fn temporal(&mut self) -> Result<Formula, LtlfError> {

@@ -4,6 +4,7 @@
 //! JSON of SPEC 8, state dumps, files, and the progress display on stderr. With `scenario`
 //! and `cli`, the only module that does I/O.
 
+mod dfa;
 mod progress_bar;
 
 use std::io::Write;
@@ -15,6 +16,7 @@ use crate::domain::Domain;
 use crate::explicit::ExplicitMdp;
 use crate::Error;
 
+pub use dfa::{dfa_dot, dfa_json, dfa_text, DfaJson};
 pub use progress_bar::StderrProgress;
 
 /// The figures of `probsynth explore`.

@@ -1,0 +1,201 @@
+//! LTLf to DFA by formula progression over a symbolic alphabet.
+//!
+//! A DFA state is a Boolean combination of *obligations* on the rest of the trace, each
+//! `S(f)` ("the rest is non-empty and satisfies f", from `X f` and `U`) or `W(f)` ("the
+//! rest is empty or satisfies f", from `WX f` and `R`). Obligations are BDD variables
+//! below the atom variables in one OxiDD manager, so a state is a canonical BDD over
+//! obligation variables. Reading a letter replaces each obligation by its progression
+//! (a BDD over atoms and obligations), all at once with one parallel substitution; the
+//! atom part of the result, above the obligation variables, is a decision diagram whose
+//! leaves are the successor states. A state accepts the empty rest when it holds with
+//! every `S` false and every `W` true. The initial state is `S(formula)`, so the empty
+//! trace is rejected.
+//!
+//! Why this method: progression is exact for LTLf (no determinisation of an NFA is
+//! needed, since each state is already a set of obligations), the symbolic alphabet keeps
+//! the work proportional to the distinct successors rather than to 2^atoms, and sharing
+//! nodes in one manager makes equal states equal BDDs.
+
+use rustc_hash::FxHashMap as HashMap;
+
+use super::nnf::{Arena, Node, NodeId};
+use super::DfaError;
+use crate::dd::{Bdd, BddManager, DdError};
+
+/// A child in a state's atom diagram: another node of the same diagram, or a successor
+/// state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) enum Child {
+    Node(u32),
+    Leaf(u32),
+}
+
+/// The transition function of one state as a decision diagram over atoms: `nodes` in
+/// post-order (children before parents), each `(atom, then, else)`.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct AtomDag {
+    pub nodes: Vec<(u32, Child, Child)>,
+    pub root: Option<Child>,
+}
+
+/// The unminimised automaton: one atom diagram and one acceptance flag per state; state
+/// 0 is initial.
+pub(crate) struct RawDfa {
+    pub dags: Vec<AtomDag>,
+    pub accepting: Vec<bool>,
+}
+
+struct Builder {
+    arena: Arena,
+    mgr: BddManager,
+    /// (strong, formula) of each obligation, in variable order below the atoms.
+    obligations: Vec<(bool, NodeId)>,
+    ob_var: HashMap<(bool, NodeId), u32>,
+    prog_memo: HashMap<NodeId, Bdd>,
+    pending: Vec<usize>,
+}
+
+impl Builder {
+    fn obligation(&mut self, strong: bool, f: NodeId) -> Result<Bdd, DdError> {
+        if let Some(&v) = self.ob_var.get(&(strong, f)) {
+            return self.mgr.var(v);
+        }
+        let v = self.mgr.add_vars(1).start;
+        self.ob_var.insert((strong, f), v);
+        self.obligations.push((strong, f));
+        self.pending.push(self.obligations.len() - 1);
+        self.mgr.var(v)
+    }
+
+    /// The progression of `f` through one letter: a BDD over atom variables (the letter)
+    /// and obligation variables (what the rest of the trace must satisfy).
+    fn prog(&mut self, f: NodeId) -> Result<Bdd, DdError> {
+        if let Some(b) = self.prog_memo.get(&f) {
+            return Ok(b.clone());
+        }
+        let r = match self.arena.get(f).clone() {
+            Node::True => self.mgr.t(),
+            Node::False => self.mgr.f(),
+            Node::Lit(a, true) => self.mgr.var(a)?,
+            Node::Lit(a, false) => self.mgr.not_var(a)?,
+            Node::And(cs) => {
+                let mut acc = self.mgr.t();
+                for c in cs {
+                    acc = acc.and(&self.prog(c)?)?;
+                }
+                acc
+            }
+            Node::Or(cs) => {
+                let mut acc = self.mgr.f();
+                for c in cs {
+                    acc = acc.or(&self.prog(c)?)?;
+                }
+                acc
+            }
+            Node::Next(g) => self.obligation(true, g)?,
+            Node::WeakNext(g) => self.obligation(false, g)?,
+            // a U b = b | (a & X(a U b))
+            Node::Until(a, b) => {
+                let later = self.prog(a)?.and(&self.obligation(true, f)?)?;
+                self.prog(b)?.or(&later)?
+            }
+            // a R b = b & (a | WX(a R b))
+            Node::Release(a, b) => {
+                let later = self.prog(a)?.or(&self.obligation(false, f)?)?;
+                self.prog(b)?.and(&later)?
+            }
+        };
+        self.prog_memo.insert(f, r.clone());
+        Ok(r)
+    }
+}
+
+/// Builds the reachable, unminimised DFA of the NNF formula `root` over `n_atoms` atoms.
+pub(crate) fn build(arena: Arena, root: NodeId, n_atoms: u32, max_states: usize) -> Result<RawDfa, DfaError> {
+    let mgr = BddManager::new(1 << 22, 1 << 18, 1);
+    mgr.add_vars(n_atoms);
+    let mut b = Builder {
+        arena,
+        mgr: mgr.clone(),
+        obligations: Vec::new(),
+        ob_var: HashMap::default(),
+        prog_memo: HashMap::default(),
+        pending: Vec::new(),
+    };
+    let init = b.obligation(true, root)?;
+    // Close the obligation set: each obligation's progression may create further ones.
+    let mut steps: Vec<Option<Bdd>> = Vec::new();
+    while let Some(i) = b.pending.pop() {
+        let f = b.obligations[i].1;
+        let t = b.prog(f)?;
+        if steps.len() <= i {
+            steps.resize(i + 1, None);
+        }
+        steps[i] = Some(t);
+    }
+    let vars: Vec<u32> = b.obligations.iter().map(|o| b.ob_var[o]).collect();
+    let steps: Vec<Bdd> = steps.into_iter().map(|s| s.expect("every obligation has a progression")).collect();
+    let subst = mgr.substitution(vars.clone(), steps);
+    // Empty rest: S obligations false, W obligations true.
+    let at_end: Vec<(u32, bool)> = b.obligations.iter().zip(&vars).map(|(&(strong, _), &v)| (v, !strong)).collect();
+
+    let mut states: Vec<Bdd> = vec![init.clone()];
+    let mut index: HashMap<Bdd, u32> = HashMap::default();
+    index.insert(init, 0);
+    let mut dags = Vec::new();
+    let mut accepting = Vec::new();
+    let mut next = 0;
+    while next < states.len() {
+        let psi = states[next].clone();
+        accepting.push(psi.eval(&at_end));
+        let succ = psi.substitute(&subst)?;
+        let mut dag = AtomDag::default();
+        let mut memo: HashMap<Bdd, Child> = HashMap::default();
+        let root = walk(&succ, n_atoms, &mut dag, &mut memo, &mut states, &mut index, max_states)?;
+        dag.root = Some(root);
+        dags.push(dag);
+        next += 1;
+    }
+    Ok(RawDfa { dags, accepting })
+}
+
+/// Records the atom part of `f` in `dag`; nodes on obligation variables (or constants)
+/// are successor states.
+fn walk(
+    f: &Bdd,
+    n_atoms: u32,
+    dag: &mut AtomDag,
+    memo: &mut HashMap<Bdd, Child>,
+    states: &mut Vec<Bdd>,
+    index: &mut HashMap<Bdd, u32>,
+    max_states: usize,
+) -> Result<Child, DfaError> {
+    if let Some(&c) = memo.get(f) {
+        return Ok(c);
+    }
+    let c = match (f.top_var(), f.cofactors()) {
+        (Some(v), Some((hi, lo))) if v < n_atoms => {
+            let h = walk(&hi, n_atoms, dag, memo, states, index, max_states)?;
+            let l = walk(&lo, n_atoms, dag, memo, states, index, max_states)?;
+            dag.nodes.push((v, h, l));
+            Child::Node(dag.nodes.len() as u32 - 1)
+        }
+        _ => {
+            let id = match index.get(f) {
+                Some(&i) => i,
+                None => {
+                    if states.len() >= max_states {
+                        return Err(DfaError::StateLimit { limit: max_states });
+                    }
+                    let i = states.len() as u32;
+                    states.push(f.clone());
+                    index.insert(f.clone(), i);
+                    i
+                }
+            };
+            Child::Leaf(id)
+        }
+    };
+    memo.insert(f.clone(), c);
+    Ok(c)
+}

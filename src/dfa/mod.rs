@@ -1,0 +1,228 @@
+//! # DFA of an LTLf task
+//!
+//! Translates a formula into the minimal, complete DFA over the alphabet of valuations of
+//! its atoms (SPEC 4, fine point 8), with transitions guarded by Boolean functions over
+//! the atoms. The construction is formula progression over a symbolic alphabet
+//! (see `build`), followed by Moore partition refinement (see `minimize`). The result is a
+//! plain value shared by both engines: states are numbers, state 0 is initial, and each
+//! state's guards are pairwise disjoint and cover every letter.
+//!
+//! A *letter* is a 64-bit set: bit `j` is the truth value of `atoms[j]`.
+
+mod build;
+mod minimize;
+mod nnf;
+
+use std::collections::{BTreeMap, VecDeque};
+
+use crate::dd::{Cube, DdError, Guard};
+use crate::ltlf::{Atom, Formula};
+
+/// Largest number of distinct atoms a formula may have (letters are 64-bit sets).
+pub const MAX_ATOMS: usize = 64;
+
+/// Why a DFA could not be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DfaError {
+    /// More atoms than letters can hold.
+    #[error("the formula has {0} distinct atoms; at most {MAX_ATOMS} are supported")]
+    TooManyAtoms(usize),
+    /// The unminimised automaton grew past the limit.
+    #[error("limit reached: the DFA construction passed {limit} states (before minimisation)")]
+    StateLimit {
+        /// The limit.
+        limit: usize,
+    },
+    /// The BDD manager of the construction is full.
+    #[error("DFA construction: {0}")]
+    Dd(#[from] DdError),
+}
+
+/// One transition: from its state to `target` on every letter satisfying `guard`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Edge {
+    /// The letters of this transition.
+    pub guard: Guard,
+    /// The successor state.
+    pub target: usize,
+}
+
+/// A minimal complete DFA over the valuations of `atoms`.
+#[derive(Clone, Debug)]
+pub struct Dfa {
+    /// The alphabet's atoms, bit `j` of a letter for `atoms[j]`.
+    pub atoms: Vec<Atom>,
+    /// The initial state (always 0).
+    pub initial: usize,
+    /// Whether each state is accepting.
+    pub accepting: Vec<bool>,
+    /// The transitions of each state, sorted by target; guards disjoint and covering.
+    pub edges: Vec<Vec<Edge>>,
+}
+
+/// Settings of the translation.
+#[derive(Clone, Debug)]
+pub struct DfaLimits {
+    /// Largest unminimised automaton built before giving up.
+    pub max_states: usize,
+}
+
+impl Default for DfaLimits {
+    fn default() -> Self {
+        DfaLimits { max_states: 2_000_000 }
+    }
+}
+
+impl Dfa {
+    /// Translates `f` (macros already expanded) into its minimal complete DFA.
+    ///
+    /// # Errors
+    /// [`DfaError`] when the formula has too many atoms or a limit is reached.
+    pub fn from_formula(f: &Formula, limits: &DfaLimits) -> Result<Dfa, DfaError> {
+        let atoms = f.atoms();
+        if atoms.len() > MAX_ATOMS {
+            return Err(DfaError::TooManyAtoms(atoms.len()));
+        }
+        let mut arena = nnf::Arena::new();
+        let root = arena.from_formula(f, &atoms, false);
+        let raw = build::build(arena, root, atoms.len() as u32, limits.max_states)?;
+        let (block, count) = minimize::refine(&raw.dags, &raw.accepting);
+        Ok(Self::quotient(atoms, &raw, &block, count as usize))
+    }
+
+    /// The minimal DFA from the partition: one state per block, numbered breadth-first
+    /// from the initial block.
+    fn quotient(atoms: Vec<Atom>, raw: &build::RawDfa, block: &[u32], count: usize) -> Dfa {
+        let mut rep = vec![usize::MAX; count];
+        for (s, &b) in block.iter().enumerate() {
+            if rep[b as usize] == usize::MAX {
+                rep[b as usize] = s;
+            }
+        }
+        let mut table = minimize::Reduced::new();
+        // Edges of each block over old block numbers: target -> cubes.
+        let mut out: Vec<BTreeMap<u32, Vec<Cube>>> = Vec::with_capacity(count);
+        for &r in &rep {
+            let root = table.relabel(&raw.dags[r], block);
+            let mut paths = Vec::new();
+            table.paths(root, 0, 0, &mut paths);
+            let mut m: BTreeMap<u32, Vec<Cube>> = BTreeMap::new();
+            for (pos, neg, b) in paths {
+                m.entry(b).or_default().push(Cube { pos, neg });
+            }
+            out.push(m);
+        }
+        // Breadth-first numbering.
+        let mut number = vec![usize::MAX; count];
+        let mut order = Vec::with_capacity(count);
+        let mut queue = VecDeque::new();
+        let b0 = block[0] as usize;
+        number[b0] = 0;
+        order.push(b0);
+        queue.push_back(b0);
+        while let Some(b) = queue.pop_front() {
+            for &t in out[b].keys() {
+                if number[t as usize] == usize::MAX {
+                    number[t as usize] = order.len();
+                    order.push(t as usize);
+                    queue.push_back(t as usize);
+                }
+            }
+        }
+        let n_atoms = atoms.len();
+        let mut edges = Vec::with_capacity(count);
+        let mut accepting = Vec::with_capacity(count);
+        for &b in &order {
+            let mut es: Vec<Edge> = out[b]
+                .iter()
+                .map(|(&t, cubes)| Edge { guard: Guard::from_cubes(n_atoms, cubes), target: number[t as usize] })
+                .collect();
+            es.sort_by_key(|e| e.target);
+            edges.push(es);
+            accepting.push(raw.accepting[rep[b]]);
+        }
+        Dfa { atoms, initial: 0, accepting, edges }
+    }
+
+    /// Number of states.
+    pub fn num_states(&self) -> usize {
+        self.accepting.len()
+    }
+
+    /// The successor of `q` on `letter`.
+    pub fn step(&self, q: usize, letter: u64) -> usize {
+        self.edges[q].iter().find(|e| e.guard.eval(letter)).map(|e| e.target).unwrap_or(q)
+    }
+
+    /// The state reached from the initial state by `word`.
+    pub fn run(&self, word: &[u64]) -> usize {
+        word.iter().fold(self.initial, |q, &l| self.step(q, l))
+    }
+
+    /// Whether the DFA accepts `word` (the empty word is always rejected).
+    pub fn accepts(&self, word: &[u64]) -> bool {
+        self.accepting[self.run(word)]
+    }
+
+    /// The states from which no accepting state can be reached (rejecting sinks and the
+    /// states that lead only to them).
+    pub fn dead_states(&self) -> Vec<bool> {
+        let n = self.num_states();
+        let mut alive = self.accepting.clone();
+        let mut changed = true;
+        while changed {
+            changed = false;
+            for q in 0..n {
+                if !alive[q] && self.edges[q].iter().any(|e| alive[e.target]) {
+                    alive[q] = true;
+                    changed = true;
+                }
+            }
+        }
+        alive.into_iter().map(|a| !a).collect()
+    }
+
+    /// The atoms as strings (`at(red,top)`), in letter-bit order.
+    pub fn atom_names(&self) -> Vec<String> {
+        self.atoms.iter().map(|a| a.to_string()).collect()
+    }
+
+    /// Number of transitions (edges with distinct targets).
+    pub fn num_edges(&self) -> usize {
+        self.edges.iter().map(Vec::len).sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ltlf::parse_formula;
+
+    fn dfa(s: &str) -> Dfa {
+        Dfa::from_formula(&parse_formula(s).unwrap(), &DfaLimits::default()).unwrap()
+    }
+
+    #[test]
+    fn small_automata_have_the_textbook_sizes() {
+        // F a: waiting, done. G a: initial (empty trace rejected), all-a-so-far, failed.
+        assert_eq!(dfa("F a").num_states(), 2);
+        assert_eq!(dfa("G a").num_states(), 3);
+        assert_eq!(dfa("true").num_states(), 2);
+        assert_eq!(dfa("false").num_states(), 1);
+        assert_eq!(dfa("a").num_states(), 3);
+        assert_eq!(dfa("last").num_states(), 3);
+        let d = dfa("F a");
+        assert!(!d.accepts(&[]));
+        assert!(d.accepts(&[0, 1]));
+        assert!(!d.accepts(&[0, 0]));
+        let x = dfa("X a");
+        assert!(!x.accepts(&[1]));
+        assert!(x.accepts(&[0, 1]));
+    }
+
+    #[test]
+    fn conjunction_of_eventualities_is_exponential_and_minimal() {
+        let f: Vec<String> = (1..=6).map(|i| format!("F a{i}")).collect();
+        assert_eq!(dfa(&f.join(" & ")).num_states(), 64);
+    }
+}
