@@ -36,10 +36,14 @@ pub mod dfa;
 pub mod domain;
 pub mod error;
 pub mod explicit;
+pub mod export;
 pub mod gen;
 pub mod ltlf;
+pub mod metrics;
+pub mod policy;
 pub mod progress;
 pub mod report;
 pub mod scenario;
+pub mod simulate;
 
 pub use error::Error;

@@ -10,7 +10,11 @@ use std::time::{Duration, Instant};
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::config::Limits;
+use crate::config::{Limits, SolveConfig, Stopping, ViMethod};
+use crate::metrics::Stopwatch;
+use crate::policy::PolicyTable;
+use crate::report::SynthReport;
+use crate::scenario::Scenario;
 use crate::gen::{Family, GenParams, GridGoal};
 use crate::report::{self, ExploreReport, StderrProgress};
 use crate::dfa::{Dfa, DfaLimits};
@@ -37,6 +41,15 @@ pub enum Command {
     Gen(GenArgs),
     /// Translate a task (of a scenario, or given with --formula) into its minimal DFA.
     Dfa(DfaArgs),
+    /// Compute Pmax and an optimal policy (the main job).
+    Synth(SynthArgs),
+    /// Run the optimal policy against the human's distribution and estimate its success.
+    Simulate(SimulateArgs),
+    /// Look up the robot's action in an observed state.
+    Policy(PolicyArgs),
+    /// Write the scenario in another tool's input language.
+    #[command(subcommand)]
+    Export(ExportCommand),
 }
 
 /// Limits shared by the commands that build models.
@@ -96,6 +109,143 @@ pub struct DfaArgs {
     pub json: bool,
 }
 
+/// Which engine computes the result.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Engine {
+    /// Enumerated states in sparse matrices (the reference).
+    Explicit,
+}
+
+/// Settings of the numerical solution shared by `synth`, `simulate` and `policy`.
+#[derive(Args, Debug, Clone)]
+pub struct SolveArgs {
+    /// The engine.
+    #[arg(long, value_enum, default_value = "explicit")]
+    pub engine: Engine,
+    /// Convergence threshold of value iteration.
+    #[arg(long, default_value_t = 1e-6)]
+    pub epsilon: f64,
+    /// Stop on the relative instead of the absolute change.
+    #[arg(long)]
+    pub relative: bool,
+    /// Iteration bound of value iteration (reaching it is an error, exit status 2).
+    #[arg(long, default_value_t = 1_000_000)]
+    pub max_iterations: u64,
+    /// Value-iteration update of the explicit engine.
+    #[arg(long, value_enum, default_value = "gauss-seidel")]
+    pub method: ViMethod,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub limits: LimitArgs,
+}
+
+impl SolveArgs {
+    fn config(&self, horizon: Option<u64>) -> Result<SolveConfig, Error> {
+        if !(self.epsilon.is_finite() && self.epsilon > 0.0 && self.epsilon < 1.0) {
+            return Err(Error::Usage(format!("--epsilon {}: expected a number in (0, 1)", self.epsilon)));
+        }
+        Ok(SolveConfig {
+            epsilon: self.epsilon,
+            stopping: if self.relative { Stopping::Relative } else { Stopping::Absolute },
+            max_iterations: self.max_iterations,
+            horizon,
+            method: self.method,
+        })
+    }
+}
+
+/// Arguments of `synth`.
+#[derive(Args, Debug)]
+pub struct SynthArgs {
+    /// The scenario file.
+    pub scenario: PathBuf,
+    /// The bounded objective: the best probability of satisfying the task within K steps.
+    #[arg(long, value_name = "K")]
+    pub horizon: Option<u64>,
+    /// Write the policy (every product state reachable under it) to this JSON file.
+    #[arg(long, value_name = "FILE")]
+    pub policy: Option<PathBuf>,
+    /// Print the SPEC 8 JSON report.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub solve: SolveArgs,
+}
+
+/// Arguments of `simulate`.
+#[derive(Args, Debug)]
+pub struct SimulateArgs {
+    /// The scenario file.
+    pub scenario: PathBuf,
+    /// Number of runs.
+    #[arg(long, default_value_t = 1000)]
+    pub runs: u64,
+    /// Seed of the random generator.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Steps after which a run counts as a failure.
+    #[arg(long, default_value_t = 100_000)]
+    pub max_steps: u64,
+    /// Use this policy file instead of computing the optimal policy.
+    #[arg(long, value_name = "FILE")]
+    pub policy: Option<PathBuf>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub solve: SolveArgs,
+}
+
+/// Arguments of `policy`.
+#[derive(Args, Debug)]
+pub struct PolicyArgs {
+    /// The scenario file.
+    pub scenario: PathBuf,
+    /// The observed state: `red=top,yellow=left,blue=else[,human=near]`.
+    #[arg(long)]
+    pub state: String,
+    /// The DFA state after the observed state's label (default: the observed state is the
+    /// first of the run).
+    #[arg(long, value_name = "Q", conflicts_with = "trace")]
+    pub dfa: Option<usize>,
+    /// A file of the states seen so far, one per line (`#` comments), the last one being
+    /// the current state; its labels give the DFA state.
+    #[arg(long, value_name = "FILE")]
+    pub trace: Option<PathBuf>,
+    /// Use this policy file instead of computing the optimal policy.
+    #[arg(long, value_name = "FILE")]
+    pub policy: Option<PathBuf>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub solve: SolveArgs,
+}
+
+/// The export targets.
+#[derive(Subcommand, Debug)]
+pub enum ExportCommand {
+    /// A PRISM model (DFA as a module, label "accept") and a properties file
+    /// (`Pmax=? [ F "accept" ]`) that PRISM and Storm accept.
+    Prism(ExportPrismArgs),
+}
+
+/// Arguments of `export prism`.
+#[derive(Args, Debug)]
+pub struct ExportPrismArgs {
+    /// The scenario file.
+    pub scenario: PathBuf,
+    /// The encoding of the model.
+    #[arg(long, value_enum, default_value = "object")]
+    pub encoding: crate::export::PrismEncoding,
+    /// The folder to write `NAME-ENCODING.nm` and `NAME.props` into.
+    #[arg(long, short)]
+    pub output: PathBuf,
+}
+
 /// Arguments of `gen`.
 #[derive(Args, Debug)]
 pub struct GenArgs {
@@ -150,6 +300,10 @@ where
         Command::Explore(a) => explore(a, &progress),
         Command::Gen(a) => gen(a),
         Command::Dfa(a) => dfa(a),
+        Command::Synth(a) => synth(a, &progress),
+        Command::Simulate(a) => simulate(a, &progress),
+        Command::Policy(a) => policy(a, &progress),
+        Command::Export(ExportCommand::Prism(a)) => export_prism(a, &progress),
     }
 }
 
@@ -205,4 +359,193 @@ fn dfa(a: DfaArgs) -> Result<(), Error> {
     } else {
         report::print_text(&report::dfa_text(&d, &shown, secs))
     }
+}
+
+fn read_input(path: &std::path::Path, what: &str) -> Result<String, Error> {
+    std::fs::read_to_string(path).map_err(|e| Error::Usage(format!("cannot read {what} {}: {e}", path.display())))
+}
+
+/// A solved scenario: its report and, for the unbounded objective, the policy.
+struct Solved {
+    scenario: Scenario,
+    dfa: Dfa,
+    report: SynthReport,
+    /// Every reachable product state (for queries), or `None` under `--horizon`.
+    table_all: Option<PolicyTable>,
+    /// The product states reachable under the policy (the policy file).
+    table: Option<PolicyTable>,
+}
+
+fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>, progress: &StderrProgress) -> Result<Solved, Error> {
+    let mut clock = Stopwatch::start();
+    let t0 = Instant::now();
+    let cfg = args.config(horizon)?;
+    let limits = args.limits.limits()?;
+    let sc = scenario::load(path)?;
+    let parse = clock.lap();
+    let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default())?;
+    let dfa_time = clock.lap();
+    match args.engine {
+        Engine::Explicit => {
+            let sol = explicit::solve(&sc.domain, &sc.task.resolved, &dfa, &cfg, &limits, progress)?;
+            clock.lap();
+            let mut times = sol.times.clone();
+            let (table, table_all, policy_value, initial_action) = match &sol.policy {
+                Some(p) => {
+                    let eval = explicit::policy::evaluate(&sol.product.matrix, &sol.product.target, p, 0, cfg.max_iterations.max(1_000_000))?;
+                    let t = sol.policy_table(&sc.name, &sc.domain, &dfa, false);
+                    let first = t.entries[0].action.clone();
+                    (Some(t), Some(sol.policy_table(&sc.name, &sc.domain, &dfa, true)), Some(eval.values[0]), first)
+                }
+                None => (None, None, None, None),
+            };
+            times.policy += clock.lap();
+            times.parse = parse;
+            times.dfa = dfa_time;
+            times.total = t0.elapsed().as_secs_f64();
+            let report = SynthReport {
+                scenario: sc.name.clone(),
+                engine: "explicit".into(),
+                encoding: "explicit".into(),
+                ordering: None,
+                pmax: sol.pmax(),
+                horizon,
+                dfa_states: dfa.num_states() as u64,
+                mdp_states: sol.mdp.num_states() as u128,
+                product_states: sol.product.num_states() as u128,
+                iterations: sol.iterations,
+                residual: sol.residual,
+                dd: None,
+                times_s: times,
+                peak_rss_bytes: report::peak_rss_bytes(),
+                policy_value,
+                initial_action,
+            };
+            Ok(Solved { scenario: sc, dfa, report, table_all, table })
+        }
+    }
+}
+
+fn synth(a: SynthArgs, progress: &StderrProgress) -> Result<(), Error> {
+    if a.horizon.is_some() && a.policy.is_some() {
+        return Err(Error::Usage(
+            "--policy with --horizon: the best bounded policy depends on the steps left, so there is no stationary policy to write; drop one of them".into(),
+        ));
+    }
+    let solved = solve_scenario(&a.scenario, &a.solve, a.horizon, progress)?;
+    if let (Some(path), Some(t)) = (&a.policy, &solved.table) {
+        let text = serde_json::to_string_pretty(t).map_err(|e| Error::Output { path: path.display().to_string(), message: e.to_string() })?;
+        report::write_file(path, &(text + "\n"))?;
+    }
+    if a.json {
+        report::print_json(&solved.report)
+    } else {
+        report::print_text(&report::synth_text(&solved.report))
+    }
+}
+
+fn load_table(path: &std::path::Path, sc: &Scenario, dfa: &Dfa) -> Result<PolicyTable, Error> {
+    let t = PolicyTable::from_json(&read_input(path, "policy file")?).map_err(|e| Error::Usage(format!("{}: {e}", path.display())))?;
+    t.check_matches(&sc.domain, dfa).map_err(|e| Error::Usage(format!("{}: {e}", path.display())))?;
+    Ok(t)
+}
+
+fn simulate(a: SimulateArgs, progress: &StderrProgress) -> Result<(), Error> {
+    if a.runs == 0 {
+        return Err(Error::Usage("--runs 0: give at least one run".into()));
+    }
+    let (sc, dfa, table, pmax) = match &a.policy {
+        Some(path) => {
+            let sc = scenario::load(&a.scenario)?;
+            let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default())?;
+            let t = load_table(path, &sc, &dfa)?;
+            let p = t.pmax;
+            (sc, dfa, t, p)
+        }
+        None => {
+            let s = solve_scenario(&a.scenario, &a.solve, None, progress)?;
+            let p = s.report.pmax;
+            (s.scenario, s.dfa, s.table.expect("unbounded objective has a policy"), p)
+        }
+    };
+    let out = crate::simulate::simulate(&sc.domain, &sc.task.resolved, &dfa, &table, a.runs, a.seed, a.max_steps, progress).map_err(Error::Usage)?;
+    if a.json {
+        report::print_json(&out)
+    } else {
+        report::print_text(&report::simulation_text(&out, Some(pmax)))
+    }
+}
+
+fn policy(a: PolicyArgs, progress: &StderrProgress) -> Result<(), Error> {
+    let (sc, dfa, table) = match &a.policy {
+        Some(path) => {
+            let sc = scenario::load(&a.scenario)?;
+            let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default())?;
+            let t = load_table(path, &sc, &dfa)?;
+            (sc, dfa, t)
+        }
+        None => {
+            let s = solve_scenario(&a.scenario, &a.solve, None, progress)?;
+            (s.scenario, s.dfa, s.table_all.expect("unbounded objective has a policy"))
+        }
+    };
+    let d = &sc.domain;
+    let state = d.parse_state(&a.state).map_err(|e| Error::Usage(format!("--state {:?}: {e}", a.state)))?;
+    let q = match (&a.dfa, &a.trace) {
+        (Some(q), _) => {
+            if *q >= dfa.num_states() {
+                return Err(Error::Usage(format!("--dfa {q}: the task's DFA has states 0..{}", dfa.num_states() - 1)));
+            }
+            *q
+        }
+        (None, Some(path)) => {
+            let text = read_input(path, "trace file")?;
+            let mut trace = Vec::new();
+            for (i, line) in text.lines().enumerate() {
+                let l = line.split('#').next().unwrap_or("").trim();
+                if l.is_empty() {
+                    continue;
+                }
+                trace.push(d.parse_state(l).map_err(|e| Error::Usage(format!("{}:{}: {e}", path.display(), i + 1)))?);
+            }
+            if trace.last() != Some(&state) {
+                trace.push(state.clone());
+            }
+            crate::policy::dfa_after(d, &dfa, &sc.task.resolved, &trace)
+        }
+        (None, None) => crate::policy::dfa_after(d, &dfa, &sc.task.resolved, std::slice::from_ref(&state)),
+    };
+    let e = table.lookup(d, &state, q).ok_or_else(|| {
+        Error::Usage(format!(
+            "state {} with DFA state {q} is not reachable from the scenario's initial state{}",
+            d.show_state(&state),
+            if a.policy.is_some() { " under this policy (the policy file holds only those)" } else { "" }
+        ))
+    })?;
+    if a.json {
+        report::print_json(e)
+    } else {
+        let act = match &e.action {
+            Some(x) => x.clone(),
+            None => "none (the task is satisfied)".into(),
+        };
+        report::print_text(&format!("action: {act}\nvalue: {:.9}\nDFA state: {q}\n", e.value))
+    }
+}
+
+fn export_prism(a: ExportPrismArgs, progress: &StderrProgress) -> Result<(), Error> {
+    use crate::export::PrismEncoding;
+    let sc = scenario::load(&a.scenario)?;
+    let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default())?;
+    let mdp = match a.encoding {
+        PrismEncoding::Integer => Some(explicit::explore(&sc.domain, &Limits::default(), progress)?),
+        _ => None,
+    };
+    let files = crate::export::prism(&sc, &dfa, a.encoding, mdp.as_ref()).map_err(Error::Usage)?;
+    let enc = format!("{:?}", a.encoding).to_lowercase();
+    let model = a.output.join(format!("{}-{enc}.nm", sc.name));
+    let props = a.output.join(format!("{}.props", sc.name));
+    report::write_file(&model, &files.model)?;
+    report::write_file(&props, &files.properties)?;
+    report::print_text(&format!("wrote {} and {}\n", model.display(), props.display()))
 }

@@ -2,14 +2,24 @@
 //!
 //! The reference engine: states enumerated by breadth-first search, the MDP and its
 //! product with the DFA in compressed sparse rows, Prob0/Prob1 by graph search, value
-//! iteration, policies and their evaluation. It imports only `domain`, `ltlf`, `dfa` and
-//! `config`, never the symbolic stack, so that the oracle shares no code with what it
-//! checks. Its files mirror the symbolic engine's (`mdp`, `product`, `precompute`,
-//! `value_iteration`, `policy`).
+//! iteration, policies and their evaluation. It imports only `domain`, `ltlf`, `dfa`,
+//! `config`, `metrics` and `progress`, never the symbolic stack, so that the oracle shares
+//! no code with what it checks. Its files mirror the symbolic engine's (`mdp`, `product`,
+//! `precompute`, `value_iteration`, `policy`).
 
 mod mdp;
+pub mod policy;
+pub mod precompute;
+mod product;
+mod solve;
+mod sparse;
+mod table;
+pub mod value_iteration;
 
 pub use mdp::{explore, ExplicitMdp};
+pub use product::{build_product, letters, Product};
+pub use solve::{solve, ExplicitSolution};
+pub use sparse::Sparse;
 
 /// Why the explicit engine stopped.
 #[derive(Debug, Clone, thiserror::Error, PartialEq)]

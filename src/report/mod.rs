@@ -6,6 +6,7 @@
 
 mod dfa;
 mod progress_bar;
+mod synth;
 
 use std::io::Write;
 use std::path::Path;
@@ -18,6 +19,7 @@ use crate::Error;
 
 pub use dfa::{dfa_dot, dfa_json, dfa_text, DfaJson};
 pub use progress_bar::StderrProgress;
+pub use synth::{peak_rss_bytes, synth_text, DdSizes, SynthReport};
 
 /// The figures of `probsynth explore`.
 #[derive(Clone, Debug, Serialize)]
@@ -94,4 +96,21 @@ pub fn fmt_prob(p: f64) -> String {
     let t = format!("{p:.6}");
     let t = t.trim_end_matches('0').trim_end_matches('.');
     if t.is_empty() { "0".into() } else { t.to_string() }
+}
+
+/// The text of a simulation outcome.
+pub fn simulation_text(o: &crate::simulate::SimulationOutcome, pmax: Option<f64>) -> String {
+    let mut s = format!(
+        "{} runs (seed {}): {} successes, rate {:.4}, 95% interval [{:.4}, {:.4}]",
+        o.runs, o.seed, o.successes, o.rate, o.ci_low, o.ci_high
+    );
+    if let Some(p) = pmax {
+        let inside = o.ci_low <= p && p <= o.ci_high;
+        s.push_str(&format!("; Pmax {p:.4} is {}inside", if inside { "" } else { "NOT " }));
+    }
+    if o.unfinished > 0 {
+        s.push_str(&format!("; {} runs hit the step bound", o.unfinished));
+    }
+    s.push_str(&format!("; mean steps of a success {:.1}\n", o.mean_steps_success));
+    s
 }

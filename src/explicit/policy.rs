@@ -1,0 +1,137 @@
+//! Policies: extraction of an optimal memoryless policy that achieves the value, and its
+//! evaluation on the induced Markov chain (the certificate check).
+
+use super::{ExplicitError, Sparse};
+
+/// A memoryless deterministic policy on a product: the chosen choice of every state
+/// (`None` for targets, which are absorbing).
+pub type Choices = Vec<Option<u32>>;
+
+/// An optimal policy that makes progress. Value-1 states follow their `prob1e` attractor
+/// choice; other states with positive value pick, among the choices whose value is within
+/// `tol` of the best, one through which a target is reached (breadth-first from the
+/// targets over such choices), so that ties cannot trap the robot in a loop; `prob0`
+/// states take their first choice.
+pub fn extract(m: &Sparse, target: &[bool], prob0: &[bool], prob1: &[bool], attractor: &[Option<u32>], values: &[f64], tol: f64) -> Choices {
+    let n = m.num_states();
+    let mut choice: Choices = vec![None; n];
+    let mut ranked: Vec<bool> = (0..n).map(|s| target[s] || prob1[s]).collect();
+    let best: Vec<f64> = (0..n).map(|s| m.choices(s).map(|c| m.choice_value(c, values)).fold(f64::NEG_INFINITY, f64::max)).collect();
+    let optimal = |c: usize, s: usize| m.choice_value(c, values) >= best[s] - tol;
+    let owner = m.choice_owner();
+    let pred = m.predecessor_choices();
+    let mut queue: std::collections::VecDeque<usize> = std::collections::VecDeque::new();
+    for s in 0..n {
+        if prob1[s] && !target[s] {
+            choice[s] = attractor[s];
+        }
+        if ranked[s] {
+            queue.push_back(s);
+        }
+    }
+    while let Some(t) = queue.pop_front() {
+        for &c in &pred[t] {
+            let s = owner[c as usize] as usize;
+            if !ranked[s] && !prob0[s] && optimal(c as usize, s) {
+                ranked[s] = true;
+                choice[s] = Some(c);
+                queue.push_back(s);
+            }
+        }
+    }
+    for s in 0..n {
+        if choice[s].is_none() && !target[s] && !m.choices(s).is_empty() {
+            // prob0 states (any choice is optimal) and, should rounding leave one, a
+            // positive state without a ranked optimal choice: take the best choice.
+            let c = m.choices(s).max_by(|&a, &b| m.choice_value(a, values).total_cmp(&m.choice_value(b, values)).then(b.cmp(&a)));
+            choice[s] = c.map(|c| c as u32);
+        }
+    }
+    choice
+}
+
+/// The probability of reaching a target under a fixed policy, from every state reachable
+/// from `from` under it.
+#[derive(Clone, Debug)]
+pub struct PolicyValue {
+    /// Whether each state is reachable from `from` under the policy.
+    pub reachable: Vec<bool>,
+    /// The reachability probability of each reachable state (0 elsewhere).
+    pub values: Vec<f64>,
+    /// Gauss-Seidel sweeps used.
+    pub iterations: u64,
+}
+
+/// Evaluates `policy` on the Markov chain it induces: graph analysis for the states that
+/// cannot reach a target, then Gauss-Seidel to an absolute change below `1e-14`.
+///
+/// # Errors
+/// [`ExplicitError::Limit`] when `max_iterations` sweeps do not reach that precision.
+pub fn evaluate(m: &Sparse, target: &[bool], policy: &Choices, from: usize, max_iterations: u64) -> Result<PolicyValue, ExplicitError> {
+    let n = m.num_states();
+    let mut reachable = vec![false; n];
+    let mut stack = vec![from];
+    reachable[from] = true;
+    let mut order = Vec::new();
+    while let Some(s) = stack.pop() {
+        order.push(s);
+        if let Some(c) = policy[s] {
+            for (t, _) in m.entries(c as usize) {
+                if !reachable[t] {
+                    reachable[t] = true;
+                    stack.push(t);
+                }
+            }
+        }
+    }
+    // Backward reachability of the targets inside the chain.
+    let mut pred: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for &s in &order {
+        if let Some(c) = policy[s] {
+            for (t, _) in m.entries(c as usize) {
+                pred[t].push(s as u32);
+            }
+        }
+    }
+    let mut can = vec![false; n];
+    let mut st: Vec<usize> = order.iter().copied().filter(|&s| target[s]).collect();
+    for &s in &st {
+        can[s] = true;
+    }
+    while let Some(t) = st.pop() {
+        for &s in &pred[t] {
+            if !can[s as usize] {
+                can[s as usize] = true;
+                st.push(s as usize);
+            }
+        }
+    }
+    let mut x: Vec<f64> = (0..n).map(|s| if target[s] { 1.0 } else { 0.0 }).collect();
+    let maybe: Vec<usize> = order.iter().copied().filter(|&s| can[s] && !target[s]).collect();
+    let mut iterations = 0;
+    loop {
+        let mut residual: f64 = 0.0;
+        for &s in &maybe {
+            let v = policy[s].map(|c| m.choice_value(c as usize, &x)).unwrap_or(0.0);
+            residual = residual.max((v - x[s]).abs());
+            x[s] = v;
+        }
+        iterations += 1;
+        if residual < 1e-14 || maybe.is_empty() {
+            break;
+        }
+        if iterations >= max_iterations {
+            return Err(ExplicitError::Limit {
+                limit: "--max-iterations",
+                phase: "policy evaluation",
+                detail: format!("residual {residual:.3e} after {iterations} sweeps"),
+            });
+        }
+    }
+    for s in 0..n {
+        if !reachable[s] {
+            x[s] = 0.0;
+        }
+    }
+    Ok(PolicyValue { reachable, values: x, iterations })
+}

@@ -1,0 +1,92 @@
+//! The explicit synthesis pipeline: explore, product, precompute, value iteration, policy.
+
+use super::policy::{self, Choices};
+use super::value_iteration::{bounded, value_iteration};
+use super::{build_product, explore, letters, precompute, ExplicitError, ExplicitMdp, Product};
+use crate::config::{Limits, SolveConfig};
+use crate::dfa::Dfa;
+use crate::domain::{Domain, DomainAtom};
+use crate::metrics::{PhaseTimes, Stopwatch};
+use crate::progress::Progress;
+
+/// Everything the explicit engine computed for a scenario.
+#[derive(Clone, Debug)]
+pub struct ExplicitSolution {
+    /// The explored MDP.
+    pub mdp: ExplicitMdp,
+    /// The label of each MDP state as a DFA letter.
+    pub letters: Vec<u64>,
+    /// The product with the DFA; state 0 is initial.
+    pub product: Product,
+    /// Product states with `Pmax = 0`.
+    pub prob0: Vec<bool>,
+    /// Product states with `Pmax = 1` (for `--horizon`, only the targets).
+    pub prob1: Vec<bool>,
+    /// The value of every product state (for `--horizon K`, the K-step value).
+    pub values: Vec<f64>,
+    /// Value-iteration iterations (or K).
+    pub iterations: u64,
+    /// Largest change in the last iteration.
+    pub residual: f64,
+    /// An optimal policy (unbounded objective only).
+    pub policy: Option<Choices>,
+    /// Time per phase (`parse`, `dfa` and `total` are left to the caller).
+    pub times: PhaseTimes,
+}
+
+impl ExplicitSolution {
+    /// `Pmax` from the initial product state.
+    pub fn pmax(&self) -> f64 {
+        self.values[0]
+    }
+}
+
+/// Runs the explicit engine on a domain and a task DFA (`atoms` resolves the DFA's atoms).
+///
+/// # Errors
+/// [`ExplicitError::Limit`] when a limit of `limits` or `cfg` ends the run.
+pub fn solve(
+    domain: &Domain,
+    atoms: &[DomainAtom],
+    dfa: &Dfa,
+    cfg: &SolveConfig,
+    limits: &Limits,
+    progress: &dyn Progress,
+) -> Result<ExplicitSolution, ExplicitError> {
+    let mut clock = Stopwatch::start();
+    let mut times = PhaseTimes::default();
+    let mdp = explore(domain, limits, progress)?;
+    let letters = letters(domain, &mdp, atoms);
+    times.build = clock.lap();
+    let product = build_product(&mdp, &letters, dfa, limits, progress)?;
+    times.product = clock.lap();
+    let m = &product.matrix;
+    let prob0 = precompute::prob0a(m, &product.target);
+    let (prob1, attractor) = match cfg.horizon {
+        None => precompute::prob1e(m, &product.target),
+        Some(_) => (product.target.clone(), vec![None; product.num_states()]),
+    };
+    times.precompute = clock.lap();
+    let vi = match cfg.horizon {
+        None => value_iteration(m, &prob0, &prob1, cfg, limits, progress)?,
+        Some(k) => bounded(m, &product.target, &prob0, k, limits, progress)?,
+    };
+    times.solve = clock.lap();
+    let policy = match cfg.horizon {
+        None => Some(policy::extract(m, &product.target, &prob0, &prob1, &attractor, &vi.values, cfg.epsilon.max(1e-12))),
+        Some(_) => None,
+    };
+    times.policy = clock.lap();
+    Ok(ExplicitSolution {
+        mdp,
+        letters,
+        product,
+        prob0,
+        prob1,
+        values: vi.values,
+        iterations: vi.iterations,
+        residual: vi.residual,
+        policy,
+        times,
+    })
+}

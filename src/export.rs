@@ -1,0 +1,378 @@
+//! # PRISM export
+//!
+//! Writes a scenario as a PRISM MDP (`.nm`) with the task's DFA as a module and a label
+//! `"accept"`, plus a properties file `Pmax=? [ F "accept" ]`, so that PRISM or Storm can
+//! check probsynth's numbers. Three encodings, as in the paper:
+//! - `integer`: the reachable states enumerated breadth-first, one command per
+//!   state-action pair (the paper's generator);
+//! - `object`: one variable per object holding its location, guarded commands per action
+//!   schema, with the human's state-dependent split of Eq. 1 written as formulas;
+//! - `location`: one variable per location (gripper and named) holding its occupant.
+//!
+//! The DFA module reads the label of the *current* state and moves in lockstep with every
+//! robot action, so after `k` steps it holds `delta*(q0, L(s_0) ... L(s_{k-1}))`; the label
+//! `"accept"` holds where one more step on `L(s_k)` would accept. This is the product of
+//! SPEC 5 shifted by one letter, with the same reachability probability. The schema
+//! encodings split each step of Eq. 1 into three PRISM steps (the robot commits, the human
+//! interrupts or not, the action takes effect), so PRISM's and Storm's state counts are
+//! larger than probsynth's while Pmax is the same. Generation is pure; writing the files
+//! is the command line's job.
+
+use std::fmt::Write;
+
+use crate::dd::Cube;
+use crate::dfa::Dfa;
+use crate::domain::{Domain, DomainAtom, LocId, ObjId, OnFailure, RobotAction, ELSE, GRIPPER};
+use crate::explicit::ExplicitMdp;
+use crate::scenario::Scenario;
+
+/// The encodings PRISM export supports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum PrismEncoding {
+    /// Enumerated states, one command per state-action pair.
+    Integer,
+    /// One variable per object.
+    Object,
+    /// One variable per location.
+    Location,
+}
+
+/// The model and properties text.
+pub struct PrismFiles {
+    /// The `.nm` model.
+    pub model: String,
+    /// The `.props` properties.
+    pub properties: String,
+}
+
+/// A PRISM number literal for a probability or weight.
+fn num(x: f64) -> String {
+    let s = format!("{x:?}");
+    if s.contains('e') { format!("{x:.17}") } else { s }
+}
+
+fn action_label(d: &Domain, a: RobotAction) -> String {
+    let id = d.action_id(a);
+    match a {
+        RobotAction::Pick(o) => format!("a{id}_pick_{}", d.objects[o as usize].name),
+        RobotAction::Place(o, l) => format!("a{id}_place_{}_{}", d.objects[o as usize].name, d.locations[l as usize].name),
+        RobotAction::Wait => format!("a{id}_wait"),
+    }
+}
+
+/// A disjunction, with constant parts folded away (Storm re-evaluates every formula at
+/// every state, so padding costs build time).
+fn or_all(parts: Vec<String>) -> String {
+    if parts.iter().any(|p| p == "true") {
+        return "true".into();
+    }
+    let parts: Vec<String> = parts.into_iter().filter(|p| p != "false").collect();
+    match parts.len() {
+        0 => "false".into(),
+        1 => parts.into_iter().next().unwrap_or_default(),
+        _ => format!("({})", parts.join(" | ")),
+    }
+}
+
+/// A conjunction, with constant parts folded away.
+fn and_all(parts: Vec<String>) -> String {
+    if parts.iter().any(|p| p == "false") {
+        return "false".into();
+    }
+    let parts: Vec<String> = parts.into_iter().filter(|p| p != "true").collect();
+    match parts.len() {
+        0 => "true".into(),
+        1 => parts.into_iter().next().unwrap_or_default(),
+        _ => format!("({})", parts.join(" & ")),
+    }
+}
+
+/// The guard of a DFA edge over the atom formulas `ap_j`.
+fn guard_expr(cubes: &[Cube], n_atoms: usize) -> String {
+    or_all(
+        cubes
+            .iter()
+            .map(|c| {
+                and_all((0..n_atoms).filter_map(|j| {
+                    if c.pos >> j & 1 == 1 { Some(format!("ap_{j}")) } else if c.neg >> j & 1 == 1 { Some(format!("!ap_{j}")) } else { None }
+                }).collect())
+            })
+            .collect(),
+    )
+}
+
+/// The DFA module, the atom formulas and the accept label.
+fn dfa_part(out: &mut String, dfa: &Dfa, atom_exprs: &[String], labels: &[String], decision: &str) {
+    let n = dfa.atoms.len();
+    for (j, (a, e)) in dfa.atoms.iter().zip(atom_exprs).enumerate() {
+        let _ = writeln!(out, "// ap_{j} is {a}\nformula ap_{j} = {e};");
+    }
+    let _ = writeln!(out, "\nmodule dfa\n  q : [0..{}] init {};", dfa.num_states().max(2) - 1, dfa.initial);
+    for l in labels {
+        for (q, es) in dfa.edges.iter().enumerate() {
+            for e in es {
+                let _ = writeln!(out, "  [{l}] q={q} & {} -> (q'={});", guard_expr(&e.guard.short_cubes(), n), e.target);
+            }
+        }
+    }
+    let _ = writeln!(out, "endmodule\n");
+    let acc: Vec<String> = (0..dfa.num_states())
+        .filter_map(|q| {
+            let cubes: Vec<Cube> = dfa.edges[q].iter().filter(|e| dfa.accepting[e.target]).flat_map(|e| e.guard.short_cubes()).collect();
+            if cubes.is_empty() { None } else { Some(format!("(q={q} & {})", guard_expr(&cubes, n))) }
+        })
+        .collect();
+    let _ = writeln!(out, "label \"accept\" = {};", and_all(vec![decision.to_string(), or_all(acc)]));
+}
+
+/// PRISM files of a scenario under an encoding. `mdp` (the explored MDP) is needed for the
+/// integer encoding only.
+pub fn prism(sc: &Scenario, dfa: &Dfa, enc: PrismEncoding, mdp: Option<&ExplicitMdp>) -> Result<PrismFiles, String> {
+    let mut out = String::new();
+    let _ = writeln!(out, "// probsynth export of scenario {} ({:?} encoding)\n// task: {}\nmdp\n", sc.name, enc, sc.task.formula);
+    let d = &sc.domain;
+    let labels: Vec<String> = (0..d.num_action_ids()).map(|i| action_label(d, d.action_of(i))).collect();
+    let atom_exprs = match enc {
+        PrismEncoding::Integer => {
+            let m = mdp.ok_or("the integer encoding needs the explored MDP")?;
+            integer(&mut out, d, m, &sc.task.resolved)
+        }
+        PrismEncoding::Object | PrismEncoding::Location => schema(&mut out, d, enc, &sc.task.resolved),
+    };
+    // The schema encodings take three steps per MDP step; only phase 0 is a decision state.
+    let decision = if enc == PrismEncoding::Integer { "true" } else { "phase=0" };
+    dfa_part(&mut out, dfa, &atom_exprs, &labels, decision);
+    Ok(PrismFiles { model: out, properties: "Pmax=? [ F \"accept\" ]\n".into() })
+}
+
+/// `s=3 | (s>=5 & s<=9) | ...` for a sorted list of state numbers.
+fn ranges(states: &[usize]) -> String {
+    let mut parts = Vec::new();
+    let mut i = 0;
+    while i < states.len() {
+        let mut j = i;
+        while j + 1 < states.len() && states[j + 1] == states[j] + 1 {
+            j += 1;
+        }
+        parts.push(if i == j { format!("s={}", states[i]) } else { format!("(s>={} & s<={})", states[i], states[j]) });
+        i = j + 1;
+    }
+    or_all(parts)
+}
+
+fn integer(out: &mut String, d: &Domain, m: &ExplicitMdp, atoms: &[DomainAtom]) -> Vec<String> {
+    let _ = writeln!(out, "module world\n  s : [0..{}] init 0;", m.num_states().max(2) - 1);
+    for s in 0..m.num_states() {
+        let _ = writeln!(out, "  // {s}: {}", d.show_state(&m.states[s]));
+        for c in m.choices(s) {
+            let ups: Vec<String> = m.transitions(c).map(|(t, p)| format!("{}:(s'={t})", num(p))).collect();
+            let _ = writeln!(out, "  [{}] s={s} -> {};", action_label(d, m.choice_action[c]), ups.join(" + "));
+        }
+    }
+    let _ = writeln!(out, "endmodule\n");
+    atoms
+        .iter()
+        .map(|a| {
+            let states: Vec<usize> = (0..m.num_states()).filter(|&s| a.holds(&m.states[s], &d.counts(&m.states[s]))).collect();
+            ranges(&states)
+        })
+        .collect()
+}
+
+/// Expressions over the variables of the object or location encoding.
+struct Vars<'a> {
+    d: &'a Domain,
+    enc: PrismEncoding,
+}
+
+impl Vars<'_> {
+    fn obj(&self, o: ObjId) -> &str {
+        &self.d.objects[o as usize].name
+    }
+    fn loc(&self, l: LocId) -> &str {
+        &self.d.locations[l as usize].name
+    }
+    /// Object `o` is at `l`.
+    fn at(&self, o: ObjId, l: LocId) -> String {
+        match self.enc {
+            PrismEncoding::Object => format!("o_{}={l}", self.obj(o)),
+            _ if l == ELSE => format!("in_else_{}", self.obj(o)),
+            _ => format!("l_{}={}", self.loc(l), o + 1),
+        }
+    }
+    /// Location `l` holds some object.
+    fn occ(&self, l: LocId) -> String {
+        format!("occ_{}", self.loc(l))
+    }
+    /// The human reaches `l` from where it stands.
+    fn reach(&self, l: LocId) -> String {
+        let h = &self.d.human;
+        if h.positions.is_empty() {
+            return if l == GRIPPER { "false".into() } else { "true".into() };
+        }
+        or_all((0..h.positions.len()).filter(|&p| h.positions[p].reach[l as usize]).map(|p| format!("human={p}")).collect())
+    }
+    /// Nothing rests on `l` (so an object can be taken from it).
+    fn free(&self, l: LocId) -> String {
+        if l == ELSE {
+            return "true".into();
+        }
+        and_all(self.d.locations[l as usize].below_of.iter().map(|&a| format!("!{}", self.occ(a))).collect())
+    }
+    /// An object can be put at named `l` once `o` (if given) is taken away.
+    fn put_ok(&self, l: LocId, without: Option<ObjId>) -> String {
+        if l == ELSE {
+            return "true".into();
+        }
+        let mut parts = vec![format!("!{}", self.occ(l))];
+        for &r in &self.d.locations[l as usize].rests_on {
+            parts.push(match without {
+                Some(o) => format!("({} & !({}))", self.occ(r), self.at(o, r)),
+                None => self.occ(r),
+            });
+            // (For a named `r`, capacity 1: it stays occupied once `o` leaves only if `o`
+            // is not the one there.)
+        }
+        and_all(parts)
+    }
+    /// Update moving object `o` to `to` from wherever it is.
+    fn move_to(&self, o: ObjId, to: LocId) -> String {
+        match self.enc {
+            PrismEncoding::Object => format!("(o_{}'={to})", self.obj(o)),
+            _ => {
+                let mut parts: Vec<String> = Vec::new();
+                for l in (0..self.d.num_locations() as LocId).filter(|&l| l != ELSE) {
+                    if l == to {
+                        parts.push(format!("(l_{}'={})", self.loc(l), o + 1));
+                    } else {
+                        parts.push(format!("(l_{0}'=(l_{0}={1} ? 0 : l_{0}))", self.loc(l), o + 1));
+                    }
+                }
+                parts.join(" & ")
+            }
+        }
+    }
+}
+
+fn schema(out: &mut String, d: &Domain, enc: PrismEncoding, atoms: &[DomainAtom]) -> Vec<String> {
+    let v = Vars { d, enc };
+    let nl = d.num_locations() as LocId;
+    let no = d.num_objects() as ObjId;
+    let h = &d.human;
+    // Variables.
+    let _ = writeln!(out, "module world");
+    match enc {
+        PrismEncoding::Object => {
+            for o in 0..no {
+                let _ = writeln!(out, "  o_{} : [0..{}] init {};", v.obj(o), nl - 1, d.initial.loc(o));
+            }
+        }
+        _ => {
+            for l in (0..nl).filter(|&l| l != ELSE) {
+                let init = (0..no).find(|&o| d.initial.loc(o) == l).map(|o| o + 1).unwrap_or(0);
+                let _ = writeln!(out, "  l_{} : [0..{}] init {init};", v.loc(l), no.max(1));
+            }
+        }
+    }
+    if !h.positions.is_empty() {
+        let _ = writeln!(out, "  human : [0..{}] init 0;", h.positions.len().max(2) - 1);
+    }
+    // Human moves: (update, legality, weight expression).
+    let mut moves: Vec<(String, String, String)> = Vec::new();
+    for o in 0..no {
+        let from_w: Vec<(LocId, f64)> = (1..nl).filter(|&l| h.w_from[l as usize] != 1.0).map(|l| (l, h.w_from[l as usize])).collect();
+        let wf = from_w.iter().rev().fold("1".to_string(), |acc, (l, w)| format!("({} ? {} : {acc})", v.at(o, *l), num(*w)));
+        for t in ELSE..nl {
+            let source = or_all((ELSE..nl).filter(|&f| f != t).map(|f| and_all(vec![v.at(o, f), v.reach(f), v.free(f)])).collect());
+            let legal = and_all(vec![source, v.reach(t), v.put_ok(t, Some(o))]);
+            let w = format!("{}*{wf}*{}", num(h.w_object[o as usize]), num(h.w_to[t as usize]));
+            moves.push((v.move_to(o, t), legal, w));
+        }
+    }
+    for p in 0..h.positions.len() {
+        moves.push((format!("(human'={p})"), format!("human!={p}"), num(h.w_step[p])));
+    }
+    // Robot actions: (action, guard, success update, failure update or None).
+    let mut acts: Vec<(RobotAction, String, String, Option<String>)> = Vec::new();
+    let empty_gripper = format!("!{}", v.occ(GRIPPER));
+    for o in 0..no {
+        let src = or_all((ELSE..nl).map(|f| and_all(vec![v.at(o, f), v.free(f)])).collect());
+        acts.push((RobotAction::Pick(o), and_all(vec![empty_gripper.clone(), src]), v.move_to(o, GRIPPER), Some("true".into())));
+        for l in ELSE..nl {
+            let fail = match d.robot.on_failure {
+                OnFailure::Stay => "true".to_string(),
+                OnFailure::Drop => v.move_to(o, ELSE),
+            };
+            acts.push((RobotAction::Place(o, l), and_all(vec![v.at(o, GRIPPER), v.put_ok(l, None)]), v.move_to(o, l), Some(fail)));
+        }
+    }
+    if d.robot.wait || no == 0 {
+        acts.push((RobotAction::Wait, "true".into(), "true".into(), None));
+    }
+    // Three phases per step of Eq. 1, so that the human's normalising sum `hw` appears in
+    // one command instead of in every robot command (PRISM formulas are inlined, and
+    // Storm's parse and build time grew with the product of the two): phase 0 the robot
+    // commits to an action (the DFA steps on this label, reading the unchanged state's
+    // label), phase 1 the human interrupts or lets the action through, phase 2 the
+    // action takes effect.
+    let noop = num(h.noop);
+    let rest = num(1.0 - h.noop);
+    let _ = writeln!(out, "  phase : [0..2] init 0;\n  act : [0..{}] init 0;", acts.len().max(2) - 1);
+    for (k, (a, guard, _, _)) in acts.iter().enumerate() {
+        let _ = writeln!(out, "  [{}] phase=0 & {guard} -> (phase'=1) & (act'={k});", action_label(d, *a));
+    }
+    let mut ups = vec!["pnoop:(phase'=2)".to_string()];
+    if h.noop < 1.0 {
+        for (k, (u, _, _)) in moves.iter().enumerate() {
+            ups.push(format!("(legal_{k} ? {rest}*w_{k}/(hw>0 ? hw : 1) : 0):{u} & (phase'=0) & (act'=0)"));
+        }
+    }
+    let _ = writeln!(out, "  [] phase=1 -> {};", ups.join(" + "));
+    for (k, (a, _, succ, fail)) in acts.iter().enumerate() {
+        let ps = match a {
+            RobotAction::Pick(o) | RobotAction::Place(o, _) => d.objects[*o as usize].success,
+            RobotAction::Wait => 1.0,
+        };
+        let with_phase = |u: &str| if u == "true" { "(phase'=0) & (act'=0)".to_string() } else { format!("{u} & (phase'=0) & (act'=0)") };
+        let mut ups = vec![format!("{}:{}", num(ps), with_phase(succ))];
+        if let Some(f) = fail {
+            if ps < 1.0 {
+                ups.push(format!("{}:{}", num(1.0 - ps), with_phase(f)));
+            }
+        }
+        let _ = writeln!(out, "  [] phase=2 & act={k} -> {};", ups.join(" + "));
+    }
+    let _ = writeln!(out, "endmodule\n");
+    // Formulas used above.
+    for l in (0..nl).filter(|&l| l != ELSE) {
+        let e = match enc {
+            PrismEncoding::Object => or_all((0..no).map(|o| v.at(o, l)).collect()),
+            _ => format!("l_{}!=0", v.loc(l)),
+        };
+        let _ = writeln!(out, "formula {} = {e};", v.occ(l));
+    }
+    if enc == PrismEncoding::Location {
+        for o in 0..no {
+            let e = and_all((0..nl).filter(|&l| l != ELSE).map(|l| format!("l_{}!={}", v.loc(l), o + 1)).collect());
+            let _ = writeln!(out, "formula in_else_{} = {e};", v.obj(o));
+        }
+    }
+    let _ = writeln!(out, "formula {} = {};", v.occ(ELSE), or_all((0..no).map(|o| v.at(o, ELSE)).collect()));
+    for (k, (_, legal, w)) in moves.iter().enumerate() {
+        let _ = writeln!(out, "formula legal_{k} = {legal};\nformula w_{k} = {w};");
+    }
+    let hw: Vec<String> = (0..moves.len()).map(|k| format!("(legal_{k} ? w_{k} : 0)")).collect();
+    let _ = writeln!(out, "formula hw = {};", if hw.is_empty() { "0".into() } else { hw.join(" + ") });
+    let _ = writeln!(out, "formula pnoop = (hw>0 ? {noop} : 1);\n");
+    atoms
+        .iter()
+        .map(|a| match *a {
+            DomainAtom::At(o, l) => v.at(o, l),
+            DomainAtom::Occupied(l) => v.occ(l),
+            DomainAtom::Empty(l) => format!("!{}", v.occ(l)),
+            DomainAtom::Holding(o) => v.at(o, GRIPPER),
+            DomainAtom::HumanAt(p) => format!("human={p}"),
+            DomainAtom::Const(b) => b.to_string(),
+        })
+        .collect()
+}

@@ -1,0 +1,110 @@
+//! # Policies as tables
+//!
+//! The engine-neutral form of a synthesized policy, as written to a policy file: one entry
+//! per product state (domain state, DFA state) with the robot's action and the value.
+//! Both engines produce it; `simulate` and `policy` read it. The robot loop of the paper
+//! (observe the scene, identify the state, look up the action) is [`PolicyTable::lookup`]
+//! after [`PolicyTable::dfa_after`].
+
+use std::collections::HashMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::dfa::Dfa;
+use crate::domain::{Domain, DomainAtom, RobotAction, State};
+
+/// One product state of a policy.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PolicyEntry {
+    /// The domain state in the `--state` syntax (`red=left,yellow=right,blue=else`).
+    pub state: String,
+    /// The DFA state after reading this state's label.
+    pub dfa: usize,
+    /// The robot's action (`pick(blue)`), absent at targets (the task is done there).
+    pub action: Option<String>,
+    /// `Pmax` from this product state.
+    pub value: f64,
+    /// Whether the task is satisfied here.
+    pub target: bool,
+}
+
+/// A policy file: the scenario it belongs to and its entries, the initial state first.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PolicyTable {
+    /// Scenario name.
+    pub scenario: String,
+    /// Engine that computed it.
+    pub engine: String,
+    /// `Pmax` from the initial state.
+    pub pmax: f64,
+    /// The DFA's atoms, in letter-bit order.
+    pub atoms: Vec<String>,
+    /// The entries; the first is the initial product state.
+    pub entries: Vec<PolicyEntry>,
+    #[serde(skip)]
+    index: HashMap<(String, usize), usize>,
+}
+
+impl PolicyTable {
+    /// A table from its entries.
+    pub fn new(scenario: &str, engine: &str, pmax: f64, atoms: Vec<String>, entries: Vec<PolicyEntry>) -> Self {
+        let mut t = PolicyTable { scenario: scenario.into(), engine: engine.into(), pmax, atoms, entries, index: HashMap::new() };
+        t.reindex();
+        t
+    }
+
+    fn reindex(&mut self) {
+        self.index = self.entries.iter().enumerate().map(|(i, e)| ((e.state.clone(), e.dfa), i)).collect();
+    }
+
+    /// Reads a policy file's JSON text.
+    ///
+    /// # Errors
+    /// A sentence saying what is malformed.
+    pub fn from_json(text: &str) -> Result<Self, String> {
+        let mut t: PolicyTable = serde_json::from_str(text).map_err(|e| format!("not a probsynth policy file: {e}"))?;
+        if t.entries.is_empty() {
+            return Err("the policy file has no entries".into());
+        }
+        t.reindex();
+        Ok(t)
+    }
+
+    /// The entry of a domain state and DFA state.
+    pub fn lookup(&self, domain: &Domain, s: &State, q: usize) -> Option<&PolicyEntry> {
+        self.index.get(&(domain.state_assignment(s), q)).map(|&i| &self.entries[i])
+    }
+
+    /// The robot action of an entry, resolved against the domain.
+    pub fn action(&self, domain: &Domain, e: &PolicyEntry) -> Option<RobotAction> {
+        e.action.as_deref().and_then(|a| domain.parse_action(a))
+    }
+
+    /// Checks that the table belongs to this scenario's task.
+    ///
+    /// # Errors
+    /// A sentence naming the mismatch.
+    pub fn check_matches(&self, domain: &Domain, dfa: &Dfa) -> Result<(), String> {
+        if self.atoms != dfa.atom_names() {
+            return Err(format!("the policy file was made for a task over atoms {:?}, this task has {:?}", self.atoms, dfa.atom_names()));
+        }
+        for e in &self.entries {
+            domain.parse_state(&e.state).map_err(|m| format!("policy entry `{}`: {m}", e.state))?;
+            if e.dfa >= dfa.num_states() {
+                return Err(format!("policy entry `{}` names DFA state {} but the DFA has {}", e.state, e.dfa, dfa.num_states()));
+            }
+            if let Some(a) = &e.action {
+                if domain.parse_action(a).is_none() {
+                    return Err(format!("policy entry `{}` has unknown action `{a}`", e.state));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The DFA state after reading the labels of `trace` (non-empty) from the initial state:
+/// the product's DFA component at the trace's last state.
+pub fn dfa_after(domain: &Domain, dfa: &Dfa, atoms: &[DomainAtom], trace: &[State]) -> usize {
+    trace.iter().fold(dfa.initial, |q, s| dfa.step(q, domain.label_bits(s, atoms)))
+}

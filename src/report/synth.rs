@@ -1,0 +1,99 @@
+//! The report of `probsynth synth` (SPEC 8).
+
+use serde::Serialize;
+
+use crate::metrics::PhaseTimes;
+
+/// Node counts of the symbolic engine's decision diagrams.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct DdSizes {
+    /// Nodes of the transition ADD (of the product, as solved).
+    pub transition: u64,
+    /// Nodes of the BDD of reachable MDP states.
+    pub reachable: u64,
+    /// Largest number of live nodes seen in the managers.
+    pub peak_live: u64,
+}
+
+/// `synth --json`: one object with the SPEC 8 field names.
+#[derive(Clone, Debug, Serialize)]
+pub struct SynthReport {
+    /// Scenario name.
+    pub scenario: String,
+    /// `symbolic` or `explicit`.
+    pub engine: String,
+    /// The encoding (`explicit` for the explicit engine, which enumerates states).
+    pub encoding: String,
+    /// The ordering file or description used (`null` for the explicit engine).
+    pub ordering: Option<String>,
+    /// The maximal probability of satisfying the task from the initial state (for
+    /// `--horizon K`, within K steps).
+    pub pmax: f64,
+    /// `--horizon`, if given.
+    pub horizon: Option<u64>,
+    /// States of the minimal DFA.
+    pub dfa_states: u64,
+    /// MDP states reachable from the initial state under any actions.
+    pub mdp_states: u128,
+    /// Product states reachable from the initial product state (targets absorbing).
+    pub product_states: u128,
+    /// Value-iteration iterations.
+    pub iterations: u64,
+    /// Largest change in the last iteration.
+    pub residual: f64,
+    /// Decision-diagram sizes (symbolic engine only).
+    pub dd: Option<DdSizes>,
+    /// Seconds per phase.
+    pub times_s: PhaseTimes,
+    /// Peak resident memory of the process, from the OS.
+    pub peak_rss_bytes: u64,
+    /// The probability the extracted policy achieves, evaluated on its own Markov chain.
+    pub policy_value: Option<f64>,
+    /// The first action of the policy at the initial state.
+    pub initial_action: Option<String>,
+}
+
+/// The report for people.
+pub fn synth_text(r: &SynthReport) -> String {
+    let mut s = format!("scenario {} ({} engine, encoding {}", r.scenario, r.engine, r.encoding);
+    if let Some(o) = &r.ordering {
+        s.push_str(&format!(", ordering {o}"));
+    }
+    s.push_str(")\n");
+    match r.horizon {
+        Some(k) => s.push_str(&format!("Pmax within {k} steps = {:.9}\n", r.pmax)),
+        None => s.push_str(&format!("Pmax = {:.9}\n", r.pmax)),
+    }
+    if let Some(a) = &r.initial_action {
+        s.push_str(&format!("first action: {a}\n"));
+    }
+    if let Some(v) = r.policy_value {
+        s.push_str(&format!("policy achieves {v:.9}\n"));
+    }
+    s.push_str(&format!(
+        "states: {} MDP, {} product, {} DFA; {} iterations (residual {:.2e})\n",
+        r.mdp_states, r.product_states, r.dfa_states, r.iterations, r.residual
+    ));
+    if let Some(d) = &r.dd {
+        s.push_str(&format!("nodes: transition {}, reachable {}, peak live {}\n", d.transition, d.reachable, d.peak_live));
+    }
+    let t = &r.times_s;
+    s.push_str(&format!(
+        "time: total {:.3} s (parse {:.3}, dfa {:.3}, build {:.3}, reach {:.3}, product {:.3}, precompute {:.3}, solve {:.3}, policy {:.3}); peak RSS {:.1} MB\n",
+        t.total, t.parse, t.dfa, t.build, t.reach, t.product, t.precompute, t.solve, t.policy, r.peak_rss_bytes as f64 / 1e6
+    ));
+    s
+}
+
+/// Peak resident set size of this process (`VmHWM` on Linux), 0 where unavailable.
+pub fn peak_rss_bytes() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1).and_then(|kb| kb.parse::<u64>().ok()))
+        })
+        .map(|kb| kb * 1024)
+        .unwrap_or(0)
+}

@@ -1,0 +1,139 @@
+//! # Simulation
+//!
+//! Runs a policy against the human's distribution (Eq. 1) from the initial state and
+//! estimates the probability of success with a Wilson 95 % interval. A run succeeds when
+//! the DFA accepts; it fails when the DFA can no longer accept, when the policy's value is
+//! 0 (no policy can succeed from there), or when it passes the step bound.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::dfa::Dfa;
+use crate::domain::{Domain, DomainAtom};
+use crate::policy::PolicyTable;
+use crate::progress::Progress;
+
+/// What the runs gave.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SimulationOutcome {
+    /// Runs made.
+    pub runs: u64,
+    /// Runs that satisfied the task.
+    pub successes: u64,
+    /// Runs stopped by the step bound (counted as failures).
+    pub unfinished: u64,
+    /// `successes / runs`.
+    pub rate: f64,
+    /// Lower end of the Wilson 95 % interval.
+    pub ci_low: f64,
+    /// Upper end of the Wilson 95 % interval.
+    pub ci_high: f64,
+    /// Mean number of steps of the successful runs.
+    pub mean_steps_success: f64,
+    /// The seed.
+    pub seed: u64,
+}
+
+/// The Wilson score interval for `k` successes in `n` trials at 95 %.
+pub fn wilson(k: u64, n: u64) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let z = 1.959_963_984_540_054_f64;
+    let (n, p) = (n as f64, k as f64 / n as f64);
+    let denom = 1.0 + z * z / n;
+    let center = (p + z * z / (2.0 * n)) / denom;
+    let half = z * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt() / denom;
+    let lo = if k == 0 { 0.0 } else { (center - half).max(0.0) };
+    let hi = if k as f64 == n { 1.0 } else { (center + half).min(1.0) };
+    (lo, hi)
+}
+
+/// Simulates `runs` runs of `table`'s policy with a seeded random generator.
+///
+/// # Errors
+/// A sentence when a run reaches a state the table has no entry for, or an entry without
+/// a valid action.
+pub fn simulate(
+    domain: &Domain,
+    atoms: &[DomainAtom],
+    dfa: &Dfa,
+    table: &PolicyTable,
+    runs: u64,
+    seed: u64,
+    max_steps: u64,
+    progress: &dyn Progress,
+) -> Result<SimulationOutcome, String> {
+    progress.phase("simulate");
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let dead = dfa.dead_states();
+    let (mut successes, mut unfinished, mut steps_ok) = (0u64, 0u64, 0u64);
+    for r in 0..runs {
+        if r % 256 == 0 {
+            progress.tick(r, None);
+        }
+        let mut s = domain.initial.clone();
+        let mut q = dfa.step(dfa.initial, domain.label_bits(&s, atoms));
+        let mut steps = 0u64;
+        loop {
+            if dfa.accepting[q] {
+                successes += 1;
+                steps_ok += steps;
+                break;
+            }
+            if dead[q] {
+                break;
+            }
+            let e = table
+                .lookup(domain, &s, q)
+                .ok_or_else(|| format!("the policy has no entry for {} with DFA state {q}", domain.show_state(&s)))?;
+            if e.value <= 0.0 {
+                break;
+            }
+            if steps >= max_steps {
+                unfinished += 1;
+                break;
+            }
+            let a = table.action(domain, e).ok_or_else(|| format!("the policy entry for {} has no valid action", e.state))?;
+            let dist = domain.transition(&s, a);
+            let u: f64 = rng.gen();
+            let mut acc = 0.0;
+            let mut pick = dist.len() - 1;
+            for (i, (_, p)) in dist.iter().enumerate() {
+                acc += p;
+                if u < acc {
+                    pick = i;
+                    break;
+                }
+            }
+            s = dist[pick].0.clone();
+            q = dfa.step(q, domain.label_bits(&s, atoms));
+            steps += 1;
+        }
+    }
+    progress.finish();
+    let (lo, hi) = wilson(successes, runs);
+    Ok(SimulationOutcome {
+        runs,
+        successes,
+        unfinished,
+        rate: if runs > 0 { successes as f64 / runs as f64 } else { 0.0 },
+        ci_low: lo,
+        ci_high: hi,
+        mean_steps_success: if successes > 0 { steps_ok as f64 / successes as f64 } else { 0.0 },
+        seed,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::wilson;
+
+    #[test]
+    fn wilson_interval_matches_a_worked_example() {
+        // 80 successes in 100 trials: [0.7112, 0.8666] (Wilson 1927, z = 1.96).
+        let (lo, hi) = wilson(80, 100);
+        assert!((lo - 0.7112).abs() < 1e-3 && (hi - 0.8666).abs() < 1e-3, "{lo} {hi}");
+        assert_eq!(wilson(0, 0), (0.0, 1.0));
+    }
+}
