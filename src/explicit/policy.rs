@@ -63,7 +63,8 @@ pub struct PolicyValue {
 }
 
 /// Evaluates `policy` on the Markov chain it induces: graph analysis for the states that
-/// cannot reach a target, then Gauss-Seidel to an absolute change below `1e-14`.
+/// reach a target with probability 0 or 1, then Gauss-Seidel on the rest (swept outwards
+/// from the targets) to an absolute change below `1e-14`.
 ///
 /// # Errors
 /// [`ExplicitError::Limit`] when `max_iterations` sweeps do not reach that precision.
@@ -93,21 +94,39 @@ pub fn evaluate(m: &Sparse, target: &[bool], policy: &Choices, from: usize, max_
             }
         }
     }
+    // `can`: reaches a target; the sweep order is breadth-first backwards from the
+    // targets, which lets Gauss-Seidel carry values outwards in one pass.
     let mut can = vec![false; n];
-    let mut st: Vec<usize> = order.iter().copied().filter(|&s| target[s]).collect();
-    for &s in &st {
+    let mut bfs: std::collections::VecDeque<usize> = order.iter().copied().filter(|&s| target[s]).collect();
+    for &s in &bfs {
         can[s] = true;
     }
-    while let Some(t) = st.pop() {
+    let mut sweep = Vec::new();
+    while let Some(t) = bfs.pop_front() {
         for &s in &pred[t] {
             if !can[s as usize] {
                 can[s as usize] = true;
+                sweep.push(s as usize);
+                bfs.push_back(s as usize);
+            }
+        }
+    }
+    // `one`: cannot reach a state that cannot reach a target, so reaches one surely.
+    let mut bad = vec![false; n];
+    let mut st: Vec<usize> = order.iter().copied().filter(|&s| !can[s]).collect();
+    for &s in &st {
+        bad[s] = true;
+    }
+    while let Some(t) = st.pop() {
+        for &s in &pred[t] {
+            if !bad[s as usize] {
+                bad[s as usize] = true;
                 st.push(s as usize);
             }
         }
     }
-    let mut x: Vec<f64> = (0..n).map(|s| if target[s] { 1.0 } else { 0.0 }).collect();
-    let maybe: Vec<usize> = order.iter().copied().filter(|&s| can[s] && !target[s]).collect();
+    let mut x: Vec<f64> = (0..n).map(|s| if target[s] || (reachable[s] && can[s] && !bad[s]) { 1.0 } else { 0.0 }).collect();
+    let maybe: Vec<usize> = sweep.into_iter().filter(|&s| bad[s]).collect();
     let mut iterations = 0;
     loop {
         let mut residual: f64 = 0.0;
