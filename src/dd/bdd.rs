@@ -4,6 +4,7 @@
 use oxidd::bdd::{BDDFunction, BDDManagerRef};
 use oxidd::{BooleanFunction, BooleanFunctionQuant, Function, FunctionSubst, HasLevel, Manager, ManagerRef, Node};
 
+use super::edges::{view, Memo, View};
 use super::DdError;
 
 /// A BDD manager: owns the unique table, the apply cache and the variable order. Variables
@@ -17,7 +18,7 @@ pub struct BddManager {
 /// A Boolean function in a [`BddManager`]. Equality is equality of functions (the diagram
 /// is canonical), and hashing is constant-time.
 #[derive(Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct Bdd(BDDFunction);
+pub struct Bdd(pub(super) BDDFunction);
 
 impl std::fmt::Debug for Bdd {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -102,6 +103,11 @@ impl BddManager {
     /// Frees dead nodes now; returns how many were freed.
     pub fn gc(&self) -> usize {
         self.mref.with_manager_shared(|m| m.gc())
+    }
+
+    /// Runs `f` with the raw manager handle (for the ADD bridges in this module).
+    pub(super) fn with_raw<T>(&self, f: impl FnOnce(&BDDManagerRef) -> T) -> T {
+        f(&self.mref)
     }
 
     /// The node capacity the manager was created with.
@@ -249,6 +255,96 @@ impl Bdd {
     /// The value under an assignment (variables not given are read as false).
     pub fn eval(&self, assignment: &[(u32, bool)]) -> bool {
         self.0.eval(assignment.iter().copied())
+    }
+
+    fn levels(&self, vars: &[u32]) -> Vec<oxidd::LevelNo> {
+        let mut l: Vec<oxidd::LevelNo> = self.0.with_manager_shared(|m, _| vars.iter().map(|&v| m.var_to_level(v)).collect());
+        l.sort_unstable();
+        l.dedup();
+        l
+    }
+
+    /// The function with each variable `from` renamed to `to` (pairs in `map`), in one
+    /// pass; the renaming must keep the order of the variables the function depends on.
+    ///
+    /// # Errors
+    /// [`DdError::NotMonotone`] when it does not; [`DdError::OutOfMemory`].
+    pub fn relabel(&self, map: &[(u32, u32)]) -> Result<Bdd, DdError> {
+        self.0.with_manager_shared(|m, f| {
+            let lmap: rustc_hash::FxHashMap<oxidd::LevelNo, oxidd::LevelNo> =
+                map.iter().map(|&(a, b)| (m.var_to_level(a), m.var_to_level(b))).collect();
+            let mut memo = Memo::new(m);
+            let e = super::edges::relabel(m, f, &lmap, &mut memo)?;
+            Ok(Bdd(BDDFunction::from_edge(m, e)))
+        })
+    }
+
+    /// The exact number of satisfying assignments of `vars` (saturating at `u128::MAX`).
+    ///
+    /// # Errors
+    /// [`DdError::Support`] when the function depends on a variable outside `vars`.
+    pub fn count(&self, vars: &[u32]) -> Result<u128, DdError> {
+        let levels = self.levels(vars);
+        self.0.with_manager_shared(|m, f| {
+            super::edges::count(m, f, &levels, &|t| *t == oxidd_rules_bdd::simple::BDDTerminal::True)
+        })
+    }
+
+    /// Every satisfying assignment of `vars` (don't-cares expanded), each as the values of
+    /// `vars` in the order given, at most `limit` of them.
+    pub fn assignments(&self, vars: &[u32], limit: usize) -> Vec<Vec<bool>> {
+        self.0.with_manager_shared(|m, f| {
+            let mut by_level: Vec<(oxidd::LevelNo, usize)> = vars.iter().enumerate().map(|(i, &v)| (m.var_to_level(v), i)).collect();
+            by_level.sort_unstable();
+            let mut out = Vec::new();
+            let mut cur = vec![false; vars.len()];
+            fn rec<'id>(
+                m: &<BDDFunction as Function>::Manager<'id>,
+                f: oxidd_core::util::Ref<'_, <<BDDFunction as Function>::Manager<'id> as Manager>::Edge>,
+                lv: &[(oxidd::LevelNo, usize)],
+                k: usize,
+                cur: &mut Vec<bool>,
+                out: &mut Vec<Vec<bool>>,
+                limit: usize,
+            ) {
+                if out.len() >= limit {
+                    return;
+                }
+                match view(m, f) {
+                    View::Terminal(t) => {
+                        if t != oxidd_rules_bdd::simple::BDDTerminal::True {
+                            return;
+                        }
+                        if k == lv.len() {
+                            out.push(cur.clone());
+                            return;
+                        }
+                        for b in [false, true] {
+                            cur[lv[k].1] = b;
+                            rec(m, f, lv, k + 1, cur, out, limit);
+                        }
+                    }
+                    View::Inner { level, then, els } => {
+                        if k == lv.len() {
+                            return; // depends on a variable outside `vars`: not an assignment of them
+                        }
+                        if lv[k].0 < level {
+                            for b in [false, true] {
+                                cur[lv[k].1] = b;
+                                rec(m, f, lv, k + 1, cur, out, limit);
+                            }
+                        } else if lv[k].0 == level {
+                            cur[lv[k].1] = false;
+                            rec(m, els, lv, k + 1, cur, out, limit);
+                            cur[lv[k].1] = true;
+                            rec(m, then, lv, k + 1, cur, out, limit);
+                        }
+                    }
+                }
+            }
+            rec(m, f, &by_level, 0, &mut cur, &mut out, limit);
+            out
+        })
     }
 
     /// A satisfying assignment as (variable, value) pairs along one path, if any.

@@ -10,9 +10,12 @@
 //! Every operation that allocates returns `Result<_, DdError>`: running out of the
 //! manager's node capacity is an error, never an abort.
 
+mod add;
 mod bdd;
+mod edges;
 mod guard;
 
+pub use add::{Add, AddManager};
 pub use bdd::{Bdd, BddManager, Substitution};
 pub use guard::{Cube, Guard};
 
@@ -22,4 +25,10 @@ pub enum DdError {
     /// The manager's node store (or terminal table) is full.
     #[error("the decision-diagram manager ran out of memory (its node capacity is reached)")]
     OutOfMemory,
+    /// A renaming would break the variable order (only monotone renamings are built).
+    #[error("internal: a variable renaming is not monotone on the function's support")]
+    NotMonotone,
+    /// A count over a set of variables met a function depending on others.
+    #[error("internal: counting over a variable set the function does not stay within")]
+    Support,
 }
