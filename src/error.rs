@@ -8,6 +8,7 @@ use crate::dfa::DfaError;
 use crate::explicit::ExplicitError;
 use crate::ltlf::LtlfError;
 use crate::scenario::ScenarioError;
+use crate::symbolic::SymbolicError;
 
 /// Anything that ends a probsynth run early.
 #[derive(Debug, thiserror::Error)]
@@ -21,6 +22,9 @@ pub enum Error {
     /// The task's DFA could not be built.
     #[error("{0}")]
     Dfa(#[from] DfaError),
+    /// The symbolic engine stopped.
+    #[error("{0}")]
+    Symbolic(#[from] SymbolicError),
     /// The explicit engine stopped.
     #[error("{0}")]
     Explicit(#[from] ExplicitError),
@@ -43,6 +47,7 @@ impl Error {
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Explicit(e) if e.is_limit() => 2,
+            Error::Symbolic(e) if e.is_limit() => 2,
             Error::Dfa(DfaError::StateLimit { .. } | DfaError::Dd(_)) => 2,
             _ => 1,
         }

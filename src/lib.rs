@@ -34,6 +34,7 @@ pub mod config;
 pub mod dd;
 pub mod dfa;
 pub mod domain;
+pub mod encoding;
 pub mod error;
 pub mod explicit;
 pub mod export;
@@ -45,5 +46,6 @@ pub mod progress;
 pub mod report;
 pub mod scenario;
 pub mod simulate;
+pub mod symbolic;
 
 pub use error::Error;

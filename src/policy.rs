@@ -41,6 +41,11 @@ pub struct PolicyTable {
     pub atoms: Vec<String>,
     /// The entries; the first is the initial product state.
     pub entries: Vec<PolicyEntry>,
+    /// Whether the table comes from the `occupancy` quotient: its states are canonical
+    /// representatives (objects in order fill the occupied locations in location order)
+    /// and its actions are `pick_from(l)`, `place_at(l)` and `wait`.
+    #[serde(default)]
+    pub quotient: bool,
     #[serde(skip)]
     index: HashMap<(String, usize), usize>,
 }
@@ -48,7 +53,7 @@ pub struct PolicyTable {
 impl PolicyTable {
     /// A table from its entries.
     pub fn new(scenario: &str, engine: &str, pmax: f64, atoms: Vec<String>, entries: Vec<PolicyEntry>) -> Self {
-        let mut t = PolicyTable { scenario: scenario.into(), engine: engine.into(), pmax, atoms, entries, index: HashMap::new() };
+        let mut t = PolicyTable { scenario: scenario.into(), engine: engine.into(), pmax, atoms, entries, quotient: false, index: HashMap::new() };
         t.reindex();
         t
     }
@@ -72,12 +77,26 @@ impl PolicyTable {
 
     /// The entry of a domain state and DFA state.
     pub fn lookup(&self, domain: &Domain, s: &State, q: usize) -> Option<&PolicyEntry> {
-        self.index.get(&(domain.state_assignment(s), q)).map(|&i| &self.entries[i])
+        let key = if self.quotient { domain.canonical(s) } else { s.clone() };
+        self.index.get(&(domain.state_assignment(&key), q)).map(|&i| &self.entries[i])
     }
 
-    /// The robot action of an entry, resolved against the domain.
-    pub fn action(&self, domain: &Domain, e: &PolicyEntry) -> Option<RobotAction> {
-        e.action.as_deref().and_then(|a| domain.parse_action(a))
+    /// The robot action of an entry in the concrete state `s` (for a quotient table, the
+    /// abstract action made concrete: `pick_from(l)` picks the object at `l`, the first one
+    /// for `else`; `place_at(l)` places the held object).
+    pub fn action(&self, domain: &Domain, e: &PolicyEntry, s: &State) -> Option<RobotAction> {
+        let name = e.action.as_deref()?;
+        if let Some(a) = domain.parse_action(name) {
+            return Some(a);
+        }
+        let arg = |p: &str| name.strip_prefix(p).and_then(|r| r.strip_suffix(')')).and_then(|l| domain.location_id(l));
+        if let Some(l) = arg("pick_from(") {
+            return (0..domain.num_objects() as u16).find(|&o| s.loc(o) == l).map(RobotAction::Pick);
+        }
+        if let Some(l) = arg("place_at(") {
+            return s.held().map(|o| RobotAction::Place(o, l));
+        }
+        None
     }
 
     /// Checks that the table belongs to this scenario's task.
@@ -93,9 +112,10 @@ impl PolicyTable {
             if e.dfa >= dfa.num_states() {
                 return Err(format!("policy entry `{}` names DFA state {} but the DFA has {}", e.state, e.dfa, dfa.num_states()));
             }
-            if let Some(a) = &e.action {
-                if domain.parse_action(a).is_none() {
-                    return Err(format!("policy entry `{}` has unknown action `{a}`", e.state));
+            if e.action.is_some() {
+                let s = domain.parse_state(&e.state).map_err(|m| format!("policy entry `{}`: {m}", e.state))?;
+                if self.action(domain, e, &s).is_none() {
+                    return Err(format!("policy entry `{}` has unknown action `{}`", e.state, e.action.as_deref().unwrap_or("")));
                 }
             }
         }

@@ -94,7 +94,7 @@ pub fn simulate(
                 unfinished += 1;
                 break;
             }
-            let a = table.action(domain, e).ok_or_else(|| format!("the policy entry for {} has no valid action", e.state))?;
+            let a = table.action(domain, e, &s).ok_or_else(|| format!("the policy entry for {} has no valid action", e.state))?;
             let dist = domain.transition(&s, a);
             let u: f64 = rng.gen();
             let mut acc = 0.0;

@@ -162,7 +162,7 @@ fn the_policy_file_is_closed_under_the_policy() {
             assert!(e.action.is_none() && dfa.accepting[e.dfa]);
             continue;
         }
-        let a = back.action(d, e).unwrap();
+        let a = back.action(d, e, &s).unwrap();
         assert!(d.robot_actions(&s).contains(&a), "{} not enabled in {}", d.show_action(a), e.state);
         for (t, _) in d.transition(&s, a) {
             let q = dfa.step(e.dfa, d.label_bits(&t, &sc.task.resolved));

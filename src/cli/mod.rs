@@ -11,6 +11,8 @@ use std::time::{Duration, Instant};
 use clap::{Args, Parser, Subcommand};
 
 use crate::config::{Limits, SolveConfig, Stopping, ViMethod};
+use crate::encoding::{EncodingKind, Ordering};
+use crate::symbolic::SymbolicConfig;
 use crate::metrics::Stopwatch;
 use crate::policy::PolicyTable;
 use crate::report::SynthReport;
@@ -61,6 +63,10 @@ pub struct LimitArgs {
     /// Explicit engine: stop when more states than this are found (exit status 2).
     #[arg(long, value_name = "N")]
     pub max_states: Option<usize>,
+    /// Symbolic engine: stop when the decision diagrams hold more live nodes than this
+    /// (exit status 2).
+    #[arg(long, value_name = "N")]
+    pub max_nodes: Option<usize>,
 }
 
 impl LimitArgs {
@@ -72,7 +78,7 @@ impl LimitArgs {
             Some(t) => Some(Duration::from_secs_f64(t)),
             None => None,
         };
-        Ok(Limits { timeout, max_states: self.max_states, ..Limits::default() }.started())
+        Ok(Limits { timeout, max_states: self.max_states, max_nodes: self.max_nodes, ..Limits::default() }.started())
     }
 }
 
@@ -112,16 +118,83 @@ pub struct DfaArgs {
 /// Which engine computes the result.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Engine {
+    /// Decision diagrams end to end (the default).
+    Symbolic,
     /// Enumerated states in sparse matrices (the reference).
     Explicit,
+}
+
+/// Encoding and ordering of the symbolic engine.
+#[derive(Args, Debug, Clone)]
+pub struct EncodingArgs {
+    /// The state encoding (default: the ordering file's, else `object`).
+    #[arg(long, value_enum)]
+    pub encoding: Option<EncodingKind>,
+    /// An ordering file (`encodings/*.toml`); its encoding must match `--encoding` when
+    /// both are given.
+    #[arg(long, value_name = "FILE")]
+    pub ordering: Option<PathBuf>,
+    /// Group order, top first, such as `action,dfa,state`.
+    #[arg(long, value_delimiter = ',')]
+    pub groups: Option<Vec<String>>,
+    /// Order inside the state group (objects, or locations; `human` for the position).
+    #[arg(long, value_delimiter = ',')]
+    pub state_order: Option<Vec<String>>,
+    /// Each current bit directly above its next bit (`true`) or blocks (`false`).
+    #[arg(long)]
+    pub interleave: Option<bool>,
+    /// Bit order within a variable: `msb` or `lsb` first.
+    #[arg(long)]
+    pub bits: Option<String>,
+}
+
+impl EncodingArgs {
+    /// The ordering these arguments describe: the file (or the encoding's default), then
+    /// each override.
+    fn ordering(&self) -> Result<Ordering, Error> {
+        let mut o = match &self.ordering {
+            Some(path) => {
+                let text = read_input(path, "ordering file")?;
+                let o = Ordering::from_toml(&text, &path.display().to_string()).map_err(|e| Error::Usage(e.to_string()))?;
+                if let Some(enc) = self.encoding {
+                    if o.encoding != enc {
+                        return Err(Error::Usage(format!("{}: the ordering file is for the {} encoding but --encoding is {}", path.display(), o.encoding.name(), enc.name())));
+                    }
+                }
+                o
+            }
+            None => Ordering::default_for(self.encoding.unwrap_or(EncodingKind::Object)),
+        };
+        if let Some(g) = &self.groups {
+            o.groups = Ordering::parse_groups(g, "--groups").map_err(|e| Error::Usage(e.to_string()))?;
+            o.source = format!("{} + --groups", o.source);
+        }
+        if let Some(st) = &self.state_order {
+            o.state = st.clone();
+            o.source = format!("{} + --state-order", o.source);
+        }
+        if let Some(i) = self.interleave {
+            o.interleave = i;
+        }
+        match self.bits.as_deref() {
+            None => {}
+            Some("msb") => o.msb_first = true,
+            Some("lsb") => o.msb_first = false,
+            Some(other) => return Err(Error::Usage(format!("--bits {other}: use msb or lsb"))),
+        }
+        Ok(o)
+    }
 }
 
 /// Settings of the numerical solution shared by `synth`, `simulate` and `policy`.
 #[derive(Args, Debug, Clone)]
 pub struct SolveArgs {
     /// The engine.
-    #[arg(long, value_enum, default_value = "explicit")]
+    #[arg(long, value_enum, default_value = "symbolic")]
     pub engine: Engine,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub enc: EncodingArgs,
     /// Convergence threshold of value iteration.
     #[arg(long, default_value_t = 1e-6)]
     pub epsilon: f64,
@@ -374,6 +447,8 @@ struct Solved {
     table_all: Option<PolicyTable>,
     /// The product states reachable under the policy (the policy file).
     table: Option<PolicyTable>,
+    /// The symbolic solution, for queries of any reachable state.
+    symbolic: Option<crate::symbolic::SymbolicSolution>,
 }
 
 fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>, progress: &StderrProgress) -> Result<Solved, Error> {
@@ -386,6 +461,49 @@ fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>
     let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default())?;
     let dfa_time = clock.lap();
     match args.engine {
+        Engine::Symbolic => {
+            let ordering = args.enc.ordering()?;
+            let mut scfg = SymbolicConfig::new(ordering.encoding);
+            scfg.ordering = ordering;
+            if let Some(max) = limits.max_nodes {
+                scfg.node_capacity = scfg.node_capacity.min(max.saturating_mul(2).max(1 << 16));
+            }
+            let sol = crate::symbolic::solve(&sc, &dfa, &scfg, &cfg, &limits, progress)?;
+            clock.lap();
+            let mut times = sol.times.clone();
+            let (table, policy_value, initial_action) = match &sol.policy {
+                Some(_) => {
+                    let t = sol.policy_table(&sc.name, &sc.domain, &dfa, 5_000_000)?;
+                    let first = t.entries[0].action.clone();
+                    (Some(t), None, first)
+                }
+                None => (None, None, None),
+            };
+            times.policy += clock.lap();
+            times.parse = parse;
+            times.dfa = dfa_time;
+            times.total = t0.elapsed().as_secs_f64();
+            let (tn, rn, peak) = sol.dd_sizes();
+            let report = SynthReport {
+                scenario: sc.name.clone(),
+                engine: "symbolic".into(),
+                encoding: scfg.encoding.name().into(),
+                ordering: Some(scfg.ordering.describe()),
+                pmax: sol.pmax(),
+                horizon,
+                dfa_states: dfa.num_states() as u64,
+                mdp_states: sol.mdp_states,
+                product_states: sol.product_states,
+                iterations: sol.iterations,
+                residual: sol.residual,
+                dd: Some(report::DdSizes { transition: tn as u64, reachable: rn as u64, peak_live: peak as u64 }),
+                times_s: times,
+                peak_rss_bytes: report::peak_rss_bytes(),
+                policy_value,
+                initial_action,
+            };
+            Ok(Solved { scenario: sc, dfa, report, table_all: None, table, symbolic: Some(sol) })
+        }
         Engine::Explicit => {
             let sol = explicit::solve(&sc.domain, &sc.task.resolved, &dfa, &cfg, &limits, progress)?;
             clock.lap();
@@ -421,7 +539,7 @@ fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>
                 policy_value,
                 initial_action,
             };
-            Ok(Solved { scenario: sc, dfa, report, table_all, table })
+            Ok(Solved { scenario: sc, dfa, report, table_all, table, symbolic: None })
         }
     }
 }
@@ -486,7 +604,28 @@ fn policy(a: PolicyArgs, progress: &StderrProgress) -> Result<(), Error> {
         }
         None => {
             let s = solve_scenario(&a.scenario, &a.solve, None, progress)?;
-            (s.scenario, s.dfa, s.table_all.expect("unbounded objective has a policy"))
+            let t = match (s.table_all, s.symbolic) {
+                (Some(t), _) => t,
+                (None, Some(sym)) => {
+                    // Answer from the decision diagrams directly: any reachable state.
+                    let d = &s.scenario.domain;
+                    let state = d.parse_state(&a.state).map_err(|e| Error::Usage(format!("--state {:?}: {e}", a.state)))?;
+                    let q = match a.dfa {
+                        Some(q) => q,
+                        None => crate::policy::dfa_after(d, &s.dfa, &s.scenario.task.resolved, std::slice::from_ref(&state)),
+                    };
+                    let entries: Vec<_> = sym.lookup(d, &state, q).into_iter().collect();
+                    let mut t = PolicyTable::new(&s.scenario.name, "symbolic", s.report.pmax, s.dfa.atom_names(), entries);
+                    t.quotient = s.table.as_ref().is_some_and(|x| x.quotient);
+                    if a.trace.is_some() {
+                        s.table.unwrap_or(t)
+                    } else {
+                        t
+                    }
+                }
+                (None, None) => return Err(Error::Usage("no policy for a bounded objective".into())),
+            };
+            (s.scenario, s.dfa, t)
         }
     };
     let d = &sc.domain;

@@ -186,6 +186,30 @@ fn tval<'id>(am: &AM<'id>, e: Ref<'_, AE<'id>>) -> Option<f64> {
     }
 }
 
+/// One read of a node: its level, its value if terminal, and its children.
+struct Look<'r, 'id: 'r> {
+    level: LevelNo,
+    value: Option<f64>,
+    kids: Option<(Ref<'r, AE<'id>>, Ref<'r, AE<'id>>)>,
+}
+
+impl<'r, 'id: 'r> Look<'r, 'id> {
+    /// The cofactors with respect to level `at`.
+    fn split(&self, me: Ref<'r, AE<'id>>, at: LevelNo) -> (Ref<'r, AE<'id>>, Ref<'r, AE<'id>>) {
+        match self.kids {
+            Some(k) if self.level == at => k,
+            _ => (me, me),
+        }
+    }
+}
+
+fn look<'r, 'id: 'r>(am: &'r AM<'id>, e: Ref<'r, AE<'id>>) -> Look<'r, 'id> {
+    match view(am, e) {
+        View::Terminal(t) => Look { level: LevelNo::MAX, value: Some(f64::from(t)), kids: None },
+        View::Inner { level, then, els } => Look { level, value: None, kids: Some((then, els)) },
+    }
+}
+
 /// Terminal cases of a binary operation: `Some` when decided without recursion.
 type Leaf<'id> = fn(&AM<'id>, Ref<'_, AE<'id>>, Ref<'_, AE<'id>>) -> Option<AllocResult<Own<AE<'id>>>>;
 
@@ -410,39 +434,74 @@ impl Add {
         let levels = self.levels(vars);
         self.0.with_manager_shared(|am, a| {
             let b = v.0.as_edge(am);
-            fn rec<'a>(am: &AM<'a>, a: Ref<'_, AE<'a>>, b: Ref<'_, AE<'a>>, lv: &[LevelNo], ci: usize, memo: &mut Memo<'_, AM<'a>, (usize, usize, usize)>) -> AllocResult<Own<AE<'a>>> {
-                let (ta, tb) = (tval(am, a), tval(am, b));
-                if ta == Some(0.0) || tb == Some(0.0) {
-                    return am.get_terminal(F64::from(0.0));
+            // Below `boundary` every level is summed over: there the product is a plain dot
+            // product of two sub-diagrams, computed on numbers without building nodes.
+            let boundary = {
+                let summed: rustc_hash::FxHashSet<LevelNo> = levels.iter().copied().collect();
+                (0..am.num_levels()).filter(|l| !summed.contains(l)).max().map_or(0, |l| l + 1)
+            };
+            fn dot<'a>(am: &AM<'a>, a: Ref<'_, AE<'a>>, b: Ref<'_, AE<'a>>, lv: &[LevelNo], ci: usize, memo: &mut rustc_hash::FxHashMap<(usize, usize, usize), f64>) -> f64 {
+                let (na, nb) = (look(am, a), look(am, b));
+                if na.value == Some(0.0) || nb.value == Some(0.0) {
+                    return 0.0;
                 }
-                let top = level(am, a).min(level(am, b));
+                let top = na.level.min(nb.level);
                 let (j, k) = skip(lv, ci, top);
                 let factor = (2f64).powi(k as i32);
-                if let (Some(x), Some(y)) = (ta, tb) {
+                if let (Some(x), Some(y)) = (na.value, nb.value) {
+                    return x * y * factor;
+                }
+                let key = (id(a), id(b), j);
+                if let Some(&r) = memo.get(&key) {
+                    return r * factor;
+                }
+                let (a1, a0) = na.split(a, top);
+                let (b1, b0) = nb.split(b, top);
+                let r = dot(am, a1, b1, lv, j + 1, memo) + dot(am, a0, b0, lv, j + 1, memo);
+                memo.insert(key, r);
+                r * factor
+            }
+            struct Cx<'m, 'a: 'm> {
+                memo: Memo<'m, AM<'a>, (usize, usize, usize)>,
+                dots: rustc_hash::FxHashMap<(usize, usize, usize), f64>,
+                boundary: LevelNo,
+            }
+            fn rec<'m, 'a: 'm>(am: &AM<'a>, a: Ref<'_, AE<'a>>, b: Ref<'_, AE<'a>>, lv: &[LevelNo], ci: usize, cx: &mut Cx<'m, 'a>) -> AllocResult<Own<AE<'a>>> {
+                let (na, nb) = (look(am, a), look(am, b));
+                if na.value == Some(0.0) || nb.value == Some(0.0) {
+                    return am.get_terminal(F64::from(0.0));
+                }
+                let top = na.level.min(nb.level);
+                if top >= cx.boundary && top != LevelNo::MAX {
+                    return am.get_terminal(F64::from(dot(am, a, b, lv, ci, &mut cx.dots)));
+                }
+                let (j, k) = skip(lv, ci, top);
+                let factor = (2f64).powi(k as i32);
+                if let (Some(x), Some(y)) = (na.value, nb.value) {
                     return am.get_terminal(F64::from(x * y * factor));
                 }
                 let key = (id(a), id(b), j);
-                let base = match memo.get(&key) {
+                let base = match cx.memo.get(&key) {
                     Some(e) => e,
                     None => {
-                        let (a1, a0) = cofactors(am, a, top);
-                        let (b1, b0) = cofactors(am, b, top);
+                        let (a1, a0) = na.split(a, top);
+                        let (b1, b0) = nb.split(b, top);
                         let r = if j < lv.len() && lv[j] == top {
-                            let x = Guard::new(am, rec(am, a1, b1, lv, j + 1, memo)?);
-                            let y = Guard::new(am, rec(am, a0, b0, lv, j + 1, memo)?);
+                            let x = Guard::new(am, rec(am, a1, b1, lv, j + 1, cx)?);
+                            let y = Guard::new(am, rec(am, a0, b0, lv, j + 1, cx)?);
                             AddF::add_edge(am, x.edge(), y.edge())?
                         } else {
-                            let x = Guard::new(am, rec(am, a1, b1, lv, j, memo)?);
-                            let y = rec(am, a0, b0, lv, j, memo)?;
+                            let x = Guard::new(am, rec(am, a1, b1, lv, j, cx)?);
+                            let y = rec(am, a0, b0, lv, j, cx)?;
                             mk(am, top, x.take(), y)?
                         };
-                        memo.put(key, r)
+                        cx.memo.put(key, r)
                     }
                 };
                 scaled(am, base, factor)
             }
-            let mut memo = Memo::new(am);
-            let e = oom(rec(am, a, b, &levels, 0, &mut memo))?;
+            let mut cx = Cx { memo: Memo::with_capacity(am, 1 << 14), dots: rustc_hash::FxHashMap::default(), boundary };
+            let e = oom(rec(am, a, b, &levels, 0, &mut cx))?;
             Ok(Add(AddF::from_edge(am, e)))
         })
     }

@@ -74,6 +74,10 @@ impl<'a, M: Manager, K: std::hash::Hash + Eq> Memo<'a, M, K> {
         Memo { m, map: FxHashMap::default() }
     }
 
+    pub(crate) fn with_capacity(m: &'a M, n: usize) -> Self {
+        Memo { m, map: FxHashMap::with_capacity_and_hasher(n, Default::default()) }
+    }
+
     /// A new reference to the memoised edge, if any.
     pub(crate) fn get(&self, k: &K) -> Option<Own<M::Edge>> {
         self.map.get(k).map(|e| self.m.clone_edge(e.borrowed()))

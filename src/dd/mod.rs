@@ -32,3 +32,4 @@ pub enum DdError {
     #[error("internal: counting over a variable set the function does not stay within")]
     Support,
 }
+

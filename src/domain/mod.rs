@@ -294,6 +294,22 @@ impl Domain {
         parts.join(",")
     }
 
+    /// The canonical representative of a state's occupancy class: objects, in order, fill
+    /// the occupied bounded locations in location order (the gripper first), the rest are
+    /// in `else`; the human's position is kept.
+    pub fn canonical(&self, s: &State) -> State {
+        let c = self.counts(s);
+        let mut locs = vec![ELSE; self.objects.len()];
+        let mut o = 0;
+        for l in (0..self.locations.len()).filter(|&l| l != ELSE as usize) {
+            if c[l] > 0 && o < locs.len() {
+                locs[o] = l as LocId;
+                o += 1;
+            }
+        }
+        State::new(&locs, s.human())
+    }
+
     /// Whether objects are interchangeable for the robot and the human: every object has the
     /// same success probability and the same weight. (A task that names no object is the
     /// other half of the condition for the `occupancy` quotient.)

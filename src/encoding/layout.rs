@@ -1,0 +1,274 @@
+//! Meta-variables and their layout in the variable order.
+
+use super::{Group, Ordering, OrderingError};
+use crate::dd::{Bdd, BddManager, DdError};
+
+/// Which copy of a meta-variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Copy {
+    /// The current state.
+    Cur,
+    /// The successor state.
+    Next,
+}
+
+/// A finite-domain variable encoded in binary.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MetaVar {
+    /// Name (an object, a location, `human`, `q`, `action`, `s`).
+    pub name: String,
+    /// Number of values, `0..domain`.
+    pub domain: u64,
+    /// Variable of each bit of the current copy, least significant first.
+    pub cur: Vec<u32>,
+    /// Variable of each bit of the next copy (empty for the action variable).
+    pub next: Vec<u32>,
+}
+
+impl MetaVar {
+    /// Number of bits.
+    pub fn bits(&self) -> usize {
+        self.cur.len()
+    }
+
+    /// The variables of one copy, least significant first.
+    pub fn vars(&self, c: Copy) -> &[u32] {
+        match c {
+            Copy::Cur => &self.cur,
+            Copy::Next => &self.next,
+        }
+    }
+}
+
+/// The meta-variables of a symbolic model and their place in the order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Layout {
+    /// All meta-variables.
+    pub metas: Vec<MetaVar>,
+    /// The action meta-variable.
+    pub action: usize,
+    /// The DFA meta-variable.
+    pub dfa: usize,
+    /// The state meta-variables, in the encoding's own order (not the layout order).
+    pub state: Vec<usize>,
+    /// Number of variables.
+    pub num_vars: u32,
+    /// A name for each variable (`red.1'` is bit 1 of the next copy of `red`).
+    pub var_names: Vec<String>,
+}
+
+fn bits_for(domain: u64) -> usize {
+    if domain <= 1 { 0 } else { (64 - (domain - 1).leading_zeros()) as usize }
+}
+
+impl Layout {
+    /// Lays out the state meta-variables `state` (name and domain, in the encoding's
+    /// order), a DFA variable with `dfa_states` values and an action variable with
+    /// `actions` values, as `ordering` says.
+    ///
+    /// # Errors
+    /// An [`OrderingError`] when `ordering.state` names an unknown variable, repeats one or
+    /// leaves one out.
+    pub fn new(state: &[(String, u64)], dfa_states: u64, actions: u64, ordering: &Ordering) -> Result<Layout, OrderingError> {
+        let err = |m: String| OrderingError { origin: ordering.source.clone(), message: m };
+        let mut metas: Vec<MetaVar> = Vec::new();
+        let mk = |name: &str, domain: u64| MetaVar { name: name.into(), domain: domain.max(1), cur: Vec::new(), next: Vec::new() };
+        for (n, d) in state {
+            metas.push(mk(n, *d));
+        }
+        let state_idx: Vec<usize> = (0..state.len()).collect();
+        metas.push(mk("q", dfa_states));
+        let dfa = metas.len() - 1;
+        metas.push(mk("action", actions));
+        let action = metas.len() - 1;
+        // Placement order inside the state group.
+        let placed: Vec<usize> = if ordering.state.is_empty() {
+            state_idx.clone()
+        } else {
+            let mut p = Vec::new();
+            for n in &ordering.state {
+                let i = state.iter().position(|(m, _)| m == n).ok_or_else(|| {
+                    err(format!("state: unknown name `{n}` (this encoding's state variables: {})", state.iter().map(|s| s.0.as_str()).collect::<Vec<_>>().join(", ")))
+                })?;
+                if p.contains(&i) {
+                    return Err(err(format!("state: `{n}` given twice")));
+                }
+                p.push(i);
+            }
+            // Names not listed follow, in the encoding's own order.
+            for i in &state_idx {
+                if !p.contains(i) {
+                    p.push(*i);
+                }
+            }
+            p
+        };
+        let mut next_var = 0u32;
+        let mut var_names: Vec<String> = Vec::new();
+        let groups: Vec<(Group, Vec<usize>)> = ordering
+            .groups
+            .iter()
+            .map(|&g| {
+                let members = match g {
+                    Group::Action => vec![action],
+                    Group::Dfa => vec![dfa],
+                    Group::State => placed.clone(),
+                };
+                (g, members)
+            })
+            .collect();
+        for (g, members) in &groups {
+            for m in members {
+                let b = bits_for(metas[*m].domain);
+                metas[*m].cur = vec![0; b];
+                metas[*m].next = if *g != Group::Action { vec![0; b] } else { Vec::new() };
+            }
+        }
+        let order = |b: usize| -> Vec<usize> { if ordering.msb_first { (0..b).rev().collect() } else { (0..b).collect() } };
+        let mut assign = |metas: &mut Vec<MetaVar>, m: usize, k: usize, c: Copy, names: &mut Vec<String>| {
+            let v = next_var;
+            next_var += 1;
+            match c {
+                Copy::Cur => metas[m].cur[k] = v,
+                Copy::Next => metas[m].next[k] = v,
+            }
+            names.push(format!("{}.{k}{}", metas[m].name, if c == Copy::Next { "'" } else { "" }));
+        };
+        if ordering.interleave {
+            for (g, members) in &groups {
+                for &m in members {
+                    for k in order(metas[m].cur.len()) {
+                        assign(&mut metas, m, k, Copy::Cur, &mut var_names);
+                        if *g != Group::Action {
+                            assign(&mut metas, m, k, Copy::Next, &mut var_names);
+                        }
+                    }
+                }
+            }
+        } else {
+            // Blocked: every current bit (all groups, in group order) above every next bit
+            // (the row/column layout of matrix diagrams).
+            for c in [Copy::Cur, Copy::Next] {
+                for (g, members) in &groups {
+                    if c == Copy::Next && *g == Group::Action {
+                        continue;
+                    }
+                    for &m in members {
+                        for k in order(metas[m].cur.len()) {
+                            assign(&mut metas, m, k, c, &mut var_names);
+                        }
+                    }
+                }
+            }
+        }
+        Ok(Layout { metas, action, dfa, state: state_idx, num_vars: next_var, var_names })
+    }
+
+    /// The literals that say meta-variable `m` (copy `c`) has value `v`.
+    pub fn assignment(&self, m: usize, c: Copy, v: u64) -> Vec<(u32, bool)> {
+        self.metas[m].vars(c).iter().enumerate().map(|(k, &x)| (x, v >> k & 1 == 1)).collect()
+    }
+
+    /// The BDD of `m = v` (copy `c`).
+    ///
+    /// # Errors
+    /// [`DdError::OutOfMemory`].
+    pub fn cube(&self, bm: &BddManager, m: usize, c: Copy, v: u64) -> Result<Bdd, DdError> {
+        let mut f = bm.t();
+        for (x, b) in self.assignment(m, c, v) {
+            f = f.and(&if b { bm.var(x)? } else { bm.not_var(x)? })?;
+        }
+        Ok(f)
+    }
+
+    /// The BDD of `m < domain` (copy `c`): the encodings that stand for values.
+    ///
+    /// # Errors
+    /// [`DdError::OutOfMemory`].
+    pub fn range(&self, bm: &BddManager, m: usize, c: Copy) -> Result<Bdd, DdError> {
+        let meta = &self.metas[m];
+        if meta.domain >= 1u64 << meta.bits() {
+            return Ok(bm.t());
+        }
+        let mut f = bm.f();
+        for v in 0..meta.domain {
+            f = f.or(&self.cube(bm, m, c, v)?)?;
+        }
+        Ok(f)
+    }
+
+    /// The BDD of `m = m'` (the current and next copies agree).
+    ///
+    /// # Errors
+    /// [`DdError::OutOfMemory`].
+    pub fn unchanged(&self, bm: &BddManager, m: usize) -> Result<Bdd, DdError> {
+        let meta = &self.metas[m];
+        let mut f = bm.t();
+        for k in 0..meta.bits() {
+            f = f.and(&bm.var(meta.cur[k])?.iff(&bm.var(meta.next[k])?)?)?;
+        }
+        Ok(f)
+    }
+
+    /// The variables of the given meta-variables, one copy.
+    pub fn vars(&self, metas: &[usize], c: Copy) -> Vec<u32> {
+        metas.iter().flat_map(|&m| self.metas[m].vars(c).iter().copied()).collect()
+    }
+
+    /// The renaming from next to current copies of the given meta-variables.
+    pub fn next_to_cur(&self, metas: &[usize]) -> Vec<(u32, u32)> {
+        metas.iter().flat_map(|&m| self.metas[m].next.iter().copied().zip(self.metas[m].cur.iter().copied())).collect()
+    }
+
+    /// The renaming from current to next copies.
+    pub fn cur_to_next(&self, metas: &[usize]) -> Vec<(u32, u32)> {
+        self.next_to_cur(metas).into_iter().map(|(a, b)| (b, a)).collect()
+    }
+
+    /// The value of meta-variable `m` (copy `c`) under an assignment.
+    pub fn decode(&self, m: usize, c: Copy, value_of: &dyn Fn(u32) -> bool) -> u64 {
+        self.metas[m].vars(c).iter().enumerate().fold(0u64, |acc, (k, &x)| acc | (u64::from(value_of(x)) << k))
+    }
+
+    /// The state meta-variables followed by the DFA variable (the product's state).
+    pub fn product_state(&self) -> Vec<usize> {
+        let mut v = self.state.clone();
+        v.push(self.dfa);
+        v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::encoding::EncodingKind;
+
+    #[test]
+    fn layouts_follow_the_ordering() {
+        let st = vec![("red".to_string(), 5), ("blue".to_string(), 5)];
+        let o = Ordering::default_for(EncodingKind::Object);
+        let l = Layout::new(&st, 3, 4, &o).unwrap();
+        // action (2 bits), q (2 bits x 2), red (3 x 2), blue (3 x 2): 2 + 4 + 12.
+        assert_eq!(l.num_vars, 18);
+        assert_eq!(l.var_names[..4], ["action.1", "action.0", "q.1", "q.1'"]);
+        assert_eq!(l.metas[0].cur, vec![10, 8, 6]);
+        assert_eq!(l.metas[0].next, vec![11, 9, 7]);
+        let mut o2 = Ordering::default_for(EncodingKind::Object);
+        o2.groups = [Group::State, Group::Dfa, Group::Action];
+        o2.state = vec!["blue".into(), "red".into()];
+        o2.interleave = false;
+        o2.msb_first = false;
+        let l2 = Layout::new(&st, 3, 4, &o2).unwrap();
+        assert_eq!(l2.var_names[..6], ["blue.0", "blue.1", "blue.2", "red.0", "red.1", "red.2"]);
+        // Blocked: all current bits (state, q, action) above all next bits.
+        assert_eq!(l2.var_names[6..10], ["q.0", "q.1", "action.0", "action.1"]);
+        assert_eq!(l2.var_names[10], "blue.0'");
+        assert_eq!(*l2.var_names.last().unwrap(), "q.1'");
+        // A partial list puts the named variables first.
+        o2.state = vec!["red".into()];
+        let l3 = Layout::new(&st, 3, 4, &o2).unwrap();
+        assert_eq!(l3.var_names[..2], ["red.0", "red.1"]);
+        o2.state = vec!["green".into()];
+        assert!(Layout::new(&st, 3, 4, &o2).unwrap_err().message.contains("unknown name `green`"));
+    }
+}

@@ -1,0 +1,14 @@
+//! # Encodings and variable orderings (SPEC 6)
+//!
+//! Owns the meta-variables of the symbolic engine (a finite-domain variable with its
+//! binary digits, in a current and, for state and DFA variables, a next copy), the
+//! [`Ordering`] that lays them out top to bottom, and the reading of ordering files
+//! (`encodings/*.toml`). Above this module, code talks in meta-variables and values;
+//! only this module turns them into variable numbers. The variable number is the level
+//! (managers are created with this order and never reordered).
+
+mod layout;
+mod ordering;
+
+pub use layout::{Copy, Layout, MetaVar};
+pub use ordering::{EncodingKind, Group, Ordering, OrderingError};

@@ -1,0 +1,178 @@
+//! Ordering files and their defaults.
+
+use serde::Deserialize;
+
+/// How states are encoded (SPEC 6).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum EncodingKind {
+    /// Reachable states enumerated breadth-first, state i as the binary number i.
+    Integer,
+    /// One variable per object holding its location index.
+    Object,
+    /// One variable per location (but `else`) holding its occupant.
+    Location,
+    /// One bit per location (but `else`): occupied or not; objects interchangeable.
+    Occupancy,
+}
+
+impl EncodingKind {
+    /// The name used in files and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            EncodingKind::Integer => "integer",
+            EncodingKind::Object => "object",
+            EncodingKind::Location => "location",
+            EncodingKind::Occupancy => "occupancy",
+        }
+    }
+}
+
+/// The three groups of variables.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Group {
+    /// The robot's action choice (nondeterminism variables).
+    Action,
+    /// The DFA state.
+    Dfa,
+    /// The domain state.
+    State,
+}
+
+/// A variable ordering: groups top to bottom, the order inside the state group, whether
+/// each current bit sits directly above its next-state bit, and the bit order.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Ordering {
+    /// The encoding this ordering is for.
+    pub encoding: EncodingKind,
+    /// Group order, top first.
+    pub groups: [Group; 3],
+    /// Names inside the state group, top first (objects for `object`, locations for
+    /// `location` and `occupancy`, `human` for the position); names not listed follow in
+    /// file order.
+    pub state: Vec<String>,
+    /// Each current bit directly above its next bit (else: all current bits, of every
+    /// group, above all next bits: the row/column layout).
+    pub interleave: bool,
+    /// Most significant bit first within one variable.
+    pub msb_first: bool,
+    /// Where the ordering came from (a file path, or `default`).
+    pub source: String,
+}
+
+/// What is wrong with an ordering file or override.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{origin}: {message}")]
+pub struct OrderingError {
+    /// The file or option.
+    pub origin: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Raw {
+    encoding: Option<String>,
+    groups: Option<Vec<String>>,
+    state: Option<Vec<String>>,
+    interleave: Option<bool>,
+    bits: Option<String>,
+    description: Option<String>,
+}
+
+impl Ordering {
+    /// The default ordering of an encoding: groups action, dfa, state; file order;
+    /// interleaved; most significant bit first.
+    pub fn default_for(encoding: EncodingKind) -> Self {
+        Ordering {
+            encoding,
+            groups: [Group::Action, Group::Dfa, Group::State],
+            state: Vec::new(),
+            interleave: true,
+            msb_first: true,
+            source: "default".into(),
+        }
+    }
+
+    /// Parses a group list such as `action,dfa,state` (each group once).
+    ///
+    /// # Errors
+    /// An [`OrderingError`] naming the bad or missing group.
+    pub fn parse_groups(list: &[String], source: &str) -> Result<[Group; 3], OrderingError> {
+        let err = |m: String| OrderingError { origin: source.into(), message: m };
+        let mut out = Vec::new();
+        for g in list {
+            let g = match g.trim() {
+                "action" => Group::Action,
+                "dfa" => Group::Dfa,
+                "state" => Group::State,
+                other => return Err(err(format!("groups: unknown group `{other}` (use action, dfa, state)"))),
+            };
+            if out.contains(&g) {
+                return Err(err(format!("groups: `{g:?}` given twice").to_lowercase()));
+            }
+            out.push(g);
+        }
+        if out.len() != 3 {
+            return Err(err("groups: give all three of action, dfa, state, each once".into()));
+        }
+        Ok([out[0], out[1], out[2]])
+    }
+
+    /// Reads an ordering file; missing keys take the defaults.
+    ///
+    /// # Errors
+    /// An [`OrderingError`] naming the file, the key and, from TOML, the line.
+    pub fn from_toml(text: &str, source: &str) -> Result<Self, OrderingError> {
+        let err = |m: String| OrderingError { origin: source.into(), message: m };
+        let raw: Raw = toml::from_str(text).map_err(|e| {
+            let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+            err(format!("{}invalid ordering file: {}", line.map(|l| format!("line {l}: ")).unwrap_or_default(), e.message().trim()))
+        })?;
+        let _ = raw.description;
+        let encoding = match raw.encoding.as_deref() {
+            None => return Err(err("missing key `encoding` (integer, object, location or occupancy)".into())),
+            Some("integer") => EncodingKind::Integer,
+            Some("object") => EncodingKind::Object,
+            Some("location") => EncodingKind::Location,
+            Some("occupancy") => EncodingKind::Occupancy,
+            Some(other) => return Err(err(format!("encoding: unknown encoding `{other}` (use integer, object, location, occupancy)"))),
+        };
+        let mut o = Ordering::default_for(encoding);
+        o.source = source.into();
+        if let Some(g) = raw.groups {
+            o.groups = Self::parse_groups(&g, source)?;
+        }
+        if let Some(s) = raw.state {
+            o.state = s;
+        }
+        if let Some(i) = raw.interleave {
+            o.interleave = i;
+        }
+        match raw.bits.as_deref() {
+            None | Some("msb") => {}
+            Some("lsb") => o.msb_first = false,
+            Some(other) => return Err(err(format!("bits: unknown bit order `{other}` (use msb or lsb)"))),
+        }
+        Ok(o)
+    }
+
+    /// A one-line description for reports.
+    pub fn describe(&self) -> String {
+        let g: Vec<&str> = self.groups.iter().map(|g| match g {
+            Group::Action => "action",
+            Group::Dfa => "dfa",
+            Group::State => "state",
+        }).collect();
+        format!(
+            "{} [{}; state {}; {}; {}]",
+            self.source,
+            g.join(","),
+            if self.state.is_empty() { "file order".to_string() } else { self.state.join(",") },
+            if self.interleave { "interleaved" } else { "blocked" },
+            if self.msb_first { "msb" } else { "lsb" }
+        )
+    }
+}

@@ -1,0 +1,397 @@
+//! The transition ADD from the action rules (SPEC 3, Eq. 1) for the `object` and
+//! `location` encodings, and the state predicates both share. No state is enumerated:
+//! every guard, update and weight is a decision diagram built from the domain's rules.
+
+use super::model::{Dd, SymAction, SymbolicMdp};
+use crate::dd::{Add, Bdd, DdError};
+use crate::domain::{Domain, DomainAtom, LocId, ObjId, OnFailure, PosId, RobotAction, State, ELSE, GRIPPER};
+use crate::encoding::{Copy, EncodingKind, Layout};
+
+/// The state predicates and updates of one encoding.
+pub(crate) trait StateEnc {
+    /// Object `o` is at `l` (current copy).
+    fn at(&self, dd: &Dd, o: ObjId, l: LocId) -> Result<Bdd, DdError>;
+    /// Location `l` holds an object (current copy).
+    fn occupied(&self, dd: &Dd, l: LocId) -> Result<Bdd, DdError>;
+    /// The human stands at `p` (current copy).
+    fn human_at(&self, dd: &Dd, p: PosId) -> Result<Bdd, DdError>;
+    /// The relation: object `o` moves to `to`, nothing else changes.
+    fn moved(&self, dd: &Dd, o: ObjId, to: LocId) -> Result<Bdd, DdError>;
+    /// The relation: the human walks to `p`, nothing else changes.
+    fn stepped(&self, dd: &Dd, p: PosId) -> Result<Bdd, DdError>;
+    /// The relation: nothing changes.
+    fn unchanged(&self, dd: &Dd) -> Result<Bdd, DdError>;
+    /// The values of the state meta-variables for a concrete state.
+    fn values(&self, s: &State) -> Vec<u64>;
+}
+
+/// The meta-variable names and domains of an encoding's state, in its own order.
+pub(crate) fn state_metas(d: &Domain, enc: EncodingKind, integer_states: usize) -> Vec<(String, u64)> {
+    let mut v: Vec<(String, u64)> = match enc {
+        EncodingKind::Integer => return vec![("s".into(), integer_states as u64)],
+        EncodingKind::Object => d.objects.iter().map(|o| (o.name.clone(), d.num_locations() as u64)).collect(),
+        EncodingKind::Location => (0..d.num_locations()).filter(|&l| l != ELSE as usize).map(|l| (d.locations[l].name.clone(), d.num_objects() as u64 + 1)).collect(),
+        EncodingKind::Occupancy => (0..d.num_locations()).filter(|&l| l != ELSE as usize).map(|l| (d.locations[l].name.clone(), 2)).collect(),
+    };
+    if !d.human.positions.is_empty() {
+        v.push(("human".into(), d.human.positions.len() as u64));
+    }
+    v
+}
+
+/// Shared pieces: the layout and the per-meta `unchanged` relations.
+pub(crate) struct Common<'a> {
+    pub d: &'a Domain,
+    pub layout: &'a Layout,
+    /// `m = m'` for each state meta-variable.
+    pub same: Vec<Bdd>,
+    /// The human's meta-variable, if it has positions.
+    pub human: Option<usize>,
+}
+
+impl<'a> Common<'a> {
+    pub fn new(dd: &Dd, d: &'a Domain, layout: &'a Layout) -> Result<Self, DdError> {
+        let same = layout.state.iter().map(|&m| layout.unchanged(&dd.bm, m)).collect::<Result<Vec<_>, _>>()?;
+        let human = if d.human.positions.is_empty() { None } else { Some(*layout.state.last().expect("a human meta-variable")) };
+        Ok(Common { d, layout, same, human })
+    }
+
+    /// All state meta-variables unchanged except those in `except`.
+    pub fn unchanged_but(&self, dd: &Dd, except: &[usize]) -> Result<Bdd, DdError> {
+        let mut f = dd.bm.t();
+        for (i, &m) in self.layout.state.iter().enumerate() {
+            if !except.contains(&m) {
+                f = f.and(&self.same[i])?;
+            }
+        }
+        Ok(f)
+    }
+
+    pub fn human_at(&self, dd: &Dd, p: PosId) -> Result<Bdd, DdError> {
+        match self.human {
+            Some(h) => self.layout.cube(&dd.bm, h, Copy::Cur, u64::from(p)),
+            None => Ok(if p == 0 { dd.bm.t() } else { dd.bm.f() }),
+        }
+    }
+
+    pub fn stepped(&self, dd: &Dd, p: PosId) -> Result<Bdd, DdError> {
+        let h = self.human.expect("steps exist only with positions");
+        self.layout.cube(&dd.bm, h, Copy::Next, u64::from(p))?.and(&self.unchanged_but(dd, &[h])?)
+    }
+}
+
+/// `object`: one meta-variable per object holding its location.
+pub(crate) struct ObjectEnc<'a>(pub Common<'a>);
+
+impl StateEnc for ObjectEnc<'_> {
+    fn at(&self, dd: &Dd, o: ObjId, l: LocId) -> Result<Bdd, DdError> {
+        self.0.layout.cube(&dd.bm, self.0.layout.state[o as usize], Copy::Cur, u64::from(l))
+    }
+    fn occupied(&self, dd: &Dd, l: LocId) -> Result<Bdd, DdError> {
+        let mut f = dd.bm.f();
+        for o in 0..self.0.d.num_objects() as ObjId {
+            f = f.or(&self.at(dd, o, l)?)?;
+        }
+        Ok(f)
+    }
+    fn human_at(&self, dd: &Dd, p: PosId) -> Result<Bdd, DdError> {
+        self.0.human_at(dd, p)
+    }
+    fn moved(&self, dd: &Dd, o: ObjId, to: LocId) -> Result<Bdd, DdError> {
+        let m = self.0.layout.state[o as usize];
+        self.0.layout.cube(&dd.bm, m, Copy::Next, u64::from(to))?.and(&self.0.unchanged_but(dd, &[m])?)
+    }
+    fn stepped(&self, dd: &Dd, p: PosId) -> Result<Bdd, DdError> {
+        self.0.stepped(dd, p)
+    }
+    fn unchanged(&self, dd: &Dd) -> Result<Bdd, DdError> {
+        self.0.unchanged_but(dd, &[])
+    }
+    fn values(&self, s: &State) -> Vec<u64> {
+        let mut v: Vec<u64> = s.locs().iter().map(|&l| u64::from(l)).collect();
+        if self.0.human.is_some() {
+            v.push(u64::from(s.human()));
+        }
+        v
+    }
+}
+
+/// `location`: one meta-variable per location but `else`, holding its occupant plus 1.
+pub(crate) struct LocationEnc<'a>(pub Common<'a>);
+
+impl LocationEnc<'_> {
+    /// The meta-variable of location `l` (not `else`).
+    fn meta(&self, l: LocId) -> usize {
+        let i = if l > ELSE { l as usize - 1 } else { l as usize };
+        self.0.layout.state[i]
+    }
+    fn bounded(&self) -> impl Iterator<Item = LocId> + '_ {
+        (0..self.0.d.num_locations() as LocId).filter(|&l| l != ELSE)
+    }
+}
+
+impl StateEnc for LocationEnc<'_> {
+    fn at(&self, dd: &Dd, o: ObjId, l: LocId) -> Result<Bdd, DdError> {
+        let code = u64::from(o) + 1;
+        if l != ELSE {
+            return self.0.layout.cube(&dd.bm, self.meta(l), Copy::Cur, code);
+        }
+        let mut f = dd.bm.t();
+        for k in self.bounded() {
+            f = f.and_not(&self.0.layout.cube(&dd.bm, self.meta(k), Copy::Cur, code)?)?;
+        }
+        Ok(f)
+    }
+    fn occupied(&self, dd: &Dd, l: LocId) -> Result<Bdd, DdError> {
+        if l != ELSE {
+            return self.0.layout.cube(&dd.bm, self.meta(l), Copy::Cur, 0)?.not();
+        }
+        let mut f = dd.bm.f();
+        for o in 0..self.0.d.num_objects() as ObjId {
+            f = f.or(&self.at(dd, o, ELSE)?)?;
+        }
+        Ok(f)
+    }
+    fn human_at(&self, dd: &Dd, p: PosId) -> Result<Bdd, DdError> {
+        self.0.human_at(dd, p)
+    }
+    fn moved(&self, dd: &Dd, o: ObjId, to: LocId) -> Result<Bdd, DdError> {
+        let (lay, bm) = (self.0.layout, &dd.bm);
+        let code = u64::from(o) + 1;
+        let mut f = match self.0.human {
+            Some(h) => lay.unchanged(bm, h)?,
+            None => bm.t(),
+        };
+        for l in self.bounded() {
+            let m = self.meta(l);
+            let part = if l == to {
+                lay.cube(bm, m, Copy::Next, code)?
+            } else {
+                // Where o was, the location becomes empty; elsewhere nothing changes.
+                let here = lay.cube(bm, m, Copy::Cur, code)?;
+                here.ite(&lay.cube(bm, m, Copy::Next, 0)?, &lay.unchanged(bm, m)?)?
+            };
+            f = f.and(&part)?;
+        }
+        Ok(f)
+    }
+    fn stepped(&self, dd: &Dd, p: PosId) -> Result<Bdd, DdError> {
+        self.0.stepped(dd, p)
+    }
+    fn unchanged(&self, dd: &Dd) -> Result<Bdd, DdError> {
+        self.0.unchanged_but(dd, &[])
+    }
+    fn values(&self, s: &State) -> Vec<u64> {
+        let d = self.0.d;
+        let mut v: Vec<u64> = self
+            .bounded()
+            .map(|l| (0..d.num_objects()).find(|&o| s.loc(o as ObjId) == l).map(|o| o as u64 + 1).unwrap_or(0))
+            .collect();
+        if self.0.human.is_some() {
+            v.push(u64::from(s.human()));
+        }
+        v
+    }
+}
+
+/// The cube of a concrete state over current variables.
+pub(crate) fn state_cube(dd: &Dd, layout: &Layout, values: &[u64]) -> Result<Bdd, DdError> {
+    let mut f = dd.bm.t();
+    for (i, &m) in layout.state.iter().enumerate() {
+        f = f.and(&layout.cube(&dd.bm, m, Copy::Cur, values[i])?)?;
+    }
+    Ok(f)
+}
+
+/// The label BDD of an atom.
+pub(crate) fn label(dd: &Dd, enc: &dyn StateEnc, a: DomainAtom) -> Result<Bdd, DdError> {
+    match a {
+        DomainAtom::At(o, l) => enc.at(dd, o, l),
+        DomainAtom::Holding(o) => enc.at(dd, o, GRIPPER),
+        DomainAtom::Occupied(l) => enc.occupied(dd, l),
+        DomainAtom::Empty(l) => enc.occupied(dd, l)?.not(),
+        DomainAtom::HumanAt(p) => enc.human_at(dd, p),
+        DomainAtom::Const(b) => Ok(if b { dd.bm.t() } else { dd.bm.f() }),
+    }
+}
+
+/// One human action as the builder sees it: its weight (0 where it is not legal) and its
+/// effect.
+pub(crate) struct HumanTerm {
+    pub weight: Add,
+    pub effect: Bdd,
+}
+
+/// The human part of Eq. 1: `P_e(noop | x)` and `sum_e P_e(e | x) [x' = T_e(x)]`, with the
+/// state-dependent normalisation `W(x) = sum_e w_e [legal_e(x)]`.
+pub(crate) fn human_part(dd: &Dd, d: &Domain, terms: &[HumanTerm]) -> Result<(Add, Add), DdError> {
+    let am = &dd.am;
+    if d.human.noop >= 1.0 || terms.is_empty() {
+        return Ok((am.constant(1.0)?, am.zero()?));
+    }
+    let mut w = am.zero()?;
+    for t in terms {
+        w = w.plus(&t.weight)?;
+    }
+    let none = w.to_bdd(&dd.bm, |x| x <= 0.0)?;
+    let none01 = am.from_bdd(&none)?;
+    let safe = w.plus(&none01)?; // W where positive, 1 where no action has weight
+    let mut h = am.zero()?;
+    let rest = 1.0 - d.human.noop;
+    for t in terms {
+        let p = t.weight.scale(rest)?.div(&safe)?;
+        h = h.plus(&p.times(&am.from_bdd(&t.effect)?)?)?;
+    }
+    let pnoop = none01.scale(1.0 - d.human.noop)?.plus(&am.constant(d.human.noop)?)?;
+    Ok((pnoop, h))
+}
+
+/// Where the human reaches `l` from (a BDD over its position).
+pub(crate) fn reach(dd: &Dd, d: &Domain, enc: &dyn StateEnc, l: LocId) -> Result<Bdd, DdError> {
+    if l == GRIPPER {
+        return Ok(dd.bm.f());
+    }
+    if d.human.positions.is_empty() {
+        return Ok(dd.bm.t());
+    }
+    let mut f = dd.bm.f();
+    for (p, pos) in d.human.positions.iter().enumerate() {
+        if pos.reach[l as usize] {
+            f = f.or(&enc.human_at(dd, p as PosId)?)?;
+        }
+    }
+    Ok(f)
+}
+
+/// The parts of `T(a, x, x') = sum_a [action = a] [enabled_a(x)] (P_noop(x) P_s(x'|x,a) +
+/// H(x, x'))`: the robot part, the enabled pairs, and `T` itself.
+pub(crate) struct Assembled {
+    pub robot: Add,
+    pub enabled: Bdd,
+    pub trans: Add,
+}
+
+/// Sums the robot actions and combines them with the human part.
+pub(crate) fn assemble(dd: &Dd, layout: &Layout, robot: &[(usize, Bdd, Add)], pnoop: &Add, human: &Add) -> Result<Assembled, DdError> {
+    let mut r = dd.am.zero()?;
+    let mut enabled = dd.bm.f();
+    for (a, en, outcome) in robot {
+        let sel = layout.cube(&dd.bm, layout.action, Copy::Cur, *a as u64)?.and(en)?;
+        enabled = enabled.or(&sel)?;
+        r = r.plus(&dd.am.from_bdd(&sel)?.times(&pnoop.times(outcome)?)?)?;
+    }
+    let trans = r.plus(&dd.am.from_bdd(&enabled)?.times(human)?)?;
+    Ok(Assembled { robot: r, enabled, trans })
+}
+
+/// Builds the `object` or `location` symbolic MDP from the rules.
+pub(crate) fn build_rules(dd: Dd, d: &Domain, layout: Layout, kind: EncodingKind, atoms: &[DomainAtom]) -> Result<SymbolicMdp, DdError> {
+    let common = Common::new(&dd, d, &layout)?;
+    let enc: Box<dyn StateEnc + '_> = match kind {
+        EncodingKind::Object => Box::new(ObjectEnc(common)),
+        _ => Box::new(LocationEnc(common)),
+    };
+    let bm = &dd.bm;
+    let am = &dd.am;
+    let nl = d.num_locations() as LocId;
+    let no = d.num_objects() as ObjId;
+    let occ: Vec<Bdd> = (0..nl).map(|l| enc.occupied(&dd, l)).collect::<Result<_, _>>()?;
+    let free = |l: LocId| -> Result<Bdd, DdError> {
+        let mut f = bm.t();
+        if l != ELSE {
+            for &a in &d.locations[l as usize].below_of {
+                f = f.and_not(&occ[a as usize])?;
+            }
+        }
+        Ok(f)
+    };
+    let frees: Vec<Bdd> = (0..nl).map(free).collect::<Result<_, _>>()?;
+    let put_ok = |l: LocId, without: Option<ObjId>| -> Result<Bdd, DdError> {
+        if l == ELSE {
+            return Ok(bm.t());
+        }
+        let mut f = occ[l as usize].not()?;
+        for &r in &d.locations[l as usize].rests_on {
+            let mut still = occ[r as usize].clone();
+            if let Some(o) = without {
+                still = still.and_not(&enc.at(&dd, o, r)?)?;
+            }
+            f = f.and(&still)?;
+        }
+        Ok(f)
+    };
+    // Human actions.
+    let h = &d.human;
+    let mut terms = Vec::new();
+    for o in 0..no {
+        let mut from_w = am.zero()?;
+        for f in ELSE..nl {
+            from_w = from_w.plus(&am.from_bdd(&enc.at(&dd, o, f)?)?.scale(h.w_from[f as usize])?)?;
+        }
+        for t in ELSE..nl {
+            let mut src = bm.f();
+            for f in (ELSE..nl).filter(|&f| f != t) {
+                let ok = enc.at(&dd, o, f)?.and(&reach(&dd, d, enc.as_ref(), f)?)?.and(&frees[f as usize])?;
+                src = src.or(&ok)?;
+            }
+            let legal = src.and(&reach(&dd, d, enc.as_ref(), t)?)?.and(&put_ok(t, Some(o))?)?;
+            if legal.is_false() {
+                continue;
+            }
+            let w = h.w_object[o as usize] * h.w_to[t as usize];
+            let weight = am.from_bdd(&legal)?.times(&from_w)?.scale(w)?;
+            terms.push(HumanTerm { weight, effect: enc.moved(&dd, o, t)? });
+        }
+    }
+    for p in 0..h.positions.len() as PosId {
+        let legal = enc.human_at(&dd, p)?.not()?;
+        let weight = am.from_bdd(&legal)?.scale(h.w_step[p as usize])?;
+        terms.push(HumanTerm { weight, effect: enc.stepped(&dd, p)? });
+    }
+    let (pnoop, human) = human_part(&dd, d, &terms)?;
+    // Robot actions.
+    let stay = am.from_bdd(&enc.unchanged(&dd)?)?;
+    let mut robot = Vec::new();
+    let mut actions = Vec::new();
+    for id in 0..d.num_action_ids() {
+        let a = d.action_of(id);
+        actions.push(SymAction::Robot(a));
+        let (enabled, succ, fail, ps) = match a {
+            RobotAction::Pick(o) => {
+                let mut src = bm.f();
+                for f in ELSE..nl {
+                    src = src.or(&enc.at(&dd, o, f)?.and(&frees[f as usize])?)?;
+                }
+                (occ[GRIPPER as usize].not()?.and(&src)?, enc.moved(&dd, o, GRIPPER)?, stay.clone(), d.objects[o as usize].success)
+            }
+            RobotAction::Place(o, l) => {
+                let fail = match d.robot.on_failure {
+                    OnFailure::Stay => stay.clone(),
+                    OnFailure::Drop => am.from_bdd(&enc.moved(&dd, o, ELSE)?)?,
+                };
+                (enc.at(&dd, o, GRIPPER)?.and(&put_ok(l, None)?)?, enc.moved(&dd, o, l)?, fail, d.objects[o as usize].success)
+            }
+            RobotAction::Wait => (if d.robot.wait || no == 0 { bm.t() } else { bm.f() }, enc.unchanged(&dd)?, stay.clone(), 1.0),
+        };
+        if enabled.is_false() {
+            continue;
+        }
+        let outcome = am.from_bdd(&succ)?.scale(ps)?.plus(&fail.scale(1.0 - ps)?)?;
+        robot.push((id, enabled, outcome));
+    }
+    let asm = assemble(&dd, &layout, &robot, &pnoop, &human)?;
+    let initial = state_cube(&dd, &layout, &enc.values(&d.initial))?;
+    let labels = atoms.iter().map(|&a| label(&dd, enc.as_ref(), a)).collect::<Result<Vec<_>, _>>()?;
+    drop(enc);
+    Ok(SymbolicMdp { dd, layout, encoding: kind, actions, trans: asm.trans, robot: asm.robot, human, enabled: asm.enabled, initial, labels, integer_states: Vec::new() })
+}
+
+/// The values of the state meta-variables of a concrete state under an encoding (not
+/// `integer`, whose numbers come from enumeration, nor `occupancy`).
+pub(crate) fn encode_state(d: &Domain, layout: &Layout, kind: EncodingKind, dd: &Dd, s: &State) -> Result<Vec<u64>, DdError> {
+    let common = Common::new(dd, d, layout)?;
+    Ok(match kind {
+        EncodingKind::Object => ObjectEnc(common).values(s),
+        _ => LocationEnc(common).values(s),
+    })
+}

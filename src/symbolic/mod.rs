@@ -1,0 +1,470 @@
+//! # Symbolic engine
+//!
+//! The MDP, the DFA, their product, the precomputation, value iteration and the policy,
+//! all on BDDs and ADDs (SPEC 1, 5, 6). Models are built from the action rules (see
+//! `build` and `occupancy`), never by enumerating states, except by the `integer`
+//! encoding, whose definition is to enumerate. Files mirror the explicit engine's:
+//! `product` (with reachability), `precompute`, `value_iteration`, `policy`.
+//!
+//! Resource use is explicit: both managers are created with fixed capacities, garbage is
+//! collected by policy (OxiDD's automatic collection ignores the terminal table), every
+//! allocation failure becomes [`SymbolicError::Dd`] naming the phase, and `--max-nodes`,
+//! `--timeout` and `--max-iterations` end the run with [`SymbolicError::Limit`].
+
+mod build;
+mod integer;
+mod model;
+mod occupancy;
+mod policy;
+mod precompute;
+mod product;
+mod value_iteration;
+
+use std::collections::HashMap;
+
+pub use model::{Dd, SymAction, SymbolicMdp};
+pub use product::SymbolicProduct;
+
+use crate::config::{Limits, SolveConfig};
+use crate::dd::{Add, AddManager, Bdd, BddManager, DdError};
+use crate::dfa::Dfa;
+use crate::domain::{Domain, LocId, ObjId, State, ELSE};
+use crate::encoding::{Copy, EncodingKind, Layout, Ordering, OrderingError};
+use crate::explicit::ExplicitError;
+use crate::metrics::{PhaseTimes, Stopwatch};
+use crate::policy::{PolicyEntry, PolicyTable};
+use crate::progress::Progress;
+use crate::scenario::Scenario;
+
+/// Why the symbolic engine stopped.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SymbolicError {
+    /// A decision-diagram operation failed (the manager is full).
+    #[error("limit reached: decision-diagram memory during {phase}: {source} (raise --max-nodes or choose another encoding or ordering)")]
+    Dd {
+        /// The phase.
+        phase: &'static str,
+        /// What happened.
+        source: DdError,
+    },
+    /// A resource limit was reached.
+    #[error("limit reached: {limit} during {phase} ({detail})")]
+    Limit {
+        /// The limit.
+        limit: &'static str,
+        /// The phase it ended.
+        phase: &'static str,
+        /// How far the run got.
+        detail: String,
+    },
+    /// The ordering does not fit the scenario.
+    #[error("{0}")]
+    Ordering(#[from] OrderingError),
+    /// The encoding does not apply to the scenario.
+    #[error("{0}")]
+    Unsupported(String),
+    /// The enumeration of the `integer` encoding stopped.
+    #[error("{0}")]
+    Explicit(#[from] ExplicitError),
+}
+
+impl SymbolicError {
+    /// Whether the error is a resource limit (exit status 2).
+    pub fn is_limit(&self) -> bool {
+        match self {
+            SymbolicError::Dd { .. } | SymbolicError::Limit { .. } => true,
+            SymbolicError::Explicit(e) => e.is_limit(),
+            _ => false,
+        }
+    }
+}
+
+/// Settings of the symbolic engine.
+#[derive(Clone, Debug)]
+pub struct SymbolicConfig {
+    /// The encoding.
+    pub encoding: EncodingKind,
+    /// The variable ordering.
+    pub ordering: Ordering,
+    /// Inner-node capacity of each manager.
+    pub node_capacity: usize,
+    /// Terminal capacity of the ADD manager.
+    pub terminal_capacity: usize,
+    /// Apply-cache entries of each manager.
+    pub cache_capacity: usize,
+}
+
+impl SymbolicConfig {
+    /// The defaults for an encoding: its default ordering, room for 2^24 nodes per
+    /// manager (reserved virtually; memory is used as nodes are made).
+    pub fn new(encoding: EncodingKind) -> Self {
+        SymbolicConfig { encoding, ordering: Ordering::default_for(encoding), node_capacity: 1 << 24, terminal_capacity: 1 << 22, cache_capacity: 1 << 20 }
+    }
+}
+
+/// Limits, peak tracking and garbage collection between steps.
+pub(crate) struct Checkpoint {
+    phase: &'static str,
+    bm: BddManager,
+    am: AddManager,
+    limits: Limits,
+    terminal_capacity: usize,
+    node_capacity: usize,
+    peak: usize,
+    iterations: u64,
+    /// ADD nodes left by the last collection.
+    after_gc: usize,
+}
+
+impl Checkpoint {
+    fn phase(&mut self, name: &'static str, progress: &dyn Progress) {
+        progress.phase(name);
+        self.phase = name;
+    }
+
+    fn dd(&self, e: DdError) -> SymbolicError {
+        SymbolicError::Dd { phase: self.phase, source: e }
+    }
+
+    fn dd_at(&self, phase: &'static str, e: DdError) -> SymbolicError {
+        SymbolicError::Dd { phase, source: e }
+    }
+
+    fn live(&self) -> usize {
+        self.bm.num_nodes() + self.am.num_nodes()
+    }
+
+    /// Records the peak and enforces `--max-nodes` and `--timeout`.
+    fn check(&mut self) -> Result<(), SymbolicError> {
+        let live = self.live();
+        self.peak = self.peak.max(live);
+        if let Some(max) = self.limits.max_nodes {
+            if live > max {
+                // Collect first: the count includes garbage.
+                self.bm.gc();
+                self.am.gc();
+                let live = self.live();
+                if live > max {
+                    return Err(SymbolicError::Limit { limit: "--max-nodes", phase: self.phase, detail: format!("{live} live nodes > {max}") });
+                }
+            }
+        }
+        if self.limits.expired() {
+            return Err(SymbolicError::Limit { limit: "--timeout", phase: self.phase, detail: format!("{} live nodes", self.live()) });
+        }
+        Ok(())
+    }
+
+    /// After an iteration: collect the ADD manager's garbage once it has doubled since the
+    /// last collection (or its terminal table fills), then check limits. The BDD manager is
+    /// left alone: value iteration makes no BDDs.
+    fn iteration(&mut self) -> Result<(), SymbolicError> {
+        self.iterations += 1;
+        let nodes = self.am.num_nodes();
+        if self.am.num_terminals() > self.terminal_capacity / 4 || nodes > 2 * self.after_gc + (1 << 17) || nodes > self.node_capacity / 2 {
+            self.peak = self.peak.max(self.live());
+            self.am.gc();
+            self.after_gc = self.am.num_nodes();
+        }
+        self.check()
+    }
+}
+
+/// Everything the symbolic engine computed for a scenario.
+pub struct SymbolicSolution {
+    /// The symbolic MDP.
+    pub mdp: SymbolicMdp,
+    /// The product.
+    pub product: SymbolicProduct,
+    /// Product states with Pmax 0.
+    pub prob0: Bdd,
+    /// Product states with Pmax 1 (for `--horizon`, the targets).
+    pub prob1: Bdd,
+    /// The value of every product state.
+    pub values: Add,
+    /// Value-iteration iterations.
+    pub iterations: u64,
+    /// The last largest change.
+    pub residual: f64,
+    /// The policy `(a, x, q)` (unbounded objective only).
+    pub policy: Option<Bdd>,
+    /// Reachable MDP states.
+    pub mdp_states: u128,
+    /// Reachable product states.
+    pub product_states: u128,
+    /// Largest number of live nodes seen.
+    pub peak_nodes: usize,
+    /// Time per phase (`parse`, `dfa`, `total` left to the caller).
+    pub times: PhaseTimes,
+    /// The assignment of the initial product state.
+    initial: Vec<(u32, bool)>,
+    /// `integer` encoding: state to number.
+    integer_index: HashMap<State, u64>,
+}
+
+/// Runs the symbolic engine on a scenario.
+///
+/// # Errors
+/// [`SymbolicError`]: an encoding that does not apply, an ordering that does not fit, or
+/// a limit.
+pub fn solve(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, scfg: &SolveConfig, limits: &Limits, progress: &dyn Progress) -> Result<SymbolicSolution, SymbolicError> {
+    let d = &sc.domain;
+    let atoms = &sc.task.resolved;
+    if cfg.encoding == EncodingKind::Occupancy {
+        sc.occupancy_allowed().map_err(|why| SymbolicError::Unsupported(format!("the occupancy encoding is an exact quotient only when objects are interchangeable, but {why}; use the object or location encoding")))?;
+    }
+    if cfg.ordering.encoding != cfg.encoding {
+        return Err(SymbolicError::Ordering(OrderingError { origin: cfg.ordering.source.clone(), message: format!("the ordering is for the {} encoding, not {}", cfg.ordering.encoding.name(), cfg.encoding.name()) }));
+    }
+    let mut clock = Stopwatch::start();
+    let mut times = PhaseTimes::default();
+    progress.phase("build");
+    let explored = match cfg.encoding {
+        EncodingKind::Integer => Some(crate::explicit::explore(d, limits, progress)?),
+        _ => None,
+    };
+    let n_actions = match cfg.encoding {
+        EncodingKind::Occupancy => occupancy::occupancy_actions(d).len(),
+        _ => d.num_action_ids(),
+    };
+    let metas = build::state_metas(d, cfg.encoding, explored.as_ref().map_or(0, |m| m.num_states()));
+    let layout = Layout::new(&metas, dfa.num_states() as u64, n_actions as u64, &cfg.ordering)?;
+    let bm = BddManager::new(cfg.node_capacity, cfg.cache_capacity, 1);
+    let am = AddManager::new(cfg.node_capacity, cfg.terminal_capacity, cfg.cache_capacity);
+    bm.add_vars(layout.num_vars);
+    am.add_vars(layout.num_vars);
+    let dd = Dd { bm: bm.clone(), am: am.clone() };
+    let mut ck = Checkpoint { phase: "build", bm, am, limits: limits.clone(), terminal_capacity: cfg.terminal_capacity, node_capacity: cfg.node_capacity, peak: 0, iterations: 0, after_gc: 0 };
+    let built = match cfg.encoding {
+        EncodingKind::Integer => integer::build_integer(dd, d, layout, explored.as_ref().expect("explored above"), atoms),
+        EncodingKind::Occupancy => occupancy::build_occupancy(dd, d, layout, atoms),
+        kind => build::build_rules(dd, d, layout, kind, atoms),
+    };
+    let mdp = built.map_err(|e| ck.dd(e))?;
+    ck.bm.gc();
+    ck.am.gc();
+    ck.check()?;
+    times.build = clock.lap();
+    // Product.
+    let q_init = dfa.step(dfa.initial, d.label_bits(&d.initial, atoms));
+    let product = product::build(&mdp, dfa, q_init, &mut ck, progress)?;
+    times.product = clock.lap();
+    let lay = &mdp.layout;
+    let e = |x: DdError, ph: &'static str| SymbolicError::Dd { phase: ph, source: x };
+    let mdp_states = product.reach_mdp.count(&lay.vars(&lay.state, Copy::Cur)).map_err(|x| e(x, "reach"))?;
+    let product_states = product.reach.count(&lay.vars(&lay.product_state(), Copy::Cur)).map_err(|x| e(x, "product"))?;
+    // Precomputation.
+    ck.phase("precompute", progress);
+    let sp = precompute::Spaces::new(&mdp.dd.bm, lay).map_err(|x| e(x, "precompute"))?;
+    let prob0 = precompute::prob0a(&product, &sp, &mut ck, progress)?;
+    let (prob1, attractor) = match scfg.horizon {
+        None => precompute::prob1e(&product, &sp, &prob0, &mut ck, progress)?,
+        Some(_) => (product.target.clone(), mdp.dd.bm.f()),
+    };
+    times.precompute = clock.lap();
+    ck.phase("solve", progress);
+    let vi = match scfg.horizon {
+        None => value_iteration::value_iteration(&product, lay, &mdp.dd.am, &sp, &prob0, &prob1, scfg, &mut ck, progress)?,
+        Some(k) => value_iteration::bounded(&product, lay, &mdp.dd.am, &sp, &prob0, k, &mut ck, progress)?,
+    };
+    times.solve = clock.lap();
+    let policy = match scfg.horizon {
+        None => {
+            ck.phase("policy", progress);
+            let maybe = product.reach.and_not(&prob0).and_then(|m| m.and_not(&prob1)).map_err(|x| e(x, "policy"))?;
+            let st = value_iteration::Stepper::new(&product, lay, &maybe, &mdp.dd.am, &sp).map_err(|x| e(x, "policy"))?;
+            let bits: Vec<u32> = lay.metas[lay.action].cur.iter().rev().copied().collect();
+            Some(policy::extract(&mdp.dd.bm, &product, &st, &sp, &prob0, &prob1, &attractor, &vi.values, scfg.epsilon.max(1e-12), &bits, &mut ck, progress)?)
+        }
+        Some(_) => None,
+    };
+    times.policy = clock.lap();
+    ck.check()?;
+    progress.finish();
+    let mut sol = SymbolicSolution {
+        initial: Vec::new(),
+        integer_index: mdp.integer_states.iter().enumerate().map(|(i, s)| (s.clone(), i as u64)).collect(),
+        mdp,
+        product,
+        prob0,
+        prob1,
+        values: vi.values,
+        iterations: vi.iterations,
+        residual: vi.residual,
+        policy,
+        mdp_states,
+        product_states,
+        peak_nodes: ck.peak,
+        times,
+    };
+    sol.initial = sol.assignment(d, &d.initial, q_init).expect("the initial state has a code");
+    Ok(sol)
+}
+
+impl SymbolicSolution {
+    /// `Pmax` from the initial product state.
+    pub fn pmax(&self) -> f64 {
+        let a = &self.initial;
+        self.values.eval(&|v| a.iter().find(|(x, _)| *x == v).is_some_and(|(_, b)| *b))
+    }
+
+    /// Node counts: the product's transition ADD, the reachable-state BDD, the peak.
+    pub fn dd_sizes(&self) -> (usize, usize, usize) {
+        (self.product.trans.node_count(), self.product.reach_mdp.node_count(), self.peak_nodes)
+    }
+
+    /// The values of the state meta-variables of a concrete state.
+    fn state_values(&self, d: &Domain, s: &State) -> Option<Vec<u64>> {
+        let m = &self.mdp;
+        match m.encoding {
+            EncodingKind::Integer => self.integer_index.get(s).map(|&i| vec![i]),
+            EncodingKind::Occupancy => Some(occupancy::occupancy_values(d, s)),
+            kind => build::encode_state(d, &m.layout, kind, &m.dd, s).ok(),
+        }
+    }
+
+    /// The assignment of the product state `(s, q)` over current variables.
+    fn assignment(&self, d: &Domain, s: &State, q: usize) -> Option<Vec<(u32, bool)>> {
+        let lay = &self.mdp.layout;
+        let vals = self.state_values(d, s)?;
+        let mut a = Vec::new();
+        for (i, &m) in lay.state.iter().enumerate() {
+            a.extend(lay.assignment(m, Copy::Cur, vals[i]));
+        }
+        a.extend(lay.assignment(lay.dfa, Copy::Cur, q as u64));
+        Some(a)
+    }
+
+    /// The concrete state (for `occupancy`, the canonical representative: objects in
+    /// order fill the occupied locations in location order, the rest are in `else`).
+    fn decode(&self, d: &Domain, value_of: &dyn Fn(u32) -> bool) -> State {
+        let m = &self.mdp;
+        let lay = &m.layout;
+        let vals: Vec<u64> = lay.state.iter().map(|&x| lay.decode(x, Copy::Cur, value_of)).collect();
+        let human = if d.human.positions.is_empty() { 0 } else { *vals.last().expect("human value") as u16 };
+        match m.encoding {
+            EncodingKind::Integer => m.integer_states[vals[0] as usize].clone(),
+            EncodingKind::Object => State::new(&vals[..d.num_objects()].iter().map(|&v| v as LocId).collect::<Vec<_>>(), human),
+            EncodingKind::Location => {
+                let mut locs = vec![ELSE; d.num_objects()];
+                let bounded: Vec<LocId> = (0..d.num_locations() as LocId).filter(|&l| l != ELSE).collect();
+                for (i, &l) in bounded.iter().enumerate() {
+                    if vals[i] > 0 && (vals[i] as usize) <= locs.len() {
+                        locs[vals[i] as usize - 1] = l;
+                    }
+                }
+                State::new(&locs, human)
+            }
+            EncodingKind::Occupancy => {
+                let bounded: Vec<LocId> = (0..d.num_locations() as LocId).filter(|&l| l != ELSE).collect();
+                let mut locs = vec![ELSE; d.num_objects()];
+                let mut o = 0;
+                for (i, &l) in bounded.iter().enumerate() {
+                    if vals[i] == 1 && o < locs.len() {
+                        locs[o] = l;
+                        o += 1;
+                    }
+                }
+                State::new(&locs, human)
+            }
+        }
+    }
+
+    /// The name of an action value, and for `occupancy` the action it stands for.
+    fn action_name(&self, d: &Domain, a: usize) -> String {
+        match self.mdp.actions[a] {
+            SymAction::Robot(r) => d.show_action(r),
+            SymAction::PickFrom(l) => format!("pick_from({})", d.locations[l as usize].name),
+            SymAction::PlaceAt(l) => format!("place_at({})", d.locations[l as usize].name),
+            SymAction::Wait => "wait".into(),
+        }
+    }
+
+    /// The policy's entry for an observed product state, if it is reachable.
+    pub fn lookup(&self, d: &Domain, s: &State, q: usize) -> Option<PolicyEntry> {
+        let asg = self.assignment(d, s, q)?;
+        let value_of = |v: u32| asg.iter().find(|(x, _)| *x == v).is_some_and(|(_, b)| *b);
+        if !self.product.reach.eval(&asg) {
+            return None;
+        }
+        Some(self.entry(d, &value_of, q))
+    }
+
+    fn entry(&self, d: &Domain, value_of: &dyn Fn(u32) -> bool, q: usize) -> PolicyEntry {
+        let lay = &self.mdp.layout;
+        let full = |v: u32| value_of(v);
+        let mut asg: Vec<(u32, bool)> = lay.vars(&lay.product_state(), Copy::Cur).into_iter().map(|v| (v, full(v))).collect();
+        let target = self.product.target.eval(&asg);
+        let action = match (&self.policy, target) {
+            (Some(p), false) => (0..self.mdp.actions.len()).find(|&a| {
+                let mut with = asg.clone();
+                with.extend(lay.assignment(lay.action, Copy::Cur, a as u64));
+                p.eval(&with)
+            }),
+            _ => None,
+        };
+        asg.extend(lay.assignment(lay.action, Copy::Cur, 0));
+        let value = self.values.eval(&|v| value_of(v));
+        let state = self.decode(d, value_of);
+        PolicyEntry { state: d.state_assignment(&state), dfa: q, action: action.map(|a| self.action_name(d, a)), value, target }
+    }
+
+    /// The policy as a table: every product state reachable from the initial one under the
+    /// policy, initial first (at most `limit` entries).
+    ///
+    /// # Errors
+    /// [`SymbolicError`] when a decision-diagram operation fails or the table would have
+    /// more than `limit` entries.
+    pub fn policy_table(&self, scenario: &str, d: &Domain, dfa: &Dfa, limit: usize) -> Result<PolicyTable, SymbolicError> {
+        let policy = self.policy.as_ref().ok_or_else(|| SymbolicError::Unsupported("a bounded objective has no stationary policy".into()))?;
+        let lay = &self.mdp.layout;
+        let dd = &self.mdp.dd;
+        let e = |x| SymbolicError::Dd { phase: "policy", source: x };
+        let ps = lay.product_state();
+        let act = dd.bm.cube(&lay.vars(&[lay.action], Copy::Cur)).map_err(e)?;
+        let rel = self.product.trans01.and(policy).and_then(|r| r.exists(&act)).map_err(e)?;
+        let init = self.initial_bdd().map_err(e)?;
+        let mut ck = Checkpoint { phase: "policy", bm: dd.bm.clone(), am: dd.am.clone(), limits: Limits::default(), terminal_capacity: usize::MAX, node_capacity: usize::MAX, peak: 0, iterations: 0, after_gc: 0 };
+        let under = product::reachable(dd, &rel, &init, &lay.vars(&ps, Copy::Cur), &lay.next_to_cur(&ps), &mut ck, &crate::progress::Silent)?;
+        let vars = lay.vars(&ps, Copy::Cur);
+        let n = under.count(&vars).map_err(e)?;
+        if n > limit as u128 {
+            return Err(SymbolicError::Limit { limit: "policy table size", phase: "policy", detail: format!("{n} states reachable under the policy > {limit}") });
+        }
+        let mut entries = Vec::with_capacity(n as usize);
+        let init_entry = self.entry(d, &|v| self.initial.iter().find(|(x, _)| *x == v).is_some_and(|(_, b)| *b), self.initial_q());
+        for bits in under.assignments(&vars, limit) {
+            let value_of = |v: u32| vars.iter().position(|&x| x == v).is_some_and(|i| bits[i]);
+            let q = lay.decode(lay.dfa, Copy::Cur, &value_of) as usize;
+            let en = self.entry(d, &value_of, q);
+            if en.state == init_entry.state && en.dfa == init_entry.dfa {
+                continue;
+            }
+            entries.push(en);
+        }
+        entries.insert(0, init_entry);
+        let mut t = PolicyTable::new(scenario, "symbolic", self.pmax(), dfa.atom_names(), entries);
+        t.quotient = self.mdp.encoding == EncodingKind::Occupancy;
+        Ok(t)
+    }
+
+    fn initial_q(&self) -> usize {
+        let lay = &self.mdp.layout;
+        lay.decode(lay.dfa, Copy::Cur, &|v| self.initial.iter().find(|(x, _)| *x == v).is_some_and(|(_, b)| *b)) as usize
+    }
+
+    fn initial_bdd(&self) -> Result<Bdd, DdError> {
+        let bm = &self.mdp.dd.bm;
+        let mut f = bm.t();
+        for &(v, b) in &self.initial {
+            f = f.and(&if b { bm.var(v)? } else { bm.not_var(v)? })?;
+        }
+        Ok(f)
+    }
+}
+
+/// The object a quotient action refers to in a concrete state (`pick_from(else)`: the
+/// first object in `else`).
+pub fn object_at(d: &Domain, s: &State, l: LocId) -> Option<ObjId> {
+    (0..d.num_objects() as ObjId).find(|&o| s.loc(o) == l)
+}

@@ -1,0 +1,63 @@
+//! The symbolic MDP: a plain bundle of decision diagrams and the variable layout.
+
+use crate::dd::{Add, AddManager, Bdd, BddManager};
+use crate::domain::{LocId, RobotAction, State};
+use crate::encoding::{EncodingKind, Layout};
+
+/// A BDD manager and an ADD manager created with the same variable order.
+#[derive(Clone)]
+pub struct Dd {
+    /// Qualitative sets and relations.
+    pub bm: BddManager,
+    /// Probabilities and values.
+    pub am: AddManager,
+}
+
+/// What a value of the action variable means.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SymAction {
+    /// A robot action of the domain (`integer`, `object`, `location`).
+    Robot(RobotAction),
+    /// `occupancy`: pick some object from a location (`else` or named).
+    PickFrom(LocId),
+    /// `occupancy`: put the held object at a location.
+    PlaceAt(LocId),
+    /// `occupancy`: wait.
+    Wait,
+}
+
+/// The symbolic MDP of a scenario under one encoding.
+pub struct SymbolicMdp {
+    /// The managers.
+    pub dd: Dd,
+    /// The meta-variables and their order.
+    pub layout: Layout,
+    /// The encoding.
+    pub encoding: EncodingKind,
+    /// The meaning of each value of the action variable.
+    pub actions: Vec<SymAction>,
+    /// `T(action, x, x')`: Eq. 1, 0 where the action is not enabled; it equals
+    /// `robot + [enabled] * human`.
+    pub trans: Add,
+    /// The robot's part of Eq. 1, `[enabled_a(x)] P_noop(x) P_s(x' | x, a)` (at most two
+    /// successors per row).
+    pub robot: Add,
+    /// The human's part of Eq. 1, `sum_e P_e(e | x) [x' = T_e(x)]`, the same for every
+    /// action.
+    pub human: Add,
+    /// `(action, x)` where the action is enabled.
+    pub enabled: Bdd,
+    /// The initial state (current variables).
+    pub initial: Bdd,
+    /// Each atom of the task as a BDD over current variables.
+    pub labels: Vec<Bdd>,
+    /// The `integer` encoding's state numbers (empty otherwise).
+    pub integer_states: Vec<State>,
+}
+
+impl SymbolicMdp {
+    /// The current variables of the state meta-variables.
+    pub fn state_vars(&self) -> Vec<u32> {
+        self.layout.vars(&self.layout.state, crate::encoding::Copy::Cur)
+    }
+}

@@ -1,0 +1,160 @@
+//! The symbolic engine against the explicit one (issue: symbolic engine): for every
+//! bundled scenario, every encoding and at least two orderings each, the same Pmax, the
+//! same reachable MDP and product state counts (for `occupancy`, the count of the
+//! quotient), and the symbolic policy, evaluated by the explicit engine, achieves Pmax.
+
+mod common;
+
+use std::collections::HashSet;
+
+use probsynth::config::{Limits, SolveConfig};
+use probsynth::dfa::{Dfa, DfaLimits};
+use probsynth::encoding::{EncodingKind, Ordering};
+use probsynth::explicit::{self, policy, ExplicitSolution};
+use probsynth::progress::Silent;
+use probsynth::scenario::Scenario;
+use probsynth::symbolic::{self, SymbolicConfig, SymbolicSolution};
+
+const EPS: f64 = 1e-10;
+
+fn orderings(enc: EncodingKind) -> Vec<Ordering> {
+    let dir = common::root().join("encodings");
+    let mut v = Vec::new();
+    for f in std::fs::read_dir(dir).unwrap() {
+        let p = f.unwrap().path();
+        let o = Ordering::from_toml(&std::fs::read_to_string(&p).unwrap(), &p.display().to_string()).unwrap();
+        if o.encoding == enc && !o.interleave {
+            continue; // the blocked layouts are compared in the benchmarks; they are slow here
+        }
+        if o.encoding == enc && o.state.is_empty() {
+            v.push(o);
+        }
+    }
+    v.sort_by(|a, b| a.source.cmp(&b.source));
+    assert!(v.len() >= 2, "{enc:?}: fewer than two orderings");
+    v
+}
+
+fn explicit_solution(sc: &Scenario, dfa: &Dfa, horizon: Option<u64>) -> ExplicitSolution {
+    let cfg = SolveConfig { epsilon: EPS, horizon, ..SolveConfig::default() };
+    explicit::solve(&sc.domain, &sc.task.resolved, dfa, &cfg, &Limits::default(), &Silent).unwrap()
+}
+
+fn symbolic_solution(sc: &Scenario, dfa: &Dfa, o: &Ordering, horizon: Option<u64>) -> SymbolicSolution {
+    let mut cfg = SymbolicConfig::new(o.encoding);
+    cfg.ordering = o.clone();
+    let scfg = SolveConfig { epsilon: EPS, horizon, ..SolveConfig::default() };
+    symbolic::solve(sc, dfa, &cfg, &scfg, &Limits::default(), &Silent).unwrap_or_else(|e| panic!("{} {}: {e}", sc.name, o.source))
+}
+
+/// The symbolic policy as explicit choices: for each explicit product state, the choice
+/// whose action the symbolic policy names there.
+fn explicit_choices(sc: &Scenario, ex: &ExplicitSolution, sym: &SymbolicSolution, what: &str) -> policy::Choices {
+    let d = &sc.domain;
+    (0..ex.product.num_states())
+        .map(|s| {
+            if ex.product.target[s] {
+                return None;
+            }
+            let (m, q) = ex.product.states[s];
+            let state = &ex.mdp.states[m as usize];
+            let e = sym.lookup(d, state, q as usize).unwrap_or_else(|| panic!("{what}: symbolic engine lost reachable state {} q{q}", d.show_state(state)));
+            let table = probsynth::policy::PolicyTable::new("x", "symbolic", 0.0, vec![], vec![]);
+            let act = table.action(d, &e, state).unwrap_or_else(|| panic!("{what}: no action in {}", d.show_state(state)));
+            let c = ex.product.matrix.choices(s).find(|&c| ex.mdp.choice_action[ex.product.choice_mdp[c] as usize] == act);
+            Some(c.unwrap_or_else(|| panic!("{what}: symbolic action {} not enabled in {}", d.show_action(act), d.show_state(state))) as u32)
+        })
+        .collect()
+}
+
+fn check(name: &str) {
+    let sc = common::load(name);
+    let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
+    let ex = explicit_solution(&sc, &dfa, None);
+    for enc in [EncodingKind::Integer, EncodingKind::Object, EncodingKind::Location, EncodingKind::Occupancy] {
+        if enc == EncodingKind::Occupancy && sc.occupancy_allowed().is_err() {
+            let mut cfg = SymbolicConfig::new(enc);
+            cfg.ordering = Ordering::default_for(enc);
+            let e = symbolic::solve(&sc, &dfa, &cfg, &SolveConfig::default(), &Limits::default(), &Silent).err().expect("occupancy must be refused");
+            assert!(e.to_string().contains("interchangeable"), "{e}");
+            continue;
+        }
+        for o in orderings(enc) {
+            let what = format!("{name} {}", o.source);
+            let sym = symbolic_solution(&sc, &dfa, &o, None);
+            assert!((sym.pmax() - ex.pmax()).abs() < 1e-6, "{what}: symbolic {} vs explicit {}", sym.pmax(), ex.pmax());
+            if enc == EncodingKind::Occupancy {
+                // The quotient: one state per occupancy pattern (and DFA state).
+                let classes: HashSet<_> = ex.product.states.iter().map(|&(m, q)| (sc.domain.canonical(&ex.mdp.states[m as usize]), q)).collect();
+                assert_eq!(sym.product_states, classes.len() as u128, "{what}: quotient product states");
+                let mdp_classes: HashSet<_> = ex.mdp.states.iter().map(|s| sc.domain.canonical(s)).collect();
+                assert_eq!(sym.mdp_states, mdp_classes.len() as u128, "{what}: quotient MDP states");
+            } else {
+                assert_eq!(sym.mdp_states, ex.mdp.num_states() as u128, "{what}: MDP states");
+                assert_eq!(sym.product_states, ex.product.num_states() as u128, "{what}: product states");
+            }
+            let choices = explicit_choices(&sc, &ex, &sym, &what);
+            let eval = policy::evaluate(&ex.product.matrix, &ex.product.target, &choices, 0, 10_000_000).unwrap();
+            assert!((eval.values[0] - ex.pmax()).abs() < 1e-6, "{what}: the symbolic policy achieves {} of {}", eval.values[0], ex.pmax());
+        }
+    }
+}
+
+#[test]
+fn arch3() {
+    check("arch3");
+}
+#[test]
+fn blocks3_and_blocks4() {
+    check("blocks3");
+    check("blocks4");
+}
+#[test]
+fn blocks5() {
+    check("blocks5");
+}
+#[test]
+fn blocks6() {
+    check("blocks6");
+}
+#[test]
+fn temporal3() {
+    check("temporal3");
+}
+#[test]
+fn diagonal3() {
+    check("diagonal3");
+}
+#[test]
+fn compound5() {
+    check("compound5");
+}
+
+#[test]
+fn bounded_values_agree() {
+    for name in ["temporal3", "compound5", "arch3"] {
+        let sc = common::load(name);
+        let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
+        for k in [0u64, 1, 3, 10, 25] {
+            let ex = explicit_solution(&sc, &dfa, Some(k));
+            for enc in [EncodingKind::Object, EncodingKind::Location] {
+                let sym = symbolic_solution(&sc, &dfa, &Ordering::default_for(enc), Some(k));
+                assert!((sym.pmax() - ex.pmax()).abs() < 1e-9, "{name} K={k} {enc:?}: {} vs {}", sym.pmax(), ex.pmax());
+            }
+        }
+    }
+}
+
+#[test]
+fn a_generated_instance_agrees() {
+    // A member of a scalable family with a human who has positions and drops.
+    let text = probsynth::gen::generate(&probsynth::gen::GenParams { family: probsynth::gen::Family::Tower, blocks: 3, ..Default::default() }).unwrap();
+    let text = text.replace("on_failure = \"stay\"", "on_failure = \"drop\"\nwait = true");
+    let sc = common::parse(&text);
+    let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
+    let ex = explicit_solution(&sc, &dfa, Some(6));
+    for enc in [EncodingKind::Object, EncodingKind::Location, EncodingKind::Occupancy, EncodingKind::Integer] {
+        let sym = symbolic_solution(&sc, &dfa, &Ordering::default_for(enc), Some(6));
+        assert!((sym.pmax() - ex.pmax()).abs() < 1e-9, "{enc:?}: {} vs {}", sym.pmax(), ex.pmax());
+    }
+}
