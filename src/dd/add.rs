@@ -32,6 +32,7 @@ fn oom<T>(r: AllocResult<T>) -> Result<T, DdError> {
 #[derive(Clone)]
 pub struct AddManager {
     mref: MTBDDManagerRef<F64>,
+    capacity: usize,
 }
 
 /// A function from assignments to f64 (an algebraic decision diagram). Equality is
@@ -51,7 +52,7 @@ impl AddManager {
     pub fn new(capacity: usize, terminals: usize, cache: usize) -> Self {
         let terminals = terminals.clamp(1 << 10, 0x1ff_ffff);
         let capacity = capacity.clamp(1 << 10, (1usize << 32) - terminals - 4);
-        AddManager { mref: oxidd::mtbdd::new_manager::<F64>(capacity, terminals, cache.max(1 << 10), 1) }
+        AddManager { mref: oxidd::mtbdd::new_manager::<F64>(capacity, terminals, cache.max(1 << 10), 1), capacity }
     }
 
     /// Adds `n` variables at the bottom of the order.
@@ -97,6 +98,13 @@ impl AddManager {
     /// terminal table, which value iteration fills quickly).
     pub fn gc(&self) -> usize {
         self.mref.with_manager_shared(|m| m.gc())
+    }
+
+    /// Collects garbage if more than half the node capacity is in use.
+    pub fn maybe_gc(&self) {
+        if self.num_nodes() > self.capacity / 2 {
+            self.gc();
+        }
     }
 
     /// The 0/1 ADD of a BDD (same variable order).

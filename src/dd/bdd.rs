@@ -100,6 +100,13 @@ impl BddManager {
         self.mref.with_manager_shared(|m| m.num_inner_nodes())
     }
 
+    /// Collects garbage if more than half the node capacity is in use.
+    pub fn maybe_gc(&self) {
+        if self.num_nodes() > self.capacity / 2 {
+            self.gc();
+        }
+    }
+
     /// Frees dead nodes now; returns how many were freed.
     pub fn gc(&self) -> usize {
         self.mref.with_manager_shared(|m| m.gc())

@@ -28,6 +28,9 @@ pub enum DdError {
     /// A renaming would break the variable order (only monotone renamings are built).
     #[error("internal: a variable renaming is not monotone on the function's support")]
     NotMonotone,
+    /// The run's time limit passed while decision diagrams were being built.
+    #[error("the time limit passed")]
+    Interrupted,
     /// A count over a set of variables met a function depending on others.
     #[error("internal: counting over a variable set the function does not stay within")]
     Support,

@@ -232,6 +232,7 @@ pub(crate) fn human_part(dd: &Dd, d: &Domain, terms: &[HumanTerm]) -> Result<(Ad
     let mut w = am.zero()?;
     for t in terms {
         w = w.plus(&t.weight)?;
+        dd.step()?;
     }
     let none = w.to_bdd(&dd.bm, |x| x <= 0.0)?;
     let none01 = am.from_bdd(&none)?;
@@ -241,6 +242,7 @@ pub(crate) fn human_part(dd: &Dd, d: &Domain, terms: &[HumanTerm]) -> Result<(Ad
     for t in terms {
         let p = t.weight.scale(rest)?.div(&safe)?;
         h = h.plus(&p.times(&am.from_bdd(&t.effect)?)?)?;
+        dd.step()?;
     }
     let pnoop = none01.scale(1.0 - d.human.noop)?.plus(&am.constant(d.human.noop)?)?;
     Ok((pnoop, h))
@@ -279,6 +281,7 @@ pub(crate) fn assemble(dd: &Dd, layout: &Layout, robot: &[(usize, Bdd, Add)], pn
         let sel = layout.cube(&dd.bm, layout.action, Copy::Cur, *a as u64)?.and(en)?;
         enabled = enabled.or(&sel)?;
         r = r.plus(&dd.am.from_bdd(&sel)?.times(&pnoop.times(outcome)?)?)?;
+        dd.step()?;
     }
     let trans = r.plus(&dd.am.from_bdd(&enabled)?.times(human)?)?;
     Ok(Assembled { robot: r, enabled, trans })
@@ -306,6 +309,36 @@ pub(crate) fn build_rules(dd: Dd, d: &Domain, layout: Layout, kind: EncodingKind
         Ok(f)
     };
     let frees: Vec<Bdd> = (0..nl).map(free).collect::<Result<_, _>>()?;
+    // The physically valid states (every code a state, capacities and rests_on): rows
+    // outside them are never reached, and leaving them out keeps the diagrams small.
+    let mut valid = bm.t();
+    for &m in &layout.state {
+        valid = valid.and(&layout.range(bm, m, Copy::Cur)?)?;
+    }
+    for l in (0..nl).filter(|&l| l != ELSE) {
+        // At most one object here.
+        let mut seen = bm.f();
+        for o in 0..no {
+            let here = enc.at(&dd, o, l)?;
+            valid = valid.and(&seen.and(&here)?.not()?)?;
+            seen = seen.or(&here)?;
+        }
+        for &r in &d.locations[l as usize].rests_on {
+            valid = valid.and(&occ[l as usize].imp(&occ[r as usize])?)?;
+        }
+        dd.step()?;
+    }
+    if kind == EncodingKind::Location {
+        // Every object in at most one location variable.
+        for o in 0..no {
+            let mut seen = bm.f();
+            for l in (0..nl).filter(|&l| l != ELSE) {
+                let here = enc.at(&dd, o, l)?;
+                valid = valid.and(&seen.and(&here)?.not()?)?;
+                seen = seen.or(&here)?;
+            }
+        }
+    }
     let put_ok = |l: LocId, without: Option<ObjId>| -> Result<Bdd, DdError> {
         if l == ELSE {
             return Ok(bm.t());
@@ -334,7 +367,7 @@ pub(crate) fn build_rules(dd: Dd, d: &Domain, layout: Layout, kind: EncodingKind
                 let ok = enc.at(&dd, o, f)?.and(&reach(&dd, d, enc.as_ref(), f)?)?.and(&frees[f as usize])?;
                 src = src.or(&ok)?;
             }
-            let legal = src.and(&reach(&dd, d, enc.as_ref(), t)?)?.and(&put_ok(t, Some(o))?)?;
+            let legal = src.and(&reach(&dd, d, enc.as_ref(), t)?)?.and(&put_ok(t, Some(o))?)?.and(&valid)?;
             if legal.is_false() {
                 continue;
             }
@@ -344,11 +377,12 @@ pub(crate) fn build_rules(dd: Dd, d: &Domain, layout: Layout, kind: EncodingKind
         }
     }
     for p in 0..h.positions.len() as PosId {
-        let legal = enc.human_at(&dd, p)?.not()?;
+        let legal = enc.human_at(&dd, p)?.not()?.and(&valid)?;
         let weight = am.from_bdd(&legal)?.scale(h.w_step[p as usize])?;
         terms.push(HumanTerm { weight, effect: enc.stepped(&dd, p)? });
     }
     let (pnoop, human) = human_part(&dd, d, &terms)?;
+    drop(terms);
     // Robot actions.
     let stay = am.from_bdd(&enc.unchanged(&dd)?)?;
     let mut robot = Vec::new();
@@ -373,6 +407,7 @@ pub(crate) fn build_rules(dd: Dd, d: &Domain, layout: Layout, kind: EncodingKind
             }
             RobotAction::Wait => (if d.robot.wait || no == 0 { bm.t() } else { bm.f() }, enc.unchanged(&dd)?, stay.clone(), 1.0),
         };
+        let enabled = enabled.and(&valid)?;
         if enabled.is_false() {
             continue;
         }

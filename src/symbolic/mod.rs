@@ -69,6 +69,15 @@ pub enum SymbolicError {
 }
 
 impl SymbolicError {
+    /// The error of a decision-diagram failure in a phase (a passed deadline is the
+    /// `--timeout` limit).
+    pub fn from_dd(phase: &'static str, e: DdError) -> Self {
+        match e {
+            DdError::Interrupted => SymbolicError::Limit { limit: "--timeout", phase, detail: "the time limit passed".into() },
+            e => SymbolicError::Dd { phase, source: e },
+        }
+    }
+
     /// Whether the error is a resource limit (exit status 2).
     pub fn is_limit(&self) -> bool {
         match self {
@@ -98,7 +107,7 @@ impl SymbolicConfig {
     /// The defaults for an encoding: its default ordering, room for 2^24 nodes per
     /// manager (reserved virtually; memory is used as nodes are made).
     pub fn new(encoding: EncodingKind) -> Self {
-        SymbolicConfig { encoding, ordering: Ordering::default_for(encoding), node_capacity: 1 << 24, terminal_capacity: 1 << 22, cache_capacity: 1 << 20 }
+        SymbolicConfig { encoding, ordering: Ordering::default_for(encoding), node_capacity: 1 << 24, terminal_capacity: 1 << 21, cache_capacity: 1 << 18 }
     }
 }
 
@@ -123,11 +132,11 @@ impl Checkpoint {
     }
 
     fn dd(&self, e: DdError) -> SymbolicError {
-        SymbolicError::Dd { phase: self.phase, source: e }
+        SymbolicError::from_dd(self.phase, e)
     }
 
     fn dd_at(&self, phase: &'static str, e: DdError) -> SymbolicError {
-        SymbolicError::Dd { phase, source: e }
+        SymbolicError::from_dd(phase, e)
     }
 
     fn live(&self) -> usize {
@@ -233,7 +242,7 @@ pub fn solve(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, scfg: &SolveConfig,
     let am = AddManager::new(cfg.node_capacity, cfg.terminal_capacity, cfg.cache_capacity);
     bm.add_vars(layout.num_vars);
     am.add_vars(layout.num_vars);
-    let dd = Dd { bm: bm.clone(), am: am.clone() };
+    let dd = Dd { bm: bm.clone(), am: am.clone(), deadline: limits.deadline };
     let mut ck = Checkpoint { phase: "build", bm, am, limits: limits.clone(), terminal_capacity: cfg.terminal_capacity, node_capacity: cfg.node_capacity, peak: 0, iterations: 0, after_gc: 0 };
     let built = match cfg.encoding {
         EncodingKind::Integer => integer::build_integer(dd, d, layout, explored.as_ref().expect("explored above"), atoms),
@@ -306,6 +315,20 @@ impl SymbolicSolution {
     pub fn pmax(&self) -> f64 {
         let a = &self.initial;
         self.values.eval(&|v| a.iter().find(|(x, _)| *x == v).is_some_and(|(_, b)| *b))
+    }
+
+    /// One Bellman step `max_a sum T v` on the computed values (for benchmarks of the
+    /// value-iteration kernel).
+    ///
+    /// # Errors
+    /// [`SymbolicError::Dd`] when the manager is full.
+    pub fn bellman_step(&self) -> Result<Add, SymbolicError> {
+        let e = |x| SymbolicError::Dd { phase: "solve", source: x };
+        let lay = &self.mdp.layout;
+        let sp = precompute::Spaces::new(&self.mdp.dd.bm, lay).map_err(e)?;
+        let maybe = self.product.reach.and_not(&self.prob0).and_then(|m| m.and_not(&self.prob1)).map_err(e)?;
+        let st = value_iteration::Stepper::new(&self.product, lay, &maybe, &self.mdp.dd.am, &sp).map_err(e)?;
+        st.step(&self.values).map_err(e)
     }
 
     /// Node counts: the product's transition ADD, the reachable-state BDD, the peak.

@@ -4,13 +4,32 @@ use crate::dd::{Add, AddManager, Bdd, BddManager};
 use crate::domain::{LocId, RobotAction, State};
 use crate::encoding::{EncodingKind, Layout};
 
-/// A BDD manager and an ADD manager created with the same variable order.
+/// A BDD manager and an ADD manager created with the same variable order, and the run's
+/// deadline, which long loops over the domain's rules check.
 #[derive(Clone)]
 pub struct Dd {
     /// Qualitative sets and relations.
     pub bm: BddManager,
     /// Probabilities and values.
     pub am: AddManager,
+    /// When the run must stop.
+    pub deadline: Option<std::time::Instant>,
+}
+
+impl Dd {
+    /// Between steps of a long build: collects garbage when a manager is half full, and
+    /// stops at the deadline.
+    ///
+    /// # Errors
+    /// [`DdError::Interrupted`] once the deadline has passed.
+    pub fn step(&self) -> Result<(), crate::dd::DdError> {
+        self.bm.maybe_gc();
+        self.am.maybe_gc();
+        if self.deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+            return Err(crate::dd::DdError::Interrupted);
+        }
+        Ok(())
+    }
 }
 
 /// What a value of the action variable means.
