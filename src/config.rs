@@ -64,6 +64,8 @@ pub struct SolveConfig {
     pub horizon: Option<u64>,
     /// Update scheme of the explicit engine.
     pub method: ViMethod,
+    /// Interval iteration: a lower and an upper bound closer than epsilon.
+    pub sound: bool,
 }
 
 impl Default for SolveConfig {
@@ -74,6 +76,7 @@ impl Default for SolveConfig {
             max_iterations: 1_000_000,
             horizon: None,
             method: ViMethod::GaussSeidel,
+            sound: false,
         }
     }
 }

@@ -42,13 +42,27 @@ pub enum Error {
 }
 
 impl Error {
+    /// For a limit that ended the run: the limit's name and the phase it ended.
+    pub fn limit(&self) -> Option<(&'static str, &'static str)> {
+        match self {
+            Error::Explicit(ExplicitError::Limit { limit, phase, .. }) => Some((limit, phase)),
+            Error::Symbolic(SymbolicError::Limit { limit, phase, .. }) => Some((limit, phase)),
+            Error::Symbolic(SymbolicError::Dd { phase, .. }) => Some(("decision-diagram memory", phase)),
+            Error::Symbolic(SymbolicError::Explicit(ExplicitError::Limit { limit, phase, .. })) => Some((limit, phase)),
+            Error::Dfa(DfaError::StateLimit { .. }) => Some(("DFA states", "dfa")),
+            Error::Dfa(DfaError::Dd(_)) => Some(("decision-diagram memory", "dfa")),
+            Error::Dfa(DfaError::Timeout) => Some(("--timeout", "dfa")),
+            _ => None,
+        }
+    }
+
     /// The process exit status for this error: 2 when a resource limit ended the run, 1 for
     /// every user error.
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Explicit(e) if e.is_limit() => 2,
             Error::Symbolic(e) if e.is_limit() => 2,
-            Error::Dfa(DfaError::StateLimit { .. } | DfaError::Dd(_)) => 2,
+            Error::Dfa(DfaError::StateLimit { .. } | DfaError::Dd(_) | DfaError::Timeout) => 2,
             _ => 1,
         }
     }

@@ -8,6 +8,8 @@ use std::ffi::OsString;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
+mod harness;
+
 use clap::{Args, Parser, Subcommand};
 
 use crate::config::{Limits, SolveConfig, Stopping, ViMethod};
@@ -52,6 +54,13 @@ pub enum Command {
     /// Write the scenario in another tool's input language.
     #[command(subcommand)]
     Export(ExportCommand),
+    /// Reproduce Table I: every scenario under every encoding and engine, each in a child
+    /// process with time and memory limits; Markdown table, JSON, CSV and plots.
+    Repro(harness::ReproArgs),
+    /// Evaluate many variable orderings of one scenario and keep the best as a file.
+    Sweep(harness::SweepArgs),
+    /// Solve growing members of a family until the limits; table and plots against size.
+    Scale(harness::ScaleArgs),
 }
 
 /// Limits shared by the commands that build models.
@@ -207,6 +216,10 @@ pub struct SolveArgs {
     /// Value-iteration update of the explicit engine.
     #[arg(long, value_enum, default_value = "gauss-seidel")]
     pub method: ViMethod,
+    /// Interval iteration: report a lower and an upper bound on Pmax closer than epsilon
+    /// (sound also where plain value iteration stops early).
+    #[arg(long)]
+    pub sound: bool,
     #[command(flatten)]
     #[allow(missing_docs)]
     pub limits: LimitArgs,
@@ -223,6 +236,7 @@ impl SolveArgs {
             max_iterations: self.max_iterations,
             horizon,
             method: self.method,
+            sound: self.sound,
         })
     }
 }
@@ -377,6 +391,9 @@ where
         Command::Simulate(a) => simulate(a, &progress),
         Command::Policy(a) => policy(a, &progress),
         Command::Export(ExportCommand::Prism(a)) => export_prism(a, &progress),
+        Command::Repro(a) => harness::repro(a, cli.quiet),
+        Command::Sweep(a) => harness::sweep(a, cli.quiet),
+        Command::Scale(a) => harness::scale(a, cli.quiet),
     }
 }
 
@@ -458,7 +475,7 @@ fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>
     let limits = args.limits.limits()?;
     let sc = scenario::load(path)?;
     let parse = clock.lap();
-    let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default())?;
+    let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits { deadline: limits.deadline, ..DfaLimits::default() })?;
     let dfa_time = clock.lap();
     match args.engine {
         Engine::Symbolic => {
@@ -490,6 +507,7 @@ fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>
                 encoding: scfg.encoding.name().into(),
                 ordering: Some(scfg.ordering.describe()),
                 pmax: sol.pmax(),
+                pmax_bounds: sol.bounds().map(|(a, b)| [a, b]),
                 horizon,
                 dfa_states: dfa.num_states() as u64,
                 mdp_states: sol.mdp_states,
@@ -510,7 +528,7 @@ fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>
             let mut times = sol.times.clone();
             let (table, table_all, policy_value, initial_action) = match &sol.policy {
                 Some(p) => {
-                    let eval = explicit::policy::evaluate(&sol.product.matrix, &sol.product.target, p, 0, cfg.max_iterations.max(1_000_000))?;
+                    let eval = explicit::policy::evaluate_until(&sol.product.matrix, &sol.product.target, p, 0, cfg.max_iterations.max(1_000_000), limits.deadline)?;
                     let t = sol.policy_table(&sc.name, &sc.domain, &dfa, false);
                     let first = t.entries[0].action.clone();
                     (Some(t), Some(sol.policy_table(&sc.name, &sc.domain, &dfa, true)), Some(eval.values[0]), first)
@@ -527,6 +545,7 @@ fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>
                 encoding: "explicit".into(),
                 ordering: None,
                 pmax: sol.pmax(),
+                pmax_bounds: sol.bounds().map(|(a, b)| [a, b]),
                 horizon,
                 dfa_states: dfa.num_states() as u64,
                 mdp_states: sol.mdp.num_states() as u128,
@@ -550,7 +569,24 @@ fn synth(a: SynthArgs, progress: &StderrProgress) -> Result<(), Error> {
             "--policy with --horizon: the best bounded policy depends on the steps left, so there is no stationary policy to write; drop one of them".into(),
         ));
     }
-    let solved = solve_scenario(&a.scenario, &a.solve, a.horizon, progress)?;
+    let solved = match solve_scenario(&a.scenario, &a.solve, a.horizon, progress) {
+        Ok(s) => s,
+        Err(e) => {
+            // With --json, a limit still gives a report that says which limit ended the run.
+            if let (true, Some((limit, phase))) = (a.json, e.limit()) {
+                let v = serde_json::json!({
+                    "scenario": a.scenario.display().to_string(),
+                    "engine": format!("{:?}", a.solve.engine).to_lowercase(),
+                    "status": "limit",
+                    "limit": limit,
+                    "phase": phase,
+                    "message": e.to_string(),
+                });
+                report::print_json(&v)?;
+            }
+            return Err(e);
+        }
+    };
     if let (Some(path), Some(t)) = (&a.policy, &solved.table) {
         let text = serde_json::to_string_pretty(t).map_err(|e| Error::Output { path: path.display().to_string(), message: e.to_string() })?;
         report::write_file(path, &(text + "\n"))?;

@@ -111,7 +111,8 @@ impl Builder {
 }
 
 /// Builds the reachable, unminimised DFA of the NNF formula `root` over `n_atoms` atoms.
-pub(crate) fn build(arena: Arena, root: NodeId, n_atoms: u32, max_states: usize) -> Result<RawDfa, DfaError> {
+pub(crate) fn build(arena: Arena, root: NodeId, n_atoms: u32, limits: &super::DfaLimits) -> Result<RawDfa, DfaError> {
+    let max_states = limits.max_states;
     let mgr = BddManager::new(1 << 22, 1 << 18, 1);
     mgr.add_vars(n_atoms);
     let mut b = Builder {
@@ -146,6 +147,9 @@ pub(crate) fn build(arena: Arena, root: NodeId, n_atoms: u32, max_states: usize)
     let mut accepting = Vec::new();
     let mut next = 0;
     while next < states.len() {
+        if next % 256 == 0 && limits.deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+            return Err(DfaError::Timeout);
+        }
         let psi = states[next].clone();
         accepting.push(psi.eval(&at_end));
         let succ = psi.substitute(&subst)?;

@@ -33,6 +33,9 @@ pub enum DfaError {
         /// The limit.
         limit: usize,
     },
+    /// The run's time limit passed during the construction.
+    #[error("limit reached: --timeout during the DFA construction")]
+    Timeout,
     /// The BDD manager of the construction is full.
     #[error("DFA construction: {0}")]
     Dd(#[from] DdError),
@@ -65,11 +68,13 @@ pub struct Dfa {
 pub struct DfaLimits {
     /// Largest unminimised automaton built before giving up.
     pub max_states: usize,
+    /// When the construction must stop.
+    pub deadline: Option<std::time::Instant>,
 }
 
 impl Default for DfaLimits {
     fn default() -> Self {
-        DfaLimits { max_states: 2_000_000 }
+        DfaLimits { max_states: 2_000_000, deadline: None }
     }
 }
 
@@ -85,7 +90,7 @@ impl Dfa {
         }
         let mut arena = nnf::Arena::new();
         let root = arena.from_formula(f, &atoms, false);
-        let raw = build::build(arena, root, atoms.len() as u32, limits.max_states)?;
+        let raw = build::build(arena, root, atoms.len() as u32, limits)?;
         let (block, count) = minimize::refine(&raw.dags, &raw.accepting);
         Ok(Self::quotient(atoms, &raw, &block, count as usize))
     }

@@ -10,6 +10,7 @@
 mod mdp;
 pub mod policy;
 pub mod precompute;
+pub mod sound;
 mod product;
 mod solve;
 mod sparse;

@@ -69,6 +69,14 @@ pub struct PolicyValue {
 /// # Errors
 /// [`ExplicitError::Limit`] when `max_iterations` sweeps do not reach that precision.
 pub fn evaluate(m: &Sparse, target: &[bool], policy: &Choices, from: usize, max_iterations: u64) -> Result<PolicyValue, ExplicitError> {
+    evaluate_until(m, target, policy, from, max_iterations, None)
+}
+
+/// [`evaluate`] that also stops at a deadline.
+///
+/// # Errors
+/// [`ExplicitError::Limit`] on the sweep bound or the deadline.
+pub fn evaluate_until(m: &Sparse, target: &[bool], policy: &Choices, from: usize, max_iterations: u64, deadline: Option<std::time::Instant>) -> Result<PolicyValue, ExplicitError> {
     let n = m.num_states();
     let mut reachable = vec![false; n];
     let mut stack = vec![from];
@@ -138,6 +146,9 @@ pub fn evaluate(m: &Sparse, target: &[bool], policy: &Choices, from: usize, max_
         iterations += 1;
         if residual < 1e-14 || maybe.is_empty() {
             break;
+        }
+        if iterations % 64 == 0 && deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+            return Err(ExplicitError::Limit { limit: "--timeout", phase: "policy evaluation", detail: format!("{iterations} sweeps") });
         }
         if iterations >= max_iterations {
             return Err(ExplicitError::Limit {

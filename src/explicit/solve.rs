@@ -30,14 +30,25 @@ pub struct ExplicitSolution {
     pub residual: f64,
     /// An optimal policy (unbounded objective only).
     pub policy: Option<Choices>,
+    /// With `--sound`: the upper bound of every product state (`values` holds the lower
+    /// bound).
+    pub upper: Option<Vec<f64>>,
     /// Time per phase (`parse`, `dfa` and `total` are left to the caller).
     pub times: PhaseTimes,
 }
 
 impl ExplicitSolution {
-    /// `Pmax` from the initial product state.
+    /// `Pmax` from the initial product state (with `--sound`, the middle of the bounds).
     pub fn pmax(&self) -> f64 {
-        self.values[0]
+        match &self.upper {
+            Some(u) => (self.values[0] + u[0]) / 2.0,
+            None => self.values[0],
+        }
+    }
+
+    /// With `--sound`: the lower and upper bounds on `Pmax` from the initial state.
+    pub fn bounds(&self) -> Option<(f64, f64)> {
+        self.upper.as_ref().map(|u| (self.values[0], u[0]))
     }
 }
 
@@ -61,13 +72,29 @@ pub fn solve(
     let product = build_product(&mdp, &letters, dfa, limits, progress)?;
     times.product = clock.lap();
     let m = &product.matrix;
+    let expired = |phase: &'static str| -> Result<(), ExplicitError> {
+        if limits.expired() {
+            return Err(ExplicitError::Limit { limit: "--timeout", phase, detail: "the time limit passed".into() });
+        }
+        Ok(())
+    };
+    expired("product")?;
     let prob0 = precompute::prob0a(m, &product.target);
+    expired("precompute")?;
     let (prob1, attractor) = match cfg.horizon {
         None => precompute::prob1e(m, &product.target),
         Some(_) => (product.target.clone(), vec![None; product.num_states()]),
     };
     times.precompute = clock.lap();
+    expired("precompute")?;
+    let mut upper = None;
     let vi = match cfg.horizon {
+        None if cfg.sound => {
+            let b = super::sound::interval_iteration(m, &prob0, &prob1, cfg, limits, progress)?;
+            let residual = (0..b.lower.len()).map(|s| b.upper[s] - b.lower[s]).fold(0.0, f64::max);
+            upper = Some(b.upper);
+            super::value_iteration::ViOutcome { values: b.lower, iterations: b.iterations, residual }
+        }
         None => value_iteration(m, &prob0, &prob1, cfg, limits, progress)?,
         Some(k) => bounded(m, &product.target, &prob0, k, limits, progress)?,
     };
@@ -77,6 +104,7 @@ pub fn solve(
         Some(_) => None,
     };
     times.policy = clock.lap();
+    expired("policy")?;
     Ok(ExplicitSolution {
         mdp,
         letters,
@@ -87,6 +115,7 @@ pub fn solve(
         iterations: vi.iterations,
         residual: vi.residual,
         policy,
+        upper,
         times,
     })
 }

@@ -5,6 +5,7 @@
 //! and `cli`, the only module that does I/O.
 
 mod dfa;
+pub mod harness;
 mod progress_bar;
 mod synth;
 

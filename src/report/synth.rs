@@ -29,6 +29,8 @@ pub struct SynthReport {
     /// The maximal probability of satisfying the task from the initial state (for
     /// `--horizon K`, within K steps).
     pub pmax: f64,
+    /// With `--sound`: the lower and upper bound on Pmax (closer than epsilon).
+    pub pmax_bounds: Option<[f64; 2]>,
     /// `--horizon`, if given.
     pub horizon: Option<u64>,
     /// States of the minimal DFA.
@@ -63,6 +65,9 @@ pub fn synth_text(r: &SynthReport) -> String {
     match r.horizon {
         Some(k) => s.push_str(&format!("Pmax within {k} steps = {:.9}\n", r.pmax)),
         None => s.push_str(&format!("Pmax = {:.9}\n", r.pmax)),
+    }
+    if let Some([lo, hi]) = r.pmax_bounds {
+        s.push_str(&format!("sound bounds: {lo:.9} <= Pmax <= {hi:.9} (gap {:.2e})\n", hi - lo));
     }
     if let Some(a) = &r.initial_action {
         s.push_str(&format!("first action: {a}\n"));

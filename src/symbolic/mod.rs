@@ -18,6 +18,7 @@ mod occupancy;
 mod policy;
 mod precompute;
 mod product;
+mod sound;
 mod value_iteration;
 
 use std::collections::HashMap;
@@ -189,8 +190,10 @@ pub struct SymbolicSolution {
     pub prob0: Bdd,
     /// Product states with Pmax 1 (for `--horizon`, the targets).
     pub prob1: Bdd,
-    /// The value of every product state.
+    /// The value of every product state (with `--sound`, the lower bound).
     pub values: Add,
+    /// With `--sound`: the upper bound of every product state.
+    pub upper: Option<Add>,
     /// Value-iteration iterations.
     pub iterations: u64,
     /// The last largest change.
@@ -272,7 +275,13 @@ pub fn solve(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, scfg: &SolveConfig,
     };
     times.precompute = clock.lap();
     ck.phase("solve", progress);
+    let mut upper = None;
     let vi = match scfg.horizon {
+        None if scfg.sound => {
+            let b = sound::interval_iteration(&product, lay, &mdp.dd, &sp, &prob0, &prob1, scfg, &mut ck, progress)?;
+            upper = Some(b.upper);
+            value_iteration::SymbolicVi { values: b.lower, iterations: b.iterations, residual: b.gap }
+        }
         None => value_iteration::value_iteration(&product, lay, &mdp.dd.am, &sp, &prob0, &prob1, scfg, &mut ck, progress)?,
         Some(k) => value_iteration::bounded(&product, lay, &mdp.dd.am, &sp, &prob0, k, &mut ck, progress)?,
     };
@@ -298,6 +307,7 @@ pub fn solve(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, scfg: &SolveConfig,
         prob0,
         prob1,
         values: vi.values,
+        upper,
         iterations: vi.iterations,
         residual: vi.residual,
         policy,
@@ -311,10 +321,22 @@ pub fn solve(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, scfg: &SolveConfig,
 }
 
 impl SymbolicSolution {
-    /// `Pmax` from the initial product state.
+    /// `Pmax` from the initial product state (with `--sound`, the middle of the bounds).
     pub fn pmax(&self) -> f64 {
+        match self.bounds() {
+            Some((lo, hi)) => (lo + hi) / 2.0,
+            None => self.at_initial(&self.values),
+        }
+    }
+
+    fn at_initial(&self, f: &Add) -> f64 {
         let a = &self.initial;
-        self.values.eval(&|v| a.iter().find(|(x, _)| *x == v).is_some_and(|(_, b)| *b))
+        f.eval(&|v| a.iter().find(|(x, _)| *x == v).is_some_and(|(_, b)| *b))
+    }
+
+    /// With `--sound`: the lower and upper bounds on `Pmax` from the initial state.
+    pub fn bounds(&self) -> Option<(f64, f64)> {
+        self.upper.as_ref().map(|u| (self.at_initial(&self.values), self.at_initial(u)))
     }
 
     /// One Bellman step `max_a sum T v` on the computed values (for benchmarks of the

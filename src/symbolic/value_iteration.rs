@@ -11,7 +11,7 @@ use crate::encoding::{Copy, Layout};
 use crate::progress::Progress;
 
 /// What value iteration computed and how it ended.
-pub struct SymbolicVi {
+pub(crate) struct SymbolicVi {
     /// The value of every product state (current variables).
     pub values: Add,
     /// Iterations done.

@@ -1,0 +1,545 @@
+//! The reproduction harness: `repro`, `sweep` and `scale`. Each combination runs in a child
+//! process (this same binary, `synth --json`), so a blow-up cannot take the harness down;
+//! the parent enforces the time limit and the memory limit (resident memory read from the
+//! OS while the child runs) and reads the peak from the OS.
+
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rand::{Rng, SeedableRng};
+
+use crate::encoding::{EncodingKind, Group, Ordering};
+use crate::gen::{Family, GenParams};
+use crate::report::harness::{self as hr, RunRecord, Series};
+use crate::report::{self};
+use crate::Error;
+
+/// Limits of a harness run.
+#[derive(Args, Debug, Clone)]
+pub struct HarnessLimits {
+    /// Seconds each combination may take (its cell shows `TO` beyond).
+    #[arg(long, default_value_t = 60.0)]
+    pub timeout: f64,
+    /// Resident memory each combination may use, such as `4G` or `500M` (its cell shows
+    /// `OOM` beyond).
+    #[arg(long, value_name = "M")]
+    pub mem_limit: Option<String>,
+    /// The folder for the tables, raw results and plots.
+    #[arg(long, short, default_value = "probsynth-out")]
+    pub output: PathBuf,
+}
+
+fn parse_bytes(s: &str) -> Result<u64, Error> {
+    let t = s.trim();
+    let (num, mult) = match t.chars().last() {
+        Some('G' | 'g') => (&t[..t.len() - 1], 1e9),
+        Some('M' | 'm') => (&t[..t.len() - 1], 1e6),
+        Some('K' | 'k') => (&t[..t.len() - 1], 1e3),
+        _ => (t, 1.0),
+    };
+    num.trim().parse::<f64>().ok().filter(|v| *v > 0.0).map(|v| (v * mult) as u64).ok_or_else(|| Error::Usage(format!("--mem-limit {s}: expected a size such as 500M or 4G")))
+}
+
+impl HarnessLimits {
+    fn mem(&self) -> Result<Option<u64>, Error> {
+        self.mem_limit.as_deref().map(parse_bytes).transpose()
+    }
+    fn check(&self) -> Result<(), Error> {
+        if !(self.timeout.is_finite() && self.timeout > 0.0) {
+            return Err(Error::Usage(format!("--timeout {}: expected a positive number of seconds", self.timeout)));
+        }
+        self.mem().map(|_| ())
+    }
+}
+
+fn proc_status_kb(pid: u32, key: &str) -> Option<u64> {
+    let s = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    s.lines().find(|l| l.starts_with(key)).and_then(|l| l.split_whitespace().nth(1)).and_then(|v| v.parse().ok())
+}
+
+/// Runs `probsynth ARGS` as a child with the limits; classifies the end.
+fn run_child(args: &[String], timeout: f64, mem: Option<u64>) -> (String, Option<serde_json::Value>, Option<String>, f64, u64) {
+    let exe = std::env::current_exe().unwrap_or_else(|_| PathBuf::from("probsynth"));
+    let mut full = args.to_vec();
+    full.extend(["--timeout".to_string(), format!("{timeout}"), "--quiet".to_string(), "--json".to_string()]);
+    let t0 = Instant::now();
+    let mut child = match Command::new(exe).args(&full).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn() {
+        Ok(c) => c,
+        Err(e) => return ("error".into(), None, Some(format!("cannot start the child: {e}")), 0.0, 0),
+    };
+    let pid = child.id();
+    let mut out = child.stdout.take().expect("piped");
+    let mut err = child.stderr.take().expect("piped");
+    let out_t = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = out.read_to_string(&mut s);
+        s
+    });
+    let err_t = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = err.read_to_string(&mut s);
+        s
+    });
+    let mut peak_kb = 0u64;
+    let mut killed: Option<&str> = None;
+    let status = loop {
+        if let Some(kb) = proc_status_kb(pid, "VmHWM:") {
+            peak_kb = peak_kb.max(kb);
+        }
+        if let Ok(Some(st)) = child.try_wait() {
+            break Some(st);
+        }
+        if let (Some(limit), Some(rss)) = (mem, proc_status_kb(pid, "VmRSS:")) {
+            if rss * 1024 > limit {
+                killed = Some("OOM");
+                let _ = child.kill();
+                break child.wait().ok();
+            }
+        }
+        if t0.elapsed() > Duration::from_secs_f64(timeout + 5.0) {
+            killed = Some("TO");
+            let _ = child.kill();
+            break child.wait().ok();
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    let secs = t0.elapsed().as_secs_f64();
+    let stdout = out_t.join().unwrap_or_default();
+    let stderr = err_t.join().unwrap_or_default();
+    let peak = peak_kb * 1024;
+    if let Some(k) = killed {
+        return (k.into(), None, Some(format!("stopped by the harness ({k})")), secs, peak);
+    }
+    let msg = stderr.trim().trim_start_matches("error: ").to_string();
+    match status.and_then(|s| s.code()) {
+        Some(0) => match serde_json::from_str::<serde_json::Value>(&stdout) {
+            Ok(v) => ("ok".into(), Some(v), None, secs, peak),
+            Err(e) => ("error".into(), None, Some(format!("unreadable report: {e}")), secs, peak),
+        },
+        Some(2) if msg.contains("--timeout") => ("TO".into(), None, Some(msg), secs, peak),
+        Some(2) => ("OOM".into(), None, Some(msg), secs, peak),
+        _ if msg.contains("interchangeable") => ("n/a".into(), None, Some(msg), secs, peak),
+        _ => ("error".into(), None, Some(msg), secs, peak),
+    }
+}
+
+fn record(scenario: &str, engine: &str, encoding: &str, blocks: Option<usize>, r: (String, Option<serde_json::Value>, Option<String>, f64, u64)) -> RunRecord {
+    let (status, v, message, secs, peak) = r;
+    let g = |k: &str| v.as_ref().and_then(|v| v.get(k)).cloned();
+    let u = |k: &str| g(k).and_then(|x| x.as_u64());
+    let dd = |k: &str| v.as_ref().and_then(|v| v.get("dd")).and_then(|d| d.get(k)).and_then(|x| x.as_u64());
+    RunRecord {
+        scenario: scenario.into(),
+        engine: engine.into(),
+        encoding: encoding.into(),
+        ordering: g("ordering").and_then(|o| o.as_str().map(String::from)),
+        blocks,
+        status,
+        message,
+        time_s: Some(secs),
+        peak_rss_bytes: v.as_ref().and_then(|v| v.get("peak_rss_bytes")).and_then(|x| x.as_u64()).filter(|&b| b > 0).or(Some(peak)),
+        pmax: g("pmax").and_then(|x| x.as_f64()),
+        mdp_states: u("mdp_states").map(u128::from),
+        product_states: u("product_states").map(u128::from),
+        iterations: u("iterations"),
+        dd_transition: dd("transition"),
+        dd_reachable: dd("reachable"),
+        dd_peak: dd("peak_live"),
+    }
+}
+
+fn bar(n: u64, quiet: bool) -> ProgressBar {
+    let b = ProgressBar::with_draw_target(Some(n), if quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() });
+    b.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} [{elapsed}]").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    b
+}
+
+fn write_json<T: serde::Serialize>(path: &Path, v: &T) -> Result<(), Error> {
+    let text = serde_json::to_string_pretty(v).map_err(|e| Error::Output { path: path.display().to_string(), message: e.to_string() })?;
+    report::write_file(path, &(text + "\n"))
+}
+
+/// Arguments of `repro`.
+#[derive(Args, Debug)]
+pub struct ReproArgs {
+    /// Scenario names (in `specs/`) or files; default: every bundled scenario.
+    #[arg(long, value_delimiter = ',')]
+    pub scenarios: Option<Vec<String>>,
+    /// Encodings of the symbolic engine.
+    #[arg(long, value_delimiter = ',', default_value = "integer,object,location,occupancy")]
+    pub encodings: Vec<EncodingKind>,
+    /// Engines.
+    #[arg(long, value_delimiter = ',', default_value = "symbolic,explicit")]
+    pub engines: Vec<super::Engine>,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub limits: HarnessLimits,
+}
+
+fn scenario_paths(names: &Option<Vec<String>>) -> Result<Vec<(String, PathBuf)>, Error> {
+    match names {
+        Some(list) => list
+            .iter()
+            .map(|n| {
+                let p = PathBuf::from(n);
+                let p = if p.exists() { p } else { PathBuf::from("specs").join(format!("{n}.toml")) };
+                if !p.exists() {
+                    return Err(Error::Usage(format!("--scenarios: no scenario `{n}` (neither a file nor specs/{n}.toml)")));
+                }
+                let stem = p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+                Ok((stem, p))
+            })
+            .collect(),
+        None => {
+            let order = ["arch3", "blocks3", "blocks4", "blocks5", "blocks6", "temporal3", "diagonal3", "compound5"];
+            let v: Vec<(String, PathBuf)> = order.iter().map(|n| (n.to_string(), PathBuf::from("specs").join(format!("{n}.toml")))).filter(|(_, p)| p.exists()).collect();
+            if v.is_empty() {
+                return Err(Error::Usage("no bundled scenarios in ./specs: run from the repository root or give --scenarios".into()));
+            }
+            Ok(v)
+        }
+    }
+}
+
+fn combos(engines: &[super::Engine], encodings: &[EncodingKind]) -> Vec<(String, String)> {
+    let mut v = Vec::new();
+    for e in engines {
+        match e {
+            super::Engine::Symbolic => v.extend(encodings.iter().map(|k| ("symbolic".to_string(), k.name().to_string()))),
+            super::Engine::Explicit => v.push(("explicit".to_string(), "explicit".to_string())),
+        }
+    }
+    v
+}
+
+fn synth_args(path: &Path, engine: &str, encoding: &str) -> Vec<String> {
+    let mut a = vec!["synth".to_string(), path.display().to_string(), "--engine".into(), engine.into()];
+    if engine == "symbolic" {
+        a.extend(["--encoding".to_string(), encoding.to_string()]);
+    }
+    a
+}
+
+/// `probsynth repro`.
+pub fn repro(a: ReproArgs, quiet: bool) -> Result<(), Error> {
+    a.limits.check()?;
+    let mem = a.limits.mem()?;
+    let scen = scenario_paths(&a.scenarios)?;
+    let cs = combos(&a.engines, &a.encodings);
+    let pb = bar((scen.len() * cs.len()) as u64, quiet);
+    let mut records = Vec::new();
+    for (name, path) in &scen {
+        for (engine, enc) in &cs {
+            pb.set_message(format!("{name} {enc}"));
+            records.push(record(name, engine, enc, None, run_child(&synth_args(path, engine, enc), a.limits.timeout, mem)));
+            pb.inc(1);
+        }
+    }
+    pb.finish_and_clear();
+    let dir = &a.limits.output;
+    let table = hr::table1(&records);
+    report::write_file(&dir.join("table1.md"), &table)?;
+    write_json(&dir.join("results.json"), &records)?;
+    report::write_file(&dir.join("results.csv"), &hr::csv(&records))?;
+    let names: Vec<String> = scen.iter().map(|s| s.0.clone()).collect();
+    let series = |f: &dyn Fn(&RunRecord) -> Option<f64>| -> Vec<Series> {
+        cs.iter()
+            .map(|(_, enc)| {
+                let v = names.iter().map(|n| records.iter().find(|r| &r.scenario == n && &r.combo() == enc && r.status == "ok").and_then(f)).collect();
+                (enc.clone(), v)
+            })
+            .collect()
+    };
+    hr::plot_panels(
+        &dir.join("plot"),
+        &names,
+        "scenario",
+        &[
+            ("Time per scenario and encoding", "seconds (log)", series(&|r| r.time_s)),
+            ("Peak memory per scenario and encoding", "MB (log)", series(&|r| r.peak_rss_bytes.map(|b| b as f64 / 1e6))),
+        ],
+    )?;
+    report::print_text(&format!("{table}\nwrote {}/table1.md, results.json, results.csv, plot.svg, plot.png\n", dir.display()))
+}
+
+/// How `sweep` chooses orderings.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Strategy {
+    /// Random group orders, interleaving, bit orders and state permutations.
+    Random,
+    /// A fixed list built from the domain: every group order, with the state group in file
+    /// order, reversed, and (for locations) supports before what rests on them.
+    Heuristic,
+}
+
+/// Arguments of `sweep`.
+#[derive(Args, Debug)]
+pub struct SweepArgs {
+    /// The scenario file.
+    pub scenario: PathBuf,
+    /// How many orderings to evaluate.
+    #[arg(long, default_value_t = 20)]
+    pub orderings: usize,
+    /// Seed of the random strategy.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// How orderings are chosen.
+    #[arg(long, value_enum, default_value = "random")]
+    pub strategy: Strategy,
+    /// The encoding to sweep.
+    #[arg(long, value_enum, default_value = "object")]
+    pub encoding: EncodingKind,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub limits: HarnessLimits,
+}
+
+/// The state-group names of an encoding for a scenario.
+fn state_names(sc: &crate::scenario::Scenario, enc: EncodingKind) -> Vec<String> {
+    let d = &sc.domain;
+    let mut v: Vec<String> = match enc {
+        EncodingKind::Integer => vec!["s".into()],
+        EncodingKind::Object => d.objects.iter().map(|o| o.name.clone()).collect(),
+        _ => d.locations.iter().enumerate().filter(|(i, _)| *i != crate::domain::ELSE as usize).map(|(_, l)| l.name.clone()).collect(),
+    };
+    if !d.human.positions.is_empty() {
+        v.push("human".into());
+    }
+    v
+}
+
+const GROUP_ORDERS: [[Group; 3]; 6] = [
+    [Group::Action, Group::Dfa, Group::State],
+    [Group::Action, Group::State, Group::Dfa],
+    [Group::Dfa, Group::Action, Group::State],
+    [Group::Dfa, Group::State, Group::Action],
+    [Group::State, Group::Action, Group::Dfa],
+    [Group::State, Group::Dfa, Group::Action],
+];
+
+fn candidates(sc: &crate::scenario::Scenario, enc: EncodingKind, n: usize, seed: u64, strategy: Strategy) -> Vec<Ordering> {
+    let names = state_names(sc, enc);
+    let mut out = Vec::new();
+    match strategy {
+        Strategy::Random => {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            for i in 0..n {
+                let mut o = Ordering::default_for(enc);
+                o.groups = GROUP_ORDERS[rng.gen_range(0..6)];
+                o.interleave = rng.gen_bool(0.75);
+                o.msb_first = rng.gen_bool(0.5);
+                let mut st = names.clone();
+                for k in (1..st.len()).rev() {
+                    st.swap(k, rng.gen_range(0..=k));
+                }
+                o.state = st;
+                o.source = format!("random#{i}");
+                out.push(o);
+            }
+        }
+        Strategy::Heuristic => {
+            let d = &sc.domain;
+            let mut states: Vec<(String, Vec<String>)> = vec![("file".into(), names.clone()), ("reversed".into(), names.iter().rev().cloned().collect())];
+            if matches!(enc, EncodingKind::Location | EncodingKind::Occupancy) {
+                // Each location just before the locations resting on it.
+                let mut order: Vec<String> = Vec::new();
+                fn visit(d: &crate::domain::Domain, l: usize, order: &mut Vec<String>) {
+                    if l == crate::domain::ELSE as usize || order.contains(&d.locations[l].name) {
+                        return;
+                    }
+                    for &r in &d.locations[l].rests_on {
+                        visit(d, r as usize, order);
+                    }
+                    order.push(d.locations[l].name.clone());
+                }
+                for l in 0..d.num_locations() {
+                    visit(d, l, &mut order);
+                }
+                if !d.human.positions.is_empty() {
+                    order.push("human".into());
+                }
+                states.push(("supports-first".into(), order));
+            }
+            if !d.human.positions.is_empty() {
+                let mut h = vec!["human".to_string()];
+                h.extend(names.iter().filter(|n| *n != "human").cloned());
+                states.push(("human-first".into(), h));
+            }
+            'outer: for interleave in [true, false] {
+                for g in GROUP_ORDERS {
+                    for (label, st) in &states {
+                        if out.len() >= n {
+                            break 'outer;
+                        }
+                        let mut o = Ordering::default_for(enc);
+                        o.groups = g;
+                        o.interleave = interleave;
+                        o.state = st.clone();
+                        o.source = format!("heuristic:{}:{label}:{}", group_names(&g), if interleave { "interleaved" } else { "blocked" });
+                        out.push(o);
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+fn group_names(g: &[Group; 3]) -> String {
+    g.iter().map(|g| match g {
+        Group::Action => "action",
+        Group::Dfa => "dfa",
+        Group::State => "state",
+    }).collect::<Vec<_>>().join(",")
+}
+
+fn ordering_toml(o: &Ordering, note: &str) -> String {
+    format!(
+        "# {note}\nencoding = \"{}\"\ngroups = [{}]\nstate = [{}]\ninterleave = {}\nbits = \"{}\"\n",
+        o.encoding.name(),
+        group_names(&o.groups).split(',').map(|g| format!("\"{g}\"")).collect::<Vec<_>>().join(", "),
+        o.state.iter().map(|s| format!("\"{s}\"")).collect::<Vec<_>>().join(", "),
+        o.interleave,
+        if o.msb_first { "msb" } else { "lsb" }
+    )
+}
+
+/// `probsynth sweep`.
+pub fn sweep(a: SweepArgs, quiet: bool) -> Result<(), Error> {
+    a.limits.check()?;
+    let mem = a.limits.mem()?;
+    if a.orderings == 0 {
+        return Err(Error::Usage("--orderings 0: give at least one".into()));
+    }
+    let sc = crate::scenario::load(&a.scenario)?;
+    if a.encoding == EncodingKind::Occupancy {
+        sc.occupancy_allowed().map_err(|w| Error::Usage(format!("the occupancy encoding does not apply: {w}")))?;
+    }
+    let cands = candidates(&sc, a.encoding, a.orderings, a.seed, a.strategy);
+    let pb = bar(cands.len() as u64, quiet);
+    let mut rows: Vec<(Ordering, RunRecord)> = Vec::new();
+    for o in &cands {
+        pb.set_message(o.source.clone());
+        let mut args = synth_args(&a.scenario, "symbolic", a.encoding.name());
+        args.extend(["--groups".to_string(), group_names(&o.groups), "--interleave".into(), o.interleave.to_string(), "--bits".into(), if o.msb_first { "msb" } else { "lsb" }.into()]);
+        if !o.state.is_empty() {
+            args.extend(["--state-order".to_string(), o.state.join(",")]);
+        }
+        let mut r = record(&sc.name, "symbolic", a.encoding.name(), None, run_child(&args, a.limits.timeout, mem));
+        r.ordering = Some(o.source.clone());
+        rows.push((o.clone(), r));
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+    let dir = &a.limits.output;
+    let records: Vec<RunRecord> = rows.iter().map(|r| r.1.clone()).collect();
+    write_json(&dir.join("sweep.json"), &records)?;
+    report::write_file(&dir.join("sweep.csv"), &hr::csv(&records))?;
+    let ok: Vec<&(Ordering, RunRecord)> = rows.iter().filter(|r| r.1.status == "ok").collect();
+    let best = ok.iter().min_by(|x, y| x.1.time_s.partial_cmp(&y.1.time_s).unwrap_or(std::cmp::Ordering::Equal));
+    let mut text = String::from("| ordering | status | time | transition ADD | reachable BDD | peak live |\n|---|---|---|---|---|---|\n");
+    for (o, r) in &rows {
+        let n = |x: Option<u64>| x.map(|v| v.to_string()).unwrap_or_else(|| "-".into());
+        text.push_str(&format!("| {} | {} | {} | {} | {} | {} |\n", o.source, r.status, r.time_cell(), n(r.dd_transition), n(r.dd_reachable), n(r.dd_peak)));
+    }
+    if let Some((o, r)) = best {
+        let note = format!("the fastest of {} orderings swept for {} ({:?} strategy, seed {}): {:.3} s, {} transition ADD nodes", rows.len(), sc.name, a.strategy, a.seed, r.time_s.unwrap_or(0.0), r.dd_transition.unwrap_or(0));
+        report::write_file(&dir.join("best-ordering.toml"), &ordering_toml(o, &note))?;
+        text.push_str(&format!("\nbest: {} ({}), written to {}/best-ordering.toml\n", o.source, r.time_cell(), dir.display()));
+    } else {
+        text.push_str("\nno ordering finished within the limits\n");
+    }
+    let pts: Vec<(f64, f64)> = ok.iter().filter_map(|(_, r)| Some((r.dd_transition? as f64, r.time_s?))).collect();
+    let best_pt = best.and_then(|(_, r)| Some((r.dd_transition? as f64, r.time_s?)));
+    hr::plot_scatter(&dir.join("sweep"), &format!("{}: transition ADD size against time", sc.name), "transition ADD nodes (log)", "seconds (log)", &pts, best_pt)?;
+    report::print_text(&text)
+}
+
+/// Arguments of `scale`.
+#[derive(Args, Debug)]
+pub struct ScaleArgs {
+    /// The family.
+    #[arg(value_enum)]
+    pub family: Family,
+    /// Smallest number of blocks.
+    #[arg(long)]
+    pub from: usize,
+    /// Largest number of blocks.
+    #[arg(long)]
+    pub to: usize,
+    /// Encodings of the symbolic engine.
+    #[arg(long, value_delimiter = ',', default_value = "object,location,occupancy")]
+    pub encodings: Vec<EncodingKind>,
+    /// Engines.
+    #[arg(long, value_delimiter = ',', default_value = "symbolic,explicit")]
+    pub engines: Vec<super::Engine>,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub limits: HarnessLimits,
+}
+
+/// `probsynth scale`.
+pub fn scale(a: ScaleArgs, quiet: bool) -> Result<(), Error> {
+    a.limits.check()?;
+    let mem = a.limits.mem()?;
+    if a.from == 0 || a.to < a.from {
+        return Err(Error::Usage(format!("--from {} --to {}: give 1 <= from <= to", a.from, a.to)));
+    }
+    let dir = &a.limits.output;
+    let cs = combos(&a.engines, &a.encodings);
+    let ns: Vec<usize> = (a.from..=a.to).collect();
+    let pb = bar((ns.len() * cs.len()) as u64, quiet);
+    let mut records: Vec<RunRecord> = Vec::new();
+    let mut stopped: Vec<bool> = vec![false; cs.len()];
+    for &n in &ns {
+        let text = match crate::gen::generate(&GenParams { family: a.family, blocks: n, ..GenParams::default() }) {
+            Ok(t) => t,
+            Err(e) => {
+                pb.inc(cs.len() as u64);
+                records.push(RunRecord { scenario: format!("{:?}{n}", a.family).to_lowercase(), engine: "-".into(), encoding: "-".into(), ordering: None, blocks: Some(n), status: "error".into(), message: Some(e), time_s: None, peak_rss_bytes: None, pmax: None, mdp_states: None, product_states: None, iterations: None, dd_transition: None, dd_reachable: None, dd_peak: None });
+                continue;
+            }
+        };
+        let name = format!("{}{n}", format!("{:?}", a.family).to_lowercase());
+        let path = dir.join("instances").join(format!("{name}.toml"));
+        report::write_file(&path, &text)?;
+        for (i, (engine, enc)) in cs.iter().enumerate() {
+            pb.set_message(format!("{name} {enc}"));
+            if !stopped[i] {
+                let r = record(&name, engine, enc, Some(n), run_child(&synth_args(&path, engine, enc), a.limits.timeout, mem));
+                stopped[i] = r.status != "ok";
+                records.push(r);
+            }
+            pb.inc(1);
+        }
+    }
+    pb.finish_and_clear();
+    write_json(&dir.join("scale.json"), &records)?;
+    report::write_file(&dir.join("scale.csv"), &hr::csv(&records))?;
+    let labels: Vec<String> = ns.iter().map(|n| n.to_string()).collect();
+    let mut md = format!("| blocks | {} |\n|---|{}\n", cs.iter().map(|c| c.1.clone()).collect::<Vec<_>>().join(" | "), "---|".repeat(cs.len()));
+    for &n in &ns {
+        let cells: Vec<String> = cs.iter().map(|(_, enc)| records.iter().find(|r| r.blocks == Some(n) && &r.combo() == enc).map(|r| format!("{} / {}", r.time_cell(), r.mem_cell())).unwrap_or_else(|| "-".into())).collect();
+        md.push_str(&format!("| {n} | {} |\n", cells.join(" | ")));
+    }
+    md.push_str("\nLargest number of blocks solved within the limits:\n");
+    for (_, enc) in &cs {
+        let best = records.iter().filter(|r| &r.combo() == enc && r.status == "ok").filter_map(|r| r.blocks).max();
+        md.push_str(&format!("- {enc}: {}\n", best.map(|b| b.to_string()).unwrap_or_else(|| "none".into())));
+    }
+    report::write_file(&dir.join("scale.md"), &md)?;
+    let series = |f: &dyn Fn(&RunRecord) -> Option<f64>| -> Vec<Series> {
+        cs.iter().map(|(_, enc)| (enc.clone(), ns.iter().map(|&n| records.iter().find(|r| r.blocks == Some(n) && &r.combo() == enc && r.status == "ok").and_then(f)).collect())).collect()
+    };
+    hr::plot_panels(
+        &dir.join("scale"),
+        &labels,
+        "blocks",
+        &[("Time against blocks", "seconds (log)", series(&|r| r.time_s)), ("Peak memory against blocks", "MB (log)", series(&|r| r.peak_rss_bytes.map(|b| b as f64 / 1e6)))],
+    )?;
+    report::print_text(&format!("{md}\nwrote {}/scale.md, scale.json, scale.csv, scale.svg, scale.png\n", dir.display()))
+}
