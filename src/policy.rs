@@ -26,6 +26,9 @@ pub struct PolicyEntry {
     pub value: f64,
     /// Whether the task is satisfied here.
     pub target: bool,
+    /// Reactive strategies: the interventions the human has left.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interventions: Option<u32>,
 }
 
 /// A policy file: the scenario it belongs to and its entries, the initial state first.

@@ -175,6 +175,10 @@ pub struct ReproArgs {
     /// Engines.
     #[arg(long, value_delimiter = ',', default_value = "symbolic,explicit")]
     pub engines: Vec<super::Engine>,
+    /// Also run reactive synthesis (symbolic, object encoding) with at most these numbers of
+    /// interventions, one column per number.
+    #[arg(long, value_delimiter = ',')]
+    pub reactive: Vec<u32>,
     #[command(flatten)]
     #[allow(missing_docs)]
     pub limits: HarnessLimits,
@@ -217,6 +221,9 @@ fn combos(engines: &[super::Engine], encodings: &[EncodingKind]) -> Vec<(String,
 }
 
 fn synth_args(path: &Path, engine: &str, encoding: &str) -> Vec<String> {
+    if let Some(k) = encoding.strip_prefix("reactive-k") {
+        return vec!["synth".into(), path.display().to_string(), "--human".into(), "adversarial".into(), "--max-interventions".into(), k.into(), "--encoding".into(), "object".into()];
+    }
     let mut a = vec!["synth".to_string(), path.display().to_string(), "--engine".into(), engine.into()];
     if engine == "symbolic" {
         a.extend(["--encoding".to_string(), encoding.to_string()]);
@@ -229,7 +236,8 @@ pub fn repro(a: ReproArgs, quiet: bool) -> Result<(), Error> {
     a.limits.check()?;
     let mem = a.limits.mem()?;
     let scen = scenario_paths(&a.scenarios)?;
-    let cs = combos(&a.engines, &a.encodings);
+    let mut cs = combos(&a.engines, &a.encodings);
+    cs.extend(a.reactive.iter().map(|k| ("symbolic".to_string(), format!("reactive-k{k}"))));
     let pb = bar((scen.len() * cs.len()) as u64, quiet);
     let mut records = Vec::new();
     for (name, path) in &scen {

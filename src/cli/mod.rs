@@ -61,6 +61,8 @@ pub enum Command {
     Sweep(harness::SweepArgs),
     /// Solve growing members of a family until the limits; table and plots against size.
     Scale(harness::ScaleArgs),
+    /// Probabilistic against reactive synthesis on one scenario.
+    Compare(CompareArgs),
 }
 
 /// Limits shared by the commands that build models.
@@ -241,9 +243,58 @@ impl SolveArgs {
     }
 }
 
+/// How the human is modelled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Human {
+    /// The human acts by its distribution (Eq. 1): probabilistic synthesis.
+    Probabilistic,
+    /// The human is an adversary with a bounded number of interventions: reactive
+    /// synthesis.
+    Adversarial,
+}
+
+/// The reactive game's settings.
+#[derive(Args, Debug, Clone)]
+pub struct GameArgs {
+    /// The interventions the adversarial human may make.
+    #[arg(long, value_name = "K", default_value_t = 1)]
+    pub max_interventions: u32,
+    /// A robot action's failure outcome is the adversary's choice too.
+    #[arg(long)]
+    pub adversarial_failures: bool,
+}
+
+impl GameArgs {
+    fn config(&self) -> crate::explicit::game::GameConfig {
+        crate::explicit::game::GameConfig { max_interventions: self.max_interventions, adversarial_failures: self.adversarial_failures }
+    }
+}
+
+/// Arguments of `compare`.
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    /// The scenario file.
+    pub scenario: PathBuf,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub game: GameArgs,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub solve: SolveArgs,
+}
+
 /// Arguments of `synth`.
 #[derive(Args, Debug)]
 pub struct SynthArgs {
+    /// How the human is modelled.
+    #[arg(long, value_enum, default_value = "probabilistic")]
+    pub human: Human,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub game: GameArgs,
     /// The scenario file.
     pub scenario: PathBuf,
     /// The bounded objective: the best probability of satisfying the task within K steps.
@@ -394,6 +445,7 @@ where
         Command::Repro(a) => harness::repro(a, cli.quiet),
         Command::Sweep(a) => harness::sweep(a, cli.quiet),
         Command::Scale(a) => harness::scale(a, cli.quiet),
+        Command::Compare(a) => compare(a, &progress),
     }
 }
 
@@ -519,6 +571,9 @@ fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>
                 peak_rss_bytes: report::peak_rss_bytes(),
                 policy_value,
                 initial_action,
+                realizable: None,
+                winning_states: None,
+                max_interventions: None,
             };
             Ok(Solved { scenario: sc, dfa, report, table_all: None, table, symbolic: Some(sol) })
         }
@@ -557,6 +612,9 @@ fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>
                 peak_rss_bytes: report::peak_rss_bytes(),
                 policy_value,
                 initial_action,
+                realizable: None,
+                winning_states: None,
+                max_interventions: None,
             };
             Ok(Solved { scenario: sc, dfa, report, table_all, table, symbolic: None })
         }
@@ -564,6 +622,17 @@ fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>
 }
 
 fn synth(a: SynthArgs, progress: &StderrProgress) -> Result<(), Error> {
+    if a.human == Human::Adversarial {
+        let (report, table) = match reactive(&a.scenario, &a.solve, &a.game, a.policy.is_some(), progress) {
+            Ok(x) => x,
+            Err(e) => return Err(limit_json(a.json, &a.scenario, &a.solve, e)?),
+        };
+        if let (Some(path), Some(t)) = (&a.policy, &table) {
+            let text = serde_json::to_string_pretty(t).map_err(|e| Error::Output { path: path.display().to_string(), message: e.to_string() })?;
+            report::write_file(path, &(text + "\n"))?;
+        }
+        return if a.json { report::print_json(&report) } else { report::print_text(&report::synth_text(&report)) };
+    }
     if a.horizon.is_some() && a.policy.is_some() {
         return Err(Error::Usage(
             "--policy with --horizon: the best bounded policy depends on the steps left, so there is no stationary policy to write; drop one of them".into(),
@@ -571,21 +640,7 @@ fn synth(a: SynthArgs, progress: &StderrProgress) -> Result<(), Error> {
     }
     let solved = match solve_scenario(&a.scenario, &a.solve, a.horizon, progress) {
         Ok(s) => s,
-        Err(e) => {
-            // With --json, a limit still gives a report that says which limit ended the run.
-            if let (true, Some((limit, phase))) = (a.json, e.limit()) {
-                let v = serde_json::json!({
-                    "scenario": a.scenario.display().to_string(),
-                    "engine": format!("{:?}", a.solve.engine).to_lowercase(),
-                    "status": "limit",
-                    "limit": limit,
-                    "phase": phase,
-                    "message": e.to_string(),
-                });
-                report::print_json(&v)?;
-            }
-            return Err(e);
-        }
+        Err(e) => return Err(limit_json(a.json, &a.scenario, &a.solve, e)?),
     };
     if let (Some(path), Some(t)) = (&a.policy, &solved.table) {
         let text = serde_json::to_string_pretty(t).map_err(|e| Error::Output { path: path.display().to_string(), message: e.to_string() })?;
@@ -723,4 +778,156 @@ fn export_prism(a: ExportPrismArgs, progress: &StderrProgress) -> Result<(), Err
     report::write_file(&model, &files.model)?;
     report::write_file(&props, &files.properties)?;
     report::print_text(&format!("wrote {} and {}\n", model.display(), props.display()))
+}
+
+/// With `--json`, a limit still gives a report that says which limit ended the run; the
+/// error is handed back for the exit status.
+fn limit_json(json: bool, scenario: &std::path::Path, solve: &SolveArgs, e: Error) -> Result<Error, Error> {
+    if let (true, Some((limit, phase))) = (json, e.limit()) {
+        let v = serde_json::json!({
+            "scenario": scenario.display().to_string(),
+            "engine": format!("{:?}", solve.engine).to_lowercase(),
+            "status": "limit",
+            "limit": limit,
+            "phase": phase,
+            "message": e.to_string(),
+        });
+        report::print_json(&v)?;
+    }
+    Ok(e)
+}
+
+/// Reactive synthesis: the report and, when asked, the winning strategy as a table.
+fn reactive(path: &std::path::Path, args: &SolveArgs, game: &GameArgs, want_table: bool, progress: &StderrProgress) -> Result<(SynthReport, Option<PolicyTable>), Error> {
+    let t0 = Instant::now();
+    let mut clock = Stopwatch::start();
+    let limits = args.limits.limits()?;
+    let sc = scenario::load(path)?;
+    let parse = clock.lap();
+    let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits { deadline: limits.deadline, ..DfaLimits::default() })?;
+    let dfa_time = clock.lap();
+    let gcfg = game.config();
+    let d = &sc.domain;
+    let (mut times, realizable, winning, states, mdp_states, iterations, first, table, dd, enc, ordering) = match args.engine {
+        Engine::Explicit => {
+            let g = explicit::game::solve_game(d, &sc.task.resolved, &dfa, gcfg, &limits, progress)?;
+            let mdp_states = g.nodes.iter().map(|n| &n.state).collect::<std::collections::HashSet<_>>().len() as u128;
+            let first = g.strategy[0].map(|a| d.show_action(a));
+            let table = if want_table { Some(explicit_strategy_table(&sc, &dfa, &g)) } else { None };
+            let times = crate::metrics::PhaseTimes { solve: clock.lap(), ..Default::default() };
+            (times, g.realizable(), g.winning_states() as u128, g.nodes.len() as u128, mdp_states, g.iterations, first, table, None, "explicit".to_string(), None)
+        }
+        Engine::Symbolic => {
+            let ordering = args.enc.ordering()?;
+            let mut scfg = SymbolicConfig::new(ordering.encoding);
+            scfg.ordering = ordering;
+            let g = crate::symbolic::game::solve_game(&sc, &dfa, &scfg, gcfg, &limits, progress)?;
+            let q0 = dfa.step(dfa.initial, d.label_bits(&d.initial, &sc.task.resolved));
+            let first = g.lookup(d, &d.initial, q0, gcfg.max_interventions).and_then(|e| e.action);
+            let table = if want_table { Some(g.strategy_table(&sc.name, d, &dfa, 5_000_000)?) } else { None };
+            let lay = &g.mdp.layout;
+            let mdp_states = g.reach.exists(&g.mdp.dd.bm.cube(&lay.vars(&[lay.dfa, lay.counter.expect("counter")], crate::encoding::Copy::Cur)).map_err(|e| crate::symbolic::SymbolicError::from_dd("game", e))?).and_then(|r| r.count(&lay.vars(&lay.state, crate::encoding::Copy::Cur))).map_err(|e| crate::symbolic::SymbolicError::from_dd("game", e))?;
+            let dd = report::DdSizes { transition: g.mdp.game.succ.node_count() as u64 + g.mdp.game.human.node_count() as u64, reachable: g.reach.node_count() as u64, peak_live: g.peak_nodes as u64 };
+            (g.times.clone(), g.realizable, g.winning_states, g.game_states, mdp_states, g.iterations, first, table, Some(dd), scfg.encoding.name().to_string(), Some(scfg.ordering.describe()))
+        }
+    };
+    times.parse = parse;
+    times.dfa = dfa_time;
+    times.total = t0.elapsed().as_secs_f64();
+    let report = SynthReport {
+        scenario: sc.name.clone(),
+        engine: format!("{:?}", args.engine).to_lowercase(),
+        encoding: enc,
+        ordering,
+        pmax: if realizable { 1.0 } else { 0.0 },
+        pmax_bounds: None,
+        horizon: None,
+        dfa_states: dfa.num_states() as u64,
+        mdp_states,
+        product_states: states,
+        iterations,
+        residual: 0.0,
+        dd,
+        times_s: times,
+        peak_rss_bytes: report::peak_rss_bytes(),
+        policy_value: None,
+        initial_action: first,
+        realizable: Some(realizable),
+        winning_states: Some(winning),
+        max_interventions: Some(gcfg.max_interventions),
+    };
+    Ok((report, table))
+}
+
+/// The explicit game's winning strategy as a table (the nodes reachable under it).
+fn explicit_strategy_table(sc: &Scenario, dfa: &Dfa, g: &explicit::game::GameSolution) -> PolicyTable {
+    let d = &sc.domain;
+    let mut entries = Vec::new();
+    if g.realizable() {
+        let mut seen = vec![false; g.nodes.len()];
+        let mut queue = std::collections::VecDeque::from([0usize]);
+        seen[0] = true;
+        while let Some(v) = queue.pop_front() {
+            let n = &g.nodes[v];
+            entries.push(crate::policy::PolicyEntry {
+                state: d.state_assignment(&n.state),
+                dfa: n.q as usize,
+                action: g.strategy[v].map(|a| d.show_action(a)),
+                value: if g.winning[v] { 1.0 } else { 0.0 },
+                target: g.target[v],
+                interventions: Some(n.left),
+            });
+            if let Some(a) = g.strategy[v] {
+                if let Some((_, res)) = g.moves[v].iter().find(|(b, _)| *b == a) {
+                    for &t in res {
+                        if !seen[t as usize] {
+                            seen[t as usize] = true;
+                            queue.push_back(t as usize);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    PolicyTable::new(&sc.name, "explicit-game", if g.realizable() { 1.0 } else { 0.0 }, dfa.atom_names(), entries)
+}
+
+fn compare(a: CompareArgs, progress: &StderrProgress) -> Result<(), Error> {
+    let prob = solve_scenario(&a.scenario, &a.solve, None, progress)?;
+    let (react, _) = reactive(&a.scenario, &a.solve, &a.game, false, progress)?;
+    let p = prob.report.pmax;
+    let real = react.realizable.unwrap_or(false);
+    let k = a.game.max_interventions;
+    let verdict = if !real && p > 0.0 {
+        format!("reactive synthesis finds no strategy that guarantees the task against {k} intervention(s), yet the probabilistic policy succeeds with probability {p:.4} against the human model (the paper's Fig. 7 situation: a robot that relies on a cooperative human)")
+    } else if real && p < 1.0 - 1e-9 {
+        format!("the robot can guarantee the task against {k} adversarial intervention(s), although against the human model it succeeds only with {p:.4}: the model's human may act more than {k} times")
+    } else if real {
+        format!("both agree: the task is guaranteed against {k} intervention(s) and has probability {p:.4} against the human model")
+    } else {
+        "neither finds a way: Pmax is 0 and no strategy wins".to_string()
+    };
+    if a.json {
+        let v = serde_json::json!({
+            "scenario": prob.report.scenario,
+            "pmax": p,
+            "probabilistic_first_action": prob.report.initial_action,
+            "max_interventions": k,
+            "realizable": real,
+            "winning_states": react.winning_states,
+            "game_states": react.product_states,
+            "reactive_first_action": react.initial_action,
+            "verdict": verdict,
+        });
+        report::print_json(&v)
+    } else {
+        report::print_text(&format!(
+            "probabilistic synthesis: Pmax = {p:.6}, first action {}\nreactive synthesis (at most {k} interventions): {}, the robot wins from {} of {} game states, first action {}\n{verdict}\n",
+            prob.report.initial_action.as_deref().unwrap_or("none"),
+            if real { "realizable" } else { "not realizable" },
+            react.winning_states.unwrap_or(0),
+            react.product_states,
+            react.initial_action.as_deref().unwrap_or("none"),
+        ))
+    }
 }

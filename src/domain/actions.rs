@@ -103,6 +103,31 @@ impl Domain {
         out
     }
 
+    /// The state after robot action `a` succeeds in `s`.
+    pub fn robot_effect(&self, s: &State, a: RobotAction) -> State {
+        match a {
+            RobotAction::Pick(o) => s.with_loc(o, GRIPPER),
+            RobotAction::Place(o, l) => s.with_loc(o, l),
+            RobotAction::Wait => s.clone(),
+        }
+    }
+
+    /// The state after robot action `a` fails in `s`, or `None` when it cannot fail
+    /// (`wait`, or success probability 1).
+    pub fn robot_failure(&self, s: &State, a: RobotAction) -> Option<State> {
+        let o = match a {
+            RobotAction::Pick(o) | RobotAction::Place(o, _) => o,
+            RobotAction::Wait => return None,
+        };
+        if self.objects[o as usize].success >= 1.0 {
+            return None;
+        }
+        Some(match (a, self.robot.on_failure) {
+            (RobotAction::Place(..), OnFailure::Drop) => s.with_loc(o, ELSE),
+            _ => s.clone(),
+        })
+    }
+
     /// The legal human actions other than `noop` in `s`, with their weights (zero weights
     /// included), in a fixed order (moves by object and target, then steps).
     pub fn human_actions(&self, s: &State) -> Vec<(HumanAction, f64)> {

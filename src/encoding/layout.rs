@@ -51,6 +51,9 @@ pub struct Layout {
     pub dfa: usize,
     /// The state meta-variables, in the encoding's own order (not the layout order).
     pub state: Vec<usize>,
+    /// The interventions counter of the reactive game, when there is one (placed at the
+    /// top of the state group).
+    pub counter: Option<usize>,
     /// Number of variables.
     pub num_vars: u32,
     /// A name for each variable (`red.1'` is bit 1 of the next copy of `red`).
@@ -70,6 +73,14 @@ impl Layout {
     /// An [`OrderingError`] when `ordering.state` names an unknown variable, repeats one or
     /// leaves one out.
     pub fn new(state: &[(String, u64)], dfa_states: u64, actions: u64, ordering: &Ordering) -> Result<Layout, OrderingError> {
+        Self::with_counter(state, dfa_states, actions, None, ordering)
+    }
+
+    /// [`Layout::new`] with an interventions counter of `counter` values (reactive games).
+    ///
+    /// # Errors
+    /// As [`Layout::new`].
+    pub fn with_counter(state: &[(String, u64)], dfa_states: u64, actions: u64, counter: Option<u64>, ordering: &Ordering) -> Result<Layout, OrderingError> {
         let err = |m: String| OrderingError { origin: ordering.source.clone(), message: m };
         let mut metas: Vec<MetaVar> = Vec::new();
         let mk = |name: &str, domain: u64| MetaVar { name: name.into(), domain: domain.max(1), cur: Vec::new(), next: Vec::new() };
@@ -81,6 +92,10 @@ impl Layout {
         let dfa = metas.len() - 1;
         metas.push(mk("action", actions));
         let action = metas.len() - 1;
+        let counter_meta = counter.map(|c| {
+            metas.push(mk("interventions", c));
+            metas.len() - 1
+        });
         // Placement order inside the state group.
         let placed: Vec<usize> = if ordering.state.is_empty() {
             state_idx.clone()
@@ -112,7 +127,7 @@ impl Layout {
                 let members = match g {
                     Group::Action => vec![action],
                     Group::Dfa => vec![dfa],
-                    Group::State => placed.clone(),
+                    Group::State => counter_meta.into_iter().chain(placed.iter().copied()).collect(),
                 };
                 (g, members)
             })
@@ -161,7 +176,7 @@ impl Layout {
                 }
             }
         }
-        Ok(Layout { metas, action, dfa, state: state_idx, num_vars: next_var, var_names })
+        Ok(Layout { metas, action, dfa, state: state_idx, counter: counter_meta, num_vars: next_var, var_names })
     }
 
     /// The literals that say meta-variable `m` (copy `c`) has value `v`.

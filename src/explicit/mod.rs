@@ -7,6 +7,7 @@
 //! no code with what it checks. Its files mirror the symbolic engine's (`mdp`, `product`,
 //! `precompute`, `value_iteration`, `policy`).
 
+pub mod game;
 mod mdp;
 pub mod policy;
 pub mod precompute;

@@ -45,6 +45,7 @@ impl ExplicitSolution {
                     action: policy[s].map(|c| domain.show_action(self.mdp.choice_action[p.choice_mdp[c as usize] as usize])),
                     value: self.values[s],
                     target: p.target[s],
+                    interventions: None,
                 }
             })
             .collect();

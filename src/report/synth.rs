@@ -53,6 +53,15 @@ pub struct SynthReport {
     pub policy_value: Option<f64>,
     /// The first action of the policy at the initial state.
     pub initial_action: Option<String>,
+    /// `--human adversarial`: whether the robot can guarantee the task.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub realizable: Option<bool>,
+    /// `--human adversarial`: reachable game states from which the robot wins.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub winning_states: Option<u128>,
+    /// `--human adversarial`: the interventions the human may make.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_interventions: Option<u32>,
 }
 
 /// The report for people.
@@ -62,9 +71,16 @@ pub fn synth_text(r: &SynthReport) -> String {
         s.push_str(&format!(", ordering {o}"));
     }
     s.push_str(")\n");
-    match r.horizon {
-        Some(k) => s.push_str(&format!("Pmax within {k} steps = {:.9}\n", r.pmax)),
-        None => s.push_str(&format!("Pmax = {:.9}\n", r.pmax)),
+    match (r.realizable, r.horizon) {
+        (Some(real), _) => s.push_str(&format!(
+            "reactive synthesis against at most {} interventions: {}; the robot wins from {} of {} game states\n",
+            r.max_interventions.unwrap_or(0),
+            if real { "realizable" } else { "not realizable" },
+            r.winning_states.unwrap_or(0),
+            r.product_states
+        )),
+        (None, Some(k)) => s.push_str(&format!("Pmax within {k} steps = {:.9}\n", r.pmax)),
+        (None, None) => s.push_str(&format!("Pmax = {:.9}\n", r.pmax)),
     }
     if let Some([lo, hi]) = r.pmax_bounds {
         s.push_str(&format!("sound bounds: {lo:.9} <= Pmax <= {hi:.9} (gap {:.2e})\n", hi - lo));

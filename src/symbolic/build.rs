@@ -215,9 +215,10 @@ pub(crate) fn label(dd: &Dd, enc: &dyn StateEnc, a: DomainAtom) -> Result<Bdd, D
     }
 }
 
-/// One human action as the builder sees it: its weight (0 where it is not legal) and its
-/// effect.
+/// One human action as the builder sees it: where it is legal, its weight (0 where it is
+/// not legal) and its effect.
 pub(crate) struct HumanTerm {
+    pub legal: Bdd,
     pub weight: Add,
     pub effect: Bdd,
 }
@@ -246,6 +247,16 @@ pub(crate) fn human_part(dd: &Dd, d: &Domain, terms: &[HumanTerm]) -> Result<(Ad
     }
     let pnoop = none01.scale(1.0 - d.human.noop)?.plus(&am.constant(d.human.noop)?)?;
     Ok((pnoop, h))
+}
+
+/// The relation of all legal human actions: `(x, x')` when one leads from `x` to `x'`.
+pub(crate) fn human_relation(dd: &Dd, terms: &[HumanTerm]) -> Result<Bdd, DdError> {
+    let mut r = dd.bm.f();
+    for t in terms {
+        r = r.or(&t.legal.and(&t.effect)?)?;
+        dd.step()?;
+    }
+    Ok(r)
 }
 
 /// Where the human reaches `l` from (a BDD over its position).
@@ -373,44 +384,52 @@ pub(crate) fn build_rules(dd: Dd, d: &Domain, layout: Layout, kind: EncodingKind
             }
             let w = h.w_object[o as usize] * h.w_to[t as usize];
             let weight = am.from_bdd(&legal)?.times(&from_w)?.scale(w)?;
-            terms.push(HumanTerm { weight, effect: enc.moved(&dd, o, t)? });
+            terms.push(HumanTerm { legal, weight, effect: enc.moved(&dd, o, t)? });
         }
     }
     for p in 0..h.positions.len() as PosId {
         let legal = enc.human_at(&dd, p)?.not()?.and(&valid)?;
         let weight = am.from_bdd(&legal)?.scale(h.w_step[p as usize])?;
-        terms.push(HumanTerm { weight, effect: enc.stepped(&dd, p)? });
+        terms.push(HumanTerm { legal, weight, effect: enc.stepped(&dd, p)? });
     }
     let (pnoop, human) = human_part(&dd, d, &terms)?;
+    let human_rel = human_relation(&dd, &terms)?;
     drop(terms);
     // Robot actions.
-    let stay = am.from_bdd(&enc.unchanged(&dd)?)?;
+    let stay_rel = enc.unchanged(&dd)?;
     let mut robot = Vec::new();
     let mut actions = Vec::new();
+    let (mut succ_rel, mut fail_rel) = (bm.f(), bm.f());
     for id in 0..d.num_action_ids() {
         let a = d.action_of(id);
         actions.push(SymAction::Robot(a));
-        let (enabled, succ, fail, ps) = match a {
+        let (enabled, succ, fail_r, ps) = match a {
             RobotAction::Pick(o) => {
                 let mut src = bm.f();
                 for f in ELSE..nl {
                     src = src.or(&enc.at(&dd, o, f)?.and(&frees[f as usize])?)?;
                 }
-                (occ[GRIPPER as usize].not()?.and(&src)?, enc.moved(&dd, o, GRIPPER)?, stay.clone(), d.objects[o as usize].success)
+                (occ[GRIPPER as usize].not()?.and(&src)?, enc.moved(&dd, o, GRIPPER)?, stay_rel.clone(), d.objects[o as usize].success)
             }
             RobotAction::Place(o, l) => {
                 let fail = match d.robot.on_failure {
-                    OnFailure::Stay => stay.clone(),
-                    OnFailure::Drop => am.from_bdd(&enc.moved(&dd, o, ELSE)?)?,
+                    OnFailure::Stay => stay_rel.clone(),
+                    OnFailure::Drop => enc.moved(&dd, o, ELSE)?,
                 };
                 (enc.at(&dd, o, GRIPPER)?.and(&put_ok(l, None)?)?, enc.moved(&dd, o, l)?, fail, d.objects[o as usize].success)
             }
-            RobotAction::Wait => (if d.robot.wait || no == 0 { bm.t() } else { bm.f() }, enc.unchanged(&dd)?, stay.clone(), 1.0),
+            RobotAction::Wait => (if d.robot.wait || no == 0 { bm.t() } else { bm.f() }, enc.unchanged(&dd)?, stay_rel.clone(), 1.0),
         };
         let enabled = enabled.and(&valid)?;
         if enabled.is_false() {
             continue;
         }
+        let sel = layout.cube(bm, layout.action, Copy::Cur, id as u64)?.and(&enabled)?;
+        succ_rel = succ_rel.or(&sel.and(&succ)?)?;
+        if ps < 1.0 {
+            fail_rel = fail_rel.or(&sel.and(&fail_r)?)?;
+        }
+        let fail = am.from_bdd(&fail_r)?;
         let outcome = am.from_bdd(&succ)?.scale(ps)?.plus(&fail.scale(1.0 - ps)?)?;
         robot.push((id, enabled, outcome));
     }
@@ -418,7 +437,8 @@ pub(crate) fn build_rules(dd: Dd, d: &Domain, layout: Layout, kind: EncodingKind
     let initial = state_cube(&dd, &layout, &enc.values(&d.initial))?;
     let labels = atoms.iter().map(|&a| label(&dd, enc.as_ref(), a)).collect::<Result<Vec<_>, _>>()?;
     drop(enc);
-    Ok(SymbolicMdp { dd, layout, encoding: kind, actions, trans: asm.trans, robot: asm.robot, human, enabled: asm.enabled, initial, labels, integer_states: Vec::new() })
+    let game = super::model::GameRelations { succ: succ_rel, fail: fail_rel, human: human_rel };
+    Ok(SymbolicMdp { dd, layout, encoding: kind, actions, trans: asm.trans, robot: asm.robot, human, enabled: asm.enabled, initial, labels, integer_states: Vec::new(), game })
 }
 
 /// The values of the state meta-variables of a concrete state under an encoding (not

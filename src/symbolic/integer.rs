@@ -43,5 +43,32 @@ pub(crate) fn build_integer(dd: Dd, d: &Domain, layout: Layout, mdp: &ExplicitMd
         labels.push(dd.am.from_entries(&svars, &mut ones)?.to_bdd(&dd.bm, |x| x > 0.0)?);
     }
     let actions = (0..d.num_action_ids()).map(|i| SymAction::Robot(d.action_of(i))).collect();
-    Ok(SymbolicMdp { dd, layout, encoding: EncodingKind::Integer, actions, robot: trans.clone(), trans, human, enabled, initial, labels, integer_states: mdp.states.clone() })
+    // The game's relations, from the same enumeration (a state the game reaches that the
+    // MDP does not is impossible: both follow the same rules).
+    let (mut succ, mut fail, mut hum) = (Vec::new(), Vec::new(), Vec::new());
+    for i in 0..mdp.num_states() {
+        let st = &mdp.states[i];
+        for c in mdp.choices(i) {
+            let a = mdp.choice_action[c];
+            let act = d.action_id(a) as u128;
+            if let Some(&j) = mdp.index.get(&d.robot_effect(st, a)) {
+                succ.push(((act << (2 * sb)) | ((i as u128) << sb) | u128::from(j), 1.0));
+            }
+            if let Some(f) = d.robot_failure(st, a) {
+                if let Some(&j) = mdp.index.get(&f) {
+                    fail.push(((act << (2 * sb)) | ((i as u128) << sb) | u128::from(j), 1.0));
+                }
+            }
+        }
+        for (e, _) in d.human_actions(st) {
+            if let Some(&j) = mdp.index.get(&d.human_effect(st, e)) {
+                hum.push((((i as u128) << sb) | u128::from(j), 1.0));
+            }
+        }
+    }
+    let mut hvars = msb(s, Copy::Cur);
+    hvars.extend(msb(s, Copy::Next));
+    let rel = |vars: &[u32], e: &mut Vec<(u128, f64)>| -> Result<crate::dd::Bdd, DdError> { dd.am.from_entries(vars, e)?.to_bdd(&dd.bm, |x| x > 0.0) };
+    let game = super::model::GameRelations { succ: rel(&key_vars, &mut succ)?, fail: rel(&key_vars, &mut fail)?, human: rel(&hvars, &mut hum)? };
+    Ok(SymbolicMdp { dd, layout, encoding: EncodingKind::Integer, actions, robot: trans.clone(), trans, human, enabled, initial, labels, integer_states: mdp.states.clone(), game })
 }

@@ -12,6 +12,7 @@
 //! `--timeout` and `--max-iterations` end the run with [`SymbolicError::Limit`].
 
 mod build;
+pub mod game;
 mod integer;
 mod model;
 mod occupancy;
@@ -380,39 +381,8 @@ impl SymbolicSolution {
         Some(a)
     }
 
-    /// The concrete state (for `occupancy`, the canonical representative: objects in
-    /// order fill the occupied locations in location order, the rest are in `else`).
     fn decode(&self, d: &Domain, value_of: &dyn Fn(u32) -> bool) -> State {
-        let m = &self.mdp;
-        let lay = &m.layout;
-        let vals: Vec<u64> = lay.state.iter().map(|&x| lay.decode(x, Copy::Cur, value_of)).collect();
-        let human = if d.human.positions.is_empty() { 0 } else { *vals.last().expect("human value") as u16 };
-        match m.encoding {
-            EncodingKind::Integer => m.integer_states[vals[0] as usize].clone(),
-            EncodingKind::Object => State::new(&vals[..d.num_objects()].iter().map(|&v| v as LocId).collect::<Vec<_>>(), human),
-            EncodingKind::Location => {
-                let mut locs = vec![ELSE; d.num_objects()];
-                let bounded: Vec<LocId> = (0..d.num_locations() as LocId).filter(|&l| l != ELSE).collect();
-                for (i, &l) in bounded.iter().enumerate() {
-                    if vals[i] > 0 && (vals[i] as usize) <= locs.len() {
-                        locs[vals[i] as usize - 1] = l;
-                    }
-                }
-                State::new(&locs, human)
-            }
-            EncodingKind::Occupancy => {
-                let bounded: Vec<LocId> = (0..d.num_locations() as LocId).filter(|&l| l != ELSE).collect();
-                let mut locs = vec![ELSE; d.num_objects()];
-                let mut o = 0;
-                for (i, &l) in bounded.iter().enumerate() {
-                    if vals[i] == 1 && o < locs.len() {
-                        locs[o] = l;
-                        o += 1;
-                    }
-                }
-                State::new(&locs, human)
-            }
-        }
+        decode_state(&self.mdp, d, value_of)
     }
 
     /// The name of an action value, and for `occupancy` the action it stands for.
@@ -451,7 +421,7 @@ impl SymbolicSolution {
         asg.extend(lay.assignment(lay.action, Copy::Cur, 0));
         let value = self.values.eval(&|v| value_of(v));
         let state = self.decode(d, value_of);
-        PolicyEntry { state: d.state_assignment(&state), dfa: q, action: action.map(|a| self.action_name(d, a)), value, target }
+        PolicyEntry { state: d.state_assignment(&state), dfa: q, action: action.map(|a| self.action_name(d, a)), value, target, interventions: None }
     }
 
     /// The policy as a table: every product state reachable from the initial one under the
@@ -505,6 +475,40 @@ impl SymbolicSolution {
             f = f.and(&if b { bm.var(v)? } else { bm.not_var(v)? })?;
         }
         Ok(f)
+    }
+}
+
+/// The concrete state of an assignment of the state variables (for `occupancy`, the
+/// canonical representative: objects in order fill the occupied locations in location
+/// order, the rest are in `else`).
+pub(crate) fn decode_state(m: &SymbolicMdp, d: &Domain, value_of: &dyn Fn(u32) -> bool) -> State {
+    let lay = &m.layout;
+    let vals: Vec<u64> = lay.state.iter().map(|&x| lay.decode(x, Copy::Cur, value_of)).collect();
+    let human = if d.human.positions.is_empty() { 0 } else { *vals.last().expect("human value") as u16 };
+    let bounded: Vec<LocId> = (0..d.num_locations() as LocId).filter(|&l| l != ELSE).collect();
+    match m.encoding {
+        EncodingKind::Integer => m.integer_states[vals[0] as usize].clone(),
+        EncodingKind::Object => State::new(&vals[..d.num_objects()].iter().map(|&v| v as LocId).collect::<Vec<_>>(), human),
+        EncodingKind::Location => {
+            let mut locs = vec![ELSE; d.num_objects()];
+            for (i, &l) in bounded.iter().enumerate() {
+                if vals[i] > 0 && (vals[i] as usize) <= locs.len() {
+                    locs[vals[i] as usize - 1] = l;
+                }
+            }
+            State::new(&locs, human)
+        }
+        EncodingKind::Occupancy => {
+            let mut locs = vec![ELSE; d.num_objects()];
+            let mut o = 0;
+            for (i, &l) in bounded.iter().enumerate() {
+                if vals[i] == 1 && o < locs.len() {
+                    locs[o] = l;
+                    o += 1;
+                }
+            }
+            State::new(&locs, human)
+        }
     }
 }
 

@@ -72,6 +72,19 @@ pub struct SymbolicMdp {
     pub labels: Vec<Bdd>,
     /// The `integer` encoding's state numbers (empty otherwise).
     pub integer_states: Vec<State>,
+    /// The moves of the reactive game, as relations.
+    pub game: GameRelations,
+}
+
+/// The moves of the reactive game as BDD relations over `(action,) x, x'`.
+#[derive(Clone)]
+pub struct GameRelations {
+    /// `(a, x, x')`: action `a` is enabled in `x` and succeeding leads to `x'`.
+    pub succ: Bdd,
+    /// `(a, x, x')`: action `a` is enabled in `x`, can fail, and failing leads to `x'`.
+    pub fail: Bdd,
+    /// `(x, x')`: some legal human action leads from `x` to `x'`.
+    pub human: Bdd,
 }
 
 impl SymbolicMdp {

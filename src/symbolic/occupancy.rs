@@ -149,7 +149,7 @@ pub(crate) fn build_occupancy(dd: Dd, d: &Domain, layout: Layout, atoms: &[Domai
             }
             let mult = if f == ELSE { in_else.clone() } else { am.constant(1.0)? };
             let weight = am.from_bdd(&legal)?.times(&mult)?.scale(w_obj * h.w_from[f as usize] * h.w_to[t as usize])?;
-            terms.push(HumanTerm { weight, effect: e.moved(&dd, f, t)? });
+            terms.push(HumanTerm { legal, weight, effect: e.moved(&dd, f, t)? });
         }
     }
     for p in 0..h.positions.len() as PosId {
@@ -157,35 +157,49 @@ pub(crate) fn build_occupancy(dd: Dd, d: &Domain, layout: Layout, atoms: &[Domai
         let weight = am.from_bdd(&legal)?.scale(h.w_step[p as usize])?;
         let hm = e.human().expect("positions imply a human variable");
         let effect = layout.cube(bm, hm, Copy::Next, u64::from(p))?.and(&e.unchanged_but(&dd, &[hm])?)?;
-        terms.push(HumanTerm { weight, effect });
+        terms.push(HumanTerm { legal, weight, effect });
     }
     let (pnoop, human) = human_part(&dd, d, &terms)?;
+    let human_rel = super::build::human_relation(&dd, &terms)?;
+    drop(terms);
     let ps = d.objects.first().map(|o| o.success).unwrap_or(1.0);
-    let stay = am.from_bdd(&e.unchanged_but(&dd, &[])?)?;
+    let stay_rel = e.unchanged_but(&dd, &[])?;
+    let stay = am.from_bdd(&stay_rel)?;
+    let (mut succ_rel, mut fail_rel) = (bm.f(), bm.f());
     let actions = occupancy_actions(d);
     let mut robot = Vec::new();
     for (id, a) in actions.iter().enumerate() {
-        let (enabled, outcome) = match *a {
+        let (enabled, succ_b, fail_b) = match *a {
             SymAction::PickFrom(l) => {
                 let en = occ[GRIPPER as usize].not()?.and(&occ[l as usize])?.and(&free[l as usize])?;
-                let succ = am.from_bdd(&e.moved(&dd, l, GRIPPER)?)?;
-                (en, succ.scale(ps)?.plus(&stay.scale(1.0 - ps)?)?)
+                (en, e.moved(&dd, l, GRIPPER)?, Some(stay_rel.clone()))
             }
             SymAction::PlaceAt(l) => {
                 let en = occ[GRIPPER as usize].and(&put_ok(l, None)?)?;
-                let succ = am.from_bdd(&e.moved(&dd, GRIPPER, l)?)?;
                 let fail = match d.robot.on_failure {
-                    OnFailure::Stay => stay.clone(),
-                    OnFailure::Drop => am.from_bdd(&e.moved(&dd, GRIPPER, ELSE)?)?,
+                    OnFailure::Stay => stay_rel.clone(),
+                    OnFailure::Drop => e.moved(&dd, GRIPPER, ELSE)?,
                 };
-                (en, succ.scale(ps)?.plus(&fail.scale(1.0 - ps)?)?)
+                (en, e.moved(&dd, GRIPPER, l)?, Some(fail))
             }
-            SymAction::Wait => (if d.robot.wait || d.num_objects() == 0 { bm.t() } else { bm.f() }, stay.clone()),
+            SymAction::Wait => (if d.robot.wait || d.num_objects() == 0 { bm.t() } else { bm.f() }, stay_rel.clone(), None),
             SymAction::Robot(_) => unreachable!("occupancy actions are abstract"),
         };
-        if !enabled.is_false() {
-            robot.push((id, enabled, outcome));
+        if enabled.is_false() {
+            continue;
         }
+        let sel = layout.cube(bm, layout.action, Copy::Cur, id as u64)?.and(&enabled)?;
+        succ_rel = succ_rel.or(&sel.and(&succ_b)?)?;
+        let outcome = match &fail_b {
+            Some(f) => {
+                if ps < 1.0 {
+                    fail_rel = fail_rel.or(&sel.and(f)?)?;
+                }
+                am.from_bdd(&succ_b)?.scale(ps)?.plus(&am.from_bdd(f)?.scale(1.0 - ps)?)?
+            }
+            None => stay.clone(),
+        };
+        robot.push((id, enabled, outcome));
     }
     let asm = super::build::assemble(&dd, &layout, &robot, &pnoop, &human)?;
     let initial = state_cube(&dd, &layout, &e.values(&d.initial))?;
@@ -201,5 +215,6 @@ pub(crate) fn build_occupancy(dd: Dd, d: &Domain, layout: Layout, atoms: &[Domai
         })
         .collect::<Result<Vec<_>, DdError>>()?;
     drop(e);
-    Ok(SymbolicMdp { dd, layout, encoding: EncodingKind::Occupancy, actions, trans: asm.trans, robot: asm.robot, human, enabled: asm.enabled, initial, labels, integer_states: Vec::new() })
+    let game = super::model::GameRelations { succ: succ_rel, fail: fail_rel, human: human_rel };
+    Ok(SymbolicMdp { dd, layout, encoding: EncodingKind::Occupancy, actions, trans: asm.trans, robot: asm.robot, human, enabled: asm.enabled, initial, labels, integer_states: Vec::new(), game })
 }

@@ -78,6 +78,30 @@ fn guard_bdd(dd: &Dd, cubes: &[Cube], labels: &[Bdd]) -> Result<Bdd, DdError> {
     Ok(g)
 }
 
+/// The DFA as relations: `delta(q, x', q')` (the step on the next state's label, from
+/// non-accepting `q` only: targets are absorbing) and `accepting(q)`.
+pub(crate) fn dfa_relation(m: &SymbolicMdp, dfa: &Dfa) -> Result<(Bdd, Bdd), DdError> {
+    let dd = &m.dd;
+    let lay = &m.layout;
+    let labels_next: Vec<Bdd> = m.labels.iter().map(|l| l.relabel(&lay.cur_to_next(&lay.state))).collect::<Result<_, _>>()?;
+    let mut delta = dd.bm.f();
+    let mut accepting = dd.bm.f();
+    for q in 0..dfa.num_states() {
+        let here = lay.cube(&dd.bm, lay.dfa, Copy::Cur, q as u64)?;
+        if dfa.accepting[q] {
+            accepting = accepting.or(&here)?;
+            continue;
+        }
+        for edge in &dfa.edges[q] {
+            let g = guard_bdd(dd, &edge.guard.disjoint_cubes(), &labels_next)?;
+            let to = lay.cube(&dd.bm, lay.dfa, Copy::Next, edge.target as u64)?;
+            delta = delta.or(&here.and(&g)?.and(&to)?)?;
+        }
+        dd.step()?;
+    }
+    Ok((delta, accepting))
+}
+
 /// Builds the reachable product of `m` with `dfa`; `q_init` is `delta(q0, L(s0))`.
 pub(crate) fn build(m: &SymbolicMdp, dfa: &Dfa, q_init: usize, ck: &mut Checkpoint, progress: &dyn Progress) -> Result<SymbolicProduct, SymbolicError> {
     let dd = &m.dd;
@@ -95,21 +119,7 @@ pub(crate) fn build(m: &SymbolicMdp, dfa: &Dfa, q_init: usize, ck: &mut Checkpoi
     // The DFA, reading the label of the next state.
     ck.phase("product", progress);
     let e = |r: Result<Bdd, DdError>, ck: &Checkpoint| r.map_err(|e| ck.dd(e));
-    let labels_next: Vec<Bdd> = m.labels.iter().map(|l| e(l.relabel(&lay.cur_to_next(&st)), ck)).collect::<Result<_, _>>()?;
-    let mut delta = dd.bm.f();
-    let mut accepting = dd.bm.f();
-    for q in 0..dfa.num_states() {
-        let here = e(lay.cube(&dd.bm, lay.dfa, Copy::Cur, q as u64), ck)?;
-        if dfa.accepting[q] {
-            accepting = e(accepting.or(&here), ck)?;
-            continue; // targets are absorbing: no outgoing transitions
-        }
-        for edge in &dfa.edges[q] {
-            let g = e(guard_bdd(dd, &edge.guard.disjoint_cubes(), &labels_next), ck)?;
-            let to = e(lay.cube(&dd.bm, lay.dfa, Copy::Next, edge.target as u64), ck)?;
-            delta = e(delta.or(&e(here.and(&g).and_then(|x| x.and(&to)), ck)?), ck)?;
-        }
-    }
+    let (delta, accepting) = dfa_relation(m, dfa).map_err(|x| ck.dd(x))?;
     let restrict = e(reach_mdp.and(&delta), ck)?;
     let restrict01 = dd.am.from_bdd(&restrict).map_err(|x| ck.dd(x))?;
     let trans = m.trans.times(&restrict01).map_err(|x| ck.dd(x))?;

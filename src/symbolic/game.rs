@@ -1,0 +1,232 @@
+//! Reactive synthesis on decision diagrams: the game of `explicit::game` with the
+//! interventions counter encoded in its own meta-variable, solved as the robot's attractor
+//! of the targets (a least fixpoint on BDDs).
+
+use super::model::{Dd, SymbolicMdp};
+use super::policy::pick_min;
+use super::product::{dfa_relation, reachable};
+use super::{build, integer, occupancy, Checkpoint, SymbolicConfig, SymbolicError};
+use crate::config::Limits;
+use crate::dd::{AddManager, Bdd, BddManager, DdError};
+use crate::dfa::Dfa;
+use crate::encoding::{Copy, EncodingKind, Layout};
+use crate::explicit::game::GameConfig;
+use crate::metrics::{PhaseTimes, Stopwatch};
+use crate::policy::PolicyEntry;
+use crate::progress::Progress;
+use crate::scenario::Scenario;
+
+/// The solved game.
+pub struct SymbolicGame {
+    /// The model (its layout has the counter).
+    pub mdp: SymbolicMdp,
+    /// Reachable game states `(x, q, k)`.
+    pub reach: Bdd,
+    /// The robot's winning states (reachable ones).
+    pub winning: Bdd,
+    /// The winning strategy `(a, x, q, k)`, one action per winning non-target state.
+    pub strategy: Bdd,
+    /// The initial game state.
+    pub initial: Bdd,
+    /// Whether the robot wins from the initial state.
+    pub realizable: bool,
+    /// Number of reachable game states.
+    pub game_states: u128,
+    /// Number of reachable winning game states.
+    pub winning_states: u128,
+    /// Attractor layers.
+    pub iterations: u64,
+    /// Largest number of live nodes seen.
+    pub peak_nodes: usize,
+    /// Time per phase.
+    pub times: PhaseTimes,
+    targets: Bdd,
+}
+
+/// Builds the model with an interventions counter and solves the game.
+///
+/// # Errors
+/// [`SymbolicError`] as for [`super::solve`].
+pub fn solve_game(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, game: GameConfig, limits: &Limits, progress: &dyn Progress) -> Result<SymbolicGame, SymbolicError> {
+    let d = &sc.domain;
+    let atoms = &sc.task.resolved;
+    if cfg.encoding == EncodingKind::Occupancy {
+        sc.occupancy_allowed().map_err(|why| SymbolicError::Unsupported(format!("the occupancy encoding is an exact quotient only when objects are interchangeable, but {why}")))?;
+    }
+    let mut clock = Stopwatch::start();
+    let mut times = PhaseTimes::default();
+    progress.phase("build");
+    let explored = match cfg.encoding {
+        EncodingKind::Integer => Some(crate::explicit::explore(d, limits, progress)?),
+        _ => None,
+    };
+    let n_actions = match cfg.encoding {
+        EncodingKind::Occupancy => occupancy::occupancy_actions(d).len(),
+        _ => d.num_action_ids(),
+    };
+    let metas = build::state_metas(d, cfg.encoding, explored.as_ref().map_or(0, |m| m.num_states()));
+    let layout = Layout::with_counter(&metas, dfa.num_states() as u64, n_actions as u64, Some(u64::from(game.max_interventions) + 1), &cfg.ordering)?;
+    let bm = BddManager::new(cfg.node_capacity, cfg.cache_capacity, 1);
+    let am = AddManager::new(cfg.node_capacity, cfg.terminal_capacity, cfg.cache_capacity);
+    bm.add_vars(layout.num_vars);
+    am.add_vars(layout.num_vars);
+    let dd = Dd { bm: bm.clone(), am: am.clone(), deadline: limits.deadline };
+    let mut ck = Checkpoint { phase: "build", bm, am, limits: limits.clone(), terminal_capacity: cfg.terminal_capacity, node_capacity: cfg.node_capacity, peak: 0, iterations: 0, after_gc: 0 };
+    let m = match cfg.encoding {
+        EncodingKind::Integer => integer::build_integer(dd, d, layout, explored.as_ref().expect("explored above"), atoms),
+        EncodingKind::Occupancy => occupancy::build_occupancy(dd, d, layout, atoms),
+        kind => build::build_rules(dd, d, layout, kind, atoms),
+    }
+    .map_err(|e| ck.dd(e))?;
+    times.build = clock.lap();
+    ck.phase("game", progress);
+    let e = |x: DdError| SymbolicError::from_dd("game", x);
+    let lay = &m.layout;
+    let bm = &m.dd.bm;
+    let c = lay.counter.expect("the game layout has a counter");
+    let k_max = u64::from(game.max_interventions);
+    let (delta, accepting) = dfa_relation(&m, dfa).map_err(e)?;
+    let keep = lay.unchanged(bm, c).map_err(e)?;
+    let mut dec = bm.f();
+    for j in 1..=k_max {
+        dec = dec.or(&lay.cube(bm, c, Copy::Cur, j).and_then(|x| x.and(&lay.cube(bm, c, Copy::Next, j - 1)?)).map_err(e)?).map_err(e)?;
+    }
+    let live = accepting.not().map_err(e)?;
+    let succ = m.game.succ.and(&delta).and_then(|x| x.and(&keep)).and_then(|x| x.and(&live)).map_err(e)?;
+    let fail = if game.adversarial_failures { m.game.fail.and(&delta).and_then(|x| x.and(&keep)).and_then(|x| x.and(&live)).map_err(e)? } else { bm.f() };
+    let human = m.game.human.and(&delta).and_then(|x| x.and(&dec)).and_then(|x| x.and(&live)).map_err(e)?;
+    let mut gs = lay.product_state();
+    gs.push(c);
+    let next_cube = bm.cube(&lay.vars(&gs, Copy::Next)).map_err(e)?;
+    let act_cube = bm.cube(&lay.vars(&[lay.action], Copy::Cur)).map_err(e)?;
+    let enabled = succ.exists(&next_cube).map_err(e)?;
+    let q_init = dfa.step(dfa.initial, d.label_bits(&d.initial, atoms));
+    let initial = m.initial.and(&lay.cube(bm, lay.dfa, Copy::Cur, q_init as u64).map_err(e)?).and_then(|x| x.and(&lay.cube(bm, c, Copy::Cur, k_max)?)).map_err(e)?;
+    let rel = succ.or(&fail).and_then(|x| x.exists(&act_cube)).and_then(|x| x.or(&human)).map_err(e)?;
+    let reach = reachable(&m.dd, &rel, &initial, &lay.vars(&gs, Copy::Cur), &lay.next_to_cur(&gs), &mut ck, progress)?;
+    let targets = reach.and(&accepting).map_err(e)?;
+    // The attractor.
+    let to_next = lay.cur_to_next(&gs);
+    let mut y = targets.clone();
+    let mut strategy = bm.f();
+    let mut iterations = 0u64;
+    loop {
+        let not_yn = y.not().and_then(|x| x.relabel(&to_next)).map_err(e)?;
+        let bad_succ = succ.and_exists(&not_yn, &next_cube).map_err(e)?;
+        let bad_fail = fail.and_exists(&not_yn, &next_cube).map_err(e)?;
+        let bad_hum = human.and_exists(&not_yn, &next_cube).map_err(e)?;
+        let good = enabled.and_not(&bad_succ).and_then(|x| x.and_not(&bad_fail)).and_then(|x| x.and_not(&bad_hum)).and_then(|x| x.and(&reach)).and_then(|x| x.and_not(&y)).map_err(e)?;
+        let new = good.exists(&act_cube).map_err(e)?;
+        if new.is_false() {
+            break;
+        }
+        strategy = strategy.or(&good).map_err(e)?;
+        y = y.or(&new).map_err(e)?;
+        iterations += 1;
+        progress.tick(iterations, None);
+        ck.check()?;
+    }
+    let bits: Vec<u32> = lay.metas[lay.action].cur.iter().rev().copied().collect();
+    let strategy = pick_min(bm, &strategy, &bits).map_err(e)?;
+    let realizable = !initial.and(&y).map_err(e)?.is_false();
+    let vars = lay.vars(&gs, Copy::Cur);
+    let game_states = reach.count(&vars).map_err(e)?;
+    let winning_states = y.count(&vars).map_err(e)?;
+    times.solve = clock.lap();
+    ck.check()?;
+    progress.finish();
+    Ok(SymbolicGame { peak_nodes: ck.peak, mdp: m, reach, winning: y, strategy, initial, realizable, game_states, winning_states, iterations, times, targets })
+}
+
+impl SymbolicGame {
+    /// The strategy's entry for a game state (`None` when it is not reachable), with the
+    /// interventions left in the entry.
+    pub fn lookup(&self, d: &crate::domain::Domain, s: &crate::domain::State, q: usize, left: u32) -> Option<PolicyEntry> {
+        let lay = &self.mdp.layout;
+        let c = lay.counter?;
+        let vals: Vec<u64> = match self.mdp.encoding {
+            EncodingKind::Integer => vec![self.mdp.integer_states.iter().position(|t| t == s)? as u64],
+            EncodingKind::Occupancy => occupancy::occupancy_values(d, s),
+            kind => build::encode_state(d, lay, kind, &self.mdp.dd, s).ok()?,
+        };
+        let mut asg = Vec::new();
+        for (i, &m) in lay.state.iter().enumerate() {
+            asg.extend(lay.assignment(m, Copy::Cur, vals[i]));
+        }
+        asg.extend(lay.assignment(lay.dfa, Copy::Cur, q as u64));
+        asg.extend(lay.assignment(c, Copy::Cur, u64::from(left)));
+        if !self.reach.eval(&asg) {
+            return None;
+        }
+        let win = self.winning.eval(&asg);
+        let target = self.targets.eval(&asg);
+        let action = (0..self.mdp.actions.len()).find(|&a| {
+            let mut w = asg.clone();
+            w.extend(lay.assignment(lay.action, Copy::Cur, a as u64));
+            self.strategy.eval(&w)
+        });
+        let name = action.map(|a| match self.mdp.actions[a] {
+            super::SymAction::Robot(r) => d.show_action(r),
+            super::SymAction::PickFrom(l) => format!("pick_from({})", d.locations[l as usize].name),
+            super::SymAction::PlaceAt(l) => format!("place_at({})", d.locations[l as usize].name),
+            super::SymAction::Wait => "wait".into(),
+        });
+        Some(PolicyEntry { state: d.state_assignment(s), dfa: q, action: name, value: if win { 1.0 } else { 0.0 }, target, interventions: Some(left) })
+    }
+}
+
+impl SymbolicGame {
+    /// The winning strategy as a table: every state reachable from the initial one under
+    /// it (empty when the game is not realizable), at most `limit` entries.
+    ///
+    /// # Errors
+    /// [`SymbolicError`] when a decision-diagram operation fails or the table is too large.
+    pub fn strategy_table(&self, scenario: &str, d: &crate::domain::Domain, dfa: &Dfa, limit: usize) -> Result<crate::policy::PolicyTable, SymbolicError> {
+        let e = |x| SymbolicError::from_dd("game", x);
+        let lay = &self.mdp.layout;
+        let dd = &self.mdp.dd;
+        let c = lay.counter.expect("counter");
+        let mut gs = lay.product_state();
+        gs.push(c);
+        let vars = lay.vars(&gs, Copy::Cur);
+        let mut entries = Vec::new();
+        if self.realizable {
+            // The game's moves under the strategy.
+            let act = dd.bm.cube(&lay.vars(&[lay.action], Copy::Cur)).map_err(e)?;
+            let (delta, _) = dfa_relation(&self.mdp, dfa).map_err(e)?;
+            let keep = lay.unchanged(&dd.bm, c).map_err(e)?;
+            let robot = self.mdp.game.succ.or(&self.mdp.game.fail).and_then(|r| r.and(&self.strategy)).and_then(|r| r.exists(&act)).and_then(|r| r.and(&keep)).map_err(e)?;
+            let mut dec = dd.bm.f();
+            for j in 1..=lay.metas[c].domain.saturating_sub(1) {
+                dec = dec.or(&lay.cube(&dd.bm, c, Copy::Cur, j).and_then(|x| x.and(&lay.cube(&dd.bm, c, Copy::Next, j - 1)?)).map_err(e)?).map_err(e)?;
+            }
+            let moving = self.strategy.exists(&act).map_err(e)?;
+            let rel = robot.or(&self.mdp.game.human.and(&dec).and_then(|h| h.and(&moving)).map_err(e)?).and_then(|r| r.and(&delta)).map_err(e)?;
+            let mut ck = Checkpoint { phase: "game", bm: dd.bm.clone(), am: dd.am.clone(), limits: Limits::default(), terminal_capacity: usize::MAX, node_capacity: usize::MAX, peak: 0, iterations: 0, after_gc: 0 };
+            let under = reachable(dd, &rel, &self.initial, &vars, &lay.next_to_cur(&gs), &mut ck, &crate::progress::Silent)?;
+            let n = under.count(&vars).map_err(e)?;
+            if n > limit as u128 {
+                return Err(SymbolicError::Limit { limit: "strategy table size", phase: "game", detail: format!("{n} states > {limit}") });
+            }
+            let init_bits = self.initial.pick_path().unwrap_or_default();
+            let iv = |v: u32| init_bits.iter().find(|(x, _)| *x == v).is_some_and(|(_, b)| *b);
+            let first = (super::decode_state(&self.mdp, d, &iv), lay.decode(lay.dfa, Copy::Cur, &iv) as usize, lay.decode(c, Copy::Cur, &iv) as u32);
+            for bits in under.assignments(&vars, limit) {
+                let value_of = |v: u32| vars.iter().position(|&x| x == v).is_some_and(|i| bits[i]);
+                let s = super::decode_state(&self.mdp, d, &value_of);
+                let q = lay.decode(lay.dfa, Copy::Cur, &value_of) as usize;
+                let k = lay.decode(c, Copy::Cur, &value_of) as u32;
+                if let Some(en) = self.lookup(d, &s, q, k) {
+                    if (s.clone(), q, k) == first {
+                        entries.insert(0, en);
+                    } else {
+                        entries.push(en);
+                    }
+                }
+            }
+        }
+        let mut t = crate::policy::PolicyTable::new(scenario, "symbolic-game", if self.realizable { 1.0 } else { 0.0 }, dfa.atom_names(), entries);
+        t.quotient = self.mdp.encoding == EncodingKind::Occupancy;
+        Ok(t)
+    }
+}
