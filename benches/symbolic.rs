@@ -1,6 +1,5 @@
-//! The symbolic engine (issue: symbolic engine): every Table I scenario end to end under
-//! its best encoding, the build of one model under each encoding, and one value-iteration
-//! step.
+//! The symbolic engine end to end: every Table I scenario under its best encoding (and two
+//! under object and location for comparison).
 
 use std::path::Path;
 
@@ -44,26 +43,5 @@ fn table1(c: &mut Criterion) {
     g.finish();
 }
 
-fn build(c: &mut Criterion) {
-    // The model and product only: a horizon of 0 skips the iterations.
-    let mut g = c.benchmark_group("symbolic_build");
-    g.sample_size(10);
-    let (sc, dfa) = load("blocks6");
-    for enc in [EncodingKind::Integer, EncodingKind::Object, EncodingKind::Location, EncodingKind::Occupancy] {
-        g.bench_with_input(BenchmarkId::new("blocks6", enc.name()), &enc, |b, &enc| b.iter(|| run(&sc, &dfa, enc, Some(0)).product_states));
-    }
-    g.finish();
-}
-
-fn vi_step(c: &mut Criterion) {
-    let mut g = c.benchmark_group("symbolic_vi_step");
-    for (name, enc) in [("temporal3", EncodingKind::Object), ("temporal3", EncodingKind::Occupancy), ("compound5", EncodingKind::Object)] {
-        let (sc, dfa) = load(name);
-        let sol = run(&sc, &dfa, enc, None);
-        g.bench_function(BenchmarkId::new(name, enc.name()), |b| b.iter(|| sol.bellman_step().unwrap().node_count()));
-    }
-    g.finish();
-}
-
-criterion_group!(benches, table1, build, vi_step);
+criterion_group!(benches, table1);
 criterion_main!(benches);

@@ -326,39 +326,3 @@ impl Domain {
         Ok(())
     }
 }
-
-#[cfg(test)]
-pub(crate) mod testing {
-    //! Small domains built in code, for unit tests of this and other modules.
-    use super::*;
-
-    /// `names` named locations without `rests_on`, objects at the given location names.
-    pub fn simple(names: &[&str], objects: &[(&str, &str)], success: f64, noop: f64) -> Domain {
-        let mut locations = vec![
-            Location { name: "gripper".into(), rests_on: vec![], below_of: vec![] },
-            Location { name: "else".into(), rests_on: vec![], below_of: vec![] },
-        ];
-        for n in names {
-            locations.push(Location { name: n.to_string(), rests_on: vec![], below_of: vec![] });
-        }
-        let at: Vec<LocId> = objects
-            .iter()
-            .map(|(_, l)| locations.iter().position(|x| x.name == *l).unwrap() as LocId)
-            .collect();
-        let nl = locations.len();
-        Domain {
-            objects: objects.iter().map(|(n, _)| Object { name: n.to_string(), success }).collect(),
-            robot: RobotModel { success, on_failure: OnFailure::Stay, wait: false },
-            human: HumanModel {
-                noop,
-                w_object: vec![1.0; objects.len()],
-                w_from: vec![1.0; nl],
-                w_to: vec![1.0; nl],
-                w_step: vec![],
-                positions: vec![],
-            },
-            initial: State::new(&at, 0),
-            locations,
-        }
-    }
-}
