@@ -1,7 +1,7 @@
 //! The reproduction harness: `repro`, `sweep` and `scale`. Each combination runs in a child
 //! process (this same binary, `synth --json`), so a blow-up cannot take the harness down;
 //! the parent enforces the time limit and the memory limit (resident memory read from the
-//! OS while the child runs) and reads the peak from the OS.
+//! OS while the child runs, and the child's own peak count when it ends) and reports the peak.
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
@@ -117,7 +117,16 @@ fn run_child(args: &[String], timeout: f64, mem: Option<u64>) -> (String, Option
     let msg = stderr.trim().trim_start_matches("error: ").to_string();
     match status.and_then(|s| s.code()) {
         Some(0) => match serde_json::from_str::<serde_json::Value>(&stdout) {
-            Ok(v) => ("ok".into(), Some(v), None, secs, peak),
+            Ok(v) => {
+                // A child faster than the polling interval still counts its own peak (`VmHWM`
+                // just before it ends, in its report): above the limit it is `OOM` whether or
+                // not the poll saw it in time.
+                let peak = peak.max(v.get("peak_rss_bytes").and_then(|b| b.as_u64()).unwrap_or(0));
+                match mem {
+                    Some(limit) if peak > limit => ("OOM".into(), None, Some(format!("peak resident memory {peak} B above the limit {limit} B")), secs, peak),
+                    _ => ("ok".into(), Some(v), None, secs, peak),
+                }
+            }
             Err(e) => ("error".into(), None, Some(format!("unreadable report: {e}")), secs, peak),
         },
         Some(2) if msg.contains("--timeout") => ("TO".into(), None, Some(msg), secs, peak),
