@@ -540,7 +540,7 @@ pub fn scale(a: ScaleArgs, quiet: bool) -> Result<(), Error> {
     let labels: Vec<String> = ns.iter().map(|n| n.to_string()).collect();
     let mut md = format!("| blocks | {} |\n|---|{}\n", cs.iter().map(|c| c.1.clone()).collect::<Vec<_>>().join(" | "), "---|".repeat(cs.len()));
     for &n in &ns {
-        let cells: Vec<String> = cs.iter().map(|(_, enc)| records.iter().find(|r| r.blocks == Some(n) && &r.combo() == enc).map(|r| format!("{} / {}", r.time_cell(), r.mem_cell())).unwrap_or_else(|| "-".into())).collect();
+        let cells: Vec<String> = cs.iter().map(|(_, enc)| records.iter().find(|r| r.blocks == Some(n) && &r.combo() == enc).map(|r| r.time_mem_cell()).unwrap_or_else(|| "-".into())).collect();
         md.push_str(&format!("| {n} | {} |\n", cells.join(" | ")));
     }
     md.push_str("\nLargest number of blocks solved within the limits:\n");

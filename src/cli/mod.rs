@@ -507,6 +507,9 @@ fn read_input(path: &std::path::Path, what: &str) -> Result<String, Error> {
     std::fs::read_to_string(path).map_err(|e| Error::Usage(format!("cannot read {what} {}: {e}", path.display())))
 }
 
+/// The most product states a symbolic policy is enumerated into for a policy file.
+const MAX_POLICY_TABLE: usize = 5_000_000;
+
 /// A solved scenario: its report and, for the unbounded objective, the policy.
 struct Solved {
     scenario: Scenario,
@@ -520,7 +523,9 @@ struct Solved {
     symbolic: Option<crate::symbolic::SymbolicSolution>,
 }
 
-fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>, progress: &StderrProgress) -> Result<Solved, Error> {
+/// Solves the scenario; `want_table` asks the symbolic engine for the policy as a table
+/// (enumerated state by state, so only when a policy file, a simulation or a trace needs it).
+fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>, want_table: bool, progress: &StderrProgress) -> Result<Solved, Error> {
     let mut clock = Stopwatch::start();
     let t0 = Instant::now();
     let cfg = args.config(horizon)?;
@@ -541,11 +546,12 @@ fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>
             clock.lap();
             let mut times = sol.times.clone();
             let (table, policy_value, initial_action) = match &sol.policy {
-                Some(_) => {
-                    let t = sol.policy_table(&sc.name, &sc.domain, &dfa, 5_000_000)?;
+                Some(_) if want_table => {
+                    let t = sol.policy_table(&sc.name, &sc.domain, &dfa, MAX_POLICY_TABLE)?;
                     let first = t.entries[0].action.clone();
                     (Some(t), None, first)
                 }
+                Some(_) => (None, None, sol.initial_entry(&sc.domain).action),
                 None => (None, None, None),
             };
             times.policy += clock.lap();
@@ -584,9 +590,12 @@ fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>
             let (table, table_all, policy_value, initial_action) = match &sol.policy {
                 Some(p) => {
                     let eval = explicit::policy::evaluate_until(&sol.product.matrix, &sol.product.target, p, 0, cfg.max_iterations.max(1_000_000), limits.deadline)?;
-                    let t = sol.policy_table(&sc.name, &sc.domain, &dfa, false);
-                    let first = t.entries[0].action.clone();
-                    (Some(t), Some(sol.policy_table(&sc.name, &sc.domain, &dfa, true)), Some(eval.values[0]), first)
+                    let first = sol.initial_entry(&sc.domain).action;
+                    if want_table {
+                        (Some(sol.policy_table(&sc.name, &sc.domain, &dfa, false)), Some(sol.policy_table(&sc.name, &sc.domain, &dfa, true)), Some(eval.values[0]), first)
+                    } else {
+                        (None, None, Some(eval.values[0]), first)
+                    }
                 }
                 None => (None, None, None, None),
             };
@@ -638,7 +647,7 @@ fn synth(a: SynthArgs, progress: &StderrProgress) -> Result<(), Error> {
             "--policy with --horizon: the best bounded policy depends on the steps left, so there is no stationary policy to write; drop one of them".into(),
         ));
     }
-    let solved = match solve_scenario(&a.scenario, &a.solve, a.horizon, progress) {
+    let solved = match solve_scenario(&a.scenario, &a.solve, a.horizon, a.policy.is_some(), progress) {
         Ok(s) => s,
         Err(e) => return Err(limit_json(a.json, &a.scenario, &a.solve, e)?),
     };
@@ -672,7 +681,7 @@ fn simulate(a: SimulateArgs, progress: &StderrProgress) -> Result<(), Error> {
             (sc, dfa, t, p)
         }
         None => {
-            let s = solve_scenario(&a.scenario, &a.solve, None, progress)?;
+            let s = solve_scenario(&a.scenario, &a.solve, None, true, progress)?;
             let p = s.report.pmax;
             (s.scenario, s.dfa, s.table.expect("unbounded objective has a policy"), p)
         }
@@ -694,7 +703,8 @@ fn policy(a: PolicyArgs, progress: &StderrProgress) -> Result<(), Error> {
             (sc, dfa, t)
         }
         None => {
-            let s = solve_scenario(&a.scenario, &a.solve, None, progress)?;
+            // The explicit engine answers queries from its table of every reachable state.
+            let s = solve_scenario(&a.scenario, &a.solve, None, a.trace.is_some() || a.solve.engine == Engine::Explicit, progress)?;
             let t = match (s.table_all, s.symbolic) {
                 (Some(t), _) => t,
                 (None, Some(sym)) => {
@@ -707,7 +717,7 @@ fn policy(a: PolicyArgs, progress: &StderrProgress) -> Result<(), Error> {
                     };
                     let entries: Vec<_> = sym.lookup(d, &state, q).into_iter().collect();
                     let mut t = PolicyTable::new(&s.scenario.name, "symbolic", s.report.pmax, s.dfa.atom_names(), entries);
-                    t.quotient = s.table.as_ref().is_some_and(|x| x.quotient);
+                    t.quotient = sym.is_quotient();
                     if a.trace.is_some() {
                         s.table.unwrap_or(t)
                     } else {
@@ -893,7 +903,7 @@ fn explicit_strategy_table(sc: &Scenario, dfa: &Dfa, g: &explicit::game::GameSol
 }
 
 fn compare(a: CompareArgs, progress: &StderrProgress) -> Result<(), Error> {
-    let prob = solve_scenario(&a.scenario, &a.solve, None, progress)?;
+    let prob = solve_scenario(&a.scenario, &a.solve, None, false, progress)?;
     let (react, _) = reactive(&a.scenario, &a.solve, &a.game, false, progress)?;
     let p = prob.report.pmax;
     let real = react.realizable.unwrap_or(false);

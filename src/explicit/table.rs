@@ -35,20 +35,29 @@ impl ExplicitSolution {
                 }
             }
         }
-        let entries = order
-            .into_iter()
-            .map(|s| {
-                let (m, q) = p.states[s];
-                PolicyEntry {
-                    state: domain.state_assignment(&self.mdp.states[m as usize]),
-                    dfa: q as usize,
-                    action: policy[s].map(|c| domain.show_action(self.mdp.choice_action[p.choice_mdp[c as usize] as usize])),
-                    value: self.values[s],
-                    target: p.target[s],
-                    interventions: None,
-                }
-            })
-            .collect();
+        let entries = order.into_iter().map(|s| self.entry(domain, s)).collect();
         PolicyTable::new(scenario, "explicit", self.pmax(), dfa.atom_names(), entries)
+    }
+
+    /// The policy's entry of the initial product state, without enumerating any other.
+    ///
+    /// # Panics
+    /// When called on a bounded (`--horizon`) solution, which has no stationary policy.
+    pub fn initial_entry(&self, domain: &Domain) -> PolicyEntry {
+        self.entry(domain, 0)
+    }
+
+    fn entry(&self, domain: &Domain, s: usize) -> PolicyEntry {
+        let policy = self.policy.as_ref().expect("a stationary policy exists only for the unbounded objective");
+        let p = &self.product;
+        let (m, q) = p.states[s];
+        PolicyEntry {
+            state: domain.state_assignment(&self.mdp.states[m as usize]),
+            dfa: q as usize,
+            action: policy[s].map(|c| domain.show_action(self.mdp.choice_action[p.choice_mdp[c as usize] as usize])),
+            value: self.values[s],
+            target: p.target[s],
+            interventions: None,
+        }
     }
 }

@@ -60,6 +60,15 @@ impl RunRecord {
         }
     }
 
+    /// Time and memory in one cell (`0.3s / 62MB`), or the status alone (`TO`) when the run
+    /// did not finish.
+    pub fn time_mem_cell(&self) -> String {
+        match self.status.as_str() {
+            "ok" => format!("{} / {}", self.time_cell(), self.mem_cell()),
+            _ => self.time_cell(),
+        }
+    }
+
     /// The memory cell.
     pub fn mem_cell(&self) -> String {
         match self.status.as_str() {

@@ -447,7 +447,7 @@ impl SymbolicSolution {
             return Err(SymbolicError::Limit { limit: "policy table size", phase: "policy", detail: format!("{n} states reachable under the policy > {limit}") });
         }
         let mut entries = Vec::with_capacity(n as usize);
-        let init_entry = self.entry(d, &|v| self.initial.iter().find(|(x, _)| *x == v).is_some_and(|(_, b)| *b), self.initial_q());
+        let init_entry = self.initial_entry(d);
         for bits in under.assignments(&vars, limit) {
             let value_of = |v: u32| vars.iter().position(|&x| x == v).is_some_and(|i| bits[i]);
             let q = lay.decode(lay.dfa, Copy::Cur, &value_of) as usize;
@@ -459,8 +459,19 @@ impl SymbolicSolution {
         }
         entries.insert(0, init_entry);
         let mut t = PolicyTable::new(scenario, "symbolic", self.pmax(), dfa.atom_names(), entries);
-        t.quotient = self.mdp.encoding == EncodingKind::Occupancy;
+        t.quotient = self.is_quotient();
         Ok(t)
+    }
+
+    /// The policy's entry of the initial product state: its action, value and DFA state,
+    /// without enumerating anything else.
+    pub fn initial_entry(&self, d: &Domain) -> PolicyEntry {
+        self.entry(d, &|v| self.initial.iter().find(|(x, _)| *x == v).is_some_and(|(_, b)| *b), self.initial_q())
+    }
+
+    /// Whether the states are the occupancy quotient (objects interchangeable).
+    pub fn is_quotient(&self) -> bool {
+        self.mdp.encoding == EncodingKind::Occupancy
     }
 
     fn initial_q(&self) -> usize {
