@@ -88,18 +88,7 @@ impl PolicyTable {
     /// abstract action made concrete: `pick_from(l)` picks the object at `l`, the first one
     /// for `else`; `place_at(l)` places the held object).
     pub fn action(&self, domain: &Domain, e: &PolicyEntry, s: &State) -> Option<RobotAction> {
-        let name = e.action.as_deref()?;
-        if let Some(a) = domain.parse_action(name) {
-            return Some(a);
-        }
-        let arg = |p: &str| name.strip_prefix(p).and_then(|r| r.strip_suffix(')')).and_then(|l| domain.location_id(l));
-        if let Some(l) = arg("pick_from(") {
-            return (0..domain.num_objects() as u16).find(|&o| s.loc(o) == l).map(RobotAction::Pick);
-        }
-        if let Some(l) = arg("place_at(") {
-            return s.held().map(|o| RobotAction::Place(o, l));
-        }
-        None
+        concrete_action(domain, e, s)
     }
 
     /// Checks that the table belongs to this scenario's task.
@@ -130,4 +119,22 @@ impl PolicyTable {
 /// the product's DFA component at the trace's last state.
 pub fn dfa_after(domain: &Domain, dfa: &Dfa, atoms: &[DomainAtom], trace: &[State]) -> usize {
     trace.iter().fold(dfa.initial, |q, s| dfa.step(q, domain.label_bits(s, atoms)))
+}
+
+/// The robot action of a policy entry in the concrete state `s`: the entry's action, or for
+/// a quotient (occupancy) entry the abstract action made concrete (`pick_from(l)` picks the
+/// object at `l`, the first one for `else`; `place_at(l)` places the held object).
+pub fn concrete_action(domain: &Domain, e: &PolicyEntry, s: &State) -> Option<RobotAction> {
+    let name = e.action.as_deref()?;
+    if let Some(a) = domain.parse_action(name) {
+        return Some(a);
+    }
+    let arg = |p: &str| name.strip_prefix(p).and_then(|r| r.strip_suffix(')')).and_then(|l| domain.location_id(l));
+    if let Some(l) = arg("pick_from(") {
+        return (0..domain.num_objects() as u16).find(|&o| s.loc(o) == l).map(RobotAction::Pick);
+    }
+    if let Some(l) = arg("place_at(") {
+        return s.held().map(|o| RobotAction::Place(o, l));
+    }
+    None
 }

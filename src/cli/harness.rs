@@ -447,7 +447,11 @@ pub fn sweep(a: SweepArgs, quiet: bool) -> Result<(), Error> {
             args.extend(["--state-order".to_string(), o.state.join(",")]);
         }
         let mut r = record(&sc.name, "symbolic", a.encoding.name(), None, run_child(&args, a.limits.timeout, mem));
-        r.ordering = Some(o.source.clone());
+        // The candidate's name, then the layout as the child read it.
+        r.ordering = Some(match &r.ordering {
+            Some(d) => format!("{} [{}", o.source, d.split_once('[').map_or(d.as_str(), |x| x.1)),
+            None => o.source.clone(),
+        });
         rows.push((o.clone(), r));
         pb.inc(1);
     }
@@ -461,7 +465,7 @@ pub fn sweep(a: SweepArgs, quiet: bool) -> Result<(), Error> {
     let mut text = String::from("| ordering | status | time | transition ADD | reachable BDD | peak live |\n|---|---|---|---|---|---|\n");
     for (o, r) in &rows {
         let n = |x: Option<u64>| x.map(|v| v.to_string()).unwrap_or_else(|| "-".into());
-        text.push_str(&format!("| {} | {} | {} | {} | {} | {} |\n", o.source, r.status, r.time_cell(), n(r.dd_transition), n(r.dd_reachable), n(r.dd_peak)));
+        text.push_str(&format!("| {} | {} | {} | {} | {} | {} |\n", r.ordering.as_deref().unwrap_or(&o.source), r.status, r.time_cell(), n(r.dd_transition), n(r.dd_reachable), n(r.dd_peak)));
     }
     if let Some((o, r)) = best {
         let note = format!("the fastest of {} orderings swept for {} ({:?} strategy, seed {}): {:.3} s, {} transition ADD nodes", rows.len(), sc.name, a.strategy, a.seed, r.time_s.unwrap_or(0.0), r.dd_transition.unwrap_or(0));
@@ -537,6 +541,8 @@ pub fn scale(a: ScaleArgs, quiet: bool) -> Result<(), Error> {
     pb.finish_and_clear();
     write_json(&dir.join("scale.json"), &records)?;
     report::write_file(&dir.join("scale.csv"), &hr::csv(&records))?;
+    // Sizes beyond the point where every combination stopped have no row and no x position.
+    let ns: Vec<usize> = ns.into_iter().filter(|&n| records.iter().any(|r| r.blocks == Some(n))).collect();
     let labels: Vec<String> = ns.iter().map(|n| n.to_string()).collect();
     let mut md = format!("| blocks | {} |\n|---|{}\n", cs.iter().map(|c| c.1.clone()).collect::<Vec<_>>().join(" | "), "---|".repeat(cs.len()));
     for &n in &ns {

@@ -9,6 +9,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 mod harness;
+mod serve;
 
 use clap::{Args, Parser, Subcommand};
 
@@ -51,6 +52,9 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// Look up the robot's action in an observed state.
     Policy(PolicyArgs),
+    /// Answer observed states from stdin with the policy's actions, one JSON line each (the
+    /// run-time loop of a robot stack: solve once, then observe, look up, act).
+    Serve(serve::ServeArgs),
     /// Write the scenario in another tool's input language.
     #[command(subcommand)]
     Export(ExportCommand),
@@ -441,6 +445,7 @@ where
         Command::Synth(a) => synth(a, &progress),
         Command::Simulate(a) => simulate(a, &progress),
         Command::Policy(a) => policy(a, &progress),
+        Command::Serve(a) => serve::serve(a, &progress),
         Command::Export(ExportCommand::Prism(a)) => export_prism(a, &progress),
         Command::Repro(a) => harness::repro(a, cli.quiet),
         Command::Sweep(a) => harness::sweep(a, cli.quiet),
@@ -695,40 +700,7 @@ fn simulate(a: SimulateArgs, progress: &StderrProgress) -> Result<(), Error> {
 }
 
 fn policy(a: PolicyArgs, progress: &StderrProgress) -> Result<(), Error> {
-    let (sc, dfa, table) = match &a.policy {
-        Some(path) => {
-            let sc = scenario::load(&a.scenario)?;
-            let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default())?;
-            let t = load_table(path, &sc, &dfa)?;
-            (sc, dfa, t)
-        }
-        None => {
-            // The explicit engine answers queries from its table of every reachable state.
-            let s = solve_scenario(&a.scenario, &a.solve, None, a.trace.is_some() || a.solve.engine == Engine::Explicit, progress)?;
-            let t = match (s.table_all, s.symbolic) {
-                (Some(t), _) => t,
-                (None, Some(sym)) => {
-                    // Answer from the decision diagrams directly: any reachable state.
-                    let d = &s.scenario.domain;
-                    let state = d.parse_state(&a.state).map_err(|e| Error::Usage(format!("--state {:?}: {e}", a.state)))?;
-                    let q = match a.dfa {
-                        Some(q) => q,
-                        None => crate::policy::dfa_after(d, &s.dfa, &s.scenario.task.resolved, std::slice::from_ref(&state)),
-                    };
-                    let entries: Vec<_> = sym.lookup(d, &state, q).into_iter().collect();
-                    let mut t = PolicyTable::new(&s.scenario.name, "symbolic", s.report.pmax, s.dfa.atom_names(), entries);
-                    t.quotient = sym.is_quotient();
-                    if a.trace.is_some() {
-                        s.table.unwrap_or(t)
-                    } else {
-                        t
-                    }
-                }
-                (None, None) => return Err(Error::Usage("no policy for a bounded objective".into())),
-            };
-            (s.scenario, s.dfa, t)
-        }
-    };
+    let (sc, dfa, source, _) = serve::policy_source(&a.scenario, a.policy.as_deref(), &a.solve, progress)?;
     let d = &sc.domain;
     let state = d.parse_state(&a.state).map_err(|e| Error::Usage(format!("--state {:?}: {e}", a.state)))?;
     let q = match (&a.dfa, &a.trace) {
@@ -755,19 +727,23 @@ fn policy(a: PolicyArgs, progress: &StderrProgress) -> Result<(), Error> {
         }
         (None, None) => crate::policy::dfa_after(d, &dfa, &sc.task.resolved, std::slice::from_ref(&state)),
     };
-    let e = table.lookup(d, &state, q).ok_or_else(|| {
-        Error::Usage(format!(
-            "state {} with DFA state {q} is not reachable from the scenario's initial state{}",
-            d.show_state(&state),
-            if a.policy.is_some() { " under this policy (the policy file holds only those)" } else { "" }
-        ))
-    })?;
+    let e = source.lookup(d, &state, q).ok_or_else(|| Error::Usage(serve::unreachable_message(d, &state, q, a.policy.is_some())))?;
+    let e = &e;
+    // An occupancy table holds abstract actions (`pick_from(l)`): say the concrete one.
+    let concrete = crate::policy::concrete_action(d, e, &state).map(|x| d.show_action(x));
     if a.json {
-        report::print_json(e)
+        let mut v = serde_json::to_value(e).map_err(|err| Error::Output { path: "stdout".into(), message: err.to_string() })?;
+        if concrete != e.action {
+            v["policy_action"] = serde_json::json!(e.action);
+            v["action"] = serde_json::json!(concrete);
+        }
+        report::print_json(&v)
     } else {
-        let act = match &e.action {
-            Some(x) => x.clone(),
-            None => "none (the task is satisfied)".into(),
+        let act = match (&concrete, &e.action) {
+            (Some(x), Some(p)) if x != p => format!("{x} (the policy's {p})"),
+            (Some(x), _) => x.clone(),
+            (None, Some(p)) => format!("{p} (no concrete action in this state)"),
+            (None, None) => "none (the task is satisfied)".into(),
         };
         report::print_text(&format!("action: {act}\nvalue: {:.9}\nDFA state: {q}\n", e.value))
     }

@@ -46,6 +46,15 @@ pub fn print_json<T: Serialize>(value: &T) -> Result<(), Error> {
     print_text(&format!("{text}\n"))
 }
 
+/// Writes a value as one line of JSON to stdout and flushes it (for line protocols).
+///
+/// # Errors
+/// [`Error::Output`] when stdout is closed.
+pub fn print_json_line<T: Serialize>(value: &T) -> Result<(), Error> {
+    let text = serde_json::to_string(value).map_err(|e| Error::Output { path: "stdout".into(), message: e.to_string() })?;
+    print_text(&format!("{text}\n"))
+}
+
 /// Writes text to stdout.
 ///
 /// # Errors

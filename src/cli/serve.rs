@@ -1,0 +1,160 @@
+//! `probsynth serve`: the run-time loop of a robot stack. The scenario is solved (or a policy
+//! file read) once; then every line on stdin is an observed state, and every answer on stdout
+//! is one JSON line with the action to take. The DFA state is tracked across the lines, as
+//! `policy --trace` replays it from a file, so the caller sends only what it observes.
+
+use std::io::BufRead;
+use std::path::PathBuf;
+
+use clap::Args;
+use serde::Serialize;
+
+use super::{load_table, solve_scenario, SolveArgs};
+use crate::dfa::{Dfa, DfaLimits};
+use crate::domain::{Domain, State};
+use crate::policy::{concrete_action, PolicyEntry, PolicyTable};
+use crate::report::{self, StderrProgress};
+use crate::scenario::{self, Scenario};
+use crate::symbolic::SymbolicSolution;
+use crate::Error;
+
+/// Arguments of `serve`.
+#[derive(Args, Debug)]
+pub struct ServeArgs {
+    /// The scenario file.
+    pub scenario: PathBuf,
+    /// Answer from this policy file instead of computing the optimal policy.
+    #[arg(long, value_name = "FILE")]
+    pub policy: Option<PathBuf>,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub solve: SolveArgs,
+}
+
+/// Where the answers come from: a table, or the symbolic solution (any reachable state).
+pub(super) enum Source {
+    Table(PolicyTable),
+    Symbolic(Box<SymbolicSolution>),
+}
+
+impl Source {
+    pub(super) fn lookup(&self, d: &Domain, s: &State, q: usize) -> Option<PolicyEntry> {
+        match self {
+            Source::Table(t) => t.lookup(d, s, q).cloned(),
+            Source::Symbolic(sym) => sym.lookup(d, s, q),
+        }
+    }
+}
+
+/// The first line: the policy is ready.
+#[derive(Serialize)]
+struct Ready<'a> {
+    ready: bool,
+    scenario: &'a str,
+    pmax: f64,
+    dfa: usize,
+}
+
+/// The answer to one observed state.
+#[derive(Serialize)]
+struct Answer {
+    /// The 1-based input line.
+    line: usize,
+    state: String,
+    /// The DFA state after this observation.
+    dfa: usize,
+    /// The concrete robot action, `null` when the task is satisfied.
+    action: Option<String>,
+    /// The action as the policy holds it, when that differs (occupancy's `pick_from(l)`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    policy_action: Option<String>,
+    value: f64,
+    target: bool,
+}
+
+/// A line that could not be answered; the session goes on.
+#[derive(Serialize)]
+struct LineError {
+    line: usize,
+    error: String,
+    /// The DFA state after the line (unchanged when the line is not a state).
+    dfa: usize,
+}
+
+/// The policy to answer from: read from `policy_file`, or computed once. The explicit engine
+/// answers from its table of every reachable state, the symbolic one from its decision
+/// diagrams (any reachable state too).
+pub(super) fn policy_source(scenario: &std::path::Path, policy_file: Option<&std::path::Path>, solve: &SolveArgs, progress: &StderrProgress) -> Result<(Scenario, Dfa, Source, f64), Error> {
+    match policy_file {
+        Some(path) => {
+            let sc = scenario::load(scenario)?;
+            let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default())?;
+            let t = load_table(path, &sc, &dfa)?;
+            let p = t.pmax;
+            Ok((sc, dfa, Source::Table(t), p))
+        }
+        None => {
+            let want_table = solve.engine == super::Engine::Explicit;
+            let s = solve_scenario(scenario, solve, None, want_table, progress)?;
+            let p = s.report.pmax;
+            let source = match (s.table_all, s.symbolic) {
+                (Some(t), _) => Source::Table(t),
+                (None, Some(sym)) => Source::Symbolic(Box::new(sym)),
+                (None, None) => return Err(Error::Usage("no stationary policy for a bounded objective".into())),
+            };
+            Ok((s.scenario, s.dfa, source, p))
+        }
+    }
+}
+
+/// Why an observed state has no answer.
+pub(super) fn unreachable_message(d: &Domain, s: &State, q: usize, from_file: bool) -> String {
+    format!(
+        "state {} with DFA state {q} is not reachable from the scenario's initial state{}",
+        d.show_state(s),
+        if from_file { " under this policy (the policy file holds only those)" } else { "" }
+    )
+}
+
+/// Solves once, then answers observed states from stdin until it closes.
+pub(super) fn serve(a: ServeArgs, progress: &StderrProgress) -> Result<(), Error> {
+    let (sc, dfa, source, pmax) = policy_source(&a.scenario, a.policy.as_deref(), &a.solve, progress)?;
+    let d = &sc.domain;
+    let mut q = dfa.initial;
+    report::print_json_line(&Ready { ready: true, scenario: &sc.name, pmax, dfa: q })?;
+    let stdin = std::io::stdin();
+    for (i, line) in stdin.lock().lines().enumerate() {
+        let line = line.map_err(|e| Error::Usage(format!("cannot read stdin: {e}")))?;
+        let text = line.split('#').next().unwrap_or("").trim();
+        let n = i + 1;
+        if text.is_empty() {
+            continue;
+        }
+        if text == "reset" {
+            q = dfa.initial;
+            report::print_json_line(&serde_json::json!({ "line": n, "reset": true, "dfa": q }))?;
+            continue;
+        }
+        let state = match d.parse_state(text) {
+            Ok(s) => s,
+            Err(e) => {
+                report::print_json_line(&LineError { line: n, error: format!("{text:?}: {e}"), dfa: q })?;
+                continue;
+            }
+        };
+        // The observation happened whatever the policy knows of it: the DFA reads it.
+        q = dfa.step(q, d.label_bits(&state, &sc.task.resolved));
+        match source.lookup(d, &state, q) {
+            Some(e) => {
+                let action = concrete_action(d, &e, &state).map(|x| d.show_action(x));
+                let policy_action = e.action.clone().filter(|p| Some(p) != action.as_ref());
+                report::print_json_line(&Answer { line: n, state: d.show_state(&state), dfa: q, action, policy_action, value: e.value, target: e.target })?;
+            }
+            None => {
+                let why = format!("{}; send `reset` to start a new run", unreachable_message(d, &state, q, a.policy.is_some()));
+                report::print_json_line(&LineError { line: n, error: why, dfa: q })?;
+            }
+        }
+    }
+    Ok(())
+}
