@@ -79,7 +79,7 @@ fn eval(sp: &Space, f: &Formula, atoms: &[Atom], i: usize, memo: &mut HashMap<(*
         return v.clone();
     }
     let n = sp.n;
-    let mut ev = |g: &Formula, j: usize, memo: &mut HashMap<(*const Formula, usize), Bits>| eval(sp, g, atoms, j, memo);
+    let ev = |g: &Formula, j: usize, memo: &mut HashMap<(*const Formula, usize), Bits>| eval(sp, g, atoms, j, memo);
     let v = match f {
         Formula::True => sp.constant(true),
         Formula::False => sp.constant(false),
@@ -218,7 +218,7 @@ fn random_formula(rng: &mut ChaCha8Rng, k: usize, depth: u32) -> Formula {
     if depth == 0 || rng.gen_range(0..5) == 0 {
         return leaf(rng);
     }
-    let mut sub = |rng: &mut ChaCha8Rng| Box::new(random_formula(rng, k, depth - 1));
+    let sub = |rng: &mut ChaCha8Rng| Box::new(random_formula(rng, k, depth - 1));
     match rng.gen_range(0..15) {
         0 => Formula::Not(sub(rng)),
         1 => Formula::Next(sub(rng)),
