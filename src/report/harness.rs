@@ -187,7 +187,8 @@ const COLORS: [RGBColor; 8] = [RGBColor(31, 119, 180), RGBColor(255, 127, 14), R
 fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, title: &str, ylabel: &str, x_labels: &[String], xdesc: &str, series: &[Series]) -> Result<(), String> {
     let vals: Vec<f64> = series.iter().flat_map(|(_, v)| v.iter().flatten().copied()).filter(|&x| x > 0.0).collect();
     let (lo, hi) = if vals.is_empty() { (1e-3, 1.0) } else { (vals.iter().copied().fold(f64::INFINITY, f64::min), vals.iter().copied().fold(0.0, f64::max)) };
-    let (lo, hi) = (lo / 2.0, hi * 2.0);
+    // Whole decades: plotters labels a log axis cleanly only between powers of ten.
+    let (lo, hi) = (10f64.powf((lo * 0.9).log10().floor()), 10f64.powf((hi * 1.1).log10().ceil()));
     let n = x_labels.len().max(1);
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 18))
@@ -218,7 +219,7 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2)));
         chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled()))).map_err(|e| e.to_string())?;
     }
-    chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| e.to_string())?;
+    chart.configure_series_labels().position(SeriesLabelPosition::UpperLeft).background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| e.to_string())?;
     Ok(())
 }
 
