@@ -66,6 +66,10 @@ pub struct SolveConfig {
     pub method: ViMethod,
     /// Interval iteration: a lower and an upper bound closer than epsilon.
     pub sound: bool,
+    /// In value-1 states, choose among the almost-sure choices one that minimises the
+    /// expected number of steps to a target (one more value iteration), instead of the
+    /// first choice of the `prob1e` attractor.
+    pub fastest: bool,
 }
 
 impl Default for SolveConfig {
@@ -77,6 +81,7 @@ impl Default for SolveConfig {
             horizon: None,
             method: ViMethod::GaussSeidel,
             sound: false,
+            fastest: false,
         }
     }
 }

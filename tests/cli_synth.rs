@@ -90,3 +90,14 @@ fn the_iteration_bound_exits_with_status_2() {
     assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--max-iterations"));
 }
+
+#[test]
+fn fastest_takes_blue_first_in_arch3() {
+    // Blue on top finishes the arch; with --fastest the robot does not first take red
+    // (a support) away, which the attractor's smallest-action tie-break allows.
+    for engine in ["explicit", "symbolic"] {
+        let v = json(&["synth", "specs/arch3.toml", "--engine", engine, "--fastest", "--json"]);
+        assert_eq!(v["initial_action"], "pick(blue)", "{engine}");
+        assert_eq!(v["pmax"], 1.0);
+    }
+}

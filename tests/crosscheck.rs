@@ -158,3 +158,89 @@ fn a_generated_instance_agrees() {
         assert!((sym.pmax() - ex.pmax()).abs() < 1e-9, "{enc:?}: {} vs {}", sym.pmax(), ex.pmax());
     }
 }
+
+/// Checks that `choices` on the explicit product takes, from every value-1 state, the fewest
+/// expected steps to a target among the choices that keep the task certain: the expected
+/// steps of the policy's own chain (Gauss-Seidel here), then policy iteration's optimality
+/// test (no almost-sure choice improves on them by one step of lookahead). Returns the
+/// expected steps from the initial state.
+fn assert_fewest_expected_steps(ex: &ExplicitSolution, choices: &policy::Choices, what: &str) -> f64 {
+    let m = &ex.product.matrix;
+    let n = m.num_states();
+    let target = &ex.product.target;
+    let good: Vec<bool> = (0..n).map(|s| ex.prob1[s] || target[s]).collect();
+    let region: Vec<usize> = (0..n).filter(|&s| ex.prob1[s] && !target[s]).collect();
+    let steps = |c: usize, t: &[f64]| 1.0 + m.entries(c).map(|(u, p)| p * t[u]).sum::<f64>();
+    let mut t = vec![0.0; n];
+    let mut converged = false;
+    for _ in 0..100_000 {
+        let mut change = 0.0f64;
+        for &s in &region {
+            let c = choices[s].unwrap_or_else(|| panic!("{what}: a value-1 state without a choice")) as usize;
+            assert!(m.entries(c).all(|(u, _)| good[u]), "{what}: a value-1 state's choice can lose the task");
+            let v = steps(c, &t);
+            change = change.max((v - t[s]).abs());
+            t[s] = v;
+        }
+        if change < 1e-12 {
+            converged = true;
+            break;
+        }
+    }
+    assert!(converged, "{what}: the policy's expected steps do not converge (it loops)");
+    for &s in &region {
+        for c in m.choices(s).filter(|&c| m.entries(c).all(|(u, _)| good[u])) {
+            assert!(steps(c, &t) >= t[s] - 1e-6, "{what}: a choice with {} expected steps beats the policy's {}", steps(c, &t), t[s]);
+        }
+    }
+    t[0]
+}
+
+#[test]
+fn fastest_policies_take_the_fewest_expected_steps_in_both_engines() {
+    for (name, enc) in [("arch3", EncodingKind::Object), ("blocks4", EncodingKind::Location), ("diagonal3", EncodingKind::Object), ("compound5", EncodingKind::Location)] {
+        let sc = common::load(name);
+        let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
+        let fast = SolveConfig { epsilon: EPS, fastest: true, ..SolveConfig::default() };
+        let ex = explicit::solve(&sc.domain, &sc.task.resolved, &dfa, &fast, &Limits::default(), &Silent).unwrap();
+        let ex_steps = assert_fewest_expected_steps(&ex, ex.policy.as_ref().unwrap(), &format!("{name} explicit"));
+        let mut cfg = SymbolicConfig::new(enc);
+        cfg.ordering = Ordering::default_for(enc);
+        let sym = symbolic::solve(&sc, &dfa, &cfg, &fast, &Limits::default(), &Silent).unwrap();
+        let what = format!("{name} symbolic {enc:?}");
+        let choices = explicit_choices(&sc, &ex, &sym, &what);
+        let sym_steps = assert_fewest_expected_steps(&ex, &choices, &what);
+        if ex.prob1[0] {
+            assert!((ex_steps - sym_steps).abs() < 1e-6, "{name}: {ex_steps} against {sym_steps} expected steps");
+        }
+        // Still optimal in probability.
+        let eval = policy::evaluate(&ex.product.matrix, &ex.product.target, &choices, 0, 10_000_000).unwrap();
+        assert!((eval.values[0] - ex.pmax()).abs() < 1e-6, "{what}: achieves {} of {}", eval.values[0], ex.pmax());
+        // The default (attractor) policy is no faster.
+        let plain = explicit_solution(&sc, &dfa, None);
+        if ex.prob1[0] {
+            let m = &plain.product.matrix;
+            let n = m.num_states();
+            let mut t = vec![0.0; n];
+            for _ in 0..100_000 {
+                let mut change = 0.0f64;
+                for s in (0..n).filter(|&s| plain.prob1[s] && !plain.product.target[s]) {
+                    let c = plain.policy.as_ref().unwrap()[s].unwrap() as usize;
+                    let v = 1.0 + m.entries(c).map(|(u, p)| p * t[u]).sum::<f64>();
+                    change = change.max((v - t[s]).abs());
+                    t[s] = v;
+                }
+                if change < 1e-12 {
+                    break;
+                }
+            }
+            assert!(t[0] >= ex_steps - 1e-9, "{name}: the attractor policy takes {} steps, fewer than {ex_steps}", t[0]);
+        }
+    }
+    // arch3: blue first and on top; taking red first would remove a support of the arch.
+    let sc = common::load("arch3");
+    let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
+    let ex = explicit::solve(&sc.domain, &sc.task.resolved, &dfa, &SolveConfig { fastest: true, ..SolveConfig::default() }, &Limits::default(), &Silent).unwrap();
+    let t = ex.policy_table("arch3", &sc.domain, &dfa, false);
+    assert_eq!(t.entries[0].action.as_deref(), Some("pick(blue)"));
+}

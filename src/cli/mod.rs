@@ -226,6 +226,10 @@ pub struct SolveArgs {
     /// (sound also where plain value iteration stops early).
     #[arg(long)]
     pub sound: bool,
+    /// Where the task is certain (Pmax = 1), choose the action that reaches it in the
+    /// fewest expected steps (one more value iteration), not just one that makes progress.
+    #[arg(long)]
+    pub fastest: bool,
     #[command(flatten)]
     #[allow(missing_docs)]
     pub limits: LimitArgs,
@@ -243,6 +247,7 @@ impl SolveArgs {
             horizon,
             method: self.method,
             sound: self.sound,
+            fastest: self.fastest,
         })
     }
 }

@@ -7,8 +7,8 @@ use super::{ExplicitError, Sparse};
 /// (`None` for targets, which are absorbing).
 pub type Choices = Vec<Option<u32>>;
 
-/// An optimal policy that makes progress. Value-1 states follow their `prob1e` attractor
-/// choice; other states with positive value pick, among the choices whose value is within
+/// An optimal policy that makes progress. Value-1 states follow their almost-sure choice
+/// (the `prob1e` attractor's, or [`fastest_almost_sure`]'s); other states with positive value pick, among the choices whose value is within
 /// `tol` of the best, one through which a target is reached (breadth-first from the
 /// targets over such choices), so that ties cannot trap the robot in a loop; `prob0`
 /// states take their first choice.
@@ -48,6 +48,50 @@ pub fn extract(m: &Sparse, target: &[bool], prob0: &[bool], prob1: &[bool], attr
         }
     }
     choice
+}
+
+/// The fastest almost-sure choice of every value-1 state: among its choices that stay in the
+/// value-1 set (every successor has `Pmax` 1 or is a target), one minimising the expected
+/// number of steps to a target. The expected times come from value iteration from 0 on this
+/// stochastic shortest-path problem (Jacobi, as the symbolic twin does), to an absolute
+/// change below `epsilon`; ties (within `epsilon`) go to the smallest choice. Other states
+/// get `None`. Also returns the sweeps used.
+///
+/// # Errors
+/// [`ExplicitError::Limit`] when `max_iterations` sweeps do not converge or the deadline
+/// passes.
+pub fn fastest_almost_sure(m: &Sparse, target: &[bool], prob1: &[bool], epsilon: f64, max_iterations: u64, deadline: Option<std::time::Instant>) -> Result<(Choices, u64), ExplicitError> {
+    let n = m.num_states();
+    let region: Vec<usize> = (0..n).filter(|&s| prob1[s] && !target[s]).collect();
+    let safe: Vec<Vec<usize>> = region.iter().map(|&s| m.choices(s).filter(|&c| m.entries(c).all(|(t, _)| prob1[t] || target[t])).collect()).collect();
+    let q = |c: usize, t: &[f64]| 1.0 + m.choice_value(c, t);
+    let best = |i: usize, t: &[f64]| safe[i].iter().map(|&c| q(c, t)).fold(f64::INFINITY, f64::min);
+    let mut t = vec![0.0; n];
+    let mut sweeps = 0u64;
+    loop {
+        if sweeps >= max_iterations {
+            return Err(ExplicitError::Limit { limit: "--max-iterations", phase: "policy", detail: format!("expected times not converged after {sweeps} sweeps") });
+        }
+        if deadline.is_some_and(|d| std::time::Instant::now() > d) {
+            return Err(ExplicitError::Limit { limit: "--timeout", phase: "policy", detail: format!("{sweeps} sweeps of expected times") });
+        }
+        let next: Vec<f64> = (0..region.len()).map(|i| best(i, &t)).collect();
+        let mut change = 0.0f64;
+        for (i, &s) in region.iter().enumerate() {
+            change = change.max((next[i] - t[s]).abs());
+            t[s] = next[i];
+        }
+        sweeps += 1;
+        if change < epsilon {
+            break;
+        }
+    }
+    let mut choice: Choices = vec![None; n];
+    for (i, &s) in region.iter().enumerate() {
+        let b = best(i, &t);
+        choice[s] = safe[i].iter().copied().find(|&c| q(c, &t) <= b + epsilon).map(|c| c as u32);
+    }
+    Ok((choice, sweeps))
 }
 
 /// The probability of reaching a target under a fixed policy, from every state reachable

@@ -100,7 +100,15 @@ pub fn solve(
     };
     times.solve = clock.lap();
     let policy = match cfg.horizon {
-        None => Some(policy::extract(m, &product.target, &prob0, &prob1, &attractor, &vi.values, cfg.epsilon.max(1e-12))),
+        None => {
+            let almost_sure = if cfg.fastest {
+                let (fast, _) = policy::fastest_almost_sure(m, &product.target, &prob1, cfg.epsilon, cfg.max_iterations, limits.deadline)?;
+                fast.iter().zip(&attractor).map(|(f, a)| f.or(*a)).collect()
+            } else {
+                attractor
+            };
+            Some(policy::extract(m, &product.target, &prob0, &prob1, &almost_sure, &vi.values, cfg.epsilon.max(1e-12)))
+        }
         Some(_) => None,
     };
     times.policy = clock.lap();

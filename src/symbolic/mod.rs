@@ -293,7 +293,16 @@ pub fn solve(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, scfg: &SolveConfig,
             let maybe = product.reach.and_not(&prob0).and_then(|m| m.and_not(&prob1)).map_err(|x| e(x, "policy"))?;
             let st = value_iteration::Stepper::new(&product, lay, &maybe, &mdp.dd.am, &sp).map_err(|x| e(x, "policy"))?;
             let bits: Vec<u32> = lay.metas[lay.action].cur.iter().rev().copied().collect();
-            Some(policy::extract(&mdp.dd.bm, &product, &st, &sp, &prob0, &prob1, &attractor, &vi.values, scfg.epsilon.max(1e-12), &bits, &mut ck, progress)?)
+            let almost_sure = if scfg.fastest {
+                let (fast, _) = policy::fastest_almost_sure(&mdp.dd.bm, &mdp.dd.am, &product, lay, &sp, &prob1, scfg.epsilon, scfg.max_iterations, &mut ck, progress)?;
+                // A value-1 state without a fastest choice (none should be) keeps its
+                // attractor choice.
+                let covered = fast.exists(&sp.action).map_err(|x| e(x, "policy"))?;
+                fast.or(&attractor.and_not(&covered).map_err(|x| e(x, "policy"))?).map_err(|x| e(x, "policy"))?
+            } else {
+                attractor
+            };
+            Some(policy::extract(&mdp.dd.bm, &product, &st, &sp, &prob0, &prob1, &almost_sure, &vi.values, scfg.epsilon.max(1e-12), &bits, &mut ck, progress)?)
         }
         Some(_) => None,
     };

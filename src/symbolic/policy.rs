@@ -1,5 +1,6 @@
 //! The symbolic policy: a deterministic BDD `policy(a, x, q)` that achieves the value
-//! (SPEC 5): value-1 states follow the `prob1e` attractor; other positive states choose,
+//! (SPEC 5): value-1 states follow the `prob1e` attractor (or, with `--fastest`, the
+//! choices of fewest expected steps); other positive states choose,
 //! among the actions within `tol` of the best, one through which a target is reached
 //! (breadth-first from the targets); ties are broken towards the smallest action number.
 
@@ -7,7 +8,8 @@ use super::precompute::{some_in, Spaces};
 use super::product::SymbolicProduct;
 use super::value_iteration::Stepper;
 use super::{Checkpoint, SymbolicError};
-use crate::dd::{Add, Bdd, BddManager, DdError};
+use crate::dd::{Add, AddManager, Bdd, BddManager, DdError};
+use crate::encoding::Layout;
 use crate::progress::Progress;
 
 /// Keeps, for every state, only the smallest action of `rel(a, x, q)` (the action
@@ -21,6 +23,62 @@ pub(crate) fn pick_min(bm: &BddManager, rel: &Bdd, action_bits_msb_first: &[u32]
         r = zero_side.or(&r.and(&bv)?.and_not(&has_zero)?)?;
     }
     Ok(r)
+}
+
+/// The fastest almost-sure choices `(a, x, q)` of the value-1 states, the twin of the
+/// explicit engine's `fastest_almost_sure`: expected steps to a target by value iteration
+/// from 0 (Jacobi) over the choices whose every successor stays in the value-1 set, to an
+/// absolute change below `epsilon`; then the choices within `epsilon` of the fewest. Also
+/// returns the iterations used.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn fastest_almost_sure(
+    bm: &BddManager,
+    am: &AddManager,
+    p: &SymbolicProduct,
+    lay: &Layout,
+    sp: &Spaces,
+    prob1: &Bdd,
+    epsilon: f64,
+    max_iterations: u64,
+    ck: &mut Checkpoint,
+    progress: &dyn Progress,
+) -> Result<(Bdd, u64), SymbolicError> {
+    let e = |x| SymbolicError::Dd { phase: "policy", source: x };
+    let region = p.reach.and(prob1).and_then(|r| r.and_not(&p.target)).map_err(e)?;
+    let outside = prob1.or(&p.target).and_then(|g| p.reach.and_not(&g)).map_err(e)?;
+    let leaves = some_in(p, sp, &outside).map_err(e)?;
+    let safe = p.enabled.and(&region).and_then(|x| x.and_not(&leaves)).map_err(e)?;
+    let st = Stepper::new(p, lay, &region, am, sp).map_err(e)?;
+    let one = am.constant(1.0).map_err(e)?;
+    let safe01 = am.from_bdd(&safe).map_err(e)?;
+    // Choices that are not safe cost more than any expected time, so the minimum never
+    // takes them (a finite constant: 0 times it stays 0).
+    let penalty = safe.not().and_then(|u| am.from_bdd(&u)).and_then(|u| u.scale(1e30)).map_err(e)?;
+    let region01 = am.from_bdd(&region).map_err(e)?;
+    let qm = |t: &Add| -> Result<Add, DdError> { st.q(t)?.plus(&one)?.times(&safe01)?.plus(&penalty) };
+    let min_a = |x: &Add| -> Result<Add, DdError> { x.scale(-1.0)?.max_abstract(&st.action_vars)?.scale(-1.0) };
+    let mut t = am.zero().map_err(e)?;
+    let mut iterations = 0u64;
+    loop {
+        if iterations >= max_iterations {
+            return Err(SymbolicError::Limit { limit: "--max-iterations", phase: "policy", detail: format!("expected times not converged after {iterations} iterations") });
+        }
+        let nt = qm(&t).and_then(|q| min_a(&q)).and_then(|m| m.times(&region01)).map_err(e)?;
+        let residual = nt.sup_norm(&t, false);
+        t = nt;
+        iterations += 1;
+        if iterations % 8 == 0 {
+            progress.tick(iterations, Some(residual));
+        }
+        ck.iteration()?;
+        if residual < epsilon {
+            break;
+        }
+    }
+    let q = qm(&t).map_err(e)?;
+    let best = min_a(&q).map_err(e)?;
+    let choice = q.minus(&best).and_then(|d| d.to_bdd(bm, |x| x <= epsilon)).and_then(|c| c.and(&safe)).map_err(e)?;
+    Ok((choice, iterations))
 }
 
 /// The optimal progressing policy.
