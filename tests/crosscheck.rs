@@ -59,8 +59,7 @@ fn explicit_choices(sc: &Scenario, ex: &ExplicitSolution, sym: &SymbolicSolution
             let (m, q) = ex.product.states[s];
             let state = &ex.mdp.states[m as usize];
             let e = sym.lookup(d, state, q as usize).unwrap_or_else(|| panic!("{what}: symbolic engine lost reachable state {} q{q}", d.show_state(state)));
-            let table = probsynth::policy::PolicyTable::new("x", "symbolic", 0.0, vec![], vec![]);
-            let act = table.action(d, &e, state).unwrap_or_else(|| panic!("{what}: no action in {}", d.show_state(state)));
+            let act = probsynth::policy::concrete_action(d, &e, state).unwrap_or_else(|| panic!("{what}: no action in {}", d.show_state(state)));
             let c = ex.product.matrix.choices(s).find(|&c| ex.mdp.choice_action[ex.product.choice_mdp[c] as usize] == act);
             Some(c.unwrap_or_else(|| panic!("{what}: symbolic action {} not enabled in {}", d.show_action(act), d.show_state(state))) as u32)
         })

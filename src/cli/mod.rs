@@ -555,15 +555,9 @@ fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>
             let sol = crate::symbolic::solve(&sc, &dfa, &scfg, &cfg, &limits, progress)?;
             clock.lap();
             let mut times = sol.times.clone();
-            let (table, policy_value, initial_action) = match &sol.policy {
-                Some(_) if want_table => {
-                    let t = sol.policy_table(&sc.name, &sc.domain, &dfa, MAX_POLICY_TABLE)?;
-                    let first = t.entries[0].action.clone();
-                    (Some(t), None, first)
-                }
-                Some(_) => (None, None, sol.initial_entry(&sc.domain).action),
-                None => (None, None, None),
-            };
+            let has_policy = sol.policy.is_some();
+            let table = if has_policy && want_table { Some(sol.policy_table(&sc.name, &sc.domain, &dfa, MAX_POLICY_TABLE)?) } else { None };
+            let initial_action = if has_policy { sol.initial_entry(&sc.domain).action } else { None };
             times.policy += clock.lap();
             times.parse = parse;
             times.dfa = dfa_time;
@@ -585,7 +579,7 @@ fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>
                 dd: Some(report::DdSizes { transition: tn as u64, reachable: rn as u64, peak_live: peak as u64 }),
                 times_s: times,
                 peak_rss_bytes: report::peak_rss_bytes(),
-                policy_value,
+                policy_value: None,
                 initial_action,
                 realizable: None,
                 winning_states: None,
@@ -600,12 +594,8 @@ fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>
             let (table, table_all, policy_value, initial_action) = match &sol.policy {
                 Some(p) => {
                     let eval = explicit::policy::evaluate_until(&sol.product.matrix, &sol.product.target, p, 0, cfg.max_iterations.max(1_000_000), limits.deadline)?;
-                    let first = sol.initial_entry(&sc.domain).action;
-                    if want_table {
-                        (Some(sol.policy_table(&sc.name, &sc.domain, &dfa, false)), Some(sol.policy_table(&sc.name, &sc.domain, &dfa, true)), Some(eval.values[0]), first)
-                    } else {
-                        (None, None, Some(eval.values[0]), first)
-                    }
+                    let tables = |all| want_table.then(|| sol.policy_table(&sc.name, &sc.domain, &dfa, all));
+                    (tables(false), tables(true), Some(eval.values[0]), sol.initial_entry(&sc.domain).action)
                 }
                 None => (None, None, None, None),
             };
@@ -733,11 +723,10 @@ fn policy(a: PolicyArgs, progress: &StderrProgress) -> Result<(), Error> {
         (None, None) => crate::policy::dfa_after(d, &dfa, &sc.task.resolved, std::slice::from_ref(&state)),
     };
     let e = source.lookup(d, &state, q).ok_or_else(|| Error::Usage(serve::unreachable_message(d, &state, q, a.policy.is_some())))?;
-    let e = &e;
     // An occupancy table holds abstract actions (`pick_from(l)`): say the concrete one.
-    let concrete = crate::policy::concrete_action(d, e, &state).map(|x| d.show_action(x));
+    let concrete = crate::policy::concrete_action(d, &e, &state).map(|x| d.show_action(x));
     if a.json {
-        let mut v = serde_json::to_value(e).map_err(|err| Error::Output { path: "stdout".into(), message: err.to_string() })?;
+        let mut v = serde_json::to_value(&e).map_err(|err| Error::Output { path: "stdout".into(), message: err.to_string() })?;
         if concrete != e.action {
             v["policy_action"] = serde_json::json!(e.action);
             v["action"] = serde_json::json!(concrete);

@@ -2,14 +2,14 @@
 //! interventions counter encoded in its own meta-variable, solved as the robot's attractor
 //! of the targets (a least fixpoint on BDDs).
 
-use super::model::{Dd, SymbolicMdp};
+use super::model::SymbolicMdp;
 use super::policy::pick_min;
 use super::product::{dfa_relation, reachable};
-use super::{build, integer, occupancy, Checkpoint, SymbolicConfig, SymbolicError};
+use super::{build, occupancy, Checkpoint, SymbolicConfig, SymbolicError};
 use crate::config::Limits;
-use crate::dd::{AddManager, Bdd, BddManager, DdError};
+use crate::dd::{Bdd, DdError};
 use crate::dfa::Dfa;
-use crate::encoding::{Copy, EncodingKind, Layout};
+use crate::encoding::{Copy, EncodingKind};
 use crate::explicit::game::GameConfig;
 use crate::metrics::{PhaseTimes, Stopwatch};
 use crate::policy::PolicyEntry;
@@ -50,34 +50,9 @@ pub struct SymbolicGame {
 pub fn solve_game(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, game: GameConfig, limits: &Limits, progress: &dyn Progress) -> Result<SymbolicGame, SymbolicError> {
     let d = &sc.domain;
     let atoms = &sc.task.resolved;
-    if cfg.encoding == EncodingKind::Occupancy {
-        sc.occupancy_allowed().map_err(|why| SymbolicError::Unsupported(format!("the occupancy encoding is an exact quotient only when objects are interchangeable, but {why}")))?;
-    }
     let mut clock = Stopwatch::start();
     let mut times = PhaseTimes::default();
-    progress.phase("build");
-    let explored = match cfg.encoding {
-        EncodingKind::Integer => Some(crate::explicit::explore(d, limits, progress)?),
-        _ => None,
-    };
-    let n_actions = match cfg.encoding {
-        EncodingKind::Occupancy => occupancy::occupancy_actions(d).len(),
-        _ => d.num_action_ids(),
-    };
-    let metas = build::state_metas(d, cfg.encoding, explored.as_ref().map_or(0, |m| m.num_states()));
-    let layout = Layout::with_counter(&metas, dfa.num_states() as u64, n_actions as u64, Some(u64::from(game.max_interventions) + 1), &cfg.ordering)?;
-    let bm = BddManager::new(cfg.node_capacity, cfg.cache_capacity, 1);
-    let am = AddManager::new(cfg.node_capacity, cfg.terminal_capacity, cfg.cache_capacity);
-    bm.add_vars(layout.num_vars);
-    am.add_vars(layout.num_vars);
-    let dd = Dd { bm: bm.clone(), am: am.clone(), deadline: limits.deadline };
-    let mut ck = Checkpoint { phase: "build", bm, am, limits: limits.clone(), terminal_capacity: cfg.terminal_capacity, node_capacity: cfg.node_capacity, peak: 0, iterations: 0, after_gc: 0 };
-    let m = match cfg.encoding {
-        EncodingKind::Integer => integer::build_integer(dd, d, layout, explored.as_ref().expect("explored above"), atoms),
-        EncodingKind::Occupancy => occupancy::build_occupancy(dd, d, layout, atoms),
-        kind => build::build_rules(dd, d, layout, kind, atoms),
-    }
-    .map_err(|e| ck.dd(e))?;
+    let (m, mut ck) = super::build_model(sc, dfa, cfg, Some(u64::from(game.max_interventions) + 1), limits, progress)?;
     times.build = clock.lap();
     ck.phase("game", progress);
     let e = |x: DdError| SymbolicError::from_dd("game", x);

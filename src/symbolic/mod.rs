@@ -215,12 +215,10 @@ pub struct SymbolicSolution {
     integer_index: HashMap<State, u64>,
 }
 
-/// Runs the symbolic engine on a scenario.
-///
-/// # Errors
-/// [`SymbolicError`]: an encoding that does not apply, an ordering that does not fit, or
-/// a limit.
-pub fn solve(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, scfg: &SolveConfig, limits: &Limits, progress: &dyn Progress) -> Result<SymbolicSolution, SymbolicError> {
+/// Checks that the encoding and the ordering apply, lays the variables out (with an
+/// interventions counter of `counter` values for games), starts the managers and builds
+/// the MDP under the encoding, with the checkpoint that watches the limits from then on.
+pub(crate) fn build_model(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, counter: Option<u64>, limits: &Limits, progress: &dyn Progress) -> Result<(SymbolicMdp, Checkpoint), SymbolicError> {
     let d = &sc.domain;
     let atoms = &sc.task.resolved;
     if cfg.encoding == EncodingKind::Occupancy {
@@ -229,8 +227,6 @@ pub fn solve(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, scfg: &SolveConfig,
     if cfg.ordering.encoding != cfg.encoding {
         return Err(SymbolicError::Ordering(OrderingError { origin: cfg.ordering.source.clone(), message: format!("the ordering is for the {} encoding, not {}", cfg.ordering.encoding.name(), cfg.encoding.name()) }));
     }
-    let mut clock = Stopwatch::start();
-    let mut times = PhaseTimes::default();
     progress.phase("build");
     let explored = match cfg.encoding {
         EncodingKind::Integer => Some(crate::explicit::explore(d, limits, progress)?),
@@ -241,7 +237,7 @@ pub fn solve(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, scfg: &SolveConfig,
         _ => d.num_action_ids(),
     };
     let metas = build::state_metas(d, cfg.encoding, explored.as_ref().map_or(0, |m| m.num_states()));
-    let layout = Layout::new(&metas, dfa.num_states() as u64, n_actions as u64, &cfg.ordering)?;
+    let layout = Layout::with_counter(&metas, dfa.num_states() as u64, n_actions as u64, counter, &cfg.ordering)?;
     let bm = BddManager::new(cfg.node_capacity, cfg.cache_capacity, 1);
     let am = AddManager::new(cfg.node_capacity, cfg.terminal_capacity, cfg.cache_capacity);
     bm.add_vars(layout.num_vars);
@@ -257,6 +253,20 @@ pub fn solve(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, scfg: &SolveConfig,
     ck.bm.gc();
     ck.am.gc();
     ck.check()?;
+    Ok((mdp, ck))
+}
+
+/// Runs the symbolic engine on a scenario.
+///
+/// # Errors
+/// [`SymbolicError`]: an encoding that does not apply, an ordering that does not fit, or
+/// a limit.
+pub fn solve(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, scfg: &SolveConfig, limits: &Limits, progress: &dyn Progress) -> Result<SymbolicSolution, SymbolicError> {
+    let d = &sc.domain;
+    let atoms = &sc.task.resolved;
+    let mut clock = Stopwatch::start();
+    let mut times = PhaseTimes::default();
+    let (mdp, mut ck) = build_model(sc, dfa, cfg, None, limits, progress)?;
     times.build = clock.lap();
     // Product.
     let q_init = dfa.step(dfa.initial, d.label_bits(&d.initial, atoms));

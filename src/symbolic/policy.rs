@@ -4,7 +4,7 @@
 //! among the actions within `tol` of the best, one through which a target is reached
 //! (breadth-first from the targets); ties are broken towards the smallest action number.
 
-use super::precompute::{some_in, Spaces};
+use super::precompute::{positive_attractor, surely_in, Spaces};
 use super::product::SymbolicProduct;
 use super::value_iteration::Stepper;
 use super::{Checkpoint, SymbolicError};
@@ -45,9 +45,7 @@ pub(crate) fn fastest_almost_sure(
 ) -> Result<(Bdd, u64), SymbolicError> {
     let e = |x| SymbolicError::Dd { phase: "policy", source: x };
     let region = p.reach.and(prob1).and_then(|r| r.and_not(&p.target)).map_err(e)?;
-    let outside = prob1.or(&p.target).and_then(|g| p.reach.and_not(&g)).map_err(e)?;
-    let leaves = some_in(p, sp, &outside).map_err(e)?;
-    let safe = p.enabled.and(&region).and_then(|x| x.and_not(&leaves)).map_err(e)?;
+    let safe = prob1.or(&p.target).and_then(|g| surely_in(p, sp, &g)).and_then(|x| x.and(&region)).map_err(e)?;
     let st = Stepper::new(p, lay, &region, am, sp).map_err(e)?;
     let one = am.constant(1.0).map_err(e)?;
     let safe01 = am.from_bdd(&safe).map_err(e)?;
@@ -102,21 +100,9 @@ pub(crate) fn extract(
     let q = st.q(values).map_err(e)?;
     let best = q.max_abstract(&st.action_vars).map_err(e)?;
     let optimal = q.minus(&best).and_then(|d| d.to_bdd(bm, |x| x >= -tol)).and_then(|o| o.and(&p.enabled)).and_then(|o| o.and(&maybe)).map_err(e)?;
-    let mut ranked = p.target.or(prob1).map_err(e)?;
-    let mut choice = attractor.clone();
-    let mut i = 0;
-    loop {
-        let cand = some_in(p, sp, &ranked).and_then(|s| s.and(&optimal)).and_then(|c| c.and_not(&ranked)).map_err(e)?;
-        let new = cand.exists(&sp.action).map_err(e)?;
-        if new.is_false() {
-            break;
-        }
-        choice = choice.or(&cand).map_err(e)?;
-        ranked = ranked.or(&new).map_err(e)?;
-        i += 1;
-        progress.tick(i, None);
-        ck.check()?;
-    }
+    let done = p.target.or(prob1).map_err(e)?;
+    let (ranked, progressing) = positive_attractor(p, sp, &done, &optimal, "policy", ck, progress)?;
+    let mut choice = attractor.or(&progressing).map_err(e)?;
     // Should rounding leave a positive state unranked, it takes an optimal action; prob0
     // states take any enabled action.
     let rest = maybe.and_not(&ranked).map_err(e)?;

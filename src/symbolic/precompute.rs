@@ -38,6 +38,33 @@ pub(crate) fn some_in(p: &SymbolicProduct, sp: &Spaces, y: &Bdd) -> Result<Bdd, 
     p.trans01.and_exists(&y.relabel(&sp.to_next)?, &sp.next)
 }
 
+/// Enabled `(a, x, q)` whose every successor is in `x` (the choices that surely stay in it).
+pub(crate) fn surely_in(p: &SymbolicProduct, sp: &Spaces, x: &Bdd) -> Result<Bdd, crate::dd::DdError> {
+    p.enabled.and_not(&some_in(p, sp, &x.not()?)?)
+}
+
+/// The states that reach `y` with positive probability through `allowed` choices (`y`
+/// included), and the allowed choices `(a, x, q)` through which each other state entered
+/// (several per state, each making progress towards `y`).
+pub(crate) fn positive_attractor(p: &SymbolicProduct, sp: &Spaces, y: &Bdd, allowed: &Bdd, phase: &'static str, ck: &mut Checkpoint, progress: &dyn Progress) -> Result<(Bdd, Bdd), SymbolicError> {
+    let e = |x| SymbolicError::Dd { phase, source: x };
+    let mut y = y.clone();
+    let mut choice = ck.bm.f();
+    let mut i = 0;
+    loop {
+        let cand = some_in(p, sp, &y).and_then(|s| s.and(allowed)).and_then(|c| c.and_not(&y)).map_err(e)?;
+        let new = cand.exists(&sp.action).map_err(e)?;
+        if new.is_false() {
+            return Ok((y, choice));
+        }
+        choice = choice.or(&cand).map_err(e)?;
+        y = y.or(&new).map_err(e)?;
+        i += 1;
+        progress.tick(i, None);
+        ck.check()?;
+    }
+}
+
 /// Reachable states from which no policy reaches a target.
 pub(crate) fn prob0a(p: &SymbolicProduct, sp: &Spaces, ck: &mut Checkpoint, progress: &dyn Progress) -> Result<Bdd, SymbolicError> {
     let mut r = p.target.clone();
@@ -58,28 +85,10 @@ pub(crate) fn prob0a(p: &SymbolicProduct, sp: &Spaces, ck: &mut Checkpoint, prog
 /// Reachable states with Pmax 1, and for each non-target one the actions through which it
 /// entered the final attractor (`(a, x, q)`; several per state, all making progress).
 pub(crate) fn prob1e(p: &SymbolicProduct, sp: &Spaces, prob0: &Bdd, ck: &mut Checkpoint, progress: &dyn Progress) -> Result<(Bdd, Bdd), SymbolicError> {
-    let dd = |e| ck_err(e);
-    let mut x = p.reach.and_not(prob0).map_err(dd)?;
-    let mut i = 0;
+    let mut x = p.reach.and_not(prob0).map_err(ck_err)?;
     loop {
-        // Actions that stay in X surely.
-        let leave = p.trans01.and_exists(&x.not().map_err(dd)?.relabel(&sp.to_next).map_err(dd)?, &sp.next).map_err(dd)?;
-        let valid = p.enabled.and_not(&leave).map_err(dd)?;
-        let mut y = p.target.clone();
-        let mut choice = valid.and(&valid.not().map_err(dd)?).map_err(dd)?; // false
-        loop {
-            let some = some_in(p, sp, &y).map_err(dd)?;
-            let cand = valid.and(&some).map_err(dd)?.and_not(&y).map_err(dd)?;
-            let new = cand.exists(&sp.action).map_err(dd)?;
-            if new.is_false() {
-                break;
-            }
-            choice = choice.or(&cand).map_err(dd)?;
-            y = y.or(&new).map_err(dd)?;
-            i += 1;
-            progress.tick(i, None);
-            ck.check()?;
-        }
+        let valid = surely_in(p, sp, &x).map_err(ck_err)?;
+        let (y, choice) = positive_attractor(p, sp, &p.target, &valid, "precompute", ck, progress)?;
         if y == x {
             return Ok((y, choice));
         }
