@@ -25,6 +25,30 @@ pub enum ViMethod {
     GaussSeidel,
 }
 
+/// Which solver the symbolic engine runs on the undecided states.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Solver {
+    /// `sparse` unless its memory estimate exceeds the budget, then `add`.
+    Auto,
+    /// Value iteration on ADDs (the MTBDD engine; for ordering research).
+    Add,
+    /// The undecided states numbered by an ODD, the matrix read into sparse rows and
+    /// solved by the numeric core (the explicit engine's code).
+    Sparse,
+}
+
+impl Solver {
+    /// The name used in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Solver::Auto => "auto",
+            Solver::Add => "add",
+            Solver::Sparse => "sparse",
+        }
+    }
+}
+
 /// Resource limits; each one ends the run with an error naming it.
 #[derive(Clone, Debug, Default)]
 pub struct Limits {
@@ -64,8 +88,13 @@ pub struct SolveConfig {
     pub horizon: Option<u64>,
     /// Update scheme of the explicit engine.
     pub method: ViMethod,
-    /// Interval iteration: a lower and an upper bound closer than epsilon.
+    /// Interval iteration: a lower and an upper bound at most `2 epsilon` apart (the
+    /// default); off, the plain stopping rule (`--plain`), which is no error bound.
     pub sound: bool,
+    /// Solve strongly connected components one at a time, sinks first.
+    pub topological: bool,
+    /// The symbolic engine's solver.
+    pub solver: Solver,
     /// In value-1 states, choose among the almost-sure choices one that minimises the
     /// expected number of steps to a target (one more value iteration), instead of the
     /// first choice of the `prob1e` attractor.
@@ -80,7 +109,9 @@ impl Default for SolveConfig {
             max_iterations: 1_000_000,
             horizon: None,
             method: ViMethod::GaussSeidel,
-            sound: false,
+            sound: true,
+            topological: true,
+            solver: Solver::Auto,
             fastest: false,
         }
     }

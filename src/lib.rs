@@ -41,6 +41,7 @@ pub mod export;
 pub mod gen;
 pub mod ltlf;
 pub mod metrics;
+pub mod numeric;
 pub mod policy;
 pub mod progress;
 pub mod report;

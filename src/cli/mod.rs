@@ -13,7 +13,7 @@ mod serve;
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::config::{Limits, SolveConfig, Stopping, ViMethod};
+use crate::config::{Limits, SolveConfig, Solver, Stopping, ViMethod};
 use crate::encoding::{EncodingKind, Ordering};
 use crate::symbolic::SymbolicConfig;
 use crate::metrics::Stopwatch;
@@ -219,13 +219,27 @@ pub struct SolveArgs {
     /// Iteration bound of value iteration (reaching it is an error, exit status 2).
     #[arg(long, default_value_t = 1_000_000)]
     pub max_iterations: u64,
-    /// Value-iteration update of the explicit engine.
+    /// The sweep of `--plain` value iteration (interval iteration always sweeps
+    /// Gauss-Seidel style).
     #[arg(long, value_enum, default_value = "gauss-seidel")]
     pub method: ViMethod,
-    /// Interval iteration: report a lower and an upper bound on Pmax closer than epsilon
-    /// (sound also where plain value iteration stops early).
-    #[arg(long)]
+    /// Sound answers (the default): interval iteration, a lower and an upper bound on
+    /// Pmax at most 2 epsilon apart that contain the exact value.
+    #[arg(long, conflicts_with = "plain")]
     pub sound: bool,
+    /// The plain stopping rule instead (the change between sweeps below epsilon, as PRISM
+    /// and Storm do by default): no error bound, for comparisons only.
+    #[arg(long)]
+    pub plain: bool,
+    /// Solve the whole undecided region at once instead of its strongly connected
+    /// components in topological order.
+    #[arg(long)]
+    pub no_topological: bool,
+    /// The symbolic engine's solver: `sparse` (states numbered, matrix in sparse rows,
+    /// the explicit engine's numeric core), `add` (value iteration on ADDs), or `auto`
+    /// (`sparse` unless its memory estimate exceeds the budget).
+    #[arg(long, value_enum, default_value = "auto")]
+    pub solver: Solver,
     /// Where the task is certain (Pmax = 1), choose the action that reaches it in the
     /// fewest expected steps (one more value iteration), not just one that makes progress.
     #[arg(long)]
@@ -246,7 +260,9 @@ impl SolveArgs {
             max_iterations: self.max_iterations,
             horizon,
             method: self.method,
-            sound: self.sound,
+            sound: !self.plain,
+            topological: !self.no_topological,
+            solver: self.solver,
             fastest: self.fastest,
         })
     }

@@ -31,14 +31,14 @@ fn oom<T>(r: AllocResult<T>) -> Result<T, DdError> {
 /// manager it is paired with.
 #[derive(Clone)]
 pub struct AddManager {
-    mref: MTBDDManagerRef<F64>,
+    pub(super) mref: MTBDDManagerRef<F64>,
     capacity: usize,
 }
 
 /// A function from assignments to f64 (an algebraic decision diagram). Equality is
 /// equality of functions with bit-exact terminals.
 #[derive(Clone, PartialEq, Eq, Hash)]
-pub struct Add(AddF);
+pub struct Add(pub(super) AddF);
 
 impl std::fmt::Debug for Add {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

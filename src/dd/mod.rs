@@ -14,10 +14,12 @@ mod add;
 mod bdd;
 mod edges;
 mod guard;
+mod odd;
 
 pub use add::{Add, AddManager};
 pub use bdd::{Bdd, BddManager, Substitution};
 pub use guard::{Cube, Guard};
+pub use odd::{Dim, Odd};
 
 /// What can go wrong inside the decision-diagram layer.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -1,8 +1,8 @@
 //! The explicit synthesis pipeline: explore, product, precompute, value iteration, policy.
 
 use super::policy::{self, Choices};
-use super::value_iteration::{bounded, value_iteration};
 use super::{build_product, explore, letters, precompute, ExplicitError, ExplicitMdp, Product};
+use crate::numeric::{self, Class, System};
 use crate::config::{Limits, SolveConfig};
 use crate::dfa::Dfa;
 use crate::domain::{Domain, DomainAtom};
@@ -30,15 +30,20 @@ pub struct ExplicitSolution {
     pub residual: f64,
     /// An optimal policy (unbounded objective only).
     pub policy: Option<Choices>,
-    /// With `--sound`: the upper bound of every product state (`values` holds the lower
-    /// bound).
+    /// The upper bound of every product state (`values` holds the lower bound); `None`
+    /// under the plain stopping rule.
     pub upper: Option<Vec<f64>>,
+    /// The method that computed the values, as reports name it.
+    pub method: String,
+    /// Strongly connected components solved one after the other.
+    pub blocks: usize,
     /// Time per phase (`parse`, `dfa` and `total` are left to the caller).
     pub times: PhaseTimes,
 }
 
 impl ExplicitSolution {
-    /// `Pmax` from the initial product state (with `--sound`, the middle of the bounds).
+    /// `Pmax` from the initial product state (the middle of the bounds, where there are
+    /// bounds).
     pub fn pmax(&self) -> f64 {
         match &self.upper {
             Some(u) => (self.values[0] + u[0]) / 2.0,
@@ -46,7 +51,8 @@ impl ExplicitSolution {
         }
     }
 
-    /// With `--sound`: the lower and upper bounds on `Pmax` from the initial state.
+    /// The lower and upper bounds on `Pmax` from the initial state (not under the plain
+    /// stopping rule).
     pub fn bounds(&self) -> Option<(f64, f64)> {
         self.upper.as_ref().map(|u| (self.values[0], u[0]))
     }
@@ -87,17 +93,37 @@ pub fn solve(
     };
     times.precompute = clock.lap();
     expired("precompute")?;
-    let mut upper = None;
-    let vi = match cfg.horizon {
-        None if cfg.sound => {
-            let b = super::sound::interval_iteration(m, &prob0, &prob1, cfg, limits, progress)?;
-            let residual = (0..b.lower.len()).map(|s| b.upper[s] - b.lower[s]).fold(0.0, f64::max);
-            upper = Some(b.upper);
-            super::value_iteration::ViOutcome { values: b.lower, iterations: b.iterations, residual }
-        }
-        None => value_iteration(m, &prob0, &prob1, cfg, limits, progress)?,
-        Some(k) => bounded(m, &product.target, &prob0, k, limits, progress)?,
+    // The undecided states as an equation system; for the bounded horizon, everything
+    // but the targets and the states that can never reach one.
+    let mut next = 0u32;
+    let class: Vec<Class> = (0..product.num_states())
+        .map(|s| {
+            if prob1[s] {
+                Class::One
+            } else if prob0[s] {
+                Class::Zero
+            } else {
+                next += 1;
+                Class::Maybe(next - 1)
+            }
+        })
+        .collect();
+    let sys = System::from_rows(m, &class);
+    progress.phase("solve");
+    let sol = match cfg.horizon {
+        Some(k) => numeric::plain::bounded(&sys, k, limits, progress)?,
+        None if cfg.sound => numeric::interval::interval_iteration(&sys, cfg, limits, progress)?,
+        None => numeric::plain::value_iteration(&sys, cfg, limits, progress)?,
     };
+    let full = |x: &[f64]| -> Vec<f64> {
+        class.iter().map(|c| match c {
+            Class::One => 1.0,
+            Class::Zero => 0.0,
+            Class::Maybe(j) => x[*j as usize],
+        }).collect()
+    };
+    let values = full(&sol.lower);
+    let upper = sol.upper.as_deref().map(full);
     times.solve = clock.lap();
     let policy = match cfg.horizon {
         None => {
@@ -107,7 +133,7 @@ pub fn solve(
             } else {
                 attractor
             };
-            Some(policy::extract(m, &product.target, &prob0, &prob1, &almost_sure, &vi.values, cfg.epsilon.max(1e-12)))
+            Some(policy::extract(m, &product.target, &prob0, &prob1, &almost_sure, &values, cfg.epsilon.max(1e-12)))
         }
         Some(_) => None,
     };
@@ -119,11 +145,13 @@ pub fn solve(
         product,
         prob0,
         prob1,
-        values: vi.values,
-        iterations: vi.iterations,
-        residual: vi.residual,
+        values,
+        iterations: sol.iterations,
+        residual: sol.residual,
         policy,
         upper,
+        method: sol.method,
+        blocks: sol.blocks,
         times,
     })
 }

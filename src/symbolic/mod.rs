@@ -20,6 +20,7 @@ mod policy;
 mod precompute;
 mod product;
 mod sound;
+mod sparse;
 mod value_iteration;
 
 use std::collections::HashMap;
@@ -27,7 +28,7 @@ use std::collections::HashMap;
 pub use model::{Dd, SymAction, SymbolicMdp};
 pub use product::SymbolicProduct;
 
-use crate::config::{Limits, SolveConfig};
+use crate::config::{Limits, SolveConfig, Solver};
 use crate::dd::{Add, AddManager, Bdd, BddManager, DdError};
 use crate::dfa::Dfa;
 use crate::domain::{Domain, LocId, ObjId, State, ELSE};
@@ -113,6 +114,9 @@ impl SymbolicConfig {
     }
 }
 
+/// The memory the sparse solver may plan for before `--solver auto` falls back to ADDs.
+const SPARSE_BUDGET_BYTES: u64 = 8 << 30;
+
 /// Limits, peak tracking and garbage collection between steps.
 pub(crate) struct Checkpoint {
     phase: &'static str,
@@ -193,8 +197,16 @@ pub struct SymbolicSolution {
     pub prob1: Bdd,
     /// The value of every product state (with `--sound`, the lower bound).
     pub values: Add,
-    /// With `--sound`: the upper bound of every product state.
+    /// The ADD solver's upper bound of every product state (not under the plain rule).
     pub upper: Option<Add>,
+    /// The sparse solver's bounds at the initial state (not under the plain rule).
+    pub initial_bounds: Option<(f64, f64)>,
+    /// The solver that ran.
+    pub solver: Solver,
+    /// The method that computed the values, as reports name it.
+    pub method: String,
+    /// Strongly connected components solved one after the other.
+    pub blocks: usize,
     /// Value-iteration iterations.
     pub iterations: u64,
     /// The last largest change.
@@ -287,14 +299,35 @@ pub fn solve(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, scfg: &SolveConfig,
     times.precompute = clock.lap();
     ck.phase("solve", progress);
     let mut upper = None;
-    let vi = match scfg.horizon {
-        None if scfg.sound => {
+    let mut initial_bounds = None;
+    let zero_one = match scfg.horizon {
+        None => (prob0.clone(), prob1.clone()),
+        Some(_) => (prob0.clone(), product.target.clone()),
+    };
+    let solver = match scfg.solver {
+        Solver::Auto => {
+            let bytes = sparse::memory_estimate(&product, lay).map_err(|x| e(x, "solve"))?;
+            if bytes <= SPARSE_BUDGET_BYTES { Solver::Sparse } else { Solver::Add }
+        }
+        s => s,
+    };
+    let (vi, method, blocks) = match (solver, scfg.horizon) {
+        (Solver::Sparse, _) => {
+            let out = sparse::solve(&product, lay, &mdp.dd, &zero_one.0, &zero_one.1, &product.initial, scfg, limits, &mut ck, progress)?;
+            initial_bounds = out.initial_bounds;
+            let s = out.solution;
+            (value_iteration::SymbolicVi { values: out.values, iterations: s.iterations, residual: s.residual }, s.method, s.blocks)
+        }
+        (_, None) if scfg.sound => {
             let b = sound::interval_iteration(&product, lay, &mdp.dd, &sp, &prob0, &prob1, scfg, &mut ck, progress)?;
             upper = Some(b.upper);
-            value_iteration::SymbolicVi { values: b.lower, iterations: b.iterations, residual: b.gap }
+            (value_iteration::SymbolicVi { values: b.lower, iterations: b.iterations, residual: b.gap }, "interval iteration on ADDs (Jacobi, end components deflated)".to_string(), 1)
         }
-        None => value_iteration::value_iteration(&product, lay, &mdp.dd.am, &sp, &prob0, &prob1, scfg, &mut ck, progress)?,
-        Some(k) => value_iteration::bounded(&product, lay, &mdp.dd.am, &sp, &prob0, k, &mut ck, progress)?,
+        (_, None) => (value_iteration::value_iteration(&product, lay, &mdp.dd.am, &sp, &prob0, &prob1, scfg, &mut ck, progress)?, "value iteration on ADDs (Jacobi, plain stopping rule: not a bound)".to_string(), 1),
+        (_, Some(k)) => {
+            let v = value_iteration::bounded(&product, lay, &mdp.dd.am, &sp, &prob0, k, &mut ck, progress)?;
+            (v, format!("bounded horizon on ADDs ({k} steps, exact)"), 1)
+        }
     };
     times.solve = clock.lap();
     let policy = match scfg.horizon {
@@ -328,6 +361,10 @@ pub fn solve(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, scfg: &SolveConfig,
         prob1,
         values: vi.values,
         upper,
+        initial_bounds,
+        solver,
+        method,
+        blocks,
         iterations: vi.iterations,
         residual: vi.residual,
         policy,
@@ -354,9 +391,10 @@ impl SymbolicSolution {
         f.eval(&|v| a.iter().find(|(x, _)| *x == v).is_some_and(|(_, b)| *b))
     }
 
-    /// With `--sound`: the lower and upper bounds on `Pmax` from the initial state.
+    /// The lower and upper bounds on `Pmax` from the initial state (not under the plain
+    /// stopping rule).
     pub fn bounds(&self) -> Option<(f64, f64)> {
-        self.upper.as_ref().map(|u| (self.at_initial(&self.values), self.at_initial(u)))
+        self.initial_bounds.or_else(|| self.upper.as_ref().map(|u| (self.at_initial(&self.values), self.at_initial(u))))
     }
 
     /// One Bellman step `max_a sum T v` on the computed values (for benchmarks of the

@@ -1,0 +1,268 @@
+//! Offset-labelled decision diagrams (ODDs, as in PRISM's hybrid engine): a numbering of
+//! the satisfying assignments of a BDD over a list of variables, in the order of the
+//! variable levels, without a hash map and without listing the assignments. Each node
+//! keeps how many assignments lie below its else-edge, so the index of an assignment is
+//! the sum of those counts along the then-edges of its path.
+//!
+//! Written here because neither OxiDD nor biodivine-lib-bdd offers state numbering of this
+//! kind. With an ODD, an ADD is read into sparse rows ([`Add::for_each_entry`]) and a vector
+//! of values is turned back into an ADD ([`AddManager::from_odd`]) by walking both at once.
+
+use oxidd::mtbdd::terminal::F64;
+use oxidd::{Function, LevelNo, Manager, ManagerRef};
+use oxidd_core::util::{AllocResult, Own};
+use oxidd_rules_bdd::simple::BDDTerminal;
+use rustc_hash::FxHashMap;
+
+use super::edges::{id, level, mk, view, Guard, View};
+use super::{Add, AddManager, Bdd, DdError};
+
+/// Node 0 is the empty set at any position, node 1 the single assignment of no variables.
+const EMPTY: u32 = 0;
+const LEAF: u32 = 1;
+
+#[derive(Clone, Copy, Debug)]
+struct OddNode {
+    then: u32,
+    els: u32,
+    /// Assignments below the else-edge.
+    else_count: u64,
+    /// Assignments below this node.
+    count: u64,
+}
+
+/// The numbering of the satisfying assignments of a BDD over `vars`: index 0 is the
+/// assignment that is smallest when read as a binary number with the topmost level as the
+/// most significant bit.
+#[derive(Clone, Debug)]
+pub struct Odd {
+    /// The levels of the numbered variables, top first.
+    levels: Vec<LevelNo>,
+    /// The variable at each of those levels.
+    vars: Vec<u32>,
+    nodes: Vec<OddNode>,
+    root: u32,
+}
+
+impl Odd {
+    /// The ODD of `set` over `vars`.
+    ///
+    /// # Errors
+    /// [`DdError::Support`] when `set` depends on a variable outside `vars`.
+    pub fn new(set: &Bdd, vars: &[u32]) -> Result<Odd, DdError> {
+        set.0.with_manager_shared(|m, f| {
+            let mut lv: Vec<(LevelNo, u32)> = vars.iter().map(|&v| (m.var_to_level(v), v)).collect();
+            lv.sort_unstable();
+            lv.dedup();
+            let levels: Vec<LevelNo> = lv.iter().map(|x| x.0).collect();
+            let mut nodes = vec![OddNode { then: EMPTY, els: EMPTY, else_count: 0, count: 0 }, OddNode { then: EMPTY, els: EMPTY, else_count: 0, count: 1 }];
+            let mut memo: FxHashMap<(usize, usize), u32> = FxHashMap::default();
+            fn rec<M>(m: &M, f: oxidd_core::util::Ref<'_, M::Edge>, i: usize, levels: &[LevelNo], nodes: &mut Vec<OddNode>, memo: &mut FxHashMap<(usize, usize), u32>) -> Result<u32, DdError>
+            where
+                M: Manager<Terminal = BDDTerminal>,
+                M::InnerNode: oxidd::HasLevel,
+            {
+                let top = level(m, f);
+                if i == levels.len() {
+                    return match view(m, f) {
+                        View::Terminal(BDDTerminal::True) => Ok(LEAF),
+                        View::Terminal(_) => Ok(EMPTY),
+                        View::Inner { .. } => Err(DdError::Support),
+                    };
+                }
+                if let View::Terminal(BDDTerminal::False) = view(m, f) {
+                    return Ok(EMPTY);
+                }
+                if top < levels[i] {
+                    return Err(DdError::Support);
+                }
+                let key = (id(f), i);
+                if let Some(&n) = memo.get(&key) {
+                    return Ok(n);
+                }
+                let (t, e) = match view(m, f) {
+                    View::Inner { level, then, els } if level == levels[i] => (then, els),
+                    _ => (f, f),
+                };
+                let then = rec(m, t, i + 1, levels, nodes, memo)?;
+                let els = rec(m, e, i + 1, levels, nodes, memo)?;
+                let else_count = nodes[els as usize].count;
+                let count = else_count.saturating_add(nodes[then as usize].count);
+                let n = if count == 0 {
+                    EMPTY
+                } else {
+                    nodes.push(OddNode { then, els, else_count, count });
+                    (nodes.len() - 1) as u32
+                };
+                memo.insert(key, n);
+                Ok(n)
+            }
+            let root = rec(m, f, 0, &levels, &mut nodes, &mut memo)?;
+            Ok(Odd { levels, vars: lv.iter().map(|x| x.1).collect(), nodes, root })
+        })
+    }
+
+    /// The number of assignments numbered.
+    pub fn len(&self) -> u64 {
+        self.nodes[self.root as usize].count
+    }
+
+    /// Whether no assignment is numbered.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The number of ODD nodes (a measure of the numbering's memory).
+    pub fn node_count(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// The index of an assignment, or `None` when it is not in the set.
+    pub fn index(&self, value_of: &dyn Fn(u32) -> bool) -> Option<u64> {
+        let mut n = self.root;
+        let mut at = 0u64;
+        for &v in &self.vars {
+            let node = self.nodes[n as usize];
+            if value_of(v) {
+                at += node.else_count;
+                n = node.then;
+            } else {
+                n = node.els;
+            }
+            if n == EMPTY {
+                return None;
+            }
+        }
+        Some(at)
+    }
+}
+
+/// How one group of an ADD's variables is read by [`Add::for_each_entry`].
+#[derive(Clone, Copy, Debug)]
+pub enum Dim<'a> {
+    /// The index of the assignment in an ODD (assignments outside its set are skipped).
+    Numbered(&'a Odd),
+    /// The assignment itself: bit `i` of the number is the value of variable `i` of the
+    /// list.
+    Bits(&'a [u32]),
+}
+
+impl Add {
+    /// Calls `f(keys, value)` for every assignment of the variables of `dims` on which this
+    /// function is non-zero (and, for numbered dimensions, inside the ODD's set); `keys[d]`
+    /// is the index (or bit pattern) of dimension `d`. The function must not depend on
+    /// other variables. Entries come in the order of the variable levels.
+    ///
+    /// # Errors
+    /// [`DdError::Support`] when the function depends on a variable outside `dims`.
+    pub fn for_each_entry(&self, dims: &[Dim<'_>], f: &mut dyn FnMut(&[u64], f64)) -> Result<(), DdError> {
+        self.0.with_manager_shared(|am, e| {
+            // Every variable of every dimension, by level: (level, dim, position in dim).
+            let mut order: Vec<(LevelNo, usize, usize)> = Vec::new();
+            for (d, dim) in dims.iter().enumerate() {
+                match dim {
+                    Dim::Numbered(o) => order.extend(o.levels.iter().enumerate().map(|(i, &l)| (l, d, i))),
+                    Dim::Bits(vs) => order.extend(vs.iter().enumerate().map(|(i, &v)| (am.var_to_level(v), d, i))),
+                }
+            }
+            order.sort_unstable();
+            struct Walk<'w, 'd> {
+                order: &'w [(LevelNo, usize, usize)],
+                dims: &'w [Dim<'d>],
+                node: Vec<u32>,
+                key: Vec<u64>,
+                f: &'w mut dyn FnMut(&[u64], f64),
+            }
+            fn rec<M>(am: &M, e: oxidd_core::util::Ref<'_, M::Edge>, k: usize, w: &mut Walk<'_, '_>) -> Result<(), DdError>
+            where
+                M: Manager<Terminal = F64>,
+                M::InnerNode: oxidd::HasLevel,
+            {
+                let v = view(am, e);
+                if let View::Terminal(t) = &v {
+                    if f64::from(t.clone()) == 0.0 {
+                        return Ok(());
+                    }
+                }
+                if k == w.order.len() {
+                    return match v {
+                        View::Terminal(t) => {
+                            (w.f)(&w.key, f64::from(t));
+                            Ok(())
+                        }
+                        View::Inner { .. } => Err(DdError::Support),
+                    };
+                }
+                let (lvl, d, i) = w.order[k];
+                let (t, el) = match v {
+                    View::Inner { level, .. } if level < lvl => return Err(DdError::Support),
+                    View::Inner { level, then, els } if level == lvl => (then, els),
+                    _ => (e, e),
+                };
+                match w.dims[d] {
+                    Dim::Numbered(o) => {
+                        let saved = w.node[d];
+                        let n = o.nodes[saved as usize];
+                        let at = w.key[d];
+                        if n.els != EMPTY {
+                            w.node[d] = n.els;
+                            rec(am, el, k + 1, w)?;
+                        }
+                        if n.then != EMPTY {
+                            w.node[d] = n.then;
+                            w.key[d] = at + n.else_count;
+                            rec(am, t, k + 1, w)?;
+                        }
+                        // Restore this dimension for the caller's other branch.
+                        w.node[d] = saved;
+                        w.key[d] = at;
+                        Ok(())
+                    }
+                    Dim::Bits(_) => {
+                        rec(am, el, k + 1, w)?;
+                        w.key[d] |= 1 << i;
+                        rec(am, t, k + 1, w)?;
+                        w.key[d] &= !(1 << i);
+                        Ok(())
+                    }
+                }
+            }
+            let node: Vec<u32> = dims.iter().map(|d| if let Dim::Numbered(o) = d { o.root } else { 0 }).collect();
+            if dims.iter().any(|d| matches!(d, Dim::Numbered(o) if o.is_empty())) {
+                return Ok(());
+            }
+            let mut w = Walk { order: &order, dims, node, key: vec![0; dims.len()], f };
+            rec(am, e, 0, &mut w)
+        })
+    }
+}
+
+impl AddManager {
+    /// The ADD that is `values[i]` on the `i`-th assignment of the ODD and 0 outside its
+    /// set (the inverse of reading a vector with [`Add::for_each_entry`]).
+    ///
+    /// # Errors
+    /// [`DdError::OutOfMemory`]; [`DdError::Support`] when `values` is shorter than the
+    /// ODD's set.
+    pub fn from_odd(&self, odd: &Odd, values: &[f64]) -> Result<Add, DdError> {
+        if (values.len() as u64) < odd.len() {
+            return Err(DdError::Support);
+        }
+        self.mref.with_manager_shared(|am| {
+            fn rec<M: Manager<Terminal = F64>>(am: &M, odd: &Odd, n: u32, i: usize, at: u64, values: &[f64]) -> AllocResult<Own<M::Edge>> {
+                if n == EMPTY {
+                    return am.get_terminal(F64::from(0.0));
+                }
+                if i == odd.levels.len() {
+                    return am.get_terminal(F64::from(values[at as usize]));
+                }
+                let node = odd.nodes[n as usize];
+                let e = Guard::new(am, rec(am, odd, node.els, i + 1, at, values)?);
+                let t = rec(am, odd, node.then, i + 1, at + node.else_count, values)?;
+                mk(am, odd.levels[i], t, e.take())
+            }
+            let e = rec(am, odd, odd.root, 0, 0, values).map_err(|_| DdError::OutOfMemory)?;
+            Ok(Add(oxidd::mtbdd::MTBDDFunction::from_edge(am, e)))
+        })
+    }
+}

@@ -1,0 +1,150 @@
+//! Graph structure of a [`System`]: strongly connected components in topological order
+//! and maximal end components.
+
+use super::System;
+
+/// Strongly connected components of the graph on the `alive` states with the successors
+/// `succ` gives (iterative Tarjan). Components come sinks first: every component a state
+/// of component `i` reaches is listed before `i` (the order in which to solve them).
+pub fn sccs(n: usize, alive: &dyn Fn(usize) -> bool, succ: &dyn Fn(usize, &mut Vec<u32>)) -> Vec<Vec<u32>> {
+    let mut index = vec![u32::MAX; n];
+    let mut low = vec![0u32; n];
+    let mut on = vec![false; n];
+    let mut stack: Vec<u32> = Vec::new();
+    let mut out = Vec::new();
+    let mut counter = 0u32;
+    let succs = |s: usize| -> Vec<u32> {
+        let mut v = Vec::new();
+        succ(s, &mut v);
+        v.retain(|&t| alive(t as usize));
+        v
+    };
+    for root in 0..n {
+        if !alive(root) || index[root] != u32::MAX {
+            continue;
+        }
+        let mut call: Vec<(u32, Vec<u32>, usize)> = vec![(root as u32, succs(root), 0)];
+        index[root] = counter;
+        low[root] = counter;
+        counter += 1;
+        stack.push(root as u32);
+        on[root] = true;
+        while let Some((v, ws, i)) = call.last_mut() {
+            if *i < ws.len() {
+                let w = ws[*i] as usize;
+                *i += 1;
+                if index[w] == u32::MAX {
+                    index[w] = counter;
+                    low[w] = counter;
+                    counter += 1;
+                    stack.push(w as u32);
+                    on[w] = true;
+                    let sw = succs(w);
+                    call.push((w as u32, sw, 0));
+                } else if on[w] {
+                    let v = *v as usize;
+                    low[v] = low[v].min(index[w]);
+                }
+            } else {
+                let v = *v as usize;
+                call.pop();
+                if let Some((p, _, _)) = call.last() {
+                    let p = *p as usize;
+                    low[p] = low[p].min(low[v]);
+                }
+                if low[v] == index[v] {
+                    let mut comp = Vec::new();
+                    loop {
+                        let w = stack.pop().expect("Tarjan stack holds the component");
+                        on[w as usize] = false;
+                        comp.push(w);
+                        if w as usize == v {
+                            break;
+                        }
+                    }
+                    out.push(comp);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// A maximal end component: its states and the choices that leave it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EndComponent {
+    /// States, sorted.
+    pub states: Vec<u32>,
+    /// (state, choice) of the choices of its states that leave it with positive
+    /// probability.
+    pub exits: Vec<(u32, u32)>,
+}
+
+/// The maximal end components among the states in `region` (de Alfaro's refinement: keep
+/// the choices that stay inside the current candidate set, split it into strongly
+/// connected components, repeat until nothing changes). An end component may stay inside
+/// forever, so upper bounds do not converge there without deflation.
+pub fn maximal_end_components(sys: &System, region: &[bool]) -> Vec<EndComponent> {
+    let n = sys.num_states();
+    let mut comp: Vec<u32> = (0..n).map(|s| if region[s] { 0 } else { u32::MAX }).collect();
+    let mut allowed = vec![false; sys.num_choices()];
+    loop {
+        let mut changed = false;
+        for s in 0..n {
+            if comp[s] == u32::MAX {
+                continue;
+            }
+            let mut any = false;
+            for c in sys.choices(s) {
+                let stay = sys.stays(s, c, &|t| comp[t] == comp[s]);
+                allowed[c] = stay;
+                any |= stay;
+            }
+            if !any {
+                comp[s] = u32::MAX;
+                changed = true;
+            }
+        }
+        let parts = sccs(n, &|s| comp[s] != u32::MAX, &|s, out| {
+            for c in sys.choices(s) {
+                if allowed[c] {
+                    out.extend(sys.shared(s).map(|(t, _)| t as u32));
+                    out.extend(sys.own.entries(c).map(|(t, _)| t as u32));
+                }
+            }
+        });
+        // A candidate set that splits changes the partition.
+        let mut first_of = rustc_hash::FxHashMap::<u32, u32>::default();
+        for p in &parts {
+            let old = comp[p[0] as usize];
+            if first_of.insert(old, 0).is_some() {
+                changed = true;
+            }
+        }
+        for (i, p) in parts.iter().enumerate() {
+            for &s in p {
+                comp[s as usize] = i as u32;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    let mut by: rustc_hash::FxHashMap<u32, Vec<u32>> = rustc_hash::FxHashMap::default();
+    for s in 0..n {
+        if comp[s] != u32::MAX {
+            by.entry(comp[s]).or_default().push(s as u32);
+        }
+    }
+    let mut out: Vec<EndComponent> = by
+        .into_values()
+        .filter(|states| states.iter().any(|&s| sys.choices(s as usize).any(|c| allowed[c])))
+        .map(|mut states| {
+            states.sort_unstable();
+            let exits = states.iter().flat_map(|&s| sys.choices(s as usize).filter(|&c| !allowed[c]).map(move |c| (s, c as u32))).collect();
+            EndComponent { states, exits }
+        })
+        .collect();
+    out.sort_by_key(|e| e.states[0]);
+    out
+}

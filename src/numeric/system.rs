@@ -1,0 +1,229 @@
+//! The equation system of maximal reachability on the undecided states, with each row's
+//! shared part stored once.
+
+use super::Sparse;
+
+/// `x(s) = shared(s) . x + b(s) + max_c (own(c) . x + b(c))` over the undecided states
+/// `0..n`: the shared part of a row is what every choice of the state has in common
+/// (Eq. 1's human part: the same for every robot action), the own part what is left of
+/// each choice (the robot's outcomes). `b` collects the probability of moving to a state
+/// whose value is 1; mass moving to a state of value 0 is dropped, and both are flagged as
+/// leaving the system (`*_exit`), which end components need to know.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct System {
+    /// State `s`'s shared entries are `sh_start[s]..sh_start[s+1]` of `sh_col`/`sh_prob`.
+    pub sh_start: Vec<usize>,
+    /// Shared entries: successor.
+    pub sh_col: Vec<u32>,
+    /// Shared entries: probability.
+    pub sh_prob: Vec<f64>,
+    /// Shared probability of moving to a value-1 state.
+    pub sh_const: Vec<f64>,
+    /// Whether the shared part moves outside the system with positive probability.
+    pub sh_exit: Vec<bool>,
+    /// The choices of each state and their own entries.
+    pub own: Sparse,
+    /// Own probability of each choice of moving to a value-1 state.
+    pub own_const: Vec<f64>,
+    /// Whether a choice's own part moves outside the system with positive probability.
+    pub own_exit: Vec<bool>,
+}
+
+impl System {
+    /// Number of states.
+    pub fn num_states(&self) -> usize {
+        self.sh_const.len()
+    }
+
+    /// Number of choices.
+    pub fn num_choices(&self) -> usize {
+        self.own_const.len()
+    }
+
+    /// Stored entries (shared and own), the measure of a sweep's work.
+    pub fn num_entries(&self) -> usize {
+        self.sh_col.len() + self.own.num_entries()
+    }
+
+    /// The choices of state `s`.
+    pub fn choices(&self, s: usize) -> std::ops::Range<usize> {
+        self.own.choices(s)
+    }
+
+    /// The shared entries of state `s`.
+    pub fn shared(&self, s: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
+        let r = self.sh_start[s]..self.sh_start[s + 1];
+        self.sh_col[r.clone()].iter().map(|&t| t as usize).zip(self.sh_prob[r].iter().copied())
+    }
+
+    /// `shared(s) . x + b(s)`.
+    pub fn shared_value(&self, s: usize, x: &[f64]) -> f64 {
+        let r = self.sh_start[s]..self.sh_start[s + 1];
+        self.sh_const[s] + self.sh_col[r.clone()].iter().zip(&self.sh_prob[r]).map(|(&t, &p)| p * x[t as usize]).sum::<f64>()
+    }
+
+    /// `own(c) . x + b(c)`.
+    pub fn own_value(&self, c: usize, x: &[f64]) -> f64 {
+        self.own_const[c] + self.own.choice_value(c, x)
+    }
+
+    /// The value of choice `c` of state `s` under `x`.
+    pub fn choice_value(&self, s: usize, c: usize, x: &[f64]) -> f64 {
+        self.shared_value(s, x) + self.own_value(c, x)
+    }
+
+    /// The Bellman update of state `s`: its best choice's value under `x`.
+    pub fn bellman(&self, s: usize, x: &[f64]) -> f64 {
+        self.shared_value(s, x) + self.choices(s).map(|c| self.own_value(c, x)).fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// Every successor of `s` inside the system, through any choice (with repetitions).
+    pub fn successors(&self, s: usize, out: &mut Vec<u32>) {
+        out.extend_from_slice(&self.sh_col[self.sh_start[s]..self.sh_start[s + 1]]);
+        for c in self.choices(s) {
+            out.extend_from_slice(&self.own.succ[self.own.col_start[c]..self.own.col_start[c + 1]]);
+        }
+    }
+
+    /// Whether choice `c` of `s` stays, with probability 1, among the states `inside` says.
+    pub fn stays(&self, s: usize, c: usize, inside: &dyn Fn(usize) -> bool) -> bool {
+        !self.sh_exit[s] && !self.own_exit[c] && self.shared(s).all(|(t, _)| inside(t)) && self.own.entries(c).all(|(t, _)| inside(t))
+    }
+}
+
+/// Builds a [`System`] state by state: a state's shared part, then its choices.
+#[derive(Debug)]
+pub struct SystemBuilder {
+    sys: System,
+}
+
+impl Default for SystemBuilder {
+    fn default() -> Self {
+        SystemBuilder { sys: System { sh_start: vec![0], own: Sparse::new(), ..System::default() } }
+    }
+}
+
+impl SystemBuilder {
+    /// An empty system.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// A shared entry of the state being built (to a state of the system).
+    pub fn shared(&mut self, t: u32, p: f64) {
+        self.sys.sh_col.push(t);
+        self.sys.sh_prob.push(p);
+    }
+
+    /// An own entry of the choice being built.
+    pub fn own(&mut self, t: u32, p: f64) {
+        self.sys.own.push_entry(t, p);
+    }
+
+    /// Closes the choice being built, with its probability `to_one` of reaching a value-1
+    /// state and whether it leaves the system.
+    pub fn end_choice(&mut self, to_one: f64, exit: bool) {
+        self.sys.own.end_choice();
+        self.sys.own_const.push(to_one);
+        self.sys.own_exit.push(exit);
+    }
+
+    /// Closes the state being built, with its shared probability `to_one` of reaching a
+    /// value-1 state and whether its shared part leaves the system.
+    pub fn end_state(&mut self, to_one: f64, exit: bool) {
+        self.sys.sh_start.push(self.sys.sh_col.len());
+        self.sys.sh_const.push(to_one);
+        self.sys.sh_exit.push(exit);
+        self.sys.own.end_state();
+    }
+
+    /// The system.
+    pub fn finish(self) -> System {
+        self.sys
+    }
+}
+
+/// Where each state of a full model goes in a [`System`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Class {
+    /// An undecided state: its number in the system.
+    Maybe(u32),
+    /// Value 1.
+    One,
+    /// Value 0.
+    Zero,
+}
+
+impl System {
+    /// The system of the undecided states of a model given in full rows, one distribution
+    /// per choice: for each state, whatever every choice moves to with at least some
+    /// probability `p` becomes the shared part (with the least such `p`), the rest each
+    /// choice's own part. For Eq. 1 this recovers the human's part exactly, without
+    /// knowing the domain.
+    pub fn from_rows(m: &Sparse, class: &[Class]) -> System {
+        let mut b = SystemBuilder::new();
+        // Scratch per full state: (count of choices moving there, least probability).
+        let mut slot = vec![u32::MAX; m.num_states()];
+        let mut seen: Vec<(u32, u32, f64)> = Vec::new();
+        let add = |b: &mut SystemBuilder, t: usize, p: f64, shared: bool, one: &mut f64, exit: &mut bool| match class[t] {
+            Class::Maybe(j) => {
+                if shared {
+                    b.shared(j, p)
+                } else {
+                    b.own(j, p)
+                }
+            }
+            Class::One => {
+                *one += p;
+                *exit = true;
+            }
+            Class::Zero => *exit = true,
+        };
+        for s in 0..m.num_states() {
+            if !matches!(class[s], Class::Maybe(_)) {
+                continue;
+            }
+            let cs = m.choices(s);
+            let k = cs.len() as u32;
+            seen.clear();
+            for c in cs.clone() {
+                for (t, p) in m.entries(c) {
+                    match slot[t] {
+                        u32::MAX => {
+                            slot[t] = seen.len() as u32;
+                            seen.push((t as u32, 1, p));
+                        }
+                        i => {
+                            let e = &mut seen[i as usize];
+                            e.1 += 1;
+                            e.2 = e.2.min(p);
+                        }
+                    }
+                }
+            }
+            let (mut one, mut exit) = (0.0, false);
+            for &(t, n, p) in &seen {
+                if n == k && p > 0.0 {
+                    add(&mut b, t as usize, p, true, &mut one, &mut exit);
+                }
+            }
+            let (sh_one, sh_exit) = (one, exit);
+            for c in cs {
+                let (mut one, mut exit) = (0.0, false);
+                for (t, p) in m.entries(c) {
+                    let (_, n, least) = seen[slot[t] as usize];
+                    let rest = if n == k { p - least } else { p };
+                    if rest > 0.0 {
+                        add(&mut b, t, rest, false, &mut one, &mut exit);
+                    }
+                }
+                b.end_choice(one, exit);
+            }
+            b.end_state(sh_one, sh_exit);
+            for &(t, _, _) in &seen {
+                slot[t as usize] = u32::MAX;
+            }
+        }
+        b.finish()
+    }
+}

@@ -1,0 +1,134 @@
+//! The sparse solver of the symbolic engine (the architecture of PRISM's and Storm's
+//! hybrid engines): model, reachability, product and the qualitative precomputation stay
+//! on decision diagrams; the undecided states are then numbered by an offset-labelled BDD
+//! (ODD), the product's matrix is read into sparse rows with the human's part of each row
+//! stored once per state (the ADDs keep it apart already), and the numeric core, the same
+//! code the explicit engine runs, solves them. The lower bounds go back into an ADD for the
+//! policy and for queries.
+
+use super::model::Dd;
+use super::product::SymbolicProduct;
+use super::{Checkpoint, SymbolicError};
+use crate::config::{Limits, SolveConfig};
+use crate::dd::{Add, Bdd, DdError, Dim, Odd};
+use crate::encoding::{Copy, Layout};
+use crate::numeric::{self, SystemBuilder};
+use crate::progress::Progress;
+
+/// What the sparse solver computed.
+pub(crate) struct SparseOutcome {
+    /// Lower bounds of every product state (1 on `one`, 0 elsewhere outside the
+    /// undecided states), over current variables.
+    pub values: Add,
+    /// Bounds at the initial product state (`None` under the plain rule).
+    pub initial_bounds: Option<(f64, f64)>,
+    /// The numeric core's report.
+    pub solution: numeric::Solution,
+    /// States and stored entries of the sparse system.
+    pub states: usize,
+    /// Stored entries (shared and own).
+    pub entries: usize,
+}
+
+/// Bytes the sparse system of the undecided states would take, from the number of
+/// non-zero entries of the product's matrices (an upper estimate: rows of every reachable
+/// non-target state are counted).
+pub(crate) fn memory_estimate(p: &SymbolicProduct, lay: &Layout) -> Result<u64, DdError> {
+    let mut rows = lay.vars(&lay.product_state(), Copy::Cur);
+    rows.extend(lay.vars(&lay.product_state(), Copy::Next));
+    let human = p.human.count_nonzero(&rows)?;
+    rows.extend(lay.vars(&[lay.action], Copy::Cur));
+    let robot = p.robot.count_nonzero(&rows)?;
+    // 12 bytes an entry in the system, 16 while it is sorted into rows.
+    Ok(((human + robot) as u64).saturating_mul(28))
+}
+
+/// Solves the undecided states `reach \ (zero | one)`: interval iteration, the plain rule,
+/// or the bounded horizon, as `cfg` says. `initial` is the initial product state.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn solve(p: &SymbolicProduct, lay: &Layout, dd: &Dd, zero: &Bdd, one: &Bdd, initial: &Bdd, cfg: &SolveConfig, limits: &Limits, ck: &mut Checkpoint, progress: &dyn Progress) -> Result<SparseOutcome, SymbolicError> {
+    let e = |x| SymbolicError::from_dd("solve (numbering)", x);
+    let ps = lay.product_state();
+    let cur = lay.vars(&ps, Copy::Cur);
+    let next = lay.vars(&ps, Copy::Next);
+    let to_next = lay.cur_to_next(&ps);
+    let action_vars = lay.vars(&[lay.action], Copy::Cur);
+    ck.phase("solve (numbering)", progress);
+    let maybe = p.reach.and_not(zero).and_then(|m| m.and_not(one)).map_err(e)?;
+    let odd = Odd::new(&maybe, &cur).map_err(e)?;
+    let odd_next = Odd::new(&maybe.relabel(&to_next).map_err(e)?, &next).map_err(e)?;
+    let n = odd.len() as usize;
+    let am = &dd.am;
+    let one_next = am.from_bdd(&one.relabel(&to_next).map_err(e)?).map_err(e)?;
+    let out_next = am.from_bdd(&maybe.not().and_then(|x| x.relabel(&to_next)).map_err(e)?).map_err(e)?;
+    let err = |x| SymbolicError::from_dd("solve (numbering)", x);
+    let rows = [Dim::Numbered(&odd)];
+    let choice_dims = [Dim::Numbered(&odd), Dim::Bits(&action_vars)];
+    // The human's part, once per state.
+    let mut shared: Vec<(u32, u32, f64)> = Vec::new();
+    p.human.for_each_entry(&[Dim::Numbered(&odd), Dim::Numbered(&odd_next)], &mut |k, v| shared.push((k[0] as u32, k[1] as u32, v))).map_err(err)?;
+    let mut sh_const = vec![0.0; n];
+    p.human.times(&one_next).and_then(|x| x.sum_abstract(&next)).map_err(e)?.for_each_entry(&rows, &mut |k, v| sh_const[k[0] as usize] = v).map_err(err)?;
+    let mut sh_exit = vec![false; n];
+    p.human.times(&out_next).and_then(|x| x.sum_abstract(&next)).map_err(e)?.for_each_entry(&rows, &mut |k, v| sh_exit[k[0] as usize] = v > 0.0).map_err(err)?;
+    ck.check()?;
+    // The choices (enabled actions) and their own parts.
+    let mut choices: Vec<(u32, u32)> = Vec::new();
+    p.enabled01.for_each_entry(&choice_dims, &mut |k, _| choices.push((k[0] as u32, k[1] as u32))).map_err(err)?;
+    choices.sort_unstable();
+    let index_of = |r: u64, a: u64| -> usize { choices.binary_search(&(r as u32, a as u32)).expect("every robot entry belongs to an enabled action") };
+    let mut own: Vec<(u32, u32, f64)> = Vec::new();
+    p.robot.for_each_entry(&[Dim::Numbered(&odd), Dim::Bits(&action_vars), Dim::Numbered(&odd_next)], &mut |k, v| own.push((index_of(k[0], k[1]) as u32, k[2] as u32, v))).map_err(err)?;
+    let mut own_const = vec![0.0; choices.len()];
+    p.robot.times(&one_next).and_then(|x| x.sum_abstract(&next)).map_err(e)?.for_each_entry(&choice_dims, &mut |k, v| own_const[index_of(k[0], k[1])] = v).map_err(err)?;
+    let mut own_exit = vec![false; choices.len()];
+    p.robot.times(&out_next).and_then(|x| x.sum_abstract(&next)).map_err(e)?.for_each_entry(&choice_dims, &mut |k, v| own_exit[index_of(k[0], k[1])] = v > 0.0).map_err(err)?;
+    ck.check()?;
+    // Into rows: entries sorted by state (shared) and by choice (own).
+    shared.sort_unstable_by_key(|x| (x.0, x.1));
+    own.sort_unstable_by_key(|x| (x.0, x.1));
+    let mut b = SystemBuilder::new();
+    let (mut si, mut oi, mut ci) = (0, 0, 0);
+    for s in 0..n as u32 {
+        while si < shared.len() && shared[si].0 == s {
+            b.shared(shared[si].1, shared[si].2);
+            si += 1;
+        }
+        while ci < choices.len() && choices[ci].0 == s {
+            while oi < own.len() && own[oi].0 as usize == ci {
+                b.own(own[oi].1, own[oi].2);
+                oi += 1;
+            }
+            b.end_choice(own_const[ci], own_exit[ci]);
+            ci += 1;
+        }
+        b.end_state(sh_const[s as usize], sh_exit[s as usize]);
+    }
+    drop((shared, own));
+    let sys = b.finish();
+    let (states, entries) = (sys.num_states(), sys.num_entries());
+    ck.phase("solve", progress);
+    let solution = match cfg.horizon {
+        Some(k) => numeric::plain::bounded(&sys, k, limits, progress),
+        None if cfg.sound => numeric::interval::interval_iteration(&sys, cfg, limits, progress),
+        None => numeric::plain::value_iteration(&sys, cfg, limits, progress),
+    }
+    .map_err(|x| match x {
+        numeric::NumericError::Limit { limit, phase, detail } => SymbolicError::Limit { limit, phase, detail },
+    })?;
+    let e = |x| SymbolicError::from_dd("solve", x);
+    let values = am.from_odd(&odd, &solution.lower).and_then(|v| v.plus(&am.from_bdd(one)?)).map_err(e)?;
+    // The initial state's bounds: from the vectors when it is undecided.
+    let init = initial.pick_path().unwrap_or_default();
+    let at = odd.index(&|v| init.iter().any(|&(x, b)| x == v && b));
+    let initial_bounds = match (&solution.upper, at) {
+        (None, _) => None,
+        (Some(u), Some(i)) => Some((solution.lower[i as usize], u[i as usize])),
+        (Some(_), None) => {
+            let v = if initial.and(one).map_err(e)?.is_false() { 0.0 } else { 1.0 };
+            Some((v, v))
+        }
+    };
+    ck.check()?;
+    Ok(SparseOutcome { values, initial_bounds, solution, states, entries })
+}
