@@ -49,6 +49,25 @@ impl Solver {
     }
 }
 
+/// How sound bounds are computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum SoundMethod {
+    /// Interval iteration: a lower bound from 0 and an upper bound from 1, swept together.
+    Interval,
+    /// Optimistic value iteration: the lower bound first, then a guessed upper bound that
+    /// is verified inductive.
+    Optimistic,
+    /// Optimistic value iteration, switching a block to policy iteration (below) once its
+    /// lower phase has taken 64 sweeps: value iteration where it converges fast, exact
+    /// evaluation where it does not.
+    Auto,
+    /// Policy iteration with each policy's chain solved exactly by state elimination,
+    /// then bounds around its values proven by one sweep; optimistic value iteration
+    /// where elimination fills in too much.
+    Policy,
+}
+
 /// Resource limits; each one ends the run with an error naming it.
 #[derive(Clone, Debug, Default)]
 pub struct Limits {
@@ -91,6 +110,8 @@ pub struct SolveConfig {
     /// Interval iteration: a lower and an upper bound at most `2 epsilon` apart (the
     /// default); off, the plain stopping rule (`--plain`), which is no error bound.
     pub sound: bool,
+    /// How sound bounds are computed.
+    pub sound_method: SoundMethod,
     /// Solve strongly connected components one at a time, sinks first.
     pub topological: bool,
     /// The symbolic engine's solver.
@@ -110,6 +131,7 @@ impl Default for SolveConfig {
             horizon: None,
             method: ViMethod::GaussSeidel,
             sound: true,
+            sound_method: SoundMethod::Auto,
             topological: true,
             solver: Solver::Auto,
             fastest: false,

@@ -13,7 +13,7 @@ mod serve;
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::config::{Limits, SolveConfig, Solver, Stopping, ViMethod};
+use crate::config::{Limits, SolveConfig, Solver, SoundMethod, Stopping, ViMethod};
 use crate::encoding::{EncodingKind, Ordering};
 use crate::symbolic::SymbolicConfig;
 use crate::metrics::Stopwatch;
@@ -231,6 +231,12 @@ pub struct SolveArgs {
     /// and Storm do by default): no error bound, for comparisons only.
     #[arg(long)]
     pub plain: bool,
+    /// How sound bounds are computed: `auto` (optimistic value iteration, policy
+    /// iteration on blocks where it converges slowly), `optimistic` (the lower bound first,
+    /// then a guessed upper bound proven inductive), `interval` (both bounds swept
+    /// together) or `policy` (policy iteration, each policy's chain solved exactly).
+    #[arg(long, value_enum, default_value = "auto")]
+    pub sound_method: SoundMethod,
     /// Solve the whole undecided region at once instead of its strongly connected
     /// components in topological order.
     #[arg(long)]
@@ -261,6 +267,7 @@ impl SolveArgs {
             horizon,
             method: self.method,
             sound: !self.plain,
+            sound_method: self.sound_method,
             topological: !self.no_topological,
             solver: self.solver,
             fastest: self.fastest,
@@ -609,9 +616,9 @@ fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>
             let mut times = sol.times.clone();
             let (table, table_all, policy_value, initial_action) = match &sol.policy {
                 Some(p) => {
-                    let eval = explicit::policy::evaluate_until(&sol.product.matrix, &sol.product.target, p, 0, cfg.max_iterations.max(1_000_000), limits.deadline)?;
+                    let (lo, _) = explicit::policy::evaluate_sound(&sol.product.matrix, &sol.product.target, p, 0, &cfg, &limits)?;
                     let tables = |all| want_table.then(|| sol.policy_table(&sc.name, &sc.domain, &dfa, all));
-                    (tables(false), tables(true), Some(eval.values[0]), sol.initial_entry(&sc.domain).action)
+                    (tables(false), tables(true), Some(lo), sol.initial_entry(&sc.domain).action)
                 }
                 None => (None, None, None, None),
             };

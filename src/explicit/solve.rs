@@ -110,11 +110,7 @@ pub fn solve(
         .collect();
     let sys = System::from_rows(m, &class);
     progress.phase("solve");
-    let sol = match cfg.horizon {
-        Some(k) => numeric::plain::bounded(&sys, k, limits, progress)?,
-        None if cfg.sound => numeric::interval::interval_iteration(&sys, cfg, limits, progress)?,
-        None => numeric::plain::value_iteration(&sys, cfg, limits, progress)?,
-    };
+    let sol = numeric::solve(&sys, cfg, limits, progress)?;
     let full = |x: &[f64]| -> Vec<f64> {
         class.iter().map(|c| match c {
             Class::One => 1.0,
@@ -133,7 +129,26 @@ pub fn solve(
             } else {
                 attractor
             };
-            Some(policy::extract(m, &product.target, &prob0, &prob1, &almost_sure, &values, cfg.epsilon.max(1e-12)))
+            let mut choices = policy::extract(m, &product.target, &prob0, &prob1, &almost_sure, &values, cfg.epsilon.max(1e-12));
+            // Choices within epsilon can lose far more than epsilon where the chain mixes
+            // slowly: policy iteration with exact evaluation makes the policy optimal.
+            if sys.num_states() <= numeric::sound::PI_MAX_STATES {
+                let mut local: Vec<usize> = Vec::with_capacity(sys.num_states());
+                for (s, c) in class.iter().enumerate() {
+                    if let Class::Maybe(j) = c {
+                        let c = choices[s].map_or(0, |c| c as usize - m.choices(s).start);
+                        local.push(sys.choices(*j as usize).start + c);
+                    }
+                }
+                if numeric::policy::improve(&sys, &mut local, 32, 8 * sys.num_entries() + (1 << 18)).is_some() {
+                    for (s, c) in class.iter().enumerate() {
+                        if let Class::Maybe(j) = c {
+                            choices[s] = Some((m.choices(s).start + local[*j as usize] - sys.choices(*j as usize).start) as u32);
+                        }
+                    }
+                }
+            }
+            Some(choices)
         }
         Some(_) => None,
     };

@@ -5,8 +5,8 @@
 //! It owns the equation system of maximal reachability on the undecided ("maybe") states
 //! ([`System`]: the part of a row shared by every choice of a state, Eq. 1's human part,
 //! stored and multiplied once, and each choice's own part), strongly connected components
-//! and maximal end components ([`graph`]), sound interval iteration in topological order
-//! with Gauss-Seidel sweeps ([`interval`]), and the plain stopping rule and the bounded
+//! and maximal end components ([`graph`]), sound interval and optimistic value iteration in topological order
+//! with Gauss-Seidel sweeps ([`sound`]), and the plain stopping rule and the bounded
 //! horizon ([`plain`]).
 //!
 //! It knows nothing of domains, DFAs or decision diagrams: callers build a [`System`] and
@@ -14,8 +14,10 @@
 //! [`crate::config::Limits`]; progress goes to a [`crate::progress::Progress`].
 
 pub mod graph;
-pub mod interval;
+pub mod sound;
+pub mod linear;
 pub mod plain;
+pub mod policy;
 mod sparse;
 mod system;
 
@@ -56,4 +58,17 @@ pub struct Solution {
     pub end_components: usize,
     /// The method, as reports name it.
     pub method: String,
+}
+
+/// Solves `sys` as `cfg` says: the bounded horizon, sound bounds ([`sound::solve`]), or
+/// the plain rule.
+///
+/// # Errors
+/// [`NumericError::Limit`] on the iteration bound or the deadline.
+pub fn solve(sys: &System, cfg: &crate::config::SolveConfig, limits: &crate::config::Limits, progress: &dyn crate::progress::Progress) -> Result<Solution, NumericError> {
+    match cfg.horizon {
+        Some(k) => plain::bounded(sys, k, limits, progress),
+        None if cfg.sound => sound::solve(sys, cfg, limits, progress),
+        None => plain::value_iteration(sys, cfg, limits, progress),
+    }
 }

@@ -72,9 +72,87 @@ impl System {
         self.shared_value(s, x) + self.own_value(c, x)
     }
 
-    /// The Bellman update of state `s`: its best choice's value under `x`.
+    /// The Bellman update of state `s`: its best choice's value under `x` (0 without
+    /// choices).
     pub fn bellman(&self, s: usize, x: &[f64]) -> f64 {
-        self.shared_value(s, x) + self.choices(s).map(|c| self.own_value(c, x)).fold(f64::NEG_INFINITY, f64::max)
+        let best = self.choices(s).map(|c| self.own_value(c, x)).fold(f64::NEG_INFINITY, f64::max);
+        if best == f64::NEG_INFINITY {
+            0.0
+        } else {
+            self.shared_value(s, x) + best
+        }
+    }
+
+    /// The quotient by end components: each component becomes one state whose choices are
+    /// the choices leaving it (shared and own part together, mass back into the component
+    /// kept as a self-loop), and the choices staying inside are dropped. The value of a
+    /// component's states is the value of its state in the quotient (the robot reaches any
+    /// state of an end component almost surely, so they share it), and the quotient has no
+    /// end components left (Haddad and Monmege; de Alfaro). Returns the quotient and the
+    /// state of the quotient of each state.
+    pub fn quotient(&self, ecs: &[super::graph::EndComponent]) -> (System, Vec<u32>) {
+        let n = self.num_states();
+        let mut map = vec![u32::MAX; n];
+        let mut next = 0u32;
+        let mut of_ec = vec![u32::MAX; n];
+        for (i, ec) in ecs.iter().enumerate() {
+            for &s in &ec.states {
+                of_ec[s as usize] = i as u32;
+            }
+        }
+        // Quotient states in order of their first member.
+        let mut members: Vec<Option<usize>> = Vec::new();
+        for s in 0..n {
+            match of_ec[s] {
+                u32::MAX => {
+                    map[s] = next;
+                    members.push(None);
+                    next += 1;
+                }
+                e if map[ecs[e as usize].states[0] as usize] == u32::MAX => {
+                    for &t in &ecs[e as usize].states {
+                        map[t as usize] = next;
+                    }
+                    members.push(Some(e as usize));
+                    next += 1;
+                }
+                _ => {}
+            }
+        }
+        let mut b = SystemBuilder::new();
+        let mut first = 0usize;
+        for m in members {
+            match m {
+                None => {
+                    while of_ec[first] != u32::MAX {
+                        first += 1;
+                    }
+                    let s = first;
+                    first += 1;
+                    for (t, p) in self.shared(s) {
+                        b.shared(map[t], p);
+                    }
+                    for c in self.choices(s) {
+                        for (t, p) in self.own.entries(c) {
+                            b.own(map[t], p);
+                        }
+                        b.end_choice(self.own_const[c], self.own_exit[c]);
+                    }
+                    b.end_state(self.sh_const[s], self.sh_exit[s]);
+                }
+                Some(e) => {
+                    for &(s, c) in &ecs[e].exits {
+                        let (s, c) = (s as usize, c as usize);
+                        for (t, p) in self.shared(s).chain(self.own.entries(c)) {
+                            b.own(map[t], p);
+                        }
+                        b.end_choice(self.sh_const[s] + self.own_const[c], self.sh_exit[s] || self.own_exit[c]);
+                    }
+                    b.end_state(0.0, false);
+                }
+            }
+        }
+        (b.finish(), map)
     }
 
     /// Every successor of `s` inside the system, through any choice (with repetitions).

@@ -49,7 +49,8 @@ pub struct SynthReport {
     pub times_s: PhaseTimes,
     /// Peak resident memory of the process, from the OS.
     pub peak_rss_bytes: u64,
-    /// The probability the extracted policy achieves, evaluated on its own Markov chain.
+    /// A sound lower bound on the probability the extracted policy achieves, from its own
+    /// Markov chain solved by the same numeric core.
     pub policy_value: Option<f64>,
     /// The first action of the policy at the initial state.
     pub initial_action: Option<String>,
@@ -89,7 +90,7 @@ pub fn synth_text(r: &SynthReport) -> String {
         s.push_str(&format!("first action: {a}\n"));
     }
     if let Some(v) = r.policy_value {
-        s.push_str(&format!("policy achieves {v:.9}\n"));
+        s.push_str(&format!("policy achieves at least {v:.9}\n"));
     }
     s.push_str(&format!(
         "states: {} MDP, {} product, {} DFA; {} iterations (residual {:.2e})\n",

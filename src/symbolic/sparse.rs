@@ -108,11 +108,7 @@ pub(crate) fn solve(p: &SymbolicProduct, lay: &Layout, dd: &Dd, zero: &Bdd, one:
     let sys = b.finish();
     let (states, entries) = (sys.num_states(), sys.num_entries());
     ck.phase("solve", progress);
-    let solution = match cfg.horizon {
-        Some(k) => numeric::plain::bounded(&sys, k, limits, progress),
-        None if cfg.sound => numeric::interval::interval_iteration(&sys, cfg, limits, progress),
-        None => numeric::plain::value_iteration(&sys, cfg, limits, progress),
-    }
+    let solution = numeric::solve(&sys, cfg, limits, progress)
     .map_err(|x| match x {
         numeric::NumericError::Limit { limit, phase, detail } => SymbolicError::Limit { limit, phase, detail },
     })?;

@@ -1,0 +1,92 @@
+//! Policy improvement on a [`System`]: a policy's chain solved exactly (state
+//! elimination), then every state switched to a strictly better choice, until none is.
+//! Switching only on strict improvement never lowers a policy's value (an end component
+//! of the new policy would need a state strictly below the average of its successors'
+//! values at its own maximum), and the result is optimal when the evaluation is exact.
+//! This turns an epsilon-greedy policy, which can lose far more than epsilon where value
+//! iteration converges slowly, into an optimal one.
+
+use super::linear::solve_chain;
+use super::System;
+
+/// The value of the policy `choice` (a choice of every state) on its chain, or `None`
+/// when elimination fills in past its bound. States whose chain never leaves the system
+/// towards value 1 get 0.
+pub fn evaluate(sys: &System, choice: &[usize], max_entries: usize) -> Option<Vec<f64>> {
+    let n = sys.num_states();
+    // States that reach positive one-step mass through the chain.
+    let mut pred: Vec<Vec<u32>> = vec![Vec::new(); n];
+    let mut good = vec![false; n];
+    let mut stack = Vec::new();
+    for s in 0..n {
+        let c = choice[s];
+        if sys.sh_const[s] + sys.own_const[c] > 0.0 {
+            good[s] = true;
+            stack.push(s);
+        }
+        for (t, _) in sys.shared(s).chain(sys.own.entries(c)) {
+            pred[t].push(s as u32);
+        }
+    }
+    while let Some(t) = stack.pop() {
+        for &s in &pred[t] {
+            if !good[s as usize] {
+                good[s as usize] = true;
+                stack.push(s as usize);
+            }
+        }
+    }
+    drop(pred);
+    let mut local = vec![u32::MAX; n];
+    let mut states = Vec::new();
+    for s in 0..n {
+        if good[s] {
+            local[s] = states.len() as u32;
+            states.push(s);
+        }
+    }
+    let mut rows = Vec::with_capacity(states.len());
+    let mut b = Vec::with_capacity(states.len());
+    for &s in &states {
+        let c = choice[s];
+        b.push(sys.sh_const[s] + sys.own_const[c]);
+        rows.push(sys.shared(s).chain(sys.own.entries(c)).filter(|&(t, _)| good[t]).map(|(t, p)| (local[t], p)).collect());
+    }
+    let x = solve_chain(rows, b, max_entries)?;
+    let mut v = vec![0.0; n];
+    for (i, &s) in states.iter().enumerate() {
+        v[s] = x[i];
+    }
+    Some(v)
+}
+
+/// Improves `choice` in place by policy iteration (at most `rounds` evaluations); returns
+/// the values of the final policy, or `None` (and `choice` as it was) when an evaluation
+/// fills in past `max_entries`.
+pub fn improve(sys: &System, choice: &mut [usize], rounds: usize, max_entries: usize) -> Option<Vec<f64>> {
+    let start = choice.to_vec();
+    let mut v = Vec::new();
+    for _ in 0..rounds.max(1) {
+        let Some(x) = evaluate(sys, choice, max_entries) else {
+            choice.copy_from_slice(&start);
+            return None;
+        };
+        v = x;
+        let mut changed = false;
+        for s in 0..sys.num_states() {
+            let mut best = sys.own_value(choice[s], &v);
+            for c in sys.choices(s) {
+                let q = sys.own_value(c, &v);
+                if q > best + 1e-12 {
+                    best = q;
+                    choice[s] = c;
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    Some(v)
+}
