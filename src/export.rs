@@ -376,3 +376,81 @@ fn schema(out: &mut String, d: &Domain, enc: PrismEncoding, atoms: &[DomainAtom]
         })
         .collect()
 }
+
+/// The product MDP in explicit files: PRISM's (`.tra`, `.sta`, `.lab`) and Storm's (the
+/// same transitions with an `mdp` first line, labels with a `#DECLARATION` block), so that
+/// PRISM and Storm solve exactly the product probsynth solves.
+pub struct ExplicitFiles {
+    /// PRISM `.tra`: `states choices transitions`, then `state choice successor
+    /// probability action` lines.
+    pub tra: String,
+    /// PRISM `.sta`: the variables, then `index:(values)` per state.
+    pub sta: String,
+    /// PRISM `.lab`: `0="init" 1="accept"`, then `index: labels` lines.
+    pub lab: String,
+    /// Storm's transitions file.
+    pub storm_tra: String,
+    /// Storm's labelling file.
+    pub storm_lab: String,
+    /// The property, `Pmax=? [ F "accept" ]`.
+    pub properties: String,
+}
+
+/// Writes the explicit engine's product (state 0 initial; each target gets one self-loop
+/// `done` so that no state deadlocks, which leaves every reachability probability as it
+/// is). State variables: each object's location index, the human's position, the DFA state.
+pub fn explicit_product(d: &Domain, mdp: &ExplicitMdp, product: &crate::explicit::Product) -> ExplicitFiles {
+    let n = product.num_states();
+    let m = &product.matrix;
+    let choices: usize = (0..n).map(|s| m.choices(s).len().max(usize::from(product.target[s]))).sum();
+    let transitions = m.num_entries() + product.target.iter().filter(|&&t| t).count();
+    let mut tra = format!("{n} {choices} {transitions}\n");
+    let mut storm_tra = String::from("mdp\n");
+    for s in 0..n {
+        if product.target[s] {
+            let _ = writeln!(tra, "{s} 0 {s} 1 done");
+            let _ = writeln!(storm_tra, "{s} 0 {s} 1");
+            continue;
+        }
+        for (k, c) in m.choices(s).enumerate() {
+            let a = action_label(d, mdp.choice_action[product.choice_mdp[c] as usize]);
+            for (t, p) in m.entries(c) {
+                let _ = writeln!(tra, "{s} {k} {t} {} {a}", num(p));
+                let _ = writeln!(storm_tra, "{s} {k} {t} {}", num(p));
+            }
+        }
+    }
+    let mut vars: Vec<String> = d.objects.iter().map(|o| o.name.clone()).collect();
+    vars.push("human".into());
+    vars.push("q".into());
+    let mut sta = format!("({})\n", vars.join(","));
+    for (i, &(s, q)) in product.states.iter().enumerate() {
+        let st = &mdp.states[s as usize];
+        let mut vals: Vec<String> = (0..d.num_objects()).map(|o| st.loc(o as ObjId).to_string()).collect();
+        vals.push(st.human().to_string());
+        vals.push(q.to_string());
+        let _ = writeln!(sta, "{i}:({})", vals.join(","));
+    }
+    let mut lab = String::from("0=\"init\" 1=\"accept\"\n");
+    let mut storm_lab = String::from("#DECLARATION\ninit accept\n#END\n");
+    for s in 0..n {
+        let init = s == 0;
+        let acc = product.target[s];
+        match (init, acc) {
+            (true, true) => {
+                lab.push_str("0: 0 1\n");
+                storm_lab.push_str("0 init accept\n");
+            }
+            (true, false) => {
+                lab.push_str("0: 0\n");
+                storm_lab.push_str("0 init\n");
+            }
+            (false, true) => {
+                let _ = writeln!(lab, "{s}: 1");
+                let _ = writeln!(storm_lab, "{s} accept");
+            }
+            (false, false) => {}
+        }
+    }
+    ExplicitFiles { tra, sta, lab, storm_tra, storm_lab, properties: "Pmax=? [ F \"accept\" ]\n".into() }
+}

@@ -4,6 +4,7 @@
 
 mod common;
 
+use probsynth::numeric::{Class, System};
 use probsynth::config::{Limits, SolveConfig};
 use probsynth::dfa::{Dfa, DfaLimits};
 use probsynth::encoding::EncodingKind;
@@ -100,7 +101,7 @@ fn sound_bounds_contain_exact_values_where_end_components_abound() {
     // temporal3: waiting loops everywhere; exact 0.375^3 (see the scenario's header).
     let sc = common::load("temporal3");
     let exact = 0.375f64.powi(3);
-    let plain = explicit(&sc, &SolveConfig::default()).pmax();
+    let plain = explicit(&sc, &SolveConfig { sound: false, ..SolveConfig::default() }).pmax();
     assert!((plain - exact).abs() > SolveConfig::default().epsilon, "plain value iteration was expected to stop early here: {plain}");
     let e = explicit(&sc, &sound).bounds().unwrap();
     assert!(e.0 <= exact && exact <= e.1 && e.1 - e.0 < 1e-6, "explicit {e:?}");
@@ -117,7 +118,12 @@ fn sound_bounds_contain_exact_values_where_end_components_abound() {
     let e = explicit(&sc, &sound);
     let (lo, hi) = e.bounds().unwrap();
     assert!(lo <= p && p <= hi && hi - lo < 1e-6, "{lo} {hi}");
-    let mecs = probsynth::explicit::sound::maximal_end_components(&e.product.matrix, &(0..e.product.num_states()).map(|s| !e.prob0[s] && !e.prob1[s]).collect::<Vec<_>>());
+    let mut next = 0;
+    let class: Vec<Class> = (0..e.product.num_states())
+        .map(|s| if e.prob1[s] { Class::One } else if e.prob0[s] { Class::Zero } else { next += 1; Class::Maybe(next - 1) })
+        .collect();
+    let sys = System::from_rows(&e.product.matrix, &class);
+    let mecs = probsynth::numeric::graph::maximal_end_components(&sys, &vec![true; sys.num_states()]);
     assert!(!mecs.is_empty(), "the waiting loop is an end component");
     let (lo, hi) = symbolic(&sc, EncodingKind::Object, &sound).bounds().unwrap();
     assert!(lo <= p && p <= hi && hi - lo < 1e-6, "symbolic {lo} {hi}");

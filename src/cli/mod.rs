@@ -401,6 +401,22 @@ pub enum ExportCommand {
     /// A PRISM model (DFA as a module, label "accept") and a properties file
     /// (`Pmax=? [ F "accept" ]`) that PRISM and Storm accept.
     Prism(ExportPrismArgs),
+    /// The product MDP probsynth solves, in PRISM's explicit format (`NAME.tra`, `.sta`,
+    /// `.lab`) and Storm's (`NAME.storm.tra`, `NAME.storm.lab`), with `NAME-explicit.props`.
+    Explicit(ExportExplicitArgs),
+}
+
+/// Arguments of `export explicit`.
+#[derive(Args, Debug)]
+pub struct ExportExplicitArgs {
+    /// The scenario file.
+    pub scenario: PathBuf,
+    /// The folder to write the files into.
+    #[arg(long, short)]
+    pub output: PathBuf,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub limits: LimitArgs,
 }
 
 /// Arguments of `export prism`.
@@ -475,6 +491,7 @@ where
         Command::Policy(a) => policy(a, &progress),
         Command::Serve(a) => serve::serve(a, &progress),
         Command::Export(ExportCommand::Prism(a)) => export_prism(a, &progress),
+        Command::Export(ExportCommand::Explicit(a)) => export_explicit(a, &progress),
         Command::Repro(a) => harness::repro(a, cli.quiet),
         Command::Sweep(a) => harness::sweep(a, cli.quiet),
         Command::Scale(a) => harness::scale(a, cli.quiet),
@@ -781,6 +798,29 @@ fn export_prism(a: ExportPrismArgs, progress: &StderrProgress) -> Result<(), Err
     report::write_file(&model, &files.model)?;
     report::write_file(&props, &files.properties)?;
     report::print_text(&format!("wrote {} and {}\n", model.display(), props.display()))
+}
+
+fn export_explicit(a: ExportExplicitArgs, progress: &StderrProgress) -> Result<(), Error> {
+    let limits = a.limits.limits()?;
+    let sc = scenario::load(&a.scenario)?;
+    let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits { deadline: limits.deadline, ..DfaLimits::default() })?;
+    let mdp = explicit::explore(&sc.domain, &limits, progress)?;
+    let letters = explicit::letters(&sc.domain, &mdp, &sc.task.resolved);
+    let product = explicit::build_product(&mdp, &letters, &dfa, &limits, progress)?;
+    let f = crate::export::explicit_product(&sc.domain, &mdp, &product);
+    let name = &sc.name;
+    let files = [
+        (format!("{name}.tra"), &f.tra),
+        (format!("{name}.sta"), &f.sta),
+        (format!("{name}.lab"), &f.lab),
+        (format!("{name}.storm.tra"), &f.storm_tra),
+        (format!("{name}.storm.lab"), &f.storm_lab),
+        (format!("{name}-explicit.props"), &f.properties),
+    ];
+    for (file, text) in &files {
+        report::write_file(&a.output.join(file), text)?;
+    }
+    report::print_text(&format!("wrote {} product states to {}/{name}.{{tra,sta,lab,storm.tra,storm.lab}} and {name}-explicit.props\n", product.num_states(), a.output.display()))
 }
 
 /// With `--json`, a limit still gives a report that says which limit ended the run; the

@@ -140,7 +140,7 @@ pub fn solve(
                         local.push(sys.choices(*j as usize).start + c);
                     }
                 }
-                if numeric::policy::improve(&sys, &mut local, 32, 8 * sys.num_entries() + (1 << 18)).is_some() {
+                if numeric::policy::improve(&sys, &mut local, 32, 8 * sys.num_entries() + (1 << 18), limits.deadline).is_some() {
                     for (s, c) in class.iter().enumerate() {
                         if let Class::Maybe(j) = c {
                             choices[s] = Some((m.choices(s).start + local[*j as usize] - sys.choices(*j as usize).start) as u32);

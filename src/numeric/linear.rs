@@ -12,8 +12,8 @@ use rustc_hash::{FxHashMap, FxHashSet};
 /// Solves `x = A x + b` for the `rows` of a chain on local states `0..rows.len()` (`A`
 /// substochastic with `I - A` invertible: every state leaves with positive probability
 /// eventually). `None` when the rows would grow past `max_entries` entries in all, or the
-/// elimination would take more than `8 * max_entries` row updates.
-pub fn solve_chain(rows: Vec<Vec<(u32, f64)>>, mut b: Vec<f64>, max_entries: usize) -> Option<Vec<f64>> {
+/// elimination would take more than `8 * max_entries` row updates, or the deadline passes.
+pub fn solve_chain(rows: Vec<Vec<(u32, f64)>>, mut b: Vec<f64>, max_entries: usize, deadline: Option<std::time::Instant>) -> Option<Vec<f64>> {
     let n = rows.len();
     let mut out: Vec<FxHashMap<u32, f64>> = Vec::with_capacity(n);
     let mut pred: Vec<FxHashSet<u32>> = vec![FxHashSet::default(); n];
@@ -36,7 +36,10 @@ pub fn solve_chain(rows: Vec<Vec<(u32, f64)>>, mut b: Vec<f64>, max_entries: usi
     order.sort_by_key(|&s| pred[s as usize].len() * out[s as usize].len());
     let mut gone = vec![false; n];
     let mut work = 0usize;
-    for &s in &order {
+    for (k, &s) in order.iter().enumerate() {
+        if k % 1024 == 0 && deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+            return None;
+        }
         let s = s as usize;
         let own = out[s].remove(&(s as u32)).unwrap_or(0.0);
         if own >= 1.0 {
@@ -98,7 +101,7 @@ mod tests {
             r
         }).collect();
         let b: Vec<f64> = (1..=9).map(|i| if i == 9 { 0.5 } else { 0.0 }).collect();
-        let x = solve_chain(rows, b, 1000).unwrap();
+        let x = solve_chain(rows, b, 1000, None).unwrap();
         for (k, v) in x.iter().enumerate() {
             assert!((v - (k + 1) as f64 / 10.0).abs() < 1e-12, "{k}: {v}");
         }
@@ -107,8 +110,8 @@ mod tests {
     #[test]
     fn self_loops_and_a_fill_bound() {
         // x0 = 0.5 x0 + 0.25 x1 + 0.25, x1 = 0.5 x0: x0 = 0.25 / (0.5 - 0.125) = 2/3.
-        let x = solve_chain(vec![vec![(0, 0.5), (1, 0.25)], vec![(0, 0.5)]], vec![0.25, 0.0], 100).unwrap();
+        let x = solve_chain(vec![vec![(0, 0.5), (1, 0.25)], vec![(0, 0.5)]], vec![0.25, 0.0], 100, None).unwrap();
         assert!((x[0] - 2.0 / 3.0).abs() < 1e-12 && (x[1] - 1.0 / 3.0).abs() < 1e-12, "{x:?}");
-        assert!(solve_chain(vec![vec![(1, 0.5)], vec![(0, 0.5)]], vec![0.5, 0.5], 1).is_none());
+        assert!(solve_chain(vec![vec![(1, 0.5)], vec![(0, 0.5)]], vec![0.5, 0.5], 1, None).is_none());
     }
 }

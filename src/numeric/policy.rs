@@ -10,9 +10,9 @@ use super::linear::solve_chain;
 use super::System;
 
 /// The value of the policy `choice` (a choice of every state) on its chain, or `None`
-/// when elimination fills in past its bound. States whose chain never leaves the system
+/// when elimination fills in past its bound or the deadline passes. States whose chain never leaves the system
 /// towards value 1 get 0.
-pub fn evaluate(sys: &System, choice: &[usize], max_entries: usize) -> Option<Vec<f64>> {
+pub fn evaluate(sys: &System, choice: &[usize], max_entries: usize, deadline: Option<std::time::Instant>) -> Option<Vec<f64>> {
     let n = sys.num_states();
     // States that reach positive one-step mass through the chain.
     let mut pred: Vec<Vec<u32>> = vec![Vec::new(); n];
@@ -52,7 +52,7 @@ pub fn evaluate(sys: &System, choice: &[usize], max_entries: usize) -> Option<Ve
         b.push(sys.sh_const[s] + sys.own_const[c]);
         rows.push(sys.shared(s).chain(sys.own.entries(c)).filter(|&(t, _)| good[t]).map(|(t, p)| (local[t], p)).collect());
     }
-    let x = solve_chain(rows, b, max_entries)?;
+    let x = solve_chain(rows, b, max_entries, deadline)?;
     let mut v = vec![0.0; n];
     for (i, &s) in states.iter().enumerate() {
         v[s] = x[i];
@@ -62,12 +62,12 @@ pub fn evaluate(sys: &System, choice: &[usize], max_entries: usize) -> Option<Ve
 
 /// Improves `choice` in place by policy iteration (at most `rounds` evaluations); returns
 /// the values of the final policy, or `None` (and `choice` as it was) when an evaluation
-/// fills in past `max_entries`.
-pub fn improve(sys: &System, choice: &mut [usize], rounds: usize, max_entries: usize) -> Option<Vec<f64>> {
+/// fills in past `max_entries` or the deadline passes.
+pub fn improve(sys: &System, choice: &mut [usize], rounds: usize, max_entries: usize, deadline: Option<std::time::Instant>) -> Option<Vec<f64>> {
     let start = choice.to_vec();
     let mut v = Vec::new();
     for _ in 0..rounds.max(1) {
-        let Some(x) = evaluate(sys, choice, max_entries) else {
+        let Some(x) = evaluate(sys, choice, max_entries, deadline) else {
             choice.copy_from_slice(&start);
             return None;
         };

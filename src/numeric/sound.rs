@@ -341,7 +341,7 @@ impl Block<'_> {
                 rows.push(row);
                 b.push(k);
             }
-            let Some(v) = super::linear::solve_chain(rows, b, budget_entries) else { return Ok(false) };
+            let Some(v) = super::linear::solve_chain(rows, b, budget_entries, budget.limits.deadline) else { return Ok(false) };
             for (i, &s) in self.states.iter().enumerate() {
                 w[s as usize] = v[i];
             }

@@ -311,12 +311,15 @@ pub fn solve(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, scfg: &SolveConfig,
         }
         s => s,
     };
+    let mut sparse_out = None;
     let (vi, method, blocks) = match (solver, scfg.horizon) {
         (Solver::Sparse, _) => {
             let out = sparse::solve(&product, lay, &mdp.dd, &zero_one.0, &zero_one.1, &product.initial, scfg, limits, &mut ck, progress)?;
             initial_bounds = out.initial_bounds;
-            let s = out.solution;
-            (value_iteration::SymbolicVi { values: out.values, iterations: s.iterations, residual: s.residual }, s.method, s.blocks)
+            let s = &out.solution;
+            let r = (value_iteration::SymbolicVi { values: out.values.clone(), iterations: s.iterations, residual: s.residual }, s.method.clone(), s.blocks);
+            sparse_out = Some(out);
+            r
         }
         (_, None) if scfg.sound => {
             let b = sound::interval_iteration(&product, lay, &mdp.dd, &sp, &prob0, &prob1, scfg, &mut ck, progress)?;
@@ -345,7 +348,13 @@ pub fn solve(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, scfg: &SolveConfig,
             } else {
                 attractor
             };
-            Some(policy::extract(&mdp.dd.bm, &product, &st, &sp, &prob0, &prob1, &almost_sure, &vi.values, scfg.epsilon.max(1e-12), &bits, &mut ck, progress)?)
+            let chosen = policy::extract(&mdp.dd.bm, &product, &st, &sp, &prob0, &prob1, &almost_sure, &vi.values, scfg.epsilon.max(1e-12), &bits, &mut ck, progress)?;
+            // Choices within epsilon can lose far more than epsilon where the chain mixes
+            // slowly; the sparse solver makes the policy optimal by policy iteration.
+            Some(match &sparse_out {
+                Some(out) => out.improve_policy(&mdp.dd, &chosen, limits)?,
+                None => chosen,
+            })
         }
         Some(_) => None,
     };

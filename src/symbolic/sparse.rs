@@ -24,10 +24,63 @@ pub(crate) struct SparseOutcome {
     pub initial_bounds: Option<(f64, f64)>,
     /// The numeric core's report.
     pub solution: numeric::Solution,
-    /// States and stored entries of the sparse system.
-    pub states: usize,
-    /// Stored entries (shared and own).
-    pub entries: usize,
+    /// The system, kept for policy improvement.
+    sys: crate::numeric::System,
+    /// The numbering of the undecided states.
+    odd: Odd,
+    /// `(state, action bits)` of every choice of the system, in its order.
+    choices: Vec<(u32, u32)>,
+    /// The action variables, bit `i` of a choice's bits is variable `i`.
+    action_vars: Vec<u32>,
+}
+
+impl SparseOutcome {
+    /// The policy improved by policy iteration on the sparse system (exact evaluation;
+    /// see [`numeric::policy`]): the undecided states' actions of `policy` (a BDD over
+    /// action and current variables, one action per state) are read into choices,
+    /// improved, and written back. `policy` is returned as it is when the system is too
+    /// large or elimination fills in past its bound.
+    pub(crate) fn improve_policy(&self, dd: &Dd, policy: &Bdd, limits: &Limits) -> Result<Bdd, SymbolicError> {
+        let e = |x| SymbolicError::from_dd("policy", x);
+        let n = self.sys.num_states();
+        if n == 0 || n > numeric::sound::PI_MAX_STATES {
+            return Ok(policy.clone());
+        }
+        let mut local = vec![usize::MAX; n];
+        let pol01 = dd.am.from_bdd(policy).map_err(e)?;
+        let index_of = |r: u64, a: u64| self.choices.binary_search(&(r as u32, a as u32)).ok();
+        pol01.for_each_entry(&[Dim::Numbered(&self.odd), Dim::Bits(&self.action_vars)], &mut |k, _| {
+            if let Some(c) = index_of(k[0], k[1]) {
+                local[k[0] as usize] = c;
+            }
+        }).map_err(e)?;
+        if local.contains(&usize::MAX) {
+            return Ok(policy.clone());
+        }
+        let before = local.clone();
+        if numeric::policy::improve(&self.sys, &mut local, 32, 8 * self.sys.num_entries() + (1 << 18), limits.deadline).is_none() || local == before {
+            return Ok(policy.clone());
+        }
+        // Back into a BDD: the chosen action bits (plus one) of every state as an ADD, one
+        // threshold per action value.
+        let code: Vec<f64> = local.iter().map(|&c| f64::from(self.choices[c].1) + 1.0).collect();
+        let chosen = dd.am.from_odd(&self.odd, &code).map_err(e)?;
+        let mut actions: Vec<u32> = local.iter().map(|&c| self.choices[c].1).collect();
+        actions.sort_unstable();
+        actions.dedup();
+        let maybe = chosen.to_bdd(&dd.bm, |v| v > 0.0).map_err(e)?;
+        let mut out = policy.and_not(&maybe).map_err(e)?;
+        for a in actions {
+            let states = chosen.to_bdd(&dd.bm, |v| v == f64::from(a) + 1.0).map_err(e)?;
+            let mut cube = dd.bm.t();
+            for (i, &v) in self.action_vars.iter().enumerate() {
+                let lit = if a >> i & 1 == 1 { dd.bm.var(v) } else { dd.bm.not_var(v) };
+                cube = cube.and(&lit.map_err(e)?).map_err(e)?;
+            }
+            out = out.or(&states.and(&cube).map_err(e)?).map_err(e)?;
+        }
+        Ok(out)
+    }
 }
 
 /// Bytes the sparse system of the undecided states would take, from the number of
@@ -106,7 +159,6 @@ pub(crate) fn solve(p: &SymbolicProduct, lay: &Layout, dd: &Dd, zero: &Bdd, one:
     }
     drop((shared, own));
     let sys = b.finish();
-    let (states, entries) = (sys.num_states(), sys.num_entries());
     ck.phase("solve", progress);
     let solution = numeric::solve(&sys, cfg, limits, progress)
     .map_err(|x| match x {
@@ -126,5 +178,5 @@ pub(crate) fn solve(p: &SymbolicProduct, lay: &Layout, dd: &Dd, zero: &Bdd, one:
         }
     };
     ck.check()?;
-    Ok(SparseOutcome { values, initial_bounds, solution, states, entries })
+    Ok(SparseOutcome { values, initial_bounds, solution, sys, odd, choices, action_vars })
 }
