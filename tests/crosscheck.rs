@@ -1,13 +1,15 @@
 //! The symbolic engine against the explicit one (issue: symbolic engine): for every
 //! bundled scenario, every encoding and at least two orderings each, the same Pmax, the
 //! same reachable MDP and product state counts (for `occupancy`, the count of the
-//! quotient), and the symbolic policy, evaluated by the explicit engine, achieves Pmax.
+//! quotient), and the symbolic policy, evaluated by the explicit engine, achieves Pmax;
+//! both symbolic solvers (sparse and ADD) report intervals that contain the explicit
+//! engine's value at epsilon 1e-10.
 
 mod common;
 
 use std::collections::HashSet;
 
-use probsynth::config::{Limits, SolveConfig};
+use probsynth::config::{Limits, SolveConfig, Solver};
 use probsynth::dfa::{Dfa, DfaLimits};
 use probsynth::encoding::{EncodingKind, Ordering};
 use probsynth::explicit::{self, policy, ExplicitSolution};
@@ -41,9 +43,13 @@ fn explicit_solution(sc: &Scenario, dfa: &Dfa, horizon: Option<u64>) -> Explicit
 }
 
 fn symbolic_solution(sc: &Scenario, dfa: &Dfa, o: &Ordering, horizon: Option<u64>) -> SymbolicSolution {
+    symbolic_with(sc, dfa, o, horizon, Solver::Auto)
+}
+
+fn symbolic_with(sc: &Scenario, dfa: &Dfa, o: &Ordering, horizon: Option<u64>, solver: Solver) -> SymbolicSolution {
     let mut cfg = SymbolicConfig::new(o.encoding);
     cfg.ordering = o.clone();
-    let scfg = SolveConfig { epsilon: EPS, horizon, ..SolveConfig::default() };
+    let scfg = SolveConfig { epsilon: EPS, horizon, solver, ..SolveConfig::default() };
     symbolic::solve(sc, dfa, &cfg, &scfg, &Limits::default(), &Silent).unwrap_or_else(|e| panic!("{} {}: {e}", sc.name, o.source))
 }
 
@@ -92,6 +98,14 @@ fn check(name: &str) {
                 assert_eq!(sym.mdp_states, ex.mdp.num_states() as u128, "{what}: MDP states");
                 assert_eq!(sym.product_states, ex.product.num_states() as u128, "{what}: product states");
             }
+            let (lo, hi) = sym.bounds().unwrap_or_else(|| panic!("{what}: no bounds"));
+            assert!(lo - 2e-10 <= ex.pmax() && ex.pmax() <= hi + 2e-10, "{what}: [{lo}, {hi}] misses {}", ex.pmax());
+            if o.source.ends_with(&format!("/{}.toml", enc.name())) {
+                // The ADD solver on the default ordering.
+                let add = symbolic_with(&sc, &dfa, &o, None, Solver::Add);
+                let (alo, ahi) = add.bounds().unwrap_or_else(|| panic!("{what} add: no bounds"));
+                assert!(alo - 2e-10 <= ex.pmax() && ex.pmax() <= ahi + 2e-10, "{what} add: [{alo}, {ahi}] misses {}", ex.pmax());
+            }
             let choices = explicit_choices(&sc, &ex, &sym, &what);
             let eval = policy::evaluate(&ex.product.matrix, &ex.product.target, &choices, 0, 10_000_000).unwrap();
             assert!((eval.values[0] - ex.pmax()).abs() < 1e-6, "{what}: the symbolic policy achieves {} of {}", eval.values[0], ex.pmax());
@@ -127,6 +141,10 @@ fn diagonal3() {
 #[test]
 fn compound5() {
     check("compound5");
+}
+#[test]
+fn guarded_tower6() {
+    check("guarded-tower6");
 }
 
 #[test]

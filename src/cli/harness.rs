@@ -184,6 +184,10 @@ pub struct ReproArgs {
     /// Engines.
     #[arg(long, value_delimiter = ',', default_value = "symbolic,explicit")]
     pub engines: Vec<super::Engine>,
+    /// Solvers of the symbolic engine, a column per encoding and solver (`auto` keeps the
+    /// encoding's name as the column).
+    #[arg(long, value_delimiter = ',', default_value = "auto")]
+    pub solvers: Vec<crate::config::Solver>,
     /// Also run reactive synthesis (symbolic, object encoding) with at most these numbers of
     /// interventions, one column per number.
     #[arg(long, value_delimiter = ',')]
@@ -208,7 +212,7 @@ fn scenario_paths(names: &Option<Vec<String>>) -> Result<Vec<(String, PathBuf)>,
             })
             .collect(),
         None => {
-            let order = ["arch3", "blocks3", "blocks4", "blocks5", "blocks6", "temporal3", "diagonal3", "compound5"];
+            let order = ["arch3", "blocks3", "blocks4", "blocks5", "blocks6", "temporal3", "diagonal3", "compound5", "guarded-tower6"];
             let v: Vec<(String, PathBuf)> = order.iter().map(|n| (n.to_string(), PathBuf::from("specs").join(format!("{n}.toml")))).filter(|(_, p)| p.exists()).collect();
             if v.is_empty() {
                 return Err(Error::Usage("no bundled scenarios in ./specs: run from the repository root or give --scenarios".into()));
@@ -218,11 +222,20 @@ fn scenario_paths(names: &Option<Vec<String>>) -> Result<Vec<(String, PathBuf)>,
     }
 }
 
-fn combos(engines: &[super::Engine], encodings: &[EncodingKind]) -> Vec<(String, String)> {
+/// The (engine, column) pairs: a symbolic column is an encoding, or `encoding+solver`
+/// when a solver other than `auto` is asked for.
+fn combos(engines: &[super::Engine], encodings: &[EncodingKind], solvers: &[crate::config::Solver]) -> Vec<(String, String)> {
     let mut v = Vec::new();
     for e in engines {
         match e {
-            super::Engine::Symbolic => v.extend(encodings.iter().map(|k| ("symbolic".to_string(), k.name().to_string()))),
+            super::Engine::Symbolic => {
+                for k in encodings {
+                    for s in solvers {
+                        let col = if *s == crate::config::Solver::Auto { k.name().to_string() } else { format!("{}+{}", k.name(), s.name()) };
+                        v.push(("symbolic".to_string(), col));
+                    }
+                }
+            }
             super::Engine::Explicit => v.push(("explicit".to_string(), "explicit".to_string())),
         }
     }
@@ -235,7 +248,8 @@ fn synth_args(path: &Path, engine: &str, encoding: &str) -> Vec<String> {
     }
     let mut a = vec!["synth".to_string(), path.display().to_string(), "--engine".into(), engine.into()];
     if engine == "symbolic" {
-        a.extend(["--encoding".to_string(), encoding.to_string()]);
+        let (enc, solver) = encoding.split_once('+').unwrap_or((encoding, "auto"));
+        a.extend(["--encoding".to_string(), enc.to_string(), "--solver".to_string(), solver.to_string()]);
     }
     a
 }
@@ -245,7 +259,7 @@ pub fn repro(a: ReproArgs, quiet: bool) -> Result<(), Error> {
     a.limits.check()?;
     let mem = a.limits.mem()?;
     let scen = scenario_paths(&a.scenarios)?;
-    let mut cs = combos(&a.engines, &a.encodings);
+    let mut cs = combos(&a.engines, &a.encodings, &a.solvers);
     cs.extend(a.reactive.iter().map(|k| ("symbolic".to_string(), format!("reactive-k{k}"))));
     let pb = bar((scen.len() * cs.len()) as u64, quiet);
     let mut records = Vec::new();
@@ -498,6 +512,9 @@ pub struct ScaleArgs {
     /// Engines.
     #[arg(long, value_delimiter = ',', default_value = "symbolic,explicit")]
     pub engines: Vec<super::Engine>,
+    /// Solvers of the symbolic engine (as for `repro`).
+    #[arg(long, value_delimiter = ',', default_value = "auto")]
+    pub solvers: Vec<crate::config::Solver>,
     #[command(flatten)]
     #[allow(missing_docs)]
     pub limits: HarnessLimits,
@@ -511,7 +528,7 @@ pub fn scale(a: ScaleArgs, quiet: bool) -> Result<(), Error> {
         return Err(Error::Usage(format!("--from {} --to {}: give 1 <= from <= to", a.from, a.to)));
     }
     let dir = &a.limits.output;
-    let cs = combos(&a.engines, &a.encodings);
+    let cs = combos(&a.engines, &a.encodings, &a.solvers);
     let ns: Vec<usize> = (a.from..=a.to).collect();
     let pb = bar((ns.len() * cs.len()) as u64, quiet);
     let mut records: Vec<RunRecord> = Vec::new();
@@ -521,11 +538,11 @@ pub fn scale(a: ScaleArgs, quiet: bool) -> Result<(), Error> {
             Ok(t) => t,
             Err(e) => {
                 pb.inc(cs.len() as u64);
-                records.push(RunRecord { scenario: format!("{:?}{n}", a.family).to_lowercase(), engine: "-".into(), encoding: "-".into(), ordering: None, blocks: Some(n), status: "error".into(), message: Some(e), time_s: None, peak_rss_bytes: None, pmax: None, mdp_states: None, product_states: None, iterations: None, dd_transition: None, dd_reachable: None, dd_peak: None });
+                records.push(RunRecord { scenario: format!("{}{n}", a.family.name()), engine: "-".into(), encoding: "-".into(), ordering: None, blocks: Some(n), status: "error".into(), message: Some(e), time_s: None, peak_rss_bytes: None, pmax: None, mdp_states: None, product_states: None, iterations: None, dd_transition: None, dd_reachable: None, dd_peak: None });
                 continue;
             }
         };
-        let name = format!("{}{n}", format!("{:?}", a.family).to_lowercase());
+        let name = format!("{}{n}", a.family.name());
         let path = dir.join("instances").join(format!("{name}.toml"));
         report::write_file(&path, &text)?;
         for (i, (engine, enc)) in cs.iter().enumerate() {

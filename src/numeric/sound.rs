@@ -440,7 +440,7 @@ pub fn solve(sys: &System, cfg: &SolveConfig, limits: &Limits, progress: &dyn Pr
     let name = match cfg.sound_method {
         SoundMethod::Interval => "interval iteration",
         SoundMethod::Optimistic => "optimistic value iteration",
-        SoundMethod::Auto => "optimistic value iteration (policy iteration on slow blocks)",
+        SoundMethod::Auto => "optimistic value iteration with policy iteration on slow blocks",
         SoundMethod::Policy => "policy iteration with exact evaluation (state elimination)",
     };
     let back = |x: &[f64]| -> Vec<f64> { map.iter().map(|&q| x[q as usize]).collect() };

@@ -29,8 +29,19 @@ pub struct SynthReport {
     /// The maximal probability of satisfying the task from the initial state (for
     /// `--horizon K`, within K steps).
     pub pmax: f64,
-    /// With `--sound`: the lower and upper bound on Pmax (closer than epsilon).
+    /// The lower and upper bound on Pmax (at most 2 epsilon apart; exact for `--horizon`);
+    /// `null` under `--plain`, whose result is no bound.
     pub pmax_bounds: Option<[f64; 2]>,
+    /// The method that computed the values (`optimistic value iteration (...)`,
+    /// `interval iteration (...)`, `value iteration (..., plain stopping rule: not a
+    /// bound)`, `bounded horizon (...)`; reactive synthesis: `attractor`).
+    pub method: String,
+    /// The symbolic engine's solver that ran (`sparse` or `add`; `null` for the explicit
+    /// engine, which is sparse throughout).
+    pub solver: Option<String>,
+    /// Strongly connected components solved one after the other (1 without topological
+    /// order).
+    pub blocks: usize,
     /// `--horizon`, if given.
     pub horizon: Option<u64>,
     /// States of the minimal DFA.
@@ -85,6 +96,10 @@ pub fn synth_text(r: &SynthReport) -> String {
     }
     if let Some([lo, hi]) = r.pmax_bounds {
         s.push_str(&format!("sound bounds: {lo:.9} <= Pmax <= {hi:.9} (gap {:.2e})\n", hi - lo));
+    }
+    match &r.solver {
+        Some(solver) => s.push_str(&format!("method: {} ({solver} solver, {} blocks)\n", r.method, r.blocks)),
+        None => s.push_str(&format!("method: {} ({} blocks)\n", r.method, r.blocks)),
     }
     if let Some(a) = &r.initial_action {
         s.push_str(&format!("first action: {a}\n"));
