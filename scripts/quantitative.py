@@ -44,7 +44,7 @@ def main():
     out_path = sys.argv[1] if len(sys.argv) > 1 else "docs/results/quantitative.md"
     tmp = tempfile.mkdtemp(prefix="probsynth-quant-")
     gen = []
-    for fam, n in [("temporal", 4), ("guarded-pyramid", 6), ("temporal", 5)]:
+    for fam, n in [("temporal", 4), ("guarded-pyramid", 6)]:
         p = f"{tmp}/{fam}{n}.toml"
         subprocess.run([BIN, "gen", fam, "--blocks", str(n), "-o", p], check=True, capture_output=True)
         gen.append((f"{fam}{n}", p))
