@@ -17,6 +17,8 @@
 //! - [`scenario`]: reads and validates scenario files (the only input I/O besides `cli`).
 //! - [`domain`]: locations, objects, actions, Eq. 1 and labels.
 //! - [`ltlf`]: the task language: syntax, parser, printer, finite-trace semantics.
+//! - [`numeric`]: the one sparse numeric core (sound bounds in topological order, policy
+//!   iteration), used by the explicit engine and the symbolic engine's sparse solver.
 //! - [`explicit`]: the explicit-state engine (enumerated states, sparse storage).
 //! - [`gen`]: writes scenario files of the scalable families.
 //! - [`report`]: everything that is printed or written (with `scenario` and `cli`, the
