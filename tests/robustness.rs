@@ -118,10 +118,7 @@ fn sound_bounds_contain_exact_values_where_end_components_abound() {
     let e = explicit(&sc, &sound);
     let (lo, hi) = e.bounds().unwrap();
     assert!(lo <= p && p <= hi && hi - lo < 1e-6, "{lo} {hi}");
-    let mut next = 0;
-    let class: Vec<Class> = (0..e.product.num_states())
-        .map(|s| if e.prob1[s] { Class::One } else if e.prob0[s] { Class::Zero } else { next += 1; Class::Maybe(next - 1) })
-        .collect();
+    let class = Class::of_states(e.product.num_states(), |s| e.prob1[s], |s| e.prob0[s]);
     let sys = System::from_rows(&e.product.matrix, &class);
     let mecs = probsynth::numeric::graph::maximal_end_components(&sys, &vec![true; sys.num_states()]);
     assert!(!mecs.is_empty(), "the waiting loop is an end component");

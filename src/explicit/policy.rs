@@ -243,19 +243,7 @@ pub fn evaluate_sound(m: &Sparse, target: &[bool], policy: &Choices, from: usize
         }
         chain.end_state();
     }
-    let mut next = 0u32;
-    let class: Vec<Class> = (0..n)
-        .map(|s| {
-            if target[s] {
-                Class::One
-            } else if policy[s].is_none() || !seen[s] {
-                Class::Zero
-            } else {
-                next += 1;
-                Class::Maybe(next - 1)
-            }
-        })
-        .collect();
+    let class = Class::of_states(n, |s| target[s], |s| policy[s].is_none() || !seen[s]);
     let sys = System::from_rows(&chain, &class);
     let cfg = crate::config::SolveConfig { sound: true, horizon: None, ..cfg.clone() };
     let sol = numeric::solve(&sys, &cfg, limits, &crate::progress::Silent)?;

@@ -95,19 +95,7 @@ pub fn solve(
     expired("precompute")?;
     // The undecided states as an equation system; for the bounded horizon, everything
     // but the targets and the states that can never reach one.
-    let mut next = 0u32;
-    let class: Vec<Class> = (0..product.num_states())
-        .map(|s| {
-            if prob1[s] {
-                Class::One
-            } else if prob0[s] {
-                Class::Zero
-            } else {
-                next += 1;
-                Class::Maybe(next - 1)
-            }
-        })
-        .collect();
+    let class = Class::of_states(product.num_states(), |s| prob1[s], |s| prob0[s]);
     let sys = System::from_rows(m, &class);
     progress.phase("solve");
     let sol = numeric::solve(&sys, cfg, limits, progress)?;
@@ -132,7 +120,7 @@ pub fn solve(
             let mut choices = policy::extract(m, &product.target, &prob0, &prob1, &almost_sure, &values, cfg.epsilon.max(1e-12));
             // Choices within epsilon can lose far more than epsilon where the chain mixes
             // slowly: policy iteration with exact evaluation makes the policy optimal.
-            if sys.num_states() <= numeric::sound::PI_MAX_STATES {
+            if sys.num_states() > 0 {
                 let mut local: Vec<usize> = Vec::with_capacity(sys.num_states());
                 for (s, c) in class.iter().enumerate() {
                     if let Class::Maybe(j) = c {
@@ -140,7 +128,7 @@ pub fn solve(
                         local.push(sys.choices(*j as usize).start + c);
                     }
                 }
-                if numeric::policy::improve(&sys, &mut local, 32, 8 * sys.num_entries() + (1 << 18), limits.deadline).is_some() {
+                if numeric::policy::improve(&sys, &mut local, limits.deadline).is_some() {
                     for (s, c) in class.iter().enumerate() {
                         if let Class::Maybe(j) = c {
                             choices[s] = Some((m.choices(s).start + local[*j as usize] - sys.choices(*j as usize).start) as u32);

@@ -60,10 +60,15 @@ pub fn evaluate(sys: &System, choice: &[usize], max_entries: usize, deadline: Op
     Some(v)
 }
 
-/// Improves `choice` in place by policy iteration (at most `rounds` evaluations); returns
-/// the values of the final policy, or `None` (and `choice` as it was) when an evaluation
-/// fills in past `max_entries` or the deadline passes.
-pub fn improve(sys: &System, choice: &mut [usize], rounds: usize, max_entries: usize, deadline: Option<std::time::Instant>) -> Option<Vec<f64>> {
+/// Improves `choice` in place by policy iteration (at most 32 evaluations, systems of at
+/// most [`super::sound::PI_MAX_STATES`] states); returns the values of the final policy, or
+/// `None` (and `choice` as it was) when the system is larger, an evaluation fills in past
+/// eight times the system's entries, or the deadline passes.
+pub fn improve(sys: &System, choice: &mut [usize], deadline: Option<std::time::Instant>) -> Option<Vec<f64>> {
+    if sys.num_states() > super::sound::PI_MAX_STATES {
+        return None;
+    }
+    let (rounds, max_entries) = (32, 8 * sys.num_entries() + (1 << 18));
     let start = choice.to_vec();
     let mut v = Vec::new();
     for _ in 0..rounds.max(1) {

@@ -232,6 +232,26 @@ pub enum Class {
     Zero,
 }
 
+impl Class {
+    /// The class of each of `n` states: value 1 where `one`, else value 0 where `zero`,
+    /// else undecided, numbered in state order.
+    pub fn of_states(n: usize, one: impl Fn(usize) -> bool, zero: impl Fn(usize) -> bool) -> Vec<Class> {
+        let mut next = 0u32;
+        (0..n)
+            .map(|s| {
+                if one(s) {
+                    Class::One
+                } else if zero(s) {
+                    Class::Zero
+                } else {
+                    next += 1;
+                    Class::Maybe(next - 1)
+                }
+            })
+            .collect()
+    }
+}
+
 impl System {
     /// The system of the undecided states of a model given in full rows, one distribution
     /// per choice: for each state, whatever every choice moves to with at least some

@@ -58,7 +58,7 @@ impl SparseOutcome {
             return Ok(policy.clone());
         }
         let before = local.clone();
-        if numeric::policy::improve(&self.sys, &mut local, 32, 8 * self.sys.num_entries() + (1 << 18), limits.deadline).is_none() || local == before {
+        if numeric::policy::improve(&self.sys, &mut local, limits.deadline).is_none() || local == before {
             return Ok(policy.clone());
         }
         // Back into a BDD: the chosen action bits (plus one) of every state as an ADD, one
