@@ -12,8 +12,15 @@ fn build(c: &mut Criterion) {
     let mut g = c.benchmark_group("symbolic_build");
     g.sample_size(10);
     let (sc, dfa) = load("blocks6");
-    for enc in [EncodingKind::Integer, EncodingKind::Object, EncodingKind::Location, EncodingKind::Occupancy] {
-        g.bench_with_input(BenchmarkId::new("blocks6", enc.name()), &enc, |b, &enc| b.iter(|| run(&sc, &dfa, enc, Some(0)).product_states));
+    for enc in [
+        EncodingKind::Integer,
+        EncodingKind::Object,
+        EncodingKind::Location,
+        EncodingKind::Occupancy,
+    ] {
+        g.bench_with_input(BenchmarkId::new("blocks6", enc.name()), &enc, |b, &enc| {
+            b.iter(|| run(&sc, &dfa, enc, Some(0)).product_states)
+        });
     }
     g.finish();
 }

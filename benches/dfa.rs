@@ -9,15 +9,32 @@ use probsynth::ltlf::{parse_formula, Formula};
 
 fn inputs() -> Vec<(String, Formula)> {
     let conj: Vec<String> = (1..=12).map(|i| format!("F a{i}")).collect();
-    let compound5 = probsynth::scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/compound5.toml")).unwrap();
-    let temporal3 = probsynth::scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/temporal3.toml")).unwrap();
-    let resp: Vec<String> = (1..=4).map(|i| format!("G (r{i} -> X (b{i} U c{i}))")).collect();
+    let compound5 = probsynth::scenario::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/compound5.toml"),
+    )
+    .unwrap();
+    let temporal3 = probsynth::scenario::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/temporal3.toml"),
+    )
+    .unwrap();
+    let resp: Vec<String> = (1..=4)
+        .map(|i| format!("G (r{i} -> X (b{i} U c{i}))"))
+        .collect();
     vec![
-        ("F-conj-12".into(), parse_formula(&conj.join(" & ")).unwrap()),
+        (
+            "F-conj-12".into(),
+            parse_formula(&conj.join(" & ")).unwrap(),
+        ),
         ("compound5".into(), compound5.task.formula),
         ("temporal3".into(), temporal3.task.formula),
-        ("G(a->X(b U c))".into(), parse_formula("G (a -> X (b U c))").unwrap()),
-        ("response-x4".into(), parse_formula(&resp.join(" & ")).unwrap()),
+        (
+            "G(a->X(b U c))".into(),
+            parse_formula("G (a -> X (b U c))").unwrap(),
+        ),
+        (
+            "response-x4".into(),
+            parse_formula(&resp.join(" & ")).unwrap(),
+        ),
     ]
 }
 
@@ -26,7 +43,11 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     for (name, f) in inputs() {
         g.bench_with_input(BenchmarkId::from_parameter(&name), &f, |b, f| {
-            b.iter(|| Dfa::from_formula(f, &DfaLimits::default()).unwrap().num_states())
+            b.iter(|| {
+                Dfa::from_formula(f, &DfaLimits::default())
+                    .unwrap()
+                    .num_states()
+            })
         });
     }
     g.finish();

@@ -10,10 +10,26 @@ use probsynth::progress::Silent;
 
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("explore");
-    for name in ["arch3", "blocks5", "blocks6", "compound5", "temporal3", "diagonal3"] {
-        let sc = probsynth::scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("specs").join(format!("{name}.toml"))).unwrap();
+    for name in [
+        "arch3",
+        "blocks5",
+        "blocks6",
+        "compound5",
+        "temporal3",
+        "diagonal3",
+    ] {
+        let sc = probsynth::scenario::load(
+            &Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("specs")
+                .join(format!("{name}.toml")),
+        )
+        .unwrap();
         g.bench_with_input(BenchmarkId::from_parameter(name), &sc, |b, sc| {
-            b.iter(|| explore(&sc.domain, &Limits::default(), &Silent).unwrap().num_states())
+            b.iter(|| {
+                explore(&sc.domain, &Limits::default(), &Silent)
+                    .unwrap()
+                    .num_states()
+            })
         });
     }
     g.finish();

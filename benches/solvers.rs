@@ -15,23 +15,67 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     for name in ["temporal3", "compound5", "guarded-tower6"] {
         let (sc, dfa) = common::load(name);
-        for (label, m) in [("auto", SoundMethod::Auto), ("optimistic", SoundMethod::Optimistic), ("policy", SoundMethod::Policy)] {
-            let cfg = SolveConfig { sound_method: m, ..SolveConfig::default() };
-            g.bench_with_input(BenchmarkId::new(label, name), &(&sc, &dfa), |b, (sc, dfa)| {
-                b.iter(|| probsynth::explicit::solve(&sc.domain, &sc.task.resolved, dfa, &cfg, &Limits::default(), &Silent).unwrap().pmax())
-            });
+        for (label, m) in [
+            ("auto", SoundMethod::Auto),
+            ("optimistic", SoundMethod::Optimistic),
+            ("policy", SoundMethod::Policy),
+        ] {
+            let cfg = SolveConfig {
+                sound_method: m,
+                ..SolveConfig::default()
+            };
+            g.bench_with_input(
+                BenchmarkId::new(label, name),
+                &(&sc, &dfa),
+                |b, (sc, dfa)| {
+                    b.iter(|| {
+                        probsynth::explicit::solve(
+                            &sc.domain,
+                            &sc.task.resolved,
+                            dfa,
+                            &cfg,
+                            &Limits::default(),
+                            &Silent,
+                        )
+                        .unwrap()
+                        .pmax()
+                    })
+                },
+            );
         }
     }
     g.finish();
     let mut g = c.benchmark_group("symbolic_solver");
     g.sample_size(10);
-    for (name, enc) in [("temporal3", EncodingKind::Occupancy), ("temporal3", EncodingKind::Location), ("compound5", EncodingKind::Location)] {
+    for (name, enc) in [
+        ("temporal3", EncodingKind::Occupancy),
+        ("temporal3", EncodingKind::Location),
+        ("compound5", EncodingKind::Location),
+    ] {
         let (sc, dfa) = common::load(name);
         for (label, solver) in [("sparse", Solver::Sparse), ("add", Solver::Add)] {
-            let cfg = SolveConfig { solver, ..SolveConfig::default() };
-            g.bench_with_input(BenchmarkId::new(label, format!("{name}-{}", enc.name())), &(&sc, &dfa), |b, (sc, dfa)| {
-                b.iter(|| symbolic::solve(sc, dfa, &SymbolicConfig::new(enc), &cfg, &Limits::default(), &Silent).unwrap().pmax())
-            });
+            let cfg = SolveConfig {
+                solver,
+                ..SolveConfig::default()
+            };
+            g.bench_with_input(
+                BenchmarkId::new(label, format!("{name}-{}", enc.name())),
+                &(&sc, &dfa),
+                |b, (sc, dfa)| {
+                    b.iter(|| {
+                        symbolic::solve(
+                            sc,
+                            dfa,
+                            &SymbolicConfig::new(enc),
+                            &cfg,
+                            &Limits::default(),
+                            &Silent,
+                        )
+                        .unwrap()
+                        .pmax()
+                    })
+                },
+            );
         }
     }
     g.finish();

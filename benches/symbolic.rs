@@ -23,7 +23,11 @@ fn table1(c: &mut Criterion) {
         ("compound5", EncodingKind::Location),
     ] {
         let (sc, dfa) = load(name);
-        g.bench_with_input(BenchmarkId::new(name, enc.name()), &(sc, dfa), |b, (sc, dfa)| b.iter(|| run(sc, dfa, enc, None).pmax()));
+        g.bench_with_input(
+            BenchmarkId::new(name, enc.name()),
+            &(sc, dfa),
+            |b, (sc, dfa)| b.iter(|| run(sc, dfa, enc, None).pmax()),
+        );
     }
     g.finish();
 }

@@ -47,8 +47,12 @@ impl Error {
         match self {
             Error::Explicit(ExplicitError::Limit { limit, phase, .. }) => Some((limit, phase)),
             Error::Symbolic(SymbolicError::Limit { limit, phase, .. }) => Some((limit, phase)),
-            Error::Symbolic(SymbolicError::Dd { phase, .. }) => Some(("decision-diagram memory", phase)),
-            Error::Symbolic(SymbolicError::Explicit(ExplicitError::Limit { limit, phase, .. })) => Some((limit, phase)),
+            Error::Symbolic(SymbolicError::Dd { phase, .. }) => {
+                Some(("decision-diagram memory", phase))
+            }
+            Error::Symbolic(SymbolicError::Explicit(ExplicitError::Limit {
+                limit, phase, ..
+            })) => Some((limit, phase)),
             Error::Dfa(DfaError::StateLimit { .. }) => Some(("DFA states", "dfa")),
             Error::Dfa(DfaError::Dd(_)) => Some(("decision-diagram memory", "dfa")),
             Error::Dfa(DfaError::Timeout) => Some(("--timeout", "dfa")),

@@ -48,14 +48,21 @@ pub struct PrismFiles {
 /// A PRISM number literal for a probability or weight.
 fn num(x: f64) -> String {
     let s = format!("{x:?}");
-    if s.contains('e') { format!("{x:.17}") } else { s }
+    if s.contains('e') {
+        format!("{x:.17}")
+    } else {
+        s
+    }
 }
 
 fn action_label(d: &Domain, a: RobotAction) -> String {
     let id = d.action_id(a);
     match a {
         RobotAction::Pick(o) => format!("a{id}_pick_{}", d.objects[o as usize].name),
-        RobotAction::Place(o, l) => format!("a{id}_place_{}_{}", d.objects[o as usize].name, d.locations[l as usize].name),
+        RobotAction::Place(o, l) => format!(
+            "a{id}_place_{}_{}",
+            d.objects[o as usize].name, d.locations[l as usize].name
+        ),
         RobotAction::Wait => format!("a{id}_wait"),
     }
 }
@@ -93,9 +100,19 @@ fn guard_expr(cubes: &[Cube], n_atoms: usize) -> String {
         cubes
             .iter()
             .map(|c| {
-                and_all((0..n_atoms).filter_map(|j| {
-                    if c.pos >> j & 1 == 1 { Some(format!("ap_{j}")) } else if c.neg >> j & 1 == 1 { Some(format!("!ap_{j}")) } else { None }
-                }).collect())
+                and_all(
+                    (0..n_atoms)
+                        .filter_map(|j| {
+                            if c.pos >> j & 1 == 1 {
+                                Some(format!("ap_{j}"))
+                            } else if c.neg >> j & 1 == 1 {
+                                Some(format!("!ap_{j}"))
+                            } else {
+                                None
+                            }
+                        })
+                        .collect(),
+                )
             })
             .collect(),
     )
@@ -107,42 +124,84 @@ fn dfa_part(out: &mut String, dfa: &Dfa, atom_exprs: &[String], labels: &[String
     for (j, (a, e)) in dfa.atoms.iter().zip(atom_exprs).enumerate() {
         let _ = writeln!(out, "// ap_{j} is {a}\nformula ap_{j} = {e};");
     }
-    let _ = writeln!(out, "\nmodule dfa\n  q : [0..{}] init {};", dfa.num_states().max(2) - 1, dfa.initial);
+    let _ = writeln!(
+        out,
+        "\nmodule dfa\n  q : [0..{}] init {};",
+        dfa.num_states().max(2) - 1,
+        dfa.initial
+    );
     for l in labels {
         for (q, es) in dfa.edges.iter().enumerate() {
             for e in es {
-                let _ = writeln!(out, "  [{l}] q={q} & {} -> (q'={});", guard_expr(&e.guard.short_cubes(), n), e.target);
+                let _ = writeln!(
+                    out,
+                    "  [{l}] q={q} & {} -> (q'={});",
+                    guard_expr(&e.guard.short_cubes(), n),
+                    e.target
+                );
             }
         }
     }
     let _ = writeln!(out, "endmodule\n");
     let acc: Vec<String> = (0..dfa.num_states())
         .filter_map(|q| {
-            let cubes: Vec<Cube> = dfa.edges[q].iter().filter(|e| dfa.accepting[e.target]).flat_map(|e| e.guard.short_cubes()).collect();
-            if cubes.is_empty() { None } else { Some(format!("(q={q} & {})", guard_expr(&cubes, n))) }
+            let cubes: Vec<Cube> = dfa.edges[q]
+                .iter()
+                .filter(|e| dfa.accepting[e.target])
+                .flat_map(|e| e.guard.short_cubes())
+                .collect();
+            if cubes.is_empty() {
+                None
+            } else {
+                Some(format!("(q={q} & {})", guard_expr(&cubes, n)))
+            }
         })
         .collect();
-    let _ = writeln!(out, "label \"accept\" = {};", and_all(vec![decision.to_string(), or_all(acc)]));
+    let _ = writeln!(
+        out,
+        "label \"accept\" = {};",
+        and_all(vec![decision.to_string(), or_all(acc)])
+    );
 }
 
 /// PRISM files of a scenario under an encoding. `mdp` (the explored MDP) is needed for the
 /// integer encoding only.
-pub fn prism(sc: &Scenario, dfa: &Dfa, enc: PrismEncoding, mdp: Option<&ExplicitMdp>) -> Result<PrismFiles, String> {
+pub fn prism(
+    sc: &Scenario,
+    dfa: &Dfa,
+    enc: PrismEncoding,
+    mdp: Option<&ExplicitMdp>,
+) -> Result<PrismFiles, String> {
     let mut out = String::new();
-    let _ = writeln!(out, "// probsynth export of scenario {} ({:?} encoding)\n// task: {}\nmdp\n", sc.name, enc, sc.task.formula);
+    let _ = writeln!(
+        out,
+        "// probsynth export of scenario {} ({:?} encoding)\n// task: {}\nmdp\n",
+        sc.name, enc, sc.task.formula
+    );
     let d = &sc.domain;
-    let labels: Vec<String> = (0..d.num_action_ids()).map(|i| action_label(d, d.action_of(i))).collect();
+    let labels: Vec<String> = (0..d.num_action_ids())
+        .map(|i| action_label(d, d.action_of(i)))
+        .collect();
     let atom_exprs = match enc {
         PrismEncoding::Integer => {
             let m = mdp.ok_or("the integer encoding needs the explored MDP")?;
             integer(&mut out, d, m, &sc.task.resolved)
         }
-        PrismEncoding::Object | PrismEncoding::Location => schema(&mut out, d, enc, &sc.task.resolved),
+        PrismEncoding::Object | PrismEncoding::Location => {
+            schema(&mut out, d, enc, &sc.task.resolved)
+        }
     };
     // The schema encodings take three steps per MDP step; only phase 0 is a decision state.
-    let decision = if enc == PrismEncoding::Integer { "true" } else { "phase=0" };
+    let decision = if enc == PrismEncoding::Integer {
+        "true"
+    } else {
+        "phase=0"
+    };
     dfa_part(&mut out, dfa, &atom_exprs, &labels, decision);
-    Ok(PrismFiles { model: out, properties: "Pmax=? [ F \"accept\" ]\n".into() })
+    Ok(PrismFiles {
+        model: out,
+        properties: "Pmax=? [ F \"accept\" ]\n".into(),
+    })
 }
 
 /// `s=3 | (s>=5 & s<=9) | ...` for a sorted list of state numbers.
@@ -154,26 +213,44 @@ fn ranges(states: &[usize]) -> String {
         while j + 1 < states.len() && states[j + 1] == states[j] + 1 {
             j += 1;
         }
-        parts.push(if i == j { format!("s={}", states[i]) } else { format!("(s>={} & s<={})", states[i], states[j]) });
+        parts.push(if i == j {
+            format!("s={}", states[i])
+        } else {
+            format!("(s>={} & s<={})", states[i], states[j])
+        });
         i = j + 1;
     }
     or_all(parts)
 }
 
 fn integer(out: &mut String, d: &Domain, m: &ExplicitMdp, atoms: &[DomainAtom]) -> Vec<String> {
-    let _ = writeln!(out, "module world\n  s : [0..{}] init 0;", m.num_states().max(2) - 1);
+    let _ = writeln!(
+        out,
+        "module world\n  s : [0..{}] init 0;",
+        m.num_states().max(2) - 1
+    );
     for s in 0..m.num_states() {
         let _ = writeln!(out, "  // {s}: {}", d.show_state(&m.states[s]));
         for c in m.choices(s) {
-            let ups: Vec<String> = m.transitions(c).map(|(t, p)| format!("{}:(s'={t})", num(p))).collect();
-            let _ = writeln!(out, "  [{}] s={s} -> {};", action_label(d, m.choice_action[c]), ups.join(" + "));
+            let ups: Vec<String> = m
+                .transitions(c)
+                .map(|(t, p)| format!("{}:(s'={t})", num(p)))
+                .collect();
+            let _ = writeln!(
+                out,
+                "  [{}] s={s} -> {};",
+                action_label(d, m.choice_action[c]),
+                ups.join(" + ")
+            );
         }
     }
     let _ = writeln!(out, "endmodule\n");
     atoms
         .iter()
         .map(|a| {
-            let states: Vec<usize> = (0..m.num_states()).filter(|&s| a.holds(&m.states[s], &d.counts(&m.states[s]))).collect();
+            let states: Vec<usize> = (0..m.num_states())
+                .filter(|&s| a.holds(&m.states[s], &d.counts(&m.states[s])))
+                .collect();
             ranges(&states)
         })
         .collect()
@@ -208,16 +285,31 @@ impl Vars<'_> {
     fn reach(&self, l: LocId) -> String {
         let h = &self.d.human;
         if h.positions.is_empty() {
-            return if l == GRIPPER { "false".into() } else { "true".into() };
+            return if l == GRIPPER {
+                "false".into()
+            } else {
+                "true".into()
+            };
         }
-        or_all((0..h.positions.len()).filter(|&p| h.positions[p].reach[l as usize]).map(|p| format!("human={p}")).collect())
+        or_all(
+            (0..h.positions.len())
+                .filter(|&p| h.positions[p].reach[l as usize])
+                .map(|p| format!("human={p}"))
+                .collect(),
+        )
     }
     /// Nothing rests on `l` (so an object can be taken from it).
     fn free(&self, l: LocId) -> String {
         if l == ELSE {
             return "true".into();
         }
-        and_all(self.d.locations[l as usize].below_of.iter().map(|&a| format!("!{}", self.occ(a))).collect())
+        and_all(
+            self.d.locations[l as usize]
+                .below_of
+                .iter()
+                .map(|&a| format!("!{}", self.occ(a)))
+                .collect(),
+        )
     }
     /// An object can be put at named `l` once `o` (if given) is taken away.
     fn put_ok(&self, l: LocId, without: Option<ObjId>) -> String {
@@ -245,7 +337,11 @@ impl Vars<'_> {
                     if l == to {
                         parts.push(format!("(l_{}'={})", self.loc(l), o + 1));
                     } else {
-                        parts.push(format!("(l_{0}'=(l_{0}={1} ? 0 : l_{0}))", self.loc(l), o + 1));
+                        parts.push(format!(
+                            "(l_{0}'=(l_{0}={1} ? 0 : l_{0}))",
+                            self.loc(l),
+                            o + 1
+                        ));
                     }
                 }
                 parts.join(" & ")
@@ -264,46 +360,91 @@ fn schema(out: &mut String, d: &Domain, enc: PrismEncoding, atoms: &[DomainAtom]
     match enc {
         PrismEncoding::Object => {
             for o in 0..no {
-                let _ = writeln!(out, "  o_{} : [0..{}] init {};", v.obj(o), nl - 1, d.initial.loc(o));
+                let _ = writeln!(
+                    out,
+                    "  o_{} : [0..{}] init {};",
+                    v.obj(o),
+                    nl - 1,
+                    d.initial.loc(o)
+                );
             }
         }
         _ => {
             for l in (0..nl).filter(|&l| l != ELSE) {
-                let init = (0..no).find(|&o| d.initial.loc(o) == l).map(|o| o + 1).unwrap_or(0);
+                let init = (0..no)
+                    .find(|&o| d.initial.loc(o) == l)
+                    .map(|o| o + 1)
+                    .unwrap_or(0);
                 let _ = writeln!(out, "  l_{} : [0..{}] init {init};", v.loc(l), no.max(1));
             }
         }
     }
     if !h.positions.is_empty() {
-        let _ = writeln!(out, "  human : [0..{}] init 0;", h.positions.len().max(2) - 1);
+        let _ = writeln!(
+            out,
+            "  human : [0..{}] init 0;",
+            h.positions.len().max(2) - 1
+        );
     }
     // Human moves: (update, legality, weight expression).
     let mut moves: Vec<(String, String, String)> = Vec::new();
     for o in 0..no {
-        let from_w: Vec<(LocId, f64)> = (1..nl).filter(|&l| h.w_from[l as usize] != 1.0).map(|l| (l, h.w_from[l as usize])).collect();
-        let wf = from_w.iter().rev().fold("1".to_string(), |acc, (l, w)| format!("({} ? {} : {acc})", v.at(o, *l), num(*w)));
+        let from_w: Vec<(LocId, f64)> = (1..nl)
+            .filter(|&l| h.w_from[l as usize] != 1.0)
+            .map(|l| (l, h.w_from[l as usize]))
+            .collect();
+        let wf = from_w.iter().rev().fold("1".to_string(), |acc, (l, w)| {
+            format!("({} ? {} : {acc})", v.at(o, *l), num(*w))
+        });
         for t in ELSE..nl {
-            let source = or_all((ELSE..nl).filter(|&f| f != t).map(|f| and_all(vec![v.at(o, f), v.reach(f), v.free(f)])).collect());
+            let source = or_all(
+                (ELSE..nl)
+                    .filter(|&f| f != t)
+                    .map(|f| and_all(vec![v.at(o, f), v.reach(f), v.free(f)]))
+                    .collect(),
+            );
             let legal = and_all(vec![source, v.reach(t), v.put_ok(t, Some(o))]);
-            let w = format!("{}*{wf}*{}", num(h.w_object[o as usize]), num(h.w_to[t as usize]));
+            let w = format!(
+                "{}*{wf}*{}",
+                num(h.w_object[o as usize]),
+                num(h.w_to[t as usize])
+            );
             moves.push((v.move_to(o, t), legal, w));
         }
     }
     for p in 0..h.positions.len() {
-        moves.push((format!("(human'={p})"), format!("human!={p}"), num(h.w_step[p])));
+        moves.push((
+            format!("(human'={p})"),
+            format!("human!={p}"),
+            num(h.w_step[p]),
+        ));
     }
     // Robot actions: (action, guard, success update, failure update or None).
     let mut acts: Vec<(RobotAction, String, String, Option<String>)> = Vec::new();
     let empty_gripper = format!("!{}", v.occ(GRIPPER));
     for o in 0..no {
-        let src = or_all((ELSE..nl).map(|f| and_all(vec![v.at(o, f), v.free(f)])).collect());
-        acts.push((RobotAction::Pick(o), and_all(vec![empty_gripper.clone(), src]), v.move_to(o, GRIPPER), Some("true".into())));
+        let src = or_all(
+            (ELSE..nl)
+                .map(|f| and_all(vec![v.at(o, f), v.free(f)]))
+                .collect(),
+        );
+        acts.push((
+            RobotAction::Pick(o),
+            and_all(vec![empty_gripper.clone(), src]),
+            v.move_to(o, GRIPPER),
+            Some("true".into()),
+        ));
         for l in ELSE..nl {
             let fail = match d.robot.on_failure {
                 OnFailure::Stay => "true".to_string(),
                 OnFailure::Drop => v.move_to(o, ELSE),
             };
-            acts.push((RobotAction::Place(o, l), and_all(vec![v.at(o, GRIPPER), v.put_ok(l, None)]), v.move_to(o, l), Some(fail)));
+            acts.push((
+                RobotAction::Place(o, l),
+                and_all(vec![v.at(o, GRIPPER), v.put_ok(l, None)]),
+                v.move_to(o, l),
+                Some(fail),
+            ));
         }
     }
     if d.robot.wait || no == 0 {
@@ -317,14 +458,24 @@ fn schema(out: &mut String, d: &Domain, enc: PrismEncoding, atoms: &[DomainAtom]
     // action takes effect.
     let noop = num(h.noop);
     let rest = num(1.0 - h.noop);
-    let _ = writeln!(out, "  phase : [0..2] init 0;\n  act : [0..{}] init 0;", acts.len().max(2) - 1);
+    let _ = writeln!(
+        out,
+        "  phase : [0..2] init 0;\n  act : [0..{}] init 0;",
+        acts.len().max(2) - 1
+    );
     for (k, (a, guard, _, _)) in acts.iter().enumerate() {
-        let _ = writeln!(out, "  [{}] phase=0 & {guard} -> (phase'=1) & (act'={k});", action_label(d, *a));
+        let _ = writeln!(
+            out,
+            "  [{}] phase=0 & {guard} -> (phase'=1) & (act'={k});",
+            action_label(d, *a)
+        );
     }
     let mut ups = vec!["pnoop:(phase'=2)".to_string()];
     if h.noop < 1.0 {
         for (k, (u, _, _)) in moves.iter().enumerate() {
-            ups.push(format!("(legal_{k} ? {rest}*w_{k}/(hw>0 ? hw : 1) : 0):{u} & (phase'=0) & (act'=0)"));
+            ups.push(format!(
+                "(legal_{k} ? {rest}*w_{k}/(hw>0 ? hw : 1) : 0):{u} & (phase'=0) & (act'=0)"
+            ));
         }
     }
     let _ = writeln!(out, "  [] phase=1 -> {};", ups.join(" + "));
@@ -333,7 +484,13 @@ fn schema(out: &mut String, d: &Domain, enc: PrismEncoding, atoms: &[DomainAtom]
             RobotAction::Pick(o) | RobotAction::Place(o, _) => d.objects[*o as usize].success,
             RobotAction::Wait => 1.0,
         };
-        let with_phase = |u: &str| if u == "true" { "(phase'=0) & (act'=0)".to_string() } else { format!("{u} & (phase'=0) & (act'=0)") };
+        let with_phase = |u: &str| {
+            if u == "true" {
+                "(phase'=0) & (act'=0)".to_string()
+            } else {
+                format!("{u} & (phase'=0) & (act'=0)")
+            }
+        };
         let mut ups = vec![format!("{}:{}", num(ps), with_phase(succ))];
         if let Some(f) = fail {
             if ps < 1.0 {
@@ -353,16 +510,36 @@ fn schema(out: &mut String, d: &Domain, enc: PrismEncoding, atoms: &[DomainAtom]
     }
     if enc == PrismEncoding::Location {
         for o in 0..no {
-            let e = and_all((0..nl).filter(|&l| l != ELSE).map(|l| format!("l_{}!={}", v.loc(l), o + 1)).collect());
+            let e = and_all(
+                (0..nl)
+                    .filter(|&l| l != ELSE)
+                    .map(|l| format!("l_{}!={}", v.loc(l), o + 1))
+                    .collect(),
+            );
             let _ = writeln!(out, "formula in_else_{} = {e};", v.obj(o));
         }
     }
-    let _ = writeln!(out, "formula {} = {};", v.occ(ELSE), or_all((0..no).map(|o| v.at(o, ELSE)).collect()));
+    let _ = writeln!(
+        out,
+        "formula {} = {};",
+        v.occ(ELSE),
+        or_all((0..no).map(|o| v.at(o, ELSE)).collect())
+    );
     for (k, (_, legal, w)) in moves.iter().enumerate() {
         let _ = writeln!(out, "formula legal_{k} = {legal};\nformula w_{k} = {w};");
     }
-    let hw: Vec<String> = (0..moves.len()).map(|k| format!("(legal_{k} ? w_{k} : 0)")).collect();
-    let _ = writeln!(out, "formula hw = {};", if hw.is_empty() { "0".into() } else { hw.join(" + ") });
+    let hw: Vec<String> = (0..moves.len())
+        .map(|k| format!("(legal_{k} ? w_{k} : 0)"))
+        .collect();
+    let _ = writeln!(
+        out,
+        "formula hw = {};",
+        if hw.is_empty() {
+            "0".into()
+        } else {
+            hw.join(" + ")
+        }
+    );
     let _ = writeln!(out, "formula pnoop = (hw>0 ? {noop} : 1);\n");
     atoms
         .iter()
@@ -399,10 +576,16 @@ pub struct ExplicitFiles {
 /// Writes the explicit engine's product (state 0 initial; each target gets one self-loop
 /// `done` so that no state deadlocks, which leaves every reachability probability as it
 /// is). State variables: each object's location index, the human's position, the DFA state.
-pub fn explicit_product(d: &Domain, mdp: &ExplicitMdp, product: &crate::explicit::Product) -> ExplicitFiles {
+pub fn explicit_product(
+    d: &Domain,
+    mdp: &ExplicitMdp,
+    product: &crate::explicit::Product,
+) -> ExplicitFiles {
     let n = product.num_states();
     let m = &product.matrix;
-    let choices: usize = (0..n).map(|s| m.choices(s).len().max(usize::from(product.target[s]))).sum();
+    let choices: usize = (0..n)
+        .map(|s| m.choices(s).len().max(usize::from(product.target[s])))
+        .sum();
     let transitions = m.num_entries() + product.target.iter().filter(|&&t| t).count();
     let mut tra = format!("{n} {choices} {transitions}\n");
     let mut storm_tra = String::from("mdp\n");
@@ -426,7 +609,9 @@ pub fn explicit_product(d: &Domain, mdp: &ExplicitMdp, product: &crate::explicit
     let mut sta = format!("({})\n", vars.join(","));
     for (i, &(s, q)) in product.states.iter().enumerate() {
         let st = &mdp.states[s as usize];
-        let mut vals: Vec<String> = (0..d.num_objects()).map(|o| st.loc(o as ObjId).to_string()).collect();
+        let mut vals: Vec<String> = (0..d.num_objects())
+            .map(|o| st.loc(o as ObjId).to_string())
+            .collect();
         vals.push(st.human().to_string());
         vals.push(q.to_string());
         let _ = writeln!(sta, "{i}:({})", vals.join(","));
@@ -452,5 +637,12 @@ pub fn explicit_product(d: &Domain, mdp: &ExplicitMdp, product: &crate::explicit
             (false, false) => {}
         }
     }
-    ExplicitFiles { tra, sta, lab, storm_tra, storm_lab, properties: "Pmax=? [ F \"accept\" ]\n".into() }
+    ExplicitFiles {
+        tra,
+        sta,
+        lab,
+        storm_tra,
+        storm_lab,
+        properties: "Pmax=? [ F \"accept\" ]\n".into(),
+    }
 }

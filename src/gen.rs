@@ -79,7 +79,15 @@ pub struct GenParams {
 
 impl Default for GenParams {
     fn default() -> Self {
-        GenParams { family: Family::Arches, blocks: 3, rows: None, cols: None, goal: GridGoal::Diagonal, success: 0.9, noop: 0.4 }
+        GenParams {
+            family: Family::Arches,
+            blocks: 3,
+            rows: None,
+            cols: None,
+            goal: GridGoal::Diagonal,
+            success: 0.9,
+            noop: 0.4,
+        }
     }
 }
 
@@ -90,7 +98,10 @@ struct Loc {
 }
 
 fn loc(name: impl Into<String>, rests_on: &[&str]) -> Loc {
-    Loc { name: name.into(), rests_on: rests_on.iter().map(|s| s.to_string()).collect() }
+    Loc {
+        name: name.into(),
+        rests_on: rests_on.iter().map(|s| s.to_string()).collect(),
+    }
 }
 
 /// The locations of the `arches` family for `n >= 3` blocks.
@@ -98,7 +109,10 @@ fn arches(n: usize) -> Vec<Loc> {
     let k = (n - 1) / 2; // number of arches
     let mut out: Vec<Loc> = (1..=k + 1).map(|i| loc(format!("s{i}"), &[])).collect();
     for i in 1..=k {
-        out.push(loc(format!("a{i}"), &[&format!("s{i}"), &format!("s{}", i + 1)]));
+        out.push(loc(
+            format!("a{i}"),
+            &[&format!("s{i}"), &format!("s{}", i + 1)],
+        ));
     }
     if n % 2 == 0 {
         out.push(loc("cap", &[&format!("a{k}")]));
@@ -121,7 +135,10 @@ fn pyramid(n: usize) -> Vec<Loc> {
             if r == 0 {
                 out.push(loc(format!("p{r}_{i}"), &[]));
             } else {
-                out.push(loc(format!("p{r}_{i}"), &[&format!("p{}_{i}", r - 1), &format!("p{}_{}", r - 1, i + 1)]));
+                out.push(loc(
+                    format!("p{r}_{i}"),
+                    &[&format!("p{}_{i}", r - 1), &format!("p{}_{}", r - 1, i + 1)],
+                ));
             }
         }
     }
@@ -142,60 +159,101 @@ pub fn generate(p: &GenParams) -> Result<String, String> {
     }
     let mut s = String::new();
     let name = format!("{}{n}", p.family.name());
-    let (locs, goal, grid, what): (Vec<Loc>, Vec<String>, Option<(usize, usize)>, String) = match p.family {
-        Family::Tower => {
-            if n < 1 {
-                return Err("tower needs at least 1 block".into());
-            }
-            let locs: Vec<Loc> = (1..=n)
-                .map(|i| if i == 1 { loc("t1", &[]) } else { loc(format!("t{i}"), &[&format!("t{}", i - 1)]) })
-                .collect();
-            (locs, vec![format!("t{n}")], None, format!("a tower of {n} blocks"))
-        }
-        Family::Arches => {
-            if n < 3 {
-                return Err("arches needs at least 3 blocks".into());
-            }
-            let locs = arches(n);
-            let goal = locs.iter().map(|l| l.name.clone()).collect();
-            (locs, goal, None, format!("a row of {} arch(es){}", (n - 1) / 2, if n % 2 == 0 { " with a cap" } else { "" }))
-        }
-        Family::Pyramid => {
-            if n < 1 {
-                return Err("pyramid needs at least 1 block".into());
-            }
-            let locs = pyramid(n);
-            let goal = locs.iter().map(|l| l.name.clone()).collect();
-            (locs, goal, None, format!("a pyramid of {n} blocks"))
-        }
-        Family::Grid => {
-            let rows = p.rows.unwrap_or(n);
-            let cols = p.cols.unwrap_or(n);
-            if n < 1 || rows < 1 || cols < 1 {
-                return Err("grid needs at least 1 block, row and column".into());
-            }
-            let goal: Vec<String> = match p.goal {
-                GridGoal::Diagonal => {
-                    if n > rows.min(cols) {
-                        return Err(format!("a diagonal of {n} cells does not fit a {rows} x {cols} grid"));
-                    }
-                    (0..n).map(|i| format!("r{i}c{i}")).collect()
+    let (locs, goal, grid, what): (Vec<Loc>, Vec<String>, Option<(usize, usize)>, String) =
+        match p.family {
+            Family::Tower => {
+                if n < 1 {
+                    return Err("tower needs at least 1 block".into());
                 }
-                GridGoal::Row => {
-                    if n > cols {
-                        return Err(format!("a row of {n} cells does not fit {cols} columns"));
-                    }
-                    (0..n).map(|i| format!("r0c{i}")).collect()
+                let locs: Vec<Loc> = (1..=n)
+                    .map(|i| {
+                        if i == 1 {
+                            loc("t1", &[])
+                        } else {
+                            loc(format!("t{i}"), &[&format!("t{}", i - 1)])
+                        }
+                    })
+                    .collect();
+                (
+                    locs,
+                    vec![format!("t{n}")],
+                    None,
+                    format!("a tower of {n} blocks"),
+                )
+            }
+            Family::Arches => {
+                if n < 3 {
+                    return Err("arches needs at least 3 blocks".into());
                 }
-            };
-            let g = match p.goal { GridGoal::Diagonal => "diagonal", GridGoal::Row => "first row" };
-            (Vec::new(), goal, Some((rows, cols)), format!("{n} blocks on the {g} of a {rows} x {cols} grid"))
-        }
-        Family::Temporal | Family::GuardedTower | Family::GuardedPyramid => unreachable!("written above"),
-    };
+                let locs = arches(n);
+                let goal = locs.iter().map(|l| l.name.clone()).collect();
+                (
+                    locs,
+                    goal,
+                    None,
+                    format!(
+                        "a row of {} arch(es){}",
+                        (n - 1) / 2,
+                        if n % 2 == 0 { " with a cap" } else { "" }
+                    ),
+                )
+            }
+            Family::Pyramid => {
+                if n < 1 {
+                    return Err("pyramid needs at least 1 block".into());
+                }
+                let locs = pyramid(n);
+                let goal = locs.iter().map(|l| l.name.clone()).collect();
+                (locs, goal, None, format!("a pyramid of {n} blocks"))
+            }
+            Family::Grid => {
+                let rows = p.rows.unwrap_or(n);
+                let cols = p.cols.unwrap_or(n);
+                if n < 1 || rows < 1 || cols < 1 {
+                    return Err("grid needs at least 1 block, row and column".into());
+                }
+                let goal: Vec<String> = match p.goal {
+                    GridGoal::Diagonal => {
+                        if n > rows.min(cols) {
+                            return Err(format!(
+                                "a diagonal of {n} cells does not fit a {rows} x {cols} grid"
+                            ));
+                        }
+                        (0..n).map(|i| format!("r{i}c{i}")).collect()
+                    }
+                    GridGoal::Row => {
+                        if n > cols {
+                            return Err(format!("a row of {n} cells does not fit {cols} columns"));
+                        }
+                        (0..n).map(|i| format!("r0c{i}")).collect()
+                    }
+                };
+                let g = match p.goal {
+                    GridGoal::Diagonal => "diagonal",
+                    GridGoal::Row => "first row",
+                };
+                (
+                    Vec::new(),
+                    goal,
+                    Some((rows, cols)),
+                    format!("{n} blocks on the {g} of a {rows} x {cols} grid"),
+                )
+            }
+            Family::Temporal | Family::GuardedTower | Family::GuardedPyramid => {
+                unreachable!("written above")
+            }
+        };
     let _ = writeln!(s, "# Generated by `probsynth gen`: {what}.");
-    let _ = writeln!(s, "# All blocks start in `else`; the robot's actions succeed with {}, the human", p.success);
-    let _ = writeln!(s, "# does nothing with {} and otherwise makes one of its legal moves, uniformly.", p.noop);
+    let _ = writeln!(
+        s,
+        "# All blocks start in `else`; the robot's actions succeed with {}, the human",
+        p.success
+    );
+    let _ = writeln!(
+        s,
+        "# does nothing with {} and otherwise makes one of its legal moves, uniformly.",
+        p.noop
+    );
     let _ = writeln!(s, "name = \"{name}\"");
     let _ = writeln!(s, "description = \"{what}\"\n");
     let _ = writeln!(s, "[domain]");
@@ -222,10 +280,18 @@ pub fn generate(p: &GenParams) -> Result<String, String> {
         let _ = writeln!(s, "  {{ name = \"b{i}\", at = \"else\" }},");
     }
     let _ = writeln!(s, "]\n");
-    let _ = writeln!(s, "[robot]\nsuccess = {}\non_failure = \"stay\"\n", p.success);
+    let _ = writeln!(
+        s,
+        "[robot]\nsuccess = {}\non_failure = \"stay\"\n",
+        p.success
+    );
     let _ = writeln!(s, "[human]\nnoop = {}\n", p.noop);
     let conj: Vec<String> = goal.iter().map(|g| format!("occupied({g})")).collect();
-    let _ = writeln!(s, "[task]\nltlf = \"F goal\"\ndefine = {{ goal = \"{}\" }}", conj.join(" & "));
+    let _ = writeln!(
+        s,
+        "[task]\nltlf = \"F goal\"\ndefine = {{ goal = \"{}\" }}",
+        conj.join(" & ")
+    );
     Ok(s)
 }
 
@@ -235,37 +301,102 @@ fn temporal(n: usize) -> Result<String, String> {
         return Err("temporal needs at least 1 block".into());
     }
     let mut s = String::new();
-    let _ = writeln!(s, "# Generated by `probsynth gen temporal --blocks {n}`: the spots r0c0 .. r0c{} of a", n - 1);
-    let _ = writeln!(s, "# 3 x {n} grid each occupied while the human is away, in this order, and the robot never");
-    let _ = writeln!(s, "# holds a block while the human is near (temporal3 is N = 3).");
+    let _ = writeln!(
+        s,
+        "# Generated by `probsynth gen temporal --blocks {n}`: the spots r0c0 .. r0c{} of a",
+        n - 1
+    );
+    let _ = writeln!(
+        s,
+        "# 3 x {n} grid each occupied while the human is away, in this order, and the robot never"
+    );
+    let _ = writeln!(
+        s,
+        "# holds a block while the human is near (temporal3 is N = 3)."
+    );
     let _ = writeln!(s, "#");
-    let _ = writeln!(s, "# Exact Pmax = 0.375^{n} = {:.12}. Argument (as in temporal3): the human is `near`", 0.375f64.powi(n as i32));
-    let _ = writeln!(s, "# (reaching else and rows 1-2) or `away` (reaching only else). Holding a block while the");
-    let _ = writeln!(s, "# human is near violates the task for good, so each block is picked and placed while");
-    let _ = writeln!(s, "# the human is away, and a spot only counts while the human is away. The robot waits");
-    let _ = writeln!(s, "# near-free (a pick while away leaves the human away or brings it back); per step while");
-    let _ = writeln!(s, "# away the human stays with 0.4 (noop) and returns with 0.6, and a place succeeds with");
-    let _ = writeln!(s, "# 0.9: one block's step succeeds before the human returns with 0.36 / (0.36 + 0.6) =");
-    let _ = writeln!(s, "# 0.375, independently for each of the N spots (failures before the return leave the");
-    let _ = writeln!(s, "# robot where it was), so Pmax = 0.375^N; checked numerically in the tests.");
+    let _ = writeln!(
+        s,
+        "# Exact Pmax = 0.375^{n} = {:.12}. Argument (as in temporal3): the human is `near`",
+        0.375f64.powi(n as i32)
+    );
+    let _ = writeln!(
+        s,
+        "# (reaching else and rows 1-2) or `away` (reaching only else). Holding a block while the"
+    );
+    let _ = writeln!(
+        s,
+        "# human is near violates the task for good, so each block is picked and placed while"
+    );
+    let _ = writeln!(
+        s,
+        "# the human is away, and a spot only counts while the human is away. The robot waits"
+    );
+    let _ = writeln!(
+        s,
+        "# near-free (a pick while away leaves the human away or brings it back); per step while"
+    );
+    let _ = writeln!(
+        s,
+        "# away the human stays with 0.4 (noop) and returns with 0.6, and a place succeeds with"
+    );
+    let _ = writeln!(
+        s,
+        "# 0.9: one block's step succeeds before the human returns with 0.36 / (0.36 + 0.6) ="
+    );
+    let _ = writeln!(
+        s,
+        "# 0.375, independently for each of the N spots (failures before the return leave the"
+    );
+    let _ = writeln!(
+        s,
+        "# robot where it was), so Pmax = 0.375^N; checked numerically in the tests."
+    );
     let _ = writeln!(s, "name = \"temporal{n}\"");
-    let _ = writeln!(s, "description = \"Occupy {n} spots in order, each while the human is away\"\n");
-    let _ = writeln!(s, "[domain]\ngrid = {{ rows = 3, cols = {n} }}\nobjects = [");
+    let _ = writeln!(
+        s,
+        "description = \"Occupy {n} spots in order, each while the human is away\"\n"
+    );
+    let _ = writeln!(
+        s,
+        "[domain]\ngrid = {{ rows = 3, cols = {n} }}\nobjects = ["
+    );
     for i in 1..=n {
-        let at = if i < n { format!("r2c{}", i - 1) } else { "else".into() };
+        let at = if i < n {
+            format!("r2c{}", i - 1)
+        } else {
+            "else".into()
+        };
         let _ = writeln!(s, "  {{ name = \"b{i}\", at = \"{at}\" }},");
     }
-    let _ = writeln!(s, "]\n\n[robot]\nsuccess = 0.9\non_failure = \"stay\"\nwait = true\n");
-    let reach: Vec<String> = std::iter::once("\"else\"".to_string()).chain((1..3).flat_map(|r| (0..n).map(move |c| format!("\"r{r}c{c}\"")))).collect();
-    let _ = writeln!(s, "[human]\nnoop = 0.4\nweights = {{ to = {{ away = 10.0 }} }}\npositions = [");
-    let _ = writeln!(s, "  {{ name = \"near\", reach = [{}] }},", reach.join(", "));
+    let _ = writeln!(
+        s,
+        "]\n\n[robot]\nsuccess = 0.9\non_failure = \"stay\"\nwait = true\n"
+    );
+    let reach: Vec<String> = std::iter::once("\"else\"".to_string())
+        .chain((1..3).flat_map(|r| (0..n).map(move |c| format!("\"r{r}c{c}\""))))
+        .collect();
+    let _ = writeln!(
+        s,
+        "[human]\nnoop = 0.4\nweights = {{ to = {{ away = 10.0 }} }}\npositions = ["
+    );
+    let _ = writeln!(
+        s,
+        "  {{ name = \"near\", reach = [{}] }},",
+        reach.join(", ")
+    );
     let _ = writeln!(s, "  {{ name = \"away\", reach = [\"else\"] }},\n]\n");
     let mut f = format!("spot{n}");
     for i in (1..n).rev() {
         f = format!("spot{i} & F ({f})");
     }
-    let defs: Vec<String> = (1..=n).map(|i| format!("spot{i} = \"occupied(r0c{}) & human_at(away)\"", i - 1)).collect();
-    let _ = writeln!(s, "[task]\nltlf = \"F ({f}) & G (human_at(near) -> !occupied(gripper))\"");
+    let defs: Vec<String> = (1..=n)
+        .map(|i| format!("spot{i} = \"occupied(r0c{}) & human_at(away)\"", i - 1))
+        .collect();
+    let _ = writeln!(
+        s,
+        "[task]\nltlf = \"F ({f}) & G (human_at(near) -> !occupied(gripper))\""
+    );
     let _ = writeln!(s, "define = {{ {} }}", defs.join(", "));
     Ok(s)
 }
@@ -280,9 +411,21 @@ fn guarded(p: &GenParams) -> Result<String, String> {
             if n < 2 {
                 return Err("guarded-tower needs at least 2 blocks".into());
             }
-            let locs: Vec<Loc> = (1..=n).map(|i| if i == 1 { loc("t1", &[]) } else { loc(format!("t{i}"), &[&format!("t{}", i - 1)]) }).collect();
+            let locs: Vec<Loc> = (1..=n)
+                .map(|i| {
+                    if i == 1 {
+                        loc("t1", &[])
+                    } else {
+                        loc(format!("t{i}"), &[&format!("t{}", i - 1)])
+                    }
+                })
+                .collect();
             let ltlf = format!("F (at(b1, t1) & at(b2, t{n})) & G (at(b1, t1) -> G at(b1, t1))");
-            (locs, ltlf, format!("a tower of {n} with b1 at the bottom for good once placed and b2 on top"))
+            (
+                locs,
+                ltlf,
+                format!("a tower of {n} with b1 at the bottom for good once placed and b2 on top"),
+            )
         }
         _ => {
             if n < 3 {
@@ -290,15 +433,36 @@ fn guarded(p: &GenParams) -> Result<String, String> {
             }
             let locs = pyramid(n);
             let apex = locs.last().map(|l| l.name.clone()).unwrap_or_default();
-            let all: Vec<String> = locs.iter().map(|l| format!("occupied({})", l.name)).collect();
-            let ltlf = format!("F ({} & at(b1, {apex})) & G (occupied(p0_0) -> G occupied(p0_0))", all.join(" & "));
+            let all: Vec<String> = locs
+                .iter()
+                .map(|l| format!("occupied({})", l.name))
+                .collect();
+            let ltlf = format!(
+                "F ({} & at(b1, {apex})) & G (occupied(p0_0) -> G occupied(p0_0))",
+                all.join(" & ")
+            );
             (locs, ltlf, format!("a pyramid of {n} with b1 at the apex whose first corner stays filled once filled"))
         }
     };
-    let _ = writeln!(s, "# Generated by `probsynth gen {} --blocks {n}`: {what}.", p.family.name());
-    let _ = writeln!(s, "# All blocks start in `else`; the robot's actions succeed with {}; the human does", p.success);
-    let _ = writeln!(s, "# nothing with {} and otherwise makes one of its legal moves, uniformly, so it can", p.noop);
-    let _ = writeln!(s, "# undo the robot's work or break the safety clause: Pmax < 1 (no closed form; the tests");
+    let _ = writeln!(
+        s,
+        "# Generated by `probsynth gen {} --blocks {n}`: {what}.",
+        p.family.name()
+    );
+    let _ = writeln!(
+        s,
+        "# All blocks start in `else`; the robot's actions succeed with {}; the human does",
+        p.success
+    );
+    let _ = writeln!(
+        s,
+        "# nothing with {} and otherwise makes one of its legal moves, uniformly, so it can",
+        p.noop
+    );
+    let _ = writeln!(
+        s,
+        "# undo the robot's work or break the safety clause: Pmax < 1 (no closed form; the tests"
+    );
     let _ = writeln!(s, "# compare engines, solvers and Storm).");
     let _ = writeln!(s, "name = \"{}{n}\"", p.family.name());
     let _ = writeln!(s, "description = \"{what}\"\n\n[domain]");
@@ -307,7 +471,17 @@ fn guarded(p: &GenParams) -> Result<String, String> {
     let rests: Vec<String> = locs
         .iter()
         .filter(|l| !l.rests_on.is_empty())
-        .map(|l| format!("{} = [{}]", l.name, l.rests_on.iter().map(|r| format!("\"{r}\"")).collect::<Vec<_>>().join(", ")))
+        .map(|l| {
+            format!(
+                "{} = [{}]",
+                l.name,
+                l.rests_on
+                    .iter()
+                    .map(|r| format!("\"{r}\""))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        })
         .collect();
     if !rests.is_empty() {
         let _ = writeln!(s, "rests_on = {{ {} }}", rests.join(", "));
@@ -316,7 +490,11 @@ fn guarded(p: &GenParams) -> Result<String, String> {
     for i in 1..=n {
         let _ = writeln!(s, "  {{ name = \"b{i}\", at = \"else\" }},");
     }
-    let _ = writeln!(s, "]\n\n[robot]\nsuccess = {}\non_failure = \"stay\"\n", p.success);
+    let _ = writeln!(
+        s,
+        "]\n\n[robot]\nsuccess = {}\non_failure = \"stay\"\n",
+        p.success
+    );
     let _ = writeln!(s, "[human]\nnoop = {}\n", p.noop);
     let _ = writeln!(s, "[task]\nltlf = \"{ltlf}\"");
     Ok(s)

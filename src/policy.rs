@@ -55,14 +55,33 @@ pub struct PolicyTable {
 
 impl PolicyTable {
     /// A table from its entries.
-    pub fn new(scenario: &str, engine: &str, pmax: f64, atoms: Vec<String>, entries: Vec<PolicyEntry>) -> Self {
-        let mut t = PolicyTable { scenario: scenario.into(), engine: engine.into(), pmax, atoms, entries, quotient: false, index: HashMap::new() };
+    pub fn new(
+        scenario: &str,
+        engine: &str,
+        pmax: f64,
+        atoms: Vec<String>,
+        entries: Vec<PolicyEntry>,
+    ) -> Self {
+        let mut t = PolicyTable {
+            scenario: scenario.into(),
+            engine: engine.into(),
+            pmax,
+            atoms,
+            entries,
+            quotient: false,
+            index: HashMap::new(),
+        };
         t.reindex();
         t
     }
 
     fn reindex(&mut self) {
-        self.index = self.entries.iter().enumerate().map(|(i, e)| ((e.state.clone(), e.dfa), i)).collect();
+        self.index = self
+            .entries
+            .iter()
+            .enumerate()
+            .map(|(i, e)| ((e.state.clone(), e.dfa), i))
+            .collect();
     }
 
     /// Reads a policy file's JSON text.
@@ -70,7 +89,8 @@ impl PolicyTable {
     /// # Errors
     /// A sentence saying what is malformed.
     pub fn from_json(text: &str) -> Result<Self, String> {
-        let mut t: PolicyTable = serde_json::from_str(text).map_err(|e| format!("not a probsynth policy file: {e}"))?;
+        let mut t: PolicyTable =
+            serde_json::from_str(text).map_err(|e| format!("not a probsynth policy file: {e}"))?;
         if t.entries.is_empty() {
             return Err("the policy file has no entries".into());
         }
@@ -80,8 +100,14 @@ impl PolicyTable {
 
     /// The entry of a domain state and DFA state.
     pub fn lookup(&self, domain: &Domain, s: &State, q: usize) -> Option<&PolicyEntry> {
-        let key = if self.quotient { domain.canonical(s) } else { s.clone() };
-        self.index.get(&(domain.state_assignment(&key), q)).map(|&i| &self.entries[i])
+        let key = if self.quotient {
+            domain.canonical(s)
+        } else {
+            s.clone()
+        };
+        self.index
+            .get(&(domain.state_assignment(&key), q))
+            .map(|&i| &self.entries[i])
     }
 
     /// The robot action of an entry in the concrete state `s` (for a quotient table, the
@@ -97,17 +123,34 @@ impl PolicyTable {
     /// A sentence naming the mismatch.
     pub fn check_matches(&self, domain: &Domain, dfa: &Dfa) -> Result<(), String> {
         if self.atoms != dfa.atom_names() {
-            return Err(format!("the policy file was made for a task over atoms {:?}, this task has {:?}", self.atoms, dfa.atom_names()));
+            return Err(format!(
+                "the policy file was made for a task over atoms {:?}, this task has {:?}",
+                self.atoms,
+                dfa.atom_names()
+            ));
         }
         for e in &self.entries {
-            domain.parse_state(&e.state).map_err(|m| format!("policy entry `{}`: {m}", e.state))?;
+            domain
+                .parse_state(&e.state)
+                .map_err(|m| format!("policy entry `{}`: {m}", e.state))?;
             if e.dfa >= dfa.num_states() {
-                return Err(format!("policy entry `{}` names DFA state {} but the DFA has {}", e.state, e.dfa, dfa.num_states()));
+                return Err(format!(
+                    "policy entry `{}` names DFA state {} but the DFA has {}",
+                    e.state,
+                    e.dfa,
+                    dfa.num_states()
+                ));
             }
             if e.action.is_some() {
-                let s = domain.parse_state(&e.state).map_err(|m| format!("policy entry `{}`: {m}", e.state))?;
+                let s = domain
+                    .parse_state(&e.state)
+                    .map_err(|m| format!("policy entry `{}`: {m}", e.state))?;
                 if self.action(domain, e, &s).is_none() {
-                    return Err(format!("policy entry `{}` has unknown action `{}`", e.state, e.action.as_deref().unwrap_or("")));
+                    return Err(format!(
+                        "policy entry `{}` has unknown action `{}`",
+                        e.state,
+                        e.action.as_deref().unwrap_or("")
+                    ));
                 }
             }
         }
@@ -118,7 +161,9 @@ impl PolicyTable {
 /// The DFA state after reading the labels of `trace` (non-empty) from the initial state:
 /// the product's DFA component at the trace's last state.
 pub fn dfa_after(domain: &Domain, dfa: &Dfa, atoms: &[DomainAtom], trace: &[State]) -> usize {
-    trace.iter().fold(dfa.initial, |q, s| dfa.step(q, domain.label_bits(s, atoms)))
+    trace
+        .iter()
+        .fold(dfa.initial, |q, s| dfa.step(q, domain.label_bits(s, atoms)))
 }
 
 /// The robot action of a policy entry in the concrete state `s`: the entry's action, or for
@@ -129,9 +174,15 @@ pub fn concrete_action(domain: &Domain, e: &PolicyEntry, s: &State) -> Option<Ro
     if let Some(a) = domain.parse_action(name) {
         return Some(a);
     }
-    let arg = |p: &str| name.strip_prefix(p).and_then(|r| r.strip_suffix(')')).and_then(|l| domain.location_id(l));
+    let arg = |p: &str| {
+        name.strip_prefix(p)
+            .and_then(|r| r.strip_suffix(')'))
+            .and_then(|l| domain.location_id(l))
+    };
     if let Some(l) = arg("pick_from(") {
-        return (0..domain.num_objects() as u16).find(|&o| s.loc(o) == l).map(RobotAction::Pick);
+        return (0..domain.num_objects() as u16)
+            .find(|&o| s.loc(o) == l)
+            .map(RobotAction::Pick);
     }
     if let Some(l) = arg("place_at(") {
         return s.held().map(|o| RobotAction::Place(o, l));

@@ -44,8 +44,16 @@ pub fn wilson(k: u64, n: u64) -> (f64, f64) {
     let denom = 1.0 + z * z / n;
     let center = (p + z * z / (2.0 * n)) / denom;
     let half = z * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt() / denom;
-    let lo = if k == 0 { 0.0 } else { (center - half).max(0.0) };
-    let hi = if k as f64 == n { 1.0 } else { (center + half).min(1.0) };
+    let lo = if k == 0 {
+        0.0
+    } else {
+        (center - half).max(0.0)
+    };
+    let hi = if k as f64 == n {
+        1.0
+    } else {
+        (center + half).min(1.0)
+    };
     (lo, hi)
 }
 
@@ -84,9 +92,12 @@ pub fn simulate(
             if dead[q] {
                 break;
             }
-            let e = table
-                .lookup(domain, &s, q)
-                .ok_or_else(|| format!("the policy has no entry for {} with DFA state {q}", domain.show_state(&s)))?;
+            let e = table.lookup(domain, &s, q).ok_or_else(|| {
+                format!(
+                    "the policy has no entry for {} with DFA state {q}",
+                    domain.show_state(&s)
+                )
+            })?;
             if e.value <= 0.0 {
                 break;
             }
@@ -94,7 +105,9 @@ pub fn simulate(
                 unfinished += 1;
                 break;
             }
-            let a = table.action(domain, e, &s).ok_or_else(|| format!("the policy entry for {} has no valid action", e.state))?;
+            let a = table
+                .action(domain, e, &s)
+                .ok_or_else(|| format!("the policy entry for {} has no valid action", e.state))?;
             let dist = domain.transition(&s, a);
             let u: f64 = rng.gen();
             let mut acc = 0.0;
@@ -117,10 +130,18 @@ pub fn simulate(
         runs,
         successes,
         unfinished,
-        rate: if runs > 0 { successes as f64 / runs as f64 } else { 0.0 },
+        rate: if runs > 0 {
+            successes as f64 / runs as f64
+        } else {
+            0.0
+        },
         ci_low: lo,
         ci_high: hi,
-        mean_steps_success: if successes > 0 { steps_ok as f64 / successes as f64 } else { 0.0 },
+        mean_steps_success: if successes > 0 {
+            steps_ok as f64 / successes as f64
+        } else {
+            0.0
+        },
         seed,
     })
 }
@@ -133,7 +154,10 @@ mod tests {
     fn wilson_interval_matches_a_worked_example() {
         // 80 successes in 100 trials: [0.7112, 0.8666] (Wilson 1927, z = 1.96).
         let (lo, hi) = wilson(80, 100);
-        assert!((lo - 0.7112).abs() < 1e-3 && (hi - 0.8666).abs() < 1e-3, "{lo} {hi}");
+        assert!(
+            (lo - 0.7112).abs() < 1e-3 && (hi - 0.8666).abs() < 1e-3,
+            "{lo} {hi}"
+        );
         assert_eq!(wilson(0, 0), (0.0, 1.0));
     }
 }

@@ -6,7 +6,11 @@ use probsynth::ltlf::{parse_formula, satisfies, Atom};
 
 fn json(args: &[&str]) -> serde_json::Value {
     let out = common::run(args);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
@@ -43,26 +47,43 @@ fn json_guards_parse_back_and_partition_the_alphabet() {
                 assert_eq!(hits, 1, "{args:?}: state {q} letter {letter:b}");
             }
         }
-        assert!(v["accepting"].as_array().unwrap().iter().all(|a| (a.as_u64().unwrap() as usize) < states));
+        assert!(v["accepting"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|a| (a.as_u64().unwrap() as usize) < states));
     }
 }
 
 #[test]
 fn text_and_dot_outputs() {
     let dot = std::env::temp_dir().join(format!("probsynth-dfa-{}.dot", std::process::id()));
-    let out = common::run(&["dfa", "--formula", "F a & G b", "--dot", dot.to_str().unwrap()]);
+    let out = common::run(&[
+        "dfa",
+        "--formula",
+        "F a & G b",
+        "--dot",
+        dot.to_str().unwrap(),
+    ]);
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("states: 3"), "{text}");
     let d = std::fs::read_to_string(&dot).unwrap();
-    assert!(d.starts_with("digraph") && d.contains("doublecircle") && d.contains("init -> q0"), "{d}");
+    assert!(
+        d.starts_with("digraph") && d.contains("doublecircle") && d.contains("init -> q0"),
+        "{d}"
+    );
     std::fs::remove_file(dot).ok();
 }
 
 #[test]
 fn formula_errors_name_the_column() {
     let out = common::run(&["dfa", "--formula", "F (a & ) U b"]);
-    common::assert_user_error(&out, &["column 8", "^", "expected a formula"], "dfa --formula");
+    common::assert_user_error(
+        &out,
+        &["column 8", "^", "expected a formula"],
+        "dfa --formula",
+    );
     let out = common::run(&["dfa"]);
     common::assert_user_error(&out, &["--formula"], "dfa without input");
 }

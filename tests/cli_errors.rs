@@ -6,7 +6,10 @@ mod common;
 #[test]
 fn malformed_scenarios_are_clear_user_errors() {
     let dir = common::root().join("tests/malformed/scenarios");
-    let mut files: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
     files.sort();
     assert!(files.len() >= 15, "corpus too small: {}", files.len());
     for f in files {
@@ -21,5 +24,9 @@ fn malformed_scenarios_are_clear_user_errors() {
 #[test]
 fn a_missing_file_is_a_user_error() {
     let out = common::run(&["explore", "specs/does-not-exist.toml"]);
-    common::assert_user_error(&out, &["does-not-exist.toml", "cannot read"], "missing file");
+    common::assert_user_error(
+        &out,
+        &["does-not-exist.toml", "cannot read"],
+        "missing file",
+    );
 }

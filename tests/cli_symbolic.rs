@@ -4,7 +4,11 @@ mod common;
 
 fn json(args: &[&str]) -> serde_json::Value {
     let out = common::run(args);
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
@@ -19,41 +23,125 @@ fn symbolic_is_the_default_engine_and_reports_node_counts() {
     }
     assert_eq!(v["mdp_states"], 4051);
     assert_eq!(v["product_states"], 5512);
-    let e = json(&["synth", "specs/compound5.toml", "--engine", "explicit", "--json"]);
+    let e = json(&[
+        "synth",
+        "specs/compound5.toml",
+        "--engine",
+        "explicit",
+        "--json",
+    ]);
     assert!((v["pmax"].as_f64().unwrap() - e["pmax"].as_f64().unwrap()).abs() < 1e-6);
 }
 
 #[test]
 fn ordering_files_and_overrides() {
-    let v = json(&["synth", "specs/blocks4.toml", "--ordering", "encodings/location-dfa-low.toml", "--json"]);
+    let v = json(&[
+        "synth",
+        "specs/blocks4.toml",
+        "--ordering",
+        "encodings/location-dfa-low.toml",
+        "--json",
+    ]);
     assert_eq!(v["encoding"], "location");
-    assert!(v["ordering"].as_str().unwrap().contains("location-dfa-low.toml"));
-    let v = json(&["synth", "specs/blocks4.toml", "--encoding", "occupancy", "--groups", "state,dfa,action", "--interleave", "false", "--bits", "lsb", "--json"]);
-    assert!(v["ordering"].as_str().unwrap().contains("state,dfa,action"), "{}", v["ordering"]);
+    assert!(v["ordering"]
+        .as_str()
+        .unwrap()
+        .contains("location-dfa-low.toml"));
+    let v = json(&[
+        "synth",
+        "specs/blocks4.toml",
+        "--encoding",
+        "occupancy",
+        "--groups",
+        "state,dfa,action",
+        "--interleave",
+        "false",
+        "--bits",
+        "lsb",
+        "--json",
+    ]);
+    assert!(
+        v["ordering"].as_str().unwrap().contains("state,dfa,action"),
+        "{}",
+        v["ordering"]
+    );
     assert!((v["pmax"].as_f64().unwrap() - 1.0).abs() < 1e-9);
 }
 
 #[test]
 fn symbolic_user_errors_and_limits() {
-    let bad = std::env::temp_dir().join(format!("probsynth-bad-ordering-{}.toml", std::process::id()));
-    std::fs::write(&bad, "encoding = \"object\"\ngroups = [\"action\", \"dfa\"]\n").unwrap();
+    let bad = std::env::temp_dir().join(format!(
+        "probsynth-bad-ordering-{}.toml",
+        std::process::id()
+    ));
+    std::fs::write(
+        &bad,
+        "encoding = \"object\"\ngroups = [\"action\", \"dfa\"]\n",
+    )
+    .unwrap();
     let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
-        (vec!["synth", "specs/arch3.toml", "--encoding", "occupancy"], vec!["occupancy", "interchangeable", "red"]),
-        (vec!["synth", "specs/arch3.toml", "--ordering", bad.to_str().unwrap()], vec!["groups", "all three"]),
-        (vec!["synth", "specs/arch3.toml", "--ordering", "encodings/location.toml", "--encoding", "object"], vec!["location encoding", "--encoding is object"]),
-        (vec!["synth", "specs/arch3.toml", "--state-order", "purple"], vec!["unknown name `purple`"]),
-        (vec!["synth", "specs/arch3.toml", "--groups", "action,dfa,dfa"], vec!["twice"]),
-        (vec!["synth", "specs/arch3.toml", "--bits", "middle"], vec!["--bits middle"]),
-        (vec!["synth", "specs/arch3.toml", "--ordering", "encodings/nope.toml"], vec!["cannot read ordering file"]),
+        (
+            vec!["synth", "specs/arch3.toml", "--encoding", "occupancy"],
+            vec!["occupancy", "interchangeable", "red"],
+        ),
+        (
+            vec![
+                "synth",
+                "specs/arch3.toml",
+                "--ordering",
+                bad.to_str().unwrap(),
+            ],
+            vec!["groups", "all three"],
+        ),
+        (
+            vec![
+                "synth",
+                "specs/arch3.toml",
+                "--ordering",
+                "encodings/location.toml",
+                "--encoding",
+                "object",
+            ],
+            vec!["location encoding", "--encoding is object"],
+        ),
+        (
+            vec!["synth", "specs/arch3.toml", "--state-order", "purple"],
+            vec!["unknown name `purple`"],
+        ),
+        (
+            vec!["synth", "specs/arch3.toml", "--groups", "action,dfa,dfa"],
+            vec!["twice"],
+        ),
+        (
+            vec!["synth", "specs/arch3.toml", "--bits", "middle"],
+            vec!["--bits middle"],
+        ),
+        (
+            vec![
+                "synth",
+                "specs/arch3.toml",
+                "--ordering",
+                "encodings/nope.toml",
+            ],
+            vec!["cannot read ordering file"],
+        ),
     ];
     for (args, expect) in &cases {
         common::assert_user_error(&common::run(args), expect, &format!("{args:?}"));
     }
     std::fs::remove_file(bad).ok();
     let out = common::run(&["synth", "specs/blocks6.toml", "--max-nodes", "2000"]);
-    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("--max-nodes") || err.contains("decision-diagram memory"), "{err}");
+    assert!(
+        err.contains("--max-nodes") || err.contains("decision-diagram memory"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -61,16 +149,44 @@ fn the_symbolic_policy_file_and_lookups() {
     let pf = std::env::temp_dir().join(format!("probsynth-sym-{}.json", std::process::id()));
     let p = pf.to_str().unwrap();
     for enc in ["object", "occupancy"] {
-        let v = json(&["synth", "specs/temporal3.toml", "--encoding", enc, "--policy", p, "--json"]);
-        let t: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&pf).unwrap()).unwrap();
+        let v = json(&[
+            "synth",
+            "specs/temporal3.toml",
+            "--encoding",
+            enc,
+            "--policy",
+            p,
+            "--json",
+        ]);
+        let t: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&pf).unwrap()).unwrap();
         assert_eq!(t["engine"], "symbolic");
         assert_eq!(t["quotient"], enc == "occupancy");
         assert_eq!(t["entries"][0]["action"], v["initial_action"]);
-        let sim = json(&["simulate", "specs/temporal3.toml", "--runs", "3000", "--seed", "9", "--policy", p, "--json"]);
+        let sim = json(&[
+            "simulate",
+            "specs/temporal3.toml",
+            "--runs",
+            "3000",
+            "--seed",
+            "9",
+            "--policy",
+            p,
+            "--json",
+        ]);
         let pmax = v["pmax"].as_f64().unwrap();
-        assert!(sim["ci_low"].as_f64().unwrap() <= pmax && pmax <= sim["ci_high"].as_f64().unwrap(), "{enc}: {sim}");
+        assert!(
+            sim["ci_low"].as_f64().unwrap() <= pmax && pmax <= sim["ci_high"].as_f64().unwrap(),
+            "{enc}: {sim}"
+        );
     }
     std::fs::remove_file(pf).ok();
-    let e = json(&["policy", "specs/arch3.toml", "--state", "red=left,yellow=right,blue=gripper", "--json"]);
+    let e = json(&[
+        "policy",
+        "specs/arch3.toml",
+        "--state",
+        "red=left,yellow=right,blue=gripper",
+        "--json",
+    ]);
     assert_eq!(e["action"], "place(blue,top)");
 }

@@ -5,8 +5,13 @@ mod common;
 
 fn json(args: &[&str]) -> serde_json::Value {
     let out = common::run(args);
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
-    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{args:?}: {e}\n{}", String::from_utf8_lossy(&out.stdout)))
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("{args:?}: {e}\n{}", String::from_utf8_lossy(&out.stdout)))
 }
 
 fn tmp(name: &str) -> std::path::PathBuf {
@@ -15,11 +20,40 @@ fn tmp(name: &str) -> std::path::PathBuf {
 
 #[test]
 fn synth_json_has_the_spec8_fields() {
-    let v = json(&["synth", "specs/compound5.toml", "--engine", "explicit", "--json"]);
-    for k in ["scenario", "engine", "encoding", "ordering", "pmax", "dfa_states", "mdp_states", "product_states", "iterations", "dd", "times_s", "peak_rss_bytes"] {
+    let v = json(&[
+        "synth",
+        "specs/compound5.toml",
+        "--engine",
+        "explicit",
+        "--json",
+    ]);
+    for k in [
+        "scenario",
+        "engine",
+        "encoding",
+        "ordering",
+        "pmax",
+        "dfa_states",
+        "mdp_states",
+        "product_states",
+        "iterations",
+        "dd",
+        "times_s",
+        "peak_rss_bytes",
+    ] {
         assert!(v.get(k).is_some(), "missing {k}: {v}");
     }
-    for k in ["parse", "dfa", "build", "reach", "product", "precompute", "solve", "policy", "total"] {
+    for k in [
+        "parse",
+        "dfa",
+        "build",
+        "reach",
+        "product",
+        "precompute",
+        "solve",
+        "policy",
+        "total",
+    ] {
         assert!(v["times_s"][k].as_f64().is_some(), "missing times_s.{k}");
     }
     assert_eq!(v["scenario"], "compound5");
@@ -33,23 +67,51 @@ fn synth_json_has_the_spec8_fields() {
 fn the_policy_file_drives_simulate_and_policy() {
     let pf = tmp("temporal3-policy.json");
     let p = pf.to_str().unwrap();
-    let synth = json(&["synth", "specs/temporal3.toml", "--epsilon", "1e-10", "--policy", p, "--json"]);
-    let table: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&pf).unwrap()).unwrap();
+    let synth = json(&[
+        "synth",
+        "specs/temporal3.toml",
+        "--epsilon",
+        "1e-10",
+        "--policy",
+        p,
+        "--json",
+    ]);
+    let table: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&pf).unwrap()).unwrap();
     let first = &table["entries"][0];
     assert_eq!(first["state"], "b1=r2c0,b2=r2c1,b3=else,human=near");
     assert_eq!(first["action"], synth["initial_action"]);
     // The lookup for the observed initial state gives the same action, with or without
     // the file.
     for extra in [vec![], vec!["--policy", p]] {
-        let mut args = vec!["policy", "specs/temporal3.toml", "--state", "b1=r2c0,b2=r2c1,b3=else,human=near", "--json"];
+        let mut args = vec![
+            "policy",
+            "specs/temporal3.toml",
+            "--state",
+            "b1=r2c0,b2=r2c1,b3=else,human=near",
+            "--json",
+        ];
         args.extend(extra.iter());
         let e = json(&args);
         assert_eq!(e["action"], first["action"], "{args:?}");
     }
     // Simulation from the file: the interval contains Pmax.
-    let sim = json(&["simulate", "specs/temporal3.toml", "--runs", "4000", "--seed", "3", "--policy", p, "--json"]);
+    let sim = json(&[
+        "simulate",
+        "specs/temporal3.toml",
+        "--runs",
+        "4000",
+        "--seed",
+        "3",
+        "--policy",
+        p,
+        "--json",
+    ]);
     let pmax = synth["pmax"].as_f64().unwrap();
-    assert!(sim["ci_low"].as_f64().unwrap() <= pmax && pmax <= sim["ci_high"].as_f64().unwrap(), "{sim}");
+    assert!(
+        sim["ci_low"].as_f64().unwrap() <= pmax && pmax <= sim["ci_high"].as_f64().unwrap(),
+        "{sim}"
+    );
     std::fs::remove_file(pf).ok();
 }
 
@@ -57,12 +119,30 @@ fn the_policy_file_drives_simulate_and_policy() {
 fn policy_follows_a_trace_of_observed_states() {
     // arch3: after blue was put on top (by the human), the arch is built: the task is done.
     let trace = tmp("arch3.trace");
-    std::fs::write(&trace, "# observed so far\nred=left,yellow=right,blue=else\n").unwrap();
-    let e = json(&["policy", "specs/arch3.toml", "--state", "red=left,yellow=right,blue=top", "--trace", trace.to_str().unwrap(), "--json"]);
+    std::fs::write(
+        &trace,
+        "# observed so far\nred=left,yellow=right,blue=else\n",
+    )
+    .unwrap();
+    let e = json(&[
+        "policy",
+        "specs/arch3.toml",
+        "--state",
+        "red=left,yellow=right,blue=top",
+        "--trace",
+        trace.to_str().unwrap(),
+        "--json",
+    ]);
     assert_eq!(e["target"], true);
     assert!(e["action"].is_null());
     // Holding blue with both supports in place: put it on top.
-    let e = json(&["policy", "specs/arch3.toml", "--state", "red=left,yellow=right,blue=gripper", "--json"]);
+    let e = json(&[
+        "policy",
+        "specs/arch3.toml",
+        "--state",
+        "red=left,yellow=right,blue=gripper",
+        "--json",
+    ]);
     assert_eq!(e["action"], "place(blue,top)");
     std::fs::remove_file(trace).ok();
 }
@@ -70,14 +150,62 @@ fn policy_follows_a_trace_of_observed_states() {
 #[test]
 fn user_errors_of_the_solving_commands() {
     let cases: &[(&[&str], &[&str])] = &[
-        (&["policy", "specs/arch3.toml", "--state", "red=top,yellow=left,blue=else"], &["not a physically valid state", "top"]),
-        (&["policy", "specs/arch3.toml", "--state", "red=left,purple=right"], &["unknown object `purple`"]),
-        (&["policy", "specs/arch3.toml", "--state", "red=left,yellow=right,blue=else", "--dfa", "9"], &["--dfa 9"]),
-        (&["synth", "specs/arch3.toml", "--epsilon", "2"], &["--epsilon"]),
-        (&["synth", "specs/arch3.toml", "--horizon", "3", "--policy", "/tmp/x.json"], &["--horizon", "stationary"]),
-        (&["simulate", "specs/arch3.toml", "--runs", "0"], &["--runs 0"]),
-        (&["simulate", "specs/arch3.toml", "--policy", "Cargo.toml"], &["not a probsynth policy file"]),
-        (&["synth", "specs/arch3.toml", "--engine", "quantum"], &["invalid value 'quantum'"]),
+        (
+            &[
+                "policy",
+                "specs/arch3.toml",
+                "--state",
+                "red=top,yellow=left,blue=else",
+            ],
+            &["not a physically valid state", "top"],
+        ),
+        (
+            &[
+                "policy",
+                "specs/arch3.toml",
+                "--state",
+                "red=left,purple=right",
+            ],
+            &["unknown object `purple`"],
+        ),
+        (
+            &[
+                "policy",
+                "specs/arch3.toml",
+                "--state",
+                "red=left,yellow=right,blue=else",
+                "--dfa",
+                "9",
+            ],
+            &["--dfa 9"],
+        ),
+        (
+            &["synth", "specs/arch3.toml", "--epsilon", "2"],
+            &["--epsilon"],
+        ),
+        (
+            &[
+                "synth",
+                "specs/arch3.toml",
+                "--horizon",
+                "3",
+                "--policy",
+                "/tmp/x.json",
+            ],
+            &["--horizon", "stationary"],
+        ),
+        (
+            &["simulate", "specs/arch3.toml", "--runs", "0"],
+            &["--runs 0"],
+        ),
+        (
+            &["simulate", "specs/arch3.toml", "--policy", "Cargo.toml"],
+            &["not a probsynth policy file"],
+        ),
+        (
+            &["synth", "specs/arch3.toml", "--engine", "quantum"],
+            &["invalid value 'quantum'"],
+        ),
     ];
     for (args, expect) in cases {
         common::assert_user_error(&common::run(args), expect, &format!("{args:?}"));
@@ -86,8 +214,20 @@ fn user_errors_of_the_solving_commands() {
 
 #[test]
 fn the_iteration_bound_exits_with_status_2() {
-    let out = common::run(&["synth", "specs/temporal3.toml", "--epsilon", "1e-12", "--max-iterations", "3"]);
-    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = common::run(&[
+        "synth",
+        "specs/temporal3.toml",
+        "--epsilon",
+        "1e-12",
+        "--max-iterations",
+        "3",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(String::from_utf8_lossy(&out.stderr).contains("--max-iterations"));
 }
 
@@ -96,7 +236,14 @@ fn fastest_takes_blue_first_in_arch3() {
     // Blue on top finishes the arch; with --fastest the robot does not first take red
     // (a support) away, which the attractor's smallest-action tie-break allows.
     for engine in ["explicit", "symbolic"] {
-        let v = json(&["synth", "specs/arch3.toml", "--engine", engine, "--fastest", "--json"]);
+        let v = json(&[
+            "synth",
+            "specs/arch3.toml",
+            "--engine",
+            engine,
+            "--fastest",
+            "--json",
+        ]);
         assert_eq!(v["initial_action"], "pick(blue)", "{engine}");
         assert_eq!(v["pmax"], 1.0);
     }

@@ -24,7 +24,11 @@ fn orderings(enc: EncodingKind) -> Vec<Ordering> {
     let mut v = Vec::new();
     for f in std::fs::read_dir(dir).unwrap() {
         let p = f.unwrap().path();
-        let o = Ordering::from_toml(&std::fs::read_to_string(&p).unwrap(), &p.display().to_string()).unwrap();
+        let o = Ordering::from_toml(
+            &std::fs::read_to_string(&p).unwrap(),
+            &p.display().to_string(),
+        )
+        .unwrap();
         if o.encoding == enc && !o.interleave {
             continue; // the blocked layouts are compared in the benchmarks; they are slow here
         }
@@ -38,24 +42,58 @@ fn orderings(enc: EncodingKind) -> Vec<Ordering> {
 }
 
 fn explicit_solution(sc: &Scenario, dfa: &Dfa, horizon: Option<u64>) -> ExplicitSolution {
-    let cfg = SolveConfig { epsilon: EPS, horizon, ..SolveConfig::default() };
-    explicit::solve(&sc.domain, &sc.task.resolved, dfa, &cfg, &Limits::default(), &Silent).unwrap()
+    let cfg = SolveConfig {
+        epsilon: EPS,
+        horizon,
+        ..SolveConfig::default()
+    };
+    explicit::solve(
+        &sc.domain,
+        &sc.task.resolved,
+        dfa,
+        &cfg,
+        &Limits::default(),
+        &Silent,
+    )
+    .unwrap()
 }
 
-fn symbolic_solution(sc: &Scenario, dfa: &Dfa, o: &Ordering, horizon: Option<u64>) -> SymbolicSolution {
+fn symbolic_solution(
+    sc: &Scenario,
+    dfa: &Dfa,
+    o: &Ordering,
+    horizon: Option<u64>,
+) -> SymbolicSolution {
     symbolic_with(sc, dfa, o, horizon, Solver::Auto)
 }
 
-fn symbolic_with(sc: &Scenario, dfa: &Dfa, o: &Ordering, horizon: Option<u64>, solver: Solver) -> SymbolicSolution {
+fn symbolic_with(
+    sc: &Scenario,
+    dfa: &Dfa,
+    o: &Ordering,
+    horizon: Option<u64>,
+    solver: Solver,
+) -> SymbolicSolution {
     let mut cfg = SymbolicConfig::new(o.encoding);
     cfg.ordering = o.clone();
-    let scfg = SolveConfig { epsilon: EPS, horizon, solver, ..SolveConfig::default() };
-    symbolic::solve(sc, dfa, &cfg, &scfg, &Limits::default(), &Silent).unwrap_or_else(|e| panic!("{} {}: {e}", sc.name, o.source))
+    let scfg = SolveConfig {
+        epsilon: EPS,
+        horizon,
+        solver,
+        ..SolveConfig::default()
+    };
+    symbolic::solve(sc, dfa, &cfg, &scfg, &Limits::default(), &Silent)
+        .unwrap_or_else(|e| panic!("{} {}: {e}", sc.name, o.source))
 }
 
 /// The symbolic policy as explicit choices: for each explicit product state, the choice
 /// whose action the symbolic policy names there.
-fn explicit_choices(sc: &Scenario, ex: &ExplicitSolution, sym: &SymbolicSolution, what: &str) -> policy::Choices {
+fn explicit_choices(
+    sc: &Scenario,
+    ex: &ExplicitSolution,
+    sym: &SymbolicSolution,
+    what: &str,
+) -> policy::Choices {
     let d = &sc.domain;
     (0..ex.product.num_states())
         .map(|s| {
@@ -64,10 +102,26 @@ fn explicit_choices(sc: &Scenario, ex: &ExplicitSolution, sym: &SymbolicSolution
             }
             let (m, q) = ex.product.states[s];
             let state = &ex.mdp.states[m as usize];
-            let e = sym.lookup(d, state, q as usize).unwrap_or_else(|| panic!("{what}: symbolic engine lost reachable state {} q{q}", d.show_state(state)));
-            let act = probsynth::policy::concrete_action(d, &e, state).unwrap_or_else(|| panic!("{what}: no action in {}", d.show_state(state)));
-            let c = ex.product.matrix.choices(s).find(|&c| ex.mdp.choice_action[ex.product.choice_mdp[c] as usize] == act);
-            Some(c.unwrap_or_else(|| panic!("{what}: symbolic action {} not enabled in {}", d.show_action(act), d.show_state(state))) as u32)
+            let e = sym.lookup(d, state, q as usize).unwrap_or_else(|| {
+                panic!(
+                    "{what}: symbolic engine lost reachable state {} q{q}",
+                    d.show_state(state)
+                )
+            });
+            let act = probsynth::policy::concrete_action(d, &e, state)
+                .unwrap_or_else(|| panic!("{what}: no action in {}", d.show_state(state)));
+            let c = ex
+                .product
+                .matrix
+                .choices(s)
+                .find(|&c| ex.mdp.choice_action[ex.product.choice_mdp[c] as usize] == act);
+            Some(c.unwrap_or_else(|| {
+                panic!(
+                    "{what}: symbolic action {} not enabled in {}",
+                    d.show_action(act),
+                    d.show_state(state)
+                )
+            }) as u32)
         })
         .collect()
 }
@@ -76,40 +130,107 @@ fn check(name: &str) {
     let sc = common::load(name);
     let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
     let ex = explicit_solution(&sc, &dfa, None);
-    for enc in [EncodingKind::Integer, EncodingKind::Object, EncodingKind::Location, EncodingKind::Occupancy] {
+    for enc in [
+        EncodingKind::Integer,
+        EncodingKind::Object,
+        EncodingKind::Location,
+        EncodingKind::Occupancy,
+    ] {
         if enc == EncodingKind::Occupancy && sc.occupancy_allowed().is_err() {
             let mut cfg = SymbolicConfig::new(enc);
             cfg.ordering = Ordering::default_for(enc);
-            let e = symbolic::solve(&sc, &dfa, &cfg, &SolveConfig::default(), &Limits::default(), &Silent).err().expect("occupancy must be refused");
+            let e = symbolic::solve(
+                &sc,
+                &dfa,
+                &cfg,
+                &SolveConfig::default(),
+                &Limits::default(),
+                &Silent,
+            )
+            .err()
+            .expect("occupancy must be refused");
             assert!(e.to_string().contains("interchangeable"), "{e}");
             continue;
         }
         for o in orderings(enc) {
             let what = format!("{name} {}", o.source);
             let sym = symbolic_solution(&sc, &dfa, &o, None);
-            assert!((sym.pmax() - ex.pmax()).abs() < 1e-6, "{what}: symbolic {} vs explicit {}", sym.pmax(), ex.pmax());
+            assert!(
+                (sym.pmax() - ex.pmax()).abs() < 1e-6,
+                "{what}: symbolic {} vs explicit {}",
+                sym.pmax(),
+                ex.pmax()
+            );
             if enc == EncodingKind::Occupancy {
                 // The quotient: one state per occupancy pattern (and DFA state).
-                let classes: HashSet<_> = ex.product.states.iter().map(|&(m, q)| (sc.domain.canonical(&ex.mdp.states[m as usize]), q)).collect();
-                assert_eq!(sym.product_states, classes.len() as u128, "{what}: quotient product states");
-                let mdp_classes: HashSet<_> = ex.mdp.states.iter().map(|s| sc.domain.canonical(s)).collect();
-                assert_eq!(sym.mdp_states, mdp_classes.len() as u128, "{what}: quotient MDP states");
+                let classes: HashSet<_> = ex
+                    .product
+                    .states
+                    .iter()
+                    .map(|&(m, q)| (sc.domain.canonical(&ex.mdp.states[m as usize]), q))
+                    .collect();
+                assert_eq!(
+                    sym.product_states,
+                    classes.len() as u128,
+                    "{what}: quotient product states"
+                );
+                let mdp_classes: HashSet<_> = ex
+                    .mdp
+                    .states
+                    .iter()
+                    .map(|s| sc.domain.canonical(s))
+                    .collect();
+                assert_eq!(
+                    sym.mdp_states,
+                    mdp_classes.len() as u128,
+                    "{what}: quotient MDP states"
+                );
             } else {
-                assert_eq!(sym.mdp_states, ex.mdp.num_states() as u128, "{what}: MDP states");
-                assert_eq!(sym.product_states, ex.product.num_states() as u128, "{what}: product states");
+                assert_eq!(
+                    sym.mdp_states,
+                    ex.mdp.num_states() as u128,
+                    "{what}: MDP states"
+                );
+                assert_eq!(
+                    sym.product_states,
+                    ex.product.num_states() as u128,
+                    "{what}: product states"
+                );
             }
             let (lo, hi) = sym.bounds().unwrap_or_else(|| panic!("{what}: no bounds"));
-            assert!(lo - 2e-10 <= ex.pmax() && ex.pmax() <= hi + 2e-10, "{what}: [{lo}, {hi}] misses {}", ex.pmax());
+            assert!(
+                lo - 2e-10 <= ex.pmax() && ex.pmax() <= hi + 2e-10,
+                "{what}: [{lo}, {hi}] misses {}",
+                ex.pmax()
+            );
             if o.source.ends_with(&format!("/{}.toml", enc.name())) && name != "guarded-tower6" {
                 // The ADD solver on the default ordering (not on guarded-tower6, where
                 // Jacobi interval iteration on ADDs needs tens of thousands of sweeps).
                 let add = symbolic_with(&sc, &dfa, &o, None, Solver::Add);
-                let (alo, ahi) = add.bounds().unwrap_or_else(|| panic!("{what} add: no bounds"));
-                assert!(alo - 2e-10 <= ex.pmax() && ex.pmax() <= ahi + 2e-10, "{what} add: [{alo}, {ahi}] misses {}", ex.pmax());
+                let (alo, ahi) = add
+                    .bounds()
+                    .unwrap_or_else(|| panic!("{what} add: no bounds"));
+                assert!(
+                    alo - 2e-10 <= ex.pmax() && ex.pmax() <= ahi + 2e-10,
+                    "{what} add: [{alo}, {ahi}] misses {}",
+                    ex.pmax()
+                );
             }
             let choices = explicit_choices(&sc, &ex, &sym, &what);
-            let eval = policy::evaluate(&ex.product.matrix, &ex.product.target, &choices, 0, 10_000_000).unwrap();
-            assert!((eval.values[0] - ex.pmax()).abs() < 1e-6, "{what}: the symbolic policy achieves {} of {}", eval.values[0], ex.pmax());
+            let eval = policy::evaluate(
+                &ex.product.matrix,
+                &ex.product.target,
+                &choices,
+                0,
+                10_000_000,
+            )
+            .unwrap();
+            assert!(
+                (eval.values[0] - ex.pmax()).abs() < 1e-6,
+                "{what}: the symbolic policy achieves {} of {}",
+                eval.values[0],
+                ex.pmax()
+            );
         }
     }
 }
@@ -157,7 +278,12 @@ fn bounded_values_agree() {
             let ex = explicit_solution(&sc, &dfa, Some(k));
             for enc in [EncodingKind::Object, EncodingKind::Location] {
                 let sym = symbolic_solution(&sc, &dfa, &Ordering::default_for(enc), Some(k));
-                assert!((sym.pmax() - ex.pmax()).abs() < 1e-9, "{name} K={k} {enc:?}: {} vs {}", sym.pmax(), ex.pmax());
+                assert!(
+                    (sym.pmax() - ex.pmax()).abs() < 1e-9,
+                    "{name} K={k} {enc:?}: {} vs {}",
+                    sym.pmax(),
+                    ex.pmax()
+                );
             }
         }
     }
@@ -166,14 +292,32 @@ fn bounded_values_agree() {
 #[test]
 fn a_generated_instance_agrees() {
     // A member of a scalable family with a human who has positions and drops.
-    let text = probsynth::gen::generate(&probsynth::gen::GenParams { family: probsynth::gen::Family::Tower, blocks: 3, ..Default::default() }).unwrap();
-    let text = text.replace("on_failure = \"stay\"", "on_failure = \"drop\"\nwait = true");
+    let text = probsynth::gen::generate(&probsynth::gen::GenParams {
+        family: probsynth::gen::Family::Tower,
+        blocks: 3,
+        ..Default::default()
+    })
+    .unwrap();
+    let text = text.replace(
+        "on_failure = \"stay\"",
+        "on_failure = \"drop\"\nwait = true",
+    );
     let sc = common::parse(&text);
     let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
     let ex = explicit_solution(&sc, &dfa, Some(6));
-    for enc in [EncodingKind::Object, EncodingKind::Location, EncodingKind::Occupancy, EncodingKind::Integer] {
+    for enc in [
+        EncodingKind::Object,
+        EncodingKind::Location,
+        EncodingKind::Occupancy,
+        EncodingKind::Integer,
+    ] {
         let sym = symbolic_solution(&sc, &dfa, &Ordering::default_for(enc), Some(6));
-        assert!((sym.pmax() - ex.pmax()).abs() < 1e-9, "{enc:?}: {} vs {}", sym.pmax(), ex.pmax());
+        assert!(
+            (sym.pmax() - ex.pmax()).abs() < 1e-9,
+            "{enc:?}: {} vs {}",
+            sym.pmax(),
+            ex.pmax()
+        );
     }
 }
 
@@ -182,7 +326,11 @@ fn a_generated_instance_agrees() {
 /// steps of the policy's own chain (Gauss-Seidel here), then policy iteration's optimality
 /// test (no almost-sure choice improves on them by one step of lookahead). Returns the
 /// expected steps from the initial state.
-fn assert_fewest_expected_steps(ex: &ExplicitSolution, choices: &policy::Choices, what: &str) -> f64 {
+fn assert_fewest_expected_steps(
+    ex: &ExplicitSolution,
+    choices: &policy::Choices,
+    what: &str,
+) -> f64 {
     let m = &ex.product.matrix;
     let n = m.num_states();
     let target = &ex.product.target;
@@ -194,8 +342,12 @@ fn assert_fewest_expected_steps(ex: &ExplicitSolution, choices: &policy::Choices
     for _ in 0..100_000 {
         let mut change = 0.0f64;
         for &s in &region {
-            let c = choices[s].unwrap_or_else(|| panic!("{what}: a value-1 state without a choice")) as usize;
-            assert!(m.entries(c).all(|(u, _)| good[u]), "{what}: a value-1 state's choice can lose the task");
+            let c = choices[s].unwrap_or_else(|| panic!("{what}: a value-1 state without a choice"))
+                as usize;
+            assert!(
+                m.entries(c).all(|(u, _)| good[u]),
+                "{what}: a value-1 state's choice can lose the task"
+            );
             let v = steps(c, &t);
             change = change.max((v - t[s]).abs());
             t[s] = v;
@@ -205,10 +357,18 @@ fn assert_fewest_expected_steps(ex: &ExplicitSolution, choices: &policy::Choices
             break;
         }
     }
-    assert!(converged, "{what}: the policy's expected steps do not converge (it loops)");
+    assert!(
+        converged,
+        "{what}: the policy's expected steps do not converge (it loops)"
+    );
     for &s in &region {
         for c in m.choices(s).filter(|&c| m.entries(c).all(|(u, _)| good[u])) {
-            assert!(steps(c, &t) >= t[s] - 1e-6, "{what}: a choice with {} expected steps beats the policy's {}", steps(c, &t), t[s]);
+            assert!(
+                steps(c, &t) >= t[s] - 1e-6,
+                "{what}: a choice with {} expected steps beats the policy's {}",
+                steps(c, &t),
+                t[s]
+            );
         }
     }
     t[0]
@@ -216,12 +376,33 @@ fn assert_fewest_expected_steps(ex: &ExplicitSolution, choices: &policy::Choices
 
 #[test]
 fn fastest_policies_take_the_fewest_expected_steps_in_both_engines() {
-    for (name, enc) in [("arch3", EncodingKind::Object), ("blocks4", EncodingKind::Location), ("diagonal3", EncodingKind::Object), ("compound5", EncodingKind::Location)] {
+    for (name, enc) in [
+        ("arch3", EncodingKind::Object),
+        ("blocks4", EncodingKind::Location),
+        ("diagonal3", EncodingKind::Object),
+        ("compound5", EncodingKind::Location),
+    ] {
         let sc = common::load(name);
         let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
-        let fast = SolveConfig { epsilon: EPS, fastest: true, ..SolveConfig::default() };
-        let ex = explicit::solve(&sc.domain, &sc.task.resolved, &dfa, &fast, &Limits::default(), &Silent).unwrap();
-        let ex_steps = assert_fewest_expected_steps(&ex, ex.policy.as_ref().unwrap(), &format!("{name} explicit"));
+        let fast = SolveConfig {
+            epsilon: EPS,
+            fastest: true,
+            ..SolveConfig::default()
+        };
+        let ex = explicit::solve(
+            &sc.domain,
+            &sc.task.resolved,
+            &dfa,
+            &fast,
+            &Limits::default(),
+            &Silent,
+        )
+        .unwrap();
+        let ex_steps = assert_fewest_expected_steps(
+            &ex,
+            ex.policy.as_ref().unwrap(),
+            &format!("{name} explicit"),
+        );
         let mut cfg = SymbolicConfig::new(enc);
         cfg.ordering = Ordering::default_for(enc);
         let sym = symbolic::solve(&sc, &dfa, &cfg, &fast, &Limits::default(), &Silent).unwrap();
@@ -229,11 +410,26 @@ fn fastest_policies_take_the_fewest_expected_steps_in_both_engines() {
         let choices = explicit_choices(&sc, &ex, &sym, &what);
         let sym_steps = assert_fewest_expected_steps(&ex, &choices, &what);
         if ex.prob1[0] {
-            assert!((ex_steps - sym_steps).abs() < 1e-6, "{name}: {ex_steps} against {sym_steps} expected steps");
+            assert!(
+                (ex_steps - sym_steps).abs() < 1e-6,
+                "{name}: {ex_steps} against {sym_steps} expected steps"
+            );
         }
         // Still optimal in probability.
-        let eval = policy::evaluate(&ex.product.matrix, &ex.product.target, &choices, 0, 10_000_000).unwrap();
-        assert!((eval.values[0] - ex.pmax()).abs() < 1e-6, "{what}: achieves {} of {}", eval.values[0], ex.pmax());
+        let eval = policy::evaluate(
+            &ex.product.matrix,
+            &ex.product.target,
+            &choices,
+            0,
+            10_000_000,
+        )
+        .unwrap();
+        assert!(
+            (eval.values[0] - ex.pmax()).abs() < 1e-6,
+            "{what}: achieves {} of {}",
+            eval.values[0],
+            ex.pmax()
+        );
         // The default (attractor) policy is no faster.
         let plain = explicit_solution(&sc, &dfa, None);
         if ex.prob1[0] {
@@ -252,13 +448,28 @@ fn fastest_policies_take_the_fewest_expected_steps_in_both_engines() {
                     break;
                 }
             }
-            assert!(t[0] >= ex_steps - 1e-9, "{name}: the attractor policy takes {} steps, fewer than {ex_steps}", t[0]);
+            assert!(
+                t[0] >= ex_steps - 1e-9,
+                "{name}: the attractor policy takes {} steps, fewer than {ex_steps}",
+                t[0]
+            );
         }
     }
     // arch3: blue first and on top; taking red first would remove a support of the arch.
     let sc = common::load("arch3");
     let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
-    let ex = explicit::solve(&sc.domain, &sc.task.resolved, &dfa, &SolveConfig { fastest: true, ..SolveConfig::default() }, &Limits::default(), &Silent).unwrap();
+    let ex = explicit::solve(
+        &sc.domain,
+        &sc.task.resolved,
+        &dfa,
+        &SolveConfig {
+            fastest: true,
+            ..SolveConfig::default()
+        },
+        &Limits::default(),
+        &Silent,
+    )
+    .unwrap();
     let t = ex.policy_table("arch3", &sc.domain, &dfa, false);
     assert_eq!(t.entries[0].action.as_deref(), Some("pick(blue)"));
 }

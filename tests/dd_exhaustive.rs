@@ -27,12 +27,25 @@ fn bit(x: u32, v: u32) -> bool {
 /// An ADD from a table over all 2^N assignments (assignment x: variable v = bit v of x).
 fn add_of(e: &Env, table: &[f64]) -> Add {
     let vars: Vec<u32> = (0..N).rev().collect(); // key bit i (msb first) is variable N-1-i
-    let mut entries: Vec<(u128, f64)> = table.iter().enumerate().filter(|(_, &v)| v != 0.0).map(|(x, &v)| (x as u128, v)).collect();
+    let mut entries: Vec<(u128, f64)> = table
+        .iter()
+        .enumerate()
+        .filter(|(_, &v)| v != 0.0)
+        .map(|(x, &v)| (x as u128, v))
+        .collect();
     e.am.from_entries(&vars, &mut entries).unwrap()
 }
 
 fn bdd_of(e: &Env, table: &[bool]) -> Bdd {
-    add_of(e, &table.iter().map(|&b| if b { 1.0 } else { 0.0 }).collect::<Vec<_>>()).to_bdd(&e.bm, |v| v != 0.0).unwrap()
+    add_of(
+        e,
+        &table
+            .iter()
+            .map(|&b| if b { 1.0 } else { 0.0 })
+            .collect::<Vec<_>>(),
+    )
+    .to_bdd(&e.bm, |v| v != 0.0)
+    .unwrap()
 }
 
 fn table_add(f: &Add) -> Vec<f64> {
@@ -40,7 +53,9 @@ fn table_add(f: &Add) -> Vec<f64> {
 }
 
 fn table_bdd(f: &Bdd) -> Vec<bool> {
-    (0..1u32 << N).map(|x| f.eval(&(0..N).map(|v| (v, bit(x, v))).collect::<Vec<_>>())).collect()
+    (0..1u32 << N)
+        .map(|x| f.eval(&(0..N).map(|v| (v, bit(x, v))).collect::<Vec<_>>()))
+        .collect()
 }
 
 fn random_values(rng: &mut ChaCha8Rng, support: &[u32], zeros: f64) -> Vec<f64> {
@@ -50,7 +65,13 @@ fn random_values(rng: &mut ChaCha8Rng, support: &[u32], zeros: f64) -> Vec<f64> 
     (0..1u32 << N)
         .map(|x| {
             let key: u32 = support.iter().fold(0, |k, &v| (k << 1) | (x >> v & 1));
-            *by_key.entry(key).or_insert_with(|| if rng.gen_bool(zeros) { 0.0 } else { vals[rng.gen_range(0..vals.len())] })
+            *by_key.entry(key).or_insert_with(|| {
+                if rng.gen_bool(zeros) {
+                    0.0
+                } else {
+                    vals[rng.gen_range(0..vals.len())]
+                }
+            })
         })
         .collect()
 }
@@ -61,7 +82,12 @@ fn close(a: f64, b: f64) -> bool {
 
 fn assert_table(got: &[f64], want: &[f64], what: &str) {
     for x in 0..got.len() {
-        assert!(close(got[x], want[x]), "{what}: assignment {x:010b}: {} vs {}", got[x], want[x]);
+        assert!(
+            close(got[x], want[x]),
+            "{what}: assignment {x:010b}: {} vs {}",
+            got[x],
+            want[x]
+        );
     }
 }
 
@@ -77,15 +103,36 @@ fn add_operations_match_brute_force() {
         let tg = random_values(&mut rng, &sg, if round % 3 == 0 { 0.7 } else { 0.3 });
         let (f, g) = (add_of(&e, &tf), add_of(&e, &tg));
         assert_table(&table_add(&f), &tf, "from_entries/eval");
-        let pw = |op: fn(f64, f64) -> f64| -> Vec<f64> { tf.iter().zip(&tg).map(|(a, b)| op(*a, *b)).collect() };
+        let pw = |op: fn(f64, f64) -> f64| -> Vec<f64> {
+            tf.iter().zip(&tg).map(|(a, b)| op(*a, *b)).collect()
+        };
         assert_table(&table_add(&f.plus(&g).unwrap()), &pw(|a, b| a + b), "plus");
-        assert_table(&table_add(&f.times(&g).unwrap()), &pw(|a, b| a * b), "times");
-        assert_table(&table_add(&f.minus(&g).unwrap()), &pw(|a, b| a - b), "minus");
+        assert_table(
+            &table_add(&f.times(&g).unwrap()),
+            &pw(|a, b| a * b),
+            "times",
+        );
+        assert_table(
+            &table_add(&f.minus(&g).unwrap()),
+            &pw(|a, b| a - b),
+            "minus",
+        );
         assert_table(&table_add(&f.max(&g).unwrap()), &pw(f64::max), "max");
         assert_table(&table_add(&f.min(&g).unwrap()), &pw(f64::min), "min");
         let nz = g.plus(&e.am.constant(10.0).unwrap()).unwrap(); // values in [8.5, 13]: no zero
-        assert_table(&table_add(&f.div(&nz).unwrap()), &tf.iter().zip(&tg).map(|(a, b)| a / (b + 10.0)).collect::<Vec<_>>(), "div");
-        assert_table(&table_add(&f.scale(-2.5).unwrap()), &tf.iter().map(|a| a * -2.5).collect::<Vec<_>>(), "scale");
+        assert_table(
+            &table_add(&f.div(&nz).unwrap()),
+            &tf.iter()
+                .zip(&tg)
+                .map(|(a, b)| a / (b + 10.0))
+                .collect::<Vec<_>>(),
+            "div",
+        );
+        assert_table(
+            &table_add(&f.scale(-2.5).unwrap()),
+            &tf.iter().map(|a| a * -2.5).collect::<Vec<_>>(),
+            "scale",
+        );
         // Abstractions over a random set of variables (some outside the support).
         let cube: Vec<u32> = all.iter().copied().filter(|_| rng.gen_bool(0.4)).collect();
         let mask: u32 = cube.iter().fold(0, |m, &v| m | 1 << v);
@@ -97,22 +144,70 @@ fn add_operations_match_brute_force() {
             mx[base as usize] = mx[base as usize].max(tf[x as usize]);
             mv[base as usize] += tf[x as usize] * tg[x as usize];
         }
-        let spread = |t: &Vec<f64>| -> Vec<f64> { (0..1u32 << N).map(|x| t[(x & !mask) as usize]).collect() };
-        assert_table(&table_add(&f.sum_abstract(&cube).unwrap()), &spread(&sum), "sum_abstract");
-        assert_table(&table_add(&f.max_abstract(&cube).unwrap()), &spread(&mx), "max_abstract");
-        assert_table(&table_add(&f.matvec(&g, &cube).unwrap()), &spread(&mv), "matvec");
+        let spread = |t: &Vec<f64>| -> Vec<f64> {
+            (0..1u32 << N).map(|x| t[(x & !mask) as usize]).collect()
+        };
+        assert_table(
+            &table_add(&f.sum_abstract(&cube).unwrap()),
+            &spread(&sum),
+            "sum_abstract",
+        );
+        assert_table(
+            &table_add(&f.max_abstract(&cube).unwrap()),
+            &spread(&mx),
+            "max_abstract",
+        );
+        assert_table(
+            &table_add(&f.matvec(&g, &cube).unwrap()),
+            &spread(&mv),
+            "matvec",
+        );
         // Thresholds, the BDD bridge, norms, counts, extremes.
         let b = f.to_bdd(&e.bm, |v| v > 0.6).unwrap();
-        assert_eq!(table_bdd(&b), tf.iter().map(|&v| v > 0.6).collect::<Vec<_>>(), "to_bdd");
+        assert_eq!(
+            table_bdd(&b),
+            tf.iter().map(|&v| v > 0.6).collect::<Vec<_>>(),
+            "to_bdd"
+        );
         let back = e.am.from_bdd(&b).unwrap();
-        assert_table(&table_add(&back), &tf.iter().map(|&v| if v > 0.6 { 1.0 } else { 0.0 }).collect::<Vec<_>>(), "from_bdd");
-        let want_norm = tf.iter().zip(&tg).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert_table(
+            &table_add(&back),
+            &tf.iter()
+                .map(|&v| if v > 0.6 { 1.0 } else { 0.0 })
+                .collect::<Vec<_>>(),
+            "from_bdd",
+        );
+        let want_norm = tf
+            .iter()
+            .zip(&tg)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
         assert!(close(f.sup_norm(&g, false), want_norm), "sup_norm");
-        let want_rel = tf.iter().zip(&tg).map(|(a, b)| if *a != 0.0 { (a - b).abs() / a.abs() } else { (a - b).abs() }).fold(0.0, f64::max);
+        let want_rel = tf
+            .iter()
+            .zip(&tg)
+            .map(|(a, b)| {
+                if *a != 0.0 {
+                    (a - b).abs() / a.abs()
+                } else {
+                    (a - b).abs()
+                }
+            })
+            .fold(0.0, f64::max);
         assert!(close(f.sup_norm(&g, true), want_rel), "relative sup_norm");
-        assert_eq!(f.count_nonzero(&all).unwrap(), tf.iter().filter(|&&v| v != 0.0).count() as u128, "count_nonzero");
-        assert!(close(f.max_value(), tf.iter().copied().fold(f64::NEG_INFINITY, f64::max)));
-        assert!(close(f.min_value(), tf.iter().copied().fold(f64::INFINITY, f64::min)));
+        assert_eq!(
+            f.count_nonzero(&all).unwrap(),
+            tf.iter().filter(|&&v| v != 0.0).count() as u128,
+            "count_nonzero"
+        );
+        assert!(close(
+            f.max_value(),
+            tf.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        ));
+        assert!(close(
+            f.min_value(),
+            tf.iter().copied().fold(f64::INFINITY, f64::min)
+        ));
         assert_eq!(f.is_zero(), tf.iter().all(|&v| v == 0.0));
     }
 }
@@ -123,7 +218,11 @@ fn the_oxidd_sub_defect_is_avoided() {
     let e = env();
     let zero = e.am.zero().unwrap();
     let g = e.am.var(3).unwrap().scale(2.0).unwrap();
-    assert_table(&table_add(&zero.minus(&g).unwrap()), &table_add(&g).iter().map(|v| -v).collect::<Vec<_>>(), "0 - g");
+    assert_table(
+        &table_add(&zero.minus(&g).unwrap()),
+        &table_add(&g).iter().map(|v| -v).collect::<Vec<_>>(),
+        "0 - g",
+    );
 }
 
 #[test]
@@ -149,11 +248,23 @@ fn relabelling_is_exact_and_refuses_to_break_the_order() {
         assert_eq!(g.relabel(&back).unwrap(), f);
         let bf = f.to_bdd(&e.bm, |v| v > 0.0).unwrap();
         let bg = bf.relabel(&map).unwrap();
-        assert_eq!(e.am.from_bdd(&bg).unwrap(), g.to_bdd(&e.bm, |v| v > 0.0).map(|b| e.am.from_bdd(&b).unwrap()).unwrap());
+        assert_eq!(
+            e.am.from_bdd(&bg).unwrap(),
+            g.to_bdd(&e.bm, |v| v > 0.0)
+                .map(|b| e.am.from_bdd(&b).unwrap())
+                .unwrap()
+        );
     }
     // Swapping two variables of a function depending on both is not monotone.
-    let f = e.am.var(0).unwrap().plus(&e.am.var(1).unwrap().scale(2.0).unwrap()).unwrap();
-    assert_eq!(f.relabel(&[(0, 1), (1, 0)]).unwrap_err(), DdError::NotMonotone);
+    let f =
+        e.am.var(0)
+            .unwrap()
+            .plus(&e.am.var(1).unwrap().scale(2.0).unwrap())
+            .unwrap();
+    assert_eq!(
+        f.relabel(&[(0, 1), (1, 0)]).unwrap_err(),
+        DdError::NotMonotone
+    );
 }
 
 #[test]
@@ -163,34 +274,65 @@ fn bdd_operations_match_brute_force() {
     let all: Vec<u32> = (0..N).collect();
     for _ in 0..40 {
         let ta: Vec<bool> = (0..1 << N).map(|_| rng.gen_bool(0.3)).collect();
-        let tb: Vec<bool> = random_values(&mut rng, &[0, 2, 4, 6, 8], 0.5).iter().map(|&v| v != 0.0).collect();
+        let tb: Vec<bool> = random_values(&mut rng, &[0, 2, 4, 6, 8], 0.5)
+            .iter()
+            .map(|&v| v != 0.0)
+            .collect();
         let (a, b) = (bdd_of(&e, &ta), bdd_of(&e, &tb));
         assert_eq!(table_bdd(&a), ta);
-        let pw = |op: fn(bool, bool) -> bool| -> Vec<bool> { ta.iter().zip(&tb).map(|(x, y)| op(*x, *y)).collect() };
+        let pw = |op: fn(bool, bool) -> bool| -> Vec<bool> {
+            ta.iter().zip(&tb).map(|(x, y)| op(*x, *y)).collect()
+        };
         assert_eq!(table_bdd(&a.and(&b).unwrap()), pw(|x, y| x & y));
         assert_eq!(table_bdd(&a.or(&b).unwrap()), pw(|x, y| x | y));
         assert_eq!(table_bdd(&a.xor(&b).unwrap()), pw(|x, y| x ^ y));
         assert_eq!(table_bdd(&a.iff(&b).unwrap()), pw(|x, y| x == y));
         assert_eq!(table_bdd(&a.imp(&b).unwrap()), pw(|x, y| !x | y));
         assert_eq!(table_bdd(&a.and_not(&b).unwrap()), pw(|x, y| x & !y));
-        assert_eq!(table_bdd(&a.not().unwrap()), ta.iter().map(|x| !x).collect::<Vec<_>>());
+        assert_eq!(
+            table_bdd(&a.not().unwrap()),
+            ta.iter().map(|x| !x).collect::<Vec<_>>()
+        );
         let cube_vars: Vec<u32> = all.iter().copied().filter(|_| rng.gen_bool(0.4)).collect();
         let mask: u32 = cube_vars.iter().fold(0, |m, &v| m | 1 << v);
         let cube = e.bm.cube(&cube_vars).unwrap();
-        let (mut ex, mut fa, mut ae) = (vec![false; 1 << N], vec![true; 1 << N], vec![false; 1 << N]);
+        let (mut ex, mut fa, mut ae) =
+            (vec![false; 1 << N], vec![true; 1 << N], vec![false; 1 << N]);
         for x in 0..1u32 << N {
             let base = (x & !mask) as usize;
             ex[base] |= ta[x as usize];
             fa[base] &= ta[x as usize];
             ae[base] |= ta[x as usize] & tb[x as usize];
         }
-        let spread = |t: &Vec<bool>| -> Vec<bool> { (0..1u32 << N).map(|x| t[(x & !mask) as usize]).collect() };
+        let spread = |t: &Vec<bool>| -> Vec<bool> {
+            (0..1u32 << N).map(|x| t[(x & !mask) as usize]).collect()
+        };
         assert_eq!(table_bdd(&a.exists(&cube).unwrap()), spread(&ex), "exists");
         assert_eq!(table_bdd(&a.forall(&cube).unwrap()), spread(&fa), "forall");
-        assert_eq!(table_bdd(&a.and_exists(&b, &cube).unwrap()), spread(&ae), "and_exists");
-        assert_eq!(a.count(&all).unwrap(), ta.iter().filter(|&&x| x).count() as u128, "count");
-        assert_eq!((a.sat_count(N) as u128), ta.iter().filter(|&&x| x).count() as u128, "sat_count");
-        let mut got: Vec<u32> = a.assignments(&all, usize::MAX).iter().map(|bits| bits.iter().enumerate().fold(0, |x, (v, &b)| x | (u32::from(b) << v))).collect();
+        assert_eq!(
+            table_bdd(&a.and_exists(&b, &cube).unwrap()),
+            spread(&ae),
+            "and_exists"
+        );
+        assert_eq!(
+            a.count(&all).unwrap(),
+            ta.iter().filter(|&&x| x).count() as u128,
+            "count"
+        );
+        assert_eq!(
+            (a.sat_count(N) as u128),
+            ta.iter().filter(|&&x| x).count() as u128,
+            "sat_count"
+        );
+        let mut got: Vec<u32> = a
+            .assignments(&all, usize::MAX)
+            .iter()
+            .map(|bits| {
+                bits.iter()
+                    .enumerate()
+                    .fold(0, |x, (v, &b)| x | (u32::from(b) << v))
+            })
+            .collect();
         got.sort_unstable();
         let want: Vec<u32> = (0..1u32 << N).filter(|&x| ta[x as usize]).collect();
         assert_eq!(got, want, "assignments");
@@ -198,7 +340,8 @@ fn bdd_operations_match_brute_force() {
             assert!(a.eval(&p));
         }
         // Parallel substitution: variable 0 by b, variable 1 by !a.
-        let s = e.bm.substitution(vec![0, 1], vec![b.clone(), a.not().unwrap()]);
+        let s =
+            e.bm.substitution(vec![0, 1], vec![b.clone(), a.not().unwrap()]);
         let sub = a.substitute(&s).unwrap();
         for x in 0..1u32 << N {
             let mut y = x & !3;
@@ -216,7 +359,11 @@ fn running_out_of_nodes_is_an_error_not_an_abort() {
     let mut f = bm.t();
     let mut failed = false;
     for i in 0..20 {
-        match bm.var(i).and_then(|a| bm.var(i + 20).and_then(|b| a.xor(&b))).and_then(|x| f.and(&x)) {
+        match bm
+            .var(i)
+            .and_then(|a| bm.var(i + 20).and_then(|b| a.xor(&b)))
+            .and_then(|x| f.and(&x))
+        {
             Ok(g) => f = g,
             Err(e) => {
                 assert_eq!(e, DdError::OutOfMemory);
@@ -228,7 +375,10 @@ fn running_out_of_nodes_is_an_error_not_an_abort() {
     // The interleaving-free order x0..x19, x20..x39 of this function needs 2^20 nodes.
     let mut g = bm.t();
     for i in 0..20 {
-        let r = bm.var(i).and_then(|a| bm.var(39 - i).and_then(|b| a.iff(&b))).and_then(|x| g.and(&x));
+        let r = bm
+            .var(i)
+            .and_then(|a| bm.var(39 - i).and_then(|b| a.iff(&b)))
+            .and_then(|x| g.and(&x));
         match r {
             Ok(h) => g = h,
             Err(e) => {

@@ -11,11 +11,22 @@ use probsynth::scenario::Scenario;
 
 fn run(sc: &Scenario, cfg: &SolveConfig) -> ExplicitSolution {
     let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
-    solve(&sc.domain, &sc.task.resolved, &dfa, cfg, &Limits::default(), &Silent).unwrap()
+    solve(
+        &sc.domain,
+        &sc.task.resolved,
+        &dfa,
+        cfg,
+        &Limits::default(),
+        &Silent,
+    )
+    .unwrap()
 }
 
 fn tight() -> SolveConfig {
-    SolveConfig { epsilon: 1e-12, ..SolveConfig::default() }
+    SolveConfig {
+        epsilon: 1e-12,
+        ..SolveConfig::default()
+    }
 }
 
 fn one_block(noop: f64, success: f64, task: &str) -> Scenario {
@@ -33,8 +44,19 @@ fn one_block_bounded_values_have_a_closed_form() {
         let sc = one_block(1.0, p, "F at(o, a)");
         assert!((run(&sc, &tight()).pmax() - 1.0).abs() < 1e-12);
         for k in 0..=10u64 {
-            let want = if k < 2 { 0.0 } else { 1.0 - (1.0 - p).powi(k as i32) - k as f64 * p * (1.0 - p).powi(k as i32 - 1) };
-            let got = run(&sc, &SolveConfig { horizon: Some(k), ..tight() }).pmax();
+            let want = if k < 2 {
+                0.0
+            } else {
+                1.0 - (1.0 - p).powi(k as i32) - k as f64 * p * (1.0 - p).powi(k as i32 - 1)
+            };
+            let got = run(
+                &sc,
+                &SolveConfig {
+                    horizon: Some(k),
+                    ..tight()
+                },
+            )
+            .pmax();
             assert!((got - want).abs() < 1e-12, "p={p} K={k}: {got} vs {want}");
         }
     }
@@ -46,7 +68,14 @@ fn a_helpful_human_has_a_closed_form() {
     // it there (its only legal move), with probability 1 - q.
     for q in [0.4, 0.75] {
         let sc = one_block(q, 0.9, "F at(o, a)");
-        let got = run(&sc, &SolveConfig { horizon: Some(1), ..tight() }).pmax();
+        let got = run(
+            &sc,
+            &SolveConfig {
+                horizon: Some(1),
+                ..tight()
+            },
+        )
+        .pmax();
         assert!((got - (1.0 - q)).abs() < 1e-12, "q={q}: {got}");
         // Two steps: the human in step 1 (1-q); or the robot's pick failed unseen
         // (q (1-p)) and the human moves it in step 2 (1-q); or the pick succeeded (q p) and,
@@ -54,7 +83,14 @@ fn a_helpful_human_has_a_closed_form() {
         // place succeeds (p).
         let p = 0.9;
         let want = (1.0 - q) + q * (1.0 - p) * (1.0 - q) + q * p * p;
-        let got2 = run(&sc, &SolveConfig { horizon: Some(2), ..tight() }).pmax();
+        let got2 = run(
+            &sc,
+            &SolveConfig {
+                horizon: Some(2),
+                ..tight()
+            },
+        )
+        .pmax();
         assert!((got2 - want).abs() < 1e-12, "q={q}: {got2} vs {want}");
     }
 }
@@ -67,7 +103,11 @@ fn temporal3_has_the_hand_computed_value() {
     // (0.36 / 0.96)^3 = 0.375^3.
     let sc = common::load("temporal3");
     let sol = run(&sc, &tight());
-    assert!((sol.pmax() - 0.375f64.powi(3)).abs() < 1e-9, "{}", sol.pmax());
+    assert!(
+        (sol.pmax() - 0.375f64.powi(3)).abs() < 1e-9,
+        "{}",
+        sol.pmax()
+    );
 }
 
 #[test]
@@ -75,7 +115,14 @@ fn fig6_first_step_values() {
     // arch3 with horizon 1: no single step completes the arch except the human putting
     // blue on top (0.2 under any robot action).
     let sc = common::load("arch3");
-    let got = run(&sc, &SolveConfig { horizon: Some(1), ..tight() }).pmax();
+    let got = run(
+        &sc,
+        &SolveConfig {
+            horizon: Some(1),
+            ..tight()
+        },
+    )
+    .pmax();
     assert!((got - 0.2).abs() < 1e-12, "{got}");
 }
 
@@ -83,16 +130,46 @@ fn fig6_first_step_values() {
 fn every_bundled_scenario_policy_achieves_the_value_and_methods_agree() {
     for f in common::bundled() {
         let sc = probsynth::scenario::load(&f).unwrap();
-        let gs = run(&sc, &SolveConfig { epsilon: 1e-10, ..SolveConfig::default() });
-        let jac = run(&sc, &SolveConfig { epsilon: 1e-10, method: ViMethod::Jacobi, ..SolveConfig::default() });
-        assert!((gs.pmax() - jac.pmax()).abs() < 1e-6, "{}: GS {} vs Jacobi {}", sc.name, gs.pmax(), jac.pmax());
+        let gs = run(
+            &sc,
+            &SolveConfig {
+                epsilon: 1e-10,
+                ..SolveConfig::default()
+            },
+        );
+        let jac = run(
+            &sc,
+            &SolveConfig {
+                epsilon: 1e-10,
+                method: ViMethod::Jacobi,
+                ..SolveConfig::default()
+            },
+        );
+        assert!(
+            (gs.pmax() - jac.pmax()).abs() < 1e-6,
+            "{}: GS {} vs Jacobi {}",
+            sc.name,
+            gs.pmax(),
+            jac.pmax()
+        );
         let p = gs.policy.as_ref().unwrap();
-        let eval = policy::evaluate(&gs.product.matrix, &gs.product.target, p, 0, 10_000_000).unwrap();
-        assert!((eval.values[0] - gs.pmax()).abs() < 1e-6, "{}: policy {} vs Pmax {}", sc.name, eval.values[0], gs.pmax());
+        let eval =
+            policy::evaluate(&gs.product.matrix, &gs.product.target, p, 0, 10_000_000).unwrap();
+        assert!(
+            (eval.values[0] - gs.pmax()).abs() < 1e-6,
+            "{}: policy {} vs Pmax {}",
+            sc.name,
+            eval.values[0],
+            gs.pmax()
+        );
         // The policy is optimal everywhere it is used, not only at the start.
         for s in 0..gs.product.num_states() {
             if eval.reachable[s] {
-                assert!(eval.values[s] >= gs.values[s] - 1e-6, "{}: state {s}", sc.name);
+                assert!(
+                    eval.values[s] >= gs.values[s] - 1e-6,
+                    "{}: state {s}",
+                    sc.name
+                );
             }
         }
         // Prob0/Prob1 agree with the values.
@@ -114,13 +191,30 @@ fn bounded_values_increase_towards_pmax() {
         let pmax = run(&sc, &tight()).pmax();
         let mut last = 0.0;
         for k in [0u64, 1, 2, 4, 8, 16, 32, 64, 128, 256, 512] {
-            let v = run(&sc, &SolveConfig { horizon: Some(k), ..tight() }).pmax();
+            let v = run(
+                &sc,
+                &SolveConfig {
+                    horizon: Some(k),
+                    ..tight()
+                },
+            )
+            .pmax();
             assert!(v >= last - 1e-12, "{name}: K={k} gives {v} < {last}");
             assert!(v <= pmax + 1e-9, "{name}: K={k} gives {v} > Pmax {pmax}");
             last = v;
         }
-        let far = run(&sc, &SolveConfig { horizon: Some(4000), ..tight() }).pmax();
-        assert!((far - pmax).abs() < 1e-4, "{name}: K=4000 gives {far}, Pmax {pmax}");
+        let far = run(
+            &sc,
+            &SolveConfig {
+                horizon: Some(4000),
+                ..tight()
+            },
+        )
+        .pmax();
+        assert!(
+            (far - pmax).abs() < 1e-4,
+            "{name}: K=4000 gives {far}, Pmax {pmax}"
+        );
     }
 }
 
@@ -128,20 +222,53 @@ fn bounded_values_increase_towards_pmax() {
 fn the_iteration_bound_ends_with_an_error() {
     let sc = common::load("temporal3");
     let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
-    let cfg = SolveConfig { epsilon: 1e-12, max_iterations: 5, ..SolveConfig::default() };
-    let e = solve(&sc.domain, &sc.task.resolved, &dfa, &cfg, &Limits::default(), &Silent).unwrap_err();
-    assert!(e.is_limit() && e.to_string().contains("--max-iterations"), "{e}");
+    let cfg = SolveConfig {
+        epsilon: 1e-12,
+        max_iterations: 5,
+        ..SolveConfig::default()
+    };
+    let e = solve(
+        &sc.domain,
+        &sc.task.resolved,
+        &dfa,
+        &cfg,
+        &Limits::default(),
+        &Silent,
+    )
+    .unwrap_err();
+    assert!(
+        e.is_limit() && e.to_string().contains("--max-iterations"),
+        "{e}"
+    );
 }
 
 #[test]
 fn simulation_intervals_contain_pmax() {
-    for (name, runs) in [("arch3", 2000u64), ("temporal3", 20000), ("compound5", 20000)] {
+    for (name, runs) in [
+        ("arch3", 2000u64),
+        ("temporal3", 20000),
+        ("compound5", 20000),
+    ] {
         let sc = common::load(name);
         let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
         let sol = run(&sc, &tight());
         let table = sol.policy_table(&sc.name, &sc.domain, &dfa, false);
-        let out = probsynth::simulate::simulate(&sc.domain, &sc.task.resolved, &dfa, &table, runs, 42, 100_000, &Silent).unwrap();
-        assert!(out.ci_low <= sol.pmax() && sol.pmax() <= out.ci_high, "{name}: {out:?} vs {}", sol.pmax());
+        let out = probsynth::simulate::simulate(
+            &sc.domain,
+            &sc.task.resolved,
+            &dfa,
+            &table,
+            runs,
+            42,
+            100_000,
+            &Silent,
+        )
+        .unwrap();
+        assert!(
+            out.ci_low <= sol.pmax() && sol.pmax() <= out.ci_high,
+            "{name}: {out:?} vs {}",
+            sol.pmax()
+        );
         assert_eq!(out.unfinished, 0);
     }
 }
@@ -152,7 +279,8 @@ fn the_policy_file_is_closed_under_the_policy() {
     let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
     let sol = run(&sc, &tight());
     let table = sol.policy_table(&sc.name, &sc.domain, &dfa, false);
-    let back = probsynth::policy::PolicyTable::from_json(&serde_json::to_string(&table).unwrap()).unwrap();
+    let back =
+        probsynth::policy::PolicyTable::from_json(&serde_json::to_string(&table).unwrap()).unwrap();
     assert_eq!(back.entries, table.entries);
     back.check_matches(&sc.domain, &dfa).unwrap();
     let d = &sc.domain;
@@ -163,10 +291,19 @@ fn the_policy_file_is_closed_under_the_policy() {
             continue;
         }
         let a = back.action(d, e, &s).unwrap();
-        assert!(d.robot_actions(&s).contains(&a), "{} not enabled in {}", d.show_action(a), e.state);
+        assert!(
+            d.robot_actions(&s).contains(&a),
+            "{} not enabled in {}",
+            d.show_action(a),
+            e.state
+        );
         for (t, _) in d.transition(&s, a) {
             let q = dfa.step(e.dfa, d.label_bits(&t, &sc.task.resolved));
-            assert!(back.lookup(d, &t, q).is_some(), "successor {} (q {q}) missing", d.show_state(&t));
+            assert!(
+                back.lookup(d, &t, q).is_some(),
+                "successor {} (q {q}) missing",
+                d.show_state(&t)
+            );
         }
     }
 }

@@ -13,27 +13,66 @@ fn out_dir(name: &str) -> std::path::PathBuf {
 }
 
 fn assert_png(path: &Path) {
-    let decoder = png::Decoder::new(std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())));
+    let decoder = png::Decoder::new(
+        std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display())),
+    );
     let mut reader = decoder.read_info().unwrap();
     let mut buf = vec![0; reader.output_buffer_size()];
     let info = reader.next_frame(&mut buf).unwrap();
-    assert!(info.width >= 600 && info.height >= 400, "{}: {}x{}", path.display(), info.width, info.height);
+    assert!(
+        info.width >= 600 && info.height >= 400,
+        "{}: {}x{}",
+        path.display(),
+        info.width,
+        info.height
+    );
     let px = &buf[..info.buffer_size()];
     let first = &px[..3];
     let differing = px.chunks(3).filter(|p| p != &first).count();
-    assert!(differing > px.len() / 3 / 100, "{}: the image is blank", path.display());
+    assert!(
+        differing > px.len() / 3 / 100,
+        "{}: the image is blank",
+        path.display()
+    );
 }
 
 fn records(path: &Path) -> Vec<serde_json::Value> {
-    serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(path).unwrap()).unwrap().as_array().unwrap().clone()
+    serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(path).unwrap())
+        .unwrap()
+        .as_array()
+        .unwrap()
+        .clone()
 }
 
 #[test]
 fn repro_writes_table_json_csv_and_plots_with_the_same_numbers() {
     let dir = out_dir("repro");
-    let out = common::run(&["repro", "--scenarios", "arch3,blocks4", "--encodings", "object,occupancy", "--engines", "symbolic,explicit", "--timeout", "60", "-o", dir.to_str().unwrap(), "--quiet"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    for f in ["table1.md", "results.json", "results.csv", "plot.svg", "plot.png"] {
+    let out = common::run(&[
+        "repro",
+        "--scenarios",
+        "arch3,blocks4",
+        "--encodings",
+        "object,occupancy",
+        "--engines",
+        "symbolic,explicit",
+        "--timeout",
+        "60",
+        "-o",
+        dir.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in [
+        "table1.md",
+        "results.json",
+        "results.csv",
+        "plot.svg",
+        "plot.png",
+    ] {
         assert!(dir.join(f).exists(), "missing {f}");
     }
     assert_png(&dir.join("plot.png"));
@@ -47,15 +86,33 @@ fn repro_writes_table_json_csv_and_plots_with_the_same_numbers() {
             continue;
         }
         let time = probsynth::report::harness::fmt_secs(r["time_s"].as_f64().unwrap());
-        let combo = if r["engine"] == "explicit" { "Explicit".to_string() } else { let e = r["encoding"].as_str().unwrap(); e[..1].to_uppercase() + &e[1..] };
-        let row = table.lines().find(|l| l.starts_with(&format!("| Time {combo} |"))).unwrap();
-        assert!(row.contains(&time), "table row {row} lacks {time} from the JSON");
+        let combo = if r["engine"] == "explicit" {
+            "Explicit".to_string()
+        } else {
+            let e = r["encoding"].as_str().unwrap();
+            e[..1].to_uppercase() + &e[1..]
+        };
+        let row = table
+            .lines()
+            .find(|l| l.starts_with(&format!("| Time {combo} |")))
+            .unwrap();
+        assert!(
+            row.contains(&time),
+            "table row {row} lacks {time} from the JSON"
+        );
         let csv = std::fs::read_to_string(dir.join("results.csv")).unwrap();
         assert!(csv.contains(&format!("{:.6}", r["time_s"].as_f64().unwrap())));
     }
     // Both engines agree on Pmax in the raw results.
-    let p: Vec<f64> = recs.iter().filter(|r| r["scenario"] == "blocks4").filter_map(|r| r["pmax"].as_f64()).collect();
-    assert!(p.len() == 3 && p.iter().all(|x| (x - p[0]).abs() < 1e-6), "{p:?}");
+    let p: Vec<f64> = recs
+        .iter()
+        .filter(|r| r["scenario"] == "blocks4")
+        .filter_map(|r| r["pmax"].as_f64())
+        .collect();
+    assert!(
+        p.len() == 3 && p.iter().all(|x| (x - p[0]).abs() < 1e-6),
+        "{p:?}"
+    );
     std::fs::remove_dir_all(dir).ok();
 }
 
@@ -64,37 +121,110 @@ fn limits_give_to_and_oom_cells_and_the_run_goes_on() {
     let dir = out_dir("limits");
     // 1 MB of resident memory is passed at once by any process: OOM; the explicit engine
     // runs with the same limit and so does every other cell: the harness goes on.
-    let out = common::run(&["repro", "--scenarios", "blocks3", "--encodings", "object", "--timeout", "60", "--mem-limit", "1M", "-o", dir.to_str().unwrap(), "--quiet"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = common::run(&[
+        "repro",
+        "--scenarios",
+        "blocks3",
+        "--encodings",
+        "object",
+        "--timeout",
+        "60",
+        "--mem-limit",
+        "1M",
+        "-o",
+        dir.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let recs = records(&dir.join("results.json"));
     assert_eq!(recs.len(), 2);
     assert!(recs.iter().all(|r| r["status"] == "OOM"), "{recs:?}");
     let table = std::fs::read_to_string(dir.join("table1.md")).unwrap();
     assert!(table.contains("OOM"));
     // A time limit far below the run: TO, then the next combination still runs.
-    let out = common::run(&["repro", "--scenarios", "temporal3,arch3", "--encodings", "integer", "--engines", "symbolic", "--timeout", "0.3", "-o", dir.to_str().unwrap(), "--quiet"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = common::run(&[
+        "repro",
+        "--scenarios",
+        "temporal3,arch3",
+        "--encodings",
+        "integer",
+        "--engines",
+        "symbolic",
+        "--timeout",
+        "0.3",
+        "-o",
+        dir.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let recs = records(&dir.join("results.json"));
     let status: Vec<&str> = recs.iter().map(|r| r["status"].as_str().unwrap()).collect();
     assert_eq!(status, ["TO", "ok"], "{recs:?}");
-    assert!(std::fs::read_to_string(dir.join("table1.md")).unwrap().contains("TO"));
+    assert!(std::fs::read_to_string(dir.join("table1.md"))
+        .unwrap()
+        .contains("TO"));
     std::fs::remove_dir_all(dir).ok();
 }
 
 #[test]
 fn sweep_saves_the_best_ordering_and_plots_size_against_time() {
     let dir = out_dir("sweep");
-    let out = common::run(&["sweep", "specs/blocks4.toml", "--orderings", "4", "--strategy", "heuristic", "--encoding", "location", "--timeout", "60", "-o", dir.to_str().unwrap(), "--quiet"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    for f in ["sweep.json", "sweep.csv", "sweep.svg", "sweep.png", "best-ordering.toml"] {
+    let out = common::run(&[
+        "sweep",
+        "specs/blocks4.toml",
+        "--orderings",
+        "4",
+        "--strategy",
+        "heuristic",
+        "--encoding",
+        "location",
+        "--timeout",
+        "60",
+        "-o",
+        dir.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in [
+        "sweep.json",
+        "sweep.csv",
+        "sweep.svg",
+        "sweep.png",
+        "best-ordering.toml",
+    ] {
         assert!(dir.join(f).exists(), "missing {f}");
     }
     assert_png(&dir.join("sweep.png"));
-    let best = probsynth::encoding::Ordering::from_toml(&std::fs::read_to_string(dir.join("best-ordering.toml")).unwrap(), "best").unwrap();
+    let best = probsynth::encoding::Ordering::from_toml(
+        &std::fs::read_to_string(dir.join("best-ordering.toml")).unwrap(),
+        "best",
+    )
+    .unwrap();
     assert_eq!(best.encoding, probsynth::encoding::EncodingKind::Location);
     // The saved ordering runs.
-    let out = common::run(&["synth", "specs/blocks4.toml", "--ordering", dir.join("best-ordering.toml").to_str().unwrap()]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = common::run(&[
+        "synth",
+        "specs/blocks4.toml",
+        "--ordering",
+        dir.join("best-ordering.toml").to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let recs = records(&dir.join("sweep.json"));
     assert_eq!(recs.len(), 4);
     assert!(recs.iter().all(|r| r["dd_transition"].as_u64().is_some()));
@@ -104,14 +234,42 @@ fn sweep_saves_the_best_ordering_and_plots_size_against_time() {
 #[test]
 fn scale_tables_plots_and_the_largest_size() {
     let dir = out_dir("scale");
-    let out = common::run(&["scale", "tower", "--from", "2", "--to", "4", "--encodings", "occupancy", "--timeout", "60", "-o", dir.to_str().unwrap(), "--quiet"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    for f in ["scale.md", "scale.json", "scale.csv", "scale.svg", "scale.png", "instances/tower4.toml"] {
+    let out = common::run(&[
+        "scale",
+        "tower",
+        "--from",
+        "2",
+        "--to",
+        "4",
+        "--encodings",
+        "occupancy",
+        "--timeout",
+        "60",
+        "-o",
+        dir.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in [
+        "scale.md",
+        "scale.json",
+        "scale.csv",
+        "scale.svg",
+        "scale.png",
+        "instances/tower4.toml",
+    ] {
         assert!(dir.join(f).exists(), "missing {f}");
     }
     assert_png(&dir.join("scale.png"));
     let md = std::fs::read_to_string(dir.join("scale.md")).unwrap();
-    assert!(md.contains("- occupancy: 4") && md.contains("- explicit: 4"), "{md}");
+    assert!(
+        md.contains("- occupancy: 4") && md.contains("- explicit: 4"),
+        "{md}"
+    );
     assert_eq!(records(&dir.join("scale.json")).len(), 6);
     std::fs::remove_dir_all(dir).ok();
 }

@@ -73,13 +73,21 @@ fn not(sp: &Space, a: &Bits) -> Bits {
 }
 
 /// Definition 3, literally: `f` at position `i` over all traces.
-fn eval(sp: &Space, f: &Formula, atoms: &[Atom], i: usize, memo: &mut HashMap<(*const Formula, usize), Bits>) -> Bits {
+fn eval(
+    sp: &Space,
+    f: &Formula,
+    atoms: &[Atom],
+    i: usize,
+    memo: &mut HashMap<(*const Formula, usize), Bits>,
+) -> Bits {
     let key = (f as *const Formula, i);
     if let Some(v) = memo.get(&key) {
         return v.clone();
     }
     let n = sp.n;
-    let ev = |g: &Formula, j: usize, memo: &mut HashMap<(*const Formula, usize), Bits>| eval(sp, g, atoms, j, memo);
+    let ev = |g: &Formula, j: usize, memo: &mut HashMap<(*const Formula, usize), Bits>| {
+        eval(sp, g, atoms, j, memo)
+    };
     let v = match f {
         Formula::True => sp.constant(true),
         Formula::False => sp.constant(false),
@@ -93,20 +101,58 @@ fn eval(sp: &Space, f: &Formula, atoms: &[Atom], i: usize, memo: &mut HashMap<(*
             let (x, y) = (ev(a, i, memo), ev(b, i, memo));
             or(&and(&x, &y), &and(&not(sp, &x), &not(sp, &y)))
         }
-        Formula::Next(g) => if i + 1 < n { ev(g, i + 1, memo) } else { sp.constant(false) },
-        Formula::WeakNext(g) => if i + 1 < n { ev(g, i + 1, memo) } else { sp.constant(true) },
-        Formula::Eventually(g) => (i..n).fold(sp.constant(false), |acc, j| or(&acc, &ev(g, j, memo))),
+        Formula::Next(g) => {
+            if i + 1 < n {
+                ev(g, i + 1, memo)
+            } else {
+                sp.constant(false)
+            }
+        }
+        Formula::WeakNext(g) => {
+            if i + 1 < n {
+                ev(g, i + 1, memo)
+            } else {
+                sp.constant(true)
+            }
+        }
+        Formula::Eventually(g) => {
+            (i..n).fold(sp.constant(false), |acc, j| or(&acc, &ev(g, j, memo)))
+        }
         Formula::Always(g) => (i..n).fold(sp.constant(true), |acc, j| and(&acc, &ev(g, j, memo))),
         // exists j >= i: b at j and a at every k in [i, j)
-        Formula::Until(a, b) => until(sp, i, &mut |j, m| ev(a, j, m), &mut |j, m| ev(b, j, m), memo),
+        Formula::Until(a, b) => until(
+            sp,
+            i,
+            &mut |j, m| ev(a, j, m),
+            &mut |j, m| ev(b, j, m),
+            memo,
+        ),
         // !(!a U !b)
         Formula::Release(a, b) => {
-            let u = until(sp, i, &mut |j, m| { let x = ev(a, j, m); not(sp, &x) }, &mut |j, m| { let x = ev(b, j, m); not(sp, &x) }, memo);
+            let u = until(
+                sp,
+                i,
+                &mut |j, m| {
+                    let x = ev(a, j, m);
+                    not(sp, &x)
+                },
+                &mut |j, m| {
+                    let x = ev(b, j, m);
+                    not(sp, &x)
+                },
+                memo,
+            );
             not(sp, &u)
         }
         // (a U b) | G a
         Formula::WeakUntil(a, b) => {
-            let u = until(sp, i, &mut |j, m| ev(a, j, m), &mut |j, m| ev(b, j, m), memo);
+            let u = until(
+                sp,
+                i,
+                &mut |j, m| ev(a, j, m),
+                &mut |j, m| ev(b, j, m),
+                memo,
+            );
             let g = (i..n).fold(sp.constant(true), |acc, j| and(&acc, &ev(a, j, memo)));
             or(&u, &g)
         }
@@ -117,7 +163,13 @@ fn eval(sp: &Space, f: &Formula, atoms: &[Atom], i: usize, memo: &mut HashMap<(*
 
 type Ev<'a> = dyn FnMut(usize, &mut HashMap<(*const Formula, usize), Bits>) -> Bits + 'a;
 
-fn until(sp: &Space, i: usize, a: &mut Ev, b: &mut Ev, memo: &mut HashMap<(*const Formula, usize), Bits>) -> Bits {
+fn until(
+    sp: &Space,
+    i: usize,
+    a: &mut Ev,
+    b: &mut Ev,
+    memo: &mut HashMap<(*const Formula, usize), Bits>,
+) -> Bits {
     let mut acc = sp.constant(false);
     for j in i..sp.n {
         let mut term = b(j, memo);
@@ -132,9 +184,20 @@ fn until(sp: &Space, i: usize, a: &mut Ev, b: &mut Ev, memo: &mut HashMap<(*cons
 /// Acceptance of the DFA over all traces of length n, by depth-first search over prefixes.
 fn dfa_bits(sp: &Space, dfa: &Dfa) -> Bits {
     let letters = 1usize << sp.k;
-    let table: Vec<Vec<usize>> = (0..dfa.num_states()).map(|q| (0..letters).map(|l| dfa.step(q, l as u64)).collect()).collect();
+    let table: Vec<Vec<usize>> = (0..dfa.num_states())
+        .map(|q| (0..letters).map(|l| dfa.step(q, l as u64)).collect())
+        .collect();
     let mut v = vec![0u64; sp.words()];
-    fn rec(depth: usize, q: usize, t: usize, n: usize, letters: usize, table: &[Vec<usize>], acc: &[bool], v: &mut [u64]) {
+    fn rec(
+        depth: usize,
+        q: usize,
+        t: usize,
+        n: usize,
+        letters: usize,
+        table: &[Vec<usize>],
+        acc: &[bool],
+        v: &mut [u64],
+    ) {
         if depth == n {
             if acc[q] {
                 v[t / 64] |= 1 << (t % 64);
@@ -142,15 +205,35 @@ fn dfa_bits(sp: &Space, dfa: &Dfa) -> Bits {
             return;
         }
         for l in 0..letters {
-            rec(depth + 1, table[q][l], t * letters + l, n, letters, table, acc, v);
+            rec(
+                depth + 1,
+                table[q][l],
+                t * letters + l,
+                n,
+                letters,
+                table,
+                acc,
+                v,
+            );
         }
     }
-    rec(0, dfa.initial, 0, sp.n, letters, &table, &dfa.accepting, &mut v);
+    rec(
+        0,
+        dfa.initial,
+        0,
+        sp.n,
+        letters,
+        &table,
+        &dfa.accepting,
+        &mut v,
+    );
     Bits(v)
 }
 
 fn letters_of(t: usize, sp: &Space) -> Vec<u64> {
-    (0..sp.n).map(|i| ((t >> (sp.k * (sp.n - 1 - i))) & ((1 << sp.k) - 1)) as u64).collect()
+    (0..sp.n)
+        .map(|i| ((t >> (sp.k * (sp.n - 1 - i))) & ((1 << sp.k) - 1)) as u64)
+        .collect()
 }
 
 /// Checks the DFA of `f` against the oracle on every trace of length 1..=max_len.
@@ -158,17 +241,30 @@ fn check(f: &Formula, max_len: usize) {
     let atoms = f.atoms();
     let dfa = Dfa::from_formula(f, &DfaLimits::default()).unwrap_or_else(|e| panic!("{f}: {e}"));
     assert_eq!(dfa.atoms, atoms);
-    assert!(!dfa.accepting[dfa.initial], "{f}: the empty trace must be rejected");
+    assert!(
+        !dfa.accepting[dfa.initial],
+        "{f}: the empty trace must be rejected"
+    );
     let k = atoms.len();
     for n in 1..=max_len {
-        let sp = Space { k, n, traces: 1usize << (k * n) };
+        let sp = Space {
+            k,
+            n,
+            traces: 1usize << (k * n),
+        };
         let mut memo = HashMap::new();
         let want = eval(&sp, f, &atoms, 0, &mut memo);
         let got = dfa_bits(&sp, &dfa);
         if want != got {
-            let t = (0..sp.traces).find(|&t| (want.0[t / 64] ^ got.0[t / 64]) >> (t % 64) & 1 == 1).unwrap();
+            let t = (0..sp.traces)
+                .find(|&t| (want.0[t / 64] ^ got.0[t / 64]) >> (t % 64) & 1 == 1)
+                .unwrap();
             let w = letters_of(t, &sp);
-            panic!("{f}: trace {w:?} (atoms {atoms:?}): semantics {}, DFA {}", satisfies(f, &w, &atoms), dfa.accepts(&w));
+            panic!(
+                "{f}: trace {w:?} (atoms {atoms:?}): semantics {}, DFA {}",
+                satisfies(f, &w, &atoms),
+                dfa.accepts(&w)
+            );
         }
     }
 }
@@ -176,23 +272,121 @@ fn check(f: &Formula, max_len: usize) {
 /// Hand-written formulas: every operator, their nestings, the derived forms, and the
 /// shapes used in manipulation tasks.
 const HAND: &[&str] = &[
-    "true", "false", "last", "!last", "a", "!a", "a & b", "a | b", "a -> b", "a <-> b", "!(a <-> b)",
-    "X a", "WX a", "N a", "X X a", "WX WX a", "X WX a", "WX X a", "X true", "WX false", "X !a", "!X a", "!WX a",
-    "F a", "G a", "F G a", "G F a", "F F a", "G G a", "F !a", "G !a", "!F a", "!G a", "F last", "G last", "F (a & last)",
-    "a U b", "a R b", "a W b", "!(a U b)", "!(a R b)", "!(a W b)", "a U b U c", "(a U b) U c", "a R b R c", "(a R b) R c",
-    "a W b W c", "(a W b) W c", "a U (b R c)", "a R (b U c)", "a W (b U c)", "(a U b) W c", "a U X b", "X (a U b)",
-    "a U WX b", "WX (a R b)", "true U a", "false R a", "a U false", "a R true", "false U a", "true R a", "a W false",
-    "false W a", "a U a", "a R a", "a W a", "a U !a", "a R !a",
-    "G (a -> X b)", "G (a -> N b)", "G (a -> WX b)", "G (a -> X (b U c))", "G (a -> F b)", "G (a -> (b U c))",
-    "G (a -> X F b)", "F (a & X b)", "F (a & N b)", "F (a & F (b & F c))", "F (a & X (b U c))", "G (a | b) & F c",
-    "F a & F b & F c", "F a & G !b", "G a | G b", "F a | F b", "(F a) U b", "G (a <-> X b)", "G (a -> !X a)",
-    "X (a & X (b & X c))", "WX (a | WX (b | WX c))", "G (a -> X X b)", "F (a & WX false)", "F (a & last)",
-    "a & X (b & last)", "G (X true -> a)", "G (last -> a)", "F (last & a) & G b", "!(F a & G b)", "(a -> b) U (c & d)",
-    "G (a -> (b W c))", "F G (a | b)", "G F a & G F b", "(a U b) & (c R d)", "(a <-> b) U (c <-> d)", "X a <-> WX a",
-    "F (a & b & c & d)", "G (a & b -> X (c | d))", "F a & F b & F c & F d", "G (a -> F (b & F (c & F d)))",
-    "(a | X b) U (c & WX d)", "F (a & X (b & X (c & X d)))", "G (a -> X (b U (c & X d)))",
+    "true",
+    "false",
+    "last",
+    "!last",
+    "a",
+    "!a",
+    "a & b",
+    "a | b",
+    "a -> b",
+    "a <-> b",
+    "!(a <-> b)",
+    "X a",
+    "WX a",
+    "N a",
+    "X X a",
+    "WX WX a",
+    "X WX a",
+    "WX X a",
+    "X true",
+    "WX false",
+    "X !a",
+    "!X a",
+    "!WX a",
+    "F a",
+    "G a",
+    "F G a",
+    "G F a",
+    "F F a",
+    "G G a",
+    "F !a",
+    "G !a",
+    "!F a",
+    "!G a",
+    "F last",
+    "G last",
+    "F (a & last)",
+    "a U b",
+    "a R b",
+    "a W b",
+    "!(a U b)",
+    "!(a R b)",
+    "!(a W b)",
+    "a U b U c",
+    "(a U b) U c",
+    "a R b R c",
+    "(a R b) R c",
+    "a W b W c",
+    "(a W b) W c",
+    "a U (b R c)",
+    "a R (b U c)",
+    "a W (b U c)",
+    "(a U b) W c",
+    "a U X b",
+    "X (a U b)",
+    "a U WX b",
+    "WX (a R b)",
+    "true U a",
+    "false R a",
+    "a U false",
+    "a R true",
+    "false U a",
+    "true R a",
+    "a W false",
+    "false W a",
+    "a U a",
+    "a R a",
+    "a W a",
+    "a U !a",
+    "a R !a",
+    "G (a -> X b)",
+    "G (a -> N b)",
+    "G (a -> WX b)",
+    "G (a -> X (b U c))",
+    "G (a -> F b)",
+    "G (a -> (b U c))",
+    "G (a -> X F b)",
+    "F (a & X b)",
+    "F (a & N b)",
+    "F (a & F (b & F c))",
+    "F (a & X (b U c))",
+    "G (a | b) & F c",
+    "F a & F b & F c",
+    "F a & G !b",
+    "G a | G b",
+    "F a | F b",
+    "(F a) U b",
+    "G (a <-> X b)",
+    "G (a -> !X a)",
+    "X (a & X (b & X c))",
+    "WX (a | WX (b | WX c))",
+    "G (a -> X X b)",
+    "F (a & WX false)",
+    "F (a & last)",
+    "a & X (b & last)",
+    "G (X true -> a)",
+    "G (last -> a)",
+    "F (last & a) & G b",
+    "!(F a & G b)",
+    "(a -> b) U (c & d)",
+    "G (a -> (b W c))",
+    "F G (a | b)",
+    "G F a & G F b",
+    "(a U b) & (c R d)",
+    "(a <-> b) U (c <-> d)",
+    "X a <-> WX a",
+    "F (a & b & c & d)",
+    "G (a & b -> X (c | d))",
+    "F a & F b & F c & F d",
+    "G (a -> F (b & F (c & F d)))",
+    "(a | X b) U (c & WX d)",
+    "F (a & X (b & X (c & X d)))",
+    "G (a -> X (b U (c & X d)))",
     "F occupied(top) & G (occupied(top) -> occupied(left) & occupied(right))",
-    "F (at(red, top) & holding(blue))", "G (holding(x) -> F at(x, top))",
+    "F (at(red, top) & holding(blue))",
+    "G (holding(x) -> F at(x, top))",
 ];
 
 #[test]
@@ -252,7 +446,10 @@ fn seeded_random_formulas_agree_with_the_semantics() {
         check(&f, 6);
         checked += 1;
     }
-    assert!(sizes > 220 * 4, "random formulas too small to mean anything");
+    assert!(
+        sizes > 220 * 4,
+        "random formulas too small to mean anything"
+    );
 }
 
 #[test]
@@ -263,13 +460,21 @@ fn the_oracle_agrees_with_the_library_evaluator() {
         let atoms = f.atoms();
         let k = atoms.len();
         let n = rng.gen_range(1..=5);
-        let sp = Space { k, n, traces: 1usize << (k * n) };
+        let sp = Space {
+            k,
+            n,
+            traces: 1usize << (k * n),
+        };
         let mut memo = HashMap::new();
         let bits = eval(&sp, &f, &atoms, 0, &mut memo);
         for _ in 0..20 {
             let t = rng.gen_range(0..sp.traces);
             let w = letters_of(t, &sp);
-            assert_eq!(bits.0[t / 64] >> (t % 64) & 1 == 1, satisfies(&f, &w, &atoms), "{f} on {w:?}");
+            assert_eq!(
+                bits.0[t / 64] >> (t % 64) & 1 == 1,
+                satisfies(&f, &w, &atoms),
+                "{f} on {w:?}"
+            );
         }
     }
 }
@@ -282,11 +487,18 @@ fn assert_complete_and_minimal(dfa: &Dfa, what: &str) {
     for q in 0..n {
         for l in 0..letters {
             let hits = dfa.edges[q].iter().filter(|e| e.guard.eval(l)).count();
-            assert_eq!(hits, 1, "{what}: state {q}, letter {l:b}: {hits} transitions");
+            assert_eq!(
+                hits, 1,
+                "{what}: state {q}, letter {l:b}: {hits} transitions"
+            );
         }
         let mut ts: Vec<usize> = dfa.edges[q].iter().map(|e| e.target).collect();
         ts.dedup();
-        assert_eq!(ts.len(), dfa.edges[q].len(), "{what}: two edges of {q} share a target");
+        assert_eq!(
+            ts.len(),
+            dfa.edges[q].len(),
+            "{what}: two edges of {q} share a target"
+        );
     }
     let mut seen = vec![false; n];
     let mut stack = vec![dfa.initial];
@@ -320,7 +532,10 @@ fn assert_complete_and_minimal(dfa: &Dfa, what: &str) {
     }
     for p in 0..n {
         for q in p + 1..n {
-            assert!(dist[p][q], "{what}: states {p} and {q} accept the same language");
+            assert!(
+                dist[p][q],
+                "{what}: states {p} and {q} accept the same language"
+            );
         }
     }
 }
@@ -382,7 +597,11 @@ proptest! {
 #[test]
 fn twelve_eventualities_give_4096_states() {
     let s: Vec<String> = (1..=12).map(|i| format!("F a{i}")).collect();
-    let dfa = Dfa::from_formula(&parse_formula(&s.join(" & ")).unwrap(), &DfaLimits::default()).unwrap();
+    let dfa = Dfa::from_formula(
+        &parse_formula(&s.join(" & ")).unwrap(),
+        &DfaLimits::default(),
+    )
+    .unwrap();
     assert_eq!(dfa.num_states(), 4096);
     // Each state with k pending eventualities has 2^k successors: sum C(12,k) 2^k = 3^12.
     assert_eq!(dfa.num_edges(), 531_441);

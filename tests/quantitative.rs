@@ -18,7 +18,14 @@ use probsynth::symbolic::{self, SymbolicConfig};
 const EPS: f64 = 1e-6;
 
 fn temporal(n: usize) -> Scenario {
-    common::parse(&probsynth::gen::generate(&GenParams { family: Family::Temporal, blocks: n, ..Default::default() }).unwrap())
+    common::parse(
+        &probsynth::gen::generate(&GenParams {
+            family: Family::Temporal,
+            blocks: n,
+            ..Default::default()
+        })
+        .unwrap(),
+    )
 }
 
 fn dfa(sc: &Scenario) -> Dfa {
@@ -29,15 +36,40 @@ fn dfa(sc: &Scenario) -> Dfa {
 /// 2 epsilon wide, and its midpoint is within epsilon.
 fn assert_interval(what: &str, b: Option<(f64, f64)>, pmax: f64, reference: f64, slack: f64) {
     let (lo, hi) = b.unwrap_or_else(|| panic!("{what}: no bounds by default"));
-    assert!(lo - slack <= reference && reference <= hi + slack, "{what}: [{lo}, {hi}] misses {reference}");
-    assert!(hi - lo <= 2.0 * EPS * (1.0 + 1e-9), "{what}: [{lo}, {hi}] wider than 2 epsilon");
-    assert!((pmax - reference).abs() <= EPS, "{what}: Pmax {pmax} is not within epsilon of {reference}");
+    assert!(
+        lo - slack <= reference && reference <= hi + slack,
+        "{what}: [{lo}, {hi}] misses {reference}"
+    );
+    assert!(
+        hi - lo <= 2.0 * EPS * (1.0 + 1e-9),
+        "{what}: [{lo}, {hi}] wider than 2 epsilon"
+    );
+    assert!(
+        (pmax - reference).abs() <= EPS,
+        "{what}: Pmax {pmax} is not within epsilon of {reference}"
+    );
 }
 
-fn symbolic_run(sc: &Scenario, d: &Dfa, enc: EncodingKind, solver: Solver) -> probsynth::symbolic::SymbolicSolution {
+fn symbolic_run(
+    sc: &Scenario,
+    d: &Dfa,
+    enc: EncodingKind,
+    solver: Solver,
+) -> probsynth::symbolic::SymbolicSolution {
     let mut cfg = SymbolicConfig::new(enc);
     cfg.ordering = Ordering::default_for(enc);
-    symbolic::solve(sc, d, &cfg, &SolveConfig { solver, ..SolveConfig::default() }, &Limits::default(), &Silent).unwrap_or_else(|e| panic!("{} {enc:?} {solver:?}: {e}", sc.name))
+    symbolic::solve(
+        sc,
+        d,
+        &cfg,
+        &SolveConfig {
+            solver,
+            ..SolveConfig::default()
+        },
+        &Limits::default(),
+        &Silent,
+    )
+    .unwrap_or_else(|e| panic!("{} {enc:?} {solver:?}: {e}", sc.name))
 }
 
 #[test]
@@ -46,23 +78,65 @@ fn the_temporal_family_hits_its_exact_value_in_every_engine_and_solver() {
         let sc = temporal(n);
         let d = dfa(&sc);
         let exact = 0.375f64.powi(n as i32);
-        for method in [SoundMethod::Auto, SoundMethod::Optimistic, SoundMethod::Interval, SoundMethod::Policy] {
-            let cfg = SolveConfig { sound_method: method, ..SolveConfig::default() };
-            let ex = explicit::solve(&sc.domain, &sc.task.resolved, &d, &cfg, &Limits::default(), &Silent).unwrap();
-            assert_interval(&format!("temporal{n} explicit {method:?}"), ex.bounds(), ex.pmax(), exact, 1e-12);
+        for method in [
+            SoundMethod::Auto,
+            SoundMethod::Optimistic,
+            SoundMethod::Interval,
+            SoundMethod::Policy,
+        ] {
+            let cfg = SolveConfig {
+                sound_method: method,
+                ..SolveConfig::default()
+            };
+            let ex = explicit::solve(
+                &sc.domain,
+                &sc.task.resolved,
+                &d,
+                &cfg,
+                &Limits::default(),
+                &Silent,
+            )
+            .unwrap();
+            assert_interval(
+                &format!("temporal{n} explicit {method:?}"),
+                ex.bounds(),
+                ex.pmax(),
+                exact,
+                1e-12,
+            );
         }
         // The sparse solver under every encoding that applies; the ADD solver where it is
         // fast enough for a test (occupancy; temporal3 under object too).
-        for enc in [EncodingKind::Object, EncodingKind::Location, EncodingKind::Occupancy] {
+        for enc in [
+            EncodingKind::Object,
+            EncodingKind::Location,
+            EncodingKind::Occupancy,
+        ] {
             let s = symbolic_run(&sc, &d, enc, Solver::Sparse);
             assert_eq!(s.solver, Solver::Sparse);
-            assert_interval(&format!("temporal{n} {enc:?} sparse"), s.bounds(), s.pmax(), exact, 1e-12);
+            assert_interval(
+                &format!("temporal{n} {enc:?} sparse"),
+                s.bounds(),
+                s.pmax(),
+                exact,
+                1e-12,
+            );
         }
-        let adds: &[EncodingKind] = if n == 3 { &[EncodingKind::Object, EncodingKind::Occupancy] } else { &[EncodingKind::Occupancy] };
+        let adds: &[EncodingKind] = if n == 3 {
+            &[EncodingKind::Object, EncodingKind::Occupancy]
+        } else {
+            &[EncodingKind::Occupancy]
+        };
         for &enc in adds {
             let s = symbolic_run(&sc, &d, enc, Solver::Add);
             assert_eq!(s.solver, Solver::Add);
-            assert_interval(&format!("temporal{n} {enc:?} add"), s.bounds(), s.pmax(), exact, 1e-12);
+            assert_interval(
+                &format!("temporal{n} {enc:?} add"),
+                s.bounds(),
+                s.pmax(),
+                exact,
+                1e-12,
+            );
         }
     }
 }
@@ -74,8 +148,24 @@ fn the_bundled_temporal3_is_the_family_member() {
     assert_eq!(a.task.formula.to_string(), b.task.formula.to_string());
     let (ea, eb) = (dfa(&a), dfa(&b));
     let cfg = SolveConfig::default();
-    let x = explicit::solve(&a.domain, &a.task.resolved, &ea, &cfg, &Limits::default(), &Silent).unwrap();
-    let y = explicit::solve(&b.domain, &b.task.resolved, &eb, &cfg, &Limits::default(), &Silent).unwrap();
+    let x = explicit::solve(
+        &a.domain,
+        &a.task.resolved,
+        &ea,
+        &cfg,
+        &Limits::default(),
+        &Silent,
+    )
+    .unwrap();
+    let y = explicit::solve(
+        &b.domain,
+        &b.task.resolved,
+        &eb,
+        &cfg,
+        &Limits::default(),
+        &Silent,
+    )
+    .unwrap();
     assert_eq!(x.product.num_states(), y.product.num_states());
     assert_eq!(x.bounds(), y.bounds());
 }
@@ -84,31 +174,94 @@ fn the_bundled_temporal3_is_the_family_member() {
 /// achieves the value, on the quantitative bundled scenarios and a generated pyramid.
 #[test]
 fn every_interval_contains_the_precise_value() {
-    let mut scenarios: Vec<Scenario> = ["compound5", "guarded-tower6", "temporal3"].iter().map(|n| common::load(n)).collect();
-    scenarios.push(common::parse(&probsynth::gen::generate(&GenParams { family: Family::GuardedPyramid, blocks: 5, ..Default::default() }).unwrap()));
+    let mut scenarios: Vec<Scenario> = ["compound5", "guarded-tower6", "temporal3"]
+        .iter()
+        .map(|n| common::load(n))
+        .collect();
+    scenarios.push(common::parse(
+        &probsynth::gen::generate(&GenParams {
+            family: Family::GuardedPyramid,
+            blocks: 5,
+            ..Default::default()
+        })
+        .unwrap(),
+    ));
     for sc in &scenarios {
         let d = dfa(sc);
-        let precise = explicit::solve(&sc.domain, &sc.task.resolved, &d, &SolveConfig { epsilon: 1e-10, ..SolveConfig::default() }, &Limits::default(), &Silent).unwrap();
+        let precise = explicit::solve(
+            &sc.domain,
+            &sc.task.resolved,
+            &d,
+            &SolveConfig {
+                epsilon: 1e-10,
+                ..SolveConfig::default()
+            },
+            &Limits::default(),
+            &Silent,
+        )
+        .unwrap();
         let (plo, phi) = precise.bounds().unwrap();
-        assert!(phi - plo <= 2e-10 + 1e-15, "{}: precise run [{plo}, {phi}]", sc.name);
+        assert!(
+            phi - plo <= 2e-10 + 1e-15,
+            "{}: precise run [{plo}, {phi}]",
+            sc.name
+        );
         let reference = precise.pmax();
-        for method in [SoundMethod::Auto, SoundMethod::Optimistic, SoundMethod::Interval, SoundMethod::Policy] {
+        for method in [
+            SoundMethod::Auto,
+            SoundMethod::Optimistic,
+            SoundMethod::Interval,
+            SoundMethod::Policy,
+        ] {
             for topological in [true, false] {
-                let cfg = SolveConfig { sound_method: method, topological, ..SolveConfig::default() };
-                let ex = explicit::solve(&sc.domain, &sc.task.resolved, &d, &cfg, &Limits::default(), &Silent).unwrap();
+                let cfg = SolveConfig {
+                    sound_method: method,
+                    topological,
+                    ..SolveConfig::default()
+                };
+                let ex = explicit::solve(
+                    &sc.domain,
+                    &sc.task.resolved,
+                    &d,
+                    &cfg,
+                    &Limits::default(),
+                    &Silent,
+                )
+                .unwrap();
                 let what = format!("{} explicit {method:?} topological={topological}", sc.name);
                 assert_interval(&what, ex.bounds(), ex.pmax(), reference, 2e-10);
-                let eval = policy::evaluate(&ex.product.matrix, &ex.product.target, ex.policy.as_ref().unwrap(), 0, 100_000_000).unwrap();
-                assert!((eval.values[0] - reference).abs() < 1e-6, "{what}: the policy achieves {} of {reference}", eval.values[0]);
+                let eval = policy::evaluate(
+                    &ex.product.matrix,
+                    &ex.product.target,
+                    ex.policy.as_ref().unwrap(),
+                    0,
+                    100_000_000,
+                )
+                .unwrap();
+                assert!(
+                    (eval.values[0] - reference).abs() < 1e-6,
+                    "{what}: the policy achieves {} of {reference}",
+                    eval.values[0]
+                );
             }
         }
         // The ADD solver sweeps Jacobi-style without policy iteration: tens of thousands of
         // sweeps on guarded-tower6, too slow for a test (docs/RESULTS.md has its figure).
-        let solvers: &[Solver] = if sc.name == "guarded-tower6" { &[Solver::Sparse] } else { &[Solver::Sparse, Solver::Add] };
+        let solvers: &[Solver] = if sc.name == "guarded-tower6" {
+            &[Solver::Sparse]
+        } else {
+            &[Solver::Sparse, Solver::Add]
+        };
         for enc in [EncodingKind::Object, EncodingKind::Location] {
             for &solver in solvers {
                 let s = symbolic_run(sc, &d, enc, solver);
-                assert_interval(&format!("{} {enc:?} {solver:?}", sc.name), s.bounds(), s.pmax(), reference, 2e-10);
+                assert_interval(
+                    &format!("{} {enc:?} {solver:?}", sc.name),
+                    s.bounds(),
+                    s.pmax(),
+                    reference,
+                    2e-10,
+                );
             }
         }
     }
@@ -117,19 +270,43 @@ fn every_interval_contains_the_precise_value() {
 #[test]
 fn the_plain_rule_is_opt_in_and_says_it_is_no_bound() {
     // guarded-tower6 converges slowly: the plain rule stops 7e-4 short, the default does not.
-    let out = common::run(&["synth", "specs/guarded-tower6.toml", "--engine", "explicit", "--plain", "--json"]);
+    let out = common::run(&[
+        "synth",
+        "specs/guarded-tower6.toml",
+        "--engine",
+        "explicit",
+        "--plain",
+        "--json",
+    ]);
     assert!(out.status.success());
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(v["pmax_bounds"].is_null(), "{v}");
-    assert!(v["method"].as_str().unwrap().contains("plain stopping rule"), "{v}");
+    assert!(
+        v["method"]
+            .as_str()
+            .unwrap()
+            .contains("plain stopping rule"),
+        "{v}"
+    );
     let plain = v["pmax"].as_f64().unwrap();
     for engine in ["explicit", "symbolic"] {
-        let out = common::run(&["synth", "specs/guarded-tower6.toml", "--engine", engine, "--json"]);
+        let out = common::run(&[
+            "synth",
+            "specs/guarded-tower6.toml",
+            "--engine",
+            engine,
+            "--json",
+        ]);
         assert!(out.status.success());
         let d: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-        let b = d["pmax_bounds"].as_array().unwrap_or_else(|| panic!("{engine}: no bounds by default: {d}"));
+        let b = d["pmax_bounds"]
+            .as_array()
+            .unwrap_or_else(|| panic!("{engine}: no bounds by default: {d}"));
         let (lo, hi) = (b[0].as_f64().unwrap(), b[1].as_f64().unwrap());
-        assert!(plain < lo - 1e-4, "{engine}: the plain rule {plain} was expected far below the sound {lo}");
+        assert!(
+            plain < lo - 1e-4,
+            "{engine}: the plain rule {plain} was expected far below the sound {lo}"
+        );
         assert!(hi - lo <= 2e-6, "{engine}: [{lo}, {hi}]");
         assert!(d["method"].as_str().unwrap().contains("optimistic"), "{d}");
         if engine == "symbolic" {

@@ -16,11 +16,27 @@ use probsynth::symbolic::game::{solve_game as solve_sym, SymbolicGame};
 use probsynth::symbolic::SymbolicConfig;
 
 fn explicit(sc: &Scenario, dfa: &Dfa, cfg: GameConfig) -> GameSolution {
-    solve_game(&sc.domain, &sc.task.resolved, dfa, cfg, &Limits::default(), &Silent).unwrap()
+    solve_game(
+        &sc.domain,
+        &sc.task.resolved,
+        dfa,
+        cfg,
+        &Limits::default(),
+        &Silent,
+    )
+    .unwrap()
 }
 
 fn symbolic(sc: &Scenario, dfa: &Dfa, enc: EncodingKind, cfg: GameConfig) -> SymbolicGame {
-    solve_sym(sc, dfa, &SymbolicConfig::new(enc), cfg, &Limits::default(), &Silent).unwrap_or_else(|e| panic!("{} {enc:?}: {e}", sc.name))
+    solve_sym(
+        sc,
+        dfa,
+        &SymbolicConfig::new(enc),
+        cfg,
+        &Limits::default(),
+        &Silent,
+    )
+    .unwrap_or_else(|e| panic!("{} {enc:?}: {e}", sc.name))
 }
 
 /// The symbolic strategy played on the explicit game graph against every adversary choice.
@@ -41,10 +57,21 @@ fn check(name: &str) {
             if adversarial_failures && k != 1 {
                 continue;
             }
-            let cfg = GameConfig { max_interventions: k, adversarial_failures };
+            let cfg = GameConfig {
+                max_interventions: k,
+                adversarial_failures,
+            };
             let ex = explicit(&sc, &dfa, cfg);
-            assert!(strategy_wins(&ex, &|v| ex.strategy[v]) == ex.realizable(), "{name} K={k}: explicit strategy");
-            for enc in [EncodingKind::Integer, EncodingKind::Object, EncodingKind::Location, EncodingKind::Occupancy] {
+            assert!(
+                strategy_wins(&ex, &|v| ex.strategy[v]) == ex.realizable(),
+                "{name} K={k}: explicit strategy"
+            );
+            for enc in [
+                EncodingKind::Integer,
+                EncodingKind::Object,
+                EncodingKind::Location,
+                EncodingKind::Occupancy,
+            ] {
                 if enc == EncodingKind::Occupancy && sc.occupancy_allowed().is_err() {
                     continue;
                 }
@@ -52,17 +79,46 @@ fn check(name: &str) {
                 let sym = symbolic(&sc, &dfa, enc, cfg);
                 assert_eq!(sym.realizable, ex.realizable(), "{what}: realizability");
                 if enc == EncodingKind::Occupancy {
-                    let classes: HashSet<_> = ex.nodes.iter().map(|n| (sc.domain.canonical(&n.state), n.q, n.left)).collect();
-                    let win: HashSet<_> = ex.nodes.iter().zip(&ex.winning).filter(|(_, &w)| w).map(|(n, _)| (sc.domain.canonical(&n.state), n.q, n.left)).collect();
-                    assert_eq!(sym.game_states, classes.len() as u128, "{what}: quotient game states");
-                    assert_eq!(sym.winning_states, win.len() as u128, "{what}: quotient winning states");
+                    let classes: HashSet<_> = ex
+                        .nodes
+                        .iter()
+                        .map(|n| (sc.domain.canonical(&n.state), n.q, n.left))
+                        .collect();
+                    let win: HashSet<_> = ex
+                        .nodes
+                        .iter()
+                        .zip(&ex.winning)
+                        .filter(|(_, &w)| w)
+                        .map(|(n, _)| (sc.domain.canonical(&n.state), n.q, n.left))
+                        .collect();
+                    assert_eq!(
+                        sym.game_states,
+                        classes.len() as u128,
+                        "{what}: quotient game states"
+                    );
+                    assert_eq!(
+                        sym.winning_states,
+                        win.len() as u128,
+                        "{what}: quotient winning states"
+                    );
                 } else {
-                    assert_eq!(sym.game_states, ex.nodes.len() as u128, "{what}: game states");
-                    assert_eq!(sym.winning_states, ex.winning_states() as u128, "{what}: winning states");
+                    assert_eq!(
+                        sym.game_states,
+                        ex.nodes.len() as u128,
+                        "{what}: game states"
+                    );
+                    assert_eq!(
+                        sym.winning_states,
+                        ex.winning_states() as u128,
+                        "{what}: winning states"
+                    );
                     assert_eq!(sym.iterations, ex.iterations, "{what}: attractor layers");
                 }
                 if sym.realizable && ex.nodes.len() < 20_000 {
-                    assert!(symbolic_strategy_wins(&sc, &ex, &sym), "{what}: the symbolic strategy loses a play");
+                    assert!(
+                        symbolic_strategy_wins(&sc, &ex, &sym),
+                        "{what}: the symbolic strategy loses a play"
+                    );
                 }
             }
         }
@@ -104,53 +160,112 @@ fn tiny(task: &str, success: f64) -> Scenario {
 
 #[test]
 fn known_answers() {
-    let k0 = GameConfig { max_interventions: 0, adversarial_failures: false };
+    let k0 = GameConfig {
+        max_interventions: 0,
+        adversarial_failures: false,
+    };
     // K = 0 with actions that cannot fail: realizable exactly when the task is reachable.
-    for (task, reachable) in [("F at(o, b)", true), ("F (at(o, a) & at(o, b))", false), ("F holding(o)", true), ("F false", false)] {
+    for (task, reachable) in [
+        ("F at(o, b)", true),
+        ("F (at(o, a) & at(o, b))", false),
+        ("F holding(o)", true),
+        ("F false", false),
+    ] {
         let sc = tiny(task, 1.0);
         let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
         assert_eq!(explicit(&sc, &dfa, k0).realizable(), reachable, "{task}");
-        assert_eq!(symbolic(&sc, &dfa, EncodingKind::Object, k0).realizable, reachable, "{task}");
+        assert_eq!(
+            symbolic(&sc, &dfa, EncodingKind::Object, k0).realizable,
+            reachable,
+            "{task}"
+        );
     }
     // One intervention always spoils the task: the human takes the block to else at once.
     let sc = tiny("F at(o, b) & G !at(o, else)", 1.0);
     let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
     assert!(explicit(&sc, &dfa, k0).realizable());
     for k in 1..=3 {
-        let cfg = GameConfig { max_interventions: k, adversarial_failures: false };
+        let cfg = GameConfig {
+            max_interventions: k,
+            adversarial_failures: false,
+        };
         assert!(!explicit(&sc, &dfa, cfg).realizable(), "K={k}");
-        for enc in [EncodingKind::Object, EncodingKind::Location, EncodingKind::Integer] {
+        for enc in [
+            EncodingKind::Object,
+            EncodingKind::Location,
+            EncodingKind::Integer,
+        ] {
             assert!(!symbolic(&sc, &dfa, enc, cfg).realizable, "K={k} {enc:?}");
         }
     }
     // With adversarial failures, a pick that can fail keeps the robot from ever being sure.
     let sc = tiny("F at(o, b)", 0.9);
     let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
-    let cfg = GameConfig { max_interventions: 0, adversarial_failures: true };
+    let cfg = GameConfig {
+        max_interventions: 0,
+        adversarial_failures: true,
+    };
     assert!(!explicit(&sc, &dfa, cfg).realizable());
     assert!(!symbolic(&sc, &dfa, EncodingKind::Object, cfg).realizable);
 }
 
 #[test]
 fn compare_reports_the_fig7_situation() {
-    let out = common::run(&["compare", "specs/compound5.toml", "--max-interventions", "1", "--json"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = common::run(&[
+        "compare",
+        "specs/compound5.toml",
+        "--max-interventions",
+        "1",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["realizable"], false);
     assert!(v["pmax"].as_f64().unwrap() > 0.0);
     assert!(v["verdict"].as_str().unwrap().contains("Fig. 7"), "{v}");
-    let out = common::run(&["synth", "specs/arch3.toml", "--human", "adversarial", "--max-interventions", "2", "--json"]);
+    let out = common::run(&[
+        "synth",
+        "specs/arch3.toml",
+        "--human",
+        "adversarial",
+        "--max-interventions",
+        "2",
+        "--json",
+    ]);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["realizable"], true);
     assert_eq!(v["winning_states"], 120);
     // The strategy file has the policy format with the interventions left.
     let pf = std::env::temp_dir().join(format!("probsynth-strategy-{}.json", std::process::id()));
     for engine in ["symbolic", "explicit"] {
-        let out = common::run(&["synth", "specs/blocks4.toml", "--human", "adversarial", "--max-interventions", "1", "--engine", engine, "--policy", pf.to_str().unwrap()]);
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-        let t = probsynth::policy::PolicyTable::from_json(&std::fs::read_to_string(&pf).unwrap()).unwrap();
+        let out = common::run(&[
+            "synth",
+            "specs/blocks4.toml",
+            "--human",
+            "adversarial",
+            "--max-interventions",
+            "1",
+            "--engine",
+            engine,
+            "--policy",
+            pf.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let t = probsynth::policy::PolicyTable::from_json(&std::fs::read_to_string(&pf).unwrap())
+            .unwrap();
         assert_eq!(t.entries[0].interventions, Some(1), "{engine}");
-        assert!(t.entries.iter().all(|e| e.target || e.action.is_some()), "{engine}");
+        assert!(
+            t.entries.iter().all(|e| e.target || e.action.is_some()),
+            "{engine}"
+        );
     }
     std::fs::remove_file(pf).ok();
 }
@@ -158,9 +273,29 @@ fn compare_reports_the_fig7_situation() {
 #[test]
 fn repro_has_a_reactive_column_per_bound() {
     let dir = std::env::temp_dir().join(format!("probsynth-repro-reactive-{}", std::process::id()));
-    let out = common::run(&["repro", "--scenarios", "blocks3", "--encodings", "object", "--engines", "symbolic", "--reactive", "1,3", "-o", dir.to_str().unwrap(), "--quiet"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = common::run(&[
+        "repro",
+        "--scenarios",
+        "blocks3",
+        "--encodings",
+        "object",
+        "--engines",
+        "symbolic",
+        "--reactive",
+        "1,3",
+        "-o",
+        dir.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let table = std::fs::read_to_string(dir.join("table1.md")).unwrap();
-    assert!(table.contains("| Time Reactive-k1 |") && table.contains("| Time Reactive-k3 |"), "{table}");
+    assert!(
+        table.contains("| Time Reactive-k1 |") && table.contains("| Time Reactive-k3 |"),
+        "{table}"
+    );
     std::fs::remove_dir_all(dir).ok();
 }

@@ -4,10 +4,10 @@
 
 mod common;
 
-use probsynth::numeric::{Class, System};
 use probsynth::config::{Limits, SolveConfig};
 use probsynth::dfa::{Dfa, DfaLimits};
 use probsynth::encoding::EncodingKind;
+use probsynth::numeric::{Class, System};
 use probsynth::progress::Silent;
 use proptest::prelude::*;
 
@@ -17,8 +17,13 @@ fn lines(file: &str) -> Vec<(String, Vec<String>)> {
         .lines()
         .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
         .map(|l| {
-            let (input, expect) = l.split_once('\t').unwrap_or_else(|| panic!("no tab in `{l}`"));
-            (input.to_string(), expect.split('|').map(|s| s.trim().to_string()).collect())
+            let (input, expect) = l
+                .split_once('\t')
+                .unwrap_or_else(|| panic!("no tab in `{l}`"));
+            (
+                input.to_string(),
+                expect.split('|').map(|s| s.trim().to_string()).collect(),
+            )
         })
         .collect()
 }
@@ -28,7 +33,11 @@ fn the_malformed_corpus_gives_user_errors() {
     let mut count = 0;
     for (formula, expect) in lines("formulas.txt") {
         let e: Vec<&str> = expect.iter().map(String::as_str).collect();
-        common::assert_user_error(&common::run(&["dfa", "--formula", &formula]), &e, &format!("formula {formula:?}"));
+        common::assert_user_error(
+            &common::run(&["dfa", "--formula", &formula]),
+            &e,
+            &format!("formula {formula:?}"),
+        );
         count += 1;
     }
     for (cmd, expect) in lines("commands.txt") {
@@ -42,10 +51,21 @@ fn the_malformed_corpus_gives_user_errors() {
         let p = f.unwrap().path();
         let expect = common::expectations(&std::fs::read_to_string(&p).unwrap());
         let e: Vec<&str> = expect.iter().map(String::as_str).collect();
-        common::assert_user_error(&common::run(&["synth", "specs/arch3.toml", "--ordering", p.to_str().unwrap()]), &e, &p.display().to_string());
+        common::assert_user_error(
+            &common::run(&[
+                "synth",
+                "specs/arch3.toml",
+                "--ordering",
+                p.to_str().unwrap(),
+            ]),
+            &e,
+            &p.display().to_string(),
+        );
         count += 1;
     }
-    count += std::fs::read_dir(common::root().join("tests/malformed/scenarios")).unwrap().count();
+    count += std::fs::read_dir(common::root().join("tests/malformed/scenarios"))
+        .unwrap()
+        .count();
     assert!(count >= 40 + 40, "corpus of {count} inputs");
 }
 
@@ -62,52 +82,150 @@ fn limit_run(args: &[&str], words: &[&str]) {
     with_json.push("--json");
     let out = common::run(&with_json);
     assert_eq!(out.status.code(), Some(2));
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{args:?}: no JSON report: {e}"));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("{args:?}: no JSON report: {e}"));
     assert_eq!(v["status"], "limit");
-    assert!(v["limit"].as_str().is_some() && v["phase"].as_str().is_some(), "{v}");
+    assert!(
+        v["limit"].as_str().is_some() && v["phase"].as_str().is_some(),
+        "{v}"
+    );
 }
 
 #[test]
 fn every_limit_ends_the_run_with_status_2() {
     let big = std::env::temp_dir().join(format!("probsynth-limits-{}.toml", std::process::id()));
-    std::fs::write(&big, probsynth::gen::generate(&probsynth::gen::GenParams { family: probsynth::gen::Family::Arches, blocks: 7, ..Default::default() }).unwrap()).unwrap();
+    std::fs::write(
+        &big,
+        probsynth::gen::generate(&probsynth::gen::GenParams {
+            family: probsynth::gen::Family::Arches,
+            blocks: 7,
+            ..Default::default()
+        })
+        .unwrap(),
+    )
+    .unwrap();
     let b = big.to_str().unwrap();
-    limit_run(&["synth", b, "--engine", "explicit", "--timeout", "0.05"], &["--timeout"]);
+    limit_run(
+        &["synth", b, "--engine", "explicit", "--timeout", "0.05"],
+        &["--timeout"],
+    );
     limit_run(&["synth", b, "--timeout", "0.05"], &["--timeout"]);
-    limit_run(&["synth", b, "--engine", "explicit", "--max-states", "1000"], &["--max-states", "explore"]);
-    limit_run(&["synth", "specs/temporal3.toml", "--engine", "explicit", "--max-iterations", "3", "--epsilon", "1e-12"], &["--max-iterations", "solve"]);
-    limit_run(&["synth", "specs/temporal3.toml", "--max-iterations", "3", "--epsilon", "1e-12"], &["--max-iterations", "solve"]);
-    limit_run(&["synth", "specs/temporal3.toml", "--sound", "--max-iterations", "3"], &["--max-iterations", "sound"]);
+    limit_run(
+        &["synth", b, "--engine", "explicit", "--max-states", "1000"],
+        &["--max-states", "explore"],
+    );
+    limit_run(
+        &[
+            "synth",
+            "specs/temporal3.toml",
+            "--engine",
+            "explicit",
+            "--max-iterations",
+            "3",
+            "--epsilon",
+            "1e-12",
+        ],
+        &["--max-iterations", "solve"],
+    );
+    limit_run(
+        &[
+            "synth",
+            "specs/temporal3.toml",
+            "--max-iterations",
+            "3",
+            "--epsilon",
+            "1e-12",
+        ],
+        &["--max-iterations", "solve"],
+    );
+    limit_run(
+        &[
+            "synth",
+            "specs/temporal3.toml",
+            "--sound",
+            "--max-iterations",
+            "3",
+        ],
+        &["--max-iterations", "sound"],
+    );
     // A node limit below the model: the manager is made that small, so the build runs out
     // of decision-diagram memory; a limit just above the capacity floor trips the count.
-    limit_run(&["synth", "specs/blocks6.toml", "--max-nodes", "1000"], &["decision-diagram memory", "build"]);
-    limit_run(&["synth", "specs/blocks6.toml", "--max-nodes", "40000"], &["--max-nodes"]);
+    limit_run(
+        &["synth", "specs/blocks6.toml", "--max-nodes", "1000"],
+        &["decision-diagram memory", "build"],
+    );
+    limit_run(
+        &["synth", "specs/blocks6.toml", "--max-nodes", "40000"],
+        &["--max-nodes"],
+    );
     std::fs::remove_file(big).ok();
 }
 
-fn explicit(sc: &probsynth::scenario::Scenario, cfg: &SolveConfig) -> probsynth::explicit::ExplicitSolution {
+fn explicit(
+    sc: &probsynth::scenario::Scenario,
+    cfg: &SolveConfig,
+) -> probsynth::explicit::ExplicitSolution {
     let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
-    probsynth::explicit::solve(&sc.domain, &sc.task.resolved, &dfa, cfg, &Limits::default(), &Silent).unwrap()
+    probsynth::explicit::solve(
+        &sc.domain,
+        &sc.task.resolved,
+        &dfa,
+        cfg,
+        &Limits::default(),
+        &Silent,
+    )
+    .unwrap()
 }
 
-fn symbolic(sc: &probsynth::scenario::Scenario, enc: EncodingKind, cfg: &SolveConfig) -> probsynth::symbolic::SymbolicSolution {
+fn symbolic(
+    sc: &probsynth::scenario::Scenario,
+    enc: EncodingKind,
+    cfg: &SolveConfig,
+) -> probsynth::symbolic::SymbolicSolution {
     let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
-    probsynth::symbolic::solve(sc, &dfa, &probsynth::symbolic::SymbolicConfig::new(enc), cfg, &Limits::default(), &Silent).unwrap()
+    probsynth::symbolic::solve(
+        sc,
+        &dfa,
+        &probsynth::symbolic::SymbolicConfig::new(enc),
+        cfg,
+        &Limits::default(),
+        &Silent,
+    )
+    .unwrap()
 }
 
 #[test]
 fn sound_bounds_contain_exact_values_where_end_components_abound() {
-    let sound = SolveConfig { sound: true, ..SolveConfig::default() };
+    let sound = SolveConfig {
+        sound: true,
+        ..SolveConfig::default()
+    };
     // temporal3: waiting loops everywhere; exact 0.375^3 (see the scenario's header).
     let sc = common::load("temporal3");
     let exact = 0.375f64.powi(3);
-    let plain = explicit(&sc, &SolveConfig { sound: false, ..SolveConfig::default() }).pmax();
-    assert!((plain - exact).abs() > SolveConfig::default().epsilon, "plain value iteration was expected to stop early here: {plain}");
+    let plain = explicit(
+        &sc,
+        &SolveConfig {
+            sound: false,
+            ..SolveConfig::default()
+        },
+    )
+    .pmax();
+    assert!(
+        (plain - exact).abs() > SolveConfig::default().epsilon,
+        "plain value iteration was expected to stop early here: {plain}"
+    );
     let e = explicit(&sc, &sound).bounds().unwrap();
-    assert!(e.0 <= exact && exact <= e.1 && e.1 - e.0 < 1e-6, "explicit {e:?}");
+    assert!(
+        e.0 <= exact && exact <= e.1 && e.1 - e.0 < 1e-6,
+        "explicit {e:?}"
+    );
     for enc in [EncodingKind::Object, EncodingKind::Occupancy] {
         let s = symbolic(&sc, enc, &sound).bounds().unwrap();
-        assert!(s.0 <= exact && exact <= s.1 && s.1 - s.0 < 1e-6, "{enc:?} {s:?}");
+        assert!(
+            s.0 <= exact && exact <= s.1 && s.1 - s.0 < 1e-6,
+            "{enc:?} {s:?}"
+        );
     }
     // A robot that can wait forever (an end component) and whose one risky place drops
     // the block into else on failure, which the task forbids: Pmax = p exactly.
@@ -120,9 +238,12 @@ fn sound_bounds_contain_exact_values_where_end_components_abound() {
     assert!(lo <= p && p <= hi && hi - lo < 1e-6, "{lo} {hi}");
     let class = Class::of_states(e.product.num_states(), |s| e.prob1[s], |s| e.prob0[s]);
     let sys = System::from_rows(&e.product.matrix, &class);
-    let mecs = probsynth::numeric::graph::maximal_end_components(&sys, &vec![true; sys.num_states()]);
+    let mecs =
+        probsynth::numeric::graph::maximal_end_components(&sys, &vec![true; sys.num_states()]);
     assert!(!mecs.is_empty(), "the waiting loop is an end component");
-    let (lo, hi) = symbolic(&sc, EncodingKind::Object, &sound).bounds().unwrap();
+    let (lo, hi) = symbolic(&sc, EncodingKind::Object, &sound)
+        .bounds()
+        .unwrap();
     assert!(lo <= p && p <= hi && hi - lo < 1e-6, "symbolic {lo} {hi}");
 }
 
@@ -132,8 +253,19 @@ fn runs_are_deterministic() {
     for engine in ["symbolic", "explicit"] {
         let mut outs = Vec::new();
         for k in 0..2 {
-            let pf = dir.join(format!("probsynth-det-{}-{engine}-{k}.json", std::process::id()));
-            let out = common::run(&["synth", "specs/compound5.toml", "--engine", engine, "--json", "--policy", pf.to_str().unwrap()]);
+            let pf = dir.join(format!(
+                "probsynth-det-{}-{engine}-{k}.json",
+                std::process::id()
+            ));
+            let out = common::run(&[
+                "synth",
+                "specs/compound5.toml",
+                "--engine",
+                engine,
+                "--json",
+                "--policy",
+                pf.to_str().unwrap(),
+            ]);
             assert!(out.status.success());
             let mut v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
             v.as_object_mut().unwrap().remove("times_s");

@@ -23,18 +23,40 @@ fn storm(model: &std::path::Path, props: &std::path::Path) -> serde_json::Value 
         .arg(model)
         .arg(props)
         .output()
-        .unwrap_or_else(|e| panic!("cannot run {} ({e}): run `bash tests/run.sh`, which installs stormpy in .venv", py.display()));
-    assert!(out.status.success(), "Storm failed on {}:\n{}", model.display(), String::from_utf8_lossy(&out.stderr));
+        .unwrap_or_else(|e| {
+            panic!(
+                "cannot run {} ({e}): run `bash tests/run.sh`, which installs stormpy in .venv",
+                py.display()
+            )
+        });
+    assert!(
+        out.status.success(),
+        "Storm failed on {}:\n{}",
+        model.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
 /// Storm on the product `export explicit` writes: the same states, the same value.
 fn check_explicit_export(path: &str) {
     let (pmax, states) = ours(path);
-    let name = std::path::Path::new(path).file_stem().unwrap().to_str().unwrap().to_string();
-    let dir = std::env::temp_dir().join(format!("probsynth-storm-explicit-{}-{name}", std::process::id()));
+    let name = std::path::Path::new(path)
+        .file_stem()
+        .unwrap()
+        .to_str()
+        .unwrap()
+        .to_string();
+    let dir = std::env::temp_dir().join(format!(
+        "probsynth-storm-explicit-{}-{name}",
+        std::process::id()
+    ));
     let out = common::run(&["export", "explicit", path, "-o", dir.to_str().unwrap()]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let py = python();
     let out = Command::new(&py)
         .arg(common::root().join("tests/storm/check_explicit.py"))
@@ -43,16 +65,37 @@ fn check_explicit_export(path: &str) {
         .arg("1e-10")
         .output()
         .unwrap_or_else(|e| panic!("cannot run {} ({e}): run `bash tests/run.sh`", py.display()));
-    assert!(out.status.success(), "Storm failed on {name}:\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "Storm failed on {name}:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let v = r["value"].as_f64().unwrap();
     println!("{name:16} explicit: Storm {v:.9} ({} states, {:.3} s check) probsynth {pmax:.9} ({states} product states)", r["states"], r["check_s"].as_f64().unwrap());
-    assert_eq!(r["states"].as_u64().unwrap(), states, "{name}: Storm's state count of the export differs from probsynth's product");
-    assert!((v - pmax).abs() < 1e-6, "{name} explicit export: Storm {v} vs probsynth {pmax}");
+    assert_eq!(
+        r["states"].as_u64().unwrap(),
+        states,
+        "{name}: Storm's state count of the export differs from probsynth's product"
+    );
+    assert!(
+        (v - pmax).abs() < 1e-6,
+        "{name} explicit export: Storm {v} vs probsynth {pmax}"
+    );
     // The PRISM files carry the same transitions and one line per state.
     let tra = std::fs::read_to_string(dir.join(format!("{name}.tra"))).unwrap();
     let sta = std::fs::read_to_string(dir.join(format!("{name}.sta"))).unwrap();
-    assert_eq!(tra.lines().next().unwrap().split(' ').next().unwrap().parse::<u64>().unwrap(), states);
+    assert_eq!(
+        tra.lines()
+            .next()
+            .unwrap()
+            .split(' ')
+            .next()
+            .unwrap()
+            .parse::<u64>()
+            .unwrap(),
+        states
+    );
     assert_eq!(sta.lines().count() as u64, states + 1);
     std::fs::remove_dir_all(dir).ok();
 }
@@ -60,15 +103,29 @@ fn check_explicit_export(path: &str) {
 #[test]
 fn storm_agrees_on_the_explicit_export_of_every_bundled_scenario() {
     for p in common::bundled() {
-        check_explicit_export(&format!("specs/{}", p.file_name().unwrap().to_str().unwrap()));
+        check_explicit_export(&format!(
+            "specs/{}",
+            p.file_name().unwrap().to_str().unwrap()
+        ));
     }
 }
 
 fn ours(path: &str) -> (f64, u64) {
-    let out = common::run(&["synth", path, "--engine", "explicit", "--epsilon", "1e-10", "--json"]);
+    let out = common::run(&[
+        "synth",
+        path,
+        "--engine",
+        "explicit",
+        "--epsilon",
+        "1e-10",
+        "--json",
+    ]);
     assert!(out.status.success());
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    (v["pmax"].as_f64().unwrap(), v["product_states"].as_u64().unwrap())
+    (
+        v["pmax"].as_f64().unwrap(),
+        v["product_states"].as_u64().unwrap(),
+    )
 }
 
 fn check_scenario(name: &str) {
@@ -76,14 +133,35 @@ fn check_scenario(name: &str) {
     let (pmax, states) = ours(&path);
     let dir = std::env::temp_dir().join(format!("probsynth-storm-{}-{name}", std::process::id()));
     for enc in ["integer", "object", "location"] {
-        let out = common::run(&["export", "prism", &path, "--encoding", enc, "-o", dir.to_str().unwrap()]);
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-        let r = storm(&dir.join(format!("{name}-{enc}.nm")), &dir.join(format!("{name}.props")));
+        let out = common::run(&[
+            "export",
+            "prism",
+            &path,
+            "--encoding",
+            enc,
+            "-o",
+            dir.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let r = storm(
+            &dir.join(format!("{name}-{enc}.nm")),
+            &dir.join(format!("{name}.props")),
+        );
         let v = r["value"].as_f64().unwrap();
         println!("{name:10} {enc:8}: Storm {v:.9} ({} states) probsynth {pmax:.9} ({states} product states)", r["states"]);
-        assert!((v - pmax).abs() < 1e-6, "{name} {enc}: Storm {v} vs probsynth {pmax}");
+        assert!(
+            (v - pmax).abs() < 1e-6,
+            "{name} {enc}: Storm {v} vs probsynth {pmax}"
+        );
         let b = r["bounds"].as_array().unwrap();
-        assert!(b[0].as_f64().unwrap() - 1e-6 <= pmax && pmax <= b[1].as_f64().unwrap() + 1e-6, "{name} {enc}: {pmax} outside Storm's bounds {b:?}");
+        assert!(
+            b[0].as_f64().unwrap() - 1e-6 <= pmax && pmax <= b[1].as_f64().unwrap() + 1e-6,
+            "{name} {enc}: {pmax} outside Storm's bounds {b:?}"
+        );
     }
     std::fs::remove_dir_all(dir).ok();
 }

@@ -41,7 +41,16 @@ fn parse_bytes(s: &str) -> Result<u64, Error> {
         Some('K' | 'k') => (&t[..t.len() - 1], 1e3),
         _ => (t, 1.0),
     };
-    num.trim().parse::<f64>().ok().filter(|v| *v > 0.0).map(|v| (v * mult) as u64).ok_or_else(|| Error::Usage(format!("--mem-limit {s}: expected a size such as 500M or 4G")))
+    num.trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|v| *v > 0.0)
+        .map(|v| (v * mult) as u64)
+        .ok_or_else(|| {
+            Error::Usage(format!(
+                "--mem-limit {s}: expected a size such as 500M or 4G"
+            ))
+        })
 }
 
 impl HarnessLimits {
@@ -50,7 +59,10 @@ impl HarnessLimits {
     }
     fn check(&self) -> Result<(), Error> {
         if !(self.timeout.is_finite() && self.timeout > 0.0) {
-            return Err(Error::Usage(format!("--timeout {}: expected a positive number of seconds", self.timeout)));
+            return Err(Error::Usage(format!(
+                "--timeout {}: expected a positive number of seconds",
+                self.timeout
+            )));
         }
         self.mem().map(|_| ())
     }
@@ -58,18 +70,43 @@ impl HarnessLimits {
 
 fn proc_status_kb(pid: u32, key: &str) -> Option<u64> {
     let s = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
-    s.lines().find(|l| l.starts_with(key)).and_then(|l| l.split_whitespace().nth(1)).and_then(|v| v.parse().ok())
+    s.lines()
+        .find(|l| l.starts_with(key))
+        .and_then(|l| l.split_whitespace().nth(1))
+        .and_then(|v| v.parse().ok())
 }
 
 /// Runs `probsynth ARGS` as a child with the limits; classifies the end.
-fn run_child(args: &[String], timeout: f64, mem: Option<u64>) -> (String, Option<serde_json::Value>, Option<String>, f64, u64) {
+fn run_child(
+    args: &[String],
+    timeout: f64,
+    mem: Option<u64>,
+) -> (String, Option<serde_json::Value>, Option<String>, f64, u64) {
     let exe = std::env::current_exe().unwrap_or_else(|_| PathBuf::from("probsynth"));
     let mut full = args.to_vec();
-    full.extend(["--timeout".to_string(), format!("{timeout}"), "--quiet".to_string(), "--json".to_string()]);
+    full.extend([
+        "--timeout".to_string(),
+        format!("{timeout}"),
+        "--quiet".to_string(),
+        "--json".to_string(),
+    ]);
     let t0 = Instant::now();
-    let mut child = match Command::new(exe).args(&full).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn() {
+    let mut child = match Command::new(exe)
+        .args(&full)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+    {
         Ok(c) => c,
-        Err(e) => return ("error".into(), None, Some(format!("cannot start the child: {e}")), 0.0, 0),
+        Err(e) => {
+            return (
+                "error".into(),
+                None,
+                Some(format!("cannot start the child: {e}")),
+                0.0,
+                0,
+            )
+        }
     };
     let pid = child.id();
     let mut out = child.stdout.take().expect("piped");
@@ -112,7 +149,13 @@ fn run_child(args: &[String], timeout: f64, mem: Option<u64>) -> (String, Option
     let stderr = err_t.join().unwrap_or_default();
     let peak = peak_kb * 1024;
     if let Some(k) = killed {
-        return (k.into(), None, Some(format!("stopped by the harness ({k})")), secs, peak);
+        return (
+            k.into(),
+            None,
+            Some(format!("stopped by the harness ({k})")),
+            secs,
+            peak,
+        );
     }
     let msg = stderr.trim().trim_start_matches("error: ").to_string();
     match status.and_then(|s| s.code()) {
@@ -121,13 +164,31 @@ fn run_child(args: &[String], timeout: f64, mem: Option<u64>) -> (String, Option
                 // A child faster than the polling interval still counts its own peak (`VmHWM`
                 // just before it ends, in its report): above the limit it is `OOM` whether or
                 // not the poll saw it in time.
-                let peak = peak.max(v.get("peak_rss_bytes").and_then(|b| b.as_u64()).unwrap_or(0));
+                let peak = peak.max(
+                    v.get("peak_rss_bytes")
+                        .and_then(|b| b.as_u64())
+                        .unwrap_or(0),
+                );
                 match mem {
-                    Some(limit) if peak > limit => ("OOM".into(), None, Some(format!("peak resident memory {peak} B above the limit {limit} B")), secs, peak),
+                    Some(limit) if peak > limit => (
+                        "OOM".into(),
+                        None,
+                        Some(format!(
+                            "peak resident memory {peak} B above the limit {limit} B"
+                        )),
+                        secs,
+                        peak,
+                    ),
                     _ => ("ok".into(), Some(v), None, secs, peak),
                 }
             }
-            Err(e) => ("error".into(), None, Some(format!("unreadable report: {e}")), secs, peak),
+            Err(e) => (
+                "error".into(),
+                None,
+                Some(format!("unreadable report: {e}")),
+                secs,
+                peak,
+            ),
         },
         Some(2) if msg.contains("--timeout") => ("TO".into(), None, Some(msg), secs, peak),
         Some(2) => ("OOM".into(), None, Some(msg), secs, peak),
@@ -136,11 +197,22 @@ fn run_child(args: &[String], timeout: f64, mem: Option<u64>) -> (String, Option
     }
 }
 
-fn record(scenario: &str, engine: &str, encoding: &str, blocks: Option<usize>, r: (String, Option<serde_json::Value>, Option<String>, f64, u64)) -> RunRecord {
+fn record(
+    scenario: &str,
+    engine: &str,
+    encoding: &str,
+    blocks: Option<usize>,
+    r: (String, Option<serde_json::Value>, Option<String>, f64, u64),
+) -> RunRecord {
     let (status, v, message, secs, peak) = r;
     let g = |k: &str| v.as_ref().and_then(|v| v.get(k)).cloned();
     let u = |k: &str| g(k).and_then(|x| x.as_u64());
-    let dd = |k: &str| v.as_ref().and_then(|v| v.get("dd")).and_then(|d| d.get(k)).and_then(|x| x.as_u64());
+    let dd = |k: &str| {
+        v.as_ref()
+            .and_then(|v| v.get("dd"))
+            .and_then(|d| d.get(k))
+            .and_then(|x| x.as_u64())
+    };
     RunRecord {
         scenario: scenario.into(),
         engine: engine.into(),
@@ -150,7 +222,12 @@ fn record(scenario: &str, engine: &str, encoding: &str, blocks: Option<usize>, r
         status,
         message,
         time_s: Some(secs),
-        peak_rss_bytes: v.as_ref().and_then(|v| v.get("peak_rss_bytes")).and_then(|x| x.as_u64()).filter(|&b| b > 0).or(Some(peak)),
+        peak_rss_bytes: v
+            .as_ref()
+            .and_then(|v| v.get("peak_rss_bytes"))
+            .and_then(|x| x.as_u64())
+            .filter(|&b| b > 0)
+            .or(Some(peak)),
         pmax: g("pmax").and_then(|x| x.as_f64()),
         mdp_states: u("mdp_states").map(u128::from),
         product_states: u("product_states").map(u128::from),
@@ -162,13 +239,26 @@ fn record(scenario: &str, engine: &str, encoding: &str, blocks: Option<usize>, r
 }
 
 fn bar(n: u64, quiet: bool) -> ProgressBar {
-    let b = ProgressBar::with_draw_target(Some(n), if quiet { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() });
-    b.set_style(ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} [{elapsed}]").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    let b = ProgressBar::with_draw_target(
+        Some(n),
+        if quiet {
+            ProgressDrawTarget::hidden()
+        } else {
+            ProgressDrawTarget::stderr()
+        },
+    );
+    b.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} {msg} [{elapsed}]")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
     b
 }
 
 fn write_json<T: serde::Serialize>(path: &Path, v: &T) -> Result<(), Error> {
-    let text = serde_json::to_string_pretty(v).map_err(|e| Error::Output { path: path.display().to_string(), message: e.to_string() })?;
+    let text = serde_json::to_string_pretty(v).map_err(|e| Error::Output {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
     report::write_file(path, &(text + "\n"))
 }
 
@@ -179,7 +269,11 @@ pub struct ReproArgs {
     #[arg(long, value_delimiter = ',')]
     pub scenarios: Option<Vec<String>>,
     /// Encodings of the symbolic engine.
-    #[arg(long, value_delimiter = ',', default_value = "integer,object,location,occupancy")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "integer,object,location,occupancy"
+    )]
     pub encodings: Vec<EncodingKind>,
     /// Engines.
     #[arg(long, value_delimiter = ',', default_value = "symbolic,explicit")]
@@ -203,17 +297,45 @@ fn scenario_paths(names: &Option<Vec<String>>) -> Result<Vec<(String, PathBuf)>,
             .iter()
             .map(|n| {
                 let p = PathBuf::from(n);
-                let p = if p.exists() { p } else { PathBuf::from("specs").join(format!("{n}.toml")) };
+                let p = if p.exists() {
+                    p
+                } else {
+                    PathBuf::from("specs").join(format!("{n}.toml"))
+                };
                 if !p.exists() {
-                    return Err(Error::Usage(format!("--scenarios: no scenario `{n}` (neither a file nor specs/{n}.toml)")));
+                    return Err(Error::Usage(format!(
+                        "--scenarios: no scenario `{n}` (neither a file nor specs/{n}.toml)"
+                    )));
                 }
-                let stem = p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+                let stem = p
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default();
                 Ok((stem, p))
             })
             .collect(),
         None => {
-            let order = ["arch3", "blocks3", "blocks4", "blocks5", "blocks6", "temporal3", "diagonal3", "compound5", "guarded-tower6"];
-            let v: Vec<(String, PathBuf)> = order.iter().map(|n| (n.to_string(), PathBuf::from("specs").join(format!("{n}.toml")))).filter(|(_, p)| p.exists()).collect();
+            let order = [
+                "arch3",
+                "blocks3",
+                "blocks4",
+                "blocks5",
+                "blocks6",
+                "temporal3",
+                "diagonal3",
+                "compound5",
+                "guarded-tower6",
+            ];
+            let v: Vec<(String, PathBuf)> = order
+                .iter()
+                .map(|n| {
+                    (
+                        n.to_string(),
+                        PathBuf::from("specs").join(format!("{n}.toml")),
+                    )
+                })
+                .filter(|(_, p)| p.exists())
+                .collect();
             if v.is_empty() {
                 return Err(Error::Usage("no bundled scenarios in ./specs: run from the repository root or give --scenarios".into()));
             }
@@ -224,14 +346,22 @@ fn scenario_paths(names: &Option<Vec<String>>) -> Result<Vec<(String, PathBuf)>,
 
 /// The (engine, column) pairs: a symbolic column is an encoding, or `encoding+solver`
 /// when a solver other than `auto` is asked for.
-fn combos(engines: &[super::Engine], encodings: &[EncodingKind], solvers: &[crate::config::Solver]) -> Vec<(String, String)> {
+fn combos(
+    engines: &[super::Engine],
+    encodings: &[EncodingKind],
+    solvers: &[crate::config::Solver],
+) -> Vec<(String, String)> {
     let mut v = Vec::new();
     for e in engines {
         match e {
             super::Engine::Symbolic => {
                 for k in encodings {
                     for s in solvers {
-                        let col = if *s == crate::config::Solver::Auto { k.name().to_string() } else { format!("{}+{}", k.name(), s.name()) };
+                        let col = if *s == crate::config::Solver::Auto {
+                            k.name().to_string()
+                        } else {
+                            format!("{}+{}", k.name(), s.name())
+                        };
                         v.push(("symbolic".to_string(), col));
                     }
                 }
@@ -244,12 +374,31 @@ fn combos(engines: &[super::Engine], encodings: &[EncodingKind], solvers: &[crat
 
 fn synth_args(path: &Path, engine: &str, encoding: &str) -> Vec<String> {
     if let Some(k) = encoding.strip_prefix("reactive-k") {
-        return vec!["synth".into(), path.display().to_string(), "--human".into(), "adversarial".into(), "--max-interventions".into(), k.into(), "--encoding".into(), "object".into()];
+        return vec![
+            "synth".into(),
+            path.display().to_string(),
+            "--human".into(),
+            "adversarial".into(),
+            "--max-interventions".into(),
+            k.into(),
+            "--encoding".into(),
+            "object".into(),
+        ];
     }
-    let mut a = vec!["synth".to_string(), path.display().to_string(), "--engine".into(), engine.into()];
+    let mut a = vec![
+        "synth".to_string(),
+        path.display().to_string(),
+        "--engine".into(),
+        engine.into(),
+    ];
     if engine == "symbolic" {
         let (enc, solver) = encoding.split_once('+').unwrap_or((encoding, "auto"));
-        a.extend(["--encoding".to_string(), enc.to_string(), "--solver".to_string(), solver.to_string()]);
+        a.extend([
+            "--encoding".to_string(),
+            enc.to_string(),
+            "--solver".to_string(),
+            solver.to_string(),
+        ]);
     }
     a
 }
@@ -260,13 +409,23 @@ pub fn repro(a: ReproArgs, quiet: bool) -> Result<(), Error> {
     let mem = a.limits.mem()?;
     let scen = scenario_paths(&a.scenarios)?;
     let mut cs = combos(&a.engines, &a.encodings, &a.solvers);
-    cs.extend(a.reactive.iter().map(|k| ("symbolic".to_string(), format!("reactive-k{k}"))));
+    cs.extend(
+        a.reactive
+            .iter()
+            .map(|k| ("symbolic".to_string(), format!("reactive-k{k}"))),
+    );
     let pb = bar((scen.len() * cs.len()) as u64, quiet);
     let mut records = Vec::new();
     for (name, path) in &scen {
         for (engine, enc) in &cs {
             pb.set_message(format!("{name} {enc}"));
-            records.push(record(name, engine, enc, None, run_child(&synth_args(path, engine, enc), a.limits.timeout, mem)));
+            records.push(record(
+                name,
+                engine,
+                enc,
+                None,
+                run_child(&synth_args(path, engine, enc), a.limits.timeout, mem),
+            ));
             pb.inc(1);
         }
     }
@@ -280,7 +439,15 @@ pub fn repro(a: ReproArgs, quiet: bool) -> Result<(), Error> {
     let series = |f: &dyn Fn(&RunRecord) -> Option<f64>| -> Vec<Series> {
         cs.iter()
             .map(|(_, enc)| {
-                let v = names.iter().map(|n| records.iter().find(|r| &r.scenario == n && &r.combo() == enc && r.status == "ok").and_then(f)).collect();
+                let v = names
+                    .iter()
+                    .map(|n| {
+                        records
+                            .iter()
+                            .find(|r| &r.scenario == n && &r.combo() == enc && r.status == "ok")
+                            .and_then(f)
+                    })
+                    .collect();
                 (enc.clone(), v)
             })
             .collect()
@@ -290,11 +457,22 @@ pub fn repro(a: ReproArgs, quiet: bool) -> Result<(), Error> {
         &names,
         "scenario",
         &[
-            ("Time per scenario and encoding", "seconds (log)", series(&|r| r.time_s)),
-            ("Peak memory per scenario and encoding", "MB (log)", series(&|r| r.peak_rss_bytes.map(|b| b as f64 / 1e6))),
+            (
+                "Time per scenario and encoding",
+                "seconds (log)",
+                series(&|r| r.time_s),
+            ),
+            (
+                "Peak memory per scenario and encoding",
+                "MB (log)",
+                series(&|r| r.peak_rss_bytes.map(|b| b as f64 / 1e6)),
+            ),
         ],
     )?;
-    report::print_text(&format!("{table}\nwrote {}/table1.md, results.json, results.csv, plot.svg, plot.png\n", dir.display()))
+    report::print_text(&format!(
+        "{table}\nwrote {}/table1.md, results.json, results.csv, plot.svg, plot.png\n",
+        dir.display()
+    ))
 }
 
 /// How `sweep` chooses orderings.
@@ -335,7 +513,13 @@ fn state_names(sc: &crate::scenario::Scenario, enc: EncodingKind) -> Vec<String>
     let mut v: Vec<String> = match enc {
         EncodingKind::Integer => vec!["s".into()],
         EncodingKind::Object => d.objects.iter().map(|o| o.name.clone()).collect(),
-        _ => d.locations.iter().enumerate().filter(|(i, _)| *i != crate::domain::ELSE as usize).map(|(_, l)| l.name.clone()).collect(),
+        _ => d
+            .locations
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| *i != crate::domain::ELSE as usize)
+            .map(|(_, l)| l.name.clone())
+            .collect(),
     };
     if !d.human.positions.is_empty() {
         v.push("human".into());
@@ -352,7 +536,13 @@ const GROUP_ORDERS: [[Group; 3]; 6] = [
     [Group::State, Group::Dfa, Group::Action],
 ];
 
-fn candidates(sc: &crate::scenario::Scenario, enc: EncodingKind, n: usize, seed: u64, strategy: Strategy) -> Vec<Ordering> {
+fn candidates(
+    sc: &crate::scenario::Scenario,
+    enc: EncodingKind,
+    n: usize,
+    seed: u64,
+    strategy: Strategy,
+) -> Vec<Ordering> {
     let names = state_names(sc, enc);
     let mut out = Vec::new();
     match strategy {
@@ -374,7 +564,10 @@ fn candidates(sc: &crate::scenario::Scenario, enc: EncodingKind, n: usize, seed:
         }
         Strategy::Heuristic => {
             let d = &sc.domain;
-            let mut states: Vec<(String, Vec<String>)> = vec![("file".into(), names.clone()), ("reversed".into(), names.iter().rev().cloned().collect())];
+            let mut states: Vec<(String, Vec<String>)> = vec![
+                ("file".into(), names.clone()),
+                ("reversed".into(), names.iter().rev().cloned().collect()),
+            ];
             if matches!(enc, EncodingKind::Location | EncodingKind::Occupancy) {
                 // Each location just before the locations resting on it.
                 let mut order: Vec<String> = Vec::new();
@@ -410,7 +603,11 @@ fn candidates(sc: &crate::scenario::Scenario, enc: EncodingKind, n: usize, seed:
                         o.groups = g;
                         o.interleave = interleave;
                         o.state = st.clone();
-                        o.source = format!("heuristic:{}:{label}:{}", group_names(&g), if interleave { "interleaved" } else { "blocked" });
+                        o.source = format!(
+                            "heuristic:{}:{label}:{}",
+                            group_names(&g),
+                            if interleave { "interleaved" } else { "blocked" }
+                        );
                         out.push(o);
                     }
                 }
@@ -421,11 +618,14 @@ fn candidates(sc: &crate::scenario::Scenario, enc: EncodingKind, n: usize, seed:
 }
 
 fn group_names(g: &[Group; 3]) -> String {
-    g.iter().map(|g| match g {
-        Group::Action => "action",
-        Group::Dfa => "dfa",
-        Group::State => "state",
-    }).collect::<Vec<_>>().join(",")
+    g.iter()
+        .map(|g| match g {
+            Group::Action => "action",
+            Group::Dfa => "dfa",
+            Group::State => "state",
+        })
+        .collect::<Vec<_>>()
+        .join(",")
 }
 
 fn ordering_toml(o: &Ordering, note: &str) -> String {
@@ -448,7 +648,8 @@ pub fn sweep(a: SweepArgs, quiet: bool) -> Result<(), Error> {
     }
     let sc = crate::scenario::load(&a.scenario)?;
     if a.encoding == EncodingKind::Occupancy {
-        sc.occupancy_allowed().map_err(|w| Error::Usage(format!("the occupancy encoding does not apply: {w}")))?;
+        sc.occupancy_allowed()
+            .map_err(|w| Error::Usage(format!("the occupancy encoding does not apply: {w}")))?;
     }
     let cands = candidates(&sc, a.encoding, a.orderings, a.seed, a.strategy);
     let pb = bar(cands.len() as u64, quiet);
@@ -456,14 +657,31 @@ pub fn sweep(a: SweepArgs, quiet: bool) -> Result<(), Error> {
     for o in &cands {
         pb.set_message(o.source.clone());
         let mut args = synth_args(&a.scenario, "symbolic", a.encoding.name());
-        args.extend(["--groups".to_string(), group_names(&o.groups), "--interleave".into(), o.interleave.to_string(), "--bits".into(), if o.msb_first { "msb" } else { "lsb" }.into()]);
+        args.extend([
+            "--groups".to_string(),
+            group_names(&o.groups),
+            "--interleave".into(),
+            o.interleave.to_string(),
+            "--bits".into(),
+            if o.msb_first { "msb" } else { "lsb" }.into(),
+        ]);
         if !o.state.is_empty() {
             args.extend(["--state-order".to_string(), o.state.join(",")]);
         }
-        let mut r = record(&sc.name, "symbolic", a.encoding.name(), None, run_child(&args, a.limits.timeout, mem));
+        let mut r = record(
+            &sc.name,
+            "symbolic",
+            a.encoding.name(),
+            None,
+            run_child(&args, a.limits.timeout, mem),
+        );
         // The candidate's name, then the layout as the child read it.
         r.ordering = Some(match &r.ordering {
-            Some(d) => format!("{} [{}", o.source, d.split_once('[').map_or(d.as_str(), |x| x.1)),
+            Some(d) => format!(
+                "{} [{}",
+                o.source,
+                d.split_once('[').map_or(d.as_str(), |x| x.1)
+            ),
             None => o.source.clone(),
         });
         rows.push((o.clone(), r));
@@ -475,22 +693,49 @@ pub fn sweep(a: SweepArgs, quiet: bool) -> Result<(), Error> {
     write_json(&dir.join("sweep.json"), &records)?;
     report::write_file(&dir.join("sweep.csv"), &hr::csv(&records))?;
     let ok: Vec<&(Ordering, RunRecord)> = rows.iter().filter(|r| r.1.status == "ok").collect();
-    let best = ok.iter().min_by(|x, y| x.1.time_s.partial_cmp(&y.1.time_s).unwrap_or(std::cmp::Ordering::Equal));
+    let best = ok.iter().min_by(|x, y| {
+        x.1.time_s
+            .partial_cmp(&y.1.time_s)
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
     let mut text = String::from("| ordering | status | time | transition ADD | reachable BDD | peak live |\n|---|---|---|---|---|---|\n");
     for (o, r) in &rows {
         let n = |x: Option<u64>| x.map(|v| v.to_string()).unwrap_or_else(|| "-".into());
-        text.push_str(&format!("| {} | {} | {} | {} | {} | {} |\n", r.ordering.as_deref().unwrap_or(&o.source), r.status, r.time_cell(), n(r.dd_transition), n(r.dd_reachable), n(r.dd_peak)));
+        text.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {} |\n",
+            r.ordering.as_deref().unwrap_or(&o.source),
+            r.status,
+            r.time_cell(),
+            n(r.dd_transition),
+            n(r.dd_reachable),
+            n(r.dd_peak)
+        ));
     }
     if let Some((o, r)) = best {
         let note = format!("the fastest of {} orderings swept for {} ({:?} strategy, seed {}): {:.3} s, {} transition ADD nodes", rows.len(), sc.name, a.strategy, a.seed, r.time_s.unwrap_or(0.0), r.dd_transition.unwrap_or(0));
         report::write_file(&dir.join("best-ordering.toml"), &ordering_toml(o, &note))?;
-        text.push_str(&format!("\nbest: {} ({}), written to {}/best-ordering.toml\n", o.source, r.time_cell(), dir.display()));
+        text.push_str(&format!(
+            "\nbest: {} ({}), written to {}/best-ordering.toml\n",
+            o.source,
+            r.time_cell(),
+            dir.display()
+        ));
     } else {
         text.push_str("\nno ordering finished within the limits\n");
     }
-    let pts: Vec<(f64, f64)> = ok.iter().filter_map(|(_, r)| Some((r.dd_transition? as f64, r.time_s?))).collect();
+    let pts: Vec<(f64, f64)> = ok
+        .iter()
+        .filter_map(|(_, r)| Some((r.dd_transition? as f64, r.time_s?)))
+        .collect();
     let best_pt = best.and_then(|(_, r)| Some((r.dd_transition? as f64, r.time_s?)));
-    hr::plot_scatter(&dir.join("sweep"), &format!("{}: transition ADD size against time", sc.name), "transition ADD nodes (log)", "seconds (log)", &pts, best_pt)?;
+    hr::plot_scatter(
+        &dir.join("sweep"),
+        &format!("{}: transition ADD size against time", sc.name),
+        "transition ADD nodes (log)",
+        "seconds (log)",
+        &pts,
+        best_pt,
+    )?;
     report::print_text(&text)
 }
 
@@ -507,7 +752,11 @@ pub struct ScaleArgs {
     #[arg(long)]
     pub to: usize,
     /// Encodings of the symbolic engine.
-    #[arg(long, value_delimiter = ',', default_value = "object,location,occupancy")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "object,location,occupancy"
+    )]
     pub encodings: Vec<EncodingKind>,
     /// Engines.
     #[arg(long, value_delimiter = ',', default_value = "symbolic,explicit")]
@@ -525,7 +774,10 @@ pub fn scale(a: ScaleArgs, quiet: bool) -> Result<(), Error> {
     a.limits.check()?;
     let mem = a.limits.mem()?;
     if a.from == 0 || a.to < a.from {
-        return Err(Error::Usage(format!("--from {} --to {}: give 1 <= from <= to", a.from, a.to)));
+        return Err(Error::Usage(format!(
+            "--from {} --to {}: give 1 <= from <= to",
+            a.from, a.to
+        )));
     }
     let dir = &a.limits.output;
     let cs = combos(&a.engines, &a.encodings, &a.solvers);
@@ -534,11 +786,32 @@ pub fn scale(a: ScaleArgs, quiet: bool) -> Result<(), Error> {
     let mut records: Vec<RunRecord> = Vec::new();
     let mut stopped: Vec<bool> = vec![false; cs.len()];
     for &n in &ns {
-        let text = match crate::gen::generate(&GenParams { family: a.family, blocks: n, ..GenParams::default() }) {
+        let text = match crate::gen::generate(&GenParams {
+            family: a.family,
+            blocks: n,
+            ..GenParams::default()
+        }) {
             Ok(t) => t,
             Err(e) => {
                 pb.inc(cs.len() as u64);
-                records.push(RunRecord { scenario: format!("{}{n}", a.family.name()), engine: "-".into(), encoding: "-".into(), ordering: None, blocks: Some(n), status: "error".into(), message: Some(e), time_s: None, peak_rss_bytes: None, pmax: None, mdp_states: None, product_states: None, iterations: None, dd_transition: None, dd_reachable: None, dd_peak: None });
+                records.push(RunRecord {
+                    scenario: format!("{}{n}", a.family.name()),
+                    engine: "-".into(),
+                    encoding: "-".into(),
+                    ordering: None,
+                    blocks: Some(n),
+                    status: "error".into(),
+                    message: Some(e),
+                    time_s: None,
+                    peak_rss_bytes: None,
+                    pmax: None,
+                    mdp_states: None,
+                    product_states: None,
+                    iterations: None,
+                    dd_transition: None,
+                    dd_reachable: None,
+                    dd_peak: None,
+                });
                 continue;
             }
         };
@@ -548,7 +821,13 @@ pub fn scale(a: ScaleArgs, quiet: bool) -> Result<(), Error> {
         for (i, (engine, enc)) in cs.iter().enumerate() {
             pb.set_message(format!("{name} {enc}"));
             if !stopped[i] {
-                let r = record(&name, engine, enc, Some(n), run_child(&synth_args(&path, engine, enc), a.limits.timeout, mem));
+                let r = record(
+                    &name,
+                    engine,
+                    enc,
+                    Some(n),
+                    run_child(&synth_args(&path, engine, enc), a.limits.timeout, mem),
+                );
                 stopped[i] = r.status != "ok";
                 records.push(r);
             }
@@ -559,27 +838,83 @@ pub fn scale(a: ScaleArgs, quiet: bool) -> Result<(), Error> {
     write_json(&dir.join("scale.json"), &records)?;
     report::write_file(&dir.join("scale.csv"), &hr::csv(&records))?;
     // Sizes beyond the point where every combination stopped have no row and no x position.
-    let ns: Vec<usize> = ns.into_iter().filter(|&n| records.iter().any(|r| r.blocks == Some(n))).collect();
+    let ns: Vec<usize> = ns
+        .into_iter()
+        .filter(|&n| records.iter().any(|r| r.blocks == Some(n)))
+        .collect();
     let labels: Vec<String> = ns.iter().map(|n| n.to_string()).collect();
-    let mut md = format!("| blocks | {} |\n|---|{}\n", cs.iter().map(|c| c.1.clone()).collect::<Vec<_>>().join(" | "), "---|".repeat(cs.len()));
+    let mut md = format!(
+        "| blocks | {} |\n|---|{}\n",
+        cs.iter()
+            .map(|c| c.1.clone())
+            .collect::<Vec<_>>()
+            .join(" | "),
+        "---|".repeat(cs.len())
+    );
     for &n in &ns {
-        let cells: Vec<String> = cs.iter().map(|(_, enc)| records.iter().find(|r| r.blocks == Some(n) && &r.combo() == enc).map(|r| r.time_mem_cell()).unwrap_or_else(|| "-".into())).collect();
+        let cells: Vec<String> = cs
+            .iter()
+            .map(|(_, enc)| {
+                records
+                    .iter()
+                    .find(|r| r.blocks == Some(n) && &r.combo() == enc)
+                    .map(|r| r.time_mem_cell())
+                    .unwrap_or_else(|| "-".into())
+            })
+            .collect();
         md.push_str(&format!("| {n} | {} |\n", cells.join(" | ")));
     }
     md.push_str("\nLargest number of blocks solved within the limits:\n");
     for (_, enc) in &cs {
-        let best = records.iter().filter(|r| &r.combo() == enc && r.status == "ok").filter_map(|r| r.blocks).max();
-        md.push_str(&format!("- {enc}: {}\n", best.map(|b| b.to_string()).unwrap_or_else(|| "none".into())));
+        let best = records
+            .iter()
+            .filter(|r| &r.combo() == enc && r.status == "ok")
+            .filter_map(|r| r.blocks)
+            .max();
+        md.push_str(&format!(
+            "- {enc}: {}\n",
+            best.map(|b| b.to_string()).unwrap_or_else(|| "none".into())
+        ));
     }
     report::write_file(&dir.join("scale.md"), &md)?;
     let series = |f: &dyn Fn(&RunRecord) -> Option<f64>| -> Vec<Series> {
-        cs.iter().map(|(_, enc)| (enc.clone(), ns.iter().map(|&n| records.iter().find(|r| r.blocks == Some(n) && &r.combo() == enc && r.status == "ok").and_then(f)).collect())).collect()
+        cs.iter()
+            .map(|(_, enc)| {
+                (
+                    enc.clone(),
+                    ns.iter()
+                        .map(|&n| {
+                            records
+                                .iter()
+                                .find(|r| {
+                                    r.blocks == Some(n) && &r.combo() == enc && r.status == "ok"
+                                })
+                                .and_then(f)
+                        })
+                        .collect(),
+                )
+            })
+            .collect()
     };
     hr::plot_panels(
         &dir.join("scale"),
         &labels,
         "blocks",
-        &[("Time against blocks", "seconds (log)", series(&|r| r.time_s)), ("Peak memory against blocks", "MB (log)", series(&|r| r.peak_rss_bytes.map(|b| b as f64 / 1e6)))],
+        &[
+            (
+                "Time against blocks",
+                "seconds (log)",
+                series(&|r| r.time_s),
+            ),
+            (
+                "Peak memory against blocks",
+                "MB (log)",
+                series(&|r| r.peak_rss_bytes.map(|b| b as f64 / 1e6)),
+            ),
+        ],
     )?;
-    report::print_text(&format!("{md}\nwrote {}/scale.md, scale.json, scale.csv, scale.svg, scale.png\n", dir.display()))
+    report::print_text(&format!(
+        "{md}\nwrote {}/scale.md, scale.json, scale.csv, scale.svg, scale.png\n",
+        dir.display()
+    ))
 }

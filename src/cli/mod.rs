@@ -14,15 +14,15 @@ mod serve;
 use clap::{Args, Parser, Subcommand};
 
 use crate::config::{Limits, SolveConfig, Solver, SoundMethod, Stopping, ViMethod};
+use crate::dfa::{Dfa, DfaLimits};
 use crate::encoding::{EncodingKind, Ordering};
-use crate::symbolic::SymbolicConfig;
+use crate::gen::{Family, GenParams, GridGoal};
 use crate::metrics::Stopwatch;
 use crate::policy::PolicyTable;
 use crate::report::SynthReport;
-use crate::scenario::Scenario;
-use crate::gen::{Family, GenParams, GridGoal};
 use crate::report::{self, ExploreReport, StderrProgress};
-use crate::dfa::{Dfa, DfaLimits};
+use crate::scenario::Scenario;
+use crate::symbolic::SymbolicConfig;
 use crate::{explicit, ltlf, scenario, Error};
 
 /// probsynth: probabilistic synthesis for robot manipulation domains.
@@ -88,12 +88,20 @@ impl LimitArgs {
     fn limits(&self) -> Result<Limits, Error> {
         let timeout = match self.timeout {
             Some(t) if !(t.is_finite() && t > 0.0) => {
-                return Err(Error::Usage(format!("--timeout {t}: expected a positive number of seconds")))
+                return Err(Error::Usage(format!(
+                    "--timeout {t}: expected a positive number of seconds"
+                )))
             }
             Some(t) => Some(Duration::from_secs_f64(t)),
             None => None,
         };
-        Ok(Limits { timeout, max_states: self.max_states, max_nodes: self.max_nodes, ..Limits::default() }.started())
+        Ok(Limits {
+            timeout,
+            max_states: self.max_states,
+            max_nodes: self.max_nodes,
+            ..Limits::default()
+        }
+        .started())
     }
 }
 
@@ -170,10 +178,16 @@ impl EncodingArgs {
         let mut o = match &self.ordering {
             Some(path) => {
                 let text = read_input(path, "ordering file")?;
-                let o = Ordering::from_toml(&text, &path.display().to_string()).map_err(|e| Error::Usage(e.to_string()))?;
+                let o = Ordering::from_toml(&text, &path.display().to_string())
+                    .map_err(|e| Error::Usage(e.to_string()))?;
                 if let Some(enc) = self.encoding {
                     if o.encoding != enc {
-                        return Err(Error::Usage(format!("{}: the ordering file is for the {} encoding but --encoding is {}", path.display(), o.encoding.name(), enc.name())));
+                        return Err(Error::Usage(format!(
+                            "{}: the ordering file is for the {} encoding but --encoding is {}",
+                            path.display(),
+                            o.encoding.name(),
+                            enc.name()
+                        )));
                     }
                 }
                 o
@@ -181,7 +195,8 @@ impl EncodingArgs {
             None => Ordering::default_for(self.encoding.unwrap_or(EncodingKind::Object)),
         };
         if let Some(g) = &self.groups {
-            o.groups = Ordering::parse_groups(g, "--groups").map_err(|e| Error::Usage(e.to_string()))?;
+            o.groups =
+                Ordering::parse_groups(g, "--groups").map_err(|e| Error::Usage(e.to_string()))?;
             o.source = format!("{} + --groups", o.source);
         }
         if let Some(st) = &self.state_order {
@@ -258,11 +273,18 @@ pub struct SolveArgs {
 impl SolveArgs {
     fn config(&self, horizon: Option<u64>) -> Result<SolveConfig, Error> {
         if !(self.epsilon.is_finite() && self.epsilon > 0.0 && self.epsilon < 1.0) {
-            return Err(Error::Usage(format!("--epsilon {}: expected a number in (0, 1)", self.epsilon)));
+            return Err(Error::Usage(format!(
+                "--epsilon {}: expected a number in (0, 1)",
+                self.epsilon
+            )));
         }
         Ok(SolveConfig {
             epsilon: self.epsilon,
-            stopping: if self.relative { Stopping::Relative } else { Stopping::Absolute },
+            stopping: if self.relative {
+                Stopping::Relative
+            } else {
+                Stopping::Absolute
+            },
             max_iterations: self.max_iterations,
             horizon,
             method: self.method,
@@ -298,7 +320,10 @@ pub struct GameArgs {
 
 impl GameArgs {
     fn config(&self) -> crate::explicit::game::GameConfig {
-        crate::explicit::game::GameConfig { max_interventions: self.max_interventions, adversarial_failures: self.adversarial_failures }
+        crate::explicit::game::GameConfig {
+            max_interventions: self.max_interventions,
+            adversarial_failures: self.adversarial_failures,
+        }
     }
 }
 
@@ -475,13 +500,25 @@ where
         Ok(c) => c,
         Err(e) => {
             use clap::error::ErrorKind;
-            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand) {
+            if matches!(
+                e.kind(),
+                ErrorKind::DisplayHelp
+                    | ErrorKind::DisplayVersion
+                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            ) {
                 return report::print_text(&e.to_string());
             }
-            return Err(Error::Usage(e.render().to_string().trim_start_matches("error: ").trim_end().to_string()));
+            return Err(Error::Usage(
+                e.render()
+                    .to_string()
+                    .trim_start_matches("error: ")
+                    .trim_end()
+                    .to_string(),
+            ));
         }
     };
-    let progress = StderrProgress::new(!cli.quiet && std::io::IsTerminal::is_terminal(&std::io::stderr()));
+    let progress =
+        StderrProgress::new(!cli.quiet && std::io::IsTerminal::is_terminal(&std::io::stderr()));
     match cli.command {
         Command::Explore(a) => explore(a, &progress),
         Command::Gen(a) => gen(a),
@@ -523,7 +560,15 @@ fn explore(a: ExploreArgs, progress: &StderrProgress) -> Result<(), Error> {
 }
 
 fn gen(a: GenArgs) -> Result<(), Error> {
-    let p = GenParams { family: a.family, blocks: a.blocks, rows: a.rows, cols: a.cols, goal: a.goal, success: a.success, noop: a.noop };
+    let p = GenParams {
+        family: a.family,
+        blocks: a.blocks,
+        rows: a.rows,
+        cols: a.cols,
+        goal: a.goal,
+        success: a.success,
+        noop: a.noop,
+    };
     let text = crate::gen::generate(&p).map_err(Error::Usage)?;
     // Check what we write with the same reader users will use.
     scenario::parse_str(&text, "generated scenario", "generated")?;
@@ -554,7 +599,8 @@ fn dfa(a: DfaArgs) -> Result<(), Error> {
 }
 
 fn read_input(path: &std::path::Path, what: &str) -> Result<String, Error> {
-    std::fs::read_to_string(path).map_err(|e| Error::Usage(format!("cannot read {what} {}: {e}", path.display())))
+    std::fs::read_to_string(path)
+        .map_err(|e| Error::Usage(format!("cannot read {what} {}: {e}", path.display())))
 }
 
 /// The most product states a symbolic policy is enumerated into for a policy file.
@@ -575,14 +621,26 @@ struct Solved {
 
 /// Solves the scenario; `want_table` asks the symbolic engine for the policy as a table
 /// (enumerated state by state, so only when a policy file, a simulation or a trace needs it).
-fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>, want_table: bool, progress: &StderrProgress) -> Result<Solved, Error> {
+fn solve_scenario(
+    path: &std::path::Path,
+    args: &SolveArgs,
+    horizon: Option<u64>,
+    want_table: bool,
+    progress: &StderrProgress,
+) -> Result<Solved, Error> {
     let mut clock = Stopwatch::start();
     let t0 = Instant::now();
     let cfg = args.config(horizon)?;
     let limits = args.limits.limits()?;
     let sc = scenario::load(path)?;
     let parse = clock.lap();
-    let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits { deadline: limits.deadline, ..DfaLimits::default() })?;
+    let dfa = Dfa::from_formula(
+        &sc.task.formula,
+        &DfaLimits {
+            deadline: limits.deadline,
+            ..DfaLimits::default()
+        },
+    )?;
     let dfa_time = clock.lap();
     match args.engine {
         Engine::Symbolic => {
@@ -596,8 +654,16 @@ fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>
             clock.lap();
             let mut times = sol.times.clone();
             let has_policy = sol.policy.is_some();
-            let table = if has_policy && want_table { Some(sol.policy_table(&sc.name, &sc.domain, &dfa, MAX_POLICY_TABLE)?) } else { None };
-            let initial_action = if has_policy { sol.initial_entry(&sc.domain).action } else { None };
+            let table = if has_policy && want_table {
+                Some(sol.policy_table(&sc.name, &sc.domain, &dfa, MAX_POLICY_TABLE)?)
+            } else {
+                None
+            };
+            let initial_action = if has_policy {
+                sol.initial_entry(&sc.domain).action
+            } else {
+                None
+            };
             times.policy += clock.lap();
             times.parse = parse;
             times.dfa = dfa_time;
@@ -619,7 +685,11 @@ fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>
                 product_states: sol.product_states,
                 iterations: sol.iterations,
                 residual: sol.residual,
-                dd: Some(report::DdSizes { transition: tn as u64, reachable: rn as u64, peak_live: peak as u64 }),
+                dd: Some(report::DdSizes {
+                    transition: tn as u64,
+                    reachable: rn as u64,
+                    peak_live: peak as u64,
+                }),
                 times_s: times,
                 peak_rss_bytes: report::peak_rss_bytes(),
                 policy_value: None,
@@ -628,17 +698,38 @@ fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>
                 winning_states: None,
                 max_interventions: None,
             };
-            Ok(Solved { scenario: sc, dfa, report, table_all: None, table, symbolic: Some(sol) })
+            Ok(Solved {
+                scenario: sc,
+                dfa,
+                report,
+                table_all: None,
+                table,
+                symbolic: Some(sol),
+            })
         }
         Engine::Explicit => {
-            let sol = explicit::solve(&sc.domain, &sc.task.resolved, &dfa, &cfg, &limits, progress)?;
+            let sol =
+                explicit::solve(&sc.domain, &sc.task.resolved, &dfa, &cfg, &limits, progress)?;
             clock.lap();
             let mut times = sol.times.clone();
             let (table, table_all, policy_value, initial_action) = match &sol.policy {
                 Some(p) => {
-                    let (lo, _) = explicit::policy::evaluate_sound(&sol.product.matrix, &sol.product.target, p, 0, &cfg, &limits)?;
-                    let tables = |all| want_table.then(|| sol.policy_table(&sc.name, &sc.domain, &dfa, all));
-                    (tables(false), tables(true), Some(lo), sol.initial_entry(&sc.domain).action)
+                    let (lo, _) = explicit::policy::evaluate_sound(
+                        &sol.product.matrix,
+                        &sol.product.target,
+                        p,
+                        0,
+                        &cfg,
+                        &limits,
+                    )?;
+                    let tables =
+                        |all| want_table.then(|| sol.policy_table(&sc.name, &sc.domain, &dfa, all));
+                    (
+                        tables(false),
+                        tables(true),
+                        Some(lo),
+                        sol.initial_entry(&sc.domain).action,
+                    )
                 }
                 None => (None, None, None, None),
             };
@@ -671,34 +762,58 @@ fn solve_scenario(path: &std::path::Path, args: &SolveArgs, horizon: Option<u64>
                 winning_states: None,
                 max_interventions: None,
             };
-            Ok(Solved { scenario: sc, dfa, report, table_all, table, symbolic: None })
+            Ok(Solved {
+                scenario: sc,
+                dfa,
+                report,
+                table_all,
+                table,
+                symbolic: None,
+            })
         }
     }
 }
 
 fn synth(a: SynthArgs, progress: &StderrProgress) -> Result<(), Error> {
     if a.human == Human::Adversarial {
-        let (report, table) = match reactive(&a.scenario, &a.solve, &a.game, a.policy.is_some(), progress) {
-            Ok(x) => x,
-            Err(e) => return Err(limit_json(a.json, &a.scenario, &a.solve, e)?),
-        };
+        let (report, table) =
+            match reactive(&a.scenario, &a.solve, &a.game, a.policy.is_some(), progress) {
+                Ok(x) => x,
+                Err(e) => return Err(limit_json(a.json, &a.scenario, &a.solve, e)?),
+            };
         if let (Some(path), Some(t)) = (&a.policy, &table) {
-            let text = serde_json::to_string_pretty(t).map_err(|e| Error::Output { path: path.display().to_string(), message: e.to_string() })?;
+            let text = serde_json::to_string_pretty(t).map_err(|e| Error::Output {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            })?;
             report::write_file(path, &(text + "\n"))?;
         }
-        return if a.json { report::print_json(&report) } else { report::print_text(&report::synth_text(&report)) };
+        return if a.json {
+            report::print_json(&report)
+        } else {
+            report::print_text(&report::synth_text(&report))
+        };
     }
     if a.horizon.is_some() && a.policy.is_some() {
         return Err(Error::Usage(
             "--policy with --horizon: the best bounded policy depends on the steps left, so there is no stationary policy to write; drop one of them".into(),
         ));
     }
-    let solved = match solve_scenario(&a.scenario, &a.solve, a.horizon, a.policy.is_some(), progress) {
+    let solved = match solve_scenario(
+        &a.scenario,
+        &a.solve,
+        a.horizon,
+        a.policy.is_some(),
+        progress,
+    ) {
         Ok(s) => s,
         Err(e) => return Err(limit_json(a.json, &a.scenario, &a.solve, e)?),
     };
     if let (Some(path), Some(t)) = (&a.policy, &solved.table) {
-        let text = serde_json::to_string_pretty(t).map_err(|e| Error::Output { path: path.display().to_string(), message: e.to_string() })?;
+        let text = serde_json::to_string_pretty(t).map_err(|e| Error::Output {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
         report::write_file(path, &(text + "\n"))?;
     }
     if a.json {
@@ -709,8 +824,10 @@ fn synth(a: SynthArgs, progress: &StderrProgress) -> Result<(), Error> {
 }
 
 fn load_table(path: &std::path::Path, sc: &Scenario, dfa: &Dfa) -> Result<PolicyTable, Error> {
-    let t = PolicyTable::from_json(&read_input(path, "policy file")?).map_err(|e| Error::Usage(format!("{}: {e}", path.display())))?;
-    t.check_matches(&sc.domain, dfa).map_err(|e| Error::Usage(format!("{}: {e}", path.display())))?;
+    let t = PolicyTable::from_json(&read_input(path, "policy file")?)
+        .map_err(|e| Error::Usage(format!("{}: {e}", path.display())))?;
+    t.check_matches(&sc.domain, dfa)
+        .map_err(|e| Error::Usage(format!("{}: {e}", path.display())))?;
     Ok(t)
 }
 
@@ -729,10 +846,25 @@ fn simulate(a: SimulateArgs, progress: &StderrProgress) -> Result<(), Error> {
         None => {
             let s = solve_scenario(&a.scenario, &a.solve, None, true, progress)?;
             let p = s.report.pmax;
-            (s.scenario, s.dfa, s.table.expect("unbounded objective has a policy"), p)
+            (
+                s.scenario,
+                s.dfa,
+                s.table.expect("unbounded objective has a policy"),
+                p,
+            )
         }
     };
-    let out = crate::simulate::simulate(&sc.domain, &sc.task.resolved, &dfa, &table, a.runs, a.seed, a.max_steps, progress).map_err(Error::Usage)?;
+    let out = crate::simulate::simulate(
+        &sc.domain,
+        &sc.task.resolved,
+        &dfa,
+        &table,
+        a.runs,
+        a.seed,
+        a.max_steps,
+        progress,
+    )
+    .map_err(Error::Usage)?;
     if a.json {
         report::print_json(&out)
     } else {
@@ -741,13 +873,19 @@ fn simulate(a: SimulateArgs, progress: &StderrProgress) -> Result<(), Error> {
 }
 
 fn policy(a: PolicyArgs, progress: &StderrProgress) -> Result<(), Error> {
-    let (sc, dfa, source, _) = serve::policy_source(&a.scenario, a.policy.as_deref(), &a.solve, progress)?;
+    let (sc, dfa, source, _) =
+        serve::policy_source(&a.scenario, a.policy.as_deref(), &a.solve, progress)?;
     let d = &sc.domain;
-    let state = d.parse_state(&a.state).map_err(|e| Error::Usage(format!("--state {:?}: {e}", a.state)))?;
+    let state = d
+        .parse_state(&a.state)
+        .map_err(|e| Error::Usage(format!("--state {:?}: {e}", a.state)))?;
     let q = match (&a.dfa, &a.trace) {
         (Some(q), _) => {
             if *q >= dfa.num_states() {
-                return Err(Error::Usage(format!("--dfa {q}: the task's DFA has states 0..{}", dfa.num_states() - 1)));
+                return Err(Error::Usage(format!(
+                    "--dfa {q}: the task's DFA has states 0..{}",
+                    dfa.num_states() - 1
+                )));
             }
             *q
         }
@@ -759,20 +897,30 @@ fn policy(a: PolicyArgs, progress: &StderrProgress) -> Result<(), Error> {
                 if l.is_empty() {
                     continue;
                 }
-                trace.push(d.parse_state(l).map_err(|e| Error::Usage(format!("{}:{}: {e}", path.display(), i + 1)))?);
+                trace.push(
+                    d.parse_state(l)
+                        .map_err(|e| Error::Usage(format!("{}:{}: {e}", path.display(), i + 1)))?,
+                );
             }
             if trace.last() != Some(&state) {
                 trace.push(state.clone());
             }
             crate::policy::dfa_after(d, &dfa, &sc.task.resolved, &trace)
         }
-        (None, None) => crate::policy::dfa_after(d, &dfa, &sc.task.resolved, std::slice::from_ref(&state)),
+        (None, None) => {
+            crate::policy::dfa_after(d, &dfa, &sc.task.resolved, std::slice::from_ref(&state))
+        }
     };
-    let e = source.lookup(d, &state, q).ok_or_else(|| Error::Usage(serve::unreachable_message(d, &state, q, a.policy.is_some())))?;
+    let e = source.lookup(d, &state, q).ok_or_else(|| {
+        Error::Usage(serve::unreachable_message(d, &state, q, a.policy.is_some()))
+    })?;
     // An occupancy table holds abstract actions (`pick_from(l)`): say the concrete one.
     let concrete = crate::policy::concrete_action(d, &e, &state).map(|x| d.show_action(x));
     if a.json {
-        let mut v = serde_json::to_value(&e).map_err(|err| Error::Output { path: "stdout".into(), message: err.to_string() })?;
+        let mut v = serde_json::to_value(&e).map_err(|err| Error::Output {
+            path: "stdout".into(),
+            message: err.to_string(),
+        })?;
         if concrete != e.action {
             v["policy_action"] = serde_json::json!(e.action);
             v["action"] = serde_json::json!(concrete);
@@ -785,7 +933,10 @@ fn policy(a: PolicyArgs, progress: &StderrProgress) -> Result<(), Error> {
             (None, Some(p)) => format!("{p} (no concrete action in this state)"),
             (None, None) => "none (the task is satisfied)".into(),
         };
-        report::print_text(&format!("action: {act}\nvalue: {:.9}\nDFA state: {q}\n", e.value))
+        report::print_text(&format!(
+            "action: {act}\nvalue: {:.9}\nDFA state: {q}\n",
+            e.value
+        ))
     }
 }
 
@@ -794,7 +945,9 @@ fn export_prism(a: ExportPrismArgs, progress: &StderrProgress) -> Result<(), Err
     let sc = scenario::load(&a.scenario)?;
     let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default())?;
     let mdp = match a.encoding {
-        PrismEncoding::Integer => Some(explicit::explore(&sc.domain, &Limits::default(), progress)?),
+        PrismEncoding::Integer => {
+            Some(explicit::explore(&sc.domain, &Limits::default(), progress)?)
+        }
         _ => None,
     };
     let files = crate::export::prism(&sc, &dfa, a.encoding, mdp.as_ref()).map_err(Error::Usage)?;
@@ -803,13 +956,23 @@ fn export_prism(a: ExportPrismArgs, progress: &StderrProgress) -> Result<(), Err
     let props = a.output.join(format!("{}.props", sc.name));
     report::write_file(&model, &files.model)?;
     report::write_file(&props, &files.properties)?;
-    report::print_text(&format!("wrote {} and {}\n", model.display(), props.display()))
+    report::print_text(&format!(
+        "wrote {} and {}\n",
+        model.display(),
+        props.display()
+    ))
 }
 
 fn export_explicit(a: ExportExplicitArgs, progress: &StderrProgress) -> Result<(), Error> {
     let limits = a.limits.limits()?;
     let sc = scenario::load(&a.scenario)?;
-    let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits { deadline: limits.deadline, ..DfaLimits::default() })?;
+    let dfa = Dfa::from_formula(
+        &sc.task.formula,
+        &DfaLimits {
+            deadline: limits.deadline,
+            ..DfaLimits::default()
+        },
+    )?;
     let mdp = explicit::explore(&sc.domain, &limits, progress)?;
     let letters = explicit::letters(&sc.domain, &mdp, &sc.task.resolved);
     let product = explicit::build_product(&mdp, &letters, &dfa, &limits, progress)?;
@@ -831,7 +994,12 @@ fn export_explicit(a: ExportExplicitArgs, progress: &StderrProgress) -> Result<(
 
 /// With `--json`, a limit still gives a report that says which limit ended the run; the
 /// error is handed back for the exit status.
-fn limit_json(json: bool, scenario: &std::path::Path, solve: &SolveArgs, e: Error) -> Result<Error, Error> {
+fn limit_json(
+    json: bool,
+    scenario: &std::path::Path,
+    solve: &SolveArgs,
+    e: Error,
+) -> Result<Error, Error> {
     if let (true, Some((limit, phase))) = (json, e.limit()) {
         let v = serde_json::json!({
             "scenario": scenario.display().to_string(),
@@ -847,24 +1015,73 @@ fn limit_json(json: bool, scenario: &std::path::Path, solve: &SolveArgs, e: Erro
 }
 
 /// Reactive synthesis: the report and, when asked, the winning strategy as a table.
-fn reactive(path: &std::path::Path, args: &SolveArgs, game: &GameArgs, want_table: bool, progress: &StderrProgress) -> Result<(SynthReport, Option<PolicyTable>), Error> {
+fn reactive(
+    path: &std::path::Path,
+    args: &SolveArgs,
+    game: &GameArgs,
+    want_table: bool,
+    progress: &StderrProgress,
+) -> Result<(SynthReport, Option<PolicyTable>), Error> {
     let t0 = Instant::now();
     let mut clock = Stopwatch::start();
     let limits = args.limits.limits()?;
     let sc = scenario::load(path)?;
     let parse = clock.lap();
-    let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits { deadline: limits.deadline, ..DfaLimits::default() })?;
+    let dfa = Dfa::from_formula(
+        &sc.task.formula,
+        &DfaLimits {
+            deadline: limits.deadline,
+            ..DfaLimits::default()
+        },
+    )?;
     let dfa_time = clock.lap();
     let gcfg = game.config();
     let d = &sc.domain;
-    let (mut times, realizable, winning, states, mdp_states, iterations, first, table, dd, enc, ordering) = match args.engine {
+    let (
+        mut times,
+        realizable,
+        winning,
+        states,
+        mdp_states,
+        iterations,
+        first,
+        table,
+        dd,
+        enc,
+        ordering,
+    ) = match args.engine {
         Engine::Explicit => {
-            let g = explicit::game::solve_game(d, &sc.task.resolved, &dfa, gcfg, &limits, progress)?;
-            let mdp_states = g.nodes.iter().map(|n| &n.state).collect::<std::collections::HashSet<_>>().len() as u128;
+            let g =
+                explicit::game::solve_game(d, &sc.task.resolved, &dfa, gcfg, &limits, progress)?;
+            let mdp_states = g
+                .nodes
+                .iter()
+                .map(|n| &n.state)
+                .collect::<std::collections::HashSet<_>>()
+                .len() as u128;
             let first = g.strategy[0].map(|a| d.show_action(a));
-            let table = if want_table { Some(explicit_strategy_table(&sc, &dfa, &g)) } else { None };
-            let times = crate::metrics::PhaseTimes { solve: clock.lap(), ..Default::default() };
-            (times, g.realizable(), g.winning_states() as u128, g.nodes.len() as u128, mdp_states, g.iterations, first, table, None, "explicit".to_string(), None)
+            let table = if want_table {
+                Some(explicit_strategy_table(&sc, &dfa, &g))
+            } else {
+                None
+            };
+            let times = crate::metrics::PhaseTimes {
+                solve: clock.lap(),
+                ..Default::default()
+            };
+            (
+                times,
+                g.realizable(),
+                g.winning_states() as u128,
+                g.nodes.len() as u128,
+                mdp_states,
+                g.iterations,
+                first,
+                table,
+                None,
+                "explicit".to_string(),
+                None,
+            )
         }
         Engine::Symbolic => {
             let ordering = args.enc.ordering()?;
@@ -872,12 +1089,48 @@ fn reactive(path: &std::path::Path, args: &SolveArgs, game: &GameArgs, want_tabl
             scfg.ordering = ordering;
             let g = crate::symbolic::game::solve_game(&sc, &dfa, &scfg, gcfg, &limits, progress)?;
             let q0 = dfa.step(dfa.initial, d.label_bits(&d.initial, &sc.task.resolved));
-            let first = g.lookup(d, &d.initial, q0, gcfg.max_interventions).and_then(|e| e.action);
-            let table = if want_table { Some(g.strategy_table(&sc.name, d, &dfa, 5_000_000)?) } else { None };
+            let first = g
+                .lookup(d, &d.initial, q0, gcfg.max_interventions)
+                .and_then(|e| e.action);
+            let table = if want_table {
+                Some(g.strategy_table(&sc.name, d, &dfa, 5_000_000)?)
+            } else {
+                None
+            };
             let lay = &g.mdp.layout;
-            let mdp_states = g.reach.exists(&g.mdp.dd.bm.cube(&lay.vars(&[lay.dfa, lay.counter.expect("counter")], crate::encoding::Copy::Cur)).map_err(|e| crate::symbolic::SymbolicError::from_dd("game", e))?).and_then(|r| r.count(&lay.vars(&lay.state, crate::encoding::Copy::Cur))).map_err(|e| crate::symbolic::SymbolicError::from_dd("game", e))?;
-            let dd = report::DdSizes { transition: g.mdp.game.succ.node_count() as u64 + g.mdp.game.human.node_count() as u64, reachable: g.reach.node_count() as u64, peak_live: g.peak_nodes as u64 };
-            (g.times.clone(), g.realizable, g.winning_states, g.game_states, mdp_states, g.iterations, first, table, Some(dd), scfg.encoding.name().to_string(), Some(scfg.ordering.describe()))
+            let mdp_states = g
+                .reach
+                .exists(
+                    &g.mdp
+                        .dd
+                        .bm
+                        .cube(&lay.vars(
+                            &[lay.dfa, lay.counter.expect("counter")],
+                            crate::encoding::Copy::Cur,
+                        ))
+                        .map_err(|e| crate::symbolic::SymbolicError::from_dd("game", e))?,
+                )
+                .and_then(|r| r.count(&lay.vars(&lay.state, crate::encoding::Copy::Cur)))
+                .map_err(|e| crate::symbolic::SymbolicError::from_dd("game", e))?;
+            let dd = report::DdSizes {
+                transition: g.mdp.game.succ.node_count() as u64
+                    + g.mdp.game.human.node_count() as u64,
+                reachable: g.reach.node_count() as u64,
+                peak_live: g.peak_nodes as u64,
+            };
+            (
+                g.times.clone(),
+                g.realizable,
+                g.winning_states,
+                g.game_states,
+                mdp_states,
+                g.iterations,
+                first,
+                table,
+                Some(dd),
+                scfg.encoding.name().to_string(),
+                Some(scfg.ordering.describe()),
+            )
         }
     };
     times.parse = parse;
@@ -912,7 +1165,11 @@ fn reactive(path: &std::path::Path, args: &SolveArgs, game: &GameArgs, want_tabl
 }
 
 /// The explicit game's winning strategy as a table (the nodes reachable under it).
-fn explicit_strategy_table(sc: &Scenario, dfa: &Dfa, g: &explicit::game::GameSolution) -> PolicyTable {
+fn explicit_strategy_table(
+    sc: &Scenario,
+    dfa: &Dfa,
+    g: &explicit::game::GameSolution,
+) -> PolicyTable {
     let d = &sc.domain;
     let mut entries = Vec::new();
     if g.realizable() {
@@ -941,7 +1198,13 @@ fn explicit_strategy_table(sc: &Scenario, dfa: &Dfa, g: &explicit::game::GameSol
             }
         }
     }
-    PolicyTable::new(&sc.name, "explicit-game", if g.realizable() { 1.0 } else { 0.0 }, dfa.atom_names(), entries)
+    PolicyTable::new(
+        &sc.name,
+        "explicit-game",
+        if g.realizable() { 1.0 } else { 0.0 },
+        dfa.atom_names(),
+        entries,
+    )
 }
 
 fn compare(a: CompareArgs, progress: &StderrProgress) -> Result<(), Error> {

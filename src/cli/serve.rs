@@ -84,7 +84,12 @@ struct LineError {
 /// The policy to answer from: read from `policy_file`, or computed once. The explicit engine
 /// answers from its table of every reachable state, the symbolic one from its decision
 /// diagrams (any reachable state too).
-pub(super) fn policy_source(scenario: &std::path::Path, policy_file: Option<&std::path::Path>, solve: &SolveArgs, progress: &StderrProgress) -> Result<(Scenario, Dfa, Source, f64), Error> {
+pub(super) fn policy_source(
+    scenario: &std::path::Path,
+    policy_file: Option<&std::path::Path>,
+    solve: &SolveArgs,
+    progress: &StderrProgress,
+) -> Result<(Scenario, Dfa, Source, f64), Error> {
     match policy_file {
         Some(path) => {
             let sc = scenario::load(scenario)?;
@@ -100,7 +105,11 @@ pub(super) fn policy_source(scenario: &std::path::Path, policy_file: Option<&std
             let source = match (s.table_all, s.symbolic) {
                 (Some(t), _) => Source::Table(t),
                 (None, Some(sym)) => Source::Symbolic(Box::new(sym)),
-                (None, None) => return Err(Error::Usage("no stationary policy for a bounded objective".into())),
+                (None, None) => {
+                    return Err(Error::Usage(
+                        "no stationary policy for a bounded objective".into(),
+                    ))
+                }
             };
             Ok((s.scenario, s.dfa, source, p))
         }
@@ -112,16 +121,26 @@ pub(super) fn unreachable_message(d: &Domain, s: &State, q: usize, from_file: bo
     format!(
         "state {} with DFA state {q} is not reachable from the scenario's initial state{}",
         d.show_state(s),
-        if from_file { " under this policy (the policy file holds only those)" } else { "" }
+        if from_file {
+            " under this policy (the policy file holds only those)"
+        } else {
+            ""
+        }
     )
 }
 
 /// Solves once, then answers observed states from stdin until it closes.
 pub(super) fn serve(a: ServeArgs, progress: &StderrProgress) -> Result<(), Error> {
-    let (sc, dfa, source, pmax) = policy_source(&a.scenario, a.policy.as_deref(), &a.solve, progress)?;
+    let (sc, dfa, source, pmax) =
+        policy_source(&a.scenario, a.policy.as_deref(), &a.solve, progress)?;
     let d = &sc.domain;
     let mut q = dfa.initial;
-    report::print_json_line(&Ready { ready: true, scenario: &sc.name, pmax, dfa: q })?;
+    report::print_json_line(&Ready {
+        ready: true,
+        scenario: &sc.name,
+        pmax,
+        dfa: q,
+    })?;
     let stdin = std::io::stdin();
     for (i, line) in stdin.lock().lines().enumerate() {
         let line = line.map_err(|e| Error::Usage(format!("cannot read stdin: {e}")))?;
@@ -138,7 +157,11 @@ pub(super) fn serve(a: ServeArgs, progress: &StderrProgress) -> Result<(), Error
         let state = match d.parse_state(text) {
             Ok(s) => s,
             Err(e) => {
-                report::print_json_line(&LineError { line: n, error: format!("{text:?}: {e}"), dfa: q })?;
+                report::print_json_line(&LineError {
+                    line: n,
+                    error: format!("{text:?}: {e}"),
+                    dfa: q,
+                })?;
                 continue;
             }
         };
@@ -148,11 +171,26 @@ pub(super) fn serve(a: ServeArgs, progress: &StderrProgress) -> Result<(), Error
             Some(e) => {
                 let action = concrete_action(d, &e, &state).map(|x| d.show_action(x));
                 let policy_action = e.action.clone().filter(|p| Some(p) != action.as_ref());
-                report::print_json_line(&Answer { line: n, state: d.show_state(&state), dfa: q, action, policy_action, value: e.value, target: e.target })?;
+                report::print_json_line(&Answer {
+                    line: n,
+                    state: d.show_state(&state),
+                    dfa: q,
+                    action,
+                    policy_action,
+                    value: e.value,
+                    target: e.target,
+                })?;
             }
             None => {
-                let why = format!("{}; send `reset` to start a new run", unreachable_message(d, &state, q, a.policy.is_some()));
-                report::print_json_line(&LineError { line: n, error: why, dfa: q })?;
+                let why = format!(
+                    "{}; send `reset` to start a new run",
+                    unreachable_message(d, &state, q, a.policy.is_some())
+                );
+                report::print_json_line(&LineError {
+                    line: n,
+                    error: why,
+                    dfa: q,
+                })?;
             }
         }
     }

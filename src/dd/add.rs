@@ -8,8 +8,8 @@
 //! cofactor is 0) in favour of `a + (-1) * b`.
 
 use oxidd::bdd::BDDFunction;
-use oxidd::mtbdd::{MTBDDFunction, MTBDDManagerRef};
 use oxidd::mtbdd::terminal::F64;
+use oxidd::mtbdd::{MTBDDFunction, MTBDDManagerRef};
 use oxidd::{BooleanFunction, Function, LevelNo, Manager, ManagerRef, PseudoBooleanFunction};
 use oxidd_core::util::{AllocResult, Own, Ref};
 use oxidd_rules_bdd::simple::BDDTerminal;
@@ -52,7 +52,10 @@ impl AddManager {
     pub fn new(capacity: usize, terminals: usize, cache: usize) -> Self {
         let terminals = terminals.clamp(1 << 10, 0x1ff_ffff);
         let capacity = capacity.clamp(1 << 10, (1usize << 32) - terminals - 4);
-        AddManager { mref: oxidd::mtbdd::new_manager::<F64>(capacity, terminals, cache.max(1 << 10), 1), capacity }
+        AddManager {
+            mref: oxidd::mtbdd::new_manager::<F64>(capacity, terminals, cache.max(1 << 10), 1),
+            capacity,
+        }
     }
 
     /// Adds `n` variables at the bottom of the order.
@@ -65,7 +68,8 @@ impl AddManager {
     /// # Errors
     /// [`DdError::OutOfMemory`].
     pub fn constant(&self, v: f64) -> Result<Add, DdError> {
-        self.mref.with_manager_shared(|m| oom(AddF::constant(m, F64::from(v))).map(Add))
+        self.mref
+            .with_manager_shared(|m| oom(AddF::constant(m, F64::from(v))).map(Add))
     }
 
     /// The constant 0.
@@ -81,7 +85,8 @@ impl AddManager {
     /// # Errors
     /// [`DdError::OutOfMemory`].
     pub fn var(&self, v: u32) -> Result<Add, DdError> {
-        self.mref.with_manager_shared(|m| oom(<AddF as PseudoBooleanFunction>::var(m, v)).map(Add))
+        self.mref
+            .with_manager_shared(|m| oom(<AddF as PseudoBooleanFunction>::var(m, v)).map(Add))
     }
 
     /// Live inner nodes.
@@ -130,9 +135,17 @@ impl AddManager {
     ///
     /// # Errors
     /// [`DdError::OutOfMemory`].
-    pub fn from_entries(&self, key_vars: &[u32], entries: &mut [(u128, f64)]) -> Result<Add, DdError> {
+    pub fn from_entries(
+        &self,
+        key_vars: &[u32],
+        entries: &mut [(u128, f64)],
+    ) -> Result<Add, DdError> {
         self.mref.with_manager_shared(|am| {
-            let mut bits: Vec<(LevelNo, usize)> = key_vars.iter().enumerate().map(|(i, &v)| (am.var_to_level(v), key_vars.len() - 1 - i)).collect();
+            let mut bits: Vec<(LevelNo, usize)> = key_vars
+                .iter()
+                .enumerate()
+                .map(|(i, &v)| (am.var_to_level(v), key_vars.len() - 1 - i))
+                .collect();
             bits.sort_unstable();
             let bit_of: Vec<(LevelNo, usize)> = bits;
             // Sort entries by their bits in level order.
@@ -172,7 +185,12 @@ fn bdd_to_add<'b, 'a>(
     }
 }
 
-fn entries_rec<'a>(am: &AM<'a>, bits: &[(LevelNo, usize)], depth: usize, entries: &[(u128, f64)]) -> AllocResult<Own<AE<'a>>> {
+fn entries_rec<'a>(
+    am: &AM<'a>,
+    bits: &[(LevelNo, usize)],
+    depth: usize,
+    entries: &[(u128, f64)],
+) -> AllocResult<Own<AE<'a>>> {
     if entries.is_empty() {
         return am.get_terminal(F64::from(0.0));
     }
@@ -213,13 +231,22 @@ impl<'r, 'id: 'r> Look<'r, 'id> {
 
 fn look<'r, 'id: 'r>(am: &'r AM<'id>, e: Ref<'r, AE<'id>>) -> Look<'r, 'id> {
     match view(am, e) {
-        View::Terminal(t) => Look { level: LevelNo::MAX, value: Some(f64::from(t)), kids: None },
-        View::Inner { level, then, els } => Look { level, value: None, kids: Some((then, els)) },
+        View::Terminal(t) => Look {
+            level: LevelNo::MAX,
+            value: Some(f64::from(t)),
+            kids: None,
+        },
+        View::Inner { level, then, els } => Look {
+            level,
+            value: None,
+            kids: Some((then, els)),
+        },
     }
 }
 
 /// Terminal cases of a binary operation: `Some` when decided without recursion.
-type Leaf<'id> = fn(&AM<'id>, Ref<'_, AE<'id>>, Ref<'_, AE<'id>>) -> Option<AllocResult<Own<AE<'id>>>>;
+type Leaf<'id> =
+    fn(&AM<'id>, Ref<'_, AE<'id>>, Ref<'_, AE<'id>>) -> Option<AllocResult<Own<AE<'id>>>>;
 
 /// Binary combination with a local memo: `leaf` decides terminal cases (or returns
 /// `None` to recurse), then cofactors are combined with `mk`.
@@ -247,7 +274,11 @@ fn apply2<'id>(
 }
 
 /// Terminal cases of the zero-stopping product.
-fn times_leaf<'id>(am: &AM<'id>, f: Ref<'_, AE<'id>>, g: Ref<'_, AE<'id>>) -> Option<AllocResult<Own<AE<'id>>>> {
+fn times_leaf<'id>(
+    am: &AM<'id>,
+    f: Ref<'_, AE<'id>>,
+    g: Ref<'_, AE<'id>>,
+) -> Option<AllocResult<Own<AE<'id>>>> {
     match (tval(am, f), tval(am, g)) {
         (Some(x), _) if x == 0.0 => Some(Ok(am.clone_edge(f))),
         (_, Some(y)) if y == 0.0 => Some(Ok(am.clone_edge(g))),
@@ -262,7 +293,11 @@ fn eval_rec<'id>(am: &AM<'id>, f: Ref<'_, AE<'id>>, value_of: &dyn Fn(u32) -> bo
     match view(am, f) {
         View::Terminal(t) => f64::from(t),
         View::Inner { level, then, els } => {
-            let next = if value_of(am.level_to_var(level)) { then } else { els };
+            let next = if value_of(am.level_to_var(level)) {
+                then
+            } else {
+                els
+            };
             eval_rec(am, next, value_of)
         }
     }
@@ -284,7 +319,9 @@ impl Add {
     }
 
     fn levels(&self, vars: &[u32]) -> Vec<LevelNo> {
-        let mut l: Vec<LevelNo> = self.mref().with_manager_shared(|m| vars.iter().map(|&v| m.var_to_level(v)).collect());
+        let mut l: Vec<LevelNo> = self
+            .mref()
+            .with_manager_shared(|m| vars.iter().map(|&v| m.var_to_level(v)).collect());
         l.sort_unstable();
         l.dedup();
         l
@@ -351,7 +388,12 @@ impl Add {
     /// [`DdError::OutOfMemory`].
     pub fn map(&self, g: impl Fn(f64) -> f64) -> Result<Add, DdError> {
         self.0.with_manager_shared(|am, f| {
-            fn rec<'a>(am: &AM<'a>, f: Ref<'_, AE<'a>>, g: &dyn Fn(f64) -> f64, memo: &mut Memo<'_, AM<'a>, usize>) -> AllocResult<Own<AE<'a>>> {
+            fn rec<'a>(
+                am: &AM<'a>,
+                f: Ref<'_, AE<'a>>,
+                g: &dyn Fn(f64) -> f64,
+                memo: &mut Memo<'_, AM<'a>, usize>,
+            ) -> AllocResult<Own<AE<'a>>> {
                 match view(am, f) {
                     View::Terminal(t) => am.get_terminal(F64::from(g(f64::from(t)))),
                     View::Inner { level, then, els } => {
@@ -382,7 +424,14 @@ impl Add {
     fn abstract_with(&self, vars: &[u32], sum: bool) -> Result<Add, DdError> {
         let levels = self.levels(vars);
         self.0.with_manager_shared(|am, f| {
-            fn rec<'a>(am: &AM<'a>, f: Ref<'_, AE<'a>>, lv: &[LevelNo], ci: usize, sum: bool, memo: &mut Memo<'_, AM<'a>, (usize, usize)>) -> AllocResult<Own<AE<'a>>> {
+            fn rec<'a>(
+                am: &AM<'a>,
+                f: Ref<'_, AE<'a>>,
+                lv: &[LevelNo],
+                ci: usize,
+                sum: bool,
+                memo: &mut Memo<'_, AM<'a>, (usize, usize)>,
+            ) -> AllocResult<Own<AE<'a>>> {
                 let top = level(am, f);
                 let (j, k) = skip(lv, ci, top);
                 let factor = if sum { (2f64).powi(k as i32) } else { 1.0 };
@@ -400,7 +449,11 @@ impl Add {
                         let r = if lv[j] == top {
                             let a = Guard::new(am, rec(am, t, lv, j + 1, sum, memo)?);
                             let b = Guard::new(am, rec(am, e, lv, j + 1, sum, memo)?);
-                            if sum { AddF::add_edge(am, a.edge(), b.edge())? } else { AddF::max_edge(am, a.edge(), b.edge())? }
+                            if sum {
+                                AddF::add_edge(am, a.edge(), b.edge())?
+                            } else {
+                                AddF::max_edge(am, a.edge(), b.edge())?
+                            }
                         } else {
                             let a = Guard::new(am, rec(am, t, lv, j, sum, memo)?);
                             let b = rec(am, e, lv, j, sum, memo)?;
@@ -446,9 +499,19 @@ impl Add {
             // product of two sub-diagrams, computed on numbers without building nodes.
             let boundary = {
                 let summed: rustc_hash::FxHashSet<LevelNo> = levels.iter().copied().collect();
-                (0..am.num_levels()).filter(|l| !summed.contains(l)).max().map_or(0, |l| l + 1)
+                (0..am.num_levels())
+                    .filter(|l| !summed.contains(l))
+                    .max()
+                    .map_or(0, |l| l + 1)
             };
-            fn dot<'a>(am: &AM<'a>, a: Ref<'_, AE<'a>>, b: Ref<'_, AE<'a>>, lv: &[LevelNo], ci: usize, memo: &mut rustc_hash::FxHashMap<(usize, usize, usize), f64>) -> f64 {
+            fn dot<'a>(
+                am: &AM<'a>,
+                a: Ref<'_, AE<'a>>,
+                b: Ref<'_, AE<'a>>,
+                lv: &[LevelNo],
+                ci: usize,
+                memo: &mut rustc_hash::FxHashMap<(usize, usize, usize), f64>,
+            ) -> f64 {
                 let (na, nb) = (look(am, a), look(am, b));
                 if na.value == Some(0.0) || nb.value == Some(0.0) {
                     return 0.0;
@@ -474,7 +537,14 @@ impl Add {
                 dots: rustc_hash::FxHashMap<(usize, usize, usize), f64>,
                 boundary: LevelNo,
             }
-            fn rec<'m, 'a: 'm>(am: &AM<'a>, a: Ref<'_, AE<'a>>, b: Ref<'_, AE<'a>>, lv: &[LevelNo], ci: usize, cx: &mut Cx<'m, 'a>) -> AllocResult<Own<AE<'a>>> {
+            fn rec<'m, 'a: 'm>(
+                am: &AM<'a>,
+                a: Ref<'_, AE<'a>>,
+                b: Ref<'_, AE<'a>>,
+                lv: &[LevelNo],
+                ci: usize,
+                cx: &mut Cx<'m, 'a>,
+            ) -> AllocResult<Own<AE<'a>>> {
                 let (na, nb) = (look(am, a), look(am, b));
                 if na.value == Some(0.0) || nb.value == Some(0.0) {
                     return am.get_terminal(F64::from(0.0));
@@ -508,7 +578,11 @@ impl Add {
                 };
                 scaled(am, base, factor)
             }
-            let mut cx = Cx { memo: Memo::with_capacity(am, 1 << 14), dots: rustc_hash::FxHashMap::default(), boundary };
+            let mut cx = Cx {
+                memo: Memo::with_capacity(am, 1 << 14),
+                dots: rustc_hash::FxHashMap::default(),
+                boundary,
+            };
             let e = oom(rec(am, a, b, &levels, 0, &mut cx))?;
             Ok(Add(AddF::from_edge(am, e)))
         })
@@ -523,7 +597,10 @@ impl Add {
     /// [`DdError::OutOfMemory`].
     pub fn relabel(&self, map: &[(u32, u32)]) -> Result<Add, DdError> {
         self.0.with_manager_shared(|am, f| {
-            let lmap: rustc_hash::FxHashMap<LevelNo, LevelNo> = map.iter().map(|&(a, b)| (am.var_to_level(a), am.var_to_level(b))).collect();
+            let lmap: rustc_hash::FxHashMap<LevelNo, LevelNo> = map
+                .iter()
+                .map(|&(a, b)| (am.var_to_level(a), am.var_to_level(b)))
+                .collect();
             let mut memo = Memo::new(am);
             let e = super::edges::relabel(am, f, &lmap, &mut memo)?;
             Ok(Add(AddF::from_edge(am, e)))
@@ -547,7 +624,11 @@ impl Add {
                         memo: &mut Memo<'_, BM<'b>, usize>,
                     ) -> AllocResult<Own<BE<'b>>> {
                         match view(am, f) {
-                            View::Terminal(t) => Ok(if pred(f64::from(t)) { BDDFunction::t_edge(bm) } else { BDDFunction::f_edge(bm) }),
+                            View::Terminal(t) => Ok(if pred(f64::from(t)) {
+                                BDDFunction::t_edge(bm)
+                            } else {
+                                BDDFunction::f_edge(bm)
+                            }),
                             View::Inner { level, then, els } => {
                                 if let Some(e) = memo.get(&id(f)) {
                                     return Ok(e);
@@ -572,7 +653,13 @@ impl Add {
     pub fn sup_norm(&self, o: &Add, relative: bool) -> f64 {
         self.0.with_manager_shared(|am, f| {
             let g = o.0.as_edge(am);
-            fn rec<'a>(am: &AM<'a>, f: Ref<'_, AE<'a>>, g: Ref<'_, AE<'a>>, rel: bool, memo: &mut rustc_hash::FxHashMap<(usize, usize), f64>) -> f64 {
+            fn rec<'a>(
+                am: &AM<'a>,
+                f: Ref<'_, AE<'a>>,
+                g: Ref<'_, AE<'a>>,
+                rel: bool,
+                memo: &mut rustc_hash::FxHashMap<(usize, usize), f64>,
+            ) -> f64 {
                 if f == g {
                     return 0.0;
                 }
@@ -597,7 +684,8 @@ impl Add {
 
     /// The value under an assignment (`value_of(var)` for each variable on the path).
     pub fn eval(&self, value_of: &dyn Fn(u32) -> bool) -> f64 {
-        self.0.with_manager_shared(|am, f| eval_rec(am, f, value_of))
+        self.0
+            .with_manager_shared(|am, f| eval_rec(am, f, value_of))
     }
 
     /// Nodes of this function, terminals included.
@@ -611,7 +699,9 @@ impl Add {
     /// [`DdError::Support`] when the function depends on a variable outside `vars`.
     pub fn count_nonzero(&self, vars: &[u32]) -> Result<u128, DdError> {
         let levels = self.levels(vars);
-        self.0.with_manager_shared(|am, f| super::edges::count(am, f, &levels, &|t: &F64| f64::from(t.clone()) != 0.0))
+        self.0.with_manager_shared(|am, f| {
+            super::edges::count(am, f, &levels, &|t: &F64| f64::from(t.clone()) != 0.0)
+        })
     }
 
     /// The largest value.

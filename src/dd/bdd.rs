@@ -2,7 +2,10 @@
 //! construction and the symbolic engine need.
 
 use oxidd::bdd::{BDDFunction, BDDManagerRef};
-use oxidd::{BooleanFunction, BooleanFunctionQuant, Function, FunctionSubst, HasLevel, Manager, ManagerRef, Node};
+use oxidd::{
+    BooleanFunction, BooleanFunctionQuant, Function, FunctionSubst, HasLevel, Manager, ManagerRef,
+    Node,
+};
 
 use super::edges::{view, Memo, View};
 use super::DdError;
@@ -35,7 +38,10 @@ impl BddManager {
     /// using `threads` worker threads for large operations.
     pub fn new(capacity: usize, cache: usize, threads: u32) -> Self {
         let capacity = capacity.clamp(1 << 10, (1 << 32) - 4);
-        BddManager { mref: oxidd::bdd::new_manager(capacity, cache.max(1 << 10), threads.max(1)), capacity }
+        BddManager {
+            mref: oxidd::bdd::new_manager(capacity, cache.max(1 << 10), threads.max(1)),
+            capacity,
+        }
     }
 
     fn oom(&self) -> DdError {
@@ -67,7 +73,10 @@ impl BddManager {
     /// # Errors
     /// [`DdError::OutOfMemory`].
     pub fn var(&self, v: u32) -> Result<Bdd, DdError> {
-        self.mref.with_manager_shared(|m| BDDFunction::var(m, v)).map(Bdd).map_err(|_| self.oom())
+        self.mref
+            .with_manager_shared(|m| BDDFunction::var(m, v))
+            .map(Bdd)
+            .map_err(|_| self.oom())
     }
 
     /// The function that is true when variable `v` is false.
@@ -75,7 +84,10 @@ impl BddManager {
     /// # Errors
     /// [`DdError::OutOfMemory`].
     pub fn not_var(&self, v: u32) -> Result<Bdd, DdError> {
-        self.mref.with_manager_shared(|m| BDDFunction::not_var(m, v)).map(Bdd).map_err(|_| self.oom())
+        self.mref
+            .with_manager_shared(|m| BDDFunction::not_var(m, v))
+            .map(Bdd)
+            .map_err(|_| self.oom())
     }
 
     /// The conjunction of the positive literals of `vars` (a quantification cube).
@@ -92,7 +104,10 @@ impl BddManager {
 
     /// A substitution `vars[i] := by[i]`, applied in parallel.
     pub fn substitution(&self, vars: Vec<u32>, by: Vec<Bdd>) -> Substitution {
-        Substitution(oxidd::Subst::new(vars, by.into_iter().map(|b| b.0).collect()))
+        Substitution(oxidd::Subst::new(
+            vars,
+            by.into_iter().map(|b| b.0).collect(),
+        ))
     }
 
     /// Live inner nodes in the manager.
@@ -214,7 +229,10 @@ impl Bdd {
     /// # Errors
     /// [`DdError::OutOfMemory`].
     pub fn and_exists(&self, rhs: &Bdd, vars: &Bdd) -> Result<Bdd, DdError> {
-        self.wrap(self.0.apply_exists(oxidd::BooleanOperator::And, &rhs.0, &vars.0))
+        self.wrap(
+            self.0
+                .apply_exists(oxidd::BooleanOperator::And, &rhs.0, &vars.0),
+        )
     }
 
     /// The function with the substitution's variables replaced, in parallel.
@@ -255,7 +273,10 @@ impl Bdd {
 
     /// Number of satisfying assignments over `nvars` variables (as f64).
     pub fn sat_count(&self, nvars: u32) -> f64 {
-        let mut cache = oxidd::util::SatCountCache::<oxidd::util::num::F64, std::hash::BuildHasherDefault<rustc_hash::FxHasher>>::default();
+        let mut cache = oxidd::util::SatCountCache::<
+            oxidd::util::num::F64,
+            std::hash::BuildHasherDefault<rustc_hash::FxHasher>,
+        >::default();
         self.0.sat_count(nvars, &mut cache).0
     }
 
@@ -265,7 +286,9 @@ impl Bdd {
     }
 
     fn levels(&self, vars: &[u32]) -> Vec<oxidd::LevelNo> {
-        let mut l: Vec<oxidd::LevelNo> = self.0.with_manager_shared(|m, _| vars.iter().map(|&v| m.var_to_level(v)).collect());
+        let mut l: Vec<oxidd::LevelNo> = self
+            .0
+            .with_manager_shared(|m, _| vars.iter().map(|&v| m.var_to_level(v)).collect());
         l.sort_unstable();
         l.dedup();
         l
@@ -278,8 +301,10 @@ impl Bdd {
     /// [`DdError::NotMonotone`] when it does not; [`DdError::OutOfMemory`].
     pub fn relabel(&self, map: &[(u32, u32)]) -> Result<Bdd, DdError> {
         self.0.with_manager_shared(|m, f| {
-            let lmap: rustc_hash::FxHashMap<oxidd::LevelNo, oxidd::LevelNo> =
-                map.iter().map(|&(a, b)| (m.var_to_level(a), m.var_to_level(b))).collect();
+            let lmap: rustc_hash::FxHashMap<oxidd::LevelNo, oxidd::LevelNo> = map
+                .iter()
+                .map(|&(a, b)| (m.var_to_level(a), m.var_to_level(b)))
+                .collect();
             let mut memo = Memo::new(m);
             let e = super::edges::relabel(m, f, &lmap, &mut memo)?;
             Ok(Bdd(BDDFunction::from_edge(m, e)))
@@ -293,7 +318,9 @@ impl Bdd {
     pub fn count(&self, vars: &[u32]) -> Result<u128, DdError> {
         let levels = self.levels(vars);
         self.0.with_manager_shared(|m, f| {
-            super::edges::count(m, f, &levels, &|t| *t == oxidd_rules_bdd::simple::BDDTerminal::True)
+            super::edges::count(m, f, &levels, &|t| {
+                *t == oxidd_rules_bdd::simple::BDDTerminal::True
+            })
         })
     }
 
@@ -301,13 +328,20 @@ impl Bdd {
     /// `vars` in the order given, at most `limit` of them.
     pub fn assignments(&self, vars: &[u32], limit: usize) -> Vec<Vec<bool>> {
         self.0.with_manager_shared(|m, f| {
-            let mut by_level: Vec<(oxidd::LevelNo, usize)> = vars.iter().enumerate().map(|(i, &v)| (m.var_to_level(v), i)).collect();
+            let mut by_level: Vec<(oxidd::LevelNo, usize)> = vars
+                .iter()
+                .enumerate()
+                .map(|(i, &v)| (m.var_to_level(v), i))
+                .collect();
             by_level.sort_unstable();
             let mut out = Vec::new();
             let mut cur = vec![false; vars.len()];
             fn rec<'id>(
                 m: &<BDDFunction as Function>::Manager<'id>,
-                f: oxidd_core::util::Ref<'_, <<BDDFunction as Function>::Manager<'id> as Manager>::Edge>,
+                f: oxidd_core::util::Ref<
+                    '_,
+                    <<BDDFunction as Function>::Manager<'id> as Manager>::Edge,
+                >,
                 lv: &[(oxidd::LevelNo, usize)],
                 k: usize,
                 cur: &mut Vec<bool>,

@@ -10,7 +10,11 @@ use rustc_hash::FxHashMap;
 
 /// A node seen from its edge: an inner node with its level and children, or a terminal.
 pub(crate) enum View<'a, E: Copy, T> {
-    Inner { level: LevelNo, then: Ref<'a, E>, els: Ref<'a, E> },
+    Inner {
+        level: LevelNo,
+        then: Ref<'a, E>,
+        els: Ref<'a, E>,
+    },
     Terminal(T),
 }
 
@@ -22,7 +26,11 @@ where
     M::Terminal: Clone,
 {
     match m.get_node(e) {
-        Node::Inner(n) => View::Inner { level: n.level(), then: n.child(0), els: n.child(1) },
+        Node::Inner(n) => View::Inner {
+            level: n.level(),
+            then: n.child(0),
+            els: n.child(1),
+        },
         Node::Terminal(t) => View::Terminal(std::borrow::Borrow::<M::Terminal>::borrow(&t).clone()),
     }
 }
@@ -41,7 +49,11 @@ where
 
 /// The cofactors of `e` with respect to `level`: its children when its node is at that
 /// level, else `e` twice.
-pub(crate) fn cofactors<'a, M>(m: &'a M, e: Ref<'a, M::Edge>, at: LevelNo) -> (Ref<'a, M::Edge>, Ref<'a, M::Edge>)
+pub(crate) fn cofactors<'a, M>(
+    m: &'a M,
+    e: Ref<'a, M::Edge>,
+    at: LevelNo,
+) -> (Ref<'a, M::Edge>, Ref<'a, M::Edge>)
 where
     M: Manager,
     M::InnerNode: HasLevel,
@@ -53,12 +65,18 @@ where
 }
 
 /// The reduced node `(level, then, else)`.
-pub(crate) fn mk<M: Manager>(m: &M, level: LevelNo, t: Own<M::Edge>, e: Own<M::Edge>) -> AllocResult<Own<M::Edge>> {
+pub(crate) fn mk<M: Manager>(
+    m: &M,
+    level: LevelNo,
+    t: Own<M::Edge>,
+    e: Own<M::Edge>,
+) -> AllocResult<Own<M::Edge>> {
     if t == e {
         m.drop_edge(e);
         return Ok(t);
     }
-    m.level(level).get_or_insert(M::InnerNode::new(level, [t, e]))
+    m.level(level)
+        .get_or_insert(M::InnerNode::new(level, [t, e]))
 }
 
 /// A memo from keys to owned edges that returns every edge to the manager when dropped,
@@ -71,11 +89,17 @@ pub(crate) struct Memo<'a, M: Manager, K> {
 
 impl<'a, M: Manager, K: std::hash::Hash + Eq> Memo<'a, M, K> {
     pub(crate) fn new(m: &'a M) -> Self {
-        Memo { m, map: FxHashMap::default() }
+        Memo {
+            m,
+            map: FxHashMap::default(),
+        }
     }
 
     pub(crate) fn with_capacity(m: &'a M, n: usize) -> Self {
-        Memo { m, map: FxHashMap::with_capacity_and_hasher(n, Default::default()) }
+        Memo {
+            m,
+            map: FxHashMap::with_capacity_and_hasher(n, Default::default()),
+        }
     }
 
     /// A new reference to the memoised edge, if any.
@@ -112,7 +136,10 @@ impl<'a, M: Manager> Guard<'a, M> {
         Guard { m, e: Some(e) }
     }
     pub(crate) fn edge(&self) -> Ref<'_, M::Edge> {
-        self.e.as_ref().expect("guard holds an edge until taken").borrowed()
+        self.e
+            .as_ref()
+            .expect("guard holds an edge until taken")
+            .borrowed()
     }
     pub(crate) fn take(mut self) -> Own<M::Edge> {
         self.e.take().expect("guard holds an edge until taken")
@@ -157,7 +184,11 @@ where
 {
     match view(m, f) {
         View::Terminal(_) => Ok(m.clone_edge(f)),
-        View::Inner { level: l, then, els } => {
+        View::Inner {
+            level: l,
+            then,
+            els,
+        } => {
             if let Some(e) = memo.get(&id(f)) {
                 return Ok(e);
             }
@@ -175,13 +206,25 @@ where
 
 /// The number of assignments of the (sorted) `levels` on which the function's terminal
 /// satisfies `nonzero`, saturating at `u128::MAX`.
-pub(crate) fn count<M>(m: &M, f: Ref<'_, M::Edge>, levels: &[LevelNo], nonzero: &dyn Fn(&M::Terminal) -> bool) -> Result<u128, super::DdError>
+pub(crate) fn count<M>(
+    m: &M,
+    f: Ref<'_, M::Edge>,
+    levels: &[LevelNo],
+    nonzero: &dyn Fn(&M::Terminal) -> bool,
+) -> Result<u128, super::DdError>
 where
     M: Manager,
     M::InnerNode: HasLevel,
     M::Terminal: Clone,
 {
-    fn rec<M>(m: &M, f: Ref<'_, M::Edge>, lv: &[LevelNo], ci: usize, nz: &dyn Fn(&M::Terminal) -> bool, memo: &mut FxHashMap<(usize, usize), u128>) -> Result<u128, super::DdError>
+    fn rec<M>(
+        m: &M,
+        f: Ref<'_, M::Edge>,
+        lv: &[LevelNo],
+        ci: usize,
+        nz: &dyn Fn(&M::Terminal) -> bool,
+        memo: &mut FxHashMap<(usize, usize), u128>,
+    ) -> Result<u128, super::DdError>
     where
         M: Manager,
         M::InnerNode: HasLevel,
@@ -191,21 +234,40 @@ where
         let (j, k) = skip(lv, ci, top);
         let base = match view(m, f) {
             View::Terminal(t) => u128::from(nz(&t)),
-            View::Inner { level: l, then, els } => {
+            View::Inner {
+                level: l,
+                then,
+                els,
+            } => {
                 if j >= lv.len() || lv[j] != l {
                     return Err(super::DdError::Support);
                 }
                 match memo.get(&(id(f), j)) {
                     Some(&c) => c,
                     None => {
-                        let c = rec(m, then, lv, j + 1, nz, memo)?.saturating_add(rec(m, els, lv, j + 1, nz, memo)?);
+                        let c = rec(m, then, lv, j + 1, nz, memo)?.saturating_add(rec(
+                            m,
+                            els,
+                            lv,
+                            j + 1,
+                            nz,
+                            memo,
+                        )?);
                         memo.insert((id(f), j), c);
                         c
                     }
                 }
             }
         };
-        Ok(if k >= 128 { if base == 0 { 0 } else { u128::MAX } } else { base.checked_mul(1u128 << k).unwrap_or(u128::MAX) })
+        Ok(if k >= 128 {
+            if base == 0 {
+                0
+            } else {
+                u128::MAX
+            }
+        } else {
+            base.checked_mul(1u128 << k).unwrap_or(u128::MAX)
+        })
     }
     rec(m, f, levels, 0, nonzero, &mut FxHashMap::default())
 }

@@ -2,7 +2,9 @@
 //! (biodivine-lib-bdd). A guard is a plain value: no manager, cheap to clone and to
 //! evaluate on a letter (a 64-bit set of true atoms).
 
-use biodivine_lib_bdd::{Bdd as BBdd, BddNode, BddPartialValuation, BddPointer, BddVariable, BddVariableSet};
+use biodivine_lib_bdd::{
+    Bdd as BBdd, BddNode, BddPartialValuation, BddPointer, BddVariable, BddVariableSet,
+};
 
 /// A conjunction of literals over atom bits: atoms in `pos` must be true, atoms in `neg`
 /// false, the others are free.
@@ -57,7 +59,8 @@ impl Guard {
             nodes.push(node);
             below = BddPointer::from_index(nodes.len() - 1);
         }
-        let bdd = BBdd::from_nodes(&nodes).expect("a chain of literals in variable order is a valid BDD");
+        let bdd =
+            BBdd::from_nodes(&nodes).expect("a chain of literals in variable order is a valid BDD");
         Guard { bdd, num_atoms: n }
     }
 
@@ -92,20 +95,29 @@ impl Guard {
                 pv
             })
             .collect();
-        Guard { bdd: vs.mk_dnf(&clauses), num_atoms: n }
+        Guard {
+            bdd: vs.mk_dnf(&clauses),
+            num_atoms: n,
+        }
     }
 
     /// The constant guard.
     pub fn constant(num_atoms: usize, value: bool) -> Guard {
         let n = num_atoms.min(64) as u16;
         let vs = vars(n);
-        Guard { bdd: if value { vs.mk_true() } else { vs.mk_false() }, num_atoms: n }
+        Guard {
+            bdd: if value { vs.mk_true() } else { vs.mk_false() },
+            num_atoms: n,
+        }
     }
 
     /// The guard that is true when atom `j` is.
     pub fn atom(num_atoms: usize, j: usize) -> Guard {
         let n = num_atoms.min(64) as u16;
-        Guard { bdd: vars(n).mk_var(BddVariable::from_index(j)), num_atoms: n }
+        Guard {
+            bdd: vars(n).mk_var(BddVariable::from_index(j)),
+            num_atoms: n,
+        }
     }
 
     /// Number of atoms the guard ranges over.
@@ -115,17 +127,26 @@ impl Guard {
 
     /// Conjunction.
     pub fn and(&self, o: &Guard) -> Guard {
-        Guard { bdd: self.bdd.and(&o.bdd), num_atoms: self.num_atoms }
+        Guard {
+            bdd: self.bdd.and(&o.bdd),
+            num_atoms: self.num_atoms,
+        }
     }
 
     /// Disjunction.
     pub fn or(&self, o: &Guard) -> Guard {
-        Guard { bdd: self.bdd.or(&o.bdd), num_atoms: self.num_atoms }
+        Guard {
+            bdd: self.bdd.or(&o.bdd),
+            num_atoms: self.num_atoms,
+        }
     }
 
     /// Negation.
     pub fn not(&self) -> Guard {
-        Guard { bdd: self.bdd.not(), num_atoms: self.num_atoms }
+        Guard {
+            bdd: self.bdd.not(),
+            num_atoms: self.num_atoms,
+        }
     }
 
     /// Whether no letter satisfies the guard.
@@ -143,19 +164,30 @@ impl Guard {
         let mut p: BddPointer = self.bdd.root_pointer();
         while !p.is_terminal() {
             let v = self.bdd.var_of(p).to_index();
-            p = if letter >> v & 1 == 1 { self.bdd.high_link_of(p) } else { self.bdd.low_link_of(p) };
+            p = if letter >> v & 1 == 1 {
+                self.bdd.high_link_of(p)
+            } else {
+                self.bdd.low_link_of(p)
+            };
         }
         p.is_one()
     }
 
     /// Pairwise disjoint cubes whose union is the guard (one per path to true).
     pub fn disjoint_cubes(&self) -> Vec<Cube> {
-        self.bdd.sat_clauses().map(|pv| to_cube(&pv, self.num_atoms)).collect()
+        self.bdd
+            .sat_clauses()
+            .map(|pv| to_cube(&pv, self.num_atoms))
+            .collect()
     }
 
     /// A short list of cubes whose union is the guard (they may overlap), for printing.
     pub fn short_cubes(&self) -> Vec<Cube> {
-        self.bdd.to_optimized_dnf().iter().map(|pv| to_cube(pv, self.num_atoms)).collect()
+        self.bdd
+            .to_optimized_dnf()
+            .iter()
+            .map(|pv| to_cube(pv, self.num_atoms))
+            .collect()
     }
 
     /// The guard as a formula over `names` with `!`, `&`, `|`, `true` and `false` only
@@ -198,7 +230,17 @@ impl Guard {
         if terms.len() == 1 {
             terms[0].clone()
         } else {
-            terms.iter().map(|t| if t.contains('&') { format!("({t})") } else { t.clone() }).collect::<Vec<_>>().join(" | ")
+            terms
+                .iter()
+                .map(|t| {
+                    if t.contains('&') {
+                        format!("({t})")
+                    } else {
+                        t.clone()
+                    }
+                })
+                .collect::<Vec<_>>()
+                .join(" | ")
         }
     }
 }
@@ -239,14 +281,26 @@ mod tests {
     #[test]
     fn guards_agree_with_truth_tables() {
         let n = 4;
-        let cubes = [Cube { pos: 0b0001, neg: 0b0010 }, Cube { pos: 0b1000, neg: 0 }];
+        let cubes = [
+            Cube {
+                pos: 0b0001,
+                neg: 0b0010,
+            },
+            Cube {
+                pos: 0b1000,
+                neg: 0,
+            },
+        ];
         let g = Guard::from_cubes(n, &cubes);
         for letter in 0..16u64 {
             let want = cubes.iter().any(|c| c.contains(letter));
             assert_eq!(g.eval(letter), want, "letter {letter:04b}");
             assert_eq!(g.not().eval(letter), !want);
             let d = g.disjoint_cubes();
-            assert_eq!(d.iter().filter(|c| c.contains(letter)).count(), usize::from(want));
+            assert_eq!(
+                d.iter().filter(|c| c.contains(letter)).count(),
+                usize::from(want)
+            );
             assert_eq!(g.short_cubes().iter().any(|c| c.contains(letter)), want);
         }
         let names: Vec<String> = ["a", "b", "c", "d"].iter().map(|s| s.to_string()).collect();

@@ -37,4 +37,3 @@ pub enum DdError {
     #[error("internal: counting over a variable set the function does not stay within")]
     Support,
 }
-

@@ -51,13 +51,34 @@ impl Odd {
     /// [`DdError::Support`] when `set` depends on a variable outside `vars`.
     pub fn new(set: &Bdd, vars: &[u32]) -> Result<Odd, DdError> {
         set.0.with_manager_shared(|m, f| {
-            let mut lv: Vec<(LevelNo, u32)> = vars.iter().map(|&v| (m.var_to_level(v), v)).collect();
+            let mut lv: Vec<(LevelNo, u32)> =
+                vars.iter().map(|&v| (m.var_to_level(v), v)).collect();
             lv.sort_unstable();
             lv.dedup();
             let levels: Vec<LevelNo> = lv.iter().map(|x| x.0).collect();
-            let mut nodes = vec![OddNode { then: EMPTY, els: EMPTY, else_count: 0, count: 0 }, OddNode { then: EMPTY, els: EMPTY, else_count: 0, count: 1 }];
+            let mut nodes = vec![
+                OddNode {
+                    then: EMPTY,
+                    els: EMPTY,
+                    else_count: 0,
+                    count: 0,
+                },
+                OddNode {
+                    then: EMPTY,
+                    els: EMPTY,
+                    else_count: 0,
+                    count: 1,
+                },
+            ];
             let mut memo: FxHashMap<(usize, usize), u32> = FxHashMap::default();
-            fn rec<M>(m: &M, f: oxidd_core::util::Ref<'_, M::Edge>, i: usize, levels: &[LevelNo], nodes: &mut Vec<OddNode>, memo: &mut FxHashMap<(usize, usize), u32>) -> Result<u32, DdError>
+            fn rec<M>(
+                m: &M,
+                f: oxidd_core::util::Ref<'_, M::Edge>,
+                i: usize,
+                levels: &[LevelNo],
+                nodes: &mut Vec<OddNode>,
+                memo: &mut FxHashMap<(usize, usize), u32>,
+            ) -> Result<u32, DdError>
             where
                 M: Manager<Terminal = BDDTerminal>,
                 M::InnerNode: oxidd::HasLevel,
@@ -91,14 +112,24 @@ impl Odd {
                 let n = if count == 0 {
                     EMPTY
                 } else {
-                    nodes.push(OddNode { then, els, else_count, count });
+                    nodes.push(OddNode {
+                        then,
+                        els,
+                        else_count,
+                        count,
+                    });
                     (nodes.len() - 1) as u32
                 };
                 memo.insert(key, n);
                 Ok(n)
             }
             let root = rec(m, f, 0, &levels, &mut nodes, &mut memo)?;
-            Ok(Odd { levels, vars: lv.iter().map(|x| x.1).collect(), nodes, root })
+            Ok(Odd {
+                levels,
+                vars: lv.iter().map(|x| x.1).collect(),
+                nodes,
+                root,
+            })
         })
     }
 
@@ -155,14 +186,24 @@ impl Add {
     ///
     /// # Errors
     /// [`DdError::Support`] when the function depends on a variable outside `dims`.
-    pub fn for_each_entry(&self, dims: &[Dim<'_>], f: &mut dyn FnMut(&[u64], f64)) -> Result<(), DdError> {
+    pub fn for_each_entry(
+        &self,
+        dims: &[Dim<'_>],
+        f: &mut dyn FnMut(&[u64], f64),
+    ) -> Result<(), DdError> {
         self.0.with_manager_shared(|am, e| {
             // Every variable of every dimension, by level: (level, dim, position in dim).
             let mut order: Vec<(LevelNo, usize, usize)> = Vec::new();
             for (d, dim) in dims.iter().enumerate() {
                 match dim {
-                    Dim::Numbered(o) => order.extend(o.levels.iter().enumerate().map(|(i, &l)| (l, d, i))),
-                    Dim::Bits(vs) => order.extend(vs.iter().enumerate().map(|(i, &v)| (am.var_to_level(v), d, i))),
+                    Dim::Numbered(o) => {
+                        order.extend(o.levels.iter().enumerate().map(|(i, &l)| (l, d, i)))
+                    }
+                    Dim::Bits(vs) => order.extend(
+                        vs.iter()
+                            .enumerate()
+                            .map(|(i, &v)| (am.var_to_level(v), d, i)),
+                    ),
                 }
             }
             order.sort_unstable();
@@ -173,7 +214,12 @@ impl Add {
                 key: Vec<u64>,
                 f: &'w mut dyn FnMut(&[u64], f64),
             }
-            fn rec<M>(am: &M, e: oxidd_core::util::Ref<'_, M::Edge>, k: usize, w: &mut Walk<'_, '_>) -> Result<(), DdError>
+            fn rec<M>(
+                am: &M,
+                e: oxidd_core::util::Ref<'_, M::Edge>,
+                k: usize,
+                w: &mut Walk<'_, '_>,
+            ) -> Result<(), DdError>
             where
                 M: Manager<Terminal = F64>,
                 M::InnerNode: oxidd::HasLevel,
@@ -227,11 +273,23 @@ impl Add {
                     }
                 }
             }
-            let node: Vec<u32> = dims.iter().map(|d| if let Dim::Numbered(o) = d { o.root } else { 0 }).collect();
-            if dims.iter().any(|d| matches!(d, Dim::Numbered(o) if o.is_empty())) {
+            let node: Vec<u32> = dims
+                .iter()
+                .map(|d| if let Dim::Numbered(o) = d { o.root } else { 0 })
+                .collect();
+            if dims
+                .iter()
+                .any(|d| matches!(d, Dim::Numbered(o) if o.is_empty()))
+            {
                 return Ok(());
             }
-            let mut w = Walk { order: &order, dims, node, key: vec![0; dims.len()], f };
+            let mut w = Walk {
+                order: &order,
+                dims,
+                node,
+                key: vec![0; dims.len()],
+                f,
+            };
             rec(am, e, 0, &mut w)
         })
     }
@@ -249,7 +307,14 @@ impl AddManager {
             return Err(DdError::Support);
         }
         self.mref.with_manager_shared(|am| {
-            fn rec<M: Manager<Terminal = F64>>(am: &M, odd: &Odd, n: u32, i: usize, at: u64, values: &[f64]) -> AllocResult<Own<M::Edge>> {
+            fn rec<M: Manager<Terminal = F64>>(
+                am: &M,
+                odd: &Odd,
+                n: u32,
+                i: usize,
+                at: u64,
+                values: &[f64],
+            ) -> AllocResult<Own<M::Edge>> {
                 if n == EMPTY {
                     return am.get_terminal(F64::from(0.0));
                 }

@@ -111,7 +111,12 @@ impl Builder {
 }
 
 /// Builds the reachable, unminimised DFA of the NNF formula `root` over `n_atoms` atoms.
-pub(crate) fn build(arena: Arena, root: NodeId, n_atoms: u32, limits: &super::DfaLimits) -> Result<RawDfa, DfaError> {
+pub(crate) fn build(
+    arena: Arena,
+    root: NodeId,
+    n_atoms: u32,
+    limits: &super::DfaLimits,
+) -> Result<RawDfa, DfaError> {
     let max_states = limits.max_states;
     let mgr = BddManager::new(1 << 22, 1 << 18, 1);
     mgr.add_vars(n_atoms);
@@ -135,10 +140,18 @@ pub(crate) fn build(arena: Arena, root: NodeId, n_atoms: u32, limits: &super::Df
         steps[i] = Some(t);
     }
     let vars: Vec<u32> = b.obligations.iter().map(|o| b.ob_var[o]).collect();
-    let steps: Vec<Bdd> = steps.into_iter().map(|s| s.expect("every obligation has a progression")).collect();
+    let steps: Vec<Bdd> = steps
+        .into_iter()
+        .map(|s| s.expect("every obligation has a progression"))
+        .collect();
     let subst = mgr.substitution(vars.clone(), steps);
     // Empty rest: S obligations false, W obligations true.
-    let at_end: Vec<(u32, bool)> = b.obligations.iter().zip(&vars).map(|(&(strong, _), &v)| (v, !strong)).collect();
+    let at_end: Vec<(u32, bool)> = b
+        .obligations
+        .iter()
+        .zip(&vars)
+        .map(|(&(strong, _), &v)| (v, !strong))
+        .collect();
 
     let mut states: Vec<Bdd> = vec![init.clone()];
     let mut index: HashMap<Bdd, u32> = HashMap::default();
@@ -147,7 +160,11 @@ pub(crate) fn build(arena: Arena, root: NodeId, n_atoms: u32, limits: &super::Df
     let mut accepting = Vec::new();
     let mut next = 0;
     while next < states.len() {
-        if next % 256 == 0 && limits.deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+        if next % 256 == 0
+            && limits
+                .deadline
+                .is_some_and(|d| std::time::Instant::now() >= d)
+        {
             return Err(DfaError::Timeout);
         }
         let psi = states[next].clone();
@@ -155,7 +172,15 @@ pub(crate) fn build(arena: Arena, root: NodeId, n_atoms: u32, limits: &super::Df
         let succ = psi.substitute(&subst)?;
         let mut dag = AtomDag::default();
         let mut memo: HashMap<Bdd, Child> = HashMap::default();
-        let root = walk(&succ, n_atoms, &mut dag, &mut memo, &mut states, &mut index, max_states)?;
+        let root = walk(
+            &succ,
+            n_atoms,
+            &mut dag,
+            &mut memo,
+            &mut states,
+            &mut index,
+            max_states,
+        )?;
         dag.root = Some(root);
         dags.push(dag);
         next += 1;

@@ -23,7 +23,10 @@ pub(crate) struct Reduced {
 impl Reduced {
     /// An empty table.
     pub fn new() -> Self {
-        Reduced { nodes: Vec::new(), unique: HashMap::default() }
+        Reduced {
+            nodes: Vec::new(),
+            unique: HashMap::default(),
+        }
     }
 
     fn mk(&mut self, var: u32, hi: u64, lo: u64) -> u64 {

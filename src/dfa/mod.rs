@@ -74,7 +74,10 @@ pub struct DfaLimits {
 
 impl Default for DfaLimits {
     fn default() -> Self {
-        DfaLimits { max_states: 2_000_000, deadline: None }
+        DfaLimits {
+            max_states: 2_000_000,
+            deadline: None,
+        }
     }
 }
 
@@ -140,13 +143,21 @@ impl Dfa {
         for &b in &order {
             let mut es: Vec<Edge> = out[b]
                 .iter()
-                .map(|(&t, cubes)| Edge { guard: Guard::from_cubes(n_atoms, cubes), target: number[t as usize] })
+                .map(|(&t, cubes)| Edge {
+                    guard: Guard::from_cubes(n_atoms, cubes),
+                    target: number[t as usize],
+                })
                 .collect();
             es.sort_by_key(|e| e.target);
             edges.push(es);
             accepting.push(raw.accepting[rep[b]]);
         }
-        Dfa { atoms, initial: 0, accepting, edges }
+        Dfa {
+            atoms,
+            initial: 0,
+            accepting,
+            edges,
+        }
     }
 
     /// Number of states.
@@ -156,7 +167,11 @@ impl Dfa {
 
     /// The successor of `q` on `letter`.
     pub fn step(&self, q: usize, letter: u64) -> usize {
-        self.edges[q].iter().find(|e| e.guard.eval(letter)).map(|e| e.target).unwrap_or(q)
+        self.edges[q]
+            .iter()
+            .find(|e| e.guard.eval(letter))
+            .map(|e| e.target)
+            .unwrap_or(q)
     }
 
     /// The state reached from the initial state by `word`.

@@ -40,7 +40,10 @@ pub(crate) struct Arena {
 
 impl Arena {
     pub(crate) fn new() -> Self {
-        let mut a = Arena { nodes: Vec::new(), index: HashMap::new() };
+        let mut a = Arena {
+            nodes: Vec::new(),
+            index: HashMap::new(),
+        };
         a.mk(Node::True);
         a.mk(Node::False);
         a
@@ -81,7 +84,10 @@ impl Arena {
         // A literal and its complement.
         for (i, &a) in flat.iter().enumerate() {
             if let Node::Lit(x, pol) = *self.get(a) {
-                if flat[i + 1..].iter().any(|&b| *self.get(b) == Node::Lit(x, !pol)) {
+                if flat[i + 1..]
+                    .iter()
+                    .any(|&b| *self.get(b) == Node::Lit(x, !pol))
+                {
                     return zero;
                 }
             }
@@ -89,7 +95,11 @@ impl Arena {
         match flat.len() {
             0 => unit,
             1 => flat[0],
-            _ => self.mk(if conj { Node::And(flat) } else { Node::Or(flat) }),
+            _ => self.mk(if conj {
+                Node::And(flat)
+            } else {
+                Node::Or(flat)
+            }),
         }
     }
 
@@ -102,11 +112,19 @@ impl Arena {
     }
 
     pub(crate) fn next(&mut self, x: NodeId) -> NodeId {
-        if x == FALSE { FALSE } else { self.mk(Node::Next(x)) }
+        if x == FALSE {
+            FALSE
+        } else {
+            self.mk(Node::Next(x))
+        }
     }
 
     pub(crate) fn weak_next(&mut self, x: NodeId) -> NodeId {
-        if x == TRUE { TRUE } else { self.mk(Node::WeakNext(x)) }
+        if x == TRUE {
+            TRUE
+        } else {
+            self.mk(Node::WeakNext(x))
+        }
     }
 
     pub(crate) fn until(&mut self, a: NodeId, b: NodeId) -> NodeId {
@@ -137,10 +155,28 @@ impl Arena {
     pub(crate) fn from_formula(&mut self, f: &Formula, atoms: &[Atom], neg: bool) -> NodeId {
         let go = |a: &Formula, n: bool, s: &mut Self| s.from_formula(a, atoms, n);
         match f {
-            Formula::True => if neg { FALSE } else { TRUE },
-            Formula::False => if neg { TRUE } else { FALSE },
+            Formula::True => {
+                if neg {
+                    FALSE
+                } else {
+                    TRUE
+                }
+            }
+            Formula::False => {
+                if neg {
+                    TRUE
+                } else {
+                    FALSE
+                }
+            }
             // last = WX false; !last = X true.
-            Formula::Last => if neg { self.next(TRUE) } else { self.weak_next(FALSE) },
+            Formula::Last => {
+                if neg {
+                    self.next(TRUE)
+                } else {
+                    self.weak_next(FALSE)
+                }
+            }
             Formula::Atom(a) => {
                 let j = atoms.iter().position(|b| b == a).unwrap_or(0) as u32;
                 self.lit(j, !neg)
@@ -150,12 +186,20 @@ impl Arena {
                 let x = go(a, neg, self);
                 let y = go(b, neg, self);
                 let conj = matches!(f, Formula::And(..)) != neg;
-                if conj { self.and(vec![x, y]) } else { self.or(vec![x, y]) }
+                if conj {
+                    self.and(vec![x, y])
+                } else {
+                    self.or(vec![x, y])
+                }
             }
             Formula::Implies(a, b) => {
                 let x = go(a, !neg, self);
                 let y = go(b, neg, self);
-                if neg { self.and(vec![x, y]) } else { self.or(vec![x, y]) }
+                if neg {
+                    self.and(vec![x, y])
+                } else {
+                    self.or(vec![x, y])
+                }
             }
             Formula::Iff(a, b) => {
                 let (pa, na) = (go(a, false, self), go(a, true, self));
@@ -169,24 +213,44 @@ impl Arena {
             }
             Formula::Next(g) => {
                 let x = go(g, neg, self);
-                if neg { self.weak_next(x) } else { self.next(x) }
+                if neg {
+                    self.weak_next(x)
+                } else {
+                    self.next(x)
+                }
             }
             Formula::WeakNext(g) => {
                 let x = go(g, neg, self);
-                if neg { self.next(x) } else { self.weak_next(x) }
+                if neg {
+                    self.next(x)
+                } else {
+                    self.weak_next(x)
+                }
             }
             Formula::Eventually(g) => {
                 let x = go(g, neg, self);
-                if neg { self.release(FALSE, x) } else { self.until(TRUE, x) }
+                if neg {
+                    self.release(FALSE, x)
+                } else {
+                    self.until(TRUE, x)
+                }
             }
             Formula::Always(g) => {
                 let x = go(g, neg, self);
-                if neg { self.until(TRUE, x) } else { self.release(FALSE, x) }
+                if neg {
+                    self.until(TRUE, x)
+                } else {
+                    self.release(FALSE, x)
+                }
             }
             Formula::Until(a, b) | Formula::Release(a, b) => {
                 let x = go(a, neg, self);
                 let y = go(b, neg, self);
-                if matches!(f, Formula::Until(..)) != neg { self.until(x, y) } else { self.release(x, y) }
+                if matches!(f, Formula::Until(..)) != neg {
+                    self.until(x, y)
+                } else {
+                    self.release(x, y)
+                }
             }
             // a W b = b R (a | b); !(a W b) = !b U (!a & !b).
             Formula::WeakUntil(a, b) => {

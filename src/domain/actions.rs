@@ -44,7 +44,11 @@ impl Domain {
     /// Whether an object can be taken from `l` in a state with these `counts`: the `else`
     /// region never blocks; a named location blocks while something rests on it.
     pub fn can_take_from(&self, l: LocId, counts: &[u16]) -> bool {
-        l == ELSE || self.locations[l as usize].below_of.iter().all(|&a| counts[a as usize] == 0)
+        l == ELSE
+            || self.locations[l as usize]
+                .below_of
+                .iter()
+                .all(|&a| counts[a as usize] == 0)
     }
 
     /// Whether an object can be put at `l` (`else` or named) in a state with these `counts`
@@ -54,7 +58,10 @@ impl Domain {
         l == ELSE
             || (l != GRIPPER
                 && counts[l as usize] == 0
-                && self.locations[l as usize].rests_on.iter().all(|&r| counts[r as usize] > 0))
+                && self.locations[l as usize]
+                    .rests_on
+                    .iter()
+                    .all(|&r| counts[r as usize] > 0))
     }
 
     /// The robot actions enabled in `s`, in a fixed order (picks by object, places by
@@ -172,7 +179,10 @@ impl Domain {
         let acts = self.human_actions(s);
         let total: f64 = acts.iter().map(|(_, w)| w).sum();
         if total <= 0.0 || self.human.noop >= 1.0 {
-            return HumanDistribution { noop: 1.0, moves: Vec::new() };
+            return HumanDistribution {
+                noop: 1.0,
+                moves: Vec::new(),
+            };
         }
         let rest = 1.0 - self.human.noop;
         let moves = acts
@@ -180,7 +190,10 @@ impl Domain {
             .filter(|(_, w)| *w > 0.0)
             .map(|(e, w)| (e, self.human_effect(s, e), rest * w / total))
             .collect();
-        HumanDistribution { noop: self.human.noop, moves }
+        HumanDistribution {
+            noop: self.human.noop,
+            moves,
+        }
     }
 
     /// Eq. 1: `P(s, a, .) = P_e(noop|s) P_s(.|s,a) + sum_e P_e(e|s) [. = T_e(s,e)]`, with
@@ -222,7 +235,9 @@ impl Domain {
         let n = self.objects.len();
         match a {
             RobotAction::Pick(o) => o as usize,
-            RobotAction::Place(o, l) => n + o as usize * (self.locations.len() - 1) + (l as usize - 1),
+            RobotAction::Place(o, l) => {
+                n + o as usize * (self.locations.len() - 1) + (l as usize - 1)
+            }
             RobotAction::Wait => n + n * (self.locations.len() - 1),
         }
     }
@@ -250,7 +265,10 @@ impl Domain {
         match a {
             RobotAction::Pick(o) => format!("pick({})", self.objects[o as usize].name),
             RobotAction::Place(o, l) => {
-                format!("place({},{})", self.objects[o as usize].name, self.locations[l as usize].name)
+                format!(
+                    "place({},{})",
+                    self.objects[o as usize].name, self.locations[l as usize].name
+                )
             }
             RobotAction::Wait => "wait".into(),
         }
@@ -259,7 +277,9 @@ impl Domain {
     /// The action with this printed name (as [`Domain::show_action`] writes it).
     pub fn parse_action(&self, text: &str) -> Option<RobotAction> {
         let t: String = text.chars().filter(|c| !c.is_whitespace()).collect();
-        (0..self.num_action_ids()).map(|i| self.action_of(i)).find(|&a| self.show_action(a) == t)
+        (0..self.num_action_ids())
+            .map(|i| self.action_of(i))
+            .find(|&a| self.show_action(a) == t)
     }
 
     /// A human action written for people.

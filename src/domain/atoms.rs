@@ -51,17 +51,28 @@ impl Domain {
             if a.args.len() == n {
                 Ok(())
             } else {
-                Err(format!("`{a}`: `{}` takes {n} argument{}, found {}", a.name, if n == 1 { "" } else { "s" }, a.args.len()))
+                Err(format!(
+                    "`{a}`: `{}` takes {n} argument{}, found {}",
+                    a.name,
+                    if n == 1 { "" } else { "s" },
+                    a.args.len()
+                ))
             }
         };
         let obj = |name: &str| -> Result<ObjId, String> {
             self.object_id(name).ok_or_else(|| {
-                format!("`{a}`: unknown object `{name}` (objects: {})", self.object_names().join(", "))
+                format!(
+                    "`{a}`: unknown object `{name}` (objects: {})",
+                    self.object_names().join(", ")
+                )
             })
         };
         let loc = |name: &str| -> Result<LocId, String> {
             self.location_id(name).ok_or_else(|| {
-                format!("`{a}`: unknown location `{name}` (locations: {})", self.location_names().join(", "))
+                format!(
+                    "`{a}`: unknown location `{name}` (locations: {})",
+                    self.location_names().join(", ")
+                )
             })
         };
         match a.name.as_str() {
@@ -103,7 +114,8 @@ impl Domain {
     /// The label of `s` as a bit set (bit `j` for `atoms[j]`); at most 64 atoms.
     pub fn label_bits(&self, s: &State, atoms: &[DomainAtom]) -> u64 {
         let counts = self.counts(s);
-        atoms.iter().enumerate().fold(0u64, |acc, (j, a)| acc | (u64::from(a.holds(s, &counts)) << j))
+        atoms.iter().enumerate().fold(0u64, |acc, (j, a)| {
+            acc | (u64::from(a.holds(s, &counts)) << j)
+        })
     }
 }
-

@@ -152,17 +152,27 @@ impl Domain {
 
     /// The location with this name.
     pub fn location_id(&self, name: &str) -> Option<LocId> {
-        self.locations.iter().position(|l| l.name == name).map(|i| i as LocId)
+        self.locations
+            .iter()
+            .position(|l| l.name == name)
+            .map(|i| i as LocId)
     }
 
     /// The object with this name.
     pub fn object_id(&self, name: &str) -> Option<ObjId> {
-        self.objects.iter().position(|o| o.name == name).map(|i| i as ObjId)
+        self.objects
+            .iter()
+            .position(|o| o.name == name)
+            .map(|i| i as ObjId)
     }
 
     /// The position with this name.
     pub fn position_id(&self, name: &str) -> Option<PosId> {
-        self.human.positions.iter().position(|p| p.name == name).map(|i| i as PosId)
+        self.human
+            .positions
+            .iter()
+            .position(|p| p.name == name)
+            .map(|i| i as PosId)
     }
 
     /// How many objects are at each location in `s`.
@@ -181,11 +191,18 @@ impl Domain {
     /// A sentence naming the first violated constraint.
     pub fn check_valid(&self, s: &State) -> Result<(), String> {
         if s.num_objects() != self.objects.len() {
-            return Err(format!("state has {} objects, domain has {}", s.num_objects(), self.objects.len()));
+            return Err(format!(
+                "state has {} objects, domain has {}",
+                s.num_objects(),
+                self.objects.len()
+            ));
         }
         for o in 0..self.objects.len() {
             if s.loc(o as ObjId) as usize >= self.locations.len() {
-                return Err(format!("object {} is at an unknown location", self.objects[o].name));
+                return Err(format!(
+                    "object {} is at an unknown location",
+                    self.objects[o].name
+                ));
             }
         }
         if s.human() as usize >= self.num_positions() {
@@ -198,7 +215,12 @@ impl Domain {
                     .filter(|&o| s.loc(o as ObjId) as usize == l)
                     .map(|o| self.objects[o].name.as_str())
                     .collect();
-                return Err(format!("{} objects at {} (capacity 1): {}", c[l], loc.name, who.join(", ")));
+                return Err(format!(
+                    "{} objects at {} (capacity 1): {}",
+                    c[l],
+                    loc.name,
+                    who.join(", ")
+                ));
             }
             if c[l] > 0 {
                 if let Some(&r) = loc.rests_on.iter().find(|&&r| c[r as usize] == 0) {
@@ -228,16 +250,25 @@ impl Domain {
             let (k, v) = (k.trim(), v.trim());
             if k == "human" {
                 let p = self.position_id(v).ok_or_else(|| {
-                    format!("unknown human position `{v}` (positions: {})", self.position_names().join(", "))
+                    format!(
+                        "unknown human position `{v}` (positions: {})",
+                        self.position_names().join(", ")
+                    )
                 })?;
                 pos = Some(p);
                 continue;
             }
             let o = self.object_id(k).ok_or_else(|| {
-                format!("unknown object `{k}` (objects: {})", self.object_names().join(", "))
+                format!(
+                    "unknown object `{k}` (objects: {})",
+                    self.object_names().join(", ")
+                )
             })?;
             let l = self.location_id(v).ok_or_else(|| {
-                format!("unknown location `{v}` for {k} (locations: {})", self.location_names().join(", "))
+                format!(
+                    "unknown location `{v}` for {k} (locations: {})",
+                    self.location_names().join(", ")
+                )
             })?;
             if locs[o as usize].replace(l).is_some() {
                 return Err(format!("object `{k}` is given twice"));
@@ -252,7 +283,8 @@ impl Domain {
         }
         let locs: Vec<LocId> = locs.into_iter().flatten().collect();
         let s = State::new(&locs, pos.unwrap_or(0));
-        self.check_valid(&s).map_err(|e| format!("not a physically valid state: {e}"))?;
+        self.check_valid(&s)
+            .map_err(|e| format!("not a physically valid state: {e}"))?;
         Ok(s)
     }
 
@@ -268,17 +300,30 @@ impl Domain {
 
     /// Names of all human positions, in index order.
     pub fn position_names(&self) -> Vec<&str> {
-        self.human.positions.iter().map(|p| p.name.as_str()).collect()
+        self.human
+            .positions
+            .iter()
+            .map(|p| p.name.as_str())
+            .collect()
     }
 
     /// A state written for people: `red@left yellow@right blue@else`, then `human@near`
     /// when the human has positions.
     pub fn show_state(&self, s: &State) -> String {
         let mut parts: Vec<String> = (0..self.objects.len())
-            .map(|o| format!("{}@{}", self.objects[o].name, self.locations[s.loc(o as ObjId) as usize].name))
+            .map(|o| {
+                format!(
+                    "{}@{}",
+                    self.objects[o].name,
+                    self.locations[s.loc(o as ObjId) as usize].name
+                )
+            })
             .collect();
         if !self.human.positions.is_empty() {
-            parts.push(format!("human@{}", self.human.positions[s.human() as usize].name));
+            parts.push(format!(
+                "human@{}",
+                self.human.positions[s.human() as usize].name
+            ));
         }
         parts.join(" ")
     }
@@ -286,10 +331,19 @@ impl Domain {
     /// The state in the `policy --state` syntax: `red=left,yellow=right,blue=else`.
     pub fn state_assignment(&self, s: &State) -> String {
         let mut parts: Vec<String> = (0..self.objects.len())
-            .map(|o| format!("{}={}", self.objects[o].name, self.locations[s.loc(o as ObjId) as usize].name))
+            .map(|o| {
+                format!(
+                    "{}={}",
+                    self.objects[o].name,
+                    self.locations[s.loc(o as ObjId) as usize].name
+                )
+            })
             .collect();
         if !self.human.positions.is_empty() {
-            parts.push(format!("human={}", self.human.positions[s.human() as usize].name));
+            parts.push(format!(
+                "human={}",
+                self.human.positions[s.human() as usize].name
+            ));
         }
         parts.join(",")
     }
@@ -314,14 +368,23 @@ impl Domain {
     /// same success probability and the same weight. (A task that names no object is the
     /// other half of the condition for the `occupancy` quotient.)
     pub fn objects_interchangeable(&self) -> Result<(), String> {
-        if let Some(o) = self.objects.iter().find(|o| o.success != self.objects[0].success) {
+        if let Some(o) = self
+            .objects
+            .iter()
+            .find(|o| o.success != self.objects[0].success)
+        {
             return Err(format!(
                 "object {} has success {} but {} has {}",
                 o.name, o.success, self.objects[0].name, self.objects[0].success
             ));
         }
-        if let Some(i) = (0..self.objects.len()).find(|&i| self.human.w_object[i] != self.human.w_object[0]) {
-            return Err(format!("human.weights.object gives {} its own weight", self.objects[i].name));
+        if let Some(i) =
+            (0..self.objects.len()).find(|&i| self.human.w_object[i] != self.human.w_object[0])
+        {
+            return Err(format!(
+                "human.weights.object gives {} its own weight",
+                self.objects[i].name
+            ));
         }
         Ok(())
     }

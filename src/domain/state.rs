@@ -53,6 +53,9 @@ impl State {
 
     /// The object in the gripper, if any.
     pub fn held(&self) -> Option<ObjId> {
-        self.locs().iter().position(|&l| l == super::GRIPPER).map(|o| o as ObjId)
+        self.locs()
+            .iter()
+            .position(|&l| l == super::GRIPPER)
+            .map(|o| o as ObjId)
     }
 }

@@ -61,7 +61,11 @@ pub struct Layout {
 }
 
 fn bits_for(domain: u64) -> usize {
-    if domain <= 1 { 0 } else { (64 - (domain - 1).leading_zeros()) as usize }
+    if domain <= 1 {
+        0
+    } else {
+        (64 - (domain - 1).leading_zeros()) as usize
+    }
 }
 
 impl Layout {
@@ -72,7 +76,12 @@ impl Layout {
     /// # Errors
     /// An [`OrderingError`] when `ordering.state` names an unknown variable, repeats one or
     /// leaves one out.
-    pub fn new(state: &[(String, u64)], dfa_states: u64, actions: u64, ordering: &Ordering) -> Result<Layout, OrderingError> {
+    pub fn new(
+        state: &[(String, u64)],
+        dfa_states: u64,
+        actions: u64,
+        ordering: &Ordering,
+    ) -> Result<Layout, OrderingError> {
         Self::with_counter(state, dfa_states, actions, None, ordering)
     }
 
@@ -80,10 +89,24 @@ impl Layout {
     ///
     /// # Errors
     /// As [`Layout::new`].
-    pub fn with_counter(state: &[(String, u64)], dfa_states: u64, actions: u64, counter: Option<u64>, ordering: &Ordering) -> Result<Layout, OrderingError> {
-        let err = |m: String| OrderingError { origin: ordering.source.clone(), message: m };
+    pub fn with_counter(
+        state: &[(String, u64)],
+        dfa_states: u64,
+        actions: u64,
+        counter: Option<u64>,
+        ordering: &Ordering,
+    ) -> Result<Layout, OrderingError> {
+        let err = |m: String| OrderingError {
+            origin: ordering.source.clone(),
+            message: m,
+        };
         let mut metas: Vec<MetaVar> = Vec::new();
-        let mk = |name: &str, domain: u64| MetaVar { name: name.into(), domain: domain.max(1), cur: Vec::new(), next: Vec::new() };
+        let mk = |name: &str, domain: u64| MetaVar {
+            name: name.into(),
+            domain: domain.max(1),
+            cur: Vec::new(),
+            next: Vec::new(),
+        };
         for (n, d) in state {
             metas.push(mk(n, *d));
         }
@@ -103,7 +126,14 @@ impl Layout {
             let mut p = Vec::new();
             for n in &ordering.state {
                 let i = state.iter().position(|(m, _)| m == n).ok_or_else(|| {
-                    err(format!("state: unknown name `{n}` (this encoding's state variables: {})", state.iter().map(|s| s.0.as_str()).collect::<Vec<_>>().join(", ")))
+                    err(format!(
+                        "state: unknown name `{n}` (this encoding's state variables: {})",
+                        state
+                            .iter()
+                            .map(|s| s.0.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ))
                 })?;
                 if p.contains(&i) {
                     return Err(err(format!("state: `{n}` given twice")));
@@ -127,7 +157,10 @@ impl Layout {
                 let members = match g {
                     Group::Action => vec![action],
                     Group::Dfa => vec![dfa],
-                    Group::State => counter_meta.into_iter().chain(placed.iter().copied()).collect(),
+                    Group::State => counter_meta
+                        .into_iter()
+                        .chain(placed.iter().copied())
+                        .collect(),
                 };
                 (g, members)
             })
@@ -136,19 +169,34 @@ impl Layout {
             for m in members {
                 let b = bits_for(metas[*m].domain);
                 metas[*m].cur = vec![0; b];
-                metas[*m].next = if *g != Group::Action { vec![0; b] } else { Vec::new() };
+                metas[*m].next = if *g != Group::Action {
+                    vec![0; b]
+                } else {
+                    Vec::new()
+                };
             }
         }
-        let order = |b: usize| -> Vec<usize> { if ordering.msb_first { (0..b).rev().collect() } else { (0..b).collect() } };
-        let mut assign = |metas: &mut Vec<MetaVar>, m: usize, k: usize, c: Copy, names: &mut Vec<String>| {
-            let v = next_var;
-            next_var += 1;
-            match c {
-                Copy::Cur => metas[m].cur[k] = v,
-                Copy::Next => metas[m].next[k] = v,
+        let order = |b: usize| -> Vec<usize> {
+            if ordering.msb_first {
+                (0..b).rev().collect()
+            } else {
+                (0..b).collect()
             }
-            names.push(format!("{}.{k}{}", metas[m].name, if c == Copy::Next { "'" } else { "" }));
         };
+        let mut assign =
+            |metas: &mut Vec<MetaVar>, m: usize, k: usize, c: Copy, names: &mut Vec<String>| {
+                let v = next_var;
+                next_var += 1;
+                match c {
+                    Copy::Cur => metas[m].cur[k] = v,
+                    Copy::Next => metas[m].next[k] = v,
+                }
+                names.push(format!(
+                    "{}.{k}{}",
+                    metas[m].name,
+                    if c == Copy::Next { "'" } else { "" }
+                ));
+            };
         if ordering.interleave {
             for (g, members) in &groups {
                 for &m in members {
@@ -176,12 +224,25 @@ impl Layout {
                 }
             }
         }
-        Ok(Layout { metas, action, dfa, state: state_idx, counter: counter_meta, num_vars: next_var, var_names })
+        Ok(Layout {
+            metas,
+            action,
+            dfa,
+            state: state_idx,
+            counter: counter_meta,
+            num_vars: next_var,
+            var_names,
+        })
     }
 
     /// The literals that say meta-variable `m` (copy `c`) has value `v`.
     pub fn assignment(&self, m: usize, c: Copy, v: u64) -> Vec<(u32, bool)> {
-        self.metas[m].vars(c).iter().enumerate().map(|(k, &x)| (x, v >> k & 1 == 1)).collect()
+        self.metas[m]
+            .vars(c)
+            .iter()
+            .enumerate()
+            .map(|(k, &x)| (x, v >> k & 1 == 1))
+            .collect()
     }
 
     /// The BDD of `m = v` (copy `c`).
@@ -227,22 +288,41 @@ impl Layout {
 
     /// The variables of the given meta-variables, one copy.
     pub fn vars(&self, metas: &[usize], c: Copy) -> Vec<u32> {
-        metas.iter().flat_map(|&m| self.metas[m].vars(c).iter().copied()).collect()
+        metas
+            .iter()
+            .flat_map(|&m| self.metas[m].vars(c).iter().copied())
+            .collect()
     }
 
     /// The renaming from next to current copies of the given meta-variables.
     pub fn next_to_cur(&self, metas: &[usize]) -> Vec<(u32, u32)> {
-        metas.iter().flat_map(|&m| self.metas[m].next.iter().copied().zip(self.metas[m].cur.iter().copied())).collect()
+        metas
+            .iter()
+            .flat_map(|&m| {
+                self.metas[m]
+                    .next
+                    .iter()
+                    .copied()
+                    .zip(self.metas[m].cur.iter().copied())
+            })
+            .collect()
     }
 
     /// The renaming from current to next copies.
     pub fn cur_to_next(&self, metas: &[usize]) -> Vec<(u32, u32)> {
-        self.next_to_cur(metas).into_iter().map(|(a, b)| (b, a)).collect()
+        self.next_to_cur(metas)
+            .into_iter()
+            .map(|(a, b)| (b, a))
+            .collect()
     }
 
     /// The value of meta-variable `m` (copy `c`) under an assignment.
     pub fn decode(&self, m: usize, c: Copy, value_of: &dyn Fn(u32) -> bool) -> u64 {
-        self.metas[m].vars(c).iter().enumerate().fold(0u64, |acc, (k, &x)| acc | (u64::from(value_of(x)) << k))
+        self.metas[m]
+            .vars(c)
+            .iter()
+            .enumerate()
+            .fold(0u64, |acc, (k, &x)| acc | (u64::from(value_of(x)) << k))
     }
 
     /// The state meta-variables followed by the DFA variable (the product's state).
@@ -274,7 +354,10 @@ mod tests {
         o2.interleave = false;
         o2.msb_first = false;
         let l2 = Layout::new(&st, 3, 4, &o2).unwrap();
-        assert_eq!(l2.var_names[..6], ["blue.0", "blue.1", "blue.2", "red.0", "red.1", "red.2"]);
+        assert_eq!(
+            l2.var_names[..6],
+            ["blue.0", "blue.1", "blue.2", "red.0", "red.1", "red.2"]
+        );
         // Blocked: all current bits (state, q, action) above all next bits.
         assert_eq!(l2.var_names[6..10], ["q.0", "q.1", "action.0", "action.1"]);
         assert_eq!(l2.var_names[10], "blue.0'");
@@ -284,6 +367,9 @@ mod tests {
         let l3 = Layout::new(&st, 3, 4, &o2).unwrap();
         assert_eq!(l3.var_names[..2], ["red.0", "red.1"]);
         o2.state = vec!["green".into()];
-        assert!(Layout::new(&st, 3, 4, &o2).unwrap_err().message.contains("unknown name `green`"));
+        assert!(Layout::new(&st, 3, 4, &o2)
+            .unwrap_err()
+            .message
+            .contains("unknown name `green`"));
     }
 }

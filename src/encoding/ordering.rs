@@ -101,14 +101,21 @@ impl Ordering {
     /// # Errors
     /// An [`OrderingError`] naming the bad or missing group.
     pub fn parse_groups(list: &[String], source: &str) -> Result<[Group; 3], OrderingError> {
-        let err = |m: String| OrderingError { origin: source.into(), message: m };
+        let err = |m: String| OrderingError {
+            origin: source.into(),
+            message: m,
+        };
         let mut out = Vec::new();
         for g in list {
             let g = match g.trim() {
                 "action" => Group::Action,
                 "dfa" => Group::Dfa,
                 "state" => Group::State,
-                other => return Err(err(format!("groups: unknown group `{other}` (use action, dfa, state)"))),
+                other => {
+                    return Err(err(format!(
+                        "groups: unknown group `{other}` (use action, dfa, state)"
+                    )))
+                }
             };
             if out.contains(&g) {
                 return Err(err(format!("groups: `{g:?}` given twice").to_lowercase()));
@@ -116,7 +123,9 @@ impl Ordering {
             out.push(g);
         }
         if out.len() != 3 {
-            return Err(err("groups: give all three of action, dfa, state, each once".into()));
+            return Err(err(
+                "groups: give all three of action, dfa, state, each once".into(),
+            ));
         }
         Ok([out[0], out[1], out[2]])
     }
@@ -126,19 +135,34 @@ impl Ordering {
     /// # Errors
     /// An [`OrderingError`] naming the file, the key and, from TOML, the line.
     pub fn from_toml(text: &str, source: &str) -> Result<Self, OrderingError> {
-        let err = |m: String| OrderingError { origin: source.into(), message: m };
+        let err = |m: String| OrderingError {
+            origin: source.into(),
+            message: m,
+        };
         let raw: Raw = toml::from_str(text).map_err(|e| {
-            let line = e.span().map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-            err(format!("{}invalid ordering file: {}", line.map(|l| format!("line {l}: ")).unwrap_or_default(), e.message().trim()))
+            let line = e
+                .span()
+                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+            err(format!(
+                "{}invalid ordering file: {}",
+                line.map(|l| format!("line {l}: ")).unwrap_or_default(),
+                e.message().trim()
+            ))
         })?;
         let _ = raw.description;
         let encoding = match raw.encoding.as_deref() {
-            None => return Err(err("missing key `encoding` (integer, object, location or occupancy)".into())),
+            None => {
+                return Err(err(
+                    "missing key `encoding` (integer, object, location or occupancy)".into(),
+                ))
+            }
             Some("integer") => EncodingKind::Integer,
             Some("object") => EncodingKind::Object,
             Some("location") => EncodingKind::Location,
             Some("occupancy") => EncodingKind::Occupancy,
-            Some(other) => return Err(err(format!("encoding: unknown encoding `{other}` (use integer, object, location, occupancy)"))),
+            Some(other) => return Err(err(format!(
+                "encoding: unknown encoding `{other}` (use integer, object, location, occupancy)"
+            ))),
         };
         let mut o = Ordering::default_for(encoding);
         o.source = source.into();
@@ -154,24 +178,40 @@ impl Ordering {
         match raw.bits.as_deref() {
             None | Some("msb") => {}
             Some("lsb") => o.msb_first = false,
-            Some(other) => return Err(err(format!("bits: unknown bit order `{other}` (use msb or lsb)"))),
+            Some(other) => {
+                return Err(err(format!(
+                    "bits: unknown bit order `{other}` (use msb or lsb)"
+                )))
+            }
         }
         Ok(o)
     }
 
     /// A one-line description for reports.
     pub fn describe(&self) -> String {
-        let g: Vec<&str> = self.groups.iter().map(|g| match g {
-            Group::Action => "action",
-            Group::Dfa => "dfa",
-            Group::State => "state",
-        }).collect();
+        let g: Vec<&str> = self
+            .groups
+            .iter()
+            .map(|g| match g {
+                Group::Action => "action",
+                Group::Dfa => "dfa",
+                Group::State => "state",
+            })
+            .collect();
         format!(
             "{} [{}; state {}; {}; {}]",
             self.source,
             g.join(","),
-            if self.state.is_empty() { "file order".to_string() } else { self.state.join(",") },
-            if self.interleave { "interleaved" } else { "blocked" },
+            if self.state.is_empty() {
+                "file order".to_string()
+            } else {
+                self.state.join(",")
+            },
+            if self.interleave {
+                "interleaved"
+            } else {
+                "blocked"
+            },
             if self.msb_first { "msb" } else { "lsb" }
         )
     }

@@ -68,7 +68,14 @@ impl GameSolution {
 ///
 /// # Errors
 /// [`ExplicitError::Limit`] when `--max-states` or the deadline is passed.
-pub fn solve_game(domain: &Domain, atoms: &[DomainAtom], dfa: &Dfa, cfg: GameConfig, limits: &Limits, progress: &dyn Progress) -> Result<GameSolution, ExplicitError> {
+pub fn solve_game(
+    domain: &Domain,
+    atoms: &[DomainAtom],
+    dfa: &Dfa,
+    cfg: GameConfig,
+    limits: &Limits,
+    progress: &dyn Progress,
+) -> Result<GameSolution, ExplicitError> {
     progress.phase("game");
     let step = |q: u32, s: &State| dfa.step(q as usize, domain.label_bits(s, atoms)) as u32;
     let mut nodes: Vec<Node> = Vec::new();
@@ -78,7 +85,11 @@ pub fn solve_game(domain: &Domain, atoms: &[DomainAtom], dfa: &Dfa, cfg: GameCon
             return Ok(i);
         }
         if limits.max_states.is_some_and(|m| nodes.len() >= m) {
-            return Err(ExplicitError::Limit { limit: "--max-states", phase: "game", detail: format!("more than {} game states", nodes.len()) });
+            return Err(ExplicitError::Limit {
+                limit: "--max-states",
+                phase: "game",
+                detail: format!("more than {} game states", nodes.len()),
+            });
         }
         let i = nodes.len() as u32;
         index.insert(n.clone(), i);
@@ -87,7 +98,14 @@ pub fn solve_game(domain: &Domain, atoms: &[DomainAtom], dfa: &Dfa, cfg: GameCon
     };
     let s0 = domain.initial.clone();
     let q0 = step(dfa.initial as u32, &s0);
-    intern(&mut nodes, Node { state: s0, q: q0, left: cfg.max_interventions })?;
+    intern(
+        &mut nodes,
+        Node {
+            state: s0,
+            q: q0,
+            left: cfg.max_interventions,
+        },
+    )?;
     let mut moves: Vec<Vec<(RobotAction, Vec<u32>)>> = Vec::new();
     let mut target = Vec::new();
     let mut next = 0;
@@ -95,7 +113,11 @@ pub fn solve_game(domain: &Domain, atoms: &[DomainAtom], dfa: &Dfa, cfg: GameCon
         if next % 4096 == 0 {
             progress.tick(next as u64, None);
             if limits.expired() {
-                return Err(ExplicitError::Limit { limit: "--timeout", phase: "game", detail: format!("{} game states", nodes.len()) });
+                return Err(ExplicitError::Limit {
+                    limit: "--timeout",
+                    phase: "game",
+                    detail: format!("{} game states", nodes.len()),
+                });
             }
         }
         let n = nodes[next].clone();
@@ -109,18 +131,39 @@ pub fn solve_game(domain: &Domain, atoms: &[DomainAtom], dfa: &Dfa, cfg: GameCon
                 for (e, _) in domain.human_actions(&n.state) {
                     let t = domain.human_effect(&n.state, e);
                     let q = step(n.q, &t);
-                    human.push(intern(&mut nodes, Node { state: t, q, left: n.left - 1 })?);
+                    human.push(intern(
+                        &mut nodes,
+                        Node {
+                            state: t,
+                            q,
+                            left: n.left - 1,
+                        },
+                    )?);
                 }
             }
             for a in domain.robot_actions(&n.state) {
                 let mut res = human.clone();
                 let t = domain.robot_effect(&n.state, a);
                 let q = step(n.q, &t);
-                res.push(intern(&mut nodes, Node { state: t, q, left: n.left })?);
+                res.push(intern(
+                    &mut nodes,
+                    Node {
+                        state: t,
+                        q,
+                        left: n.left,
+                    },
+                )?);
                 if cfg.adversarial_failures {
                     if let Some(f) = domain.robot_failure(&n.state, a) {
                         let q = step(n.q, &f);
-                        res.push(intern(&mut nodes, Node { state: f, q, left: n.left })?);
+                        res.push(intern(
+                            &mut nodes,
+                            Node {
+                                state: f,
+                                q,
+                                left: n.left,
+                            },
+                        )?);
                     }
                 }
                 res.sort_unstable();
@@ -133,7 +176,10 @@ pub fn solve_game(domain: &Domain, atoms: &[DomainAtom], dfa: &Dfa, cfg: GameCon
     }
     // Attractor: a node wins when some action has all its results winning.
     let n = nodes.len();
-    let mut pending: Vec<Vec<u32>> = moves.iter().map(|ms| ms.iter().map(|(_, r)| r.len() as u32).collect()).collect();
+    let mut pending: Vec<Vec<u32>> = moves
+        .iter()
+        .map(|ms| ms.iter().map(|(_, r)| r.len() as u32).collect())
+        .collect();
     let mut pred: Vec<Vec<(u32, u32)>> = vec![Vec::new(); n];
     for (v, ms) in moves.iter().enumerate() {
         for (k, (_, res)) in ms.iter().enumerate() {
@@ -165,7 +211,14 @@ pub fn solve_game(domain: &Domain, atoms: &[DomainAtom], dfa: &Dfa, cfg: GameCon
         layer = next_layer;
     }
     progress.finish();
-    Ok(GameSolution { nodes, target, winning, strategy, moves, iterations })
+    Ok(GameSolution {
+        nodes,
+        target,
+        winning,
+        strategy,
+        moves,
+        iterations,
+    })
 }
 
 /// Plays `strategy` against every adversary choice from the initial node: true when every
@@ -183,7 +236,9 @@ pub fn strategy_wins(g: &GameSolution, strategy: &dyn Fn(usize) -> Option<RobotA
             continue;
         }
         let Some(a) = strategy(v) else { return false };
-        let Some((_, res)) = g.moves[v].iter().find(|(b, _)| *b == a) else { return false };
+        let Some((_, res)) = g.moves[v].iter().find(|(b, _)| *b == a) else {
+            return false;
+        };
         for &t in res {
             if !seen[t as usize] {
                 seen[t as usize] = true;
@@ -200,7 +255,11 @@ pub fn strategy_wins(g: &GameSolution, strategy: &dyn Fn(usize) -> Option<RobotA
                 continue;
             }
             let a = strategy(v).expect("checked above");
-            let res = &g.moves[v].iter().find(|(b, _)| *b == a).expect("checked above").1;
+            let res = &g.moves[v]
+                .iter()
+                .find(|(b, _)| *b == a)
+                .expect("checked above")
+                .1;
             if res.iter().all(|&t| good[t as usize]) {
                 good[v] = true;
                 changed = true;

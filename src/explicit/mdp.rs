@@ -54,9 +54,16 @@ impl ExplicitMdp {
 ///
 /// # Errors
 /// [`ExplicitError::Limit`] when `limits.max_states` or the deadline is passed.
-pub fn explore(domain: &Domain, limits: &Limits, progress: &dyn Progress) -> Result<ExplicitMdp, ExplicitError> {
+pub fn explore(
+    domain: &Domain,
+    limits: &Limits,
+    progress: &dyn Progress,
+) -> Result<ExplicitMdp, ExplicitError> {
     progress.phase("explore");
-    let mut m = ExplicitMdp { matrix: Sparse::new(), ..ExplicitMdp::default() };
+    let mut m = ExplicitMdp {
+        matrix: Sparse::new(),
+        ..ExplicitMdp::default()
+    };
     let intern = |m: &mut ExplicitMdp, s: State| -> Result<u32, ExplicitError> {
         if let Some(&i) = m.index.get(&s) {
             return Ok(i);

@@ -16,10 +16,10 @@ mod product;
 mod solve;
 mod table;
 
+pub use crate::numeric::Sparse;
 pub use mdp::{explore, ExplicitMdp};
 pub use product::{build_product, letters, Product};
 pub use solve::{solve, ExplicitSolution};
-pub use crate::numeric::Sparse;
 
 /// Why the explicit engine stopped.
 #[derive(Debug, Clone, thiserror::Error, PartialEq)]
@@ -46,7 +46,15 @@ impl ExplicitError {
 impl From<crate::numeric::NumericError> for ExplicitError {
     fn from(e: crate::numeric::NumericError) -> Self {
         match e {
-            crate::numeric::NumericError::Limit { limit, phase, detail } => ExplicitError::Limit { limit, phase, detail },
+            crate::numeric::NumericError::Limit {
+                limit,
+                phase,
+                detail,
+            } => ExplicitError::Limit {
+                limit,
+                phase,
+                detail,
+            },
         }
     }
 }

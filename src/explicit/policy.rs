@@ -12,11 +12,25 @@ pub type Choices = Vec<Option<u32>>;
 /// `tol` of the best, one through which a target is reached (breadth-first from the
 /// targets over such choices), so that ties cannot trap the robot in a loop; `prob0`
 /// states take their first choice.
-pub fn extract(m: &Sparse, target: &[bool], prob0: &[bool], prob1: &[bool], attractor: &[Option<u32>], values: &[f64], tol: f64) -> Choices {
+pub fn extract(
+    m: &Sparse,
+    target: &[bool],
+    prob0: &[bool],
+    prob1: &[bool],
+    attractor: &[Option<u32>],
+    values: &[f64],
+    tol: f64,
+) -> Choices {
     let n = m.num_states();
     let mut choice: Choices = vec![None; n];
     let mut ranked: Vec<bool> = (0..n).map(|s| target[s] || prob1[s]).collect();
-    let best: Vec<f64> = (0..n).map(|s| m.choices(s).map(|c| m.choice_value(c, values)).fold(f64::NEG_INFINITY, f64::max)).collect();
+    let best: Vec<f64> = (0..n)
+        .map(|s| {
+            m.choices(s)
+                .map(|c| m.choice_value(c, values))
+                .fold(f64::NEG_INFINITY, f64::max)
+        })
+        .collect();
     let optimal = |c: usize, s: usize| m.choice_value(c, values) >= best[s] - tol;
     let owner = m.choice_owner();
     let pred = m.predecessor_choices();
@@ -43,7 +57,11 @@ pub fn extract(m: &Sparse, target: &[bool], prob0: &[bool], prob1: &[bool], attr
         if choice[s].is_none() && !target[s] && !m.choices(s).is_empty() {
             // prob0 states (any choice is optimal) and, should rounding leave one, a
             // positive state without a ranked optimal choice: take the best choice.
-            let c = m.choices(s).max_by(|&a, &b| m.choice_value(a, values).total_cmp(&m.choice_value(b, values)).then(b.cmp(&a)));
+            let c = m.choices(s).max_by(|&a, &b| {
+                m.choice_value(a, values)
+                    .total_cmp(&m.choice_value(b, values))
+                    .then(b.cmp(&a))
+            });
             choice[s] = c.map(|c| c as u32);
         }
     }
@@ -60,20 +78,47 @@ pub fn extract(m: &Sparse, target: &[bool], prob0: &[bool], prob1: &[bool], attr
 /// # Errors
 /// [`ExplicitError::Limit`] when `max_iterations` sweeps do not converge or the deadline
 /// passes.
-pub fn fastest_almost_sure(m: &Sparse, target: &[bool], prob1: &[bool], epsilon: f64, max_iterations: u64, deadline: Option<std::time::Instant>) -> Result<(Choices, u64), ExplicitError> {
+pub fn fastest_almost_sure(
+    m: &Sparse,
+    target: &[bool],
+    prob1: &[bool],
+    epsilon: f64,
+    max_iterations: u64,
+    deadline: Option<std::time::Instant>,
+) -> Result<(Choices, u64), ExplicitError> {
     let n = m.num_states();
     let region: Vec<usize> = (0..n).filter(|&s| prob1[s] && !target[s]).collect();
-    let safe: Vec<Vec<usize>> = region.iter().map(|&s| m.choices(s).filter(|&c| m.entries(c).all(|(t, _)| prob1[t] || target[t])).collect()).collect();
+    let safe: Vec<Vec<usize>> = region
+        .iter()
+        .map(|&s| {
+            m.choices(s)
+                .filter(|&c| m.entries(c).all(|(t, _)| prob1[t] || target[t]))
+                .collect()
+        })
+        .collect();
     let q = |c: usize, t: &[f64]| 1.0 + m.choice_value(c, t);
-    let best = |i: usize, t: &[f64]| safe[i].iter().map(|&c| q(c, t)).fold(f64::INFINITY, f64::min);
+    let best = |i: usize, t: &[f64]| {
+        safe[i]
+            .iter()
+            .map(|&c| q(c, t))
+            .fold(f64::INFINITY, f64::min)
+    };
     let mut t = vec![0.0; n];
     let mut sweeps = 0u64;
     loop {
         if sweeps >= max_iterations {
-            return Err(ExplicitError::Limit { limit: "--max-iterations", phase: "policy", detail: format!("expected times not converged after {sweeps} sweeps") });
+            return Err(ExplicitError::Limit {
+                limit: "--max-iterations",
+                phase: "policy",
+                detail: format!("expected times not converged after {sweeps} sweeps"),
+            });
         }
         if deadline.is_some_and(|d| std::time::Instant::now() > d) {
-            return Err(ExplicitError::Limit { limit: "--timeout", phase: "policy", detail: format!("{sweeps} sweeps of expected times") });
+            return Err(ExplicitError::Limit {
+                limit: "--timeout",
+                phase: "policy",
+                detail: format!("{sweeps} sweeps of expected times"),
+            });
         }
         let next: Vec<f64> = (0..region.len()).map(|i| best(i, &t)).collect();
         let mut change = 0.0f64;
@@ -89,7 +134,11 @@ pub fn fastest_almost_sure(m: &Sparse, target: &[bool], prob1: &[bool], epsilon:
     let mut choice: Choices = vec![None; n];
     for (i, &s) in region.iter().enumerate() {
         let b = best(i, &t);
-        choice[s] = safe[i].iter().copied().find(|&c| q(c, &t) <= b + epsilon).map(|c| c as u32);
+        choice[s] = safe[i]
+            .iter()
+            .copied()
+            .find(|&c| q(c, &t) <= b + epsilon)
+            .map(|c| c as u32);
     }
     Ok((choice, sweeps))
 }
@@ -112,7 +161,13 @@ pub struct PolicyValue {
 ///
 /// # Errors
 /// [`ExplicitError::Limit`] when `max_iterations` sweeps do not reach that precision.
-pub fn evaluate(m: &Sparse, target: &[bool], policy: &Choices, from: usize, max_iterations: u64) -> Result<PolicyValue, ExplicitError> {
+pub fn evaluate(
+    m: &Sparse,
+    target: &[bool],
+    policy: &Choices,
+    from: usize,
+    max_iterations: u64,
+) -> Result<PolicyValue, ExplicitError> {
     evaluate_until(m, target, policy, from, max_iterations, None)
 }
 
@@ -120,7 +175,14 @@ pub fn evaluate(m: &Sparse, target: &[bool], policy: &Choices, from: usize, max_
 ///
 /// # Errors
 /// [`ExplicitError::Limit`] on the sweep bound or the deadline.
-pub fn evaluate_until(m: &Sparse, target: &[bool], policy: &Choices, from: usize, max_iterations: u64, deadline: Option<std::time::Instant>) -> Result<PolicyValue, ExplicitError> {
+pub fn evaluate_until(
+    m: &Sparse,
+    target: &[bool],
+    policy: &Choices,
+    from: usize,
+    max_iterations: u64,
+    deadline: Option<std::time::Instant>,
+) -> Result<PolicyValue, ExplicitError> {
     let n = m.num_states();
     let mut reachable = vec![false; n];
     let mut stack = vec![from];
@@ -149,7 +211,8 @@ pub fn evaluate_until(m: &Sparse, target: &[bool], policy: &Choices, from: usize
     // `can`: reaches a target; the sweep order is breadth-first backwards from the
     // targets, which lets Gauss-Seidel carry values outwards in one pass.
     let mut can = vec![false; n];
-    let mut bfs: std::collections::VecDeque<usize> = order.iter().copied().filter(|&s| target[s]).collect();
+    let mut bfs: std::collections::VecDeque<usize> =
+        order.iter().copied().filter(|&s| target[s]).collect();
     for &s in &bfs {
         can[s] = true;
     }
@@ -177,13 +240,23 @@ pub fn evaluate_until(m: &Sparse, target: &[bool], policy: &Choices, from: usize
             }
         }
     }
-    let mut x: Vec<f64> = (0..n).map(|s| if target[s] || (reachable[s] && can[s] && !bad[s]) { 1.0 } else { 0.0 }).collect();
+    let mut x: Vec<f64> = (0..n)
+        .map(|s| {
+            if target[s] || (reachable[s] && can[s] && !bad[s]) {
+                1.0
+            } else {
+                0.0
+            }
+        })
+        .collect();
     let maybe: Vec<usize> = sweep.into_iter().filter(|&s| bad[s]).collect();
     let mut iterations = 0;
     loop {
         let mut residual: f64 = 0.0;
         for &s in &maybe {
-            let v = policy[s].map(|c| m.choice_value(c as usize, &x)).unwrap_or(0.0);
+            let v = policy[s]
+                .map(|c| m.choice_value(c as usize, &x))
+                .unwrap_or(0.0);
             residual = residual.max((v - x[s]).abs());
             x[s] = v;
         }
@@ -192,7 +265,11 @@ pub fn evaluate_until(m: &Sparse, target: &[bool], policy: &Choices, from: usize
             break;
         }
         if iterations % 64 == 0 && deadline.is_some_and(|d| std::time::Instant::now() >= d) {
-            return Err(ExplicitError::Limit { limit: "--timeout", phase: "policy evaluation", detail: format!("{iterations} sweeps") });
+            return Err(ExplicitError::Limit {
+                limit: "--timeout",
+                phase: "policy evaluation",
+                detail: format!("{iterations} sweeps"),
+            });
         }
         if iterations >= max_iterations {
             return Err(ExplicitError::Limit {
@@ -207,7 +284,11 @@ pub fn evaluate_until(m: &Sparse, target: &[bool], policy: &Choices, from: usize
             x[s] = 0.0;
         }
     }
-    Ok(PolicyValue { reachable, values: x, iterations })
+    Ok(PolicyValue {
+        reachable,
+        values: x,
+        iterations,
+    })
 }
 
 /// Sound bounds on the probability that `policy` reaches a target from state `from`: its
@@ -216,7 +297,14 @@ pub fn evaluate_until(m: &Sparse, target: &[bool], policy: &Choices, from: usize
 ///
 /// # Errors
 /// [`ExplicitError::Limit`] on the iteration bound or the deadline.
-pub fn evaluate_sound(m: &Sparse, target: &[bool], policy: &Choices, from: usize, cfg: &crate::config::SolveConfig, limits: &crate::config::Limits) -> Result<(f64, f64), ExplicitError> {
+pub fn evaluate_sound(
+    m: &Sparse,
+    target: &[bool],
+    policy: &Choices,
+    from: usize,
+    cfg: &crate::config::SolveConfig,
+    limits: &crate::config::Limits,
+) -> Result<(f64, f64), ExplicitError> {
     use crate::numeric::{self, Class, System};
     let n = m.num_states();
     // Only the states the policy visits from `from`.
@@ -245,11 +333,20 @@ pub fn evaluate_sound(m: &Sparse, target: &[bool], policy: &Choices, from: usize
     }
     let class = Class::of_states(n, |s| target[s], |s| policy[s].is_none() || !seen[s]);
     let sys = System::from_rows(&chain, &class);
-    let cfg = crate::config::SolveConfig { sound: true, horizon: None, ..cfg.clone() };
+    let cfg = crate::config::SolveConfig {
+        sound: true,
+        horizon: None,
+        ..cfg.clone()
+    };
     let sol = numeric::solve(&sys, &cfg, limits, &crate::progress::Silent)?;
     Ok(match class[from] {
         Class::One => (1.0, 1.0),
         Class::Zero => (0.0, 0.0),
-        Class::Maybe(j) => (sol.lower[j as usize], sol.upper.as_ref().map_or(sol.lower[j as usize], |u| u[j as usize])),
+        Class::Maybe(j) => (
+            sol.lower[j as usize],
+            sol.upper
+                .as_ref()
+                .map_or(sol.lower[j as usize], |u| u[j as usize]),
+        ),
     })
 }

@@ -37,7 +37,9 @@ pub fn prob1e(m: &Sparse, target: &[bool]) -> (Vec<bool>, Vec<Option<u32>>) {
     let owner = m.choice_owner();
     let mut x: Vec<bool> = prob0a(m, target).into_iter().map(|z| !z).collect();
     loop {
-        let valid: Vec<bool> = (0..m.num_choices()).map(|c| m.entries(c).all(|(t, _)| x[t])).collect();
+        let valid: Vec<bool> = (0..m.num_choices())
+            .map(|c| m.entries(c).all(|(t, _)| x[t]))
+            .collect();
         let mut y = target.to_vec();
         let mut choice: Vec<Option<u32>> = vec![None; n];
         let mut queue: std::collections::VecDeque<usize> = (0..n).filter(|&s| target[s]).collect();

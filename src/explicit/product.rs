@@ -32,7 +32,10 @@ impl Product {
 
 /// The label of every MDP state as a letter of the DFA's alphabet.
 pub fn letters(domain: &Domain, mdp: &ExplicitMdp, atoms: &[DomainAtom]) -> Vec<u64> {
-    mdp.states.iter().map(|s| domain.label_bits(s, atoms)).collect()
+    mdp.states
+        .iter()
+        .map(|s| domain.label_bits(s, atoms))
+        .collect()
 }
 
 /// Builds the reachable product.
@@ -48,17 +51,28 @@ pub fn build_product(
     progress: &dyn Progress,
 ) -> Result<Product, ExplicitError> {
     progress.phase("product");
-    let mut p = Product { matrix: Sparse::new(), ..Product::default() };
+    let mut p = Product {
+        matrix: Sparse::new(),
+        ..Product::default()
+    };
     let mut index: FxHashMap<(u32, u32), u32> = FxHashMap::default();
     let mut step_cache: FxHashMap<(u32, u64), u32> = FxHashMap::default();
-    let mut step = |q: u32, l: u64| -> u32 { *step_cache.entry((q, l)).or_insert_with(|| dfa.step(q as usize, l) as u32) };
+    let mut step = |q: u32, l: u64| -> u32 {
+        *step_cache
+            .entry((q, l))
+            .or_insert_with(|| dfa.step(q as usize, l) as u32)
+    };
     let mut intern = |p: &mut Product, key: (u32, u32)| -> Result<u32, ExplicitError> {
         if let Some(&i) = index.get(&key) {
             return Ok(i);
         }
         if let Some(max) = limits.max_states {
             if p.states.len() >= max {
-                return Err(ExplicitError::Limit { limit: "--max-states", phase: "product", detail: format!("more than {max} product states") });
+                return Err(ExplicitError::Limit {
+                    limit: "--max-states",
+                    phase: "product",
+                    detail: format!("more than {max} product states"),
+                });
             }
         }
         let i = p.states.len() as u32;
@@ -74,7 +88,11 @@ pub fn build_product(
         if next % 4096 == 0 {
             progress.tick(next as u64, None);
             if limits.expired() {
-                return Err(ExplicitError::Limit { limit: "--timeout", phase: "product", detail: format!("{} product states found", p.states.len()) });
+                return Err(ExplicitError::Limit {
+                    limit: "--timeout",
+                    phase: "product",
+                    detail: format!("{} product states found", p.states.len()),
+                });
             }
         }
         let (s, q) = p.states[next];

@@ -2,11 +2,11 @@
 
 use super::policy::{self, Choices};
 use super::{build_product, explore, letters, precompute, ExplicitError, ExplicitMdp, Product};
-use crate::numeric::{self, Class, System};
 use crate::config::{Limits, SolveConfig};
 use crate::dfa::Dfa;
 use crate::domain::{Domain, DomainAtom};
 use crate::metrics::{PhaseTimes, Stopwatch};
+use crate::numeric::{self, Class, System};
 use crate::progress::Progress;
 
 /// Everything the explicit engine computed for a scenario.
@@ -80,7 +80,11 @@ pub fn solve(
     let m = &product.matrix;
     let expired = |phase: &'static str| -> Result<(), ExplicitError> {
         if limits.expired() {
-            return Err(ExplicitError::Limit { limit: "--timeout", phase, detail: "the time limit passed".into() });
+            return Err(ExplicitError::Limit {
+                limit: "--timeout",
+                phase,
+                detail: "the time limit passed".into(),
+            });
         }
         Ok(())
     };
@@ -100,11 +104,14 @@ pub fn solve(
     progress.phase("solve");
     let sol = numeric::solve(&sys, cfg, limits, progress)?;
     let full = |x: &[f64]| -> Vec<f64> {
-        class.iter().map(|c| match c {
-            Class::One => 1.0,
-            Class::Zero => 0.0,
-            Class::Maybe(j) => x[*j as usize],
-        }).collect()
+        class
+            .iter()
+            .map(|c| match c {
+                Class::One => 1.0,
+                Class::Zero => 0.0,
+                Class::Maybe(j) => x[*j as usize],
+            })
+            .collect()
     };
     let values = full(&sol.lower);
     let upper = sol.upper.as_deref().map(full);
@@ -112,12 +119,27 @@ pub fn solve(
     let policy = match cfg.horizon {
         None => {
             let almost_sure = if cfg.fastest {
-                let (fast, _) = policy::fastest_almost_sure(m, &product.target, &prob1, cfg.epsilon, cfg.max_iterations, limits.deadline)?;
+                let (fast, _) = policy::fastest_almost_sure(
+                    m,
+                    &product.target,
+                    &prob1,
+                    cfg.epsilon,
+                    cfg.max_iterations,
+                    limits.deadline,
+                )?;
                 fast.iter().zip(&attractor).map(|(f, a)| f.or(*a)).collect()
             } else {
                 attractor
             };
-            let mut choices = policy::extract(m, &product.target, &prob0, &prob1, &almost_sure, &values, cfg.epsilon.max(1e-12));
+            let mut choices = policy::extract(
+                m,
+                &product.target,
+                &prob0,
+                &prob1,
+                &almost_sure,
+                &values,
+                cfg.epsilon.max(1e-12),
+            );
             // Choices within epsilon can lose far more than epsilon where the chain mixes
             // slowly: policy iteration with exact evaluation makes the policy optimal.
             if sys.num_states() > 0 {
@@ -131,7 +153,11 @@ pub fn solve(
                 if numeric::policy::improve(&sys, &mut local, limits.deadline).is_some() {
                     for (s, c) in class.iter().enumerate() {
                         if let Class::Maybe(j) = c {
-                            choices[s] = Some((m.choices(s).start + local[*j as usize] - sys.choices(*j as usize).start) as u32);
+                            choices[s] = Some(
+                                (m.choices(s).start + local[*j as usize]
+                                    - sys.choices(*j as usize).start)
+                                    as u32,
+                            );
                         }
                     }
                 }

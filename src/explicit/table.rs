@@ -12,8 +12,17 @@ impl ExplicitSolution {
     ///
     /// # Panics
     /// When called on a bounded (`--horizon`) solution, which has no stationary policy.
-    pub fn policy_table(&self, scenario: &str, domain: &Domain, dfa: &Dfa, all: bool) -> PolicyTable {
-        let policy = self.policy.as_ref().expect("a stationary policy exists only for the unbounded objective");
+    pub fn policy_table(
+        &self,
+        scenario: &str,
+        domain: &Domain,
+        dfa: &Dfa,
+        all: bool,
+    ) -> PolicyTable {
+        let policy = self
+            .policy
+            .as_ref()
+            .expect("a stationary policy exists only for the unbounded objective");
         let p = &self.product;
         let n = p.num_states();
         let mut order = Vec::new();
@@ -48,13 +57,18 @@ impl ExplicitSolution {
     }
 
     fn entry(&self, domain: &Domain, s: usize) -> PolicyEntry {
-        let policy = self.policy.as_ref().expect("a stationary policy exists only for the unbounded objective");
+        let policy = self
+            .policy
+            .as_ref()
+            .expect("a stationary policy exists only for the unbounded objective");
         let p = &self.product;
         let (m, q) = p.states[s];
         PolicyEntry {
             state: domain.state_assignment(&self.mdp.states[m as usize]),
             dfa: q as usize,
-            action: policy[s].map(|c| domain.show_action(self.mdp.choice_action[p.choice_mdp[c as usize] as usize])),
+            action: policy[s].map(|c| {
+                domain.show_action(self.mdp.choice_action[p.choice_mdp[c as usize] as usize])
+            }),
             value: self.values[s],
             target: p.target[s],
             interventions: None,

@@ -53,9 +53,18 @@ impl LtlfError {
     /// A syntax error at `span` of `src`, with the column and the caret picture filled in.
     pub fn syntax(src: &str, span: std::ops::Range<usize>, message: impl Into<String>) -> Self {
         let column = column_of(src, span.start);
-        let width = src.get(span.clone()).map(|s| s.chars().count()).unwrap_or(1).max(1);
+        let width = src
+            .get(span.clone())
+            .map(|s| s.chars().count())
+            .unwrap_or(1)
+            .max(1);
         let snippet = format!("  {src}\n  {}{}", " ".repeat(column - 1), "^".repeat(width));
-        LtlfError::Syntax { message: message.into(), column, span, snippet }
+        LtlfError::Syntax {
+            message: message.into(),
+            column,
+            span,
+            snippet,
+        }
     }
 }
 
@@ -85,7 +94,13 @@ fn macro_refs(f: &Formula, defs: &BTreeMap<String, Formula>) -> Vec<String> {
 }
 
 fn substitute(f: &Formula, done: &BTreeMap<String, Formula>) -> Formula {
-    f.map_atoms(&|a: &Atom| if a.args.is_empty() { done.get(&a.name).cloned() } else { None })
+    f.map_atoms(&|a: &Atom| {
+        if a.args.is_empty() {
+            done.get(&a.name).cloned()
+        } else {
+            None
+        }
+    })
 }
 
 fn expand_one(
@@ -100,7 +115,10 @@ fn expand_one(
     if let Some(pos) = stack.iter().position(|s| s == name) {
         let mut chain: Vec<&str> = stack[pos..].iter().map(String::as_str).collect();
         chain.push(name);
-        return Err(LtlfError::MacroCycle { name: name.to_string(), cycle: chain.join(" -> ") });
+        return Err(LtlfError::MacroCycle {
+            name: name.to_string(),
+            cycle: chain.join(" -> "),
+        });
     }
     stack.push(name.to_string());
     let body = &defs[name];
@@ -147,7 +165,13 @@ mod tests {
     #[test]
     fn atoms_with_arguments() {
         let f = p("at(red, top) & holding(blue)");
-        assert_eq!(f.atoms(), vec![Atom::pred("at", &["red", "top"]), Atom::pred("holding", &["blue"])]);
+        assert_eq!(
+            f.atoms(),
+            vec![
+                Atom::pred("at", &["red", "top"]),
+                Atom::pred("holding", &["blue"])
+            ]
+        );
         assert_eq!(f.to_string(), "at(red,top) & holding(blue)");
     }
 
@@ -155,13 +179,17 @@ mod tests {
     fn syntax_errors_point_at_the_column() {
         let e = parse("F a & & b").unwrap_err();
         match e {
-            LtlfError::Syntax { column, snippet, .. } => {
+            LtlfError::Syntax {
+                column, snippet, ..
+            } => {
                 assert_eq!(column, 7);
                 assert!(snippet.ends_with("      ^"), "{snippet}");
             }
             other => panic!("{other:?}"),
         }
-        for bad in ["", "(a", "a)", "a b", "X", "at(red", "at(red,)", "a U", "U a", "a # b", "F (X)"] {
+        for bad in [
+            "", "(a", "a)", "a b", "X", "at(red", "at(red,)", "a U", "U a", "a # b", "F (X)",
+        ] {
             assert!(parse(bad).is_err(), "{bad:?} should not parse");
         }
     }
@@ -190,7 +218,10 @@ mod tests {
         assert!(matches!(e, LtlfError::MacroCycle { .. }), "{e}");
         let mut selfref = BTreeMap::new();
         selfref.insert("m".to_string(), p("a & m"));
-        assert!(expand_macros(&p("m"), &selfref).unwrap_err().to_string().contains("m -> m"));
+        assert!(expand_macros(&p("m"), &selfref)
+            .unwrap_err()
+            .to_string()
+            .contains("m -> m"));
     }
 
     #[test]

@@ -10,7 +10,9 @@ use super::syntax::{Atom, Formula};
 use super::LtlfError;
 
 /// Words that are operators or constants and can never name an atom (SPEC 10.10).
-pub const RESERVED: &[&str] = &["X", "WX", "N", "F", "G", "U", "R", "W", "last", "true", "false"];
+pub const RESERVED: &[&str] = &[
+    "X", "WX", "N", "F", "G", "U", "R", "W", "last", "true", "false",
+];
 
 /// A parsed formula together with the places where each atom occurrence was written, so
 /// that later checks (unknown object, unknown macro) can point at the spot.
@@ -107,7 +109,11 @@ fn lex(src: &str) -> Result<Vec<Token>, LtlfError> {
         i += len;
         out.push(Token { tok, start, end: i });
     }
-    out.push(Token { tok: Tok::End, start: src.len(), end: src.len() });
+    out.push(Token {
+        tok: Tok::End,
+        start: src.len(),
+        end: src.len(),
+    });
     Ok(out)
 }
 
@@ -141,7 +147,11 @@ impl<'a> Parser<'a> {
 
     fn err<T>(&self, t: &Token, msg: String) -> Result<T, LtlfError> {
         let end = if t.end > t.start { t.end } else { t.start + 1 };
-        Err(LtlfError::syntax(self.src, t.start..end.min(self.src.len().max(t.start + 1)), msg))
+        Err(LtlfError::syntax(
+            self.src,
+            t.start..end.min(self.src.len().max(t.start + 1)),
+            msg,
+        ))
     }
 
     fn enter(&mut self) -> Result<(), LtlfError> {
@@ -267,8 +277,11 @@ impl<'a> Parser<'a> {
                 if close.tok != Tok::RParen {
                     return self.err(
                         &close,
-                        format!("expected `)` to close the `(` at column {}, found {}",
-                            column_of(self.src, t.start), describe(&close.tok)),
+                        format!(
+                            "expected `)` to close the `(` at column {}, found {}",
+                            column_of(self.src, t.start),
+                            describe(&close.tok)
+                        ),
                     );
                 }
                 self.bump();
@@ -284,7 +297,10 @@ impl<'a> Parser<'a> {
                 ),
                 _ => self.atom(t.clone(), s.clone()),
             },
-            Tok::End => self.err(&t, "expected a formula, found the end of the formula".into()),
+            Tok::End => self.err(
+                &t,
+                "expected a formula, found the end of the formula".into(),
+            ),
             other => self.err(&t, format!("expected a formula, found {}", describe(other))),
         }
     }
@@ -299,12 +315,18 @@ impl<'a> Parser<'a> {
                 match &a.tok {
                     Tok::Ident(s) if !RESERVED.contains(&s.as_str()) => args.push(s.clone()),
                     Tok::Ident(s) => {
-                        return self.err(&a, format!("`{s}` is a reserved word, not an argument name"))
+                        return self.err(
+                            &a,
+                            format!("`{s}` is a reserved word, not an argument name"),
+                        )
                     }
                     other => {
                         return self.err(
                             &a,
-                            format!("expected an argument name in `{name}(...)`, found {}", describe(other)),
+                            format!(
+                                "expected an argument name in `{name}(...)`, found {}",
+                                describe(other)
+                            ),
                         )
                     }
                 }
@@ -318,7 +340,10 @@ impl<'a> Parser<'a> {
                     ref other => {
                         return self.err(
                             &sep,
-                            format!("expected `,` or `)` in the arguments of `{name}`, found {}", describe(other)),
+                            format!(
+                                "expected `,` or `)` in the arguments of `{name}`, found {}",
+                                describe(other)
+                            ),
                         )
                     }
                 }
@@ -349,7 +374,13 @@ pub fn parse(src: &str) -> Result<Parsed, LtlfError> {
             format!("formula longer than {MAX_TOKENS} tokens"),
         ));
     }
-    let mut p = Parser { src, toks, pos: 0, atom_spans: Vec::new(), depth: 0 };
+    let mut p = Parser {
+        src,
+        toks,
+        pos: 0,
+        atom_spans: Vec::new(),
+        depth: 0,
+    };
     let formula = p.iff()?;
     let t = p.peek().clone();
     if t.tok != Tok::End {
@@ -363,7 +394,10 @@ pub fn parse(src: &str) -> Result<Parsed, LtlfError> {
         };
         return p.err(&t, msg);
     }
-    Ok(Parsed { formula, atom_spans: p.atom_spans })
+    Ok(Parsed {
+        formula,
+        atom_spans: p.atom_spans,
+    })
 }
 
 /// Parses a formula and returns only the tree.

@@ -41,9 +41,7 @@ pub fn holds_at(f: &Formula, trace: &[Letter], alphabet: &[Atom], i: usize) -> b
         Formula::Always(g) => (i..n).all(|j| at(g, j)),
         Formula::Until(a, b) => (i..n).any(|j| at(b, j) && (i..j).all(|k| at(a, k))),
         // f R g = !(!f U !g): g holds up to and including the first f, or forever.
-        Formula::Release(a, b) => {
-            !(i..n).any(|j| !at(b, j) && (i..j).all(|k| !at(a, k)))
-        }
+        Formula::Release(a, b) => !(i..n).any(|j| !at(b, j) && (i..j).all(|k| !at(a, k))),
         // f W g = (f U g) | G f.
         Formula::WeakUntil(a, b) => {
             (i..n).any(|j| at(b, j) && (i..j).all(|k| at(a, k))) || (i..n).all(|j| at(a, j))

@@ -19,12 +19,18 @@ pub struct Atom {
 impl Atom {
     /// A bare proposition without arguments.
     pub fn prop(name: impl Into<String>) -> Self {
-        Atom { name: name.into(), args: Vec::new() }
+        Atom {
+            name: name.into(),
+            args: Vec::new(),
+        }
     }
 
     /// A predicate applied to arguments.
     pub fn pred(name: impl Into<String>, args: &[&str]) -> Self {
-        Atom { name: name.into(), args: args.iter().map(|a| a.to_string()).collect() }
+        Atom {
+            name: name.into(),
+            args: args.iter().map(|a| a.to_string()).collect(),
+        }
     }
 }
 

@@ -6,7 +6,11 @@ use super::System;
 /// Strongly connected components of the graph on the `alive` states with the successors
 /// `succ` gives (iterative Tarjan). Components come sinks first: every component a state
 /// of component `i` reaches is listed before `i` (the order in which to solve them).
-pub fn sccs(n: usize, alive: &dyn Fn(usize) -> bool, succ: &dyn Fn(usize, &mut Vec<u32>)) -> Vec<Vec<u32>> {
+pub fn sccs(
+    n: usize,
+    alive: &dyn Fn(usize) -> bool,
+    succ: &dyn Fn(usize, &mut Vec<u32>),
+) -> Vec<Vec<u32>> {
     let mut index = vec![u32::MAX; n];
     let mut low = vec![0u32; n];
     let mut on = vec![false; n];
@@ -86,7 +90,9 @@ pub struct EndComponent {
 /// forever, so upper bounds do not converge there without deflation.
 pub fn maximal_end_components(sys: &System, region: &[bool]) -> Vec<EndComponent> {
     let n = sys.num_states();
-    let mut comp: Vec<u32> = (0..n).map(|s| if region[s] { 0 } else { u32::MAX }).collect();
+    let mut comp: Vec<u32> = (0..n)
+        .map(|s| if region[s] { 0 } else { u32::MAX })
+        .collect();
     let mut allowed = vec![false; sys.num_choices()];
     loop {
         let mut changed = false;
@@ -138,10 +144,21 @@ pub fn maximal_end_components(sys: &System, region: &[bool]) -> Vec<EndComponent
     }
     let mut out: Vec<EndComponent> = by
         .into_values()
-        .filter(|states| states.iter().any(|&s| sys.choices(s as usize).any(|c| allowed[c])))
+        .filter(|states| {
+            states
+                .iter()
+                .any(|&s| sys.choices(s as usize).any(|c| allowed[c]))
+        })
         .map(|mut states| {
             states.sort_unstable();
-            let exits = states.iter().flat_map(|&s| sys.choices(s as usize).filter(|&c| !allowed[c]).map(move |c| (s, c as u32))).collect();
+            let exits = states
+                .iter()
+                .flat_map(|&s| {
+                    sys.choices(s as usize)
+                        .filter(|&c| !allowed[c])
+                        .map(move |c| (s, c as u32))
+                })
+                .collect();
             EndComponent { states, exits }
         })
         .collect();

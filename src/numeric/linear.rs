@@ -13,7 +13,12 @@ use rustc_hash::{FxHashMap, FxHashSet};
 /// substochastic with `I - A` invertible: every state leaves with positive probability
 /// eventually). `None` when the rows would grow past `max_entries` entries in all, or the
 /// elimination would take more than `8 * max_entries` row updates, or the deadline passes.
-pub fn solve_chain(rows: Vec<Vec<(u32, f64)>>, mut b: Vec<f64>, max_entries: usize, deadline: Option<std::time::Instant>) -> Option<Vec<f64>> {
+pub fn solve_chain(
+    rows: Vec<Vec<(u32, f64)>>,
+    mut b: Vec<f64>,
+    max_entries: usize,
+    deadline: Option<std::time::Instant>,
+) -> Option<Vec<f64>> {
     let n = rows.len();
     let mut out: Vec<FxHashMap<u32, f64>> = Vec::with_capacity(n);
     let mut pred: Vec<FxHashSet<u32>> = vec![FxHashSet::default(); n];
@@ -51,10 +56,16 @@ pub fn solve_chain(rows: Vec<Vec<(u32, f64)>>, mut b: Vec<f64>, max_entries: usi
         }
         b[s] *= f;
         let row: Vec<(u32, f64)> = out[s].iter().map(|(&t, &p)| (t, p)).collect();
-        let preds: Vec<u32> = pred[s].iter().copied().filter(|&u| !gone[u as usize]).collect();
+        let preds: Vec<u32> = pred[s]
+            .iter()
+            .copied()
+            .filter(|&u| !gone[u as usize])
+            .collect();
         for u in preds {
             let u = u as usize;
-            let Some(w) = out[u].remove(&(s as u32)) else { continue };
+            let Some(w) = out[u].remove(&(s as u32)) else {
+                continue;
+            };
             work += row.len();
             if entries > max_entries || work > 8 * max_entries {
                 return None;
@@ -90,16 +101,18 @@ mod tests {
     #[test]
     fn a_gamblers_ruin_has_its_closed_form() {
         // Fair walk on 1..=9, absorbing at 0 (value 0) and 10 (value 1): x_i = i / 10.
-        let rows: Vec<Vec<(u32, f64)>> = (1..=9u32).map(|i| {
-            let mut r = Vec::new();
-            if i > 1 {
-                r.push((i - 2, 0.5));
-            }
-            if i < 9 {
-                r.push((i, 0.5));
-            }
-            r
-        }).collect();
+        let rows: Vec<Vec<(u32, f64)>> = (1..=9u32)
+            .map(|i| {
+                let mut r = Vec::new();
+                if i > 1 {
+                    r.push((i - 2, 0.5));
+                }
+                if i < 9 {
+                    r.push((i, 0.5));
+                }
+                r
+            })
+            .collect();
         let b: Vec<f64> = (1..=9).map(|i| if i == 9 { 0.5 } else { 0.0 }).collect();
         let x = solve_chain(rows, b, 1000, None).unwrap();
         for (k, v) in x.iter().enumerate() {
@@ -110,8 +123,23 @@ mod tests {
     #[test]
     fn self_loops_and_a_fill_bound() {
         // x0 = 0.5 x0 + 0.25 x1 + 0.25, x1 = 0.5 x0: x0 = 0.25 / (0.5 - 0.125) = 2/3.
-        let x = solve_chain(vec![vec![(0, 0.5), (1, 0.25)], vec![(0, 0.5)]], vec![0.25, 0.0], 100, None).unwrap();
-        assert!((x[0] - 2.0 / 3.0).abs() < 1e-12 && (x[1] - 1.0 / 3.0).abs() < 1e-12, "{x:?}");
-        assert!(solve_chain(vec![vec![(1, 0.5)], vec![(0, 0.5)]], vec![0.5, 0.5], 1, None).is_none());
+        let x = solve_chain(
+            vec![vec![(0, 0.5), (1, 0.25)], vec![(0, 0.5)]],
+            vec![0.25, 0.0],
+            100,
+            None,
+        )
+        .unwrap();
+        assert!(
+            (x[0] - 2.0 / 3.0).abs() < 1e-12 && (x[1] - 1.0 / 3.0).abs() < 1e-12,
+            "{x:?}"
+        );
+        assert!(solve_chain(
+            vec![vec![(1, 0.5)], vec![(0, 0.5)]],
+            vec![0.5, 0.5],
+            1,
+            None
+        )
+        .is_none());
     }
 }

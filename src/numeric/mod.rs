@@ -14,10 +14,10 @@
 //! [`crate::config::Limits`]; progress goes to a [`crate::progress::Progress`].
 
 pub mod graph;
-pub mod sound;
 pub mod linear;
 pub mod plain;
 pub mod policy;
+pub mod sound;
 mod sparse;
 mod system;
 
@@ -65,7 +65,12 @@ pub struct Solution {
 ///
 /// # Errors
 /// [`NumericError::Limit`] on the iteration bound or the deadline.
-pub fn solve(sys: &System, cfg: &crate::config::SolveConfig, limits: &crate::config::Limits, progress: &dyn crate::progress::Progress) -> Result<Solution, NumericError> {
+pub fn solve(
+    sys: &System,
+    cfg: &crate::config::SolveConfig,
+    limits: &crate::config::Limits,
+    progress: &dyn crate::progress::Progress,
+) -> Result<Solution, NumericError> {
     match cfg.horizon {
         Some(k) => plain::bounded(sys, k, limits, progress),
         None if cfg.sound => sound::solve(sys, cfg, limits, progress),

@@ -10,7 +10,13 @@ fn change(old: f64, new: f64, stopping: Stopping) -> f64 {
     let d = (new - old).abs();
     match stopping {
         Stopping::Absolute => d,
-        Stopping::Relative => if new > 0.0 { d / new } else { d },
+        Stopping::Relative => {
+            if new > 0.0 {
+                d / new
+            } else {
+                d
+            }
+        }
     }
 }
 
@@ -19,7 +25,12 @@ fn change(old: f64, new: f64, stopping: Stopping) -> f64 {
 ///
 /// # Errors
 /// [`NumericError::Limit`] when the iteration bound or the deadline comes first.
-pub fn value_iteration(sys: &System, cfg: &SolveConfig, limits: &Limits, progress: &dyn Progress) -> Result<Solution, NumericError> {
+pub fn value_iteration(
+    sys: &System,
+    cfg: &SolveConfig,
+    limits: &Limits,
+    progress: &dyn Progress,
+) -> Result<Solution, NumericError> {
     let n = sys.num_states();
     let mut x = vec![0.0; n];
     let mut old = x.clone();
@@ -34,7 +45,11 @@ pub fn value_iteration(sys: &System, cfg: &SolveConfig, limits: &Limits, progres
             });
         }
         if iterations % 64 == 0 && limits.expired() {
-            return Err(NumericError::Limit { limit: "--timeout", phase: "solve", detail: format!("{iterations} iterations, residual {residual:.3e}") });
+            return Err(NumericError::Limit {
+                limit: "--timeout",
+                phase: "solve",
+                detail: format!("{iterations} iterations, residual {residual:.3e}"),
+            });
         }
         iterations += 1;
         residual = 0.0;
@@ -63,8 +78,22 @@ pub fn value_iteration(sys: &System, cfg: &SolveConfig, limits: &Limits, progres
         }
     }
     progress.finish();
-    let method = format!("value iteration ({}, plain stopping rule: not a bound)", match cfg.method { ViMethod::Jacobi => "Jacobi", ViMethod::GaussSeidel => "Gauss-Seidel" });
-    Ok(Solution { lower: x, upper: None, iterations, residual, blocks: 1, end_components: 0, method })
+    let method = format!(
+        "value iteration ({}, plain stopping rule: not a bound)",
+        match cfg.method {
+            ViMethod::Jacobi => "Jacobi",
+            ViMethod::GaussSeidel => "Gauss-Seidel",
+        }
+    );
+    Ok(Solution {
+        lower: x,
+        upper: None,
+        iterations,
+        residual,
+        blocks: 1,
+        end_components: 0,
+        method,
+    })
 }
 
 /// The best probability of reaching a value-1 state within `k` steps: `k` Jacobi steps
@@ -72,14 +101,23 @@ pub fn value_iteration(sys: &System, cfg: &SolveConfig, limits: &Limits, progres
 ///
 /// # Errors
 /// [`NumericError::Limit`] on the deadline.
-pub fn bounded(sys: &System, k: u64, limits: &Limits, progress: &dyn Progress) -> Result<Solution, NumericError> {
+pub fn bounded(
+    sys: &System,
+    k: u64,
+    limits: &Limits,
+    progress: &dyn Progress,
+) -> Result<Solution, NumericError> {
     let n = sys.num_states();
     let mut x = vec![0.0; n];
     let mut old = x.clone();
     let mut residual = 0.0;
     for i in 0..k {
         if i % 64 == 0 && limits.expired() {
-            return Err(NumericError::Limit { limit: "--timeout", phase: "solve", detail: format!("{i} of {k} steps") });
+            return Err(NumericError::Limit {
+                limit: "--timeout",
+                phase: "solve",
+                detail: format!("{i} of {k} steps"),
+            });
         }
         old.copy_from_slice(&x);
         residual = 0.0;
@@ -91,5 +129,13 @@ pub fn bounded(sys: &System, k: u64, limits: &Limits, progress: &dyn Progress) -
         progress.tick(i + 1, Some(residual));
     }
     progress.finish();
-    Ok(Solution { lower: x.clone(), upper: Some(x), iterations: k, residual, blocks: 1, end_components: 0, method: format!("bounded horizon ({k} steps, exact)") })
+    Ok(Solution {
+        lower: x.clone(),
+        upper: Some(x),
+        iterations: k,
+        residual,
+        blocks: 1,
+        end_components: 0,
+        method: format!("bounded horizon ({k} steps, exact)"),
+    })
 }

@@ -12,7 +12,12 @@ use super::System;
 /// The value of the policy `choice` (a choice of every state) on its chain, or `None`
 /// when elimination fills in past its bound or the deadline passes. States whose chain never leaves the system
 /// towards value 1 get 0.
-pub fn evaluate(sys: &System, choice: &[usize], max_entries: usize, deadline: Option<std::time::Instant>) -> Option<Vec<f64>> {
+pub fn evaluate(
+    sys: &System,
+    choice: &[usize],
+    max_entries: usize,
+    deadline: Option<std::time::Instant>,
+) -> Option<Vec<f64>> {
     let n = sys.num_states();
     // States that reach positive one-step mass through the chain.
     let mut pred: Vec<Vec<u32>> = vec![Vec::new(); n];
@@ -50,7 +55,13 @@ pub fn evaluate(sys: &System, choice: &[usize], max_entries: usize, deadline: Op
     for &s in &states {
         let c = choice[s];
         b.push(sys.sh_const[s] + sys.own_const[c]);
-        rows.push(sys.shared(s).chain(sys.own.entries(c)).filter(|&(t, _)| good[t]).map(|(t, p)| (local[t], p)).collect());
+        rows.push(
+            sys.shared(s)
+                .chain(sys.own.entries(c))
+                .filter(|&(t, _)| good[t])
+                .map(|(t, p)| (local[t], p))
+                .collect(),
+        );
     }
     let x = solve_chain(rows, b, max_entries, deadline)?;
     let mut v = vec![0.0; n];
@@ -64,7 +75,11 @@ pub fn evaluate(sys: &System, choice: &[usize], max_entries: usize, deadline: Op
 /// most [`super::sound::PI_MAX_STATES`] states); returns the values of the final policy, or
 /// `None` (and `choice` as it was) when the system is larger, an evaluation fills in past
 /// eight times the system's entries, or the deadline passes.
-pub fn improve(sys: &System, choice: &mut [usize], deadline: Option<std::time::Instant>) -> Option<Vec<f64>> {
+pub fn improve(
+    sys: &System,
+    choice: &mut [usize],
+    deadline: Option<std::time::Instant>,
+) -> Option<Vec<f64>> {
     if sys.num_states() > super::sound::PI_MAX_STATES {
         return None;
     }

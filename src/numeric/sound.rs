@@ -72,7 +72,11 @@ impl Blocks {
         for s in 0..n {
             buf.clear();
             sys.successors(s, &mut buf);
-            edges.extend(buf.iter().filter(|&&t| block_of[t as usize] == block_of[s]).map(|&t| (t, s as u32)));
+            edges.extend(
+                buf.iter()
+                    .filter(|&&t| block_of[t as usize] == block_of[s])
+                    .map(|&t| (t, s as u32)),
+            );
         }
         edges.sort_unstable();
         edges.dedup();
@@ -94,7 +98,12 @@ impl Blocks {
                     let s = s as usize;
                     buf.clear();
                     sys.successors(s, &mut buf);
-                    sys.sh_const[s] > 0.0 || sys.sh_exit[s] || sys.choices(s).any(|c| sys.own_const[c] > 0.0 || sys.own_exit[c]) || buf.iter().any(|&t| block_of[t as usize] as usize != i)
+                    sys.sh_const[s] > 0.0
+                        || sys.sh_exit[s]
+                        || sys
+                            .choices(s)
+                            .any(|c| sys.own_const[c] > 0.0 || sys.own_exit[c])
+                        || buf.iter().any(|&t| block_of[t as usize] as usize != i)
                 })
                 .collect();
             for &s in &order {
@@ -131,7 +140,12 @@ impl Blocks {
             }
             chain[i] = best + usize::from(cyclic[i]);
         }
-        Blocks { chain: chain.into_iter().max().unwrap_or(0).max(1), blocks, cyclic, block_of }
+        Blocks {
+            chain: chain.into_iter().max().unwrap_or(0).max(1),
+            blocks,
+            cyclic,
+            block_of,
+        }
     }
 }
 
@@ -139,7 +153,13 @@ fn gap(lo: f64, hi: f64, stopping: Stopping) -> f64 {
     let d = (hi - lo).max(0.0);
     match stopping {
         Stopping::Absolute => d,
-        Stopping::Relative => if hi > 0.0 { d / hi } else { d },
+        Stopping::Relative => {
+            if hi > 0.0 {
+                d / hi
+            } else {
+                d
+            }
+        }
     }
 }
 
@@ -177,10 +197,18 @@ impl Budget<'_> {
             self.progress.tick(self.iterations, Some(g));
         }
         if self.iterations >= self.cfg.max_iterations {
-            return Err(NumericError::Limit { limit: "--max-iterations", phase: "solve (sound)", detail: format!("bounds {g:.3e} apart after {} sweeps", self.iterations) });
+            return Err(NumericError::Limit {
+                limit: "--max-iterations",
+                phase: "solve (sound)",
+                detail: format!("bounds {g:.3e} apart after {} sweeps", self.iterations),
+            });
         }
         if self.limits.expired() {
-            return Err(NumericError::Limit { limit: "--timeout", phase: "solve (sound)", detail: format!("{} sweeps, bounds {g:.3e} apart", self.iterations) });
+            return Err(NumericError::Limit {
+                limit: "--timeout",
+                phase: "solve (sound)",
+                detail: format!("{} sweeps, bounds {g:.3e} apart", self.iterations),
+            });
         }
         Ok(())
     }
@@ -188,7 +216,10 @@ impl Budget<'_> {
 
 impl Block<'_> {
     fn gap(&self, lo: &[f64], hi: &[f64]) -> f64 {
-        self.states.iter().map(|&s| gap(lo[s as usize], hi[s as usize], self.stopping)).fold(0.0, f64::max)
+        self.states
+            .iter()
+            .map(|&s| gap(lo[s as usize], hi[s as usize], self.stopping))
+            .fold(0.0, f64::max)
     }
 
     fn done(&self, lo: &[f64], hi: &[f64]) -> bool {
@@ -196,7 +227,12 @@ impl Block<'_> {
     }
 
     /// Interval iteration: both bounds swept together.
-    fn interval(&self, lo: &mut [f64], hi: &mut [f64], budget: &mut Budget<'_>) -> Result<(), NumericError> {
+    fn interval(
+        &self,
+        lo: &mut [f64],
+        hi: &mut [f64],
+        budget: &mut Budget<'_>,
+    ) -> Result<(), NumericError> {
         let sys = self.sys;
         loop {
             for &s in self.states {
@@ -218,7 +254,13 @@ impl Block<'_> {
     /// its guess proves the guess inductive (`B(u) <= u`), hence above the least fixpoint,
     /// which is the value. A failed guess halves the threshold and goes on from the
     /// lower bound reached.
-    fn optimistic(&self, lo: &mut [f64], hi: &mut [f64], budget: &mut Budget<'_>, switch: bool) -> Result<(), NumericError> {
+    fn optimistic(
+        &self,
+        lo: &mut [f64],
+        hi: &mut [f64],
+        budget: &mut Budget<'_>,
+        switch: bool,
+    ) -> Result<(), NumericError> {
         let sys = self.sys;
         let mut switch = switch;
         let mut threshold = self.tol / 2.0;
@@ -307,9 +349,19 @@ impl Block<'_> {
     /// without end components bound the unique fixpoint from below and above). Returns
     /// whether the bounds were proven; when elimination grows past its fill bound or a
     /// check fails, the bounds are left as they were.
-    fn policy_iteration(&self, lo: &mut [f64], hi: &mut [f64], budget: &mut Budget<'_>) -> Result<bool, NumericError> {
+    fn policy_iteration(
+        &self,
+        lo: &mut [f64],
+        hi: &mut [f64],
+        budget: &mut Budget<'_>,
+    ) -> Result<bool, NumericError> {
         let sys = self.sys;
-        let local: rustc_hash::FxHashMap<u32, u32> = self.states.iter().enumerate().map(|(i, &s)| (s, i as u32)).collect();
+        let local: rustc_hash::FxHashMap<u32, u32> = self
+            .states
+            .iter()
+            .enumerate()
+            .map(|(i, &s)| (s, i as u32))
+            .collect();
         let mut w = lo.to_vec();
         let best = |w: &[f64], s: usize, keep: Option<usize>| -> usize {
             let mut choice = keep.unwrap_or_else(|| sys.choices(s).start);
@@ -323,8 +375,17 @@ impl Block<'_> {
             }
             choice
         };
-        let mut policy: Vec<usize> = self.states.iter().map(|&s| best(&w, s as usize, None)).collect();
-        let budget_entries = 8 * self.states.iter().map(|&s| sys.sh_start[s as usize + 1] - sys.sh_start[s as usize] + 4).sum::<usize>() + (1 << 18);
+        let mut policy: Vec<usize> = self
+            .states
+            .iter()
+            .map(|&s| best(&w, s as usize, None))
+            .collect();
+        let budget_entries = 8 * self
+            .states
+            .iter()
+            .map(|&s| sys.sh_start[s as usize + 1] - sys.sh_start[s as usize] + 4)
+            .sum::<usize>()
+            + (1 << 18);
         for _round in 0..64 {
             let mut rows = Vec::with_capacity(self.states.len());
             let mut b = Vec::with_capacity(self.states.len());
@@ -341,7 +402,11 @@ impl Block<'_> {
                 rows.push(row);
                 b.push(k);
             }
-            let Some(v) = super::linear::solve_chain(rows, b, budget_entries, budget.limits.deadline) else { return Ok(false) };
+            let Some(v) =
+                super::linear::solve_chain(rows, b, budget_entries, budget.limits.deadline)
+            else {
+                return Ok(false);
+            };
             for (i, &s) in self.states.iter().enumerate() {
                 w[s as usize] = v[i];
             }
@@ -357,7 +422,11 @@ impl Block<'_> {
             }
         }
         // Candidate bounds around the last policy's values, then one proving sweep each.
-        let saved: Vec<(f64, f64)> = self.states.iter().map(|&s| (lo[s as usize], hi[s as usize])).collect();
+        let saved: Vec<(f64, f64)> = self
+            .states
+            .iter()
+            .map(|&s| (lo[s as usize], hi[s as usize]))
+            .collect();
         for &s in self.states {
             let s = s as usize;
             lo[s] = lo[s].max(w[s] - self.tol / 4.0).min(hi[s]);
@@ -388,7 +457,12 @@ impl Block<'_> {
 ///
 /// # Errors
 /// [`NumericError::Limit`] on the iteration bound or the deadline.
-pub fn solve(sys: &System, cfg: &SolveConfig, limits: &Limits, progress: &dyn Progress) -> Result<Solution, NumericError> {
+pub fn solve(
+    sys: &System,
+    cfg: &SolveConfig,
+    limits: &Limits,
+    progress: &dyn Progress,
+) -> Result<Solution, NumericError> {
     let full = sys;
     let ecs = maximal_end_components(full, &vec![true; full.num_states()]);
     let (quotient, map) = full.quotient(&ecs);
@@ -398,7 +472,12 @@ pub fn solve(sys: &System, cfg: &SolveConfig, limits: &Limits, progress: &dyn Pr
     let mut lo = vec![0.0; n];
     let mut hi = vec![1.0; n];
     let tol = 2.0 * cfg.epsilon / blocks.chain as f64;
-    let mut budget = Budget { iterations: 0, cfg, limits, progress };
+    let mut budget = Budget {
+        iterations: 0,
+        cfg,
+        limits,
+        progress,
+    };
     let mut buf = Vec::new();
     for (i, states) in blocks.blocks.iter().enumerate() {
         if !blocks.cyclic[i] {
@@ -418,13 +497,20 @@ pub fn solve(sys: &System, cfg: &SolveConfig, limits: &Limits, progress: &dyn Pr
                 }
             }
         }
-        let block = Block { sys, states, stopping: cfg.stopping, inherited, tol };
+        let block = Block {
+            sys,
+            states,
+            stopping: cfg.stopping,
+            inherited,
+            tol,
+        };
         match cfg.sound_method {
             SoundMethod::Interval => block.interval(&mut lo, &mut hi, &mut budget)?,
             SoundMethod::Optimistic => block.optimistic(&mut lo, &mut hi, &mut budget, false)?,
             SoundMethod::Auto => block.optimistic(&mut lo, &mut hi, &mut budget, true)?,
             SoundMethod::Policy => {
-                if !(block.policy_iteration(&mut lo, &mut hi, &mut budget)? && block.done(&lo, &hi)) {
+                if !(block.policy_iteration(&mut lo, &mut hi, &mut budget)? && block.done(&lo, &hi))
+                {
                     block.optimistic(&mut lo, &mut hi, &mut budget, false)?
                 }
             }
@@ -432,7 +518,13 @@ pub fn solve(sys: &System, cfg: &SolveConfig, limits: &Limits, progress: &dyn Pr
     }
     // The configured rule over all states; interval sweeps over everything until it holds.
     let order: Vec<u32> = blocks.blocks.iter().flatten().copied().collect();
-    let everything = Block { sys, states: &order, stopping: cfg.stopping, inherited: 0.0, tol: 2.0 * cfg.epsilon };
+    let everything = Block {
+        sys,
+        states: &order,
+        stopping: cfg.stopping,
+        inherited: 0.0,
+        tol: 2.0 * cfg.epsilon,
+    };
     if !everything.done(&lo, &hi) {
         everything.interval(&mut lo, &mut hi, &mut budget)?;
     }
@@ -451,6 +543,13 @@ pub fn solve(sys: &System, cfg: &SolveConfig, limits: &Limits, progress: &dyn Pr
         iterations: budget.iterations,
         blocks: blocks.blocks.len(),
         end_components: ecs.len(),
-        method: format!("{name} (Gauss-Seidel{}, end components collapsed)", if cfg.topological { ", topological order" } else { "" }),
+        method: format!(
+            "{name} (Gauss-Seidel{}, end components collapsed)",
+            if cfg.topological {
+                ", topological order"
+            } else {
+                ""
+            }
+        ),
     })
 }

@@ -18,7 +18,12 @@ pub struct Sparse {
 impl Sparse {
     /// An empty matrix ready for `push_entry` / `end_choice` / `end_state`.
     pub fn new() -> Self {
-        Sparse { row_start: vec![0], col_start: vec![0], succ: Vec::new(), prob: Vec::new() }
+        Sparse {
+            row_start: vec![0],
+            col_start: vec![0],
+            succ: Vec::new(),
+            prob: Vec::new(),
+        }
     }
 
     /// Adds an entry to the choice being built.
@@ -60,13 +65,20 @@ impl Sparse {
     /// The entries of choice `c`, as (successor, probability).
     pub fn entries(&self, c: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
         let r = self.col_start[c]..self.col_start[c + 1];
-        self.succ[r.clone()].iter().map(|&t| t as usize).zip(self.prob[r].iter().copied())
+        self.succ[r.clone()]
+            .iter()
+            .map(|&t| t as usize)
+            .zip(self.prob[r].iter().copied())
     }
 
     /// `sum_t P(c, t) x[t]`.
     pub fn choice_value(&self, c: usize, x: &[f64]) -> f64 {
         let r = self.col_start[c]..self.col_start[c + 1];
-        self.succ[r.clone()].iter().zip(&self.prob[r]).map(|(&t, &p)| p * x[t as usize]).sum()
+        self.succ[r.clone()]
+            .iter()
+            .zip(&self.prob[r])
+            .map(|(&t, &p)| p * x[t as usize])
+            .sum()
     }
 
     /// The state owning each choice.

@@ -53,13 +53,21 @@ impl System {
     /// The shared entries of state `s`.
     pub fn shared(&self, s: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
         let r = self.sh_start[s]..self.sh_start[s + 1];
-        self.sh_col[r.clone()].iter().map(|&t| t as usize).zip(self.sh_prob[r].iter().copied())
+        self.sh_col[r.clone()]
+            .iter()
+            .map(|&t| t as usize)
+            .zip(self.sh_prob[r].iter().copied())
     }
 
     /// `shared(s) . x + b(s)`.
     pub fn shared_value(&self, s: usize, x: &[f64]) -> f64 {
         let r = self.sh_start[s]..self.sh_start[s + 1];
-        self.sh_const[s] + self.sh_col[r.clone()].iter().zip(&self.sh_prob[r]).map(|(&t, &p)| p * x[t as usize]).sum::<f64>()
+        self.sh_const[s]
+            + self.sh_col[r.clone()]
+                .iter()
+                .zip(&self.sh_prob[r])
+                .map(|(&t, &p)| p * x[t as usize])
+                .sum::<f64>()
     }
 
     /// `own(c) . x + b(c)`.
@@ -75,7 +83,10 @@ impl System {
     /// The Bellman update of state `s`: its best choice's value under `x` (0 without
     /// choices).
     pub fn bellman(&self, s: usize, x: &[f64]) -> f64 {
-        let best = self.choices(s).map(|c| self.own_value(c, x)).fold(f64::NEG_INFINITY, f64::max);
+        let best = self
+            .choices(s)
+            .map(|c| self.own_value(c, x))
+            .fold(f64::NEG_INFINITY, f64::max);
         if best == f64::NEG_INFINITY {
             0.0
         } else {
@@ -146,7 +157,10 @@ impl System {
                         for (t, p) in self.shared(s).chain(self.own.entries(c)) {
                             b.own(map[t], p);
                         }
-                        b.end_choice(self.sh_const[s] + self.own_const[c], self.sh_exit[s] || self.own_exit[c]);
+                        b.end_choice(
+                            self.sh_const[s] + self.own_const[c],
+                            self.sh_exit[s] || self.own_exit[c],
+                        );
                     }
                     b.end_state(0.0, false);
                 }
@@ -165,7 +179,10 @@ impl System {
 
     /// Whether choice `c` of `s` stays, with probability 1, among the states `inside` says.
     pub fn stays(&self, s: usize, c: usize, inside: &dyn Fn(usize) -> bool) -> bool {
-        !self.sh_exit[s] && !self.own_exit[c] && self.shared(s).all(|(t, _)| inside(t)) && self.own.entries(c).all(|(t, _)| inside(t))
+        !self.sh_exit[s]
+            && !self.own_exit[c]
+            && self.shared(s).all(|(t, _)| inside(t))
+            && self.own.entries(c).all(|(t, _)| inside(t))
     }
 }
 
@@ -177,7 +194,13 @@ pub struct SystemBuilder {
 
 impl Default for SystemBuilder {
     fn default() -> Self {
-        SystemBuilder { sys: System { sh_start: vec![0], own: Sparse::new(), ..System::default() } }
+        SystemBuilder {
+            sys: System {
+                sh_start: vec![0],
+                own: Sparse::new(),
+                ..System::default()
+            },
+        }
     }
 }
 
@@ -235,7 +258,11 @@ pub enum Class {
 impl Class {
     /// The class of each of `n` states: value 1 where `one`, else value 0 where `zero`,
     /// else undecided, numbered in state order.
-    pub fn of_states(n: usize, one: impl Fn(usize) -> bool, zero: impl Fn(usize) -> bool) -> Vec<Class> {
+    pub fn of_states(
+        n: usize,
+        one: impl Fn(usize) -> bool,
+        zero: impl Fn(usize) -> bool,
+    ) -> Vec<Class> {
         let mut next = 0u32;
         (0..n)
             .map(|s| {
@@ -263,7 +290,12 @@ impl System {
         // Scratch per full state: (count of choices moving there, least probability).
         let mut slot = vec![u32::MAX; m.num_states()];
         let mut seen: Vec<(u32, u32, f64)> = Vec::new();
-        let add = |b: &mut SystemBuilder, t: usize, p: f64, shared: bool, one: &mut f64, exit: &mut bool| match class[t] {
+        let add = |b: &mut SystemBuilder,
+                   t: usize,
+                   p: f64,
+                   shared: bool,
+                   one: &mut f64,
+                   exit: &mut bool| match class[t] {
             Class::Maybe(j) => {
                 if shared {
                     b.shared(j, p)

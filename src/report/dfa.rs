@@ -42,13 +42,19 @@ pub fn dfa_json(dfa: &Dfa, formula: &str, time_s: f64) -> DfaJson {
         atoms: names.clone(),
         states: dfa.num_states(),
         initial: dfa.initial,
-        accepting: (0..dfa.num_states()).filter(|&q| dfa.accepting[q]).collect(),
+        accepting: (0..dfa.num_states())
+            .filter(|&q| dfa.accepting[q])
+            .collect(),
         transitions: dfa
             .edges
             .iter()
             .enumerate()
             .flat_map(|(q, es)| es.iter().map(move |e| (q, e)))
-            .map(|(q, e)| JsonTransition { from: q, to: e.target, guard: e.guard.to_formula(&names) })
+            .map(|(q, e)| JsonTransition {
+                from: q,
+                to: e.target,
+                guard: e.guard.to_formula(&names),
+            })
             .collect(),
         time_s,
     }
@@ -68,7 +74,11 @@ pub fn dfa_text(dfa: &Dfa, formula: &str, time_s: f64) -> String {
     );
     for (q, es) in dfa.edges.iter().enumerate() {
         for e in es {
-            s.push_str(&format!("  {q} -> {}: {}\n", e.target, e.guard.to_formula(&names)));
+            s.push_str(&format!(
+                "  {q} -> {}: {}\n",
+                e.target,
+                e.guard.to_formula(&names)
+            ));
         }
     }
     s
@@ -78,15 +88,26 @@ pub fn dfa_text(dfa: &Dfa, formula: &str, time_s: f64) -> String {
 pub fn dfa_dot(dfa: &Dfa, formula: &str) -> String {
     let names = dfa.atom_names();
     let esc = |s: &str| s.replace('\\', "\\\\").replace('"', "\\\"");
-    let mut s = format!("digraph dfa {{\n  label=\"{}\";\n  rankdir=LR;\n  init [shape=point];\n", esc(formula));
+    let mut s = format!(
+        "digraph dfa {{\n  label=\"{}\";\n  rankdir=LR;\n  init [shape=point];\n",
+        esc(formula)
+    );
     for q in 0..dfa.num_states() {
-        let shape = if dfa.accepting[q] { "doublecircle" } else { "circle" };
+        let shape = if dfa.accepting[q] {
+            "doublecircle"
+        } else {
+            "circle"
+        };
         s.push_str(&format!("  q{q} [shape={shape}, label=\"{q}\"];\n"));
     }
     s.push_str(&format!("  init -> q{};\n", dfa.initial));
     for (q, es) in dfa.edges.iter().enumerate() {
         for e in es {
-            s.push_str(&format!("  q{q} -> q{} [label=\"{}\"];\n", e.target, esc(&e.guard.to_formula(&names))));
+            s.push_str(&format!(
+                "  q{q} -> q{} [label=\"{}\"];\n",
+                e.target,
+                esc(&e.guard.to_formula(&names))
+            ));
         }
     }
     s.push_str("}\n");

@@ -48,7 +48,11 @@ pub struct RunRecord {
 impl RunRecord {
     /// The column of a combination: `engine` for the explicit engine, else the encoding.
     pub fn combo(&self) -> String {
-        if self.engine == "explicit" { "explicit".into() } else { self.encoding.clone() }
+        if self.engine == "explicit" {
+            "explicit".into()
+        } else {
+            self.encoding.clone()
+        }
     }
 
     /// The time cell: seconds, or `TO` / `OOM` / `ERR`.
@@ -81,13 +85,21 @@ impl RunRecord {
 
 /// Seconds for a table cell.
 pub fn fmt_secs(s: f64) -> String {
-    if s < 10.0 { format!("{s:.3}s") } else { format!("{s:.1}s") }
+    if s < 10.0 {
+        format!("{s:.3}s")
+    } else {
+        format!("{s:.1}s")
+    }
 }
 
 /// Bytes for a table cell.
 pub fn fmt_bytes(b: u64) -> String {
     let mb = b as f64 / 1e6;
-    if mb < 1000.0 { format!("{mb:.0}MB") } else { format!("{:.2}GB", mb / 1000.0) }
+    if mb < 1000.0 {
+        format!("{mb:.0}MB")
+    } else {
+        format!("{:.2}GB", mb / 1000.0)
+    }
 }
 
 fn distinct(v: impl Iterator<Item = String>) -> Vec<String> {
@@ -106,16 +118,38 @@ pub fn table1(records: &[RunRecord]) -> String {
     let scen = distinct(records.iter().map(|r| r.scenario.clone()));
     let combos = distinct(records.iter().map(RunRecord::combo));
     let cell = |sc: &str, c: &str, f: &dyn Fn(&RunRecord) -> String| -> String {
-        records.iter().find(|r| r.scenario == sc && r.combo() == c).map(f).unwrap_or_else(|| "-".into())
+        records
+            .iter()
+            .find(|r| r.scenario == sc && r.combo() == c)
+            .map(f)
+            .unwrap_or_else(|| "-".into())
     };
-    let mut s = format!("| | {} |\n|---|{}\n", scen.join(" | "), "---|".repeat(scen.len()));
+    let mut s = format!(
+        "| | {} |\n|---|{}\n",
+        scen.join(" | "),
+        "---|".repeat(scen.len())
+    );
     for c in &combos {
-        let row: Vec<String> = scen.iter().map(|sc| cell(sc, c, &RunRecord::time_cell)).collect();
-        s.push_str(&format!("| Time {} | {} |\n", capitalise(c), row.join(" | ")));
+        let row: Vec<String> = scen
+            .iter()
+            .map(|sc| cell(sc, c, &RunRecord::time_cell))
+            .collect();
+        s.push_str(&format!(
+            "| Time {} | {} |\n",
+            capitalise(c),
+            row.join(" | ")
+        ));
     }
     for c in &combos {
-        let row: Vec<String> = scen.iter().map(|sc| cell(sc, c, &RunRecord::mem_cell)).collect();
-        s.push_str(&format!("| Size {} | {} |\n", capitalise(c), row.join(" | ")));
+        let row: Vec<String> = scen
+            .iter()
+            .map(|sc| cell(sc, c, &RunRecord::mem_cell))
+            .collect();
+        s.push_str(&format!(
+            "| Size {} | {} |\n",
+            capitalise(c),
+            row.join(" | ")
+        ));
     }
     s
 }
@@ -169,7 +203,8 @@ fn ensure_font() -> Result<(), Error> {
         for c in candidates {
             if let Ok(bytes) = std::fs::read(c) {
                 let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-                return plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).map_err(|_| format!("cannot load the font {c}"));
+                return plotters::style::register_font("sans-serif", FontStyle::Normal, bytes)
+                    .map_err(|_| format!("cannot load the font {c}"));
             }
         }
         Err("no TrueType font found for PNG plots (install fonts-dejavu-core)".into())
@@ -182,13 +217,43 @@ fn ensure_font() -> Result<(), Error> {
 /// not finish).
 pub type Series = (String, Vec<Option<f64>>);
 
-const COLORS: [RGBColor; 8] = [RGBColor(31, 119, 180), RGBColor(255, 127, 14), RGBColor(44, 160, 44), RGBColor(214, 39, 40), RGBColor(148, 103, 189), RGBColor(140, 86, 75), RGBColor(227, 119, 194), RGBColor(127, 127, 127)];
+const COLORS: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+];
 
-fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>, title: &str, ylabel: &str, x_labels: &[String], xdesc: &str, series: &[Series]) -> Result<(), String> {
-    let vals: Vec<f64> = series.iter().flat_map(|(_, v)| v.iter().flatten().copied()).filter(|&x| x > 0.0).collect();
-    let (lo, hi) = if vals.is_empty() { (1e-3, 1.0) } else { (vals.iter().copied().fold(f64::INFINITY, f64::min), vals.iter().copied().fold(0.0, f64::max)) };
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    ylabel: &str,
+    x_labels: &[String],
+    xdesc: &str,
+    series: &[Series],
+) -> Result<(), String> {
+    let vals: Vec<f64> = series
+        .iter()
+        .flat_map(|(_, v)| v.iter().flatten().copied())
+        .filter(|&x| x > 0.0)
+        .collect();
+    let (lo, hi) = if vals.is_empty() {
+        (1e-3, 1.0)
+    } else {
+        (
+            vals.iter().copied().fold(f64::INFINITY, f64::min),
+            vals.iter().copied().fold(0.0, f64::max),
+        )
+    };
     // Whole decades: plotters labels a log axis cleanly only between powers of ten.
-    let (lo, hi) = (10f64.powf((lo * 0.9).log10().floor()), 10f64.powf((hi * 1.1).log10().ceil()));
+    let (lo, hi) = (
+        10f64.powf((lo * 0.9).log10().floor()),
+        10f64.powf((hi * 1.1).log10().ceil()),
+    );
     let n = x_labels.len().max(1);
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 18))
@@ -203,7 +268,11 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>
         .x_labels(n)
         .x_label_formatter(&|x| {
             let i = x.round() as i64;
-            if (x - i as f64).abs() < 1e-6 && i >= 0 && (i as usize) < labels.len() { labels[i as usize].clone() } else { String::new() }
+            if (x - i as f64).abs() < 1e-6 && i >= 0 && (i as usize) < labels.len() {
+                labels[i as usize].clone()
+            } else {
+                String::new()
+            }
         })
         .x_desc(xdesc)
         .y_desc(ylabel)
@@ -211,15 +280,29 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>
         .map_err(|e| e.to_string())?;
     for (k, (name, v)) in series.iter().enumerate() {
         let color = COLORS[k % COLORS.len()];
-        let pts: Vec<(f64, f64)> = v.iter().enumerate().filter_map(|(i, y)| y.filter(|&y| y > 0.0).map(|y| (i as f64, y))).collect();
+        let pts: Vec<(f64, f64)> = v
+            .iter()
+            .enumerate()
+            .filter_map(|(i, y)| y.filter(|&y| y > 0.0).map(|y| (i as f64, y)))
+            .collect();
         chart
             .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
             .map_err(|e| e.to_string())?
             .label(name.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2)));
-        chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled()))).map_err(|e| e.to_string())?;
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
+            });
+        chart
+            .draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled())))
+            .map_err(|e| e.to_string())?;
     }
-    chart.configure_series_labels().position(SeriesLabelPosition::UpperLeft).background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(|e| e.to_string())?;
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| e.to_string())?;
     Ok(())
 }
 
@@ -228,8 +311,16 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, plotters::coord::Shift>
 ///
 /// # Errors
 /// [`Error::Output`] when a file cannot be written or drawn.
-pub fn plot_panels(stem: &Path, x_labels: &[String], xdesc: &str, panels: &[(&str, &str, Vec<Series>)]) -> Result<(), Error> {
-    let fail = |m: String| Error::Output { path: stem.display().to_string(), message: m };
+pub fn plot_panels(
+    stem: &Path,
+    x_labels: &[String],
+    xdesc: &str,
+    panels: &[(&str, &str, Vec<Series>)],
+) -> Result<(), Error> {
+    let fail = |m: String| Error::Output {
+        path: stem.display().to_string(),
+        message: m,
+    };
     if let Some(dir) = stem.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| fail(e.to_string()))?;
     }
@@ -262,15 +353,44 @@ pub fn plot_panels(stem: &Path, x_labels: &[String], xdesc: &str, panels: &[(&st
 ///
 /// # Errors
 /// [`Error::Output`] when a file cannot be written or drawn.
-pub fn plot_scatter(stem: &Path, title: &str, xdesc: &str, ydesc: &str, points: &[(f64, f64)], best: Option<(f64, f64)>) -> Result<(), Error> {
-    let fail = |m: String| Error::Output { path: stem.display().to_string(), message: m };
-    let pts: Vec<(f64, f64)> = points.iter().copied().filter(|&(x, y)| x > 0.0 && y > 0.0).collect();
+pub fn plot_scatter(
+    stem: &Path,
+    title: &str,
+    xdesc: &str,
+    ydesc: &str,
+    points: &[(f64, f64)],
+    best: Option<(f64, f64)>,
+) -> Result<(), Error> {
+    let fail = |m: String| Error::Output {
+        path: stem.display().to_string(),
+        message: m,
+    };
+    let pts: Vec<(f64, f64)> = points
+        .iter()
+        .copied()
+        .filter(|&(x, y)| x > 0.0 && y > 0.0)
+        .collect();
     let span = |f: fn(&(f64, f64)) -> f64| -> (f64, f64) {
         let v: Vec<f64> = pts.iter().map(f).collect();
-        if v.is_empty() { (1.0, 10.0) } else { (v.iter().copied().fold(f64::INFINITY, f64::min) / 1.5, v.iter().copied().fold(0.0, f64::max) * 1.5) }
+        if v.is_empty() {
+            (1.0, 10.0)
+        } else {
+            (
+                v.iter().copied().fold(f64::INFINITY, f64::min) / 1.5,
+                v.iter().copied().fold(0.0, f64::max) * 1.5,
+            )
+        }
     };
     let ((x0, x1), (y0, y1)) = (span(|p| p.0), span(|p| p.1));
-    fn draw<DB: DrawingBackend>(root: DrawingArea<DB, plotters::coord::Shift>, title: &str, xd: &str, yd: &str, pts: &[(f64, f64)], best: Option<(f64, f64)>, r: ((f64, f64), (f64, f64))) -> Result<(), String> {
+    fn draw<DB: DrawingBackend>(
+        root: DrawingArea<DB, plotters::coord::Shift>,
+        title: &str,
+        xd: &str,
+        yd: &str,
+        pts: &[(f64, f64)],
+        best: Option<(f64, f64)>,
+        r: ((f64, f64), (f64, f64)),
+    ) -> Result<(), String> {
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 18))
@@ -279,17 +399,48 @@ pub fn plot_scatter(stem: &Path, title: &str, xdesc: &str, ydesc: &str, points: 
             .y_label_area_size(60)
             .build_cartesian_2d((r.0 .0..r.0 .1).log_scale(), (r.1 .0..r.1 .1).log_scale())
             .map_err(|e| e.to_string())?;
-        chart.configure_mesh().x_desc(xd).y_desc(yd).draw().map_err(|e| e.to_string())?;
-        chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, COLORS[0].filled()))).map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc(xd)
+            .y_desc(yd)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(pts.iter().map(|&p| Circle::new(p, 4, COLORS[0].filled())))
+            .map_err(|e| e.to_string())?;
         if let Some(b) = best {
-            chart.draw_series(std::iter::once(Circle::new(b, 7, COLORS[3].stroke_width(3)))).map_err(|e| e.to_string())?;
+            chart
+                .draw_series(std::iter::once(Circle::new(
+                    b,
+                    7,
+                    COLORS[3].stroke_width(3),
+                )))
+                .map_err(|e| e.to_string())?;
         }
         root.present().map_err(|e| e.to_string())
     }
     ensure_font()?;
     let svg = stem.with_extension("svg");
-    draw(SVGBackend::new(&svg, (720, 520)).into_drawing_area(), title, xdesc, ydesc, &pts, best, ((x0, x1), (y0, y1))).map_err(fail)?;
+    draw(
+        SVGBackend::new(&svg, (720, 520)).into_drawing_area(),
+        title,
+        xdesc,
+        ydesc,
+        &pts,
+        best,
+        ((x0, x1), (y0, y1)),
+    )
+    .map_err(fail)?;
     let png = stem.with_extension("png");
-    draw(BitMapBackend::new(&png, (720, 520)).into_drawing_area(), title, xdesc, ydesc, &pts, best, ((x0, x1), (y0, y1))).map_err(fail)?;
+    draw(
+        BitMapBackend::new(&png, (720, 520)).into_drawing_area(),
+        title,
+        xdesc,
+        ydesc,
+        &pts,
+        best,
+        ((x0, x1), (y0, y1)),
+    )
+    .map_err(fail)?;
     Ok(())
 }

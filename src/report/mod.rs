@@ -42,7 +42,10 @@ pub struct ExploreReport {
 /// # Errors
 /// [`Error::Output`] when stdout is closed.
 pub fn print_json<T: Serialize>(value: &T) -> Result<(), Error> {
-    let text = serde_json::to_string_pretty(value).map_err(|e| Error::Output { path: "stdout".into(), message: e.to_string() })?;
+    let text = serde_json::to_string_pretty(value).map_err(|e| Error::Output {
+        path: "stdout".into(),
+        message: e.to_string(),
+    })?;
     print_text(&format!("{text}\n"))
 }
 
@@ -51,7 +54,10 @@ pub fn print_json<T: Serialize>(value: &T) -> Result<(), Error> {
 /// # Errors
 /// [`Error::Output`] when stdout is closed.
 pub fn print_json_line<T: Serialize>(value: &T) -> Result<(), Error> {
-    let text = serde_json::to_string(value).map_err(|e| Error::Output { path: "stdout".into(), message: e.to_string() })?;
+    let text = serde_json::to_string(value).map_err(|e| Error::Output {
+        path: "stdout".into(),
+        message: e.to_string(),
+    })?;
     print_text(&format!("{text}\n"))
 }
 
@@ -61,7 +67,12 @@ pub fn print_json_line<T: Serialize>(value: &T) -> Result<(), Error> {
 /// [`Error::Output`] when stdout is closed.
 pub fn print_text(text: &str) -> Result<(), Error> {
     let mut out = std::io::stdout().lock();
-    out.write_all(text.as_bytes()).and_then(|_| out.flush()).map_err(|e| Error::Output { path: "stdout".into(), message: e.to_string() })
+    out.write_all(text.as_bytes())
+        .and_then(|_| out.flush())
+        .map_err(|e| Error::Output {
+            path: "stdout".into(),
+            message: e.to_string(),
+        })
 }
 
 /// Writes text to a file (creating its folder).
@@ -69,7 +80,10 @@ pub fn print_text(text: &str) -> Result<(), Error> {
 /// # Errors
 /// [`Error::Output`] naming the file.
 pub fn write_file(path: &Path, text: &str) -> Result<(), Error> {
-    let fail = |e: std::io::Error| Error::Output { path: path.display().to_string(), message: e.to_string() };
+    let fail = |e: std::io::Error| Error::Output {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    };
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(fail)?;
     }
@@ -95,7 +109,11 @@ pub fn dump_states(domain: &Domain, mdp: &ExplicitMdp, n: usize) -> String {
                 .transitions(c)
                 .map(|(t, p)| format!("{} -> {}", fmt_prob(p), domain.show_state(&mdp.states[t])))
                 .collect();
-            s.push_str(&format!("    | {}: {}\n", domain.show_action(mdp.choice_action[c]), parts.join("; ")));
+            s.push_str(&format!(
+                "    | {}: {}\n",
+                domain.show_action(mdp.choice_action[c]),
+                parts.join("; ")
+            ));
         }
     }
     s
@@ -105,7 +123,11 @@ pub fn dump_states(domain: &Domain, mdp: &ExplicitMdp, n: usize) -> String {
 pub fn fmt_prob(p: f64) -> String {
     let t = format!("{p:.6}");
     let t = t.trim_end_matches('0').trim_end_matches('.');
-    if t.is_empty() { "0".into() } else { t.to_string() }
+    if t.is_empty() {
+        "0".into()
+    } else {
+        t.to_string()
+    }
 }
 
 /// The text of a simulation outcome.
@@ -116,11 +138,17 @@ pub fn simulation_text(o: &crate::simulate::SimulationOutcome, pmax: Option<f64>
     );
     if let Some(p) = pmax {
         let inside = o.ci_low <= p && p <= o.ci_high;
-        s.push_str(&format!("; Pmax {p:.4} is {}inside", if inside { "" } else { "NOT " }));
+        s.push_str(&format!(
+            "; Pmax {p:.4} is {}inside",
+            if inside { "" } else { "NOT " }
+        ));
     }
     if o.unfinished > 0 {
         s.push_str(&format!("; {} runs hit the step bound", o.unfinished));
     }
-    s.push_str(&format!("; mean steps of a success {:.1}\n", o.mean_steps_success));
+    s.push_str(&format!(
+        "; mean steps of a success {:.1}\n",
+        o.mean_steps_success
+    ));
     s
 }

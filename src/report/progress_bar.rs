@@ -17,7 +17,10 @@ pub struct StderrProgress {
 impl StderrProgress {
     /// A progress display; `enabled = false` draws nothing (`--quiet`).
     pub fn new(enabled: bool) -> Self {
-        StderrProgress { bar: RefCell::new(None), enabled }
+        StderrProgress {
+            bar: RefCell::new(None),
+            enabled,
+        }
     }
 }
 
@@ -28,7 +31,10 @@ impl Progress for StderrProgress {
         }
         self.finish();
         let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
-        bar.set_style(ProgressStyle::with_template("{spinner} {prefix:>10} {msg} [{elapsed}]").unwrap_or_else(|_| ProgressStyle::default_spinner()));
+        bar.set_style(
+            ProgressStyle::with_template("{spinner} {prefix:>10} {msg} [{elapsed}]")
+                .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+        );
         bar.set_prefix(name.to_string());
         bar.enable_steady_tick(Duration::from_millis(120));
         *self.bar.borrow_mut() = Some(bar);

@@ -78,7 +78,10 @@ pub struct SynthReport {
 
 /// The report for people.
 pub fn synth_text(r: &SynthReport) -> String {
-    let mut s = format!("scenario {} ({} engine, encoding {}", r.scenario, r.engine, r.encoding);
+    let mut s = format!(
+        "scenario {} ({} engine, encoding {}",
+        r.scenario, r.engine, r.encoding
+    );
     if let Some(o) = &r.ordering {
         s.push_str(&format!(", ordering {o}"));
     }
@@ -95,10 +98,16 @@ pub fn synth_text(r: &SynthReport) -> String {
         (None, None) => s.push_str(&format!("Pmax = {:.9}\n", r.pmax)),
     }
     if let Some([lo, hi]) = r.pmax_bounds {
-        s.push_str(&format!("sound bounds: {lo:.9} <= Pmax <= {hi:.9} (gap {:.2e})\n", hi - lo));
+        s.push_str(&format!(
+            "sound bounds: {lo:.9} <= Pmax <= {hi:.9} (gap {:.2e})\n",
+            hi - lo
+        ));
     }
     match &r.solver {
-        Some(solver) => s.push_str(&format!("method: {} ({solver} solver, {} blocks)\n", r.method, r.blocks)),
+        Some(solver) => s.push_str(&format!(
+            "method: {} ({solver} solver, {} blocks)\n",
+            r.method, r.blocks
+        )),
         None => s.push_str(&format!("method: {} ({} blocks)\n", r.method, r.blocks)),
     }
     if let Some(a) = &r.initial_action {
@@ -112,7 +121,10 @@ pub fn synth_text(r: &SynthReport) -> String {
         r.mdp_states, r.product_states, r.dfa_states, r.iterations, r.residual
     ));
     if let Some(d) = &r.dd {
-        s.push_str(&format!("nodes: transition {}, reachable {}, peak live {}\n", d.transition, d.reachable, d.peak_live));
+        s.push_str(&format!(
+            "nodes: transition {}, reachable {}, peak live {}\n",
+            d.transition, d.reachable, d.peak_live
+        ));
     }
     let t = &r.times_s;
     s.push_str(&format!(
@@ -127,9 +139,11 @@ pub fn peak_rss_bytes() -> u64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
         .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("VmHWM:"))
-                .and_then(|l| l.split_whitespace().nth(1).and_then(|kb| kb.parse::<u64>().ok()))
+            s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| {
+                l.split_whitespace()
+                    .nth(1)
+                    .and_then(|kb| kb.parse::<u64>().ok())
+            })
         })
         .map(|kb| kb * 1024)
         .unwrap_or(0)

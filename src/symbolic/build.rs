@@ -4,7 +4,9 @@
 
 use super::model::{Dd, SymAction, SymbolicMdp};
 use crate::dd::{Add, Bdd, DdError};
-use crate::domain::{Domain, DomainAtom, LocId, ObjId, OnFailure, PosId, RobotAction, State, ELSE, GRIPPER};
+use crate::domain::{
+    Domain, DomainAtom, LocId, ObjId, OnFailure, PosId, RobotAction, State, ELSE, GRIPPER,
+};
 use crate::encoding::{Copy, EncodingKind, Layout};
 
 /// The state predicates and updates of one encoding.
@@ -26,12 +28,26 @@ pub(crate) trait StateEnc {
 }
 
 /// The meta-variable names and domains of an encoding's state, in its own order.
-pub(crate) fn state_metas(d: &Domain, enc: EncodingKind, integer_states: usize) -> Vec<(String, u64)> {
+pub(crate) fn state_metas(
+    d: &Domain,
+    enc: EncodingKind,
+    integer_states: usize,
+) -> Vec<(String, u64)> {
     let mut v: Vec<(String, u64)> = match enc {
         EncodingKind::Integer => return vec![("s".into(), integer_states as u64)],
-        EncodingKind::Object => d.objects.iter().map(|o| (o.name.clone(), d.num_locations() as u64)).collect(),
-        EncodingKind::Location => (0..d.num_locations()).filter(|&l| l != ELSE as usize).map(|l| (d.locations[l].name.clone(), d.num_objects() as u64 + 1)).collect(),
-        EncodingKind::Occupancy => (0..d.num_locations()).filter(|&l| l != ELSE as usize).map(|l| (d.locations[l].name.clone(), 2)).collect(),
+        EncodingKind::Object => d
+            .objects
+            .iter()
+            .map(|o| (o.name.clone(), d.num_locations() as u64))
+            .collect(),
+        EncodingKind::Location => (0..d.num_locations())
+            .filter(|&l| l != ELSE as usize)
+            .map(|l| (d.locations[l].name.clone(), d.num_objects() as u64 + 1))
+            .collect(),
+        EncodingKind::Occupancy => (0..d.num_locations())
+            .filter(|&l| l != ELSE as usize)
+            .map(|l| (d.locations[l].name.clone(), 2))
+            .collect(),
     };
     if !d.human.positions.is_empty() {
         v.push(("human".into(), d.human.positions.len() as u64));
@@ -51,9 +67,22 @@ pub(crate) struct Common<'a> {
 
 impl<'a> Common<'a> {
     pub fn new(dd: &Dd, d: &'a Domain, layout: &'a Layout) -> Result<Self, DdError> {
-        let same = layout.state.iter().map(|&m| layout.unchanged(&dd.bm, m)).collect::<Result<Vec<_>, _>>()?;
-        let human = if d.human.positions.is_empty() { None } else { Some(*layout.state.last().expect("a human meta-variable")) };
-        Ok(Common { d, layout, same, human })
+        let same = layout
+            .state
+            .iter()
+            .map(|&m| layout.unchanged(&dd.bm, m))
+            .collect::<Result<Vec<_>, _>>()?;
+        let human = if d.human.positions.is_empty() {
+            None
+        } else {
+            Some(*layout.state.last().expect("a human meta-variable"))
+        };
+        Ok(Common {
+            d,
+            layout,
+            same,
+            human,
+        })
     }
 
     /// All state meta-variables unchanged except those in `except`.
@@ -76,7 +105,9 @@ impl<'a> Common<'a> {
 
     pub fn stepped(&self, dd: &Dd, p: PosId) -> Result<Bdd, DdError> {
         let h = self.human.expect("steps exist only with positions");
-        self.layout.cube(&dd.bm, h, Copy::Next, u64::from(p))?.and(&self.unchanged_but(dd, &[h])?)
+        self.layout
+            .cube(&dd.bm, h, Copy::Next, u64::from(p))?
+            .and(&self.unchanged_but(dd, &[h])?)
     }
 }
 
@@ -85,7 +116,12 @@ pub(crate) struct ObjectEnc<'a>(pub Common<'a>);
 
 impl StateEnc for ObjectEnc<'_> {
     fn at(&self, dd: &Dd, o: ObjId, l: LocId) -> Result<Bdd, DdError> {
-        self.0.layout.cube(&dd.bm, self.0.layout.state[o as usize], Copy::Cur, u64::from(l))
+        self.0.layout.cube(
+            &dd.bm,
+            self.0.layout.state[o as usize],
+            Copy::Cur,
+            u64::from(l),
+        )
     }
     fn occupied(&self, dd: &Dd, l: LocId) -> Result<Bdd, DdError> {
         let mut f = dd.bm.f();
@@ -99,7 +135,10 @@ impl StateEnc for ObjectEnc<'_> {
     }
     fn moved(&self, dd: &Dd, o: ObjId, to: LocId) -> Result<Bdd, DdError> {
         let m = self.0.layout.state[o as usize];
-        self.0.layout.cube(&dd.bm, m, Copy::Next, u64::from(to))?.and(&self.0.unchanged_but(dd, &[m])?)
+        self.0
+            .layout
+            .cube(&dd.bm, m, Copy::Next, u64::from(to))?
+            .and(&self.0.unchanged_but(dd, &[m])?)
     }
     fn stepped(&self, dd: &Dd, p: PosId) -> Result<Bdd, DdError> {
         self.0.stepped(dd, p)
@@ -144,7 +183,11 @@ impl StateEnc for LocationEnc<'_> {
     }
     fn occupied(&self, dd: &Dd, l: LocId) -> Result<Bdd, DdError> {
         if l != ELSE {
-            return self.0.layout.cube(&dd.bm, self.meta(l), Copy::Cur, 0)?.not();
+            return self
+                .0
+                .layout
+                .cube(&dd.bm, self.meta(l), Copy::Cur, 0)?
+                .not();
         }
         let mut f = dd.bm.f();
         for o in 0..self.0.d.num_objects() as ObjId {
@@ -185,7 +228,12 @@ impl StateEnc for LocationEnc<'_> {
         let d = self.0.d;
         let mut v: Vec<u64> = self
             .bounded()
-            .map(|l| (0..d.num_objects()).find(|&o| s.loc(o as ObjId) == l).map(|o| o as u64 + 1).unwrap_or(0))
+            .map(|l| {
+                (0..d.num_objects())
+                    .find(|&o| s.loc(o as ObjId) == l)
+                    .map(|o| o as u64 + 1)
+                    .unwrap_or(0)
+            })
             .collect();
         if self.0.human.is_some() {
             v.push(u64::from(s.human()));
@@ -245,7 +293,9 @@ pub(crate) fn human_part(dd: &Dd, d: &Domain, terms: &[HumanTerm]) -> Result<(Ad
         h = h.plus(&p.times(&am.from_bdd(&t.effect)?)?)?;
         dd.step()?;
     }
-    let pnoop = none01.scale(1.0 - d.human.noop)?.plus(&am.constant(d.human.noop)?)?;
+    let pnoop = none01
+        .scale(1.0 - d.human.noop)?
+        .plus(&am.constant(d.human.noop)?)?;
     Ok((pnoop, h))
 }
 
@@ -285,21 +335,39 @@ pub(crate) struct Assembled {
 }
 
 /// Sums the robot actions and combines them with the human part.
-pub(crate) fn assemble(dd: &Dd, layout: &Layout, robot: &[(usize, Bdd, Add)], pnoop: &Add, human: &Add) -> Result<Assembled, DdError> {
+pub(crate) fn assemble(
+    dd: &Dd,
+    layout: &Layout,
+    robot: &[(usize, Bdd, Add)],
+    pnoop: &Add,
+    human: &Add,
+) -> Result<Assembled, DdError> {
     let mut r = dd.am.zero()?;
     let mut enabled = dd.bm.f();
     for (a, en, outcome) in robot {
-        let sel = layout.cube(&dd.bm, layout.action, Copy::Cur, *a as u64)?.and(en)?;
+        let sel = layout
+            .cube(&dd.bm, layout.action, Copy::Cur, *a as u64)?
+            .and(en)?;
         enabled = enabled.or(&sel)?;
         r = r.plus(&dd.am.from_bdd(&sel)?.times(&pnoop.times(outcome)?)?)?;
         dd.step()?;
     }
     let trans = r.plus(&dd.am.from_bdd(&enabled)?.times(human)?)?;
-    Ok(Assembled { robot: r, enabled, trans })
+    Ok(Assembled {
+        robot: r,
+        enabled,
+        trans,
+    })
 }
 
 /// Builds the `object` or `location` symbolic MDP from the rules.
-pub(crate) fn build_rules(dd: Dd, d: &Domain, layout: Layout, kind: EncodingKind, atoms: &[DomainAtom]) -> Result<SymbolicMdp, DdError> {
+pub(crate) fn build_rules(
+    dd: Dd,
+    d: &Domain,
+    layout: Layout,
+    kind: EncodingKind,
+    atoms: &[DomainAtom],
+) -> Result<SymbolicMdp, DdError> {
     let common = Common::new(&dd, d, &layout)?;
     let enc: Box<dyn StateEnc + '_> = match kind {
         EncodingKind::Object => Box::new(ObjectEnc(common)),
@@ -309,7 +377,9 @@ pub(crate) fn build_rules(dd: Dd, d: &Domain, layout: Layout, kind: EncodingKind
     let am = &dd.am;
     let nl = d.num_locations() as LocId;
     let no = d.num_objects() as ObjId;
-    let occ: Vec<Bdd> = (0..nl).map(|l| enc.occupied(&dd, l)).collect::<Result<_, _>>()?;
+    let occ: Vec<Bdd> = (0..nl)
+        .map(|l| enc.occupied(&dd, l))
+        .collect::<Result<_, _>>()?;
     let free = |l: LocId| -> Result<Bdd, DdError> {
         let mut f = bm.t();
         if l != ELSE {
@@ -370,27 +440,44 @@ pub(crate) fn build_rules(dd: Dd, d: &Domain, layout: Layout, kind: EncodingKind
     for o in 0..no {
         let mut from_w = am.zero()?;
         for f in ELSE..nl {
-            from_w = from_w.plus(&am.from_bdd(&enc.at(&dd, o, f)?)?.scale(h.w_from[f as usize])?)?;
+            from_w = from_w.plus(
+                &am.from_bdd(&enc.at(&dd, o, f)?)?
+                    .scale(h.w_from[f as usize])?,
+            )?;
         }
         for t in ELSE..nl {
             let mut src = bm.f();
             for f in (ELSE..nl).filter(|&f| f != t) {
-                let ok = enc.at(&dd, o, f)?.and(&reach(&dd, d, enc.as_ref(), f)?)?.and(&frees[f as usize])?;
+                let ok = enc
+                    .at(&dd, o, f)?
+                    .and(&reach(&dd, d, enc.as_ref(), f)?)?
+                    .and(&frees[f as usize])?;
                 src = src.or(&ok)?;
             }
-            let legal = src.and(&reach(&dd, d, enc.as_ref(), t)?)?.and(&put_ok(t, Some(o))?)?.and(&valid)?;
+            let legal = src
+                .and(&reach(&dd, d, enc.as_ref(), t)?)?
+                .and(&put_ok(t, Some(o))?)?
+                .and(&valid)?;
             if legal.is_false() {
                 continue;
             }
             let w = h.w_object[o as usize] * h.w_to[t as usize];
             let weight = am.from_bdd(&legal)?.times(&from_w)?.scale(w)?;
-            terms.push(HumanTerm { legal, weight, effect: enc.moved(&dd, o, t)? });
+            terms.push(HumanTerm {
+                legal,
+                weight,
+                effect: enc.moved(&dd, o, t)?,
+            });
         }
     }
     for p in 0..h.positions.len() as PosId {
         let legal = enc.human_at(&dd, p)?.not()?.and(&valid)?;
         let weight = am.from_bdd(&legal)?.scale(h.w_step[p as usize])?;
-        terms.push(HumanTerm { legal, weight, effect: enc.stepped(&dd, p)? });
+        terms.push(HumanTerm {
+            legal,
+            weight,
+            effect: enc.stepped(&dd, p)?,
+        });
     }
     let (pnoop, human) = human_part(&dd, d, &terms)?;
     let human_rel = human_relation(&dd, &terms)?;
@@ -409,41 +496,91 @@ pub(crate) fn build_rules(dd: Dd, d: &Domain, layout: Layout, kind: EncodingKind
                 for f in ELSE..nl {
                     src = src.or(&enc.at(&dd, o, f)?.and(&frees[f as usize])?)?;
                 }
-                (occ[GRIPPER as usize].not()?.and(&src)?, enc.moved(&dd, o, GRIPPER)?, stay_rel.clone(), d.objects[o as usize].success)
+                (
+                    occ[GRIPPER as usize].not()?.and(&src)?,
+                    enc.moved(&dd, o, GRIPPER)?,
+                    stay_rel.clone(),
+                    d.objects[o as usize].success,
+                )
             }
             RobotAction::Place(o, l) => {
                 let fail = match d.robot.on_failure {
                     OnFailure::Stay => stay_rel.clone(),
                     OnFailure::Drop => enc.moved(&dd, o, ELSE)?,
                 };
-                (enc.at(&dd, o, GRIPPER)?.and(&put_ok(l, None)?)?, enc.moved(&dd, o, l)?, fail, d.objects[o as usize].success)
+                (
+                    enc.at(&dd, o, GRIPPER)?.and(&put_ok(l, None)?)?,
+                    enc.moved(&dd, o, l)?,
+                    fail,
+                    d.objects[o as usize].success,
+                )
             }
-            RobotAction::Wait => (if d.robot.wait || no == 0 { bm.t() } else { bm.f() }, enc.unchanged(&dd)?, stay_rel.clone(), 1.0),
+            RobotAction::Wait => (
+                if d.robot.wait || no == 0 {
+                    bm.t()
+                } else {
+                    bm.f()
+                },
+                enc.unchanged(&dd)?,
+                stay_rel.clone(),
+                1.0,
+            ),
         };
         let enabled = enabled.and(&valid)?;
         if enabled.is_false() {
             continue;
         }
-        let sel = layout.cube(bm, layout.action, Copy::Cur, id as u64)?.and(&enabled)?;
+        let sel = layout
+            .cube(bm, layout.action, Copy::Cur, id as u64)?
+            .and(&enabled)?;
         succ_rel = succ_rel.or(&sel.and(&succ)?)?;
         if ps < 1.0 {
             fail_rel = fail_rel.or(&sel.and(&fail_r)?)?;
         }
         let fail = am.from_bdd(&fail_r)?;
-        let outcome = am.from_bdd(&succ)?.scale(ps)?.plus(&fail.scale(1.0 - ps)?)?;
+        let outcome = am
+            .from_bdd(&succ)?
+            .scale(ps)?
+            .plus(&fail.scale(1.0 - ps)?)?;
         robot.push((id, enabled, outcome));
     }
     let asm = assemble(&dd, &layout, &robot, &pnoop, &human)?;
     let initial = state_cube(&dd, &layout, &enc.values(&d.initial))?;
-    let labels = atoms.iter().map(|&a| label(&dd, enc.as_ref(), a)).collect::<Result<Vec<_>, _>>()?;
+    let labels = atoms
+        .iter()
+        .map(|&a| label(&dd, enc.as_ref(), a))
+        .collect::<Result<Vec<_>, _>>()?;
     drop(enc);
-    let game = super::model::GameRelations { succ: succ_rel, fail: fail_rel, human: human_rel };
-    Ok(SymbolicMdp { dd, layout, encoding: kind, actions, trans: asm.trans, robot: asm.robot, human, enabled: asm.enabled, initial, labels, integer_states: Vec::new(), game })
+    let game = super::model::GameRelations {
+        succ: succ_rel,
+        fail: fail_rel,
+        human: human_rel,
+    };
+    Ok(SymbolicMdp {
+        dd,
+        layout,
+        encoding: kind,
+        actions,
+        trans: asm.trans,
+        robot: asm.robot,
+        human,
+        enabled: asm.enabled,
+        initial,
+        labels,
+        integer_states: Vec::new(),
+        game,
+    })
 }
 
 /// The values of the state meta-variables of a concrete state under an encoding (not
 /// `integer`, whose numbers come from enumeration, nor `occupancy`).
-pub(crate) fn encode_state(d: &Domain, layout: &Layout, kind: EncodingKind, dd: &Dd, s: &State) -> Result<Vec<u64>, DdError> {
+pub(crate) fn encode_state(
+    d: &Domain,
+    layout: &Layout,
+    kind: EncodingKind,
+    dd: &Dd,
+    s: &State,
+) -> Result<Vec<u64>, DdError> {
     let common = Common::new(dd, d, layout)?;
     Ok(match kind {
         EncodingKind::Object => ObjectEnc(common).values(s),

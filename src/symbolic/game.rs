@@ -47,12 +47,26 @@ pub struct SymbolicGame {
 ///
 /// # Errors
 /// [`SymbolicError`] as for [`super::solve`].
-pub fn solve_game(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, game: GameConfig, limits: &Limits, progress: &dyn Progress) -> Result<SymbolicGame, SymbolicError> {
+pub fn solve_game(
+    sc: &Scenario,
+    dfa: &Dfa,
+    cfg: &SymbolicConfig,
+    game: GameConfig,
+    limits: &Limits,
+    progress: &dyn Progress,
+) -> Result<SymbolicGame, SymbolicError> {
     let d = &sc.domain;
     let atoms = &sc.task.resolved;
     let mut clock = Stopwatch::start();
     let mut times = PhaseTimes::default();
-    let (m, mut ck) = super::build_model(sc, dfa, cfg, Some(u64::from(game.max_interventions) + 1), limits, progress)?;
+    let (m, mut ck) = super::build_model(
+        sc,
+        dfa,
+        cfg,
+        Some(u64::from(game.max_interventions) + 1),
+        limits,
+        progress,
+    )?;
     times.build = clock.lap();
     ck.phase("game", progress);
     let e = |x: DdError| SymbolicError::from_dd("game", x);
@@ -64,21 +78,63 @@ pub fn solve_game(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, game: GameConf
     let keep = lay.unchanged(bm, c).map_err(e)?;
     let mut dec = bm.f();
     for j in 1..=k_max {
-        dec = dec.or(&lay.cube(bm, c, Copy::Cur, j).and_then(|x| x.and(&lay.cube(bm, c, Copy::Next, j - 1)?)).map_err(e)?).map_err(e)?;
+        dec = dec
+            .or(&lay
+                .cube(bm, c, Copy::Cur, j)
+                .and_then(|x| x.and(&lay.cube(bm, c, Copy::Next, j - 1)?))
+                .map_err(e)?)
+            .map_err(e)?;
     }
     let live = accepting.not().map_err(e)?;
-    let succ = m.game.succ.and(&delta).and_then(|x| x.and(&keep)).and_then(|x| x.and(&live)).map_err(e)?;
-    let fail = if game.adversarial_failures { m.game.fail.and(&delta).and_then(|x| x.and(&keep)).and_then(|x| x.and(&live)).map_err(e)? } else { bm.f() };
-    let human = m.game.human.and(&delta).and_then(|x| x.and(&dec)).and_then(|x| x.and(&live)).map_err(e)?;
+    let succ = m
+        .game
+        .succ
+        .and(&delta)
+        .and_then(|x| x.and(&keep))
+        .and_then(|x| x.and(&live))
+        .map_err(e)?;
+    let fail = if game.adversarial_failures {
+        m.game
+            .fail
+            .and(&delta)
+            .and_then(|x| x.and(&keep))
+            .and_then(|x| x.and(&live))
+            .map_err(e)?
+    } else {
+        bm.f()
+    };
+    let human = m
+        .game
+        .human
+        .and(&delta)
+        .and_then(|x| x.and(&dec))
+        .and_then(|x| x.and(&live))
+        .map_err(e)?;
     let mut gs = lay.product_state();
     gs.push(c);
     let next_cube = bm.cube(&lay.vars(&gs, Copy::Next)).map_err(e)?;
     let act_cube = bm.cube(&lay.vars(&[lay.action], Copy::Cur)).map_err(e)?;
     let enabled = succ.exists(&next_cube).map_err(e)?;
     let q_init = dfa.step(dfa.initial, d.label_bits(&d.initial, atoms));
-    let initial = m.initial.and(&lay.cube(bm, lay.dfa, Copy::Cur, q_init as u64).map_err(e)?).and_then(|x| x.and(&lay.cube(bm, c, Copy::Cur, k_max)?)).map_err(e)?;
-    let rel = succ.or(&fail).and_then(|x| x.exists(&act_cube)).and_then(|x| x.or(&human)).map_err(e)?;
-    let reach = reachable(&m.dd, &rel, &initial, &lay.vars(&gs, Copy::Cur), &lay.next_to_cur(&gs), &mut ck, progress)?;
+    let initial = m
+        .initial
+        .and(&lay.cube(bm, lay.dfa, Copy::Cur, q_init as u64).map_err(e)?)
+        .and_then(|x| x.and(&lay.cube(bm, c, Copy::Cur, k_max)?))
+        .map_err(e)?;
+    let rel = succ
+        .or(&fail)
+        .and_then(|x| x.exists(&act_cube))
+        .and_then(|x| x.or(&human))
+        .map_err(e)?;
+    let reach = reachable(
+        &m.dd,
+        &rel,
+        &initial,
+        &lay.vars(&gs, Copy::Cur),
+        &lay.next_to_cur(&gs),
+        &mut ck,
+        progress,
+    )?;
     let targets = reach.and(&accepting).map_err(e)?;
     // The attractor.
     let to_next = lay.cur_to_next(&gs);
@@ -90,7 +146,13 @@ pub fn solve_game(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, game: GameConf
         let bad_succ = succ.and_exists(&not_yn, &next_cube).map_err(e)?;
         let bad_fail = fail.and_exists(&not_yn, &next_cube).map_err(e)?;
         let bad_hum = human.and_exists(&not_yn, &next_cube).map_err(e)?;
-        let good = enabled.and_not(&bad_succ).and_then(|x| x.and_not(&bad_fail)).and_then(|x| x.and_not(&bad_hum)).and_then(|x| x.and(&reach)).and_then(|x| x.and_not(&y)).map_err(e)?;
+        let good = enabled
+            .and_not(&bad_succ)
+            .and_then(|x| x.and_not(&bad_fail))
+            .and_then(|x| x.and_not(&bad_hum))
+            .and_then(|x| x.and(&reach))
+            .and_then(|x| x.and_not(&y))
+            .map_err(e)?;
         let new = good.exists(&act_cube).map_err(e)?;
         if new.is_false() {
             break;
@@ -110,17 +172,38 @@ pub fn solve_game(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, game: GameConf
     times.solve = clock.lap();
     ck.check()?;
     progress.finish();
-    Ok(SymbolicGame { peak_nodes: ck.peak, mdp: m, reach, winning: y, strategy, initial, realizable, game_states, winning_states, iterations, times, targets })
+    Ok(SymbolicGame {
+        peak_nodes: ck.peak,
+        mdp: m,
+        reach,
+        winning: y,
+        strategy,
+        initial,
+        realizable,
+        game_states,
+        winning_states,
+        iterations,
+        times,
+        targets,
+    })
 }
 
 impl SymbolicGame {
     /// The strategy's entry for a game state (`None` when it is not reachable), with the
     /// interventions left in the entry.
-    pub fn lookup(&self, d: &crate::domain::Domain, s: &crate::domain::State, q: usize, left: u32) -> Option<PolicyEntry> {
+    pub fn lookup(
+        &self,
+        d: &crate::domain::Domain,
+        s: &crate::domain::State,
+        q: usize,
+        left: u32,
+    ) -> Option<PolicyEntry> {
         let lay = &self.mdp.layout;
         let c = lay.counter?;
         let vals: Vec<u64> = match self.mdp.encoding {
-            EncodingKind::Integer => vec![self.mdp.integer_states.iter().position(|t| t == s)? as u64],
+            EncodingKind::Integer => {
+                vec![self.mdp.integer_states.iter().position(|t| t == s)? as u64]
+            }
             EncodingKind::Occupancy => occupancy::occupancy_values(d, s),
             kind => build::encode_state(d, lay, kind, &self.mdp.dd, s).ok()?,
         };
@@ -146,7 +229,14 @@ impl SymbolicGame {
             super::SymAction::PlaceAt(l) => format!("place_at({})", d.locations[l as usize].name),
             super::SymAction::Wait => "wait".into(),
         });
-        Some(PolicyEntry { state: d.state_assignment(s), dfa: q, action: name, value: if win { 1.0 } else { 0.0 }, target, interventions: Some(left) })
+        Some(PolicyEntry {
+            state: d.state_assignment(s),
+            dfa: q,
+            action: name,
+            value: if win { 1.0 } else { 0.0 },
+            target,
+            interventions: Some(left),
+        })
     }
 }
 
@@ -156,7 +246,13 @@ impl SymbolicGame {
     ///
     /// # Errors
     /// [`SymbolicError`] when a decision-diagram operation fails or the table is too large.
-    pub fn strategy_table(&self, scenario: &str, d: &crate::domain::Domain, dfa: &Dfa, limit: usize) -> Result<crate::policy::PolicyTable, SymbolicError> {
+    pub fn strategy_table(
+        &self,
+        scenario: &str,
+        d: &crate::domain::Domain,
+        dfa: &Dfa,
+        limit: usize,
+    ) -> Result<crate::policy::PolicyTable, SymbolicError> {
         let e = |x| SymbolicError::from_dd("game", x);
         let lay = &self.mdp.layout;
         let dd = &self.mdp.dd;
@@ -170,22 +266,75 @@ impl SymbolicGame {
             let act = dd.bm.cube(&lay.vars(&[lay.action], Copy::Cur)).map_err(e)?;
             let (delta, _) = dfa_relation(&self.mdp, dfa).map_err(e)?;
             let keep = lay.unchanged(&dd.bm, c).map_err(e)?;
-            let robot = self.mdp.game.succ.or(&self.mdp.game.fail).and_then(|r| r.and(&self.strategy)).and_then(|r| r.exists(&act)).and_then(|r| r.and(&keep)).map_err(e)?;
+            let robot = self
+                .mdp
+                .game
+                .succ
+                .or(&self.mdp.game.fail)
+                .and_then(|r| r.and(&self.strategy))
+                .and_then(|r| r.exists(&act))
+                .and_then(|r| r.and(&keep))
+                .map_err(e)?;
             let mut dec = dd.bm.f();
             for j in 1..=lay.metas[c].domain.saturating_sub(1) {
-                dec = dec.or(&lay.cube(&dd.bm, c, Copy::Cur, j).and_then(|x| x.and(&lay.cube(&dd.bm, c, Copy::Next, j - 1)?)).map_err(e)?).map_err(e)?;
+                dec = dec
+                    .or(&lay
+                        .cube(&dd.bm, c, Copy::Cur, j)
+                        .and_then(|x| x.and(&lay.cube(&dd.bm, c, Copy::Next, j - 1)?))
+                        .map_err(e)?)
+                    .map_err(e)?;
             }
             let moving = self.strategy.exists(&act).map_err(e)?;
-            let rel = robot.or(&self.mdp.game.human.and(&dec).and_then(|h| h.and(&moving)).map_err(e)?).and_then(|r| r.and(&delta)).map_err(e)?;
-            let mut ck = Checkpoint { phase: "game", bm: dd.bm.clone(), am: dd.am.clone(), limits: Limits::default(), terminal_capacity: usize::MAX, node_capacity: usize::MAX, peak: 0, iterations: 0, after_gc: 0 };
-            let under = reachable(dd, &rel, &self.initial, &vars, &lay.next_to_cur(&gs), &mut ck, &crate::progress::Silent)?;
+            let rel = robot
+                .or(&self
+                    .mdp
+                    .game
+                    .human
+                    .and(&dec)
+                    .and_then(|h| h.and(&moving))
+                    .map_err(e)?)
+                .and_then(|r| r.and(&delta))
+                .map_err(e)?;
+            let mut ck = Checkpoint {
+                phase: "game",
+                bm: dd.bm.clone(),
+                am: dd.am.clone(),
+                limits: Limits::default(),
+                terminal_capacity: usize::MAX,
+                node_capacity: usize::MAX,
+                peak: 0,
+                iterations: 0,
+                after_gc: 0,
+            };
+            let under = reachable(
+                dd,
+                &rel,
+                &self.initial,
+                &vars,
+                &lay.next_to_cur(&gs),
+                &mut ck,
+                &crate::progress::Silent,
+            )?;
             let n = under.count(&vars).map_err(e)?;
             if n > limit as u128 {
-                return Err(SymbolicError::Limit { limit: "strategy table size", phase: "game", detail: format!("{n} states > {limit}") });
+                return Err(SymbolicError::Limit {
+                    limit: "strategy table size",
+                    phase: "game",
+                    detail: format!("{n} states > {limit}"),
+                });
             }
             let init_bits = self.initial.pick_path().unwrap_or_default();
-            let iv = |v: u32| init_bits.iter().find(|(x, _)| *x == v).is_some_and(|(_, b)| *b);
-            let first = (super::decode_state(&self.mdp, d, &iv), lay.decode(lay.dfa, Copy::Cur, &iv) as usize, lay.decode(c, Copy::Cur, &iv) as u32);
+            let iv = |v: u32| {
+                init_bits
+                    .iter()
+                    .find(|(x, _)| *x == v)
+                    .is_some_and(|(_, b)| *b)
+            };
+            let first = (
+                super::decode_state(&self.mdp, d, &iv),
+                lay.decode(lay.dfa, Copy::Cur, &iv) as usize,
+                lay.decode(c, Copy::Cur, &iv) as u32,
+            );
             for bits in under.assignments(&vars, limit) {
                 let value_of = |v: u32| vars.iter().position(|&x| x == v).is_some_and(|i| bits[i]);
                 let s = super::decode_state(&self.mdp, d, &value_of);
@@ -200,7 +349,13 @@ impl SymbolicGame {
                 }
             }
         }
-        let mut t = crate::policy::PolicyTable::new(scenario, "symbolic-game", if self.realizable { 1.0 } else { 0.0 }, dfa.atom_names(), entries);
+        let mut t = crate::policy::PolicyTable::new(
+            scenario,
+            "symbolic-game",
+            if self.realizable { 1.0 } else { 0.0 },
+            dfa.atom_names(),
+            entries,
+        );
         t.quotient = self.mdp.encoding == EncodingKind::Occupancy;
         Ok(t)
     }

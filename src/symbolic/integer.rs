@@ -9,10 +9,17 @@ use crate::encoding::{Copy, EncodingKind, Layout};
 use crate::explicit::ExplicitMdp;
 
 /// Builds the integer-encoded MDP from an explored MDP.
-pub(crate) fn build_integer(dd: Dd, d: &Domain, layout: Layout, mdp: &ExplicitMdp, atoms: &[DomainAtom]) -> Result<SymbolicMdp, DdError> {
+pub(crate) fn build_integer(
+    dd: Dd,
+    d: &Domain,
+    layout: Layout,
+    mdp: &ExplicitMdp,
+    atoms: &[DomainAtom],
+) -> Result<SymbolicMdp, DdError> {
     let s = layout.state[0];
     let a = layout.action;
-    let msb = |m: usize, c: Copy| -> Vec<u32> { layout.metas[m].vars(c).iter().rev().copied().collect() };
+    let msb =
+        |m: usize, c: Copy| -> Vec<u32> { layout.metas[m].vars(c).iter().rev().copied().collect() };
     let (ab, sb) = (layout.metas[a].bits() as u32, layout.metas[s].bits() as u32);
     let mut key_vars = msb(a, Copy::Cur);
     key_vars.extend(msb(s, Copy::Cur));
@@ -30,7 +37,9 @@ pub(crate) fn build_integer(dd: Dd, d: &Domain, layout: Layout, mdp: &ExplicitMd
     let trans = dd.am.from_entries(&key_vars, &mut entries)?;
     // The enumerated distributions are not split into robot and human parts: all of T is
     // the "robot" part and the human part is 0.
-    let enabled = trans.to_bdd(&dd.bm, |x| x > 0.0)?.exists(&dd.bm.cube(&layout.vars(&[s], Copy::Next))?)?;
+    let enabled = trans
+        .to_bdd(&dd.bm, |x| x > 0.0)?
+        .exists(&dd.bm.cube(&layout.vars(&[s], Copy::Next))?)?;
     let human = dd.am.zero()?;
     let initial = layout.cube(&dd.bm, s, Copy::Cur, 0)?;
     let svars = msb(s, Copy::Cur);
@@ -40,9 +49,15 @@ pub(crate) fn build_integer(dd: Dd, d: &Domain, layout: Layout, mdp: &ExplicitMd
             .filter(|&i| at.holds(&mdp.states[i], &d.counts(&mdp.states[i])))
             .map(|i| (i as u128, 1.0))
             .collect();
-        labels.push(dd.am.from_entries(&svars, &mut ones)?.to_bdd(&dd.bm, |x| x > 0.0)?);
+        labels.push(
+            dd.am
+                .from_entries(&svars, &mut ones)?
+                .to_bdd(&dd.bm, |x| x > 0.0)?,
+        );
     }
-    let actions = (0..d.num_action_ids()).map(|i| SymAction::Robot(d.action_of(i))).collect();
+    let actions = (0..d.num_action_ids())
+        .map(|i| SymAction::Robot(d.action_of(i)))
+        .collect();
     // The game's relations, from the same enumeration (a state the game reaches that the
     // MDP does not is impossible: both follow the same rules).
     let (mut succ, mut fail, mut hum) = (Vec::new(), Vec::new(), Vec::new());
@@ -68,7 +83,26 @@ pub(crate) fn build_integer(dd: Dd, d: &Domain, layout: Layout, mdp: &ExplicitMd
     }
     let mut hvars = msb(s, Copy::Cur);
     hvars.extend(msb(s, Copy::Next));
-    let rel = |vars: &[u32], e: &mut Vec<(u128, f64)>| -> Result<crate::dd::Bdd, DdError> { dd.am.from_entries(vars, e)?.to_bdd(&dd.bm, |x| x > 0.0) };
-    let game = super::model::GameRelations { succ: rel(&key_vars, &mut succ)?, fail: rel(&key_vars, &mut fail)?, human: rel(&hvars, &mut hum)? };
-    Ok(SymbolicMdp { dd, layout, encoding: EncodingKind::Integer, actions, robot: trans.clone(), trans, human, enabled, initial, labels, integer_states: mdp.states.clone(), game })
+    let rel = |vars: &[u32], e: &mut Vec<(u128, f64)>| -> Result<crate::dd::Bdd, DdError> {
+        dd.am.from_entries(vars, e)?.to_bdd(&dd.bm, |x| x > 0.0)
+    };
+    let game = super::model::GameRelations {
+        succ: rel(&key_vars, &mut succ)?,
+        fail: rel(&key_vars, &mut fail)?,
+        human: rel(&hvars, &mut hum)?,
+    };
+    Ok(SymbolicMdp {
+        dd,
+        layout,
+        encoding: EncodingKind::Integer,
+        actions,
+        robot: trans.clone(),
+        trans,
+        human,
+        enabled,
+        initial,
+        labels,
+        integer_states: mdp.states.clone(),
+        game,
+    })
 }

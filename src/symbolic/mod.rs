@@ -76,7 +76,11 @@ impl SymbolicError {
     /// `--timeout` limit).
     pub fn from_dd(phase: &'static str, e: DdError) -> Self {
         match e {
-            DdError::Interrupted => SymbolicError::Limit { limit: "--timeout", phase, detail: "the time limit passed".into() },
+            DdError::Interrupted => SymbolicError::Limit {
+                limit: "--timeout",
+                phase,
+                detail: "the time limit passed".into(),
+            },
             e => SymbolicError::Dd { phase, source: e },
         }
     }
@@ -110,7 +114,13 @@ impl SymbolicConfig {
     /// The defaults for an encoding: its default ordering, room for 2^24 nodes per
     /// manager (reserved virtually; memory is used as nodes are made).
     pub fn new(encoding: EncodingKind) -> Self {
-        SymbolicConfig { encoding, ordering: Ordering::default_for(encoding), node_capacity: 1 << 24, terminal_capacity: 1 << 21, cache_capacity: 1 << 18 }
+        SymbolicConfig {
+            encoding,
+            ordering: Ordering::default_for(encoding),
+            node_capacity: 1 << 24,
+            terminal_capacity: 1 << 21,
+            cache_capacity: 1 << 18,
+        }
     }
 }
 
@@ -160,12 +170,20 @@ impl Checkpoint {
                 self.am.gc();
                 let live = self.live();
                 if live > max {
-                    return Err(SymbolicError::Limit { limit: "--max-nodes", phase: self.phase, detail: format!("{live} live nodes > {max}") });
+                    return Err(SymbolicError::Limit {
+                        limit: "--max-nodes",
+                        phase: self.phase,
+                        detail: format!("{live} live nodes > {max}"),
+                    });
                 }
             }
         }
         if self.limits.expired() {
-            return Err(SymbolicError::Limit { limit: "--timeout", phase: self.phase, detail: format!("{} live nodes", self.live()) });
+            return Err(SymbolicError::Limit {
+                limit: "--timeout",
+                phase: self.phase,
+                detail: format!("{} live nodes", self.live()),
+            });
         }
         Ok(())
     }
@@ -176,7 +194,10 @@ impl Checkpoint {
     fn iteration(&mut self) -> Result<(), SymbolicError> {
         self.iterations += 1;
         let nodes = self.am.num_nodes();
-        if self.am.num_terminals() > self.terminal_capacity / 4 || nodes > 2 * self.after_gc + (1 << 17) || nodes > self.node_capacity / 2 {
+        if self.am.num_terminals() > self.terminal_capacity / 4
+            || nodes > 2 * self.after_gc + (1 << 17)
+            || nodes > self.node_capacity / 2
+        {
             self.peak = self.peak.max(self.live());
             self.am.gc();
             self.after_gc = self.am.num_nodes();
@@ -230,14 +251,28 @@ pub struct SymbolicSolution {
 /// Checks that the encoding and the ordering apply, lays the variables out (with an
 /// interventions counter of `counter` values for games), starts the managers and builds
 /// the MDP under the encoding, with the checkpoint that watches the limits from then on.
-pub(crate) fn build_model(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, counter: Option<u64>, limits: &Limits, progress: &dyn Progress) -> Result<(SymbolicMdp, Checkpoint), SymbolicError> {
+pub(crate) fn build_model(
+    sc: &Scenario,
+    dfa: &Dfa,
+    cfg: &SymbolicConfig,
+    counter: Option<u64>,
+    limits: &Limits,
+    progress: &dyn Progress,
+) -> Result<(SymbolicMdp, Checkpoint), SymbolicError> {
     let d = &sc.domain;
     let atoms = &sc.task.resolved;
     if cfg.encoding == EncodingKind::Occupancy {
         sc.occupancy_allowed().map_err(|why| SymbolicError::Unsupported(format!("the occupancy encoding is an exact quotient only when objects are interchangeable, but {why}; use the object or location encoding")))?;
     }
     if cfg.ordering.encoding != cfg.encoding {
-        return Err(SymbolicError::Ordering(OrderingError { origin: cfg.ordering.source.clone(), message: format!("the ordering is for the {} encoding, not {}", cfg.ordering.encoding.name(), cfg.encoding.name()) }));
+        return Err(SymbolicError::Ordering(OrderingError {
+            origin: cfg.ordering.source.clone(),
+            message: format!(
+                "the ordering is for the {} encoding, not {}",
+                cfg.ordering.encoding.name(),
+                cfg.encoding.name()
+            ),
+        }));
     }
     progress.phase("build");
     let explored = match cfg.encoding {
@@ -248,16 +283,46 @@ pub(crate) fn build_model(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, counte
         EncodingKind::Occupancy => occupancy::occupancy_actions(d).len(),
         _ => d.num_action_ids(),
     };
-    let metas = build::state_metas(d, cfg.encoding, explored.as_ref().map_or(0, |m| m.num_states()));
-    let layout = Layout::with_counter(&metas, dfa.num_states() as u64, n_actions as u64, counter, &cfg.ordering)?;
+    let metas = build::state_metas(
+        d,
+        cfg.encoding,
+        explored.as_ref().map_or(0, |m| m.num_states()),
+    );
+    let layout = Layout::with_counter(
+        &metas,
+        dfa.num_states() as u64,
+        n_actions as u64,
+        counter,
+        &cfg.ordering,
+    )?;
     let bm = BddManager::new(cfg.node_capacity, cfg.cache_capacity, 1);
     let am = AddManager::new(cfg.node_capacity, cfg.terminal_capacity, cfg.cache_capacity);
     bm.add_vars(layout.num_vars);
     am.add_vars(layout.num_vars);
-    let dd = Dd { bm: bm.clone(), am: am.clone(), deadline: limits.deadline };
-    let mut ck = Checkpoint { phase: "build", bm, am, limits: limits.clone(), terminal_capacity: cfg.terminal_capacity, node_capacity: cfg.node_capacity, peak: 0, iterations: 0, after_gc: 0 };
+    let dd = Dd {
+        bm: bm.clone(),
+        am: am.clone(),
+        deadline: limits.deadline,
+    };
+    let mut ck = Checkpoint {
+        phase: "build",
+        bm,
+        am,
+        limits: limits.clone(),
+        terminal_capacity: cfg.terminal_capacity,
+        node_capacity: cfg.node_capacity,
+        peak: 0,
+        iterations: 0,
+        after_gc: 0,
+    };
     let built = match cfg.encoding {
-        EncodingKind::Integer => integer::build_integer(dd, d, layout, explored.as_ref().expect("explored above"), atoms),
+        EncodingKind::Integer => integer::build_integer(
+            dd,
+            d,
+            layout,
+            explored.as_ref().expect("explored above"),
+            atoms,
+        ),
         EncodingKind::Occupancy => occupancy::build_occupancy(dd, d, layout, atoms),
         kind => build::build_rules(dd, d, layout, kind, atoms),
     };
@@ -273,7 +338,14 @@ pub(crate) fn build_model(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, counte
 /// # Errors
 /// [`SymbolicError`]: an encoding that does not apply, an ordering that does not fit, or
 /// a limit.
-pub fn solve(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, scfg: &SolveConfig, limits: &Limits, progress: &dyn Progress) -> Result<SymbolicSolution, SymbolicError> {
+pub fn solve(
+    sc: &Scenario,
+    dfa: &Dfa,
+    cfg: &SymbolicConfig,
+    scfg: &SolveConfig,
+    limits: &Limits,
+    progress: &dyn Progress,
+) -> Result<SymbolicSolution, SymbolicError> {
     let d = &sc.domain;
     let atoms = &sc.task.resolved;
     let mut clock = Stopwatch::start();
@@ -285,9 +357,18 @@ pub fn solve(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, scfg: &SolveConfig,
     let product = product::build(&mdp, dfa, q_init, &mut ck, progress)?;
     times.product = clock.lap();
     let lay = &mdp.layout;
-    let e = |x: DdError, ph: &'static str| SymbolicError::Dd { phase: ph, source: x };
-    let mdp_states = product.reach_mdp.count(&lay.vars(&lay.state, Copy::Cur)).map_err(|x| e(x, "reach"))?;
-    let product_states = product.reach.count(&lay.vars(&lay.product_state(), Copy::Cur)).map_err(|x| e(x, "product"))?;
+    let e = |x: DdError, ph: &'static str| SymbolicError::Dd {
+        phase: ph,
+        source: x,
+    };
+    let mdp_states = product
+        .reach_mdp
+        .count(&lay.vars(&lay.state, Copy::Cur))
+        .map_err(|x| e(x, "reach"))?;
+    let product_states = product
+        .reach
+        .count(&lay.vars(&lay.product_state(), Copy::Cur))
+        .map_err(|x| e(x, "product"))?;
     // Precomputation.
     ck.phase("precompute", progress);
     let sp = precompute::Spaces::new(&mdp.dd.bm, lay).map_err(|x| e(x, "precompute"))?;
@@ -307,28 +388,69 @@ pub fn solve(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, scfg: &SolveConfig,
     let solver = match scfg.solver {
         Solver::Auto => {
             let bytes = sparse::memory_estimate(&product, lay).map_err(|x| e(x, "solve"))?;
-            if bytes <= SPARSE_BUDGET_BYTES { Solver::Sparse } else { Solver::Add }
+            if bytes <= SPARSE_BUDGET_BYTES {
+                Solver::Sparse
+            } else {
+                Solver::Add
+            }
         }
         s => s,
     };
     let mut sparse_out = None;
     let (vi, method, blocks) = match (solver, scfg.horizon) {
         (Solver::Sparse, _) => {
-            let out = sparse::solve(&product, lay, &mdp.dd, &zero_one.0, &zero_one.1, &product.initial, scfg, limits, &mut ck, progress)?;
+            let out = sparse::solve(
+                &product,
+                lay,
+                &mdp.dd,
+                &zero_one.0,
+                &zero_one.1,
+                &product.initial,
+                scfg,
+                limits,
+                &mut ck,
+                progress,
+            )?;
             initial_bounds = out.initial_bounds;
             let s = &out.solution;
-            let r = (value_iteration::SymbolicVi { values: out.values.clone(), iterations: s.iterations, residual: s.residual }, s.method.clone(), s.blocks);
+            let r = (
+                value_iteration::SymbolicVi {
+                    values: out.values.clone(),
+                    iterations: s.iterations,
+                    residual: s.residual,
+                },
+                s.method.clone(),
+                s.blocks,
+            );
             sparse_out = Some(out);
             r
         }
         (_, None) if scfg.sound => {
-            let b = sound::interval_iteration(&product, lay, &mdp.dd, &sp, &prob0, &prob1, scfg, &mut ck, progress)?;
+            let b = sound::interval_iteration(
+                &product, lay, &mdp.dd, &sp, &prob0, &prob1, scfg, &mut ck, progress,
+            )?;
             upper = Some(b.upper);
-            (value_iteration::SymbolicVi { values: b.lower, iterations: b.iterations, residual: b.gap }, "interval iteration on ADDs (Jacobi, end components deflated)".to_string(), 1)
+            (
+                value_iteration::SymbolicVi {
+                    values: b.lower,
+                    iterations: b.iterations,
+                    residual: b.gap,
+                },
+                "interval iteration on ADDs (Jacobi, end components deflated)".to_string(),
+                1,
+            )
         }
-        (_, None) => (value_iteration::value_iteration(&product, lay, &mdp.dd.am, &sp, &prob0, &prob1, scfg, &mut ck, progress)?, "value iteration on ADDs (Jacobi, plain stopping rule: not a bound)".to_string(), 1),
+        (_, None) => (
+            value_iteration::value_iteration(
+                &product, lay, &mdp.dd.am, &sp, &prob0, &prob1, scfg, &mut ck, progress,
+            )?,
+            "value iteration on ADDs (Jacobi, plain stopping rule: not a bound)".to_string(),
+            1,
+        ),
         (_, Some(k)) => {
-            let v = value_iteration::bounded(&product, lay, &mdp.dd.am, &sp, &prob0, k, &mut ck, progress)?;
+            let v = value_iteration::bounded(
+                &product, lay, &mdp.dd.am, &sp, &prob0, k, &mut ck, progress,
+            )?;
             (v, format!("bounded horizon on ADDs ({k} steps, exact)"), 1)
         }
     };
@@ -336,19 +458,49 @@ pub fn solve(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, scfg: &SolveConfig,
     let policy = match scfg.horizon {
         None => {
             ck.phase("policy", progress);
-            let maybe = product.reach.and_not(&prob0).and_then(|m| m.and_not(&prob1)).map_err(|x| e(x, "policy"))?;
-            let st = value_iteration::Stepper::new(&product, lay, &maybe, &mdp.dd.am, &sp).map_err(|x| e(x, "policy"))?;
+            let maybe = product
+                .reach
+                .and_not(&prob0)
+                .and_then(|m| m.and_not(&prob1))
+                .map_err(|x| e(x, "policy"))?;
+            let st = value_iteration::Stepper::new(&product, lay, &maybe, &mdp.dd.am, &sp)
+                .map_err(|x| e(x, "policy"))?;
             let bits: Vec<u32> = lay.metas[lay.action].cur.iter().rev().copied().collect();
             let almost_sure = if scfg.fastest {
-                let (fast, _) = policy::fastest_almost_sure(&mdp.dd.bm, &mdp.dd.am, &product, lay, &sp, &prob1, scfg.epsilon, scfg.max_iterations, &mut ck, progress)?;
+                let (fast, _) = policy::fastest_almost_sure(
+                    &mdp.dd.bm,
+                    &mdp.dd.am,
+                    &product,
+                    lay,
+                    &sp,
+                    &prob1,
+                    scfg.epsilon,
+                    scfg.max_iterations,
+                    &mut ck,
+                    progress,
+                )?;
                 // A value-1 state without a fastest choice (none should be) keeps its
                 // attractor choice.
                 let covered = fast.exists(&sp.action).map_err(|x| e(x, "policy"))?;
-                fast.or(&attractor.and_not(&covered).map_err(|x| e(x, "policy"))?).map_err(|x| e(x, "policy"))?
+                fast.or(&attractor.and_not(&covered).map_err(|x| e(x, "policy"))?)
+                    .map_err(|x| e(x, "policy"))?
             } else {
                 attractor
             };
-            let chosen = policy::extract(&mdp.dd.bm, &product, &st, &sp, &prob0, &prob1, &almost_sure, &vi.values, scfg.epsilon.max(1e-12), &bits, &mut ck, progress)?;
+            let chosen = policy::extract(
+                &mdp.dd.bm,
+                &product,
+                &st,
+                &sp,
+                &prob0,
+                &prob1,
+                &almost_sure,
+                &vi.values,
+                scfg.epsilon.max(1e-12),
+                &bits,
+                &mut ck,
+                progress,
+            )?;
             // Choices within epsilon can lose far more than epsilon where the chain mixes
             // slowly; the sparse solver makes the policy optimal by policy iteration.
             Some(match &sparse_out {
@@ -363,7 +515,12 @@ pub fn solve(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, scfg: &SolveConfig,
     progress.finish();
     let mut sol = SymbolicSolution {
         initial: Vec::new(),
-        integer_index: mdp.integer_states.iter().enumerate().map(|(i, s)| (s.clone(), i as u64)).collect(),
+        integer_index: mdp
+            .integer_states
+            .iter()
+            .enumerate()
+            .map(|(i, s)| (s.clone(), i as u64))
+            .collect(),
         mdp,
         product,
         prob0,
@@ -382,7 +539,9 @@ pub fn solve(sc: &Scenario, dfa: &Dfa, cfg: &SymbolicConfig, scfg: &SolveConfig,
         peak_nodes: ck.peak,
         times,
     };
-    sol.initial = sol.assignment(d, &d.initial, q_init).expect("the initial state has a code");
+    sol.initial = sol
+        .assignment(d, &d.initial, q_init)
+        .expect("the initial state has a code");
     Ok(sol)
 }
 
@@ -403,7 +562,11 @@ impl SymbolicSolution {
     /// The lower and upper bounds on `Pmax` from the initial state (not under the plain
     /// stopping rule).
     pub fn bounds(&self) -> Option<(f64, f64)> {
-        self.initial_bounds.or_else(|| self.upper.as_ref().map(|u| (self.at_initial(&self.values), self.at_initial(u))))
+        self.initial_bounds.or_else(|| {
+            self.upper
+                .as_ref()
+                .map(|u| (self.at_initial(&self.values), self.at_initial(u)))
+        })
     }
 
     /// One Bellman step `max_a sum T v` on the computed values (for benchmarks of the
@@ -412,17 +575,30 @@ impl SymbolicSolution {
     /// # Errors
     /// [`SymbolicError::Dd`] when the manager is full.
     pub fn bellman_step(&self) -> Result<Add, SymbolicError> {
-        let e = |x| SymbolicError::Dd { phase: "solve", source: x };
+        let e = |x| SymbolicError::Dd {
+            phase: "solve",
+            source: x,
+        };
         let lay = &self.mdp.layout;
         let sp = precompute::Spaces::new(&self.mdp.dd.bm, lay).map_err(e)?;
-        let maybe = self.product.reach.and_not(&self.prob0).and_then(|m| m.and_not(&self.prob1)).map_err(e)?;
-        let st = value_iteration::Stepper::new(&self.product, lay, &maybe, &self.mdp.dd.am, &sp).map_err(e)?;
+        let maybe = self
+            .product
+            .reach
+            .and_not(&self.prob0)
+            .and_then(|m| m.and_not(&self.prob1))
+            .map_err(e)?;
+        let st = value_iteration::Stepper::new(&self.product, lay, &maybe, &self.mdp.dd.am, &sp)
+            .map_err(e)?;
         st.step(&self.values).map_err(e)
     }
 
     /// Node counts: the product's transition ADD, the reachable-state BDD, the peak.
     pub fn dd_sizes(&self) -> (usize, usize, usize) {
-        (self.product.trans.node_count(), self.product.reach_mdp.node_count(), self.peak_nodes)
+        (
+            self.product.trans.node_count(),
+            self.product.reach_mdp.node_count(),
+            self.peak_nodes,
+        )
     }
 
     /// The values of the state meta-variables of a concrete state.
@@ -474,7 +650,11 @@ impl SymbolicSolution {
     fn entry(&self, d: &Domain, value_of: &dyn Fn(u32) -> bool, q: usize) -> PolicyEntry {
         let lay = &self.mdp.layout;
         let full = |v: u32| value_of(v);
-        let mut asg: Vec<(u32, bool)> = lay.vars(&lay.product_state(), Copy::Cur).into_iter().map(|v| (v, full(v))).collect();
+        let mut asg: Vec<(u32, bool)> = lay
+            .vars(&lay.product_state(), Copy::Cur)
+            .into_iter()
+            .map(|v| (v, full(v)))
+            .collect();
         let target = self.product.target.eval(&asg);
         let action = match (&self.policy, target) {
             (Some(p), false) => (0..self.mdp.actions.len()).find(|&a| {
@@ -487,7 +667,14 @@ impl SymbolicSolution {
         asg.extend(lay.assignment(lay.action, Copy::Cur, 0));
         let value = self.values.eval(&|v| value_of(v));
         let state = self.decode(d, value_of);
-        PolicyEntry { state: d.state_assignment(&state), dfa: q, action: action.map(|a| self.action_name(d, a)), value, target, interventions: None }
+        PolicyEntry {
+            state: d.state_assignment(&state),
+            dfa: q,
+            action: action.map(|a| self.action_name(d, a)),
+            value,
+            target,
+            interventions: None,
+        }
     }
 
     /// The policy as a table: every product state reachable from the initial one under the
@@ -496,21 +683,59 @@ impl SymbolicSolution {
     /// # Errors
     /// [`SymbolicError`] when a decision-diagram operation fails or the table would have
     /// more than `limit` entries.
-    pub fn policy_table(&self, scenario: &str, d: &Domain, dfa: &Dfa, limit: usize) -> Result<PolicyTable, SymbolicError> {
-        let policy = self.policy.as_ref().ok_or_else(|| SymbolicError::Unsupported("a bounded objective has no stationary policy".into()))?;
+    pub fn policy_table(
+        &self,
+        scenario: &str,
+        d: &Domain,
+        dfa: &Dfa,
+        limit: usize,
+    ) -> Result<PolicyTable, SymbolicError> {
+        let policy = self.policy.as_ref().ok_or_else(|| {
+            SymbolicError::Unsupported("a bounded objective has no stationary policy".into())
+        })?;
         let lay = &self.mdp.layout;
         let dd = &self.mdp.dd;
-        let e = |x| SymbolicError::Dd { phase: "policy", source: x };
+        let e = |x| SymbolicError::Dd {
+            phase: "policy",
+            source: x,
+        };
         let ps = lay.product_state();
         let act = dd.bm.cube(&lay.vars(&[lay.action], Copy::Cur)).map_err(e)?;
-        let rel = self.product.trans01.and(policy).and_then(|r| r.exists(&act)).map_err(e)?;
+        let rel = self
+            .product
+            .trans01
+            .and(policy)
+            .and_then(|r| r.exists(&act))
+            .map_err(e)?;
         let init = self.initial_bdd().map_err(e)?;
-        let mut ck = Checkpoint { phase: "policy", bm: dd.bm.clone(), am: dd.am.clone(), limits: Limits::default(), terminal_capacity: usize::MAX, node_capacity: usize::MAX, peak: 0, iterations: 0, after_gc: 0 };
-        let under = product::reachable(dd, &rel, &init, &lay.vars(&ps, Copy::Cur), &lay.next_to_cur(&ps), &mut ck, &crate::progress::Silent)?;
+        let mut ck = Checkpoint {
+            phase: "policy",
+            bm: dd.bm.clone(),
+            am: dd.am.clone(),
+            limits: Limits::default(),
+            terminal_capacity: usize::MAX,
+            node_capacity: usize::MAX,
+            peak: 0,
+            iterations: 0,
+            after_gc: 0,
+        };
+        let under = product::reachable(
+            dd,
+            &rel,
+            &init,
+            &lay.vars(&ps, Copy::Cur),
+            &lay.next_to_cur(&ps),
+            &mut ck,
+            &crate::progress::Silent,
+        )?;
         let vars = lay.vars(&ps, Copy::Cur);
         let n = under.count(&vars).map_err(e)?;
         if n > limit as u128 {
-            return Err(SymbolicError::Limit { limit: "policy table size", phase: "policy", detail: format!("{n} states reachable under the policy > {limit}") });
+            return Err(SymbolicError::Limit {
+                limit: "policy table size",
+                phase: "policy",
+                detail: format!("{n} states reachable under the policy > {limit}"),
+            });
         }
         let mut entries = Vec::with_capacity(n as usize);
         let init_entry = self.initial_entry(d);
@@ -532,7 +757,16 @@ impl SymbolicSolution {
     /// The policy's entry of the initial product state: its action, value and DFA state,
     /// without enumerating anything else.
     pub fn initial_entry(&self, d: &Domain) -> PolicyEntry {
-        self.entry(d, &|v| self.initial.iter().find(|(x, _)| *x == v).is_some_and(|(_, b)| *b), self.initial_q())
+        self.entry(
+            d,
+            &|v| {
+                self.initial
+                    .iter()
+                    .find(|(x, _)| *x == v)
+                    .is_some_and(|(_, b)| *b)
+            },
+            self.initial_q(),
+        )
     }
 
     /// Whether the states are the occupancy quotient (objects interchangeable).
@@ -542,7 +776,12 @@ impl SymbolicSolution {
 
     fn initial_q(&self) -> usize {
         let lay = &self.mdp.layout;
-        lay.decode(lay.dfa, Copy::Cur, &|v| self.initial.iter().find(|(x, _)| *x == v).is_some_and(|(_, b)| *b)) as usize
+        lay.decode(lay.dfa, Copy::Cur, &|v| {
+            self.initial
+                .iter()
+                .find(|(x, _)| *x == v)
+                .is_some_and(|(_, b)| *b)
+        }) as usize
     }
 
     fn initial_bdd(&self) -> Result<Bdd, DdError> {
@@ -560,12 +799,28 @@ impl SymbolicSolution {
 /// order, the rest are in `else`).
 pub(crate) fn decode_state(m: &SymbolicMdp, d: &Domain, value_of: &dyn Fn(u32) -> bool) -> State {
     let lay = &m.layout;
-    let vals: Vec<u64> = lay.state.iter().map(|&x| lay.decode(x, Copy::Cur, value_of)).collect();
-    let human = if d.human.positions.is_empty() { 0 } else { *vals.last().expect("human value") as u16 };
-    let bounded: Vec<LocId> = (0..d.num_locations() as LocId).filter(|&l| l != ELSE).collect();
+    let vals: Vec<u64> = lay
+        .state
+        .iter()
+        .map(|&x| lay.decode(x, Copy::Cur, value_of))
+        .collect();
+    let human = if d.human.positions.is_empty() {
+        0
+    } else {
+        *vals.last().expect("human value") as u16
+    };
+    let bounded: Vec<LocId> = (0..d.num_locations() as LocId)
+        .filter(|&l| l != ELSE)
+        .collect();
     match m.encoding {
         EncodingKind::Integer => m.integer_states[vals[0] as usize].clone(),
-        EncodingKind::Object => State::new(&vals[..d.num_objects()].iter().map(|&v| v as LocId).collect::<Vec<_>>(), human),
+        EncodingKind::Object => State::new(
+            &vals[..d.num_objects()]
+                .iter()
+                .map(|&v| v as LocId)
+                .collect::<Vec<_>>(),
+            human,
+        ),
         EncodingKind::Location => {
             let mut locs = vec![ELSE; d.num_objects()];
             for (i, &l) in bounded.iter().enumerate() {

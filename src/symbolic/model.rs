@@ -25,7 +25,10 @@ impl Dd {
     pub fn step(&self) -> Result<(), crate::dd::DdError> {
         self.bm.maybe_gc();
         self.am.maybe_gc();
-        if self.deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+        if self
+            .deadline
+            .is_some_and(|d| std::time::Instant::now() >= d)
+        {
             return Err(crate::dd::DdError::Interrupted);
         }
         Ok(())
@@ -90,6 +93,7 @@ pub struct GameRelations {
 impl SymbolicMdp {
     /// The current variables of the state meta-variables.
     pub fn state_vars(&self) -> Vec<u32> {
-        self.layout.vars(&self.layout.state, crate::encoding::Copy::Cur)
+        self.layout
+            .vars(&self.layout.state, crate::encoding::Copy::Cur)
     }
 }

@@ -23,7 +23,11 @@ impl Occ<'_> {
         self.layout.state[i]
     }
     fn human(&self) -> Option<usize> {
-        if self.d.human.positions.is_empty() { None } else { self.layout.state.last().copied() }
+        if self.d.human.positions.is_empty() {
+            None
+        } else {
+            self.layout.state.last().copied()
+        }
     }
     fn bit(&self, dd: &Dd, l: LocId, c: Copy, v: bool) -> Result<Bdd, DdError> {
         self.layout.cube(&dd.bm, self.meta(l), c, u64::from(v))
@@ -60,7 +64,10 @@ impl Occ<'_> {
     }
     fn values(&self, s: &State) -> Vec<u64> {
         let c = self.d.counts(s);
-        let mut v: Vec<u64> = (0..self.d.num_locations()).filter(|&l| l != ELSE as usize).map(|l| u64::from(c[l] > 0)).collect();
+        let mut v: Vec<u64> = (0..self.d.num_locations())
+            .filter(|&l| l != ELSE as usize)
+            .map(|l| u64::from(c[l] > 0))
+            .collect();
         if self.human().is_some() {
             v.push(u64::from(s.human()));
         }
@@ -71,7 +78,10 @@ impl Occ<'_> {
 /// The occupancy code (meta-variable values) of a concrete state.
 pub(crate) fn occupancy_values(d: &Domain, s: &State) -> Vec<u64> {
     let c = d.counts(s);
-    let mut v: Vec<u64> = (0..d.num_locations()).filter(|&l| l != ELSE as usize).map(|l| u64::from(c[l] > 0)).collect();
+    let mut v: Vec<u64> = (0..d.num_locations())
+        .filter(|&l| l != ELSE as usize)
+        .map(|l| u64::from(c[l] > 0))
+        .collect();
     if !d.human.positions.is_empty() {
         v.push(u64::from(s.human()));
     }
@@ -89,9 +99,22 @@ pub(crate) fn occupancy_actions(d: &Domain) -> Vec<SymAction> {
 }
 
 /// Builds the occupancy quotient from the rules.
-pub(crate) fn build_occupancy(dd: Dd, d: &Domain, layout: Layout, atoms: &[DomainAtom]) -> Result<SymbolicMdp, DdError> {
-    let same = layout.state.iter().map(|&m| layout.unchanged(&dd.bm, m)).collect::<Result<Vec<_>, _>>()?;
-    let e = Occ { d, layout: &layout, same };
+pub(crate) fn build_occupancy(
+    dd: Dd,
+    d: &Domain,
+    layout: Layout,
+    atoms: &[DomainAtom],
+) -> Result<SymbolicMdp, DdError> {
+    let same = layout
+        .state
+        .iter()
+        .map(|&m| layout.unchanged(&dd.bm, m))
+        .collect::<Result<Vec<_>, _>>()?;
+    let e = Occ {
+        d,
+        layout: &layout,
+        same,
+    };
     let (bm, am) = (&dd.bm, &dd.am);
     let nl = d.num_locations() as LocId;
     let n = d.num_objects() as f64;
@@ -101,7 +124,15 @@ pub(crate) fn build_occupancy(dd: Dd, d: &Domain, layout: Layout, atoms: &[Domai
         in_else = in_else.minus(&am.from_bdd(&e.bit(&dd, l, Copy::Cur, true)?)?)?;
     }
     let occ_else = in_else.to_bdd(bm, |x| x > 0.5)?;
-    let occ: Vec<Bdd> = (0..nl).map(|l| if l == ELSE { Ok(occ_else.clone()) } else { e.bit(&dd, l, Copy::Cur, true) }).collect::<Result<_, _>>()?;
+    let occ: Vec<Bdd> = (0..nl)
+        .map(|l| {
+            if l == ELSE {
+                Ok(occ_else.clone())
+            } else {
+                e.bit(&dd, l, Copy::Cur, true)
+            }
+        })
+        .collect::<Result<_, _>>()?;
     let free: Vec<Bdd> = (0..nl)
         .map(|l| {
             let mut f = bm.t();
@@ -143,21 +174,42 @@ pub(crate) fn build_occupancy(dd: Dd, d: &Domain, layout: Layout, atoms: &[Domai
     let mut terms = Vec::new();
     for f in ELSE..nl {
         for t in (ELSE..nl).filter(|&t| t != f) {
-            let legal = occ[f as usize].and(&reach(f)?)?.and(&free[f as usize])?.and(&reach(t)?)?.and(&put_ok(t, Some(f))?)?;
+            let legal = occ[f as usize]
+                .and(&reach(f)?)?
+                .and(&free[f as usize])?
+                .and(&reach(t)?)?
+                .and(&put_ok(t, Some(f))?)?;
             if legal.is_false() {
                 continue;
             }
-            let mult = if f == ELSE { in_else.clone() } else { am.constant(1.0)? };
-            let weight = am.from_bdd(&legal)?.times(&mult)?.scale(w_obj * h.w_from[f as usize] * h.w_to[t as usize])?;
-            terms.push(HumanTerm { legal, weight, effect: e.moved(&dd, f, t)? });
+            let mult = if f == ELSE {
+                in_else.clone()
+            } else {
+                am.constant(1.0)?
+            };
+            let weight = am
+                .from_bdd(&legal)?
+                .times(&mult)?
+                .scale(w_obj * h.w_from[f as usize] * h.w_to[t as usize])?;
+            terms.push(HumanTerm {
+                legal,
+                weight,
+                effect: e.moved(&dd, f, t)?,
+            });
         }
     }
     for p in 0..h.positions.len() as PosId {
         let legal = e.human_at(&dd, p)?.not()?;
         let weight = am.from_bdd(&legal)?.scale(h.w_step[p as usize])?;
         let hm = e.human().expect("positions imply a human variable");
-        let effect = layout.cube(bm, hm, Copy::Next, u64::from(p))?.and(&e.unchanged_but(&dd, &[hm])?)?;
-        terms.push(HumanTerm { legal, weight, effect });
+        let effect = layout
+            .cube(bm, hm, Copy::Next, u64::from(p))?
+            .and(&e.unchanged_but(&dd, &[hm])?)?;
+        terms.push(HumanTerm {
+            legal,
+            weight,
+            effect,
+        });
     }
     let (pnoop, human) = human_part(&dd, d, &terms)?;
     let human_rel = super::build::human_relation(&dd, &terms)?;
@@ -171,7 +223,10 @@ pub(crate) fn build_occupancy(dd: Dd, d: &Domain, layout: Layout, atoms: &[Domai
     for (id, a) in actions.iter().enumerate() {
         let (enabled, succ_b, fail_b) = match *a {
             SymAction::PickFrom(l) => {
-                let en = occ[GRIPPER as usize].not()?.and(&occ[l as usize])?.and(&free[l as usize])?;
+                let en = occ[GRIPPER as usize]
+                    .not()?
+                    .and(&occ[l as usize])?
+                    .and(&free[l as usize])?;
                 (en, e.moved(&dd, l, GRIPPER)?, Some(stay_rel.clone()))
             }
             SymAction::PlaceAt(l) => {
@@ -182,20 +237,32 @@ pub(crate) fn build_occupancy(dd: Dd, d: &Domain, layout: Layout, atoms: &[Domai
                 };
                 (en, e.moved(&dd, GRIPPER, l)?, Some(fail))
             }
-            SymAction::Wait => (if d.robot.wait || d.num_objects() == 0 { bm.t() } else { bm.f() }, stay_rel.clone(), None),
+            SymAction::Wait => (
+                if d.robot.wait || d.num_objects() == 0 {
+                    bm.t()
+                } else {
+                    bm.f()
+                },
+                stay_rel.clone(),
+                None,
+            ),
             SymAction::Robot(_) => unreachable!("occupancy actions are abstract"),
         };
         if enabled.is_false() {
             continue;
         }
-        let sel = layout.cube(bm, layout.action, Copy::Cur, id as u64)?.and(&enabled)?;
+        let sel = layout
+            .cube(bm, layout.action, Copy::Cur, id as u64)?
+            .and(&enabled)?;
         succ_rel = succ_rel.or(&sel.and(&succ_b)?)?;
         let outcome = match &fail_b {
             Some(f) => {
                 if ps < 1.0 {
                     fail_rel = fail_rel.or(&sel.and(f)?)?;
                 }
-                am.from_bdd(&succ_b)?.scale(ps)?.plus(&am.from_bdd(f)?.scale(1.0 - ps)?)?
+                am.from_bdd(&succ_b)?
+                    .scale(ps)?
+                    .plus(&am.from_bdd(f)?.scale(1.0 - ps)?)?
             }
             None => stay.clone(),
         };
@@ -215,6 +282,23 @@ pub(crate) fn build_occupancy(dd: Dd, d: &Domain, layout: Layout, atoms: &[Domai
         })
         .collect::<Result<Vec<_>, DdError>>()?;
     drop(e);
-    let game = super::model::GameRelations { succ: succ_rel, fail: fail_rel, human: human_rel };
-    Ok(SymbolicMdp { dd, layout, encoding: EncodingKind::Occupancy, actions, trans: asm.trans, robot: asm.robot, human, enabled: asm.enabled, initial, labels, integer_states: Vec::new(), game })
+    let game = super::model::GameRelations {
+        succ: succ_rel,
+        fail: fail_rel,
+        human: human_rel,
+    };
+    Ok(SymbolicMdp {
+        dd,
+        layout,
+        encoding: EncodingKind::Occupancy,
+        actions,
+        trans: asm.trans,
+        robot: asm.robot,
+        human,
+        enabled: asm.enabled,
+        initial,
+        labels,
+        integer_states: Vec::new(),
+        game,
+    })
 }

@@ -14,7 +14,11 @@ use crate::progress::Progress;
 
 /// Keeps, for every state, only the smallest action of `rel(a, x, q)` (the action
 /// variable's bits are decided from the most significant down, preferring 0).
-pub(crate) fn pick_min(bm: &BddManager, rel: &Bdd, action_bits_msb_first: &[u32]) -> Result<Bdd, DdError> {
+pub(crate) fn pick_min(
+    bm: &BddManager,
+    rel: &Bdd,
+    action_bits_msb_first: &[u32],
+) -> Result<Bdd, DdError> {
     let mut r = rel.clone();
     for &b in action_bits_msb_first {
         let bv = bm.var(b)?;
@@ -43,25 +47,50 @@ pub(crate) fn fastest_almost_sure(
     ck: &mut Checkpoint,
     progress: &dyn Progress,
 ) -> Result<(Bdd, u64), SymbolicError> {
-    let e = |x| SymbolicError::Dd { phase: "policy", source: x };
-    let region = p.reach.and(prob1).and_then(|r| r.and_not(&p.target)).map_err(e)?;
-    let safe = prob1.or(&p.target).and_then(|g| surely_in(p, sp, &g)).and_then(|x| x.and(&region)).map_err(e)?;
+    let e = |x| SymbolicError::Dd {
+        phase: "policy",
+        source: x,
+    };
+    let region = p
+        .reach
+        .and(prob1)
+        .and_then(|r| r.and_not(&p.target))
+        .map_err(e)?;
+    let safe = prob1
+        .or(&p.target)
+        .and_then(|g| surely_in(p, sp, &g))
+        .and_then(|x| x.and(&region))
+        .map_err(e)?;
     let st = Stepper::new(p, lay, &region, am, sp).map_err(e)?;
     let one = am.constant(1.0).map_err(e)?;
     let safe01 = am.from_bdd(&safe).map_err(e)?;
     // Choices that are not safe cost more than any expected time, so the minimum never
     // takes them (a finite constant: 0 times it stays 0).
-    let penalty = safe.not().and_then(|u| am.from_bdd(&u)).and_then(|u| u.scale(1e30)).map_err(e)?;
+    let penalty = safe
+        .not()
+        .and_then(|u| am.from_bdd(&u))
+        .and_then(|u| u.scale(1e30))
+        .map_err(e)?;
     let region01 = am.from_bdd(&region).map_err(e)?;
-    let qm = |t: &Add| -> Result<Add, DdError> { st.q(t)?.plus(&one)?.times(&safe01)?.plus(&penalty) };
-    let min_a = |x: &Add| -> Result<Add, DdError> { x.scale(-1.0)?.max_abstract(&st.action_vars)?.scale(-1.0) };
+    let qm =
+        |t: &Add| -> Result<Add, DdError> { st.q(t)?.plus(&one)?.times(&safe01)?.plus(&penalty) };
+    let min_a = |x: &Add| -> Result<Add, DdError> {
+        x.scale(-1.0)?.max_abstract(&st.action_vars)?.scale(-1.0)
+    };
     let mut t = am.zero().map_err(e)?;
     let mut iterations = 0u64;
     loop {
         if iterations >= max_iterations {
-            return Err(SymbolicError::Limit { limit: "--max-iterations", phase: "policy", detail: format!("expected times not converged after {iterations} iterations") });
+            return Err(SymbolicError::Limit {
+                limit: "--max-iterations",
+                phase: "policy",
+                detail: format!("expected times not converged after {iterations} iterations"),
+            });
         }
-        let nt = qm(&t).and_then(|q| min_a(&q)).and_then(|m| m.times(&region01)).map_err(e)?;
+        let nt = qm(&t)
+            .and_then(|q| min_a(&q))
+            .and_then(|m| m.times(&region01))
+            .map_err(e)?;
         let residual = nt.sup_norm(&t, false);
         t = nt;
         iterations += 1;
@@ -75,7 +104,11 @@ pub(crate) fn fastest_almost_sure(
     }
     let q = qm(&t).map_err(e)?;
     let best = min_a(&q).map_err(e)?;
-    let choice = q.minus(&best).and_then(|d| d.to_bdd(bm, |x| x <= epsilon)).and_then(|c| c.and(&safe)).map_err(e)?;
+    let choice = q
+        .minus(&best)
+        .and_then(|d| d.to_bdd(bm, |x| x <= epsilon))
+        .and_then(|c| c.and(&safe))
+        .map_err(e)?;
     Ok((choice, iterations))
 }
 
@@ -95,11 +128,23 @@ pub(crate) fn extract(
     ck: &mut Checkpoint,
     progress: &dyn Progress,
 ) -> Result<Bdd, SymbolicError> {
-    let e = |x| SymbolicError::Dd { phase: "policy", source: x };
-    let maybe = p.reach.and_not(prob0).and_then(|m| m.and_not(prob1)).map_err(e)?;
+    let e = |x| SymbolicError::Dd {
+        phase: "policy",
+        source: x,
+    };
+    let maybe = p
+        .reach
+        .and_not(prob0)
+        .and_then(|m| m.and_not(prob1))
+        .map_err(e)?;
     let q = st.q(values).map_err(e)?;
     let best = q.max_abstract(&st.action_vars).map_err(e)?;
-    let optimal = q.minus(&best).and_then(|d| d.to_bdd(bm, |x| x >= -tol)).and_then(|o| o.and(&p.enabled)).and_then(|o| o.and(&maybe)).map_err(e)?;
+    let optimal = q
+        .minus(&best)
+        .and_then(|d| d.to_bdd(bm, |x| x >= -tol))
+        .and_then(|o| o.and(&p.enabled))
+        .and_then(|o| o.and(&maybe))
+        .map_err(e)?;
     let done = p.target.or(prob1).map_err(e)?;
     let (ranked, progressing) = positive_attractor(p, sp, &done, &optimal, "policy", ck, progress)?;
     let mut choice = attractor.or(&progressing).map_err(e)?;

@@ -34,25 +34,44 @@ impl Spaces {
 }
 
 /// `(a, x, q)` with some successor in `y`.
-pub(crate) fn some_in(p: &SymbolicProduct, sp: &Spaces, y: &Bdd) -> Result<Bdd, crate::dd::DdError> {
+pub(crate) fn some_in(
+    p: &SymbolicProduct,
+    sp: &Spaces,
+    y: &Bdd,
+) -> Result<Bdd, crate::dd::DdError> {
     p.trans01.and_exists(&y.relabel(&sp.to_next)?, &sp.next)
 }
 
 /// Enabled `(a, x, q)` whose every successor is in `x` (the choices that surely stay in it).
-pub(crate) fn surely_in(p: &SymbolicProduct, sp: &Spaces, x: &Bdd) -> Result<Bdd, crate::dd::DdError> {
+pub(crate) fn surely_in(
+    p: &SymbolicProduct,
+    sp: &Spaces,
+    x: &Bdd,
+) -> Result<Bdd, crate::dd::DdError> {
     p.enabled.and_not(&some_in(p, sp, &x.not()?)?)
 }
 
 /// The states that reach `y` with positive probability through `allowed` choices (`y`
 /// included), and the allowed choices `(a, x, q)` through which each other state entered
 /// (several per state, each making progress towards `y`).
-pub(crate) fn positive_attractor(p: &SymbolicProduct, sp: &Spaces, y: &Bdd, allowed: &Bdd, phase: &'static str, ck: &mut Checkpoint, progress: &dyn Progress) -> Result<(Bdd, Bdd), SymbolicError> {
+pub(crate) fn positive_attractor(
+    p: &SymbolicProduct,
+    sp: &Spaces,
+    y: &Bdd,
+    allowed: &Bdd,
+    phase: &'static str,
+    ck: &mut Checkpoint,
+    progress: &dyn Progress,
+) -> Result<(Bdd, Bdd), SymbolicError> {
     let e = |x| SymbolicError::Dd { phase, source: x };
     let mut y = y.clone();
     let mut choice = ck.bm.f();
     let mut i = 0;
     loop {
-        let cand = some_in(p, sp, &y).and_then(|s| s.and(allowed)).and_then(|c| c.and_not(&y)).map_err(e)?;
+        let cand = some_in(p, sp, &y)
+            .and_then(|s| s.and(allowed))
+            .and_then(|c| c.and_not(&y))
+            .map_err(e)?;
         let new = cand.exists(&sp.action).map_err(e)?;
         if new.is_false() {
             return Ok((y, choice));
@@ -66,11 +85,19 @@ pub(crate) fn positive_attractor(p: &SymbolicProduct, sp: &Spaces, y: &Bdd, allo
 }
 
 /// Reachable states from which no policy reaches a target.
-pub(crate) fn prob0a(p: &SymbolicProduct, sp: &Spaces, ck: &mut Checkpoint, progress: &dyn Progress) -> Result<Bdd, SymbolicError> {
+pub(crate) fn prob0a(
+    p: &SymbolicProduct,
+    sp: &Spaces,
+    ck: &mut Checkpoint,
+    progress: &dyn Progress,
+) -> Result<Bdd, SymbolicError> {
     let mut r = p.target.clone();
     let mut i = 0;
     loop {
-        let pre = p.trans01.and_exists(&r.relabel(&sp.to_next).map_err(|e| ck.dd(e))?, &sp.act_next).map_err(|e| ck.dd(e))?;
+        let pre = p
+            .trans01
+            .and_exists(&r.relabel(&sp.to_next).map_err(|e| ck.dd(e))?, &sp.act_next)
+            .map_err(|e| ck.dd(e))?;
         let new = pre.or(&r).map_err(|e| ck.dd(e))?;
         if new == r {
             return p.reach.and_not(&r).map_err(|e| ck.dd(e));
@@ -84,7 +111,13 @@ pub(crate) fn prob0a(p: &SymbolicProduct, sp: &Spaces, ck: &mut Checkpoint, prog
 
 /// Reachable states with Pmax 1, and for each non-target one the actions through which it
 /// entered the final attractor (`(a, x, q)`; several per state, all making progress).
-pub(crate) fn prob1e(p: &SymbolicProduct, sp: &Spaces, prob0: &Bdd, ck: &mut Checkpoint, progress: &dyn Progress) -> Result<(Bdd, Bdd), SymbolicError> {
+pub(crate) fn prob1e(
+    p: &SymbolicProduct,
+    sp: &Spaces,
+    prob0: &Bdd,
+    ck: &mut Checkpoint,
+    progress: &dyn Progress,
+) -> Result<(Bdd, Bdd), SymbolicError> {
     let mut x = p.reach.and_not(prob0).map_err(ck_err)?;
     loop {
         let valid = surely_in(p, sp, &x).map_err(ck_err)?;
@@ -97,5 +130,8 @@ pub(crate) fn prob1e(p: &SymbolicProduct, sp: &Spaces, prob0: &Bdd, ck: &mut Che
 }
 
 fn ck_err(e: crate::dd::DdError) -> SymbolicError {
-    SymbolicError::Dd { phase: "precompute", source: e }
+    SymbolicError::Dd {
+        phase: "precompute",
+        source: e,
+    }
 }

@@ -49,7 +49,10 @@ pub(crate) fn reachable(
     let mut frontier = from.clone();
     let mut step = 0u64;
     loop {
-        let img = frontier.and_exists(rel, &cube).and_then(|i| i.relabel(next_to_cur)).map_err(|e| ck.dd(e))?;
+        let img = frontier
+            .and_exists(rel, &cube)
+            .and_then(|i| i.relabel(next_to_cur))
+            .map_err(|e| ck.dd(e))?;
         let new = img.and_not(&r).map_err(|e| ck.dd(e))?;
         if new.is_false() {
             return Ok(r);
@@ -83,7 +86,11 @@ fn guard_bdd(dd: &Dd, cubes: &[Cube], labels: &[Bdd]) -> Result<Bdd, DdError> {
 pub(crate) fn dfa_relation(m: &SymbolicMdp, dfa: &Dfa) -> Result<(Bdd, Bdd), DdError> {
     let dd = &m.dd;
     let lay = &m.layout;
-    let labels_next: Vec<Bdd> = m.labels.iter().map(|l| l.relabel(&lay.cur_to_next(&lay.state))).collect::<Result<_, _>>()?;
+    let labels_next: Vec<Bdd> = m
+        .labels
+        .iter()
+        .map(|l| l.relabel(&lay.cur_to_next(&lay.state)))
+        .collect::<Result<_, _>>()?;
     let mut delta = dd.bm.f();
     let mut accepting = dd.bm.f();
     for q in 0..dfa.num_states() {
@@ -103,17 +110,34 @@ pub(crate) fn dfa_relation(m: &SymbolicMdp, dfa: &Dfa) -> Result<(Bdd, Bdd), DdE
 }
 
 /// Builds the reachable product of `m` with `dfa`; `q_init` is `delta(q0, L(s0))`.
-pub(crate) fn build(m: &SymbolicMdp, dfa: &Dfa, q_init: usize, ck: &mut Checkpoint, progress: &dyn Progress) -> Result<SymbolicProduct, SymbolicError> {
+pub(crate) fn build(
+    m: &SymbolicMdp,
+    dfa: &Dfa,
+    q_init: usize,
+    ck: &mut Checkpoint,
+    progress: &dyn Progress,
+) -> Result<SymbolicProduct, SymbolicError> {
     let dd = &m.dd;
     let lay = &m.layout;
     let st = lay.state.clone();
     let ps = lay.product_state();
-    let action_cube = dd.bm.cube(&lay.vars(&[lay.action], Copy::Cur)).map_err(|e| ck.dd(e))?;
+    let action_cube = dd
+        .bm
+        .cube(&lay.vars(&[lay.action], Copy::Cur))
+        .map_err(|e| ck.dd(e))?;
     // MDP reachability.
     ck.phase("reach", progress);
     let pos = m.trans.to_bdd(&dd.bm, |x| x > 0.0).map_err(|e| ck.dd(e))?;
     let rel = pos.exists(&action_cube).map_err(|e| ck.dd(e))?;
-    let reach_mdp = reachable(dd, &rel, &m.initial, &lay.vars(&st, Copy::Cur), &lay.next_to_cur(&st), ck, progress)?;
+    let reach_mdp = reachable(
+        dd,
+        &rel,
+        &m.initial,
+        &lay.vars(&st, Copy::Cur),
+        &lay.next_to_cur(&st),
+        ck,
+        progress,
+    )?;
     drop(rel);
     drop(pos);
     // The DFA, reading the label of the next state.
@@ -124,10 +148,22 @@ pub(crate) fn build(m: &SymbolicMdp, dfa: &Dfa, q_init: usize, ck: &mut Checkpoi
     let restrict01 = dd.am.from_bdd(&restrict).map_err(|x| ck.dd(x))?;
     let trans = m.trans.times(&restrict01).map_err(|x| ck.dd(x))?;
     ck.check()?;
-    let initial = e(m.initial.and(&e(lay.cube(&dd.bm, lay.dfa, Copy::Cur, q_init as u64), ck)?), ck)?;
+    let initial = e(
+        m.initial
+            .and(&e(lay.cube(&dd.bm, lay.dfa, Copy::Cur, q_init as u64), ck)?),
+        ck,
+    )?;
     let pos = trans.to_bdd(&dd.bm, |x| x > 0.0).map_err(|x| ck.dd(x))?;
     let rel = e(pos.exists(&action_cube), ck)?;
-    let reach = reachable(dd, &rel, &initial, &lay.vars(&ps, Copy::Cur), &lay.next_to_cur(&ps), ck, progress)?;
+    let reach = reachable(
+        dd,
+        &rel,
+        &initial,
+        &lay.vars(&ps, Copy::Cur),
+        &lay.next_to_cur(&ps),
+        ck,
+        progress,
+    )?;
     let reach01 = dd.am.from_bdd(&reach).map_err(|x| ck.dd(x))?;
     let trans = trans.times(&reach01).map_err(|x| ck.dd(x))?;
     let trans01 = e(pos.and(&reach), ck)?;
@@ -137,7 +173,25 @@ pub(crate) fn build(m: &SymbolicMdp, dfa: &Dfa, q_init: usize, ck: &mut Checkpoi
     let rows = restrict01.times(&reach01).map_err(|x| ck.dd(x))?;
     let robot = m.robot.times(&rows).map_err(|x| ck.dd(x))?;
     let human = m.human.times(&rows).map_err(|x| ck.dd(x))?;
-    let enabled01 = dd.am.from_bdd(&e(m.enabled.and(&reach).and_then(|x| x.and_not(&accepting)), ck)?).map_err(|x| ck.dd(x))?;
+    let enabled01 = dd
+        .am
+        .from_bdd(&e(
+            m.enabled.and(&reach).and_then(|x| x.and_not(&accepting)),
+            ck,
+        )?)
+        .map_err(|x| ck.dd(x))?;
     ck.check()?;
-    Ok(SymbolicProduct { trans, robot, human, enabled01, trans01, enabled, reach_mdp, reach, initial, target, accepting })
+    Ok(SymbolicProduct {
+        trans,
+        robot,
+        human,
+        enabled01,
+        trans01,
+        enabled,
+        reach_mdp,
+        reach,
+        initial,
+        target,
+        accepting,
+    })
 }

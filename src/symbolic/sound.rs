@@ -25,22 +25,36 @@ struct Graph<'a> {
 impl Graph<'_> {
     /// `(a, s)` in `c` whose every successor is in `c`.
     fn staying(&self, c: &Bdd) -> Result<Bdd, DdError> {
-        let leave = self.p.trans01.and_exists(&c.not()?.relabel(&self.sp.to_next)?, &self.sp.next)?;
+        let leave = self
+            .p
+            .trans01
+            .and_exists(&c.not()?.relabel(&self.sp.to_next)?, &self.sp.next)?;
         self.p.enabled.and(c)?.and_not(&leave)
     }
     /// Successors of `s` inside `c` through the actions `act`.
     fn post(&self, s: &Bdd, act: &Bdd, c: &Bdd) -> Result<Bdd, DdError> {
         let t = self.p.trans01.and(act)?.and(s)?;
-        t.exists(&self.sp.action)?.exists(&self.cur_cube)?.relabel(&self.next)?.and(c)
+        t.exists(&self.sp.action)?
+            .exists(&self.cur_cube)?
+            .relabel(&self.next)?
+            .and(c)
     }
     /// Predecessors of `s` inside `c` through the actions `act`.
     fn pre(&self, s: &Bdd, act: &Bdd, c: &Bdd) -> Result<Bdd, DdError> {
-        self.p.trans01.and(act)?.and_exists(&s.relabel(&self.sp.to_next)?, &self.sp.act_next)?.and(c)
+        self.p
+            .trans01
+            .and(act)?
+            .and_exists(&s.relabel(&self.sp.to_next)?, &self.sp.act_next)?
+            .and(c)
     }
     fn closure(&self, from: &Bdd, act: &Bdd, c: &Bdd, forward: bool) -> Result<Bdd, DdError> {
         let mut r = from.clone();
         loop {
-            let step = if forward { self.post(&r, act, c)? } else { self.pre(&r, act, c)? };
+            let step = if forward {
+                self.post(&r, act, c)?
+            } else {
+                self.pre(&r, act, c)?
+            };
             let n = r.or(&step)?;
             if n == r {
                 return Ok(r);
@@ -53,18 +67,36 @@ impl Graph<'_> {
         let mut f = self.bm.t();
         for &v in &self.vars {
             let b = path.iter().find(|(x, _)| *x == v).is_some_and(|(_, b)| *b);
-            f = f.and(&if b { self.bm.var(v)? } else { self.bm.not_var(v)? })?;
+            f = f.and(&if b {
+                self.bm.var(v)?
+            } else {
+                self.bm.not_var(v)?
+            })?;
         }
         Ok(f)
     }
 }
 
 /// The maximal end components inside `region`, as BDDs over product states.
-pub(crate) fn maximal_end_components(p: &SymbolicProduct, sp: &Spaces, lay: &Layout, bm: &crate::dd::BddManager, region: &Bdd, ck: &mut Checkpoint) -> Result<Vec<Bdd>, SymbolicError> {
+pub(crate) fn maximal_end_components(
+    p: &SymbolicProduct,
+    sp: &Spaces,
+    lay: &Layout,
+    bm: &crate::dd::BddManager,
+    region: &Bdd,
+    ck: &mut Checkpoint,
+) -> Result<Vec<Bdd>, SymbolicError> {
     let e = |x| SymbolicError::from_dd("solve (sound)", x);
     let ps = lay.product_state();
     let vars = lay.vars(&ps, Copy::Cur);
-    let g = Graph { p, sp, next: lay.next_to_cur(&ps), cur_cube: bm.cube(&vars).map_err(e)?, vars, bm };
+    let g = Graph {
+        p,
+        sp,
+        next: lay.next_to_cur(&ps),
+        cur_cube: bm.cube(&vars).map_err(e)?,
+        vars,
+        bm,
+    };
     let mut work = vec![region.clone()];
     let mut out = Vec::new();
     while let Some(mut c) = work.pop() {
@@ -73,7 +105,10 @@ pub(crate) fn maximal_end_components(p: &SymbolicProduct, sp: &Spaces, lay: &Lay
         let act = loop {
             let act = g.staying(&c).map_err(e)?;
             let with = act.exists(&sp.action).map_err(e)?;
-            let with = with.and(&g.post(&with, &act, &with).map_err(e)?).and_then(|w| w.and(&g.pre(&w, &act, &w)?)).map_err(e)?;
+            let with = with
+                .and(&g.post(&with, &act, &with).map_err(e)?)
+                .and_then(|w| w.and(&g.pre(&w, &act, &w)?))
+                .map_err(e)?;
             if with == c {
                 break act;
             }
@@ -95,7 +130,11 @@ pub(crate) fn maximal_end_components(p: &SymbolicProduct, sp: &Spaces, lay: &Lay
         work.push(scc.clone());
         // The rest splits at the component: what reaches from it, what reaches it, others.
         let rest = c.and_not(&scc).map_err(e)?;
-        for part in [fw.and_not(&scc).map_err(e)?, bw.and_not(&scc).map_err(e)?.and_not(&fw).map_err(e)?, rest.and_not(&fw).map_err(e)?.and_not(&bw).map_err(e)?] {
+        for part in [
+            fw.and_not(&scc).map_err(e)?,
+            bw.and_not(&scc).map_err(e)?.and_not(&fw).map_err(e)?,
+            rest.and_not(&fw).map_err(e)?.and_not(&bw).map_err(e)?,
+        ] {
             if !part.is_false() {
                 work.push(part);
             }
@@ -127,16 +166,33 @@ pub(crate) fn interval_iteration(
 ) -> Result<SymbolicBounds, SymbolicError> {
     let e = |x| SymbolicError::from_dd("solve (sound)", x);
     let am = &dd.am;
-    let maybe = p.reach.and_not(prob0).and_then(|m| m.and_not(prob1)).map_err(e)?;
+    let maybe = p
+        .reach
+        .and_not(prob0)
+        .and_then(|m| m.and_not(prob1))
+        .map_err(e)?;
     let one = am.from_bdd(prob1).map_err(e)?;
     let mecs = maximal_end_components(p, sp, lay, &dd.bm, &maybe, ck)?;
     // Exits of each component: enabled actions that leave it.
     let mut exits = Vec::with_capacity(mecs.len());
     for m in &mecs {
-        let leave = p.trans01.and_exists(&m.not().and_then(|n| n.relabel(&sp.to_next)).map_err(e)?, &sp.next).map_err(e)?;
-        exits.push(am.from_bdd(&p.enabled.and(m).and_then(|x| x.and(&leave)).map_err(e)?).map_err(e)?);
+        let leave = p
+            .trans01
+            .and_exists(
+                &m.not().and_then(|n| n.relabel(&sp.to_next)).map_err(e)?,
+                &sp.next,
+            )
+            .map_err(e)?;
+        exits.push(
+            am.from_bdd(&p.enabled.and(m).and_then(|x| x.and(&leave)).map_err(e)?)
+                .map_err(e)?,
+        );
     }
-    let mecs01: Vec<Add> = mecs.iter().map(|m| am.from_bdd(m)).collect::<Result<_, _>>().map_err(e)?;
+    let mecs01: Vec<Add> = mecs
+        .iter()
+        .map(|m| am.from_bdd(m))
+        .collect::<Result<_, _>>()
+        .map_err(e)?;
     let st = Stepper::new(p, lay, &maybe, am, sp).map_err(e)?;
     let maybe01 = am.from_bdd(&maybe).map_err(e)?;
     let mut lo = one.clone();
@@ -146,22 +202,50 @@ pub(crate) fn interval_iteration(
         let diff = hi.minus(&lo).map_err(e)?;
         let gap = match cfg.stopping {
             Stopping::Absolute => diff.max_value(),
-            Stopping::Relative => diff.div(&hi.plus(&am.from_bdd(&hi.to_bdd(&dd.bm, |x| x <= 0.0).map_err(e)?).map_err(e)?).map_err(e)?).map_err(e)?.max_value(),
+            Stopping::Relative => diff
+                .div(
+                    &hi.plus(
+                        &am.from_bdd(&hi.to_bdd(&dd.bm, |x| x <= 0.0).map_err(e)?)
+                            .map_err(e)?,
+                    )
+                    .map_err(e)?,
+                )
+                .map_err(e)?
+                .max_value(),
         };
         if gap < cfg.epsilon {
-            return Ok(SymbolicBounds { lower: lo, upper: hi, iterations, gap });
+            return Ok(SymbolicBounds {
+                lower: lo,
+                upper: hi,
+                iterations,
+                gap,
+            });
         }
         if iterations >= cfg.max_iterations {
-            return Err(SymbolicError::Limit { limit: "--max-iterations", phase: "solve (sound)", detail: format!("bounds {gap:.3e} apart after {iterations} iterations") });
+            return Err(SymbolicError::Limit {
+                limit: "--max-iterations",
+                phase: "solve (sound)",
+                detail: format!("bounds {gap:.3e} apart after {iterations} iterations"),
+            });
         }
         lo = st.step(&lo).and_then(|x| x.plus(&one)).map_err(e)?;
         let qh = st.q(&hi).map_err(e)?;
-        let mut nh = qh.max_abstract(&st.action_vars).and_then(|x| x.plus(&one)).and_then(|x| x.min(&hi)).map_err(e)?;
+        let mut nh = qh
+            .max_abstract(&st.action_vars)
+            .and_then(|x| x.plus(&one))
+            .and_then(|x| x.min(&hi))
+            .map_err(e)?;
         // Deflate: cap each component by its best exit.
         let mut cap = am.constant(1.0).map_err(e)?;
         for (m01, ex) in mecs01.iter().zip(&exits) {
             let best = qh.times(ex).map_err(e)?.max_value().max(0.0);
-            cap = cap.min(&m01.scale(best - 1.0).and_then(|x| x.plus(&am.constant(1.0)?)).map_err(e)?).map_err(e)?;
+            cap = cap
+                .min(
+                    &m01.scale(best - 1.0)
+                        .and_then(|x| x.plus(&am.constant(1.0)?))
+                        .map_err(e)?,
+                )
+                .map_err(e)?;
         }
         if !mecs.is_empty() {
             nh = nh.min(&cap).map_err(e)?;

@@ -40,7 +40,12 @@ impl SparseOutcome {
     /// action and current variables, one action per state) are read into choices,
     /// improved, and written back. `policy` is returned as it is when the system is too
     /// large or elimination fills in past its bound.
-    pub(crate) fn improve_policy(&self, dd: &Dd, policy: &Bdd, limits: &Limits) -> Result<Bdd, SymbolicError> {
+    pub(crate) fn improve_policy(
+        &self,
+        dd: &Dd,
+        policy: &Bdd,
+        limits: &Limits,
+    ) -> Result<Bdd, SymbolicError> {
         let e = |x| SymbolicError::from_dd("policy", x);
         let n = self.sys.num_states();
         if n == 0 || n > numeric::sound::PI_MAX_STATES {
@@ -49,21 +54,31 @@ impl SparseOutcome {
         let mut local = vec![usize::MAX; n];
         let pol01 = dd.am.from_bdd(policy).map_err(e)?;
         let index_of = |r: u64, a: u64| self.choices.binary_search(&(r as u32, a as u32)).ok();
-        pol01.for_each_entry(&[Dim::Numbered(&self.odd), Dim::Bits(&self.action_vars)], &mut |k, _| {
-            if let Some(c) = index_of(k[0], k[1]) {
-                local[k[0] as usize] = c;
-            }
-        }).map_err(e)?;
+        pol01
+            .for_each_entry(
+                &[Dim::Numbered(&self.odd), Dim::Bits(&self.action_vars)],
+                &mut |k, _| {
+                    if let Some(c) = index_of(k[0], k[1]) {
+                        local[k[0] as usize] = c;
+                    }
+                },
+            )
+            .map_err(e)?;
         if local.contains(&usize::MAX) {
             return Ok(policy.clone());
         }
         let before = local.clone();
-        if numeric::policy::improve(&self.sys, &mut local, limits.deadline).is_none() || local == before {
+        if numeric::policy::improve(&self.sys, &mut local, limits.deadline).is_none()
+            || local == before
+        {
             return Ok(policy.clone());
         }
         // Back into a BDD: the chosen action bits (plus one) of every state as an ADD, one
         // threshold per action value.
-        let code: Vec<f64> = local.iter().map(|&c| f64::from(self.choices[c].1) + 1.0).collect();
+        let code: Vec<f64> = local
+            .iter()
+            .map(|&c| f64::from(self.choices[c].1) + 1.0)
+            .collect();
         let chosen = dd.am.from_odd(&self.odd, &code).map_err(e)?;
         let mut actions: Vec<u32> = local.iter().map(|&c| self.choices[c].1).collect();
         actions.sort_unstable();
@@ -71,10 +86,16 @@ impl SparseOutcome {
         let maybe = chosen.to_bdd(&dd.bm, |v| v > 0.0).map_err(e)?;
         let mut out = policy.and_not(&maybe).map_err(e)?;
         for a in actions {
-            let states = chosen.to_bdd(&dd.bm, |v| v == f64::from(a) + 1.0).map_err(e)?;
+            let states = chosen
+                .to_bdd(&dd.bm, |v| v == f64::from(a) + 1.0)
+                .map_err(e)?;
             let mut cube = dd.bm.t();
             for (i, &v) in self.action_vars.iter().enumerate() {
-                let lit = if a >> i & 1 == 1 { dd.bm.var(v) } else { dd.bm.not_var(v) };
+                let lit = if a >> i & 1 == 1 {
+                    dd.bm.var(v)
+                } else {
+                    dd.bm.not_var(v)
+                };
                 cube = cube.and(&lit.map_err(e)?).map_err(e)?;
             }
             out = out.or(&states.and(&cube).map_err(e)?).map_err(e)?;
@@ -99,7 +120,18 @@ pub(crate) fn memory_estimate(p: &SymbolicProduct, lay: &Layout) -> Result<u64, 
 /// Solves the undecided states `reach \ (zero | one)`: interval iteration, the plain rule,
 /// or the bounded horizon, as `cfg` says. `initial` is the initial product state.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn solve(p: &SymbolicProduct, lay: &Layout, dd: &Dd, zero: &Bdd, one: &Bdd, initial: &Bdd, cfg: &SolveConfig, limits: &Limits, ck: &mut Checkpoint, progress: &dyn Progress) -> Result<SparseOutcome, SymbolicError> {
+pub(crate) fn solve(
+    p: &SymbolicProduct,
+    lay: &Layout,
+    dd: &Dd,
+    zero: &Bdd,
+    one: &Bdd,
+    initial: &Bdd,
+    cfg: &SolveConfig,
+    limits: &Limits,
+    ck: &mut Checkpoint,
+    progress: &dyn Progress,
+) -> Result<SparseOutcome, SymbolicError> {
     let e = |x| SymbolicError::from_dd("solve (numbering)", x);
     let ps = lay.product_state();
     let cur = lay.vars(&ps, Copy::Cur);
@@ -107,35 +139,87 @@ pub(crate) fn solve(p: &SymbolicProduct, lay: &Layout, dd: &Dd, zero: &Bdd, one:
     let to_next = lay.cur_to_next(&ps);
     let action_vars = lay.vars(&[lay.action], Copy::Cur);
     ck.phase("solve (numbering)", progress);
-    let maybe = p.reach.and_not(zero).and_then(|m| m.and_not(one)).map_err(e)?;
+    let maybe = p
+        .reach
+        .and_not(zero)
+        .and_then(|m| m.and_not(one))
+        .map_err(e)?;
     let odd = Odd::new(&maybe, &cur).map_err(e)?;
     let odd_next = Odd::new(&maybe.relabel(&to_next).map_err(e)?, &next).map_err(e)?;
     let n = odd.len() as usize;
     let am = &dd.am;
     let one_next = am.from_bdd(&one.relabel(&to_next).map_err(e)?).map_err(e)?;
-    let out_next = am.from_bdd(&maybe.not().and_then(|x| x.relabel(&to_next)).map_err(e)?).map_err(e)?;
+    let out_next = am
+        .from_bdd(&maybe.not().and_then(|x| x.relabel(&to_next)).map_err(e)?)
+        .map_err(e)?;
     let err = |x| SymbolicError::from_dd("solve (numbering)", x);
     let rows = [Dim::Numbered(&odd)];
     let choice_dims = [Dim::Numbered(&odd), Dim::Bits(&action_vars)];
     // The human's part, once per state.
     let mut shared: Vec<(u32, u32, f64)> = Vec::new();
-    p.human.for_each_entry(&[Dim::Numbered(&odd), Dim::Numbered(&odd_next)], &mut |k, v| shared.push((k[0] as u32, k[1] as u32, v))).map_err(err)?;
+    p.human
+        .for_each_entry(
+            &[Dim::Numbered(&odd), Dim::Numbered(&odd_next)],
+            &mut |k, v| shared.push((k[0] as u32, k[1] as u32, v)),
+        )
+        .map_err(err)?;
     let mut sh_const = vec![0.0; n];
-    p.human.times(&one_next).and_then(|x| x.sum_abstract(&next)).map_err(e)?.for_each_entry(&rows, &mut |k, v| sh_const[k[0] as usize] = v).map_err(err)?;
+    p.human
+        .times(&one_next)
+        .and_then(|x| x.sum_abstract(&next))
+        .map_err(e)?
+        .for_each_entry(&rows, &mut |k, v| sh_const[k[0] as usize] = v)
+        .map_err(err)?;
     let mut sh_exit = vec![false; n];
-    p.human.times(&out_next).and_then(|x| x.sum_abstract(&next)).map_err(e)?.for_each_entry(&rows, &mut |k, v| sh_exit[k[0] as usize] = v > 0.0).map_err(err)?;
+    p.human
+        .times(&out_next)
+        .and_then(|x| x.sum_abstract(&next))
+        .map_err(e)?
+        .for_each_entry(&rows, &mut |k, v| sh_exit[k[0] as usize] = v > 0.0)
+        .map_err(err)?;
     ck.check()?;
     // The choices (enabled actions) and their own parts.
     let mut choices: Vec<(u32, u32)> = Vec::new();
-    p.enabled01.for_each_entry(&choice_dims, &mut |k, _| choices.push((k[0] as u32, k[1] as u32))).map_err(err)?;
+    p.enabled01
+        .for_each_entry(&choice_dims, &mut |k, _| {
+            choices.push((k[0] as u32, k[1] as u32))
+        })
+        .map_err(err)?;
     choices.sort_unstable();
-    let index_of = |r: u64, a: u64| -> usize { choices.binary_search(&(r as u32, a as u32)).expect("every robot entry belongs to an enabled action") };
+    let index_of = |r: u64, a: u64| -> usize {
+        choices
+            .binary_search(&(r as u32, a as u32))
+            .expect("every robot entry belongs to an enabled action")
+    };
     let mut own: Vec<(u32, u32, f64)> = Vec::new();
-    p.robot.for_each_entry(&[Dim::Numbered(&odd), Dim::Bits(&action_vars), Dim::Numbered(&odd_next)], &mut |k, v| own.push((index_of(k[0], k[1]) as u32, k[2] as u32, v))).map_err(err)?;
+    p.robot
+        .for_each_entry(
+            &[
+                Dim::Numbered(&odd),
+                Dim::Bits(&action_vars),
+                Dim::Numbered(&odd_next),
+            ],
+            &mut |k, v| own.push((index_of(k[0], k[1]) as u32, k[2] as u32, v)),
+        )
+        .map_err(err)?;
     let mut own_const = vec![0.0; choices.len()];
-    p.robot.times(&one_next).and_then(|x| x.sum_abstract(&next)).map_err(e)?.for_each_entry(&choice_dims, &mut |k, v| own_const[index_of(k[0], k[1])] = v).map_err(err)?;
+    p.robot
+        .times(&one_next)
+        .and_then(|x| x.sum_abstract(&next))
+        .map_err(e)?
+        .for_each_entry(&choice_dims, &mut |k, v| {
+            own_const[index_of(k[0], k[1])] = v
+        })
+        .map_err(err)?;
     let mut own_exit = vec![false; choices.len()];
-    p.robot.times(&out_next).and_then(|x| x.sum_abstract(&next)).map_err(e)?.for_each_entry(&choice_dims, &mut |k, v| own_exit[index_of(k[0], k[1])] = v > 0.0).map_err(err)?;
+    p.robot
+        .times(&out_next)
+        .and_then(|x| x.sum_abstract(&next))
+        .map_err(e)?
+        .for_each_entry(&choice_dims, &mut |k, v| {
+            own_exit[index_of(k[0], k[1])] = v > 0.0
+        })
+        .map_err(err)?;
     ck.check()?;
     // Into rows: entries sorted by state (shared) and by choice (own).
     shared.sort_unstable_by_key(|x| (x.0, x.1));
@@ -160,12 +244,22 @@ pub(crate) fn solve(p: &SymbolicProduct, lay: &Layout, dd: &Dd, zero: &Bdd, one:
     drop((shared, own));
     let sys = b.finish();
     ck.phase("solve", progress);
-    let solution = numeric::solve(&sys, cfg, limits, progress)
-    .map_err(|x| match x {
-        numeric::NumericError::Limit { limit, phase, detail } => SymbolicError::Limit { limit, phase, detail },
+    let solution = numeric::solve(&sys, cfg, limits, progress).map_err(|x| match x {
+        numeric::NumericError::Limit {
+            limit,
+            phase,
+            detail,
+        } => SymbolicError::Limit {
+            limit,
+            phase,
+            detail,
+        },
     })?;
     let e = |x| SymbolicError::from_dd("solve", x);
-    let values = am.from_odd(&odd, &solution.lower).and_then(|v| v.plus(&am.from_bdd(one)?)).map_err(e)?;
+    let values = am
+        .from_odd(&odd, &solution.lower)
+        .and_then(|v| v.plus(&am.from_bdd(one)?))
+        .map_err(e)?;
     // The initial state's bounds: from the vectors when it is undecided.
     let init = initial.pick_path().unwrap_or_default();
     let at = odd.index(&|v| init.iter().any(|&(x, b)| x == v && b));
@@ -173,10 +267,22 @@ pub(crate) fn solve(p: &SymbolicProduct, lay: &Layout, dd: &Dd, zero: &Bdd, one:
         (None, _) => None,
         (Some(u), Some(i)) => Some((solution.lower[i as usize], u[i as usize])),
         (Some(_), None) => {
-            let v = if initial.and(one).map_err(e)?.is_false() { 0.0 } else { 1.0 };
+            let v = if initial.and(one).map_err(e)?.is_false() {
+                0.0
+            } else {
+                1.0
+            };
             Some((v, v))
         }
     };
     ck.check()?;
-    Ok(SparseOutcome { values, initial_bounds, solution, sys, odd, choices, action_vars })
+    Ok(SparseOutcome {
+        values,
+        initial_bounds,
+        solution,
+        sys,
+        odd,
+        choices,
+        action_vars,
+    })
 }

@@ -35,7 +35,13 @@ pub(crate) struct Stepper {
 }
 
 impl Stepper {
-    pub fn new(p: &SymbolicProduct, lay: &Layout, rows: &Bdd, am: &crate::dd::AddManager, sp: &Spaces) -> Result<Self, crate::dd::DdError> {
+    pub fn new(
+        p: &SymbolicProduct,
+        lay: &Layout,
+        rows: &Bdd,
+        am: &crate::dd::AddManager,
+        sp: &Spaces,
+    ) -> Result<Self, crate::dd::DdError> {
         let r = am.from_bdd(rows)?;
         let ps = lay.product_state();
         Ok(Stepper {
@@ -54,7 +60,9 @@ impl Stepper {
     pub fn q(&self, v: &Add) -> Result<Add, crate::dd::DdError> {
         let vn = v.relabel(&self.to_next)?;
         let hv = self.human.matvec(&vn, &self.next_vars)?;
-        self.robot.matvec(&vn, &self.next_vars)?.plus(&self.enabled.times(&hv)?)
+        self.robot
+            .matvec(&vn, &self.next_vars)?
+            .plus(&self.enabled.times(&hv)?)
     }
 
     /// `max_a Q(a, x, q)`.
@@ -77,10 +85,18 @@ pub(crate) fn value_iteration(
     progress: &dyn Progress,
 ) -> Result<SymbolicVi, SymbolicError> {
     let e = |x| ck.dd_at("solve", x);
-    let maybe = p.reach.and_not(prob0).and_then(|m| m.and_not(prob1)).map_err(e)?;
+    let maybe = p
+        .reach
+        .and_not(prob0)
+        .and_then(|m| m.and_not(prob1))
+        .map_err(e)?;
     let one = am.from_bdd(prob1).map_err(e)?;
     if maybe.is_false() {
-        return Ok(SymbolicVi { values: one, iterations: 0, residual: 0.0 });
+        return Ok(SymbolicVi {
+            values: one,
+            iterations: 0,
+            residual: 0.0,
+        });
     }
     let st = Stepper::new(p, lay, &maybe, am, sp).map_err(e)?;
     let mut v = one.clone();
@@ -94,7 +110,10 @@ pub(crate) fn value_iteration(
                 detail: format!("not converged after {iterations} iterations, residual {residual:.3e} > epsilon {:.1e}", cfg.epsilon),
             });
         }
-        let nv = st.step(&v).and_then(|x| x.plus(&one)).map_err(|x| ck.dd_at("solve", x))?;
+        let nv = st
+            .step(&v)
+            .and_then(|x| x.plus(&one))
+            .map_err(|x| ck.dd_at("solve", x))?;
         residual = nv.sup_norm(&v, cfg.stopping == Stopping::Relative);
         v = nv;
         iterations += 1;
@@ -106,7 +125,11 @@ pub(crate) fn value_iteration(
             break;
         }
     }
-    Ok(SymbolicVi { values: v, iterations, residual })
+    Ok(SymbolicVi {
+        values: v,
+        iterations,
+        residual,
+    })
 }
 
 /// The best probability of reaching a target within `k` steps.
@@ -121,17 +144,28 @@ pub(crate) fn bounded(
     progress: &dyn Progress,
 ) -> Result<SymbolicVi, SymbolicError> {
     let e = |x| ck.dd_at("solve", x);
-    let rows = p.reach.and_not(prob0).and_then(|m| m.and_not(&p.target)).map_err(e)?;
+    let rows = p
+        .reach
+        .and_not(prob0)
+        .and_then(|m| m.and_not(&p.target))
+        .map_err(e)?;
     let one = am.from_bdd(&p.target).map_err(e)?;
     let st = Stepper::new(p, lay, &rows, am, sp).map_err(e)?;
     let mut v = one.clone();
     let mut residual = 0.0;
     for i in 0..k {
-        let nv = st.step(&v).and_then(|x| x.plus(&one)).map_err(|x| ck.dd_at("solve", x))?;
+        let nv = st
+            .step(&v)
+            .and_then(|x| x.plus(&one))
+            .map_err(|x| ck.dd_at("solve", x))?;
         residual = nv.sup_norm(&v, false);
         v = nv;
         progress.tick(i + 1, Some(residual));
         ck.iteration()?;
     }
-    Ok(SymbolicVi { values: v, iterations: k, residual })
+    Ok(SymbolicVi {
+        values: v,
+        iterations: k,
+        residual,
+    })
 }

@@ -35,14 +35,22 @@ pub fn parse(text: &str) -> Scenario {
 
 /// Runs the probsynth binary.
 pub fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_probsynth")).args(args).current_dir(root()).output().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_probsynth"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .unwrap()
 }
 
 /// Runs the binary with a path argument.
 pub fn run_path(args: &[&str], path: &Path) -> Output {
     let mut a: Vec<String> = args.iter().map(|s| s.to_string()).collect();
     a.push(path.display().to_string());
-    Command::new(env!("CARGO_BIN_EXE_probsynth")).args(&a).current_dir(root()).output().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_probsynth"))
+        .args(&a)
+        .current_dir(root())
+        .output()
+        .unwrap()
 }
 
 /// Checks that a run failed as a user error: exit status 1, no panic, and every expected
@@ -50,7 +58,12 @@ pub fn run_path(args: &[&str], path: &Path) -> Output {
 pub fn assert_user_error(out: &Output, expect: &[&str], what: &str) {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!stderr.contains("panicked"), "{what}: panic\n{stderr}");
-    assert_eq!(out.status.code(), Some(1), "{what}: exit status {:?}\n{stderr}", out.status.code());
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{what}: exit status {:?}\n{stderr}",
+        out.status.code()
+    );
     for e in expect {
         assert!(stderr.contains(e), "{what}: message lacks `{e}`:\n{stderr}");
     }
