@@ -160,9 +160,11 @@ impl Ordering {
             Some("object") => EncodingKind::Object,
             Some("location") => EncodingKind::Location,
             Some("occupancy") => EncodingKind::Occupancy,
-            Some(other) => return Err(err(format!(
+            Some(other) => {
+                return Err(err(format!(
                 "encoding: unknown encoding `{other}` (use integer, object, location, occupancy)"
-            ))),
+            )))
+            }
         };
         let mut o = Ordering::default_for(encoding);
         o.source = source.into();
