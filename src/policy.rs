@@ -11,7 +11,7 @@ use std::collections::HashMap;
 use serde::{Deserialize, Serialize};
 
 use crate::dfa::Dfa;
-use crate::domain::{Domain, DomainAtom, RobotAction, State};
+use crate::domain::{Classes, Domain, DomainAtom, ObjId, RobotAction, State, ELSE};
 
 /// One product state of a policy.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -44,11 +44,16 @@ pub struct PolicyTable {
     pub atoms: Vec<String>,
     /// The entries; the first is the initial product state.
     pub entries: Vec<PolicyEntry>,
-    /// Whether the table comes from the `occupancy` quotient: its states are canonical
-    /// representatives (objects in order fill the occupied locations in location order)
-    /// and its actions are `pick_from(l)`, `place_at(l)` and `wait`.
+    /// Whether the table comes from a quotient (`class` or `occupancy`): its states are
+    /// canonical representatives (the objects of each class in order fill the locations
+    /// holding that class, in location order) and its actions are `pick_from(l)`,
+    /// `pick_from(else,o)` (an object of `o`'s class from `else`), `place_at(l)` and
+    /// `wait`.
     #[serde(default)]
     pub quotient: bool,
+    /// The quotient's classes by member names (empty for `occupancy`: one class).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub classes: Vec<Vec<String>>,
     #[serde(skip)]
     index: HashMap<(String, usize), usize>,
 }
@@ -69,6 +74,7 @@ impl PolicyTable {
             atoms,
             entries,
             quotient: false,
+            classes: Vec::new(),
             index: HashMap::new(),
         };
         t.reindex();
@@ -100,10 +106,9 @@ impl PolicyTable {
 
     /// The entry of a domain state and DFA state.
     pub fn lookup(&self, domain: &Domain, s: &State, q: usize) -> Option<&PolicyEntry> {
-        let key = if self.quotient {
-            domain.canonical(s)
-        } else {
-            s.clone()
+        let key = match self.quotient_classes(domain) {
+            Some(c) => domain.canonical_in(s, &c),
+            None => s.clone(),
         };
         self.index
             .get(&(domain.state_assignment(&key), q))
@@ -114,7 +119,18 @@ impl PolicyTable {
     /// abstract action made concrete: `pick_from(l)` picks the object at `l`, the first one
     /// for `else`; `place_at(l)` places the held object).
     pub fn action(&self, domain: &Domain, e: &PolicyEntry, s: &State) -> Option<RobotAction> {
-        concrete_action(domain, e, s)
+        concrete_action(domain, self.quotient_classes(domain).as_ref(), e, s)
+    }
+
+    /// The classes of a quotient table (one class when the file names none), or `None`.
+    pub fn quotient_classes(&self, domain: &Domain) -> Option<Classes> {
+        if !self.quotient {
+            return None;
+        }
+        if self.classes.is_empty() {
+            return Some(Classes::one(domain.num_objects()));
+        }
+        Classes::from_names(domain, &self.classes).ok()
     }
 
     /// Checks that the table belongs to this scenario's task.
@@ -167,12 +183,34 @@ pub fn dfa_after(domain: &Domain, dfa: &Dfa, atoms: &[DomainAtom], trace: &[Stat
 }
 
 /// The robot action of a policy entry in the concrete state `s`: the entry's action, or for
-/// a quotient (occupancy) entry the abstract action made concrete (`pick_from(l)` picks the
-/// object at `l`, the first one for `else`; `place_at(l)` places the held object).
-pub fn concrete_action(domain: &Domain, e: &PolicyEntry, s: &State) -> Option<RobotAction> {
+/// a quotient entry the abstract action made concrete (`pick_from(l)` picks the object at
+/// `l`, the first one for `else`; `pick_from(else,o)` the first object in `else` of `o`'s
+/// class among `classes`; `place_at(l)` places the held object).
+pub fn concrete_action(
+    domain: &Domain,
+    classes: Option<&Classes>,
+    e: &PolicyEntry,
+    s: &State,
+) -> Option<RobotAction> {
     let name = e.action.as_deref()?;
     if let Some(a) = domain.parse_action(name) {
         return Some(a);
+    }
+    let in_else = |o: usize| s.loc(o as ObjId) == ELSE;
+    if let Some((l, rep)) = name
+        .strip_prefix("pick_from(")
+        .and_then(|r| r.strip_suffix(')'))
+        .and_then(|r| r.split_once(','))
+    {
+        let rep = domain.objects.iter().position(|x| x.name == rep.trim())?;
+        let classes = classes?;
+        if domain.location_id(l.trim()) != Some(ELSE) {
+            return None;
+        }
+        let c = classes.of[rep];
+        return (0..domain.num_objects())
+            .find(|&o| in_else(o) && classes.of[o] == c)
+            .map(|o| RobotAction::Pick(o as ObjId));
     }
     let arg = |p: &str| {
         name.strip_prefix(p)

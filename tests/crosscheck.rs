@@ -1,7 +1,7 @@
 //! The symbolic engine against the explicit one (issue: symbolic engine): for every
 //! bundled scenario, every encoding and at least two orderings each, the same Pmax, the
-//! same reachable MDP and product state counts (for `occupancy`, the count of the
-//! quotient), and the symbolic policy, evaluated by the explicit engine, achieves Pmax;
+//! same reachable MDP and product state counts (for `occupancy` and `class`, the
+//! count of the quotient's orbits), and the symbolic policy, evaluated by the explicit engine, achieves Pmax;
 //! both symbolic solvers (sparse and ADD) report intervals that contain the explicit
 //! engine's value at epsilon 1e-10.
 
@@ -11,6 +11,7 @@ use std::collections::HashSet;
 
 use probsynth::config::{Limits, SolveConfig, Solver};
 use probsynth::dfa::{Dfa, DfaLimits};
+use probsynth::domain::{Classes, State};
 use probsynth::encoding::{EncodingKind, Ordering};
 use probsynth::explicit::{self, policy, ExplicitSolution};
 use probsynth::progress::Silent;
@@ -108,7 +109,7 @@ fn explicit_choices(
                     d.show_state(state)
                 )
             });
-            let act = probsynth::policy::concrete_action(d, &e, state)
+            let act = probsynth::policy::concrete_action(d, sym.classes(), &e, state)
                 .unwrap_or_else(|| panic!("{what}: no action in {}", d.show_state(state)));
             let c = ex
                 .product
@@ -135,6 +136,7 @@ fn check(name: &str) {
         EncodingKind::Object,
         EncodingKind::Location,
         EncodingKind::Occupancy,
+        EncodingKind::Class,
     ] {
         if enc == EncodingKind::Occupancy && sc.occupancy_allowed().is_err() {
             let mut cfg = SymbolicConfig::new(enc);
@@ -161,13 +163,19 @@ fn check(name: &str) {
                 sym.pmax(),
                 ex.pmax()
             );
-            if enc == EncodingKind::Occupancy {
-                // The quotient: one state per occupancy pattern (and DFA state).
+            if matches!(enc, EncodingKind::Occupancy | EncodingKind::Class) {
+                // The quotient: one state per orbit under swaps within classes (and DFA
+                // state); occupancy has one class.
+                let part = match enc {
+                    EncodingKind::Class => sc.classes().0,
+                    _ => Classes::one(sc.domain.num_objects()),
+                };
+                let canonical = |s: &State| sc.domain.canonical_in(s, &part);
                 let classes: HashSet<_> = ex
                     .product
                     .states
                     .iter()
-                    .map(|&(m, q)| (sc.domain.canonical(&ex.mdp.states[m as usize]), q))
+                    .map(|&(m, q)| (canonical(&ex.mdp.states[m as usize]), q))
                     .collect();
                 assert_eq!(
                     sym.product_states,
@@ -178,7 +186,7 @@ fn check(name: &str) {
                     .mdp
                     .states
                     .iter()
-                    .map(|s| sc.domain.canonical(s))
+                    .map(canonical)
                     .collect();
                 assert_eq!(
                     sym.mdp_states,
@@ -309,6 +317,7 @@ fn a_generated_instance_agrees() {
         EncodingKind::Object,
         EncodingKind::Location,
         EncodingKind::Occupancy,
+        EncodingKind::Class,
         EncodingKind::Integer,
     ] {
         let sym = symbolic_solution(&sc, &dfa, &Ordering::default_for(enc), Some(6));

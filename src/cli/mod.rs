@@ -914,8 +914,8 @@ fn policy(a: PolicyArgs, progress: &StderrProgress) -> Result<(), Error> {
     let e = source.lookup(d, &state, q).ok_or_else(|| {
         Error::Usage(serve::unreachable_message(d, &state, q, a.policy.is_some()))
     })?;
-    // An occupancy table holds abstract actions (`pick_from(l)`): say the concrete one.
-    let concrete = crate::policy::concrete_action(d, &e, &state).map(|x| d.show_action(x));
+    // A quotient table holds abstract actions (`pick_from(l)`): say the concrete one.
+    let concrete = source.action(d, &e, &state);
     if a.json {
         let mut v = serde_json::to_value(&e).map_err(|err| Error::Output {
             path: "stdout".into(),

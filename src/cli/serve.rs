@@ -44,6 +44,15 @@ impl Source {
             Source::Symbolic(sym) => sym.lookup(d, s, q),
         }
     }
+
+    /// The concrete robot action of an entry in `s` (quotient actions made concrete).
+    pub(super) fn action(&self, d: &Domain, e: &PolicyEntry, s: &State) -> Option<String> {
+        let classes = match self {
+            Source::Table(t) => t.quotient_classes(d),
+            Source::Symbolic(sym) => sym.classes().cloned(),
+        };
+        concrete_action(d, classes.as_ref(), e, s).map(|x| d.show_action(x))
+    }
 }
 
 /// The first line: the policy is ready.
@@ -169,7 +178,7 @@ pub(super) fn serve(a: ServeArgs, progress: &StderrProgress) -> Result<(), Error
         q = dfa.step(q, d.label_bits(&state, &sc.task.resolved));
         match source.lookup(d, &state, q) {
             Some(e) => {
-                let action = concrete_action(d, &e, &state).map(|x| d.show_action(x));
+                let action = source.action(d, &e, &state);
                 let policy_action = e.action.clone().filter(|p| Some(p) != action.as_ref());
                 report::print_json_line(&Answer {
                     line: n,

@@ -15,10 +15,12 @@
 
 mod actions;
 mod atoms;
+mod classes;
 mod state;
 
 pub use actions::{HumanAction, HumanDistribution, RobotAction};
 pub use atoms::DomainAtom;
+pub use classes::Classes;
 pub use state::State;
 
 /// Index of a location: 0 is the gripper, 1 is `else`, 2.. are the named locations.
@@ -352,16 +354,7 @@ impl Domain {
     /// the occupied bounded locations in location order (the gripper first), the rest are
     /// in `else`; the human's position is kept.
     pub fn canonical(&self, s: &State) -> State {
-        let c = self.counts(s);
-        let mut locs = vec![ELSE; self.objects.len()];
-        let mut o = 0;
-        for l in (0..self.locations.len()).filter(|&l| l != ELSE as usize) {
-            if c[l] > 0 && o < locs.len() {
-                locs[o] = l as LocId;
-                o += 1;
-            }
-        }
-        State::new(&locs, s.human())
+        self.canonical_in(s, &Classes::one(self.objects.len()))
     }
 
     /// Whether objects are interchangeable for the robot and the human: every object has the

@@ -14,6 +14,9 @@ pub enum EncodingKind {
     Location,
     /// One bit per location (but `else`): occupied or not; objects interchangeable.
     Occupancy,
+    /// One variable per location (but `else`) holding the class of its occupant: the exact
+    /// quotient by classes of interchangeable objects (`occupancy` is one class).
+    Class,
 }
 
 impl EncodingKind {
@@ -24,6 +27,7 @@ impl EncodingKind {
             EncodingKind::Object => "object",
             EncodingKind::Location => "location",
             EncodingKind::Occupancy => "occupancy",
+            EncodingKind::Class => "class",
         }
     }
 }
@@ -49,7 +53,7 @@ pub struct Ordering {
     /// Group order, top first.
     pub groups: [Group; 3],
     /// Names inside the state group, top first (objects for `object`, locations for
-    /// `location` and `occupancy`, `human` for the position); names not listed follow in
+    /// `location`, `occupancy` and `class`, `human` for the position); names not listed follow in
     /// file order.
     pub state: Vec<String>,
     /// Each current bit directly above its next bit (else: all current bits, of every
@@ -153,16 +157,18 @@ impl Ordering {
         let encoding = match raw.encoding.as_deref() {
             None => {
                 return Err(err(
-                    "missing key `encoding` (integer, object, location or occupancy)".into(),
+                    "missing key `encoding` (integer, object, location, occupancy or class)"
+                        .into(),
                 ))
             }
             Some("integer") => EncodingKind::Integer,
             Some("object") => EncodingKind::Object,
             Some("location") => EncodingKind::Location,
             Some("occupancy") => EncodingKind::Occupancy,
+            Some("class") => EncodingKind::Class,
             Some(other) => {
                 return Err(err(format!(
-                "encoding: unknown encoding `{other}` (use integer, object, location, occupancy)"
+                "encoding: unknown encoding `{other}` (use integer, object, location, occupancy, class)"
             )))
             }
         };

@@ -8,6 +8,8 @@
 //! iteration.
 
 use rustc_hash::{FxHashMap, FxHashSet};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
 
 /// Solves `x = A x + b` for the `rows` of a chain on local states `0..rows.len()` (`A`
 /// substochastic with `I - A` invertible: every state leaves with positive probability
@@ -36,16 +38,28 @@ pub fn solve_chain(
         entries += m.len();
         out.push(m);
     }
-    // Fewest fill-in first (Markowitz's count, fixed at the start).
-    let mut order: Vec<u32> = (0..n as u32).collect();
-    order.sort_by_key(|&s| pred[s as usize].len() * out[s as usize].len());
+    // Fewest fill-in first: Markowitz's count (live predecessors times successors),
+    // kept current as elimination changes it, so the order depends on the chain's shape
+    // and not on how the caller numbered its states (a heap with stale entries skipped).
+    let cost = |s: usize, out: &[FxHashMap<u32, f64>], pred: &[FxHashSet<u32>]| {
+        pred[s].len() * out[s].len()
+    };
+    let mut heap: BinaryHeap<Reverse<(usize, u32)>> = (0..n)
+        .map(|s| Reverse((cost(s, &out, &pred), s as u32)))
+        .collect();
+    let mut order: Vec<u32> = Vec::with_capacity(n);
     let mut gone = vec![false; n];
     let mut work = 0usize;
-    for (k, &s) in order.iter().enumerate() {
-        if k % 1024 == 0 && deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+    while let Some(Reverse((c, s))) = heap.pop() {
+        let s = s as usize;
+        if gone[s] || c != cost(s, &out, &pred) {
+            continue;
+        }
+        if order.len() % 1024 == 0 && deadline.is_some_and(|d| std::time::Instant::now() >= d) {
             return None;
         }
-        let s = s as usize;
+        order.push(s as u32);
+        gone[s] = true;
         let own = out[s].remove(&(s as u32)).unwrap_or(0.0);
         if own >= 1.0 {
             return None;
@@ -56,12 +70,14 @@ pub fn solve_chain(
         }
         b[s] *= f;
         let row: Vec<(u32, f64)> = out[s].iter().map(|(&t, &p)| (t, p)).collect();
-        let preds: Vec<u32> = pred[s]
-            .iter()
-            .copied()
+        let preds: Vec<u32> = std::mem::take(&mut pred[s])
+            .into_iter()
             .filter(|&u| !gone[u as usize])
             .collect();
-        for u in preds {
+        for &(t, _) in &row {
+            pred[t as usize].remove(&(s as u32));
+        }
+        for &u in &preds {
             let u = u as usize;
             let Some(w) = out[u].remove(&(s as u32)) else {
                 continue;
@@ -82,8 +98,12 @@ pub fn solve_chain(
             }
             b[u] += w * b[s];
         }
-        gone[s] = true;
-        pred[s] = FxHashSet::default();
+        for u in preds.into_iter().chain(row.iter().map(|&(t, _)| t)) {
+            let u = u as usize;
+            if !gone[u] {
+                heap.push(Reverse((cost(u, &out, &pred), u as u32)));
+            }
+        }
     }
     // Back-substitution: a state's row names only states eliminated after it.
     let mut x = vec![0.0; n];

@@ -71,6 +71,76 @@ pub fn evaluate(
     Some(v)
 }
 
+/// A policy greedy for the values `x` that makes progress: every state takes, among its
+/// choices within `tol` of its best, one through which mass reaches a value-1 state
+/// (breadth-first from the states that reach one in a step, over such choices), so that
+/// ties cannot trap it in a loop; a state left unranked by rounding takes its best choice.
+/// The twin of the explicit engine's extraction, on a system's numbering; the start of
+/// [`improve`].
+pub fn greedy(sys: &System, x: &[f64], tol: f64) -> Vec<usize> {
+    let n = sys.num_states();
+    let best: Vec<f64> = (0..n)
+        .map(|s| {
+            sys.choices(s)
+                .map(|c| sys.own_value(c, x))
+                .fold(f64::NEG_INFINITY, f64::max)
+        })
+        .collect();
+    let mut owner = vec![0u32; sys.num_choices()];
+    let mut sh_pred: Vec<Vec<u32>> = vec![Vec::new(); n];
+    let mut own_pred: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for s in 0..n {
+        for (t, _) in sys.shared(s) {
+            sh_pred[t].push(s as u32);
+        }
+        for c in sys.choices(s) {
+            owner[c] = s as u32;
+            for (t, _) in sys.own.entries(c) {
+                own_pred[t].push(c as u32);
+            }
+        }
+    }
+    let optimal = |c: usize, s: usize| sys.own_value(c, x) >= best[s] - tol;
+    let top = |s: usize| {
+        sys.choices(s)
+            .max_by(|&a, &b| {
+                sys.own_value(a, x)
+                    .total_cmp(&sys.own_value(b, x))
+                    .then(b.cmp(&a))
+            })
+            .unwrap_or(sys.choices(s).start)
+    };
+    let mut choice: Vec<Option<usize>> = vec![None; n];
+    let mut queue = std::collections::VecDeque::new();
+    for s in 0..n {
+        let direct = sys
+            .choices(s)
+            .filter(|&c| optimal(c, s))
+            .find(|&c| sys.sh_const[s] + sys.own_const[c] > 0.0);
+        if let Some(c) = direct {
+            choice[s] = Some(c);
+            queue.push_back(s);
+        }
+    }
+    while let Some(t) = queue.pop_front() {
+        for &s in &sh_pred[t] {
+            let s = s as usize;
+            if choice[s].is_none() {
+                choice[s] = Some(top(s));
+                queue.push_back(s);
+            }
+        }
+        for &c in &own_pred[t] {
+            let (c, s) = (c as usize, owner[c as usize] as usize);
+            if choice[s].is_none() && optimal(c, s) {
+                choice[s] = Some(c);
+                queue.push_back(s);
+            }
+        }
+    }
+    (0..n).map(|s| choice[s].unwrap_or_else(|| top(s))).collect()
+}
+
 /// Improves `choice` in place by policy iteration (at most 32 evaluations, systems of at
 /// most [`super::sound::PI_MAX_STATES`] states); returns the values of the final policy, or
 /// `None` (and `choice` as it was) when the system is larger, an evaluation fills in past

@@ -169,7 +169,7 @@ const SLACK: f64 = 1.0 / (1u64 << 50) as f64;
 
 /// The largest block `auto` hands to policy iteration: elimination's fill-in grows with
 /// the block, and past this size it rarely pays (measured in docs/RESULTS.md).
-pub const PI_MAX_STATES: usize = 50_000;
+pub const PI_MAX_STATES: usize = 500_000;
 
 /// One cyclic block being solved: its states, end components and stopping target.
 struct Block<'a> {

@@ -107,6 +107,13 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// The classes of interchangeable objects of the `class` encoding (objects alike for
+    /// the robot and the human, those the task names alone), with a sentence per class
+    /// saying what sets it apart.
+    pub fn classes(&self) -> (crate::domain::Classes, Vec<String>) {
+        self.domain.classes(&self.task.resolved)
+    }
+
     /// Whether the `occupancy` encoding is an exact quotient of this scenario: objects are
     /// interchangeable (same success, same weight) and the task names no object.
     ///

@@ -32,6 +32,7 @@ pub(crate) fn state_metas(
     d: &Domain,
     enc: EncodingKind,
     integer_states: usize,
+    classes: usize,
 ) -> Vec<(String, u64)> {
     let mut v: Vec<(String, u64)> = match enc {
         EncodingKind::Integer => return vec![("s".into(), integer_states as u64)],
@@ -44,9 +45,9 @@ pub(crate) fn state_metas(
             .filter(|&l| l != ELSE as usize)
             .map(|l| (d.locations[l].name.clone(), d.num_objects() as u64 + 1))
             .collect(),
-        EncodingKind::Occupancy => (0..d.num_locations())
+        EncodingKind::Occupancy | EncodingKind::Class => (0..d.num_locations())
             .filter(|&l| l != ELSE as usize)
-            .map(|l| (d.locations[l].name.clone(), 2))
+            .map(|l| (d.locations[l].name.clone(), classes as u64 + 1))
             .collect(),
     };
     if !d.human.positions.is_empty() {
@@ -568,6 +569,7 @@ pub(crate) fn build_rules(
         initial,
         labels,
         integer_states: Vec::new(),
+        classes: None,
         game,
     })
 }

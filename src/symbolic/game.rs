@@ -5,7 +5,7 @@
 use super::model::SymbolicMdp;
 use super::policy::pick_min;
 use super::product::{dfa_relation, reachable};
-use super::{build, occupancy, Checkpoint, SymbolicConfig, SymbolicError};
+use super::{build, class, Checkpoint, SymbolicConfig, SymbolicError};
 use crate::config::Limits;
 use crate::dd::{Bdd, DdError};
 use crate::dfa::Dfa;
@@ -204,7 +204,11 @@ impl SymbolicGame {
             EncodingKind::Integer => {
                 vec![self.mdp.integer_states.iter().position(|t| t == s)? as u64]
             }
-            EncodingKind::Occupancy => occupancy::occupancy_values(d, s),
+            EncodingKind::Occupancy | EncodingKind::Class => class::class_values(
+                d,
+                self.mdp.classes.as_ref().expect("quotients keep their classes"),
+                s,
+            ),
             kind => build::encode_state(d, lay, kind, &self.mdp.dd, s).ok()?,
         };
         let mut asg = Vec::new();
@@ -223,12 +227,7 @@ impl SymbolicGame {
             w.extend(lay.assignment(lay.action, Copy::Cur, a as u64));
             self.strategy.eval(&w)
         });
-        let name = action.map(|a| match self.mdp.actions[a] {
-            super::SymAction::Robot(r) => d.show_action(r),
-            super::SymAction::PickFrom(l) => format!("pick_from({})", d.locations[l as usize].name),
-            super::SymAction::PlaceAt(l) => format!("place_at({})", d.locations[l as usize].name),
-            super::SymAction::Wait => "wait".into(),
-        });
+        let name = action.map(|a| self.mdp.actions[a].name(d, self.mdp.classes.as_ref()));
         Some(PolicyEntry {
             state: d.state_assignment(s),
             dfa: q,
@@ -356,7 +355,7 @@ impl SymbolicGame {
             dfa.atom_names(),
             entries,
         );
-        t.quotient = self.mdp.encoding == EncodingKind::Occupancy;
+        self.mdp.mark_quotient(d, &mut t);
         Ok(t)
     }
 }

@@ -103,6 +103,7 @@ pub(crate) fn build_integer(
         initial,
         labels,
         integer_states: mdp.states.clone(),
+        classes: None,
         game,
     })
 }

@@ -15,7 +15,7 @@ mod build;
 pub mod game;
 mod integer;
 mod model;
-mod occupancy;
+mod class;
 mod policy;
 mod precompute;
 mod product;
@@ -261,9 +261,14 @@ pub(crate) fn build_model(
 ) -> Result<(SymbolicMdp, Checkpoint), SymbolicError> {
     let d = &sc.domain;
     let atoms = &sc.task.resolved;
-    if cfg.encoding == EncodingKind::Occupancy {
-        sc.occupancy_allowed().map_err(|why| SymbolicError::Unsupported(format!("the occupancy encoding is an exact quotient only when objects are interchangeable, but {why}; use the object or location encoding")))?;
-    }
+    let classes = match cfg.encoding {
+        EncodingKind::Occupancy => {
+            sc.occupancy_allowed().map_err(|why| SymbolicError::Unsupported(format!("the occupancy encoding is an exact quotient only when objects are interchangeable, but {why}; use the class, object or location encoding")))?;
+            Some(crate::domain::Classes::one(d.num_objects()))
+        }
+        EncodingKind::Class => Some(sc.classes().0),
+        _ => None,
+    };
     if cfg.ordering.encoding != cfg.encoding {
         return Err(SymbolicError::Ordering(OrderingError {
             origin: cfg.ordering.source.clone(),
@@ -279,14 +284,15 @@ pub(crate) fn build_model(
         EncodingKind::Integer => Some(crate::explicit::explore(d, limits, progress)?),
         _ => None,
     };
-    let n_actions = match cfg.encoding {
-        EncodingKind::Occupancy => occupancy::occupancy_actions(d).len(),
-        _ => d.num_action_ids(),
+    let n_actions = match &classes {
+        Some(c) => class::class_actions(d, c).len(),
+        None => d.num_action_ids(),
     };
     let metas = build::state_metas(
         d,
         cfg.encoding,
         explored.as_ref().map_or(0, |m| m.num_states()),
+        classes.as_ref().map_or(0, |c| c.len()),
     );
     let layout = Layout::with_counter(
         &metas,
@@ -323,8 +329,10 @@ pub(crate) fn build_model(
             explored.as_ref().expect("explored above"),
             atoms,
         ),
-        EncodingKind::Occupancy => occupancy::build_occupancy(dd, d, layout, atoms),
-        kind => build::build_rules(dd, d, layout, kind, atoms),
+        kind => match &classes {
+            Some(c) => class::build_class(dd, d, layout, atoms, c, kind),
+            None => build::build_rules(dd, d, layout, kind, atoms),
+        },
     };
     let mdp = built.map_err(|e| ck.dd(e))?;
     ck.bm.gc();
@@ -458,13 +466,6 @@ pub fn solve(
     let policy = match scfg.horizon {
         None => {
             ck.phase("policy", progress);
-            let maybe = product
-                .reach
-                .and_not(&prob0)
-                .and_then(|m| m.and_not(&prob1))
-                .map_err(|x| e(x, "policy"))?;
-            let st = value_iteration::Stepper::new(&product, lay, &maybe, &mdp.dd.am, &sp)
-                .map_err(|x| e(x, "policy"))?;
             let bits: Vec<u32> = lay.metas[lay.action].cur.iter().rev().copied().collect();
             let almost_sure = if scfg.fastest {
                 let (fast, _) = policy::fastest_almost_sure(
@@ -487,25 +488,44 @@ pub fn solve(
             } else {
                 attractor
             };
-            let chosen = policy::extract(
-                &mdp.dd.bm,
-                &product,
-                &st,
-                &sp,
-                &prob0,
-                &prob1,
-                &almost_sure,
-                &vi.values,
-                scfg.epsilon.max(1e-12),
-                &bits,
-                &mut ck,
-                progress,
-            )?;
             // Choices within epsilon can lose far more than epsilon where the chain mixes
-            // slowly; the sparse solver makes the policy optimal by policy iteration.
+            // slowly; the sparse solver finds the undecided states' policy on its system
+            // and makes it optimal by policy iteration.
             Some(match &sparse_out {
-                Some(out) => out.improve_policy(&mdp.dd, &chosen, limits)?,
-                None => chosen,
+                Some(out) => {
+                    let decided = product
+                        .enabled
+                        .and(&prob0)
+                        .and_then(|z| z.or(&almost_sure))
+                        .and_then(|d| policy::pick_min(&mdp.dd.bm, &d, &bits))
+                        .map_err(|x| e(x, "policy"))?;
+                    out.policy(&mdp.dd, &decided, scfg.epsilon.max(1e-12), limits)?
+                }
+                None => policy::extract(
+                    &mdp.dd.bm,
+                    &product,
+                    &value_iteration::Stepper::new(
+                        &product,
+                        lay,
+                        &product
+                            .reach
+                            .and_not(&prob0)
+                            .and_then(|m| m.and_not(&prob1))
+                            .map_err(|x| e(x, "policy"))?,
+                        &mdp.dd.am,
+                        &sp,
+                    )
+                    .map_err(|x| e(x, "policy"))?,
+                    &sp,
+                    &prob0,
+                    &prob1,
+                    &almost_sure,
+                    &vi.values,
+                    scfg.epsilon.max(1e-12),
+                    &bits,
+                    &mut ck,
+                    progress,
+                )?,
             })
         }
         Some(_) => None,
@@ -606,7 +626,11 @@ impl SymbolicSolution {
         let m = &self.mdp;
         match m.encoding {
             EncodingKind::Integer => self.integer_index.get(s).map(|&i| vec![i]),
-            EncodingKind::Occupancy => Some(occupancy::occupancy_values(d, s)),
+            EncodingKind::Occupancy | EncodingKind::Class => Some(class::class_values(
+                d,
+                m.classes.as_ref().expect("quotients keep their classes"),
+                s,
+            )),
             kind => build::encode_state(d, &m.layout, kind, &m.dd, s).ok(),
         }
     }
@@ -627,14 +651,9 @@ impl SymbolicSolution {
         decode_state(&self.mdp, d, value_of)
     }
 
-    /// The name of an action value, and for `occupancy` the action it stands for.
+    /// The name of an action value (for quotients, the abstract action).
     fn action_name(&self, d: &Domain, a: usize) -> String {
-        match self.mdp.actions[a] {
-            SymAction::Robot(r) => d.show_action(r),
-            SymAction::PickFrom(l) => format!("pick_from({})", d.locations[l as usize].name),
-            SymAction::PlaceAt(l) => format!("place_at({})", d.locations[l as usize].name),
-            SymAction::Wait => "wait".into(),
-        }
+        self.mdp.actions[a].name(d, self.mdp.classes.as_ref())
     }
 
     /// The policy's entry for an observed product state, if it is reachable.
@@ -750,7 +769,7 @@ impl SymbolicSolution {
         }
         entries.insert(0, init_entry);
         let mut t = PolicyTable::new(scenario, "symbolic", self.pmax(), dfa.atom_names(), entries);
-        t.quotient = self.is_quotient();
+        self.mdp.mark_quotient(d, &mut t);
         Ok(t)
     }
 
@@ -769,9 +788,9 @@ impl SymbolicSolution {
         )
     }
 
-    /// Whether the states are the occupancy quotient (objects interchangeable).
-    pub fn is_quotient(&self) -> bool {
-        self.mdp.encoding == EncodingKind::Occupancy
+    /// The classes when the states are a quotient (`class`, `occupancy`).
+    pub fn classes(&self) -> Option<&crate::domain::Classes> {
+        self.mdp.classes.as_ref()
     }
 
     fn initial_q(&self) -> usize {
@@ -830,13 +849,15 @@ pub(crate) fn decode_state(m: &SymbolicMdp, d: &Domain, value_of: &dyn Fn(u32) -
             }
             State::new(&locs, human)
         }
-        EncodingKind::Occupancy => {
+        EncodingKind::Occupancy | EncodingKind::Class => {
+            let classes = m.classes.as_ref().expect("quotients keep their classes");
             let mut locs = vec![ELSE; d.num_objects()];
-            let mut o = 0;
+            let mut next = vec![0usize; classes.len()];
             for (i, &l) in bounded.iter().enumerate() {
-                if vals[i] == 1 && o < locs.len() {
-                    locs[o] = l;
-                    o += 1;
+                let c = vals[i] as usize;
+                if c > 0 && c <= classes.len() && next[c - 1] < classes.members[c - 1].len() {
+                    locs[classes.members[c - 1][next[c - 1]] as usize] = l;
+                    next[c - 1] += 1;
                 }
             }
             State::new(&locs, human)

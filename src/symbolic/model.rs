@@ -1,7 +1,7 @@
 //! The symbolic MDP: a plain bundle of decision diagrams and the variable layout.
 
 use crate::dd::{Add, AddManager, Bdd, BddManager};
-use crate::domain::{LocId, RobotAction, State};
+use crate::domain::{Classes, Domain, LocId, RobotAction, State, ELSE};
 use crate::encoding::{EncodingKind, Layout};
 
 /// A BDD manager and an ADD manager created with the same variable order, and the run's
@@ -40,12 +40,38 @@ impl Dd {
 pub enum SymAction {
     /// A robot action of the domain (`integer`, `object`, `location`).
     Robot(RobotAction),
-    /// `occupancy`: pick some object from a location (`else` or named).
+    /// Quotients (`class`, `occupancy`): pick the object at a named location.
     PickFrom(LocId),
-    /// `occupancy`: put the held object at a location.
+    /// Quotients: pick an object of this class from `else`.
+    PickClass(u16),
+    /// Quotients: put the held object at a location.
     PlaceAt(LocId),
-    /// `occupancy`: wait.
+    /// Quotients: wait.
     Wait,
+}
+
+impl SymAction {
+    /// The action's name in reports and policy files: the domain's name of a robot
+    /// action, `pick_from(l)`, `place_at(l)`, `wait`, and for a pick from `else`
+    /// `pick_from(else)` when there is one class, else `pick_from(else,o)` with `o` the
+    /// first object of the class.
+    pub fn name(&self, d: &Domain, classes: Option<&Classes>) -> String {
+        let loc = |l: LocId| d.locations[l as usize].name.as_str();
+        match *self {
+            SymAction::Robot(r) => d.show_action(r),
+            SymAction::PickFrom(l) => format!("pick_from({})", loc(l)),
+            SymAction::PickClass(c) => match classes {
+                Some(cl) if cl.len() > 1 => format!(
+                    "pick_from({},{})",
+                    loc(ELSE),
+                    d.objects[cl.members[c as usize][0] as usize].name
+                ),
+                _ => format!("pick_from({})", loc(ELSE)),
+            },
+            SymAction::PlaceAt(l) => format!("place_at({})", loc(l)),
+            SymAction::Wait => "wait".into(),
+        }
+    }
 }
 
 /// The symbolic MDP of a scenario under one encoding.
@@ -77,6 +103,8 @@ pub struct SymbolicMdp {
     pub integer_states: Vec<State>,
     /// The moves of the reactive game, as relations.
     pub game: GameRelations,
+    /// The classes of the quotient (`class` and `occupancy`; `None` otherwise).
+    pub classes: Option<Classes>,
 }
 
 /// The moves of the reactive game as BDD relations over `(action,) x, x'`.
@@ -95,5 +123,19 @@ impl SymbolicMdp {
     pub fn state_vars(&self) -> Vec<u32> {
         self.layout
             .vars(&self.layout.state, crate::encoding::Copy::Cur)
+    }
+}
+
+impl SymbolicMdp {
+    /// Marks a policy table made from this MDP's states as a quotient table (`class`,
+    /// `occupancy`) and records its classes (`occupancy`'s one class goes unrecorded, as
+    /// policy files always had it).
+    pub(crate) fn mark_quotient(&self, d: &Domain, t: &mut crate::policy::PolicyTable) {
+        if let Some(c) = &self.classes {
+            t.quotient = true;
+            if self.encoding == EncodingKind::Class {
+                t.classes = c.names(d);
+            }
+        }
     }
 }

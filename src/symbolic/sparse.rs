@@ -35,44 +35,25 @@ pub(crate) struct SparseOutcome {
 }
 
 impl SparseOutcome {
-    /// The policy improved by policy iteration on the sparse system (exact evaluation;
-    /// see [`numeric::policy`]): the undecided states' actions of `policy` (a BDD over
-    /// action and current variables, one action per state) are read into choices,
-    /// improved, and written back. `policy` is returned as it is when the system is too
-    /// large or elimination fills in past its bound.
-    pub(crate) fn improve_policy(
+    /// An optimal policy of the undecided states, found on the sparse system: greedy for
+    /// the lower bounds with progress through ties ([`numeric::policy::greedy`]), then
+    /// made optimal by policy iteration with exact evaluation
+    /// ([`numeric::policy::improve`]; the greedy choices stay when the system is too
+    /// large or elimination fills in past its bound), and written back as a BDD over
+    /// action and current variables beside `decided`, the choices of the other states.
+    pub(crate) fn policy(
         &self,
         dd: &Dd,
-        policy: &Bdd,
+        decided: &Bdd,
+        tol: f64,
         limits: &Limits,
     ) -> Result<Bdd, SymbolicError> {
         let e = |x| SymbolicError::from_dd("policy", x);
-        let n = self.sys.num_states();
-        if n == 0 || n > numeric::sound::PI_MAX_STATES {
-            return Ok(policy.clone());
+        if self.sys.num_states() == 0 {
+            return Ok(decided.clone());
         }
-        let mut local = vec![usize::MAX; n];
-        let pol01 = dd.am.from_bdd(policy).map_err(e)?;
-        let index_of = |r: u64, a: u64| self.choices.binary_search(&(r as u32, a as u32)).ok();
-        pol01
-            .for_each_entry(
-                &[Dim::Numbered(&self.odd), Dim::Bits(&self.action_vars)],
-                &mut |k, _| {
-                    if let Some(c) = index_of(k[0], k[1]) {
-                        local[k[0] as usize] = c;
-                    }
-                },
-            )
-            .map_err(e)?;
-        if local.contains(&usize::MAX) {
-            return Ok(policy.clone());
-        }
-        let before = local.clone();
-        if numeric::policy::improve(&self.sys, &mut local, limits.deadline).is_none()
-            || local == before
-        {
-            return Ok(policy.clone());
-        }
+        let mut local = numeric::policy::greedy(&self.sys, &self.solution.lower, tol);
+        let _ = numeric::policy::improve(&self.sys, &mut local, limits.deadline);
         // Back into a BDD: the chosen action bits (plus one) of every state as an ADD, one
         // threshold per action value.
         let code: Vec<f64> = local
@@ -83,8 +64,7 @@ impl SparseOutcome {
         let mut actions: Vec<u32> = local.iter().map(|&c| self.choices[c].1).collect();
         actions.sort_unstable();
         actions.dedup();
-        let maybe = chosen.to_bdd(&dd.bm, |v| v > 0.0).map_err(e)?;
-        let mut out = policy.and_not(&maybe).map_err(e)?;
+        let mut out = decided.clone();
         for a in actions {
             let states = chosen
                 .to_bdd(&dd.bm, |v| v == f64::from(a) + 1.0)
