@@ -54,7 +54,7 @@ pub fn evaluate(
     let mut b = Vec::with_capacity(states.len());
     for &s in &states {
         let c = choice[s];
-        b.push(sys.sh_const[s] + sys.own_const[c]);
+        b.push([sys.sh_const[s] + sys.own_const[c]]);
         rows.push(
             sys.shared(s)
                 .chain(sys.own.entries(c))
@@ -66,7 +66,7 @@ pub fn evaluate(
     let x = solve_chain(rows, b, max_entries, deadline)?;
     let mut v = vec![0.0; n];
     for (i, &s) in states.iter().enumerate() {
-        v[s] = x[i];
+        v[s] = x[i][0];
     }
     Some(v)
 }
@@ -144,7 +144,7 @@ pub fn greedy(sys: &System, x: &[f64], tol: f64) -> Vec<usize> {
 /// Improves `choice` in place by policy iteration (at most 32 evaluations, systems of at
 /// most [`super::sound::PI_MAX_STATES`] states); returns the values of the final policy, or
 /// `None` (and `choice` as it was) when the system is larger, an evaluation fills in past
-/// eight times the system's entries, or the deadline passes.
+/// twice the system's entries, or the deadline passes.
 pub fn improve(
     sys: &System,
     choice: &mut [usize],
@@ -153,7 +153,7 @@ pub fn improve(
     if sys.num_states() > super::sound::PI_MAX_STATES {
         return None;
     }
-    let (rounds, max_entries) = (32, 8 * sys.num_entries() + (1 << 18));
+    let (rounds, max_entries) = (32, 2 * sys.num_entries() + (1 << 18));
     let start = choice.to_vec();
     let mut v = Vec::new();
     for _ in 0..rounds.max(1) {

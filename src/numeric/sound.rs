@@ -200,14 +200,20 @@ impl Budget<'_> {
             return Err(NumericError::Limit {
                 limit: "--max-iterations",
                 phase: "solve (sound)",
-                detail: format!("bounds {g:.3e} apart after {} sweeps", self.iterations),
+                detail: format!(
+                    "{} sweeps, the last one's change or bound gap {g:.3e}",
+                    self.iterations
+                ),
             });
         }
         if self.limits.expired() {
             return Err(NumericError::Limit {
                 limit: "--timeout",
                 phase: "solve (sound)",
-                detail: format!("{} sweeps, bounds {g:.3e} apart", self.iterations),
+                detail: format!(
+                    "{} sweeps, the last one's change or bound gap {g:.3e}",
+                    self.iterations
+                ),
             });
         }
         Ok(())
@@ -368,7 +374,7 @@ impl Block<'_> {
             let mut val = sys.own_value(choice, w);
             for c in sys.choices(s) {
                 let q = sys.own_value(c, w);
-                if q > val + 1e-13 {
+                if q > val + 4.0 * SLACK {
                     choice = c;
                     val = q;
                 }
@@ -386,6 +392,9 @@ impl Block<'_> {
             .map(|&s| sys.sh_start[s as usize + 1] - sys.sh_start[s as usize] + 4)
             .sum::<usize>()
             + (1 << 18);
+        // The second column: the expected steps before the chain leaves the block, which
+        // scales the offsets of the bounds below.
+        let mut steps = vec![0.0; self.states.len()];
         for _round in 0..64 {
             let mut rows = Vec::with_capacity(self.states.len());
             let mut b = Vec::with_capacity(self.states.len());
@@ -400,7 +409,7 @@ impl Block<'_> {
                     }
                 }
                 rows.push(row);
-                b.push(k);
+                b.push([k, 1.0]);
             }
             let Some(v) =
                 super::linear::solve_chain(rows, b, budget_entries, budget.limits.deadline)
@@ -408,7 +417,8 @@ impl Block<'_> {
                 return Ok(false);
             };
             for (i, &s) in self.states.iter().enumerate() {
-                w[s as usize] = v[i];
+                w[s as usize] = v[i][0];
+                steps[i] = v[i][1];
             }
             budget.sweep(f64::NAN)?;
             let mut changed = false;
@@ -421,33 +431,57 @@ impl Block<'_> {
                 break;
             }
         }
-        // Candidate bounds around the last policy's values, then one proving sweep each.
+        // Candidate bounds `w -/+ z` around the last policy's values, each proven by one
+        // Gauss-Seidel sweep (`B(l) >= l`, `B(u) <= u`). A constant offset `z` proves
+        // nothing where the chain leaves the block slowly (a state's update gains only the
+        // small exit mass times `z`, less than the rounding of `w`), so `z` grows with the
+        // expected steps `y` before leaving: `z = r y` with `(I - A) y = 1` gives
+        // `(I - A) z = r`, room for a Bellman residual `r` of `w` at every state. `r`
+        // starts from the measured residual and grows while `z` stays within the block's
+        // tolerance; past it, the constant offset is the last try.
         let saved: Vec<(f64, f64)> = self
             .states
             .iter()
             .map(|&s| (lo[s as usize], hi[s as usize]))
             .collect();
-        for &s in self.states {
-            let s = s as usize;
-            lo[s] = lo[s].max(w[s] - self.tol / 4.0).min(hi[s]);
-            hi[s] = hi[s].min(w[s] + self.inherited + self.tol / 4.0).max(lo[s]);
-        }
-        let mut proven = true;
-        for &s in self.states {
-            let s = s as usize;
-            let l = sys.bellman(s, lo);
-            let u = sys.bellman(s, hi);
-            proven &= l + SLACK >= lo[s] && u <= hi[s] + SLACK;
-            lo[s] = lo[s].max(l);
-            hi[s] = hi[s].min(u);
-        }
-        budget.sweep(self.gap(lo, hi))?;
-        if !proven {
+        let residual = self
+            .states
+            .iter()
+            .map(|&s| (sys.bellman(s as usize, &w) - w[s as usize]).abs())
+            .fold(0.0, f64::max)
+            .max(SLACK);
+        let longest = steps.iter().copied().fold(1.0, f64::max);
+        let mut offsets: Vec<Vec<f64>> = [2.0, 64.0, 2048.0]
+            .iter()
+            .map(|f| f * residual)
+            .filter(|r| r * longest <= self.tol / 4.0)
+            .map(|r| steps.iter().map(|y| r * y.max(1.0)).collect())
+            .collect();
+        offsets.push(vec![self.tol / 4.0; self.states.len()]);
+        for z in offsets {
             for (i, &s) in self.states.iter().enumerate() {
-                (lo[s as usize], hi[s as usize]) = saved[i];
+                let s = s as usize;
+                lo[s] = saved[i].0.max(w[s] - z[i]).min(saved[i].1);
+                hi[s] = saved[i].1.min(w[s] + self.inherited + z[i]).max(lo[s]);
+            }
+            let mut proven = true;
+            for &s in self.states {
+                let s = s as usize;
+                let l = sys.bellman(s, lo);
+                let u = sys.bellman(s, hi);
+                proven &= l + SLACK >= lo[s] && u <= hi[s] + SLACK;
+                lo[s] = lo[s].max(l);
+                hi[s] = hi[s].min(u);
+            }
+            budget.sweep(self.gap(lo, hi))?;
+            if proven {
+                return Ok(true);
             }
         }
-        Ok(proven)
+        for (i, &s) in self.states.iter().enumerate() {
+            (lo[s as usize], hi[s as usize]) = saved[i];
+        }
+        Ok(false)
     }
 }
 
