@@ -32,6 +32,10 @@ pub enum Family {
     /// Quantitative (Pmax < 1): a pyramid of N cells whose apex must be `b1` and whose
     /// first corner, once filled, stays filled (a safety clause the human can break).
     GuardedPyramid,
+    /// A tower of N whose bottom block must be `b1` and top block `b2`, the other blocks
+    /// alike (Pmax = 1): a few named blocks among many interchangeable ones, the case of
+    /// the `class` encoding.
+    NamedTower,
 }
 
 impl Family {
@@ -45,6 +49,7 @@ impl Family {
             Family::Temporal => "temporal",
             Family::GuardedTower => "guarded-tower",
             Family::GuardedPyramid => "guarded-pyramid",
+            Family::NamedTower => "named-tower",
         }
     }
 }
@@ -154,7 +159,7 @@ pub fn generate(p: &GenParams) -> Result<String, String> {
     let n = p.blocks;
     match p.family {
         Family::Temporal => return temporal(n),
-        Family::GuardedTower | Family::GuardedPyramid => return guarded(p),
+        Family::GuardedTower | Family::GuardedPyramid | Family::NamedTower => return guarded(p),
         _ => {}
     }
     let mut s = String::new();
@@ -239,7 +244,10 @@ pub fn generate(p: &GenParams) -> Result<String, String> {
                     format!("{n} blocks on the {g} of a {rows} x {cols} grid"),
                 )
             }
-            Family::Temporal | Family::GuardedTower | Family::GuardedPyramid => {
+            Family::Temporal
+            | Family::GuardedTower
+            | Family::GuardedPyramid
+            | Family::NamedTower => {
                 unreachable!("written above")
             }
         };
@@ -406,27 +414,34 @@ fn temporal(n: usize) -> Result<String, String> {
 fn guarded(p: &GenParams) -> Result<String, String> {
     let n = p.blocks;
     let mut s = String::new();
+    let tower = || -> Vec<Loc> {
+        (1..=n)
+            .map(|i| {
+                if i == 1 {
+                    loc("t1", &[])
+                } else {
+                    loc(format!("t{i}"), &[&format!("t{}", i - 1)])
+                }
+            })
+            .collect()
+    };
     let (locs, ltlf, what) = match p.family {
+        Family::GuardedTower | Family::NamedTower if n < 2 => {
+            return Err(format!("{} needs at least 2 blocks", p.family.name()));
+        }
         Family::GuardedTower => {
-            if n < 2 {
-                return Err("guarded-tower needs at least 2 blocks".into());
-            }
-            let locs: Vec<Loc> = (1..=n)
-                .map(|i| {
-                    if i == 1 {
-                        loc("t1", &[])
-                    } else {
-                        loc(format!("t{i}"), &[&format!("t{}", i - 1)])
-                    }
-                })
-                .collect();
             let ltlf = format!("F (at(b1, t1) & at(b2, t{n})) & G (at(b1, t1) -> G at(b1, t1))");
             (
-                locs,
+                tower(),
                 ltlf,
                 format!("a tower of {n} with b1 at the bottom for good once placed and b2 on top"),
             )
         }
+        Family::NamedTower => (
+            tower(),
+            format!("F (at(b1, t1) & at(b2, t{n}))"),
+            format!("a tower of {n} with b1 at the bottom and b2 on top, the other blocks alike"),
+        ),
         _ => {
             if n < 3 {
                 return Err("guarded-pyramid needs at least 3 blocks".into());
@@ -459,11 +474,19 @@ fn guarded(p: &GenParams) -> Result<String, String> {
         "# nothing with {} and otherwise makes one of its legal moves, uniformly, so it can",
         p.noop
     );
-    let _ = writeln!(
-        s,
-        "# undo the robot's work or break the safety clause: Pmax < 1 (no closed form; the tests"
-    );
-    let _ = writeln!(s, "# compare engines, solvers and Storm).");
+    if p.family == Family::NamedTower {
+        let _ = writeln!(
+            s,
+            "# undo the robot's work; the robot can always rebuild, so Pmax = 1 (an almost-sure"
+        );
+        let _ = writeln!(s, "# task: the qualitative precomputation decides it).");
+    } else {
+        let _ = writeln!(
+            s,
+            "# undo the robot's work or break the safety clause: Pmax < 1 (no closed form; the tests"
+        );
+        let _ = writeln!(s, "# compare engines, solvers and Storm).");
+    }
     let _ = writeln!(s, "name = \"{}{n}\"", p.family.name());
     let _ = writeln!(s, "description = \"{what}\"\n\n[domain]");
     let names: Vec<String> = locs.iter().map(|l| format!("\"{}\"", l.name)).collect();

@@ -272,7 +272,7 @@ pub struct ReproArgs {
     #[arg(
         long,
         value_delimiter = ',',
-        default_value = "integer,object,location,occupancy"
+        default_value = "integer,object,location,occupancy,class"
     )]
     pub encodings: Vec<EncodingKind>,
     /// Engines.
@@ -568,7 +568,10 @@ fn candidates(
                 ("file".into(), names.clone()),
                 ("reversed".into(), names.iter().rev().cloned().collect()),
             ];
-            if matches!(enc, EncodingKind::Location | EncodingKind::Occupancy) {
+            if matches!(
+                enc,
+                EncodingKind::Location | EncodingKind::Occupancy | EncodingKind::Class
+            ) {
                 // Each location just before the locations resting on it.
                 let mut order: Vec<String> = Vec::new();
                 fn visit(d: &crate::domain::Domain, l: usize, order: &mut Vec<String>) {
@@ -755,7 +758,7 @@ pub struct ScaleArgs {
     #[arg(
         long,
         value_delimiter = ',',
-        default_value = "object,location,occupancy"
+        default_value = "object,location,occupancy,class"
     )]
     pub encodings: Vec<EncodingKind>,
     /// Engines.

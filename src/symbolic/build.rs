@@ -287,13 +287,29 @@ pub(crate) fn human_part(dd: &Dd, d: &Domain, terms: &[HumanTerm]) -> Result<(Ad
     let none = w.to_bdd(&dd.bm, |x| x <= 0.0)?;
     let none01 = am.from_bdd(&none)?;
     let safe = w.plus(&none01)?; // W where positive, 1 where no action has weight
-    let mut h = am.zero()?;
-    let rest = 1.0 - d.human.noop;
+    // `sum_e w_e [x' = T_e(x)]` first, in a balanced tree of sums (terms of similar
+    // size meet), then one division by `W(x)`: dividing every term by `W`, which depends
+    // on the whole state, would make each summand as large as the result.
+    let mut parts: Vec<Add> = Vec::with_capacity(terms.len());
     for t in terms {
-        let p = t.weight.scale(rest)?.div(&safe)?;
-        h = h.plus(&p.times(&am.from_bdd(&t.effect)?)?)?;
+        parts.push(t.weight.times(&am.from_bdd(&t.effect)?)?);
         dd.step()?;
     }
+    while parts.len() > 1 {
+        let mut next = Vec::with_capacity(parts.len().div_ceil(2));
+        let mut it = parts.into_iter();
+        while let Some(a) = it.next() {
+            next.push(match it.next() {
+                Some(b) => a.plus(&b)?,
+                None => a,
+            });
+            dd.step()?;
+        }
+        parts = next;
+    }
+    let rest = 1.0 - d.human.noop;
+    let share = am.constant(rest)?.div(&safe)?;
+    let h = parts.pop().expect("terms is not empty").times(&share)?;
     let pnoop = none01
         .scale(1.0 - d.human.noop)?
         .plus(&am.constant(d.human.noop)?)?;
