@@ -164,93 +164,91 @@ pub fn generate(p: &GenParams) -> Result<String, String> {
     }
     let mut s = String::new();
     let name = format!("{}{n}", p.family.name());
-    let (locs, goal, grid, what): (Vec<Loc>, Vec<String>, Option<(usize, usize)>, String) =
-        match p.family {
-            Family::Tower => {
-                if n < 1 {
-                    return Err("tower needs at least 1 block".into());
-                }
-                let locs: Vec<Loc> = (1..=n)
-                    .map(|i| {
-                        if i == 1 {
-                            loc("t1", &[])
-                        } else {
-                            loc(format!("t{i}"), &[&format!("t{}", i - 1)])
-                        }
-                    })
-                    .collect();
-                (
-                    locs,
-                    vec![format!("t{n}")],
-                    None,
-                    format!("a tower of {n} blocks"),
-                )
+    let (locs, goal, grid, what): (Vec<Loc>, Vec<String>, Option<(usize, usize)>, String) = match p
+        .family
+    {
+        Family::Tower => {
+            if n < 1 {
+                return Err("tower needs at least 1 block".into());
             }
-            Family::Arches => {
-                if n < 3 {
-                    return Err("arches needs at least 3 blocks".into());
-                }
-                let locs = arches(n);
-                let goal = locs.iter().map(|l| l.name.clone()).collect();
-                (
-                    locs,
-                    goal,
-                    None,
-                    format!(
-                        "a row of {} arch(es){}",
-                        (n - 1) / 2,
-                        if n % 2 == 0 { " with a cap" } else { "" }
-                    ),
-                )
-            }
-            Family::Pyramid => {
-                if n < 1 {
-                    return Err("pyramid needs at least 1 block".into());
-                }
-                let locs = pyramid(n);
-                let goal = locs.iter().map(|l| l.name.clone()).collect();
-                (locs, goal, None, format!("a pyramid of {n} blocks"))
-            }
-            Family::Grid => {
-                let rows = p.rows.unwrap_or(n);
-                let cols = p.cols.unwrap_or(n);
-                if n < 1 || rows < 1 || cols < 1 {
-                    return Err("grid needs at least 1 block, row and column".into());
-                }
-                let goal: Vec<String> = match p.goal {
-                    GridGoal::Diagonal => {
-                        if n > rows.min(cols) {
-                            return Err(format!(
-                                "a diagonal of {n} cells does not fit a {rows} x {cols} grid"
-                            ));
-                        }
-                        (0..n).map(|i| format!("r{i}c{i}")).collect()
+            let locs: Vec<Loc> = (1..=n)
+                .map(|i| {
+                    if i == 1 {
+                        loc("t1", &[])
+                    } else {
+                        loc(format!("t{i}"), &[&format!("t{}", i - 1)])
                     }
-                    GridGoal::Row => {
-                        if n > cols {
-                            return Err(format!("a row of {n} cells does not fit {cols} columns"));
-                        }
-                        (0..n).map(|i| format!("r0c{i}")).collect()
+                })
+                .collect();
+            (
+                locs,
+                vec![format!("t{n}")],
+                None,
+                format!("a tower of {n} blocks"),
+            )
+        }
+        Family::Arches => {
+            if n < 3 {
+                return Err("arches needs at least 3 blocks".into());
+            }
+            let locs = arches(n);
+            let goal = locs.iter().map(|l| l.name.clone()).collect();
+            (
+                locs,
+                goal,
+                None,
+                format!(
+                    "a row of {} arch(es){}",
+                    (n - 1) / 2,
+                    if n % 2 == 0 { " with a cap" } else { "" }
+                ),
+            )
+        }
+        Family::Pyramid => {
+            if n < 1 {
+                return Err("pyramid needs at least 1 block".into());
+            }
+            let locs = pyramid(n);
+            let goal = locs.iter().map(|l| l.name.clone()).collect();
+            (locs, goal, None, format!("a pyramid of {n} blocks"))
+        }
+        Family::Grid => {
+            let rows = p.rows.unwrap_or(n);
+            let cols = p.cols.unwrap_or(n);
+            if n < 1 || rows < 1 || cols < 1 {
+                return Err("grid needs at least 1 block, row and column".into());
+            }
+            let goal: Vec<String> = match p.goal {
+                GridGoal::Diagonal => {
+                    if n > rows.min(cols) {
+                        return Err(format!(
+                            "a diagonal of {n} cells does not fit a {rows} x {cols} grid"
+                        ));
                     }
-                };
-                let g = match p.goal {
-                    GridGoal::Diagonal => "diagonal",
-                    GridGoal::Row => "first row",
-                };
-                (
-                    Vec::new(),
-                    goal,
-                    Some((rows, cols)),
-                    format!("{n} blocks on the {g} of a {rows} x {cols} grid"),
-                )
-            }
-            Family::Temporal
-            | Family::GuardedTower
-            | Family::GuardedPyramid
-            | Family::NamedTower => {
-                unreachable!("written above")
-            }
-        };
+                    (0..n).map(|i| format!("r{i}c{i}")).collect()
+                }
+                GridGoal::Row => {
+                    if n > cols {
+                        return Err(format!("a row of {n} cells does not fit {cols} columns"));
+                    }
+                    (0..n).map(|i| format!("r0c{i}")).collect()
+                }
+            };
+            let g = match p.goal {
+                GridGoal::Diagonal => "diagonal",
+                GridGoal::Row => "first row",
+            };
+            (
+                Vec::new(),
+                goal,
+                Some((rows, cols)),
+                format!("{n} blocks on the {g} of a {rows} x {cols} grid"),
+            )
+        }
+        Family::Temporal | Family::GuardedTower | Family::GuardedPyramid | Family::NamedTower => {
+            unreachable!("written above")
+        }
+    };
     let _ = writeln!(s, "# Generated by `probsynth gen`: {what}.");
     let _ = writeln!(
         s,

@@ -182,12 +182,7 @@ fn check(name: &str) {
                     classes.len() as u128,
                     "{what}: quotient product states"
                 );
-                let mdp_classes: HashSet<_> = ex
-                    .mdp
-                    .states
-                    .iter()
-                    .map(canonical)
-                    .collect();
+                let mdp_classes: HashSet<_> = ex.mdp.states.iter().map(canonical).collect();
                 assert_eq!(
                     sym.mdp_states,
                     mdp_classes.len() as u128,

@@ -41,11 +41,10 @@ fn symbolic(sc: &Scenario, dfa: &Dfa, enc: EncodingKind, cfg: GameConfig) -> Sym
 
 /// The symbolic strategy played on the explicit game graph against every adversary choice.
 fn symbolic_strategy_wins(sc: &Scenario, g: &GameSolution, sym: &SymbolicGame) -> bool {
-    let table = probsynth::policy::PolicyTable::new("x", "y", 0.0, vec![], vec![]);
     strategy_wins(g, &|v| {
         let n = &g.nodes[v];
         let e = sym.lookup(&sc.domain, &n.state, n.q as usize, n.left)?;
-        table.action(&sc.domain, &e, &n.state)
+        probsynth::policy::concrete_action(&sc.domain, sym.mdp.classes.as_ref(), &e, &n.state)
     })
 }
 
@@ -71,6 +70,7 @@ fn check(name: &str) {
                 EncodingKind::Object,
                 EncodingKind::Location,
                 EncodingKind::Occupancy,
+                EncodingKind::Class,
             ] {
                 if enc == EncodingKind::Occupancy && sc.occupancy_allowed().is_err() {
                     continue;
@@ -78,18 +78,23 @@ fn check(name: &str) {
                 let what = format!("{name} K={k} failures={adversarial_failures} {enc:?}");
                 let sym = symbolic(&sc, &dfa, enc, cfg);
                 assert_eq!(sym.realizable, ex.realizable(), "{what}: realizability");
-                if enc == EncodingKind::Occupancy {
+                if matches!(enc, EncodingKind::Occupancy | EncodingKind::Class) {
+                    let part = match enc {
+                        EncodingKind::Class => sc.classes().0,
+                        _ => probsynth::domain::Classes::one(sc.domain.num_objects()),
+                    };
+                    let canonical = |s: &probsynth::domain::State| sc.domain.canonical_in(s, &part);
                     let classes: HashSet<_> = ex
                         .nodes
                         .iter()
-                        .map(|n| (sc.domain.canonical(&n.state), n.q, n.left))
+                        .map(|n| (canonical(&n.state), n.q, n.left))
                         .collect();
                     let win: HashSet<_> = ex
                         .nodes
                         .iter()
                         .zip(&ex.winning)
                         .filter(|(_, &w)| w)
-                        .map(|(n, _)| (sc.domain.canonical(&n.state), n.q, n.left))
+                        .map(|(n, _)| (canonical(&n.state), n.q, n.left))
                         .collect();
                     assert_eq!(
                         sym.game_states,

@@ -697,6 +697,7 @@ fn solve_scenario(
                 realizable: None,
                 winning_states: None,
                 max_interventions: None,
+                classes: (scfg.encoding == EncodingKind::Class).then(|| sc.classes().1),
             };
             Ok(Solved {
                 scenario: sc,
@@ -761,6 +762,7 @@ fn solve_scenario(
                 realizable: None,
                 winning_states: None,
                 max_interventions: None,
+                classes: None,
             };
             Ok(Solved {
                 scenario: sc,
@@ -1136,6 +1138,7 @@ fn reactive(
     times.parse = parse;
     times.dfa = dfa_time;
     times.total = t0.elapsed().as_secs_f64();
+    let classes = (enc == "class").then(|| sc.classes().1);
     let report = SynthReport {
         scenario: sc.name.clone(),
         engine: format!("{:?}", args.engine).to_lowercase(),
@@ -1160,6 +1163,7 @@ fn reactive(
         realizable: Some(realizable),
         winning_states: Some(winning),
         max_interventions: Some(gcfg.max_interventions),
+        classes,
     };
     Ok((report, table))
 }

@@ -78,7 +78,11 @@ impl Classes {
     pub fn names(&self, d: &Domain) -> Vec<Vec<String>> {
         self.members
             .iter()
-            .map(|m| m.iter().map(|&o| d.objects[o as usize].name.clone()).collect())
+            .map(|m| {
+                m.iter()
+                    .map(|&o| d.objects[o as usize].name.clone())
+                    .collect()
+            })
             .collect()
     }
 }
@@ -126,7 +130,10 @@ impl Domain {
         }
         for m in &members {
             let o = m[0] as usize;
-            let list: Vec<&str> = m.iter().map(|&x| self.objects[x as usize].name.as_str()).collect();
+            let list: Vec<&str> = m
+                .iter()
+                .map(|&x| self.objects[x as usize].name.as_str())
+                .collect();
             why.push(if named[o] {
                 format!("{{{}}}: named by the task", list.join(", "))
             } else {

@@ -138,7 +138,9 @@ pub fn greedy(sys: &System, x: &[f64], tol: f64) -> Vec<usize> {
             }
         }
     }
-    (0..n).map(|s| choice[s].unwrap_or_else(|| top(s))).collect()
+    (0..n)
+        .map(|s| choice[s].unwrap_or_else(|| top(s)))
+        .collect()
 }
 
 /// Improves `choice` in place by policy iteration (at most 32 evaluations, systems of at

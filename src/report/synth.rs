@@ -74,6 +74,10 @@ pub struct SynthReport {
     /// `--human adversarial`: the interventions the human may make.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_interventions: Option<u32>,
+    /// The `class` encoding: its classes of interchangeable objects, one sentence each
+    /// saying what sets the class apart.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub classes: Option<Vec<String>>,
 }
 
 /// The report for people.
@@ -86,6 +90,9 @@ pub fn synth_text(r: &SynthReport) -> String {
         s.push_str(&format!(", ordering {o}"));
     }
     s.push_str(")\n");
+    if let Some(c) = &r.classes {
+        s.push_str(&format!("classes: {}\n", c.join("; ")));
+    }
     match (r.realizable, r.horizon) {
         (Some(real), _) => s.push_str(&format!(
             "reactive synthesis against at most {} interventions: {}; the robot wins from {} of {} game states\n",

@@ -287,9 +287,9 @@ pub(crate) fn human_part(dd: &Dd, d: &Domain, terms: &[HumanTerm]) -> Result<(Ad
     let none = w.to_bdd(&dd.bm, |x| x <= 0.0)?;
     let none01 = am.from_bdd(&none)?;
     let safe = w.plus(&none01)?; // W where positive, 1 where no action has weight
-    // `sum_e w_e [x' = T_e(x)]` first, in a balanced tree of sums (terms of similar
-    // size meet), then one division by `W(x)`: dividing every term by `W`, which depends
-    // on the whole state, would make each summand as large as the result.
+                                 // `sum_e w_e [x' = T_e(x)]` first, in a balanced tree of sums (terms of similar
+                                 // size meet), then one division by `W(x)`: dividing every term by `W`, which depends
+                                 // on the whole state, would make each summand as large as the result.
     let mut parts: Vec<Add> = Vec::with_capacity(terms.len());
     for t in terms {
         parts.push(t.weight.times(&am.from_bdd(&t.effect)?)?);

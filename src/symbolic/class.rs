@@ -93,7 +93,9 @@ pub(crate) fn class_values(d: &Domain, classes: &Classes, s: &State) -> Vec<u64>
 /// each named location, places there and in `else`, and `wait`.
 pub(crate) fn class_actions(d: &Domain, classes: &Classes) -> Vec<SymAction> {
     let nl = d.num_locations() as LocId;
-    let mut v: Vec<SymAction> = (0..classes.len() as u16).map(SymAction::PickClass).collect();
+    let mut v: Vec<SymAction> = (0..classes.len() as u16)
+        .map(SymAction::PickClass)
+        .collect();
     v.extend((ELSE + 1..nl).map(SymAction::PickFrom));
     v.extend((ELSE..nl).map(SymAction::PlaceAt));
     v.push(SymAction::Wait);
@@ -256,7 +258,12 @@ pub(crate) fn build_class(
                 } else {
                     stay_rel.clone()
                 };
-                Ok((cond(c)?, e.moved(&dd, c, from, to)?, fail, d.objects[first(c)].success))
+                Ok((
+                    cond(c)?,
+                    e.moved(&dd, c, from, to)?,
+                    fail,
+                    d.objects[first(c)].success,
+                ))
             })
             .collect()
     };
@@ -267,7 +274,12 @@ pub(crate) fn build_class(
                 let ps = d.objects[first(c)].success;
                 (
                     en,
-                    vec![(bm.t(), e.moved(&dd, c, ELSE, GRIPPER)?, stay_rel.clone(), ps)],
+                    vec![(
+                        bm.t(),
+                        e.moved(&dd, c, ELSE, GRIPPER)?,
+                        stay_rel.clone(),
+                        ps,
+                    )],
                 )
             }
             SymAction::PickFrom(l) => {

@@ -206,7 +206,10 @@ impl SymbolicGame {
             }
             EncodingKind::Occupancy | EncodingKind::Class => class::class_values(
                 d,
-                self.mdp.classes.as_ref().expect("quotients keep their classes"),
+                self.mdp
+                    .classes
+                    .as_ref()
+                    .expect("quotients keep their classes"),
                 s,
             ),
             kind => build::encode_state(d, lay, kind, &self.mdp.dd, s).ok()?,

@@ -12,10 +12,10 @@
 //! `--timeout` and `--max-iterations` end the run with [`SymbolicError::Limit`].
 
 mod build;
+mod class;
 pub mod game;
 mod integer;
 mod model;
-mod class;
 mod policy;
 mod precompute;
 mod product;
