@@ -444,8 +444,15 @@ pub fn solve(
                     iterations: b.iterations,
                     residual: b.gap,
                 },
-                "interval iteration on ADDs (Jacobi, end components deflated)".to_string(),
-                1,
+                format!(
+                    "interval iteration on ADDs (Jacobi, {}end components deflated)",
+                    if scfg.topological {
+                        "topological order of the DFA's components, "
+                    } else {
+                        ""
+                    }
+                ),
+                b.stages,
             )
         }
         (_, None) => (

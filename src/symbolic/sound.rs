@@ -149,9 +149,63 @@ pub(crate) struct SymbolicBounds {
     pub upper: Add,
     pub iterations: u64,
     pub gap: f64,
+    /// Stages solved one after the other (1 without topological order).
+    pub stages: usize,
 }
 
-/// Interval iteration with deflation.
+/// The undecided states split by the strongly connected components of the DFA states
+/// the product moves between (`q -> q'` when some reachable product state with DFA state
+/// `q` has a successor with `q'`), sinks first: a stage's successors lie in it or in
+/// stages before it. A nested-F task has a chain of DFA states, hence one stage per
+/// subgoal; the maximal end components lie inside stages (their states are strongly
+/// connected).
+fn dfa_stages(
+    p: &SymbolicProduct,
+    lay: &Layout,
+    bm: &crate::dd::BddManager,
+    maybe: &Bdd,
+) -> Result<Vec<Bdd>, DdError> {
+    let n = lay.metas[lay.dfa].domain as usize;
+    let dfa_vars: Vec<u32> = lay.vars(&[lay.dfa], Copy::Cur);
+    let dfa_next: Vec<u32> = lay.vars(&[lay.dfa], Copy::Next);
+    let keep: Vec<u32> = dfa_vars.iter().chain(&dfa_next).copied().collect();
+    let others: Vec<u32> = (0..lay.num_vars as u32)
+        .filter(|v| !keep.contains(v))
+        .collect();
+    let moves = p.trans01.and(maybe)?.exists(&bm.cube(&others)?)?;
+    let mut succ: Vec<Vec<u32>> = vec![Vec::new(); n];
+    let mut here = Vec::with_capacity(n);
+    for (q, out) in succ.iter_mut().enumerate() {
+        let from = moves.and(&lay.cube(bm, lay.dfa, Copy::Cur, q as u64)?)?;
+        for r in 0..n {
+            if r != q
+                && !from
+                    .and(&lay.cube(bm, lay.dfa, Copy::Next, r as u64)?)?
+                    .is_false()
+            {
+                out.push(r as u32);
+            }
+        }
+        here.push(maybe.and(&lay.cube(bm, lay.dfa, Copy::Cur, q as u64)?)?);
+    }
+    let comps = crate::numeric::graph::sccs(n, &|_| true, &|q, v| v.extend(&succ[q]));
+    let mut stages = Vec::new();
+    for comp in comps {
+        let mut st = bm.f();
+        for q in comp {
+            st = st.or(&here[q as usize])?;
+        }
+        if !st.is_false() {
+            stages.push(st);
+        }
+    }
+    Ok(stages)
+}
+
+/// Interval iteration with deflation, stage by stage in topological order of the DFA's
+/// components (`cfg.topological`; else one stage): a stage's sweeps multiply only its
+/// rows, and it stops when its gap is within what it inherits from the stages solved
+/// before plus `epsilon / stages`; a final sweep over everything checks `epsilon`.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn interval_iteration(
     p: &SymbolicProduct,
@@ -188,73 +242,165 @@ pub(crate) fn interval_iteration(
                 .map_err(e)?,
         );
     }
-    let mecs01: Vec<Add> = mecs
+    let maybe01 = am.from_bdd(&maybe).map_err(e)?;
+    let mut iv = Iv {
+        lo: one.clone(),
+        hi: one.plus(&maybe01).map_err(e)?,
+        iterations: 0,
+    };
+    let stages = if cfg.topological {
+        dfa_stages(p, lay, &dd.bm, &maybe).map_err(e)?
+    } else {
+        vec![maybe.clone()]
+    };
+    let share = cfg.epsilon / stages.len().max(1) as f64;
+    let mut inherited: f64 = 0.0;
+    for stage in &stages {
+        let comps: Vec<(Add, &Add)> = mecs
+            .iter()
+            .zip(&exits)
+            .filter_map(|(m, ex)| match m.and(stage) {
+                Ok(x) if x.is_false() => None,
+                Ok(_) => Some(am.from_bdd(m).map(|m01| (m01, ex))),
+                Err(err) => Some(Err(err)),
+            })
+            .collect::<Result<_, _>>()
+            .map_err(e)?;
+        let g = iv.run(
+            p,
+            lay,
+            dd,
+            sp,
+            stage,
+            &comps,
+            inherited + share,
+            cfg,
+            ck,
+            progress,
+        )?;
+        inherited = inherited.max(g);
+    }
+    // The configured rule over all undecided states.
+    let comps: Vec<(Add, &Add)> = mecs
         .iter()
-        .map(|m| am.from_bdd(m))
+        .zip(&exits)
+        .map(|(m, ex)| am.from_bdd(m).map(|m01| (m01, ex)))
         .collect::<Result<_, _>>()
         .map_err(e)?;
-    let st = Stepper::new(p, lay, &maybe, am, sp).map_err(e)?;
-    let maybe01 = am.from_bdd(&maybe).map_err(e)?;
-    let mut lo = one.clone();
-    let mut hi = one.plus(&maybe01).map_err(e)?;
-    let mut iterations = 0u64;
-    loop {
-        let diff = hi.minus(&lo).map_err(e)?;
-        let gap = match cfg.stopping {
-            Stopping::Absolute => diff.max_value(),
-            Stopping::Relative => diff
-                .div(
-                    &hi.plus(
-                        &am.from_bdd(&hi.to_bdd(&dd.bm, |x| x <= 0.0).map_err(e)?)
+    let gap = iv.run(
+        p,
+        lay,
+        dd,
+        sp,
+        &maybe,
+        &comps,
+        cfg.epsilon,
+        cfg,
+        ck,
+        progress,
+    )?;
+    Ok(SymbolicBounds {
+        lower: iv.lo,
+        upper: iv.hi,
+        iterations: iv.iterations,
+        gap,
+        stages: stages.len(),
+    })
+}
+
+/// The bounds being iterated.
+struct Iv {
+    lo: Add,
+    hi: Add,
+    iterations: u64,
+}
+
+impl Iv {
+    /// Sweeps the rows of `rows` until their gap is below `target`; returns the gap.
+    #[allow(clippy::too_many_arguments)]
+    fn run(
+        &mut self,
+        p: &SymbolicProduct,
+        lay: &Layout,
+        dd: &super::Dd,
+        sp: &Spaces,
+        rows: &Bdd,
+        comps: &[(Add, &Add)],
+        target: f64,
+        cfg: &SolveConfig,
+        ck: &mut Checkpoint,
+        progress: &dyn Progress,
+    ) -> Result<f64, SymbolicError> {
+        let e = |x| SymbolicError::from_dd("solve (sound)", x);
+        let am = &dd.am;
+        let st = Stepper::new(p, lay, rows, am, sp).map_err(e)?;
+        let rows01 = am.from_bdd(rows).map_err(e)?;
+        let keep = am.from_bdd(&rows.not().map_err(e)?).map_err(e)?;
+        loop {
+            let diff = self
+                .hi
+                .minus(&self.lo)
+                .and_then(|d| d.times(&rows01))
+                .map_err(e)?;
+            let gap = match cfg.stopping {
+                Stopping::Absolute => diff.max_value(),
+                Stopping::Relative => diff
+                    .div(
+                        &self
+                            .hi
+                            .plus(
+                                &am.from_bdd(&self.hi.to_bdd(&dd.bm, |x| x <= 0.0).map_err(e)?)
+                                    .map_err(e)?,
+                            )
                             .map_err(e)?,
                     )
-                    .map_err(e)?,
-                )
-                .map_err(e)?
-                .max_value(),
-        };
-        if gap < cfg.epsilon {
-            return Ok(SymbolicBounds {
-                lower: lo,
-                upper: hi,
-                iterations,
-                gap,
-            });
-        }
-        if iterations >= cfg.max_iterations {
-            return Err(SymbolicError::Limit {
-                limit: "--max-iterations",
-                phase: "solve (sound)",
-                detail: format!("bounds {gap:.3e} apart after {iterations} iterations"),
-            });
-        }
-        lo = st.step(&lo).and_then(|x| x.plus(&one)).map_err(e)?;
-        let qh = st.q(&hi).map_err(e)?;
-        let mut nh = qh
-            .max_abstract(&st.action_vars)
-            .and_then(|x| x.plus(&one))
-            .and_then(|x| x.min(&hi))
-            .map_err(e)?;
-        // Deflate: cap each component by its best exit.
-        let mut cap = am.constant(1.0).map_err(e)?;
-        for (m01, ex) in mecs01.iter().zip(&exits) {
-            let best = qh.times(ex).map_err(e)?.max_value().max(0.0);
-            cap = cap
-                .min(
-                    &m01.scale(best - 1.0)
-                        .and_then(|x| x.plus(&am.constant(1.0)?))
-                        .map_err(e)?,
-                )
+                    .map_err(e)?
+                    .max_value(),
+            };
+            if gap < target {
+                return Ok(gap);
+            }
+            if self.iterations >= cfg.max_iterations {
+                return Err(SymbolicError::Limit {
+                    limit: "--max-iterations",
+                    phase: "solve (sound)",
+                    detail: format!(
+                        "bounds {gap:.3e} apart after {} iterations",
+                        self.iterations
+                    ),
+                });
+            }
+            self.lo = st
+                .step(&self.lo)
+                .and_then(|x| x.plus(&self.lo.times(&keep)?))
                 .map_err(e)?;
+            let qh = st.q(&self.hi).map_err(e)?;
+            let mut nh = qh
+                .max_abstract(&st.action_vars)
+                .and_then(|x| x.plus(&self.hi.times(&keep)?))
+                .and_then(|x| x.min(&self.hi))
+                .map_err(e)?;
+            // Deflate: cap each component of these rows by its best exit.
+            if !comps.is_empty() {
+                let mut cap = am.constant(1.0).map_err(e)?;
+                for (m01, ex) in comps {
+                    let best = qh.times(ex).map_err(e)?.max_value().max(0.0);
+                    cap = cap
+                        .min(
+                            &m01.scale(best - 1.0)
+                                .and_then(|x| x.plus(&am.constant(1.0)?))
+                                .map_err(e)?,
+                        )
+                        .map_err(e)?;
+                }
+                nh = nh.min(&cap).map_err(e)?;
+            }
+            self.hi = nh;
+            self.iterations += 1;
+            if self.iterations % 8 == 0 {
+                progress.tick(self.iterations, Some(gap));
+            }
+            ck.iteration()?;
         }
-        if !mecs.is_empty() {
-            nh = nh.min(&cap).map_err(e)?;
-        }
-        hi = nh;
-        iterations += 1;
-        if iterations % 8 == 0 {
-            progress.tick(iterations, Some(gap));
-        }
-        ck.iteration()?;
     }
 }
