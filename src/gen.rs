@@ -119,7 +119,7 @@ fn arches(n: usize) -> Vec<Loc> {
             &[&format!("s{i}"), &format!("s{}", i + 1)],
         ));
     }
-    if n % 2 == 0 {
+    if n.is_multiple_of(2) {
         out.push(loc("cap", &[&format!("a{k}")]));
     }
     out
@@ -200,7 +200,11 @@ pub fn generate(p: &GenParams) -> Result<String, String> {
                 format!(
                     "a row of {} arch(es){}",
                     (n - 1) / 2,
-                    if n % 2 == 0 { " with a cap" } else { "" }
+                    if n.is_multiple_of(2) {
+                        " with a cap"
+                    } else {
+                        ""
+                    }
                 ),
             )
         }

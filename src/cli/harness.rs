@@ -191,6 +191,7 @@ fn run_child(
             ),
         },
         Some(2) if msg.contains("--timeout") => ("TO".into(), None, Some(msg), secs, peak),
+        Some(2) if msg.contains("--max-iterations") => ("IT".into(), None, Some(msg), secs, peak),
         Some(2) => ("OOM".into(), None, Some(msg), secs, peak),
         _ if msg.contains("interchangeable") => ("n/a".into(), None, Some(msg), secs, peak),
         _ => ("error".into(), None, Some(msg), secs, peak),

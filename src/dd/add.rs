@@ -700,7 +700,7 @@ impl Add {
     pub fn count_nonzero(&self, vars: &[u32]) -> Result<u128, DdError> {
         let levels = self.levels(vars);
         self.0.with_manager_shared(|am, f| {
-            super::edges::count(am, f, &levels, &|t: &F64| f64::from(t.clone()) != 0.0)
+            super::edges::count(am, f, &levels, &|t: &F64| f64::from(*t) != 0.0)
         })
     }
 

@@ -266,7 +266,7 @@ where
                 u128::MAX
             }
         } else {
-            base.checked_mul(1u128 << k).unwrap_or(u128::MAX)
+            base.saturating_mul(1u128 << k)
         })
     }
     rec(m, f, levels, 0, nonzero, &mut FxHashMap::default())

@@ -226,7 +226,7 @@ impl Add {
             {
                 let v = view(am, e);
                 if let View::Terminal(t) = &v {
-                    if f64::from(t.clone()) == 0.0 {
+                    if f64::from(*t) == 0.0 {
                         return Ok(());
                     }
                 }

@@ -85,7 +85,7 @@ pub fn explore(
     intern(&mut m, domain.initial.clone())?;
     let mut next = 0usize;
     while next < m.states.len() {
-        if next % 4096 == 0 {
+        if next.is_multiple_of(4096) {
             progress.tick(next as u64, None);
             if limits.expired() {
                 return Err(ExplicitError::Limit {

@@ -137,7 +137,9 @@ fn eliminate(
         if gone[s] || c != cost(s, &out, &pred) {
             continue;
         }
-        if order.len() % 1024 == 0 && deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+        if order.len().is_multiple_of(1024)
+            && deadline.is_some_and(|d| std::time::Instant::now() >= d)
+        {
             return None;
         }
         order.push(s as u32);

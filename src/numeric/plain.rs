@@ -36,7 +36,10 @@ pub fn value_iteration(
     let mut old = x.clone();
     let mut iterations = 0;
     let mut residual = 0.0;
-    while n > 0 {
+    loop {
+        if n == 0 {
+            break;
+        }
         if iterations >= cfg.max_iterations {
             return Err(NumericError::Limit {
                 limit: "--max-iterations",

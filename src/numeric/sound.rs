@@ -193,7 +193,7 @@ struct Budget<'a> {
 impl Budget<'_> {
     fn sweep(&mut self, g: f64) -> Result<(), NumericError> {
         self.iterations += 1;
-        if self.iterations % 16 == 0 {
+        if self.iterations.is_multiple_of(16) {
             self.progress.tick(self.iterations, Some(g));
         }
         if self.iterations >= self.cfg.max_iterations {

@@ -21,7 +21,7 @@ pub struct RunRecord {
     pub ordering: Option<String>,
     /// Number of blocks (scale studies).
     pub blocks: Option<usize>,
-    /// `ok`, `TO` (time limit), `OOM` (memory limit) or `error`.
+    /// `ok`, `TO` (time limit), `OOM` (memory limit), `IT` (iteration bound) or `error`.
     pub status: String,
     /// What ended a run that is not `ok`.
     pub message: Option<String>,
@@ -55,7 +55,7 @@ impl RunRecord {
         }
     }
 
-    /// The time cell: seconds, or `TO` / `OOM` / `ERR`.
+    /// The time cell: seconds, or `TO` / `OOM` / `IT` / `ERR`.
     pub fn time_cell(&self) -> String {
         match self.status.as_str() {
             "ok" => fmt_secs(self.time_s.unwrap_or(0.0)),

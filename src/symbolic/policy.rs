@@ -94,7 +94,7 @@ pub(crate) fn fastest_almost_sure(
         let residual = nt.sup_norm(&t, false);
         t = nt;
         iterations += 1;
-        if iterations % 8 == 0 {
+        if iterations.is_multiple_of(8) {
             progress.tick(iterations, Some(residual));
         }
         ck.iteration()?;

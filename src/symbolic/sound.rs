@@ -169,9 +169,7 @@ fn dfa_stages(
     let dfa_vars: Vec<u32> = lay.vars(&[lay.dfa], Copy::Cur);
     let dfa_next: Vec<u32> = lay.vars(&[lay.dfa], Copy::Next);
     let keep: Vec<u32> = dfa_vars.iter().chain(&dfa_next).copied().collect();
-    let others: Vec<u32> = (0..lay.num_vars as u32)
-        .filter(|v| !keep.contains(v))
-        .collect();
+    let others: Vec<u32> = (0..lay.num_vars).filter(|v| !keep.contains(v)).collect();
     let moves = p.trans01.and(maybe)?.exists(&bm.cube(&others)?)?;
     let mut succ: Vec<Vec<u32>> = vec![Vec::new(); n];
     let mut here = Vec::with_capacity(n);
@@ -397,7 +395,7 @@ impl Iv {
             }
             self.hi = nh;
             self.iterations += 1;
-            if self.iterations % 8 == 0 {
+            if self.iterations.is_multiple_of(8) {
                 progress.tick(self.iterations, Some(gap));
             }
             ck.iteration()?;

@@ -117,7 +117,7 @@ pub(crate) fn value_iteration(
         residual = nv.sup_norm(&v, cfg.stopping == Stopping::Relative);
         v = nv;
         iterations += 1;
-        if iterations % 8 == 0 {
+        if iterations.is_multiple_of(8) {
             progress.tick(iterations, Some(residual));
         }
         ck.iteration()?;
