@@ -252,51 +252,31 @@ pub(crate) fn interval_iteration(
         vec![maybe.clone()]
     };
     let share = cfg.epsilon / stages.len().max(1) as f64;
-    let mut inherited: f64 = 0.0;
-    for stage in &stages {
-        let comps: Vec<(Add, &Add)> = mecs
-            .iter()
-            .zip(&exits)
-            .filter_map(|(m, ex)| match m.and(stage) {
-                Ok(x) if x.is_false() => None,
-                Ok(_) => Some(am.from_bdd(m).map(|m01| (m01, ex))),
-                Err(err) => Some(Err(err)),
-            })
-            .collect::<Result<_, _>>()
-            .map_err(e)?;
-        let g = iv.run(
-            p,
-            lay,
-            dd,
-            sp,
-            stage,
-            &comps,
-            inherited + share,
-            cfg,
-            ck,
-            progress,
-        )?;
-        inherited = inherited.max(g);
-    }
-    // The configured rule over all undecided states.
-    let comps: Vec<(Add, &Add)> = mecs
-        .iter()
-        .zip(&exits)
-        .map(|(m, ex)| am.from_bdd(m).map(|m01| (m01, ex)))
-        .collect::<Result<_, _>>()
-        .map_err(e)?;
-    let gap = iv.run(
+    // The components with states among `rows`, as 0/1 ADDs beside their exits.
+    let comps_within = |rows: &Bdd| -> Result<Vec<(Add, &Add)>, SymbolicError> {
+        let mut v = Vec::new();
+        for (m, ex) in mecs.iter().zip(&exits) {
+            if !m.and(rows).map_err(e)?.is_false() {
+                v.push((am.from_bdd(m).map_err(e)?, ex));
+            }
+        }
+        Ok(v)
+    };
+    let cx = Ctx {
         p,
         lay,
         dd,
         sp,
-        &maybe,
-        &comps,
-        cfg.epsilon,
         cfg,
-        ck,
         progress,
-    )?;
+    };
+    let mut inherited: f64 = 0.0;
+    for stage in &stages {
+        let g = iv.run(&cx, stage, &comps_within(stage)?, inherited + share, ck)?;
+        inherited = inherited.max(g);
+    }
+    // The configured rule over all undecided states.
+    let gap = iv.run(&cx, &maybe, &comps_within(&maybe)?, cfg.epsilon, ck)?;
     Ok(SymbolicBounds {
         lower: iv.lo,
         upper: iv.hi,
@@ -304,6 +284,16 @@ pub(crate) fn interval_iteration(
         gap,
         stages: stages.len(),
     })
+}
+
+/// What every stage's sweeps read.
+struct Ctx<'a> {
+    p: &'a SymbolicProduct,
+    lay: &'a Layout,
+    dd: &'a super::Dd,
+    sp: &'a Spaces,
+    cfg: &'a SolveConfig,
+    progress: &'a dyn Progress,
 }
 
 /// The bounds being iterated.
@@ -315,20 +305,22 @@ struct Iv {
 
 impl Iv {
     /// Sweeps the rows of `rows` until their gap is below `target`; returns the gap.
-    #[allow(clippy::too_many_arguments)]
     fn run(
         &mut self,
-        p: &SymbolicProduct,
-        lay: &Layout,
-        dd: &super::Dd,
-        sp: &Spaces,
+        cx: &Ctx<'_>,
         rows: &Bdd,
         comps: &[(Add, &Add)],
         target: f64,
-        cfg: &SolveConfig,
         ck: &mut Checkpoint,
-        progress: &dyn Progress,
     ) -> Result<f64, SymbolicError> {
+        let Ctx {
+            p,
+            lay,
+            dd,
+            sp,
+            cfg,
+            progress,
+        } = *cx;
         let e = |x| SymbolicError::from_dd("solve (sound)", x);
         let am = &dd.am;
         let st = Stepper::new(p, lay, rows, am, sp).map_err(e)?;
