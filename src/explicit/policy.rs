@@ -8,64 +8,36 @@ use super::{ExplicitError, Sparse};
 pub type Choices = Vec<Option<u32>>;
 
 /// An optimal policy that makes progress. Value-1 states follow their almost-sure choice
-/// (the `prob1e` attractor's, or [`fastest_almost_sure`]'s); other states with positive value pick, among the choices whose value is within
-/// `tol` of the best, one through which a target is reached (breadth-first from the
-/// targets over such choices), so that ties cannot trap the robot in a loop; `prob0`
-/// states take their first choice.
+/// (the `prob1e` attractor's, or [`fastest_almost_sure`]'s); `prob0` states take their
+/// first choice; the undecided states (the rows of `sys`, in `class`'s numbering) take the
+/// numeric core's choices for the lower bounds `lower`: greedy within `tol` with progress
+/// through ties, then made optimal by policy iteration where elimination allows
+/// ([`crate::numeric::policy`], the code the symbolic engine's sparse solver runs too).
+#[allow(clippy::too_many_arguments)]
 pub fn extract(
     m: &Sparse,
     target: &[bool],
-    prob0: &[bool],
-    prob1: &[bool],
     attractor: &[Option<u32>],
-    values: &[f64],
+    sys: &crate::numeric::System,
+    class: &[crate::numeric::Class],
+    lower: &[f64],
     tol: f64,
+    deadline: Option<std::time::Instant>,
 ) -> Choices {
-    let n = m.num_states();
-    let mut choice: Choices = vec![None; n];
-    let mut ranked: Vec<bool> = (0..n).map(|s| target[s] || prob1[s]).collect();
-    let best: Vec<f64> = (0..n)
-        .map(|s| {
-            m.choices(s)
-                .map(|c| m.choice_value(c, values))
-                .fold(f64::NEG_INFINITY, f64::max)
-        })
-        .collect();
-    let optimal = |c: usize, s: usize| m.choice_value(c, values) >= best[s] - tol;
-    let owner = m.choice_owner();
-    let pred = m.predecessor_choices();
-    let mut queue: std::collections::VecDeque<usize> = std::collections::VecDeque::new();
-    for s in 0..n {
-        if prob1[s] && !target[s] {
-            choice[s] = attractor[s];
-        }
-        if ranked[s] {
-            queue.push_back(s);
-        }
-    }
-    while let Some(t) = queue.pop_front() {
-        for &c in &pred[t] {
-            let s = owner[c as usize] as usize;
-            if !ranked[s] && !prob0[s] && optimal(c as usize, s) {
-                ranked[s] = true;
-                choice[s] = Some(c);
-                queue.push_back(s);
+    use crate::numeric::{policy, Class};
+    let mut local = policy::greedy(sys, lower, tol);
+    let _ = policy::improve(sys, &mut local, deadline);
+    (0..m.num_states())
+        .map(|s| match class[s] {
+            _ if target[s] || m.choices(s).is_empty() => None,
+            Class::Maybe(j) => {
+                let j = j as usize;
+                Some((m.choices(s).start + local[j] - sys.choices(j).start) as u32)
             }
-        }
-    }
-    for s in 0..n {
-        if choice[s].is_none() && !target[s] && !m.choices(s).is_empty() {
-            // prob0 states (any choice is optimal) and, should rounding leave one, a
-            // positive state without a ranked optimal choice: take the best choice.
-            let c = m.choices(s).max_by(|&a, &b| {
-                m.choice_value(a, values)
-                    .total_cmp(&m.choice_value(b, values))
-                    .then(b.cmp(&a))
-            });
-            choice[s] = c.map(|c| c as u32);
-        }
-    }
-    choice
+            Class::One => attractor[s],
+            Class::Zero => Some(m.choices(s).start as u32),
+        })
+        .collect()
 }
 
 /// The fastest almost-sure choice of every value-1 state: among its choices that stay in the

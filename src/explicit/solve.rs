@@ -131,37 +131,16 @@ pub fn solve(
             } else {
                 attractor
             };
-            let mut choices = policy::extract(
+            let choices = policy::extract(
                 m,
                 &product.target,
-                &prob0,
-                &prob1,
                 &almost_sure,
-                &values,
+                &sys,
+                &class,
+                &sol.lower,
                 cfg.epsilon.max(1e-12),
+                limits.deadline,
             );
-            // Choices within epsilon can lose far more than epsilon where the chain mixes
-            // slowly: policy iteration with exact evaluation makes the policy optimal.
-            if sys.num_states() > 0 {
-                let mut local: Vec<usize> = Vec::with_capacity(sys.num_states());
-                for (s, c) in class.iter().enumerate() {
-                    if let Class::Maybe(j) = c {
-                        let c = choices[s].map_or(0, |c| c as usize - m.choices(s).start);
-                        local.push(sys.choices(*j as usize).start + c);
-                    }
-                }
-                if numeric::policy::improve(&sys, &mut local, limits.deadline).is_some() {
-                    for (s, c) in class.iter().enumerate() {
-                        if let Class::Maybe(j) = c {
-                            choices[s] = Some(
-                                (m.choices(s).start + local[*j as usize]
-                                    - sys.choices(*j as usize).start)
-                                    as u32,
-                            );
-                        }
-                    }
-                }
-            }
             Some(choices)
         }
         Some(_) => None,
