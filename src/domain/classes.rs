@@ -10,7 +10,7 @@
 //! has the same `Pmax`. [`Domain::canonical_in`] picks the representative of a state's
 //! orbit that quotient tables are indexed by.
 
-use super::{Domain, DomainAtom, ObjId, State, ELSE};
+use super::{Domain, DomainAtom, LocId, ObjId, PosId, State, ELSE};
 
 /// A partition of the objects into classes of interchangeable ones.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -153,19 +153,23 @@ impl Domain {
     /// order (the gripper first); the rest of the class is in `else`. With one class this
     /// is [`Domain::canonical`].
     pub fn canonical_in(&self, s: &State, classes: &Classes) -> State {
+        self.state_of_class_code(&self.class_code(s, classes), classes, s.human())
+    }
+
+    /// The canonical state of a class code (see [`Domain::class_code`]); codes naming a
+    /// class more often than it has members keep the extra locations empty.
+    pub fn state_of_class_code(&self, code: &[u64], classes: &Classes, human: PosId) -> State {
         let mut locs = vec![ELSE; self.objects.len()];
         let mut next = vec![0usize; classes.len()];
-        let mut held: Vec<(u16, ObjId)> = (0..self.objects.len() as ObjId)
-            .filter(|&o| s.loc(o) != ELSE)
-            .map(|o| (s.loc(o), o))
-            .collect();
-        held.sort_unstable();
-        for (l, o) in held {
-            let c = classes.of[o as usize] as usize;
-            locs[classes.members[c][next[c]] as usize] = l;
-            next[c] += 1;
+        let bounded = (0..self.num_locations() as LocId).filter(|&l| l != ELSE);
+        for (l, &v) in bounded.zip(code) {
+            let c = v as usize;
+            if c > 0 && c <= classes.len() && next[c - 1] < classes.members[c - 1].len() {
+                locs[classes.members[c - 1][next[c - 1]] as usize] = l;
+                next[c - 1] += 1;
+            }
         }
-        State::new(&locs, s.human())
+        State::new(&locs, human)
     }
 
     /// The class code of a state: per bounded location in location order (the gripper

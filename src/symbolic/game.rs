@@ -5,11 +5,11 @@
 use super::model::SymbolicMdp;
 use super::policy::pick_min;
 use super::product::{dfa_relation, reachable};
-use super::{build, class, Checkpoint, SymbolicConfig, SymbolicError};
+use super::{Checkpoint, SymbolicConfig, SymbolicError};
 use crate::config::Limits;
 use crate::dd::{Bdd, DdError};
 use crate::dfa::Dfa;
-use crate::encoding::{Copy, EncodingKind};
+use crate::encoding::Copy;
 use crate::explicit::game::GameConfig;
 use crate::metrics::{PhaseTimes, Stopwatch};
 use crate::policy::PolicyEntry;
@@ -200,20 +200,13 @@ impl SymbolicGame {
     ) -> Option<PolicyEntry> {
         let lay = &self.mdp.layout;
         let c = lay.counter?;
-        let vals: Vec<u64> = match self.mdp.encoding {
-            EncodingKind::Integer => {
-                vec![self.mdp.integer_states.iter().position(|t| t == s)? as u64]
-            }
-            EncodingKind::Occupancy | EncodingKind::Class => class::class_values(
-                d,
-                self.mdp
-                    .classes
-                    .as_ref()
-                    .expect("quotients keep their classes"),
-                s,
-            ),
-            kind => build::encode_state(d, lay, kind, &self.mdp.dd, s).ok()?,
-        };
+        let vals = self.mdp.state_values(d, s, || {
+            self.mdp
+                .integer_states
+                .iter()
+                .position(|t| t == s)
+                .map(|i| i as u64)
+        })?;
         let mut asg = Vec::new();
         for (i, &m) in lay.state.iter().enumerate() {
             asg.extend(lay.assignment(m, Copy::Cur, vals[i]));

@@ -630,16 +630,8 @@ impl SymbolicSolution {
 
     /// The values of the state meta-variables of a concrete state.
     fn state_values(&self, d: &Domain, s: &State) -> Option<Vec<u64>> {
-        let m = &self.mdp;
-        match m.encoding {
-            EncodingKind::Integer => self.integer_index.get(s).map(|&i| vec![i]),
-            EncodingKind::Occupancy | EncodingKind::Class => Some(class::class_values(
-                d,
-                m.classes.as_ref().expect("quotients keep their classes"),
-                s,
-            )),
-            kind => build::encode_state(d, &m.layout, kind, &m.dd, s).ok(),
-        }
+        self.mdp
+            .state_values(d, s, || self.integer_index.get(s).copied())
     }
 
     /// The assignment of the product state `(s, q)` over current variables.
@@ -820,6 +812,28 @@ impl SymbolicSolution {
     }
 }
 
+impl SymbolicMdp {
+    /// The values of the state meta-variables of a concrete state under this MDP's
+    /// encoding (`integer`: the state's number, from `number`), or `None` when the
+    /// encoding has no code for it.
+    pub(crate) fn state_values(
+        &self,
+        d: &Domain,
+        s: &State,
+        number: impl FnOnce() -> Option<u64>,
+    ) -> Option<Vec<u64>> {
+        match self.encoding {
+            EncodingKind::Integer => number().map(|i| vec![i]),
+            EncodingKind::Occupancy | EncodingKind::Class => Some(class::class_values(
+                d,
+                self.classes.as_ref().expect("quotients keep their classes"),
+                s,
+            )),
+            kind => build::encode_state(d, &self.layout, kind, &self.dd, s).ok(),
+        }
+    }
+}
+
 /// The concrete state of an assignment of the state variables (for `occupancy`, the
 /// canonical representative: objects in order fill the occupied locations in location
 /// order, the rest are in `else`).
@@ -856,19 +870,11 @@ pub(crate) fn decode_state(m: &SymbolicMdp, d: &Domain, value_of: &dyn Fn(u32) -
             }
             State::new(&locs, human)
         }
-        EncodingKind::Occupancy | EncodingKind::Class => {
-            let classes = m.classes.as_ref().expect("quotients keep their classes");
-            let mut locs = vec![ELSE; d.num_objects()];
-            let mut next = vec![0usize; classes.len()];
-            for (i, &l) in bounded.iter().enumerate() {
-                let c = vals[i] as usize;
-                if c > 0 && c <= classes.len() && next[c - 1] < classes.members[c - 1].len() {
-                    locs[classes.members[c - 1][next[c - 1]] as usize] = l;
-                    next[c - 1] += 1;
-                }
-            }
-            State::new(&locs, human)
-        }
+        EncodingKind::Occupancy | EncodingKind::Class => d.state_of_class_code(
+            &vals[..bounded.len()],
+            m.classes.as_ref().expect("quotients keep their classes"),
+            human,
+        ),
     }
 }
 
