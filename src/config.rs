@@ -29,13 +29,16 @@ pub enum ViMethod {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum Solver {
-    /// `sparse` unless its memory estimate exceeds the budget, then `add`.
+    /// `sparse` unless its memory estimate exceeds the budget, then `hybrid`.
     Auto,
     /// Value iteration on ADDs (the MTBDD engine; for ordering research).
     Add,
     /// The undecided states numbered by an ODD, the matrix read into sparse rows and
     /// solved by the numeric core (the explicit engine's code).
     Sparse,
+    /// The undecided states numbered by an ODD, the matrix left in the MTBDDs and
+    /// traversed once per (Jacobi) sweep: the vectors are the only explicit memory.
+    Hybrid,
 }
 
 impl Solver {
@@ -45,6 +48,7 @@ impl Solver {
             Solver::Auto => "auto",
             Solver::Add => "add",
             Solver::Sparse => "sparse",
+            Solver::Hybrid => "hybrid",
         }
     }
 }

@@ -207,35 +207,52 @@ fn check(name: &str) {
                 ex.pmax()
             );
             if o.source.ends_with(&format!("/{}.toml", enc.name())) && name != "guarded-tower6" {
-                // The ADD solver on the default ordering (not on guarded-tower6, where
-                // Jacobi interval iteration on ADDs needs tens of thousands of sweeps).
-                let add = symbolic_with(&sc, &dfa, &o, None, Solver::Add);
-                let (alo, ahi) = add
-                    .bounds()
-                    .unwrap_or_else(|| panic!("{what} add: no bounds"));
-                assert!(
-                    alo - 2e-10 <= ex.pmax() && ex.pmax() <= ahi + 2e-10,
-                    "{what} add: [{alo}, {ahi}] misses {}",
-                    ex.pmax()
-                );
+                // The ADD and hybrid solvers on the default ordering (not on
+                // guarded-tower6, where Jacobi interval iteration needs tens of thousands of
+                // sweeps): their intervals contain the explicit value and their policies
+                // (extracted from the ADD of lower bounds) achieve it.
+                for solver in [Solver::Add, Solver::Hybrid] {
+                    let other = symbolic_with(&sc, &dfa, &o, None, solver);
+                    let what = format!("{what} {solver:?}");
+                    assert_eq!(other.solver, solver, "{what}");
+                    let (alo, ahi) = other
+                        .bounds()
+                        .unwrap_or_else(|| panic!("{what}: no bounds"));
+                    assert!(
+                        alo - 2e-10 <= ex.pmax() && ex.pmax() <= ahi + 2e-10,
+                        "{what}: [{alo}, {ahi}] misses {}",
+                        ex.pmax()
+                    );
+                    assert_policy_achieves(&sc, &ex, &other, &what);
+                }
             }
-            let choices = explicit_choices(&sc, &ex, &sym, &what);
-            let eval = policy::evaluate(
-                &ex.product.matrix,
-                &ex.product.target,
-                &choices,
-                0,
-                10_000_000,
-            )
-            .unwrap();
-            assert!(
-                (eval.values[0] - ex.pmax()).abs() < 1e-6,
-                "{what}: the symbolic policy achieves {} of {}",
-                eval.values[0],
-                ex.pmax()
-            );
+            assert_policy_achieves(&sc, &ex, &sym, &what);
         }
     }
+}
+
+/// The symbolic policy, evaluated exactly on the explicit product, achieves the value.
+fn assert_policy_achieves(
+    sc: &Scenario,
+    ex: &ExplicitSolution,
+    sym: &SymbolicSolution,
+    what: &str,
+) {
+    let choices = explicit_choices(sc, ex, sym, what);
+    let eval = policy::evaluate(
+        &ex.product.matrix,
+        &ex.product.target,
+        &choices,
+        0,
+        10_000_000,
+    )
+    .unwrap();
+    assert!(
+        (eval.values[0] - ex.pmax()).abs() < 1e-6,
+        "{what}: the symbolic policy achieves {} of {}",
+        eval.values[0],
+        ex.pmax()
+    );
 }
 
 #[test]

@@ -390,3 +390,74 @@ fn running_out_of_nodes_is_an_error_not_an_abort() {
     }
     assert!(failed, "a 1024-node manager built a 2^20-node function");
 }
+
+#[test]
+fn hybrid_decision_diagrams_hold_the_numbered_entries() {
+    use probsynth::dd::{Dim, Odd};
+    // Rows on the even variables, columns on the odd ones (interleaved, as current and
+    // next copies are), random functions and random numbered sets, some with skipped
+    // variables.
+    let e = env();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let rows: Vec<u32> = (0..N).step_by(2).collect();
+    let cols: Vec<u32> = (1..N).step_by(2).collect();
+    // The index of an assignment among the members of `set` (over `vars`), smallest first
+    // when read with the lowest-numbered (topmost) variable most significant.
+    let rank = |set: &[bool], vars: &[u32], x: u32| -> Option<u64> {
+        let key = |y: u32| vars.iter().fold(0u32, |k, &v| (k << 1) | (y >> v & 1));
+        if !set[x as usize] {
+            return None;
+        }
+        let mine = key(x);
+        let mut members: Vec<u32> = (0..1u32 << N)
+            .filter(|&y| set[y as usize])
+            .map(key)
+            .collect();
+        members.sort_unstable();
+        members.dedup();
+        Some(members.binary_search(&mine).unwrap() as u64)
+    };
+    for round in 0..40 {
+        let zeros = [0.2, 0.5, 0.8][round % 3];
+        let f = add_of(
+            &e,
+            &random_values(&mut rng, &(0..N).collect::<Vec<_>>(), zeros),
+        );
+        // Sets depending on their own variables only (a few skip some).
+        let sub = |rng: &mut ChaCha8Rng, vars: &[u32]| -> Vec<bool> {
+            let support: Vec<u32> = vars.iter().copied().filter(|_| rng.gen_bool(0.7)).collect();
+            random_values(rng, &support, 0.3)
+                .iter()
+                .map(|&v| v != 0.0)
+                .collect()
+        };
+        let (rs, cs) = (sub(&mut rng, &rows), sub(&mut rng, &cols));
+        let (ro, co) = (
+            Odd::new(&bdd_of(&e, &rs), &rows).unwrap(),
+            Odd::new(&bdd_of(&e, &cs), &cols).unwrap(),
+        );
+        let mut want = Vec::new();
+        for x in 0..1u32 << N {
+            let v = f.eval(&|var| bit(x, var));
+            if let (Some(r), Some(c)) = (rank(&rs, &rows, x), rank(&cs, &cols, x)) {
+                if v != 0.0 {
+                    want.push((r, c, v.to_bits()));
+                }
+            }
+        }
+        want.sort_unstable();
+        let mut got = Vec::new();
+        f.to_hdd(&ro, &co)
+            .unwrap()
+            .for_each(&mut |r, c, v| got.push((u64::from(r), u64::from(c), v.to_bits())));
+        got.sort_unstable();
+        assert_eq!(got, want, "round {round}: the HDD's entries");
+        let mut walked = Vec::new();
+        f.for_each_entry(&[Dim::Numbered(&ro), Dim::Numbered(&co)], &mut |k, v| {
+            walked.push((k[0], k[1], v.to_bits()))
+        })
+        .unwrap();
+        walked.sort_unstable();
+        assert_eq!(walked, want, "round {round}: the ADD's numbered entries");
+    }
+}

@@ -105,22 +105,24 @@ fn the_temporal_family_hits_its_exact_value_in_every_engine_and_solver() {
                 1e-12,
             );
         }
-        // The sparse solver under every encoding that applies; the ADD solver where it is
-        // fast enough for a test (occupancy; temporal3 under object too).
+        // The sparse and hybrid solvers under every encoding that applies; the ADD solver
+        // where it is fast enough for a test (occupancy; temporal3 under object too).
         for enc in [
             EncodingKind::Object,
             EncodingKind::Location,
             EncodingKind::Occupancy,
         ] {
-            let s = symbolic_run(&sc, &d, enc, Solver::Sparse);
-            assert_eq!(s.solver, Solver::Sparse);
-            assert_interval(
-                &format!("temporal{n} {enc:?} sparse"),
-                s.bounds(),
-                s.pmax(),
-                exact,
-                1e-12,
-            );
+            for solver in [Solver::Sparse, Solver::Hybrid] {
+                let s = symbolic_run(&sc, &d, enc, solver);
+                assert_eq!(s.solver, solver);
+                assert_interval(
+                    &format!("temporal{n} {enc:?} {solver:?}"),
+                    s.bounds(),
+                    s.pmax(),
+                    exact,
+                    1e-12,
+                );
+            }
         }
         let adds: &[EncodingKind] = if n == 3 {
             &[EncodingKind::Object, EncodingKind::Occupancy]
@@ -245,12 +247,13 @@ fn every_interval_contains_the_precise_value() {
                 );
             }
         }
-        // The ADD solver sweeps Jacobi-style without policy iteration: tens of thousands of
-        // sweeps on guarded-tower6, too slow for a test (docs/RESULTS.md has its figure).
+        // The ADD and hybrid solvers sweep Jacobi-style without policy iteration: tens of
+        // thousands of sweeps on guarded-tower6, too slow for a test (docs/RESULTS.md has
+        // their figures).
         let solvers: &[Solver] = if sc.name == "guarded-tower6" {
             &[Solver::Sparse]
         } else {
-            &[Solver::Sparse, Solver::Add]
+            &[Solver::Sparse, Solver::Add, Solver::Hybrid]
         };
         for enc in [EncodingKind::Object, EncodingKind::Location] {
             for &solver in solvers {

@@ -14,11 +14,13 @@ mod add;
 mod bdd;
 mod edges;
 mod guard;
+mod hdd;
 mod odd;
 
 pub use add::{Add, AddManager};
 pub use bdd::{Bdd, BddManager, Substitution};
 pub use guard::{Cube, Guard};
+pub use hdd::Hdd;
 pub use odd::{Dim, Odd};
 
 /// What can go wrong inside the decision-diagram layer.

@@ -18,15 +18,15 @@ use super::edges::{id, level, mk, view, Guard, View};
 use super::{Add, AddManager, Bdd, DdError};
 
 /// Node 0 is the empty set at any position, node 1 the single assignment of no variables.
-const EMPTY: u32 = 0;
+pub(super) const EMPTY: u32 = 0;
 const LEAF: u32 = 1;
 
 #[derive(Clone, Copy, Debug)]
-struct OddNode {
-    then: u32,
-    els: u32,
+pub(super) struct OddNode {
+    pub(super) then: u32,
+    pub(super) els: u32,
     /// Assignments below the else-edge.
-    else_count: u64,
+    pub(super) else_count: u64,
     /// Assignments below this node.
     count: u64,
 }
@@ -37,11 +37,11 @@ struct OddNode {
 #[derive(Clone, Debug)]
 pub struct Odd {
     /// The levels of the numbered variables, top first.
-    levels: Vec<LevelNo>,
+    pub(super) levels: Vec<LevelNo>,
     /// The variable at each of those levels.
     vars: Vec<u32>,
-    nodes: Vec<OddNode>,
-    root: u32,
+    pub(super) nodes: Vec<OddNode>,
+    pub(super) root: u32,
 }
 
 impl Odd {

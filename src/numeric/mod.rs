@@ -19,6 +19,7 @@ pub mod plain;
 pub mod policy;
 pub mod sound;
 mod sparse;
+pub mod stream;
 mod system;
 
 pub use sparse::Sparse;

@@ -6,7 +6,7 @@ use super::{NumericError, Solution, System};
 use crate::config::{Limits, SolveConfig, Stopping, ViMethod};
 use crate::progress::Progress;
 
-fn change(old: f64, new: f64, stopping: Stopping) -> f64 {
+pub(super) fn change(old: f64, new: f64, stopping: Stopping) -> f64 {
     let d = (new - old).abs();
     match stopping {
         Stopping::Absolute => d,

@@ -149,7 +149,7 @@ impl Blocks {
     }
 }
 
-fn gap(lo: f64, hi: f64, stopping: Stopping) -> f64 {
+pub(super) fn gap(lo: f64, hi: f64, stopping: Stopping) -> f64 {
     let d = (hi - lo).max(0.0);
     match stopping {
         Stopping::Absolute => d,
@@ -183,15 +183,41 @@ struct Block<'a> {
 }
 
 /// Counts sweeps and enforces the iteration bound and the deadline.
-struct Budget<'a> {
-    iterations: u64,
-    cfg: &'a SolveConfig,
-    limits: &'a Limits,
-    progress: &'a dyn Progress,
+pub(super) struct Budget<'a> {
+    pub(super) iterations: u64,
+    pub(super) cfg: &'a SolveConfig,
+    pub(super) limits: &'a Limits,
+    pub(super) progress: &'a dyn Progress,
 }
 
 impl Budget<'_> {
-    fn sweep(&mut self, g: f64) -> Result<(), NumericError> {
+    /// Counts a sweep of the plain rule, whose residual `r` is a change, not a bound.
+    pub(super) fn plain(&mut self, r: f64) -> Result<(), NumericError> {
+        if self.iterations >= self.cfg.max_iterations {
+            return Err(NumericError::Limit {
+                limit: "--max-iterations",
+                phase: "solve",
+                detail: format!(
+                    "not converged after {} iterations, residual {r:.3e} > epsilon {:.1e}",
+                    self.iterations, self.cfg.epsilon
+                ),
+            });
+        }
+        if self.iterations.is_multiple_of(64) && self.limits.expired() {
+            return Err(NumericError::Limit {
+                limit: "--timeout",
+                phase: "solve",
+                detail: format!("{} iterations, residual {r:.3e}", self.iterations),
+            });
+        }
+        self.iterations += 1;
+        if self.iterations.is_multiple_of(16) {
+            self.progress.tick(self.iterations, Some(r));
+        }
+        Ok(())
+    }
+
+    pub(super) fn sweep(&mut self, g: f64) -> Result<(), NumericError> {
         self.iterations += 1;
         if self.iterations.is_multiple_of(16) {
             self.progress.tick(self.iterations, Some(g));

@@ -14,6 +14,7 @@
 mod build;
 mod class;
 pub mod game;
+mod hybrid;
 mod integer;
 mod model;
 mod policy;
@@ -69,6 +70,22 @@ pub enum SymbolicError {
     /// The enumeration of the `integer` encoding stopped.
     #[error("{0}")]
     Explicit(#[from] ExplicitError),
+}
+
+impl From<crate::numeric::NumericError> for SymbolicError {
+    fn from(x: crate::numeric::NumericError) -> Self {
+        match x {
+            crate::numeric::NumericError::Limit {
+                limit,
+                phase,
+                detail,
+            } => SymbolicError::Limit {
+                limit,
+                phase,
+                detail,
+            },
+        }
+    }
 }
 
 impl SymbolicError {
@@ -399,26 +416,26 @@ pub fn solve(
             if bytes <= SPARSE_BUDGET_BYTES {
                 Solver::Sparse
             } else {
-                Solver::Add
+                Solver::Hybrid
             }
         }
         s => s,
     };
+    let inputs = sparse::Inputs {
+        p: &product,
+        lay,
+        dd: &mdp.dd,
+        zero: &zero_one.0,
+        one: &zero_one.1,
+        initial: &product.initial,
+        cfg: scfg,
+        limits,
+        progress,
+    };
     let mut sparse_out = None;
     let (vi, method, blocks) = match (solver, scfg.horizon) {
         (Solver::Sparse, _) => {
-            let out = sparse::solve(
-                &product,
-                lay,
-                &mdp.dd,
-                &zero_one.0,
-                &zero_one.1,
-                &product.initial,
-                scfg,
-                limits,
-                &mut ck,
-                progress,
-            )?;
+            let out = sparse::solve(&inputs, &mut ck)?;
             initial_bounds = out.initial_bounds;
             let s = &out.solution;
             let r = (
@@ -432,6 +449,20 @@ pub fn solve(
             );
             sparse_out = Some(out);
             r
+        }
+        (Solver::Hybrid, _) => {
+            let out = hybrid::solve(&inputs, &sp, &mut ck)?;
+            initial_bounds = out.initial_bounds;
+            let s = out.solution;
+            (
+                value_iteration::SymbolicVi {
+                    values: out.values,
+                    iterations: s.iterations,
+                    residual: s.residual,
+                },
+                s.method,
+                s.blocks,
+            )
         }
         (_, None) if scfg.sound => {
             let b = sound::interval_iteration(

@@ -17,49 +17,42 @@ struct Graph<'a> {
     p: &'a SymbolicProduct,
     sp: &'a Spaces,
     next: Vec<(u32, u32)>,
-    cur_cube: Bdd,
+    /// Current product-state and action variables.
+    cur_act: Bdd,
     vars: Vec<u32>,
     bm: &'a crate::dd::BddManager,
 }
 
 impl Graph<'_> {
-    /// `(a, s)` in `c` whose every successor is in `c`.
-    fn staying(&self, c: &Bdd) -> Result<Bdd, DdError> {
-        let leave = self
-            .p
-            .trans01
-            .and_exists(&c.not()?.relabel(&self.sp.to_next)?, &self.sp.next)?;
+    /// The `(a, s)` pairs of `c` (with `t`, the transitions from `c`) whose every
+    /// successor is in `c`.
+    fn staying(&self, t: &Bdd, c: &Bdd) -> Result<Bdd, DdError> {
+        let leave = t.and_exists(&c.not()?.relabel(&self.sp.to_next)?, &self.sp.next)?;
         self.p.enabled.and(c)?.and_not(&leave)
     }
-    /// Successors of `s` inside `c` through the actions `act`.
-    fn post(&self, s: &Bdd, act: &Bdd, c: &Bdd) -> Result<Bdd, DdError> {
-        let t = self.p.trans01.and(act)?.and(s)?;
-        t.exists(&self.sp.action)?
-            .exists(&self.cur_cube)?
-            .relabel(&self.next)?
-            .and(c)
+    /// Successors of `s` through the transitions `t`.
+    fn post(&self, t: &Bdd, s: &Bdd) -> Result<Bdd, DdError> {
+        t.and_exists(s, &self.cur_act)?.relabel(&self.next)
     }
-    /// Predecessors of `s` inside `c` through the actions `act`.
-    fn pre(&self, s: &Bdd, act: &Bdd, c: &Bdd) -> Result<Bdd, DdError> {
-        self.p
-            .trans01
-            .and(act)?
-            .and_exists(&s.relabel(&self.sp.to_next)?, &self.sp.act_next)?
-            .and(c)
+    /// Predecessors of `s` through the transitions `t`.
+    fn pre(&self, t: &Bdd, s: &Bdd) -> Result<Bdd, DdError> {
+        t.and_exists(&s.relabel(&self.sp.to_next)?, &self.sp.act_next)
     }
-    fn closure(&self, from: &Bdd, act: &Bdd, c: &Bdd, forward: bool) -> Result<Bdd, DdError> {
+    /// What `t` reaches from `from` (or reaches `from`, backwards), frontier by frontier.
+    fn closure(&self, t: &Bdd, from: &Bdd, forward: bool) -> Result<Bdd, DdError> {
         let mut r = from.clone();
+        let mut front = from.clone();
         loop {
             let step = if forward {
-                self.post(&r, act, c)?
+                self.post(t, &front)?
             } else {
-                self.pre(&r, act, c)?
+                self.pre(t, &front)?
             };
-            let n = r.or(&step)?;
-            if n == r {
+            front = step.and_not(&r)?;
+            if front.is_false() {
                 return Ok(r);
             }
-            r = n;
+            r = r.or(&front)?;
         }
     }
     fn one_state(&self, c: &Bdd) -> Result<Bdd, DdError> {
@@ -77,15 +70,25 @@ impl Graph<'_> {
     }
 }
 
-/// The maximal end components inside `region`, as BDDs over product states.
+/// A maximal end component: its states and its enabled `(action, state)` pairs with a
+/// successor outside it.
+pub(crate) struct Mec {
+    pub states: Bdd,
+    pub exits: Bdd,
+}
+
+/// The maximal end components inside `regions` (disjoint sets no end component crosses,
+/// such as the DFA's stages), as BDDs over product states. Each piece of the
+/// decomposition carries the transitions from its states only, so the relational products
+/// shrink with the pieces.
 pub(crate) fn maximal_end_components(
     p: &SymbolicProduct,
     sp: &Spaces,
     lay: &Layout,
     bm: &crate::dd::BddManager,
-    region: &Bdd,
+    regions: &[Bdd],
     ck: &mut Checkpoint,
-) -> Result<Vec<Bdd>, SymbolicError> {
+) -> Result<Vec<Mec>, SymbolicError> {
     let e = |x| SymbolicError::from_dd("solve (sound)", x);
     let ps = lay.product_state();
     let vars = lay.vars(&ps, Copy::Cur);
@@ -93,26 +96,31 @@ pub(crate) fn maximal_end_components(
         p,
         sp,
         next: lay.next_to_cur(&ps),
-        cur_cube: bm.cube(&vars).map_err(e)?,
+        cur_act: bm.cube(&vars).and_then(|c| c.and(&sp.action)).map_err(e)?,
         vars,
         bm,
     };
-    let mut work = vec![region.clone()];
+    let mut work = Vec::with_capacity(regions.len());
+    for r in regions {
+        work.push((r.clone(), p.trans01.and(r).map_err(e)?));
+    }
     let mut out = Vec::new();
-    while let Some(mut c) = work.pop() {
+    while let Some((mut c, mut t)) = work.pop() {
         // Trim: keep states with an action staying in c, and a predecessor and a
         // successor in c through such actions.
-        let act = loop {
-            let act = g.staying(&c).map_err(e)?;
+        let (inside, act) = loop {
+            let act = g.staying(&t, &c).map_err(e)?;
+            let inside = t.and(&act).map_err(e)?;
             let with = act.exists(&sp.action).map_err(e)?;
             let with = with
-                .and(&g.post(&with, &act, &with).map_err(e)?)
-                .and_then(|w| w.and(&g.pre(&w, &act, &w)?))
+                .and(&g.post(&inside, &with).map_err(e)?)
+                .and_then(|w| w.and(&g.pre(&inside, &w)?))
                 .map_err(e)?;
             if with == c {
-                break act;
+                break (inside, act);
             }
             c = with;
+            t = t.and(&c).map_err(e)?;
         };
         if c.is_false() {
             continue;
@@ -120,23 +128,25 @@ pub(crate) fn maximal_end_components(
         ck.check()?;
         // One strongly connected component around a state; if it is all of c, c is maximal.
         let v = g.one_state(&c).map_err(e)?;
-        let fw = g.closure(&v, &act, &c, true).map_err(e)?;
-        let bw = g.closure(&v, &act, &c, false).map_err(e)?;
+        let fw = g.closure(&inside, &v, true).map_err(e)?;
+        let bw = g.closure(&inside, &v, false).map_err(e)?;
         let scc = fw.and(&bw).map_err(e)?;
         if scc == c {
-            out.push(c);
+            let exits = p.enabled.and(&c).and_then(|x| x.and_not(&act)).map_err(e)?;
+            out.push(Mec { states: c, exits });
             continue;
         }
-        work.push(scc.clone());
         // The rest splits at the component: what reaches from it, what reaches it, others.
-        let rest = c.and_not(&scc).map_err(e)?;
-        for part in [
+        let parts = [
             fw.and_not(&scc).map_err(e)?,
-            bw.and_not(&scc).map_err(e)?.and_not(&fw).map_err(e)?,
-            rest.and_not(&fw).map_err(e)?.and_not(&bw).map_err(e)?,
-        ] {
+            bw.and_not(&fw).map_err(e)?,
+            c.and_not(&fw).and_then(|r| r.and_not(&bw)).map_err(e)?,
+            scc,
+        ];
+        for part in parts {
             if !part.is_false() {
-                work.push(part);
+                let tp = t.and(&part).map_err(e)?;
+                work.push((part, tp));
             }
         }
     }
@@ -159,7 +169,7 @@ pub(crate) struct SymbolicBounds {
 /// stages before it. A nested-F task has a chain of DFA states, hence one stage per
 /// subgoal; the maximal end components lie inside stages (their states are strongly
 /// connected).
-fn dfa_stages(
+pub(super) fn dfa_stages(
     p: &SymbolicProduct,
     lay: &Layout,
     bm: &crate::dd::BddManager,
@@ -224,21 +234,16 @@ pub(crate) fn interval_iteration(
         .and_then(|m| m.and_not(prob1))
         .map_err(e)?;
     let one = am.from_bdd(prob1).map_err(e)?;
-    let mecs = maximal_end_components(p, sp, lay, &dd.bm, &maybe, ck)?;
+    let stages = if cfg.topological {
+        dfa_stages(p, lay, &dd.bm, &maybe).map_err(e)?
+    } else {
+        vec![maybe.clone()]
+    };
+    let mecs = maximal_end_components(p, sp, lay, &dd.bm, &stages, ck)?;
     // Exits of each component: enabled actions that leave it.
     let mut exits = Vec::with_capacity(mecs.len());
     for m in &mecs {
-        let leave = p
-            .trans01
-            .and_exists(
-                &m.not().and_then(|n| n.relabel(&sp.to_next)).map_err(e)?,
-                &sp.next,
-            )
-            .map_err(e)?;
-        exits.push(
-            am.from_bdd(&p.enabled.and(m).and_then(|x| x.and(&leave)).map_err(e)?)
-                .map_err(e)?,
-        );
+        exits.push(am.from_bdd(&m.exits).map_err(e)?);
     }
     let maybe01 = am.from_bdd(&maybe).map_err(e)?;
     let mut iv = Iv {
@@ -246,18 +251,13 @@ pub(crate) fn interval_iteration(
         hi: one.plus(&maybe01).map_err(e)?,
         iterations: 0,
     };
-    let stages = if cfg.topological {
-        dfa_stages(p, lay, &dd.bm, &maybe).map_err(e)?
-    } else {
-        vec![maybe.clone()]
-    };
     let share = cfg.epsilon / stages.len().max(1) as f64;
     // The components with states among `rows`, as 0/1 ADDs beside their exits.
     let comps_within = |rows: &Bdd| -> Result<Vec<(Add, &Add)>, SymbolicError> {
         let mut v = Vec::new();
         for (m, ex) in mecs.iter().zip(&exits) {
-            if !m.and(rows).map_err(e)?.is_false() {
-                v.push((am.from_bdd(m).map_err(e)?, ex));
+            if !m.states.and(rows).map_err(e)?.is_false() {
+                v.push((am.from_bdd(&m.states).map_err(e)?, ex));
             }
         }
         Ok(v)

@@ -97,66 +97,142 @@ pub(crate) fn memory_estimate(p: &SymbolicProduct, lay: &Layout) -> Result<u64, 
     Ok(((human + robot) as u64).saturating_mul(28))
 }
 
+/// What the solvers on numbered states (sparse and hybrid) read.
+pub(crate) struct Inputs<'a> {
+    pub p: &'a SymbolicProduct,
+    pub lay: &'a Layout,
+    pub dd: &'a Dd,
+    /// States of value 0.
+    pub zero: &'a Bdd,
+    /// States of value 1.
+    pub one: &'a Bdd,
+    /// The initial product state.
+    pub initial: &'a Bdd,
+    pub cfg: &'a SolveConfig,
+    pub limits: &'a Limits,
+    pub progress: &'a dyn Progress,
+}
+
+/// The undecided states `reach \ (zero | one)` numbered by an ODD (over current and, for
+/// columns, next variables), with the ADDs that read a row's mass into the value-1
+/// states and out of the numbered states.
+pub(super) struct Numbering {
+    pub maybe: Bdd,
+    pub odd: Odd,
+    pub odd_next: Odd,
+    pub next: Vec<u32>,
+    pub action_vars: Vec<u32>,
+    one_next: Add,
+    out_next: Add,
+}
+
+impl Numbering {
+    pub(super) fn new(inp: &Inputs<'_>) -> Result<Numbering, DdError> {
+        let lay = inp.lay;
+        let ps = lay.product_state();
+        let cur = lay.vars(&ps, Copy::Cur);
+        let next = lay.vars(&ps, Copy::Next);
+        let to_next = lay.cur_to_next(&ps);
+        let maybe = inp.p.reach.and_not(inp.zero)?.and_not(inp.one)?;
+        let odd = Odd::new(&maybe, &cur)?;
+        let odd_next = Odd::new(&maybe.relabel(&to_next)?, &next)?;
+        let am = &inp.dd.am;
+        let one_next = am.from_bdd(&inp.one.relabel(&to_next)?)?;
+        let out_next = am.from_bdd(&maybe.not()?.relabel(&to_next)?)?;
+        Ok(Numbering {
+            maybe,
+            odd,
+            odd_next,
+            next,
+            action_vars: lay.vars(&[lay.action], Copy::Cur),
+            one_next,
+            out_next,
+        })
+    }
+
+    pub(super) fn len(&self) -> usize {
+        self.odd.len() as usize
+    }
+
+    /// Per row of `dims` (`len` rows): the probability `f` moves to a value-1 state, and
+    /// whether it moves outside the numbered states with positive probability.
+    pub(super) fn constants(
+        &self,
+        f: &Add,
+        dims: &[Dim<'_>],
+        index: &dyn Fn(&[u64]) -> usize,
+        len: usize,
+    ) -> Result<(Vec<f64>, Vec<bool>), DdError> {
+        let mut to_one = vec![0.0; len];
+        f.times(&self.one_next)?
+            .sum_abstract(&self.next)?
+            .for_each_entry(dims, &mut |k, v| to_one[index(k)] = v)?;
+        let mut exit = vec![false; len];
+        f.times(&self.out_next)?
+            .sum_abstract(&self.next)?
+            .for_each_entry(dims, &mut |k, v| exit[index(k)] = v > 0.0)?;
+        Ok((to_one, exit))
+    }
+
+    /// The lower bounds back as an ADD over all product states (1 on `one`), and the
+    /// bounds at the initial state (`None` when the solution has no upper bounds).
+    pub(super) fn finish(
+        &self,
+        inp: &Inputs<'_>,
+        solution: &numeric::Solution,
+    ) -> Result<(Add, Option<(f64, f64)>), DdError> {
+        let am = &inp.dd.am;
+        let values = am
+            .from_odd(&self.odd, &solution.lower)?
+            .plus(&am.from_bdd(inp.one)?)?;
+        // The initial state's bounds: from the vectors when it is undecided.
+        let init = inp.initial.pick_path().unwrap_or_default();
+        let at = self.odd.index(&|v| init.iter().any(|&(x, b)| x == v && b));
+        let initial_bounds = match (&solution.upper, at) {
+            (None, _) => None,
+            (Some(u), Some(i)) => Some((solution.lower[i as usize], u[i as usize])),
+            (Some(_), None) => {
+                let v = if inp.initial.and(inp.one)?.is_false() {
+                    0.0
+                } else {
+                    1.0
+                };
+                Some((v, v))
+            }
+        };
+        Ok((values, initial_bounds))
+    }
+}
+
 /// Solves the undecided states `reach \ (zero | one)`: interval iteration, the plain rule,
-/// or the bounded horizon, as `cfg` says. `initial` is the initial product state.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn solve(
-    p: &SymbolicProduct,
-    lay: &Layout,
-    dd: &Dd,
-    zero: &Bdd,
-    one: &Bdd,
-    initial: &Bdd,
-    cfg: &SolveConfig,
-    limits: &Limits,
-    ck: &mut Checkpoint,
-    progress: &dyn Progress,
-) -> Result<SparseOutcome, SymbolicError> {
+/// or the bounded horizon, as `cfg` says.
+pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutcome, SymbolicError> {
     let e = |x| SymbolicError::from_dd("solve (numbering)", x);
-    let ps = lay.product_state();
-    let cur = lay.vars(&ps, Copy::Cur);
-    let next = lay.vars(&ps, Copy::Next);
-    let to_next = lay.cur_to_next(&ps);
-    let action_vars = lay.vars(&[lay.action], Copy::Cur);
+    let Inputs {
+        p,
+        cfg,
+        limits,
+        progress,
+        ..
+    } = *inp;
     ck.phase("solve (numbering)", progress);
-    let maybe = p
-        .reach
-        .and_not(zero)
-        .and_then(|m| m.and_not(one))
-        .map_err(e)?;
-    let odd = Odd::new(&maybe, &cur).map_err(e)?;
-    let odd_next = Odd::new(&maybe.relabel(&to_next).map_err(e)?, &next).map_err(e)?;
-    let n = odd.len() as usize;
-    let am = &dd.am;
-    let one_next = am.from_bdd(&one.relabel(&to_next).map_err(e)?).map_err(e)?;
-    let out_next = am
-        .from_bdd(&maybe.not().and_then(|x| x.relabel(&to_next)).map_err(e)?)
-        .map_err(e)?;
-    let err = |x| SymbolicError::from_dd("solve (numbering)", x);
-    let rows = [Dim::Numbered(&odd)];
-    let choice_dims = [Dim::Numbered(&odd), Dim::Bits(&action_vars)];
+    let num = Numbering::new(inp).map_err(e)?;
+    let (odd, odd_next) = (&num.odd, &num.odd_next);
+    let action_vars = num.action_vars.clone();
+    let n = num.len();
+    let err = e;
+    let choice_dims = [Dim::Numbered(odd), Dim::Bits(&action_vars)];
     // The human's part, once per state.
     let mut shared: Vec<(u32, u32, f64)> = Vec::new();
     p.human
         .for_each_entry(
-            &[Dim::Numbered(&odd), Dim::Numbered(&odd_next)],
+            &[Dim::Numbered(odd), Dim::Numbered(odd_next)],
             &mut |k, v| shared.push((k[0] as u32, k[1] as u32, v)),
         )
         .map_err(err)?;
-    let mut sh_const = vec![0.0; n];
-    p.human
-        .times(&one_next)
-        .and_then(|x| x.sum_abstract(&next))
-        .map_err(e)?
-        .for_each_entry(&rows, &mut |k, v| sh_const[k[0] as usize] = v)
-        .map_err(err)?;
-    let mut sh_exit = vec![false; n];
-    p.human
-        .times(&out_next)
-        .and_then(|x| x.sum_abstract(&next))
-        .map_err(e)?
-        .for_each_entry(&rows, &mut |k, v| sh_exit[k[0] as usize] = v > 0.0)
-        .map_err(err)?;
+    let (sh_const, sh_exit) = num
+        .constants(&p.human, &[Dim::Numbered(odd)], &|k| k[0] as usize, n)
+        .map_err(e)?;
     ck.check()?;
     // The choices (enabled actions) and their own parts.
     let mut choices: Vec<(u32, u32)> = Vec::new();
@@ -175,31 +251,21 @@ pub(crate) fn solve(
     p.robot
         .for_each_entry(
             &[
-                Dim::Numbered(&odd),
+                Dim::Numbered(odd),
                 Dim::Bits(&action_vars),
-                Dim::Numbered(&odd_next),
+                Dim::Numbered(odd_next),
             ],
             &mut |k, v| own.push((index_of(k[0], k[1]) as u32, k[2] as u32, v)),
         )
         .map_err(err)?;
-    let mut own_const = vec![0.0; choices.len()];
-    p.robot
-        .times(&one_next)
-        .and_then(|x| x.sum_abstract(&next))
-        .map_err(e)?
-        .for_each_entry(&choice_dims, &mut |k, v| {
-            own_const[index_of(k[0], k[1])] = v
-        })
-        .map_err(err)?;
-    let mut own_exit = vec![false; choices.len()];
-    p.robot
-        .times(&out_next)
-        .and_then(|x| x.sum_abstract(&next))
-        .map_err(e)?
-        .for_each_entry(&choice_dims, &mut |k, v| {
-            own_exit[index_of(k[0], k[1])] = v > 0.0
-        })
-        .map_err(err)?;
+    let (own_const, own_exit) = num
+        .constants(
+            &p.robot,
+            &choice_dims,
+            &|k| index_of(k[0], k[1]),
+            choices.len(),
+        )
+        .map_err(e)?;
     ck.check()?;
     // Into rows: entries sorted by state (shared) and by choice (own).
     shared.sort_unstable_by_key(|x| (x.0, x.1));
@@ -224,44 +290,17 @@ pub(crate) fn solve(
     drop((shared, own));
     let sys = b.finish();
     ck.phase("solve", progress);
-    let solution = numeric::solve(&sys, cfg, limits, progress).map_err(|x| match x {
-        numeric::NumericError::Limit {
-            limit,
-            phase,
-            detail,
-        } => SymbolicError::Limit {
-            limit,
-            phase,
-            detail,
-        },
-    })?;
-    let e = |x| SymbolicError::from_dd("solve", x);
-    let values = am
-        .from_odd(&odd, &solution.lower)
-        .and_then(|v| v.plus(&am.from_bdd(one)?))
-        .map_err(e)?;
-    // The initial state's bounds: from the vectors when it is undecided.
-    let init = initial.pick_path().unwrap_or_default();
-    let at = odd.index(&|v| init.iter().any(|&(x, b)| x == v && b));
-    let initial_bounds = match (&solution.upper, at) {
-        (None, _) => None,
-        (Some(u), Some(i)) => Some((solution.lower[i as usize], u[i as usize])),
-        (Some(_), None) => {
-            let v = if initial.and(one).map_err(e)?.is_false() {
-                0.0
-            } else {
-                1.0
-            };
-            Some((v, v))
-        }
-    };
+    let solution = numeric::solve(&sys, cfg, limits, progress)?;
+    let (values, initial_bounds) = num
+        .finish(inp, &solution)
+        .map_err(|x| SymbolicError::from_dd("solve", x))?;
     ck.check()?;
     Ok(SparseOutcome {
         values,
         initial_bounds,
         solution,
         sys,
-        odd,
+        odd: num.odd,
         choices,
         action_vars,
     })

@@ -1,0 +1,576 @@
+//! Jacobi sweeps over a matrix that is streamed, not stored: the numeric core of the
+//! symbolic engine's hybrid solver, which traverses the product's MTBDDs once per sweep
+//! (PRISM's hybrid engine; Storm's "hybrid" numbers states the same way but converts).
+//! The caller streams the entries of a block's rows ([`Stream`]); this module keeps the
+//! vectors, the bounds, the stopping rules, the deflation of end components and the
+//! topological order of the blocks.
+//!
+//! A streamed row is complete only when the whole traversal is done (entries come in the
+//! diagram's variable order, not row by row), so the sweeps are Jacobi sweeps: every
+//! update of a sweep reads the vectors of the sweep before. Upper bounds do not converge
+//! inside end components, and the matrix is not at hand to collapse them
+//! ([`super::System::quotient`] needs rows), so each sweep caps the upper bound of every
+//! maximal end component by the best value of a choice leaving it (deflation, Haddad and
+//! Monmege 2018; Kelmendi et al. 2018): the robot reaches any state of an end component
+//! almost surely, and staying forever never reaches a target.
+//!
+//! Precision as in [`super::sound`]: block `b` stops once its gap is at most the largest
+//! gap of the blocks before it plus `2 epsilon / B` (`B` blocks), so every gap ends at most
+//! `2 epsilon`; a final check over all blocks enforces the configured rule.
+
+use super::sound::{gap, Budget};
+use super::{NumericError, Solution};
+use crate::config::{Limits, SolveConfig};
+use crate::progress::Progress;
+
+/// Parts with at least this many states stream their shared and own entries on two
+/// threads.
+const PARALLEL_STATES: usize = 16_384;
+
+/// A matrix of the form of [`super::System`] (a shared part per state, an own part per
+/// choice; entries to value-1 states are in [`Shape`]'s constants), streamed per block.
+pub trait Stream: Sync {
+    /// What a traversal can fail with.
+    type Error: From<NumericError> + Send;
+    /// Calls `f(state, successor, p)` for every shared entry of the rows of part `b`.
+    ///
+    /// # Errors
+    /// The traversal's own failures.
+    fn shared<F: FnMut(u32, u32, f64)>(&self, b: usize, f: F) -> Result<(), Self::Error>;
+    /// Calls `f(choice, successor, p)` for every own entry of the choices of part `b`'s
+    /// states.
+    ///
+    /// # Errors
+    /// The traversal's own failures.
+    fn own<F: FnMut(u32, u32, f64)>(&self, b: usize, f: F) -> Result<(), Self::Error>;
+}
+
+/// A maximal end component and the choices leaving it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Deflate {
+    /// Its states.
+    pub states: Vec<u32>,
+    /// Choices of its states with a successor outside it.
+    pub exits: Vec<u32>,
+}
+
+/// Everything of a streamed system except its entries.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Shape {
+    /// The state of each choice.
+    pub owner: Vec<u32>,
+    /// Shared probability of moving to a value-1 state, per state.
+    pub sh_const: Vec<f64>,
+    /// Own probability of moving to a value-1 state, per choice.
+    pub own_const: Vec<f64>,
+    /// The states of each part, the unit of a traversal. A sweep streams the parts of a
+    /// block in order, each part's updates written before the next part is streamed
+    /// (Gauss-Seidel between parts, Jacobi inside one; the bounded horizon and the plain
+    /// rule stay Jacobi throughout).
+    pub parts: Vec<Vec<u32>>,
+    /// The parts of each block (consecutive), in the order the blocks are solved: a
+    /// block's successors lie in it or in blocks before it.
+    pub blocks: Vec<std::ops::Range<usize>>,
+    /// The maximal end components, each inside one block.
+    pub end_components: Vec<Deflate>,
+}
+
+/// Accumulators of one sweep: `[lower, upper]` sums per state and per choice, the two
+/// bounds side by side so that an entry touches one cache line per vector.
+struct Work<'a, S: Stream> {
+    m: &'a S,
+    shape: &'a Shape,
+    choices: Vec<Vec<u32>>,
+    ecs: Vec<Vec<usize>>,
+    sh: Vec<[f64; 2]>,
+    own: Vec<[f64; 2]>,
+    best: Vec<[f64; 2]>,
+}
+
+impl<'a, S: Stream> Work<'a, S> {
+    fn new(m: &'a S, shape: &'a Shape) -> Self {
+        let n = shape.sh_const.len();
+        let k = shape.owner.len();
+        let mut part_of = vec![0usize; n];
+        for (b, states) in shape.parts.iter().enumerate() {
+            for &s in states {
+                part_of[s as usize] = b;
+            }
+        }
+        let mut choices = vec![Vec::new(); shape.parts.len()];
+        for (c, &s) in shape.owner.iter().enumerate() {
+            choices[part_of[s as usize]].push(c as u32);
+        }
+        let mut block_of_part = vec![0usize; shape.parts.len()];
+        for (b, r) in shape.blocks.iter().enumerate() {
+            for p in r.clone() {
+                block_of_part[p] = b;
+            }
+        }
+        let mut ecs = vec![Vec::new(); shape.blocks.len()];
+        for (i, ec) in shape.end_components.iter().enumerate() {
+            if let Some(&s) = ec.states.first() {
+                ecs[block_of_part[part_of[s as usize]]].push(i);
+            }
+        }
+        Work {
+            m,
+            shape,
+            choices,
+            ecs,
+            sh: vec![[0.0; 2]; n],
+            own: vec![[0.0; 2]; k],
+            best: vec![[0.0; 2]; n],
+        }
+    }
+
+    /// One streamed multiplication of the rows of part `b` by both lanes of `x`.
+    fn apply(&mut self, b: usize, x: &[[f64; 2]]) -> Result<(), S::Error> {
+        let sh_const = &self.shape.sh_const;
+        let own_const = &self.shape.own_const;
+        for &s in &self.shape.parts[b] {
+            let c = sh_const[s as usize];
+            self.sh[s as usize] = [c, c];
+            self.best[s as usize] = [f64::NEG_INFINITY; 2];
+        }
+        for &c in &self.choices[b] {
+            let k = own_const[c as usize];
+            self.own[c as usize] = [k, k];
+        }
+        let (sh, own, m) = (&mut self.sh, &mut self.own, self.m);
+        let mut shared = || {
+            m.shared(b, |s, t, p| {
+                let (a, v) = (&mut sh[s as usize], x[t as usize]);
+                a[0] += p * v[0];
+                a[1] += p * v[1];
+            })
+        };
+        let mut own = || {
+            m.own(b, |c, t, p| {
+                let (a, v) = (&mut own[c as usize], x[t as usize]);
+                a[0] += p * v[0];
+                a[1] += p * v[1];
+            })
+        };
+        // The two parts of the rows write apart: on a large part they run on two threads.
+        if self.shape.parts[b].len() >= PARALLEL_STATES {
+            let (a, o) = std::thread::scope(|sc| {
+                let h = sc.spawn(shared);
+                let o = own();
+                (h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)), o)
+            });
+            a?;
+            o?;
+        } else {
+            shared()?;
+            own()?;
+        }
+        for &c in &self.choices[b] {
+            let (s, v) = (self.shape.owner[c as usize] as usize, self.own[c as usize]);
+            let m = &mut self.best[s];
+            m[0] = m[0].max(v[0]);
+            m[1] = m[1].max(v[1]);
+        }
+        Ok(())
+    }
+
+    /// The Bellman update of state `s` in both lanes from the last `apply` (0 without
+    /// choices).
+    fn value(&self, s: usize) -> [f64; 2] {
+        let (b, h) = (self.best[s], self.sh[s]);
+        if b[0] == f64::NEG_INFINITY {
+            [0.0; 2]
+        } else {
+            [h[0] + b[0], h[1] + b[1]]
+        }
+    }
+
+    fn states<'b>(&'b self, blocks: &'b [usize]) -> impl Iterator<Item = usize> + 'b {
+        blocks.iter().flat_map(|&b| {
+            self.shape.parts[self.shape.blocks[b].clone()]
+                .iter()
+                .flatten()
+                .map(|&s| s as usize)
+        })
+    }
+
+    /// Interval iteration on the rows of `blocks` until their gap is at most `target`
+    /// (`x[s]` is `[lower, upper]`); returns the gap.
+    fn interval(
+        &mut self,
+        blocks: &[usize],
+        x: &mut [[f64; 2]],
+        target: f64,
+        budget: &mut Budget<'_>,
+    ) -> Result<f64, S::Error> {
+        let stopping = budget.cfg.stopping;
+        loop {
+            let g = self
+                .states(blocks)
+                .map(|s| gap(x[s][0], x[s][1], stopping))
+                .fold(0.0, f64::max);
+            if g <= target {
+                return Ok(g);
+            }
+            budget.sweep(g)?;
+            for &b in blocks {
+                for part in self.shape.blocks[b].clone() {
+                    self.apply(part, x)?;
+                    for &s in &self.shape.parts[part] {
+                        let (s, v) = (s as usize, self.value(s as usize));
+                        x[s] = [x[s][0].max(v[0]), x[s][1].min(v[1])];
+                    }
+                }
+            }
+            // Deflation: the best exit under the old upper bound caps the component, and
+            // the best exit under the old lower bound lifts it (the robot reaches any
+            // state of the component almost surely, so each state is worth its best exit).
+            for &b in blocks {
+                for &i in &self.ecs[b] {
+                    let ec = &self.shape.end_components[i];
+                    let mut best = [0.0f64; 2];
+                    for &c in &ec.exits {
+                        let c = c as usize;
+                        let (h, o) = (self.sh[self.shape.owner[c] as usize], self.own[c]);
+                        best = [best[0].max(h[0] + o[0]), best[1].max(h[1] + o[1])];
+                    }
+                    for &s in &ec.states {
+                        let v = &mut x[s as usize];
+                        *v = [v[0].max(best[0]), v[1].min(best[1])];
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Solves a streamed system as `cfg` says: the bounded horizon (`k` Jacobi steps), sound
+/// bounds by interval iteration block by block, or the plain rule.
+///
+/// # Errors
+/// The stream's failures; [`NumericError::Limit`] on the iteration bound or the deadline.
+pub fn solve<S: Stream>(
+    m: &S,
+    shape: &Shape,
+    cfg: &SolveConfig,
+    limits: &Limits,
+    progress: &dyn Progress,
+) -> Result<Solution, S::Error> {
+    let n = shape.sh_const.len();
+    let mut w = Work::new(m, shape);
+    let all: Vec<usize> = (0..shape.blocks.len()).collect();
+    let mut budget = Budget {
+        iterations: 0,
+        cfg,
+        limits,
+        progress,
+    };
+    if !cfg.sound || cfg.horizon.is_some() {
+        // The plain rule or the horizon: one vector (in both lanes), over all blocks.
+        let mut x = vec![[0.0; 2]; n];
+        let mut old = x.clone();
+        let mut residual = 0.0;
+        let steps = cfg.horizon.unwrap_or(u64::MAX);
+        let mut done = 0;
+        while done < steps && n > 0 {
+            if cfg.horizon.is_none() {
+                budget.plain(residual)?;
+            } else if done % 64 == 0 && limits.expired() {
+                return Err(NumericError::Limit {
+                    limit: "--timeout",
+                    phase: "solve",
+                    detail: format!("{done} of {steps} steps"),
+                }
+                .into());
+            }
+            old.copy_from_slice(&x);
+            for part in 0..shape.parts.len() {
+                w.apply(part, &old)?;
+            }
+            residual = 0.0;
+            for (s, xs) in x.iter_mut().enumerate() {
+                let v = w.value(s)[0];
+                residual = f64::max(residual, super::plain::change(xs[0], v, cfg.stopping));
+                *xs = [v, v];
+            }
+            done += 1;
+            if cfg.horizon.is_some() {
+                progress.tick(done, Some(residual));
+            }
+            if cfg.horizon.is_none() && residual < cfg.epsilon {
+                break;
+            }
+        }
+        progress.finish();
+        let x: Vec<f64> = x.iter().map(|v| v[0]).collect();
+        let (upper, method) = match cfg.horizon {
+            Some(k) => (
+                Some(x.clone()),
+                format!("bounded horizon ({k} steps, exact)"),
+            ),
+            None => (
+                None,
+                "value iteration (Jacobi, plain stopping rule: not a bound)".to_string(),
+            ),
+        };
+        return Ok(Solution {
+            lower: x,
+            upper,
+            iterations: done,
+            residual,
+            blocks: 1,
+            end_components: 0,
+            method,
+        });
+    }
+    let mut x = vec![[0.0, 1.0]; n];
+    let tol = 2.0 * cfg.epsilon / shape.blocks.len().max(1) as f64;
+    let mut inherited: f64 = 0.0;
+    for b in 0..shape.blocks.len() {
+        let g = w.interval(&[b], &mut x, inherited + tol, &mut budget)?;
+        inherited = inherited.max(g);
+    }
+    let residual = w.interval(&all, &mut x, 2.0 * cfg.epsilon, &mut budget)?;
+    progress.finish();
+    Ok(Solution {
+        lower: x.iter().map(|v| v[0]).collect(),
+        upper: Some(x.iter().map(|v| v[1]).collect()),
+        iterations: budget.iterations,
+        residual,
+        blocks: shape.blocks.len(),
+        end_components: shape.end_components.len(),
+        method: format!(
+            "interval iteration (Jacobi{}{}, end components deflated)",
+            if shape.blocks.len() > 1 {
+                ", topological order of the blocks"
+            } else {
+                ""
+            },
+            if shape.parts.len() > shape.blocks.len() {
+                ", Gauss-Seidel between parts"
+            } else {
+                ""
+            }
+        ),
+    })
+}
+
+/// A stored [`super::System`] streamed entry by entry, for checking the streamed solver
+/// against the stored one: the slice gives each state's part (its end components must be
+/// given in the shape).
+impl Stream for (&super::System, &[u32]) {
+    type Error = NumericError;
+    fn shared<F: FnMut(u32, u32, f64)>(&self, b: usize, mut f: F) -> Result<(), NumericError> {
+        let (sys, part_of) = *self;
+        for (s, &part) in part_of.iter().enumerate() {
+            if part as usize == b {
+                for (t, p) in sys.shared(s) {
+                    f(s as u32, t as u32, p);
+                }
+            }
+        }
+        Ok(())
+    }
+    fn own<F: FnMut(u32, u32, f64)>(&self, b: usize, mut f: F) -> Result<(), NumericError> {
+        let (sys, part_of) = *self;
+        for (s, &part) in part_of.iter().enumerate() {
+            if part as usize == b {
+                for c in sys.choices(s) {
+                    for (t, p) in sys.own.entries(c) {
+                        f(c as u32, t as u32, p);
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::numeric::graph::maximal_end_components;
+    use crate::numeric::{System, SystemBuilder};
+    use crate::progress::Silent;
+
+    /// How a stored system is cut for streaming.
+    #[derive(Clone, Copy, Debug)]
+    enum Cut {
+        /// One block of one part.
+        Whole,
+        /// Its strongly connected components, a block of one part each.
+        Components,
+        /// One block with every state a part of its own (Gauss-Seidel).
+        States,
+    }
+
+    /// The shape of a stored system under `cut`, and each state's part.
+    fn shape_of(sys: &System, cut: Cut) -> (Shape, Vec<u32>) {
+        let n = sys.num_states();
+        let sccs = super::super::sound::Blocks::new(sys, matches!(cut, Cut::Components));
+        let (parts, blocks): (Vec<Vec<u32>>, Vec<std::ops::Range<usize>>) = match cut {
+            Cut::Whole | Cut::Components => {
+                let k = sccs.blocks.len();
+                (sccs.blocks.clone(), (0..k).map(|b| b..b + 1).collect())
+            }
+            Cut::States => ((0..n as u32).map(|s| vec![s]).collect(), vec![0..n]),
+        };
+        let mut part_of = vec![0u32; n];
+        for (i, p) in parts.iter().enumerate() {
+            for &s in p {
+                part_of[s as usize] = i as u32;
+            }
+        }
+        let ecs = maximal_end_components(sys, &vec![true; n]);
+        let mut owner = Vec::new();
+        for s in 0..n {
+            for _ in sys.choices(s) {
+                owner.push(s as u32);
+            }
+        }
+        let end_components = ecs
+            .iter()
+            .map(|ec| {
+                let inside = |t: usize| ec.states.contains(&(t as u32));
+                let exits = ec
+                    .states
+                    .iter()
+                    .flat_map(|&s| sys.choices(s as usize))
+                    .filter(|&c| {
+                        let s = owner[c] as usize;
+                        !sys.stays(s, c, &inside)
+                    })
+                    .map(|c| c as u32)
+                    .collect();
+                Deflate {
+                    states: ec.states.clone(),
+                    exits,
+                }
+            })
+            .collect();
+        // Strongly connected components of the system before quotienting: every end
+        // component lies inside one block.
+        let shape = Shape {
+            owner,
+            sh_const: sys.sh_const.clone(),
+            own_const: sys.own_const.clone(),
+            parts,
+            blocks,
+            end_components,
+        };
+        (shape, part_of)
+    }
+
+    /// A gambler's ruin with end components: states 0..4, from `i` the robot may bet
+    /// (0.4 up, 0.6 down) or stay (a self-loop); reaching 5 is the target (the constant),
+    /// falling below 0 is lost. State 5 is a waiting room: 0 and 5 shuttle between each
+    /// other, which wins nothing.
+    fn ruin() -> System {
+        let mut b = SystemBuilder::new();
+        for i in 0..5u32 {
+            // bet: one up (to the target from 4), one down (lost from 0)
+            if i < 4 {
+                b.own(i + 1, 0.4);
+            }
+            if i > 0 {
+                b.own(i - 1, 0.6);
+            }
+            b.end_choice(if i == 4 { 0.4 } else { 0.0 }, i == 0 || i == 4);
+            // stay
+            b.own(i, 1.0);
+            b.end_choice(0.0, false);
+            if i == 0 {
+                b.own(5, 1.0);
+                b.end_choice(0.0, false);
+            }
+            b.end_state(0.0, false);
+        }
+        b.own(0, 1.0);
+        b.end_choice(0.0, false);
+        b.end_state(0.0, false);
+        b.finish()
+    }
+
+    #[test]
+    fn streamed_interval_iteration_contains_the_stored_solvers_values() {
+        let sys = ruin();
+        let cfg = SolveConfig {
+            epsilon: 1e-9,
+            sound: true,
+            topological: true,
+            ..SolveConfig::default()
+        };
+        let stored = crate::numeric::sound::solve(&sys, &cfg, &Limits::default(), &Silent).unwrap();
+        // Gambler's ruin, p = 0.4, from i of 5 with absorption at 5 and at -1 (6 steps):
+        // (1 - (q/p)^(i+1)) / (1 - (q/p)^6).
+        let r: f64 = 0.6 / 0.4;
+        for cut in [Cut::Whole, Cut::Components, Cut::States] {
+            let (shape, part_of) = shape_of(&sys, cut);
+            let m = (&sys, part_of.as_slice());
+            let sol = solve(&m, &shape, &cfg, &Limits::default(), &Silent).unwrap();
+            let hi = sol.upper.as_ref().unwrap();
+            for i in 0..6 {
+                let exact = (1.0 - r.powi(i as i32 % 5 + 1)) / (1.0 - r.powi(6));
+                assert!(
+                    sol.lower[i] - 1e-12 <= exact && exact <= hi[i] + 1e-12,
+                    "{cut:?} state {i}: [{}, {}] misses {exact}",
+                    sol.lower[i],
+                    hi[i]
+                );
+                assert!(hi[i] - sol.lower[i] <= 2e-9);
+                assert!((stored.lower[i] - exact).abs() <= 2e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn without_deflation_the_upper_bound_would_stay_at_one() {
+        // The same system with its end components withheld: the upper bound of the
+        // states that can stay forever never falls, and the iteration bound ends it.
+        let sys = ruin();
+        let (mut shape, part_of) = shape_of(&sys, Cut::States);
+        shape.end_components.clear();
+        let cfg = SolveConfig {
+            epsilon: 1e-6,
+            sound: true,
+            max_iterations: 10_000,
+            ..SolveConfig::default()
+        };
+        let m = (&sys, part_of.as_slice());
+        let err = solve(&m, &shape, &cfg, &Limits::default(), &Silent).unwrap_err();
+        assert!(matches!(
+            err,
+            NumericError::Limit {
+                limit: "--max-iterations",
+                ..
+            }
+        ));
+    }
+
+    #[test]
+    fn the_horizon_and_the_plain_rule_match_the_stored_ones() {
+        let sys = ruin();
+        let (shape, part_of) = shape_of(&sys, Cut::States);
+        let m = (&sys, part_of.as_slice());
+        let cfg = SolveConfig {
+            horizon: Some(7),
+            ..SolveConfig::default()
+        };
+        let a = solve(&m, &shape, &cfg, &Limits::default(), &Silent).unwrap();
+        let b = crate::numeric::plain::bounded(&sys, 7, &Limits::default(), &Silent).unwrap();
+        assert_eq!(a.lower, b.lower);
+        let cfg = SolveConfig {
+            sound: false,
+            method: crate::config::ViMethod::Jacobi,
+            epsilon: 1e-8,
+            ..SolveConfig::default()
+        };
+        let a = solve(&m, &shape, &cfg, &Limits::default(), &Silent).unwrap();
+        let b = crate::numeric::plain::value_iteration(&sys, &cfg, &Limits::default(), &Silent)
+            .unwrap();
+        assert_eq!(a.iterations, b.iterations);
+        for (x, y) in a.lower.iter().zip(&b.lower) {
+            assert!((x - y).abs() < 1e-15);
+        }
+    }
+}

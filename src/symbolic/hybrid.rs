@@ -1,0 +1,223 @@
+//! The hybrid solver of the symbolic engine (the architecture of PRISM's hybrid engine):
+//! as in the sparse solver, model, reachability, product and the qualitative
+//! precomputation stay on decision diagrams and the undecided states are numbered by an
+//! offset-labelled BDD, but the matrix is never stored. Each sweep traverses the
+//! product's MTBDDs with the ODDs beside them ([`Add::for_each_entry`]) and the numeric
+//! core's streamed Jacobi iteration ([`numeric::stream`]) multiplies the entries as they
+//! come: memory is the diagrams plus a few vectors over states and choices, at the price
+//! of Jacobi sweeps and a traversal per sweep. The human's part of a row is traversed
+//! once per state, the robot's once per choice, as Eq. 1 separates them.
+//!
+//! Topological order: the blocks are the stages of the DFA's components (sinks first, as
+//! the ADD solver's), each with its own rows of the diagrams; maximal end components are
+//! found on BDDs and deflated in every sweep.
+
+use super::precompute::Spaces;
+use super::sparse::{Inputs, Numbering};
+use super::{Checkpoint, SymbolicError};
+use crate::dd::{Add, Bdd, DdError, Dim, Hdd, Odd};
+use crate::encoding::Copy;
+use crate::numeric::stream::{self, Deflate, Shape, Stream};
+use crate::numeric::{self};
+
+/// What the hybrid solver computed.
+pub(crate) struct HybridOutcome {
+    /// Lower bounds of every product state (1 on `one`), over current variables.
+    pub values: Add,
+    /// Bounds at the initial product state (`None` under the plain rule).
+    pub initial_bounds: Option<(f64, f64)>,
+    /// The numeric core's report.
+    pub solution: numeric::Solution,
+}
+
+/// The product's matrices, restricted to each block's rows, as hybrid decision diagrams
+/// (the ODD offsets on their edges): the human's part over (state, successor), the
+/// robot's over (choice, successor).
+struct Traversal {
+    human: Vec<Hdd>,
+    robot: Vec<Hdd>,
+}
+
+impl Stream for Traversal {
+    type Error = SymbolicError;
+    fn shared<F: FnMut(u32, u32, f64)>(&self, b: usize, mut f: F) -> Result<(), SymbolicError> {
+        self.human[b].for_each(&mut f);
+        Ok(())
+    }
+    fn own<F: FnMut(u32, u32, f64)>(&self, b: usize, mut f: F) -> Result<(), SymbolicError> {
+        self.robot[b].for_each(&mut f);
+        Ok(())
+    }
+}
+
+/// The indices of the members of `set` in `odd` (a set over the ODD's variables).
+fn members(inp: &Inputs<'_>, odd: &Odd, set: &Bdd) -> Result<Vec<u32>, DdError> {
+    let mut out = Vec::new();
+    inp.dd
+        .am
+        .from_bdd(set)?
+        .for_each_entry(&[Dim::Numbered(odd)], &mut |k, _| out.push(k[0] as u32))?;
+    Ok(out)
+}
+
+/// The most parts a block is cut into.
+const MAX_PARTS: usize = 64;
+
+/// The states of `stage` in layers by their distance from its exits, nearest first: layer
+/// 0 has a successor outside the stage, layer `i + 1` a successor in layer `i`. Every
+/// undecided state reaches a target, so the layers cover the stage. Sweeping the layers
+/// in this order carries the values in from the exits within one sweep, as Gauss-Seidel
+/// in a good order would. More than [`MAX_PARTS`] layers are merged, consecutive ones
+/// together.
+fn layers(
+    p: &super::product::SymbolicProduct,
+    sp: &Spaces,
+    stage: &Bdd,
+) -> Result<Vec<Bdd>, DdError> {
+    let pre = |x: &Bdd| -> Result<Bdd, DdError> {
+        p.trans01.and_exists(&x.relabel(&sp.to_next)?, &sp.act_next)
+    };
+    let mut out = Vec::new();
+    let mut left = stage.clone();
+    let mut front = pre(&stage.not()?)?.and(stage)?;
+    while !front.is_false() {
+        out.push(front.clone());
+        left = left.and_not(&front)?;
+        front = pre(&front)?.and(&left)?;
+    }
+    if !left.is_false() {
+        out.push(left);
+    }
+    if out.len() > MAX_PARTS {
+        let per = out.len().div_ceil(MAX_PARTS);
+        let mut merged = Vec::with_capacity(MAX_PARTS);
+        for group in out.chunks(per) {
+            let mut u = group[0].clone();
+            for x in &group[1..] {
+                u = u.or(x)?;
+            }
+            merged.push(u);
+        }
+        out = merged;
+    }
+    Ok(out)
+}
+
+/// Solves the undecided states `reach \ (zero | one)` by streamed Jacobi sweeps:
+/// interval iteration with deflation, the plain rule, or the bounded horizon, as `cfg`
+/// says.
+pub(crate) fn solve(
+    inp: &Inputs<'_>,
+    sp: &Spaces,
+    ck: &mut Checkpoint,
+) -> Result<HybridOutcome, SymbolicError> {
+    let e = |x| SymbolicError::from_dd("solve (numbering)", x);
+    let Inputs {
+        p,
+        lay,
+        dd,
+        cfg,
+        limits,
+        progress,
+        ..
+    } = *inp;
+    ck.phase("solve (numbering)", progress);
+    let num = Numbering::new(inp).map_err(e)?;
+    let n = num.len();
+    // Choices numbered by an ODD over current and action variables; the k-th enabled
+    // (state, action) pair read in level order is choice k, so its state is the owner.
+    let mut cv = lay.vars(&lay.product_state(), Copy::Cur);
+    cv.extend(&num.action_vars);
+    let choice_odd = Odd::new(&p.enabled.and(&num.maybe).map_err(e)?, &cv).map_err(e)?;
+    let k = choice_odd.len() as usize;
+    let mut owner = Vec::with_capacity(k);
+    p.enabled01
+        .for_each_entry(
+            &[Dim::Numbered(&num.odd), Dim::Bits(&num.action_vars)],
+            &mut |key, _| owner.push(key[0] as u32),
+        )
+        .map_err(e)?;
+    if owner.len() != k {
+        return Err(e(DdError::Support));
+    }
+    let (sh_const, _) = num
+        .constants(&p.human, &[Dim::Numbered(&num.odd)], &|k| k[0] as usize, n)
+        .map_err(e)?;
+    let (own_const, _) = num
+        .constants(
+            &p.robot,
+            &[Dim::Numbered(&choice_odd)],
+            &|k| k[0] as usize,
+            k,
+        )
+        .map_err(e)?;
+    ck.check()?;
+    // Blocks: the DFA's stages, each with its rows of the diagrams.
+    let stages = if cfg.topological && cfg.horizon.is_none() && cfg.sound {
+        super::sound::dfa_stages(p, lay, &dd.bm, &num.maybe).map_err(e)?
+    } else {
+        vec![num.maybe.clone()]
+    };
+    let sound = cfg.sound && cfg.horizon.is_none();
+    let (mut parts, mut blocks) = (Vec::new(), Vec::new());
+    let (mut human, mut robot) = (Vec::new(), Vec::new());
+    for st in &stages {
+        let layers = if sound {
+            layers(p, sp, st).map_err(e)?
+        } else {
+            vec![st.clone()]
+        };
+        blocks.push(parts.len()..parts.len() + layers.len());
+        for part in &layers {
+            parts.push(members(inp, &num.odd, part).map_err(e)?);
+            let (h, r) = if stages.len() == 1 && layers.len() == 1 {
+                (p.human.clone(), p.robot.clone())
+            } else {
+                let rows = dd.am.from_bdd(part).map_err(e)?;
+                (
+                    p.human.times(&rows).map_err(e)?,
+                    p.robot.times(&rows).map_err(e)?,
+                )
+            };
+            human.push(h.to_hdd(&num.odd, &num.odd_next).map_err(e)?);
+            robot.push(r.to_hdd(&choice_odd, &num.odd_next).map_err(e)?);
+            ck.check()?;
+        }
+    }
+    let hdd_nodes: usize = human.iter().chain(&robot).map(Hdd::num_nodes).sum();
+    ck.check()?;
+    // Maximal end components and their exits, for deflation.
+    let mut end_components = Vec::new();
+    if cfg.sound && cfg.horizon.is_none() {
+        for m in super::sound::maximal_end_components(p, sp, lay, &dd.bm, &stages, ck)? {
+            end_components.push(Deflate {
+                states: members(inp, &num.odd, &m.states).map_err(e)?,
+                exits: members(inp, &choice_odd, &m.exits).map_err(e)?,
+            });
+        }
+    }
+    let shape = Shape {
+        owner,
+        sh_const,
+        own_const,
+        parts,
+        blocks,
+        end_components,
+    };
+    let trav = Traversal { human, robot };
+    ck.phase("solve", progress);
+    let mut solution = stream::solve(&trav, &shape, cfg, limits, progress)?;
+    solution.method = format!(
+        "{}, one traversal of the matrix diagrams per sweep ({hdd_nodes} HDD nodes)",
+        solution.method
+    );
+    let (values, initial_bounds) = num
+        .finish(inp, &solution)
+        .map_err(|x| SymbolicError::from_dd("solve", x))?;
+    ck.check()?;
+    Ok(HybridOutcome {
+        values,
+        initial_bounds,
+        solution,
+    })
+}
