@@ -50,9 +50,21 @@ const TRACE: [&str; 5] = [
 
 #[test]
 fn serve_tracks_the_dfa_as_policy_trace_replays_it() {
-    for engine in ["explicit", "symbolic"] {
+    // Both engines, and the symbolic engine's hybrid solver (its policy comes from the ADD
+    // of lower bounds, as the ADD solver's does; that one is too slow for a test here).
+    for setting in [
+        &["--engine", "explicit"][..],
+        &["--engine", "symbolic"],
+        &["--engine", "symbolic", "--solver", "hybrid"],
+    ] {
+        let engine = setting.join(" ");
         let input = TRACE.join("\n") + "\n";
-        let (lines, status) = serve(&["specs/temporal3.toml", "--engine", engine], &input);
+        let args: Vec<&str> = ["specs/temporal3.toml"]
+            .iter()
+            .chain(setting)
+            .copied()
+            .collect();
+        let (lines, status) = serve(&args, &input);
         assert!(status.success(), "{engine}");
         assert_eq!(lines[0]["ready"], true);
         assert!(
@@ -61,14 +73,12 @@ fn serve_tracks_the_dfa_as_policy_trace_replays_it() {
             lines[0]
         );
         assert_eq!(lines.len(), TRACE.len() + 1);
-        let trace = tmp(&format!("{engine}.trace"));
+        let trace = tmp(&format!("{}.trace", engine.replace(' ', "_")));
         for (k, state) in TRACE.iter().enumerate() {
             std::fs::write(&trace, TRACE[..k].join("\n")).unwrap();
-            let out = common::run(&[
-                "policy",
-                "specs/temporal3.toml",
-                "--engine",
-                engine,
+            let mut args = vec!["policy", "specs/temporal3.toml"];
+            args.extend(setting);
+            args.extend([
                 "--state",
                 state,
                 "--trace",
@@ -76,6 +86,7 @@ fn serve_tracks_the_dfa_as_policy_trace_replays_it() {
                 "--json",
                 "--quiet",
             ]);
+            let out = common::run(&args);
             assert!(
                 out.status.success(),
                 "{engine} {state}: {}",
