@@ -447,9 +447,9 @@ fn hybrid_decision_diagrams_hold_the_numbered_entries() {
         }
         want.sort_unstable();
         let mut got = Vec::new();
-        f.to_hdd(&ro, &co)
-            .unwrap()
-            .for_each(&mut |r, c, v| got.push((u64::from(r), u64::from(c), v.to_bits())));
+        let h = f.to_hdd(&ro, &co).unwrap();
+        h.for_each(&mut |r, c, v| got.push((u64::from(r), u64::from(c), v.to_bits())));
+        assert_eq!(h.num_entries(), want.len() as u64, "round {round}: entries");
         got.sort_unstable();
         assert_eq!(got, want, "round {round}: the HDD's entries");
         let mut walked = Vec::new();

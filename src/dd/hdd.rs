@@ -20,6 +20,11 @@ use super::{Add, DdError, Odd};
 
 /// Marks an edge to a leaf (the rest of `to` indexes `leaves`).
 const LEAF_BIT: u32 = 1 << 31;
+/// Marks an edge to a flat list of entries (the rest of `to` indexes `list_start`).
+const LIST_BIT: u32 = 1 << 30;
+/// Sub-diagrams with at most this many entries are stored as flat lists (PRISM's hybrid
+/// engine does the same below a level): a loop over a list is cheaper than a walk.
+const LIST_MAX: u64 = 32;
 
 #[derive(Clone, Copy, Debug)]
 struct Edge {
@@ -39,17 +44,109 @@ struct Node {
 pub struct Hdd {
     nodes: Vec<Node>,
     leaves: Vec<f64>,
+    /// List `i` is `items[list_start[i]..list_start[i + 1]]`: (row, column, value)
+    /// relative to the edge that reaches it.
+    list_start: Vec<u32>,
+    items: Vec<(u32, u32, f64)>,
     root: Option<Edge>,
+    /// The number of entries of the matrix.
+    entries: u64,
 }
 
 impl Hdd {
-    /// Inner nodes (the measure of its memory: 24 bytes each).
-    pub fn num_nodes(&self) -> usize {
-        self.nodes.len()
+    /// The number of non-zero entries of the matrix it stands for.
+    pub fn num_entries(&self) -> u64 {
+        self.entries
+    }
+
+    /// Inner nodes and list entries, the measure of its memory (24 and 16 bytes each).
+    pub fn size(&self) -> usize {
+        self.nodes.len() + self.items.len()
     }
 
     /// Calls `f(row, col, value)` for every entry.
     pub fn for_each<F: FnMut(u32, u32, f64)>(&self, f: &mut F) {
+        fn rec<F: FnMut(u32, u32, f64)>(h: &Hdd, e: Edge, r: u32, c: u32, f: &mut F) {
+            let (r, c) = (r + e.row, c + e.col);
+            if e.to & LEAF_BIT != 0 {
+                f(r, c, h.leaves[(e.to & !LEAF_BIT) as usize]);
+            } else if e.to & LIST_BIT != 0 {
+                let i = (e.to & !LIST_BIT) as usize;
+                let range = h.list_start[i] as usize..h.list_start[i + 1] as usize;
+                for &(dr, dc, v) in &h.items[range] {
+                    f(r + dr, c + dc, v);
+                }
+            } else {
+                let n = h.nodes[e.to as usize];
+                rec(h, n.els, r, c, f);
+                rec(h, n.then, r, c, f);
+            }
+        }
+        if let Some(e) = self.root {
+            rec(self, e, 0, 0, f);
+        }
+    }
+}
+
+impl Hdd {
+    /// Replaces every edge (from a node that stays, or the root) to a sub-diagram of at
+    /// most [`LIST_MAX`] entries by an edge to a flat list of them, one list per distinct
+    /// sub-diagram. Nodes are numbered children first, so counts go up in one pass.
+    fn flatten_small(&mut self) {
+        let count_of = |count: &[u64], e: Edge| -> u64 {
+            if e.to & LEAF_BIT != 0 {
+                1
+            } else {
+                count[e.to as usize]
+            }
+        };
+        let mut count = vec![0u64; self.nodes.len()];
+        for i in 0..self.nodes.len() {
+            let n = self.nodes[i];
+            count[i] = count_of(&count, n.els).saturating_add(count_of(&count, n.then));
+        }
+        let small = |e: Edge| e.to & LEAF_BIT == 0 && count[e.to as usize] <= LIST_MAX;
+        let mut list_of: FxHashMap<u32, u32> = FxHashMap::default();
+        let mut buf = Vec::new();
+        let mut redirect = |h: &mut Hdd, e: Edge| -> Edge {
+            if !small(e) {
+                return e;
+            }
+            let i = *list_of.entry(e.to).or_insert_with(|| {
+                buf.clear();
+                h.for_each_from(
+                    Edge {
+                        to: e.to,
+                        row: 0,
+                        col: 0,
+                    },
+                    &mut |r, c, v| buf.push((r, c, v)),
+                );
+                h.items.extend_from_slice(&buf);
+                h.list_start.push(h.items.len() as u32);
+                (h.list_start.len() - 2) as u32
+            });
+            Edge {
+                to: i | LIST_BIT,
+                ..e
+            }
+        };
+        for i in 0..self.nodes.len() {
+            if count[i] > LIST_MAX {
+                let n = self.nodes[i];
+                let els = redirect(self, n.els);
+                let then = redirect(self, n.then);
+                self.nodes[i] = Node { els, then };
+            }
+        }
+        if let Some(e) = self.root {
+            self.root = Some(redirect(self, e));
+            self.entries = count_of(&count, e);
+        }
+    }
+
+    /// The entries below `e` through nodes alone (before any list replaces them).
+    fn for_each_from<F: FnMut(u32, u32, f64)>(&self, e: Edge, f: &mut F) {
         fn rec<F: FnMut(u32, u32, f64)>(h: &Hdd, e: Edge, r: u32, c: u32, f: &mut F) {
             let (r, c) = (r + e.row, c + e.col);
             if e.to & LEAF_BIT != 0 {
@@ -60,9 +157,7 @@ impl Hdd {
                 rec(h, n.then, r, c, f);
             }
         }
-        if let Some(e) = self.root {
-            rec(self, e, 0, 0, f);
-        }
+        rec(self, e, 0, 0, f);
     }
 }
 
@@ -81,7 +176,10 @@ impl Add {
             return Ok(Hdd {
                 nodes: Vec::new(),
                 leaves: Vec::new(),
+                list_start: vec![0],
+                items: Vec::new(),
                 root: None,
+                entries: 0,
             });
         }
         self.0.with_manager_shared(|am, e| {
@@ -186,14 +284,19 @@ impl Add {
                 memo: FxHashMap::default(),
             };
             let root = rec(am, e, 0, [rows.root, cols.root], &mut b)?;
-            if b.nodes.len() >= LEAF_BIT as usize {
+            if b.nodes.len() >= LIST_BIT as usize {
                 return Err(DdError::OutOfMemory);
             }
-            Ok(Hdd {
+            let mut h = Hdd {
                 nodes: b.nodes,
                 leaves: b.leaves,
+                list_start: vec![0],
+                items: Vec::new(),
                 root,
-            })
+                entries: 0,
+            };
+            h.flatten_small();
+            Ok(h)
         })
     }
 }

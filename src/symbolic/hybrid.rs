@@ -184,7 +184,8 @@ pub(crate) fn solve(
             ck.check()?;
         }
     }
-    let hdd_nodes: usize = human.iter().chain(&robot).map(Hdd::num_nodes).sum();
+    let hdd_nodes: usize = human.iter().chain(&robot).map(Hdd::size).sum();
+    let entries: u64 = human.iter().chain(&robot).map(Hdd::num_entries).sum();
     ck.check()?;
     // Maximal end components and their exits, for deflation.
     let mut end_components = Vec::new();
@@ -208,7 +209,7 @@ pub(crate) fn solve(
     ck.phase("solve", progress);
     let mut solution = stream::solve(&trav, &shape, cfg, limits, progress)?;
     solution.method = format!(
-        "{}, one traversal of the matrix diagrams per sweep ({hdd_nodes} HDD nodes)",
+        "{}, one walk of the matrix diagrams per sweep ({entries} entries in {hdd_nodes} HDD nodes and list items)",
         solution.method
     );
     let (values, initial_bounds) = num
