@@ -260,7 +260,7 @@ pub struct SolveArgs {
     /// the explicit engine's numeric core), `hybrid` (states numbered, the matrix kept as
     /// hybrid decision diagrams and walked once per Jacobi sweep: least memory), `add`
     /// (value iteration on ADDs), or `auto` (`sparse` unless its memory estimate exceeds
-    /// the budget, then `hybrid`).
+    /// 1 GiB, then `hybrid`).
     #[arg(long, value_enum, default_value = "auto")]
     pub solver: Solver,
     /// Where the task is certain (Pmax = 1), choose the action that reaches it in the

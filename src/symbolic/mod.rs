@@ -141,8 +141,14 @@ impl SymbolicConfig {
     }
 }
 
-/// The memory the sparse solver may plan for before `--solver auto` falls back to ADDs.
-const SPARSE_BUDGET_BYTES: u64 = 8 << 30;
+/// The memory the sparse solver may plan for before `--solver auto` hands the model to
+/// the hybrid solver. The estimate counts the entries (28 bytes each while the rows are
+/// sorted); the solve phase's measured peak is about 2.5 times it (temporal4 under
+/// `location`: estimate 98.5 MB, 230 MB more than the hybrid run), so 1 GiB keeps the
+/// sparse solver below about 3 GB. The 5-spot temporal task under `location` estimates
+/// 4.7 GB: the sparse solver peaks at 10.5 GB and 261 s there, the hybrid at 1.7 GB and
+/// 50 s (docs/RESULTS.md).
+const SPARSE_BUDGET_BYTES: u64 = 1 << 30;
 
 /// Limits, peak tracking and garbage collection between steps.
 pub(crate) struct Checkpoint {
