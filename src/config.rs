@@ -29,15 +29,16 @@ pub enum ViMethod {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum Solver {
-    /// `sparse` unless its memory estimate exceeds the budget, then `hybrid`.
+    /// `sparse` unless its memory estimate exceeds 1 GiB, then `hybrid`.
     Auto,
     /// Value iteration on ADDs (the MTBDD engine; for ordering research).
     Add,
     /// The undecided states numbered by an ODD, the matrix read into sparse rows and
     /// solved by the numeric core (the explicit engine's code).
     Sparse,
-    /// The undecided states numbered by an ODD, the matrix left in the MTBDDs and
-    /// traversed once per (Jacobi) sweep: the vectors are the only explicit memory.
+    /// The undecided states numbered by an ODD, the matrix converted into hybrid decision
+    /// diagrams and walked once per sweep (Jacobi inside a part, Gauss-Seidel between
+    /// parts): no rows are stored, only the diagrams and vectors.
     Hybrid,
 }
 

@@ -102,6 +102,10 @@ struct Loc {
     rests_on: Vec<String>,
 }
 
+/// A generated table: its locations, the locations of the goal, the grid (rows, columns)
+/// if any, and a sentence on what the instance is.
+type Layout = (Vec<Loc>, Vec<String>, Option<(usize, usize)>, String);
+
 fn loc(name: impl Into<String>, rests_on: &[&str]) -> Loc {
     Loc {
         name: name.into(),
@@ -164,9 +168,7 @@ pub fn generate(p: &GenParams) -> Result<String, String> {
     }
     let mut s = String::new();
     let name = format!("{}{n}", p.family.name());
-    let (locs, goal, grid, what): (Vec<Loc>, Vec<String>, Option<(usize, usize)>, String) = match p
-        .family
-    {
+    let (locs, goal, grid, what): Layout = match p.family {
         Family::Tower => {
             if n < 1 {
                 return Err("tower needs at least 1 block".into());

@@ -13,6 +13,17 @@ use crate::domain::{Domain, DomainAtom};
 use crate::policy::PolicyTable;
 use crate::progress::Progress;
 
+/// How many runs, from which seed, each cut off after how many steps.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Runs {
+    /// Number of runs.
+    pub runs: u64,
+    /// Seed of the random generator.
+    pub seed: u64,
+    /// Steps after which a run counts as unfinished (a failure).
+    pub max_steps: u64,
+}
+
 /// What the runs gave.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct SimulationOutcome {
@@ -57,7 +68,7 @@ pub fn wilson(k: u64, n: u64) -> (f64, f64) {
     (lo, hi)
 }
 
-/// Simulates `runs` runs of `table`'s policy with a seeded random generator.
+/// Simulates `plan.runs` runs of `table`'s policy with a seeded random generator.
 ///
 /// # Errors
 /// A sentence when a run reaches a state the table has no entry for, or an entry without
@@ -67,11 +78,14 @@ pub fn simulate(
     atoms: &[DomainAtom],
     dfa: &Dfa,
     table: &PolicyTable,
-    runs: u64,
-    seed: u64,
-    max_steps: u64,
+    plan: Runs,
     progress: &dyn Progress,
 ) -> Result<SimulationOutcome, String> {
+    let Runs {
+        runs,
+        seed,
+        max_steps,
+    } = plan;
     progress.phase("simulate");
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let dead = dfa.dead_states();

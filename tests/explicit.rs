@@ -258,9 +258,11 @@ fn simulation_intervals_contain_pmax() {
             &sc.task.resolved,
             &dfa,
             &table,
-            runs,
-            42,
-            100_000,
+            probsynth::simulate::Runs {
+                runs,
+                seed: 42,
+                max_steps: 100_000,
+            },
             &Silent,
         )
         .unwrap();

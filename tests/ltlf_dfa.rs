@@ -188,45 +188,31 @@ fn dfa_bits(sp: &Space, dfa: &Dfa) -> Bits {
         .map(|q| (0..letters).map(|l| dfa.step(q, l as u64)).collect())
         .collect();
     let mut v = vec![0u64; sp.words()];
-    fn rec(
-        depth: usize,
-        q: usize,
-        t: usize,
+    /// The fixed parts of the search.
+    struct Walk<'a> {
         n: usize,
         letters: usize,
-        table: &[Vec<usize>],
-        acc: &[bool],
-        v: &mut [u64],
-    ) {
-        if depth == n {
-            if acc[q] {
+        table: &'a [Vec<usize>],
+        acc: &'a [bool],
+    }
+    fn rec(w: &Walk<'_>, depth: usize, q: usize, t: usize, v: &mut [u64]) {
+        if depth == w.n {
+            if w.acc[q] {
                 v[t / 64] |= 1 << (t % 64);
             }
             return;
         }
-        for l in 0..letters {
-            rec(
-                depth + 1,
-                table[q][l],
-                t * letters + l,
-                n,
-                letters,
-                table,
-                acc,
-                v,
-            );
+        for l in 0..w.letters {
+            rec(w, depth + 1, w.table[q][l], t * w.letters + l, v);
         }
     }
-    rec(
-        0,
-        dfa.initial,
-        0,
-        sp.n,
+    let w = Walk {
+        n: sp.n,
         letters,
-        &table,
-        &dfa.accepting,
-        &mut v,
-    );
+        table: &table,
+        acc: &dfa.accepting,
+    };
+    rec(&w, 0, dfa.initial, 0, &mut v);
     Bits(v)
 }
 
@@ -512,12 +498,10 @@ fn assert_complete_and_minimal(dfa: &Dfa, what: &str) {
         }
     }
     assert!(seen.iter().all(|&s| s), "{what}: unreachable state");
-    let mut dist = vec![vec![false; n]; n];
-    for p in 0..n {
-        for q in 0..n {
-            dist[p][q] = dfa.accepting[p] != dfa.accepting[q];
-        }
-    }
+    let acc = &dfa.accepting;
+    let mut dist: Vec<Vec<bool>> = (0..n)
+        .map(|p| (0..n).map(|q| acc[p] != acc[q]).collect())
+        .collect();
     let mut changed = true;
     while changed {
         changed = false;
@@ -530,12 +514,9 @@ fn assert_complete_and_minimal(dfa: &Dfa, what: &str) {
             }
         }
     }
-    for p in 0..n {
-        for q in p + 1..n {
-            assert!(
-                dist[p][q],
-                "{what}: states {p} and {q} accept the same language"
-            );
+    for (p, row) in dist.iter().enumerate() {
+        for (q, &d) in row.iter().enumerate().skip(p + 1) {
+            assert!(d, "{what}: states {p} and {q} accept the same language");
         }
     }
 }

@@ -14,4 +14,18 @@ if ! .venv/bin/python -c "import stormpy" 2>/dev/null; then
   .venv/bin/pip install --quiet "stormpy==$STORMPY_VERSION"
 fi
 export PROBSYNTH_PYTHON="$PWD/.venv/bin/python"
+# House habits, on the whole suite: the tree is rustfmt-clean and clippy-clean (every lint
+# a warning is an error; clippy.toml says why `dd::Bdd` is a sound map key).
+if [ "$#" -eq 0 ]; then
+  if cargo fmt --version >/dev/null 2>&1; then
+    cargo fmt --check
+  else
+    echo "note: rustfmt not installed, formatting not checked" >&2
+  fi
+  if cargo clippy --version >/dev/null 2>&1; then
+    cargo clippy --release --all-targets --quiet -- -D warnings
+  else
+    echo "note: clippy not installed, lints not checked" >&2
+  fi
+fi
 cargo test --release "$@"

@@ -863,9 +863,11 @@ fn simulate(a: SimulateArgs, progress: &StderrProgress) -> Result<(), Error> {
         &sc.task.resolved,
         &dfa,
         &table,
-        a.runs,
-        a.seed,
-        a.max_steps,
+        crate::simulate::Runs {
+            runs: a.runs,
+            seed: a.seed,
+            max_steps: a.max_steps,
+        },
         progress,
     )
     .map_err(Error::Usage)?;

@@ -280,10 +280,10 @@ fn times_leaf<'id>(
     g: Ref<'_, AE<'id>>,
 ) -> Option<AllocResult<Own<AE<'id>>>> {
     match (tval(am, f), tval(am, g)) {
-        (Some(x), _) if x == 0.0 => Some(Ok(am.clone_edge(f))),
-        (_, Some(y)) if y == 0.0 => Some(Ok(am.clone_edge(g))),
-        (Some(x), _) if x == 1.0 => Some(Ok(am.clone_edge(g))),
-        (_, Some(y)) if y == 1.0 => Some(Ok(am.clone_edge(f))),
+        (Some(0.0), _) => Some(Ok(am.clone_edge(f))),
+        (_, Some(0.0)) => Some(Ok(am.clone_edge(g))),
+        (Some(1.0), _) => Some(Ok(am.clone_edge(g))),
+        (_, Some(1.0)) => Some(Ok(am.clone_edge(f))),
         (Some(x), Some(y)) => Some(am.get_terminal(F64::from(x * y))),
         _ => None,
     }

@@ -131,8 +131,8 @@ impl Hdd {
                 ..e
             }
         };
-        for i in 0..self.nodes.len() {
-            if count[i] > LIST_MAX {
+        for (i, &c) in count.iter().enumerate() {
+            if c > LIST_MAX {
                 let n = self.nodes[i];
                 let els = redirect(self, n.els);
                 let then = redirect(self, n.then);

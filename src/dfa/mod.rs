@@ -92,7 +92,7 @@ impl Dfa {
             return Err(DfaError::TooManyAtoms(atoms.len()));
         }
         let mut arena = nnf::Arena::new();
-        let root = arena.from_formula(f, &atoms, false);
+        let root = arena.intern(f, &atoms, false);
         let raw = build::build(arena, root, atoms.len() as u32, limits)?;
         let (block, count) = minimize::refine(&raw.dags, &raw.accepting);
         Ok(Self::quotient(atoms, &raw, &block, count as usize))

@@ -152,8 +152,8 @@ impl Arena {
     }
 
     /// The NNF of `f` (negated when `neg`), atoms numbered by their place in `atoms`.
-    pub(crate) fn from_formula(&mut self, f: &Formula, atoms: &[Atom], neg: bool) -> NodeId {
-        let go = |a: &Formula, n: bool, s: &mut Self| s.from_formula(a, atoms, n);
+    pub(crate) fn intern(&mut self, f: &Formula, atoms: &[Atom], neg: bool) -> NodeId {
+        let go = |a: &Formula, n: bool, s: &mut Self| s.intern(a, atoms, n);
         match f {
             Formula::True => {
                 if neg {

@@ -7,23 +7,33 @@ use super::{ExplicitError, Sparse};
 /// (`None` for targets, which are absorbing).
 pub type Choices = Vec<Option<u32>>;
 
+/// The undecided states' equation system, the numbering of the product's states into it,
+/// and the lower bounds the numeric core found for it.
+#[derive(Clone, Copy)]
+pub struct Solved<'a> {
+    /// The system of the undecided states.
+    pub sys: &'a crate::numeric::System,
+    /// Where each product state goes in it.
+    pub class: &'a [crate::numeric::Class],
+    /// Lower bounds per state of the system.
+    pub lower: &'a [f64],
+}
+
 /// An optimal policy that makes progress. Value-1 states follow their almost-sure choice
 /// (the `prob1e` attractor's, or [`fastest_almost_sure`]'s); `prob0` states take their
 /// first choice; the undecided states (the rows of `sys`, in `class`'s numbering) take the
 /// numeric core's choices for the lower bounds `lower`: greedy within `tol` with progress
 /// through ties, then made optimal by policy iteration where elimination allows
 /// ([`crate::numeric::policy`], the code the symbolic engine's sparse solver runs too).
-#[allow(clippy::too_many_arguments)]
 pub fn extract(
     m: &Sparse,
     target: &[bool],
     attractor: &[Option<u32>],
-    sys: &crate::numeric::System,
-    class: &[crate::numeric::Class],
-    lower: &[f64],
+    solved: Solved<'_>,
     tol: f64,
     deadline: Option<std::time::Instant>,
 ) -> Choices {
+    let Solved { sys, class, lower } = solved;
     use crate::numeric::{policy, Class};
     let mut local = policy::greedy(sys, lower, tol);
     let _ = policy::improve(sys, &mut local, deadline);

@@ -135,9 +135,11 @@ pub fn solve(
                 m,
                 &product.target,
                 &almost_sure,
-                &sys,
-                &class,
-                &sol.lower,
+                policy::Solved {
+                    sys: &sys,
+                    class: &class,
+                    lower: &sol.lower,
+                },
                 cfg.epsilon.max(1e-12),
                 limits.deadline,
             );

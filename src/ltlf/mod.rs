@@ -159,7 +159,7 @@ mod tests {
         // unary binds tightest: F a U b is (F a) U b.
         assert_eq!(p("F a U b"), p("(F a) U b"));
         assert_eq!(p("N a"), p("WX a"));
-        assert_eq!(p("!X a"), Formula::not(Formula::Next(Box::new(p("a")))));
+        assert_eq!(p("!X a"), !Formula::Next(Box::new(p("a"))));
     }
 
     #[test]

@@ -78,9 +78,7 @@ fn lex(src: &str) -> Result<Vec<Token>, LtlfError> {
                 j += 1;
             }
             (Tok::Ident(src[i..j].to_string()), j - i)
-        } else if two("<->") {
-            (Tok::Iff, 3)
-        } else if two("<=>") {
+        } else if two("<->") || two("<=>") {
             (Tok::Iff, 3)
         } else if two("->") || two("=>") {
             (Tok::Implies, 2)

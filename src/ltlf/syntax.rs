@@ -86,10 +86,6 @@ impl Formula {
     pub fn atom(a: Atom) -> Self {
         Formula::Atom(a)
     }
-    /// `!f`.
-    pub fn not(f: Formula) -> Self {
-        Formula::Not(Box::new(f))
-    }
     /// `f & g`.
     pub fn and(f: Formula, g: Formula) -> Self {
         Formula::And(Box::new(f), Box::new(g))
@@ -227,6 +223,14 @@ impl Formula {
 }
 
 /// Prints in the SPEC 4 syntax with the fewest parentheses that parse back to the same tree.
+/// `!f`.
+impl std::ops::Not for Formula {
+    type Output = Formula;
+    fn not(self) -> Formula {
+        Formula::Not(Box::new(self))
+    }
+}
+
 impl fmt::Display for Formula {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let unary = |f: &mut fmt::Formatter<'_>, op: &str, x: &Formula| -> fmt::Result {

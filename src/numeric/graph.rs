@@ -137,9 +137,9 @@ pub fn maximal_end_components(sys: &System, region: &[bool]) -> Vec<EndComponent
         }
     }
     let mut by: rustc_hash::FxHashMap<u32, Vec<u32>> = rustc_hash::FxHashMap::default();
-    for s in 0..n {
-        if comp[s] != u32::MAX {
-            by.entry(comp[s]).or_default().push(s as u32);
+    for (s, &c) in comp.iter().enumerate() {
+        if c != u32::MAX {
+            by.entry(c).or_default().push(s as u32);
         }
     }
     let mut out: Vec<EndComponent> = by

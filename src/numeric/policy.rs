@@ -112,13 +112,13 @@ pub fn greedy(sys: &System, x: &[f64], tol: f64) -> Vec<usize> {
     };
     let mut choice: Vec<Option<usize>> = vec![None; n];
     let mut queue = std::collections::VecDeque::new();
-    for s in 0..n {
+    for (s, slot) in choice.iter_mut().enumerate() {
         let direct = sys
             .choices(s)
             .filter(|&c| optimal(c, s))
             .find(|&c| sys.sh_const[s] + sys.own_const[c] > 0.0);
         if let Some(c) = direct {
-            choice[s] = Some(c);
+            *slot = Some(c);
             queue.push_back(s);
         }
     }
@@ -165,13 +165,13 @@ pub fn improve(
         };
         v = x;
         let mut changed = false;
-        for s in 0..sys.num_states() {
-            let mut best = sys.own_value(choice[s], &v);
+        for (s, chosen) in choice.iter_mut().enumerate() {
+            let mut best = sys.own_value(*chosen, &v);
             for c in sys.choices(s) {
                 let q = sys.own_value(c, &v);
                 if q > best + 1e-12 {
                     best = q;
-                    choice[s] = c;
+                    *chosen = c;
                     changed = true;
                 }
             }

@@ -413,7 +413,10 @@ mod tests {
                 let k = sccs.blocks.len();
                 (sccs.blocks.clone(), (0..k).map(|b| b..b + 1).collect())
             }
-            Cut::States => ((0..n as u32).map(|s| vec![s]).collect(), vec![0..n]),
+            Cut::States => {
+                let every = 0..n;
+                ((0..n as u32).map(|s| vec![s]).collect(), vec![every])
+            }
         };
         let mut part_of = vec![0u32; n];
         for (i, p) in parts.iter().enumerate() {
@@ -509,15 +512,14 @@ mod tests {
             let m = (&sys, part_of.as_slice());
             let sol = solve(&m, &shape, &cfg, &Limits::default(), &Silent).unwrap();
             let hi = sol.upper.as_ref().unwrap();
-            for i in 0..6 {
+            for (i, &h) in hi.iter().enumerate() {
                 let exact = (1.0 - r.powi(i as i32 % 5 + 1)) / (1.0 - r.powi(6));
                 assert!(
-                    sol.lower[i] - 1e-12 <= exact && exact <= hi[i] + 1e-12,
-                    "{cut:?} state {i}: [{}, {}] misses {exact}",
+                    sol.lower[i] - 1e-12 <= exact && exact <= h + 1e-12,
+                    "{cut:?} state {i}: [{}, {h}] misses {exact}",
                     sol.lower[i],
-                    hi[i]
                 );
-                assert!(hi[i] - sol.lower[i] <= 2e-9);
+                assert!(h - sol.lower[i] <= 2e-9);
                 assert!((stored.lower[i] - exact).abs() <= 2e-9);
             }
         }

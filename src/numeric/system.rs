@@ -309,8 +309,8 @@ impl System {
             }
             Class::Zero => *exit = true,
         };
-        for s in 0..m.num_states() {
-            if !matches!(class[s], Class::Maybe(_)) {
+        for (s, cl) in class.iter().enumerate() {
+            if !matches!(cl, Class::Maybe(_)) {
                 continue;
             }
             let cs = m.choices(s);

@@ -13,8 +13,8 @@
 //! found on BDDs and deflated in every sweep.
 
 use super::precompute::Spaces;
-use super::sparse::{Inputs, Numbering};
-use super::{Checkpoint, SymbolicError};
+use super::sparse::Numbering;
+use super::{Checkpoint, Inputs, SymbolicError};
 use crate::dd::{Add, Bdd, DdError, Dim, Hdd, Odd};
 use crate::encoding::Copy;
 use crate::numeric::stream::{self, Deflate, Shape, Stream};
@@ -152,13 +152,16 @@ pub(crate) fn solve(
         )
         .map_err(e)?;
     ck.check()?;
-    // Blocks: the DFA's stages, each with its rows of the diagrams.
-    let stages = if cfg.topological && cfg.horizon.is_none() && cfg.sound {
+    // Blocks: the DFA's stages, cut into parts by distance from their exits, each part
+    // with its rows of the diagrams (one part for the plain rule and the horizon, which
+    // sweep Jacobi-style throughout).
+    let sound = cfg.sound && cfg.horizon.is_none();
+    ck.phase("solve (hybrid diagrams)", progress);
+    let stages = if cfg.topological && sound {
         super::sound::dfa_stages(p, lay, &dd.bm, &num.maybe).map_err(e)?
     } else {
         vec![num.maybe.clone()]
     };
-    let sound = cfg.sound && cfg.horizon.is_none();
     let (mut parts, mut blocks) = (Vec::new(), Vec::new());
     let (mut human, mut robot) = (Vec::new(), Vec::new());
     for st in &stages {
@@ -189,7 +192,8 @@ pub(crate) fn solve(
     ck.check()?;
     // Maximal end components and their exits, for deflation.
     let mut end_components = Vec::new();
-    if cfg.sound && cfg.horizon.is_none() {
+    if sound {
+        ck.phase("solve (end components)", progress);
         for m in super::sound::maximal_end_components(p, sp, lay, &dd.bm, &stages, ck)? {
             end_components.push(Deflate {
                 states: members(inp, &num.odd, &m.states).map_err(e)?,

@@ -150,6 +150,23 @@ impl SymbolicConfig {
 /// 50 s (docs/RESULTS.md).
 const SPARSE_BUDGET_BYTES: u64 = 1 << 30;
 
+/// What every solver of the symbolic engine reads: the product, the sets decided by the
+/// precomputation, the settings.
+pub(crate) struct Inputs<'a> {
+    pub p: &'a product::SymbolicProduct,
+    pub lay: &'a Layout,
+    pub dd: &'a model::Dd,
+    /// States of value 0.
+    pub zero: &'a Bdd,
+    /// States of value 1.
+    pub one: &'a Bdd,
+    /// The initial product state.
+    pub initial: &'a Bdd,
+    pub cfg: &'a SolveConfig,
+    pub limits: &'a Limits,
+    pub progress: &'a dyn Progress,
+}
+
 /// Limits, peak tracking and garbage collection between steps.
 pub(crate) struct Checkpoint {
     phase: &'static str,
@@ -427,7 +444,7 @@ pub fn solve(
         }
         s => s,
     };
-    let inputs = sparse::Inputs {
+    let inputs = Inputs {
         p: &product,
         lay,
         dd: &mdp.dd,
@@ -471,9 +488,7 @@ pub fn solve(
             )
         }
         (_, None) if scfg.sound => {
-            let b = sound::interval_iteration(
-                &product, lay, &mdp.dd, &sp, &prob0, &prob1, scfg, &mut ck, progress,
-            )?;
+            let b = sound::interval_iteration(&inputs, &sp, &mut ck)?;
             upper = Some(b.upper);
             (
                 value_iteration::SymbolicVi {
@@ -493,16 +508,12 @@ pub fn solve(
             )
         }
         (_, None) => (
-            value_iteration::value_iteration(
-                &product, lay, &mdp.dd.am, &sp, &prob0, &prob1, scfg, &mut ck, progress,
-            )?,
+            value_iteration::value_iteration(&inputs, &sp, &mut ck)?,
             "value iteration on ADDs (Jacobi, plain stopping rule: not a bound)".to_string(),
             1,
         ),
         (_, Some(k)) => {
-            let v = value_iteration::bounded(
-                &product, lay, &mdp.dd.am, &sp, &prob0, k, &mut ck, progress,
-            )?;
+            let v = value_iteration::bounded(&inputs, &sp, k, &mut ck)?;
             (v, format!("bounded horizon on ADDs ({k} steps, exact)"), 1)
         }
     };
@@ -512,18 +523,7 @@ pub fn solve(
             ck.phase("policy", progress);
             let bits: Vec<u32> = lay.metas[lay.action].cur.iter().rev().copied().collect();
             let almost_sure = if scfg.fastest {
-                let (fast, _) = policy::fastest_almost_sure(
-                    &mdp.dd.bm,
-                    &mdp.dd.am,
-                    &product,
-                    lay,
-                    &sp,
-                    &prob1,
-                    scfg.epsilon,
-                    scfg.max_iterations,
-                    &mut ck,
-                    progress,
-                )?;
+                let (fast, _) = policy::fastest_almost_sure(&inputs, &sp, &mut ck)?;
                 // A value-1 state without a fastest choice (none should be) keeps its
                 // attractor choice.
                 let covered = fast.exists(&sp.action).map_err(|x| e(x, "policy"))?;
@@ -545,31 +545,16 @@ pub fn solve(
                         .map_err(|x| e(x, "policy"))?;
                     out.policy(&mdp.dd, &decided, scfg.epsilon.max(1e-12), limits)?
                 }
-                None => policy::extract(
-                    &mdp.dd.bm,
-                    &product,
-                    &value_iteration::Stepper::new(
-                        &product,
-                        lay,
-                        &product
-                            .reach
-                            .and_not(&prob0)
-                            .and_then(|m| m.and_not(&prob1))
-                            .map_err(|x| e(x, "policy"))?,
-                        &mdp.dd.am,
-                        &sp,
-                    )
-                    .map_err(|x| e(x, "policy"))?,
-                    &sp,
-                    &prob0,
-                    &prob1,
-                    &almost_sure,
-                    &vi.values,
-                    scfg.epsilon.max(1e-12),
-                    &bits,
-                    &mut ck,
-                    progress,
-                )?,
+                None => {
+                    let maybe = product
+                        .reach
+                        .and_not(&prob0)
+                        .and_then(|m| m.and_not(&prob1))
+                        .map_err(|x| e(x, "policy"))?;
+                    let st = value_iteration::Stepper::new(&product, lay, &maybe, &mdp.dd.am, &sp)
+                        .map_err(|x| e(x, "policy"))?;
+                    policy::extract(&inputs, &st, &sp, &almost_sure, &vi.values, &bits, &mut ck)?
+                }
             })
         }
         Some(_) => None,

@@ -5,12 +5,9 @@
 //! (breadth-first from the targets); ties are broken towards the smallest action number.
 
 use super::precompute::{positive_attractor, surely_in, Spaces};
-use super::product::SymbolicProduct;
 use super::value_iteration::Stepper;
-use super::{Checkpoint, SymbolicError};
-use crate::dd::{Add, AddManager, Bdd, BddManager, DdError};
-use crate::encoding::Layout;
-use crate::progress::Progress;
+use super::{Checkpoint, Inputs, SymbolicError};
+use crate::dd::{Add, Bdd, BddManager, DdError};
 
 /// Keeps, for every state, only the smallest action of `rel(a, x, q)` (the action
 /// variable's bits are decided from the most significant down, preferring 0).
@@ -34,19 +31,13 @@ pub(crate) fn pick_min(
 /// from 0 (Jacobi) over the choices whose every successor stays in the value-1 set, to an
 /// absolute change below `epsilon`; then the choices within `epsilon` of the fewest. Also
 /// returns the iterations used.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn fastest_almost_sure(
-    bm: &BddManager,
-    am: &AddManager,
-    p: &SymbolicProduct,
-    lay: &Layout,
+    inp: &Inputs<'_>,
     sp: &Spaces,
-    prob1: &Bdd,
-    epsilon: f64,
-    max_iterations: u64,
     ck: &mut Checkpoint,
-    progress: &dyn Progress,
 ) -> Result<(Bdd, u64), SymbolicError> {
+    let (bm, am, p, lay, progress) = (&inp.dd.bm, &inp.dd.am, inp.p, inp.lay, inp.progress);
+    let (prob1, epsilon, max_iterations) = (inp.one, inp.cfg.epsilon, inp.cfg.max_iterations);
     let e = |x| SymbolicError::Dd {
         phase: "policy",
         source: x,
@@ -112,22 +103,22 @@ pub(crate) fn fastest_almost_sure(
     Ok((choice, iterations))
 }
 
-/// The optimal progressing policy.
-#[allow(clippy::too_many_arguments)]
+/// The optimal progressing policy for the lower bounds `values` (undecided states: among
+/// the actions within epsilon of the best, one through which a target is reached; value-1
+/// states: their choice in `almost_sure`; value-0 states: any enabled action), ties to
+/// the smallest action (bits `action_bits_msb_first`).
 pub(crate) fn extract(
-    bm: &BddManager,
-    p: &SymbolicProduct,
+    inp: &Inputs<'_>,
     st: &Stepper,
     sp: &Spaces,
-    prob0: &Bdd,
-    prob1: &Bdd,
-    attractor: &Bdd,
+    almost_sure: &Bdd,
     values: &Add,
-    tol: f64,
     action_bits_msb_first: &[u32],
     ck: &mut Checkpoint,
-    progress: &dyn Progress,
 ) -> Result<Bdd, SymbolicError> {
+    let (bm, p, progress) = (&inp.dd.bm, inp.p, inp.progress);
+    let (prob0, prob1, tol) = (inp.zero, inp.one, inp.cfg.epsilon.max(1e-12));
+    let attractor = almost_sure;
     let e = |x| SymbolicError::Dd {
         phase: "policy",
         source: x,

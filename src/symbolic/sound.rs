@@ -214,18 +214,13 @@ pub(super) fn dfa_stages(
 /// components (`cfg.topological`; else one stage): a stage's sweeps multiply only its
 /// rows, and it stops when its gap is within what it inherits from the stages solved
 /// before plus `epsilon / stages`; a final sweep over everything checks `epsilon`.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn interval_iteration(
-    p: &SymbolicProduct,
-    lay: &Layout,
-    dd: &super::Dd,
+    inp: &super::Inputs<'_>,
     sp: &Spaces,
-    prob0: &Bdd,
-    prob1: &Bdd,
-    cfg: &SolveConfig,
     ck: &mut Checkpoint,
-    progress: &dyn Progress,
 ) -> Result<SymbolicBounds, SymbolicError> {
+    let (p, lay, dd, cfg, progress) = (inp.p, inp.lay, inp.dd, inp.cfg, inp.progress);
+    let (prob0, prob1) = (inp.zero, inp.one);
     let e = |x| SymbolicError::from_dd("solve (sound)", x);
     let am = &dd.am;
     let maybe = p
@@ -360,8 +355,9 @@ impl Iv {
                     ),
                 });
             }
-            self.lo = st
-                .step(&self.lo)
+            let ql = st.q(&self.lo).map_err(e)?;
+            let mut nl = ql
+                .max_abstract(&st.action_vars)
                 .and_then(|x| x.plus(&self.lo.times(&keep)?))
                 .map_err(e)?;
             let qh = st.q(&self.hi).map_err(e)?;
@@ -370,9 +366,12 @@ impl Iv {
                 .and_then(|x| x.plus(&self.hi.times(&keep)?))
                 .and_then(|x| x.min(&self.hi))
                 .map_err(e)?;
-            // Deflate: cap each component of these rows by its best exit.
+            // Deflate: move both bounds of each component of these rows to its best exit
+            // (capping the upper, lifting the lower: the robot reaches any state of an end
+            // component almost surely, so each is worth its best exit).
             if !comps.is_empty() {
                 let mut cap = am.constant(1.0).map_err(e)?;
+                let mut floor = am.zero().map_err(e)?;
                 for (m01, ex) in comps {
                     let best = qh.times(ex).map_err(e)?.max_value().max(0.0);
                     cap = cap
@@ -382,9 +381,13 @@ impl Iv {
                                 .map_err(e)?,
                         )
                         .map_err(e)?;
+                    let least = ql.times(ex).map_err(e)?.max_value().max(0.0);
+                    floor = floor.max(&m01.scale(least).map_err(e)?).map_err(e)?;
                 }
                 nh = nh.min(&cap).map_err(e)?;
+                nl = nl.max(&floor).map_err(e)?;
             }
+            self.lo = nl;
             self.hi = nh;
             self.iterations += 1;
             if self.iterations.is_multiple_of(8) {

@@ -8,12 +8,11 @@
 
 use super::model::Dd;
 use super::product::SymbolicProduct;
-use super::{Checkpoint, SymbolicError};
-use crate::config::{Limits, SolveConfig};
+use super::{Checkpoint, Inputs, SymbolicError};
+use crate::config::Limits;
 use crate::dd::{Add, Bdd, DdError, Dim, Odd};
 use crate::encoding::{Copy, Layout};
 use crate::numeric::{self, SystemBuilder};
-use crate::progress::Progress;
 
 /// What the sparse solver computed.
 pub(crate) struct SparseOutcome {
@@ -95,22 +94,6 @@ pub(crate) fn memory_estimate(p: &SymbolicProduct, lay: &Layout) -> Result<u64, 
     let robot = p.robot.count_nonzero(&rows)?;
     // 12 bytes an entry in the system, 16 while it is sorted into rows.
     Ok(((human + robot) as u64).saturating_mul(28))
-}
-
-/// What the solvers on numbered states (sparse and hybrid) read.
-pub(crate) struct Inputs<'a> {
-    pub p: &'a SymbolicProduct,
-    pub lay: &'a Layout,
-    pub dd: &'a Dd,
-    /// States of value 0.
-    pub zero: &'a Bdd,
-    /// States of value 1.
-    pub one: &'a Bdd,
-    /// The initial product state.
-    pub initial: &'a Bdd,
-    pub cfg: &'a SolveConfig,
-    pub limits: &'a Limits,
-    pub progress: &'a dyn Progress,
 }
 
 /// The undecided states `reach \ (zero | one)` numbered by an ODD (over current and, for

@@ -5,10 +5,9 @@
 use super::precompute::Spaces;
 use super::product::SymbolicProduct;
 use super::{Checkpoint, SymbolicError};
-use crate::config::{SolveConfig, Stopping};
+use crate::config::Stopping;
 use crate::dd::{Add, Bdd};
 use crate::encoding::{Copy, Layout};
-use crate::progress::Progress;
 
 /// What value iteration computed and how it ended.
 pub(crate) struct SymbolicVi {
@@ -74,16 +73,12 @@ impl Stepper {
 /// `Pmax` of reaching a target: `prob1` states 1, `prob0` states 0, the rest iterated from
 /// 0 until the largest change is below epsilon.
 pub(crate) fn value_iteration(
-    p: &SymbolicProduct,
-    lay: &Layout,
-    am: &crate::dd::AddManager,
+    inp: &super::Inputs<'_>,
     sp: &Spaces,
-    prob0: &Bdd,
-    prob1: &Bdd,
-    cfg: &SolveConfig,
     ck: &mut Checkpoint,
-    progress: &dyn Progress,
 ) -> Result<SymbolicVi, SymbolicError> {
+    let (p, lay, am, cfg, progress) = (inp.p, inp.lay, &inp.dd.am, inp.cfg, inp.progress);
+    let (prob0, prob1) = (inp.zero, inp.one);
     let e = |x| ck.dd_at("solve", x);
     let maybe = p
         .reach
@@ -132,24 +127,21 @@ pub(crate) fn value_iteration(
     })
 }
 
-/// The best probability of reaching a target within `k` steps.
+/// The best probability of reaching a target (`inp.one`) within `k` steps.
 pub(crate) fn bounded(
-    p: &SymbolicProduct,
-    lay: &Layout,
-    am: &crate::dd::AddManager,
+    inp: &super::Inputs<'_>,
     sp: &Spaces,
-    prob0: &Bdd,
     k: u64,
     ck: &mut Checkpoint,
-    progress: &dyn Progress,
 ) -> Result<SymbolicVi, SymbolicError> {
+    let (p, lay, am, progress) = (inp.p, inp.lay, &inp.dd.am, inp.progress);
     let e = |x| ck.dd_at("solve", x);
     let rows = p
         .reach
-        .and_not(prob0)
-        .and_then(|m| m.and_not(&p.target))
+        .and_not(inp.zero)
+        .and_then(|m| m.and_not(inp.one))
         .map_err(e)?;
-    let one = am.from_bdd(&p.target).map_err(e)?;
+    let one = am.from_bdd(inp.one).map_err(e)?;
     let st = Stepper::new(p, lay, &rows, am, sp).map_err(e)?;
     let mut v = one.clone();
     let mut residual = 0.0;
