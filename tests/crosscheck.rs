@@ -437,20 +437,7 @@ fn fastest_policies_take_the_fewest_expected_steps_in_both_engines() {
             );
         }
         // Still optimal in probability.
-        let eval = policy::evaluate(
-            &ex.product.matrix,
-            &ex.product.target,
-            &choices,
-            0,
-            10_000_000,
-        )
-        .unwrap();
-        assert!(
-            (eval.values[0] - ex.pmax()).abs() < 1e-6,
-            "{what}: achieves {} of {}",
-            eval.values[0],
-            ex.pmax()
-        );
+        assert_policy_achieves(&sc, &ex, &sym, &what);
         // The default (attractor) policy is no faster.
         let plain = explicit_solution(&sc, &dfa, None);
         if ex.prob1[0] {
