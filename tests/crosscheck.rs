@@ -297,13 +297,16 @@ fn bounded_values_agree() {
         for k in [0u64, 1, 3, 10, 25] {
             let ex = explicit_solution(&sc, &dfa, Some(k));
             for enc in [EncodingKind::Object, EncodingKind::Location] {
-                let sym = symbolic_solution(&sc, &dfa, &Ordering::default_for(enc), Some(k));
-                assert!(
-                    (sym.pmax() - ex.pmax()).abs() < 1e-9,
-                    "{name} K={k} {enc:?}: {} vs {}",
-                    sym.pmax(),
-                    ex.pmax()
-                );
+                for solver in [Solver::Sparse, Solver::Hybrid] {
+                    let o = Ordering::default_for(enc);
+                    let sym = symbolic_with(&sc, &dfa, &o, Some(k), solver);
+                    assert!(
+                        (sym.pmax() - ex.pmax()).abs() < 1e-9,
+                        "{name} K={k} {enc:?} {solver:?}: {} vs {}",
+                        sym.pmax(),
+                        ex.pmax()
+                    );
+                }
             }
         }
     }
