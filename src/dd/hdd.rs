@@ -66,6 +66,13 @@ impl Hdd {
 
     /// Calls `f(row, col, value)` for every entry.
     pub fn for_each<F: FnMut(u32, u32, f64)>(&self, f: &mut F) {
+        if let Some(e) = self.root {
+            self.for_each_from(e, f);
+        }
+    }
+
+    /// The entries below `e`, relative to it.
+    fn for_each_from<F: FnMut(u32, u32, f64)>(&self, e: Edge, f: &mut F) {
         fn rec<F: FnMut(u32, u32, f64)>(h: &Hdd, e: Edge, r: u32, c: u32, f: &mut F) {
             let (r, c) = (r + e.row, c + e.col);
             if e.to & LEAF_BIT != 0 {
@@ -82,9 +89,7 @@ impl Hdd {
                 rec(h, n.then, r, c, f);
             }
         }
-        if let Some(e) = self.root {
-            rec(self, e, 0, 0, f);
-        }
+        rec(self, e, 0, 0, f);
     }
 }
 
@@ -143,21 +148,6 @@ impl Hdd {
             self.root = Some(redirect(self, e));
             self.entries = count_of(&count, e);
         }
-    }
-
-    /// The entries below `e` through nodes alone (before any list replaces them).
-    fn for_each_from<F: FnMut(u32, u32, f64)>(&self, e: Edge, f: &mut F) {
-        fn rec<F: FnMut(u32, u32, f64)>(h: &Hdd, e: Edge, r: u32, c: u32, f: &mut F) {
-            let (r, c) = (r + e.row, c + e.col);
-            if e.to & LEAF_BIT != 0 {
-                f(r, c, h.leaves[(e.to & !LEAF_BIT) as usize]);
-            } else {
-                let n = h.nodes[e.to as usize];
-                rec(h, n.els, r, c, f);
-                rec(h, n.then, r, c, f);
-            }
-        }
-        rec(self, e, 0, 0, f);
     }
 }
 

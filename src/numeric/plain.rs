@@ -34,27 +34,19 @@ pub fn value_iteration(
     let n = sys.num_states();
     let mut x = vec![0.0; n];
     let mut old = x.clone();
-    let mut iterations = 0;
     let mut residual = 0.0;
+    let mut budget = super::sound::Budget {
+        iterations: 0,
+        cfg,
+        limits,
+        progress,
+    };
     loop {
         if n == 0 {
             break;
         }
-        if iterations >= cfg.max_iterations {
-            return Err(NumericError::Limit {
-                limit: "--max-iterations",
-                phase: "solve",
-                detail: format!("not converged after {iterations} iterations, residual {residual:.3e} > epsilon {:.1e}", cfg.epsilon),
-            });
-        }
-        if iterations % 64 == 0 && limits.expired() {
-            return Err(NumericError::Limit {
-                limit: "--timeout",
-                phase: "solve",
-                detail: format!("{iterations} iterations, residual {residual:.3e}"),
-            });
-        }
-        iterations += 1;
+        // One sweep more, within the iteration bound and the deadline.
+        budget.plain(residual)?;
         residual = 0.0;
         match cfg.method {
             ViMethod::Jacobi => {
@@ -73,13 +65,11 @@ pub fn value_iteration(
                 }
             }
         }
-        if iterations % 16 == 0 {
-            progress.tick(iterations, Some(residual));
-        }
         if residual < cfg.epsilon {
             break;
         }
     }
+    let iterations = budget.iterations;
     progress.finish();
     let method = format!(
         "value iteration ({}, plain stopping rule: not a bound)",

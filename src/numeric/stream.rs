@@ -1,18 +1,20 @@
-//! Jacobi sweeps over a matrix that is streamed, not stored: the numeric core of the
-//! symbolic engine's hybrid solver, which traverses the product's MTBDDs once per sweep
-//! (PRISM's hybrid engine; Storm's "hybrid" numbers states the same way but converts).
-//! The caller streams the entries of a block's rows ([`Stream`]); this module keeps the
-//! vectors, the bounds, the stopping rules, the deflation of end components and the
-//! topological order of the blocks.
+//! Sweeps over a matrix that is streamed, not stored: the numeric core of the symbolic
+//! engine's hybrid solver, which walks the product's hybrid decision diagrams once per
+//! sweep (PRISM's hybrid engine; Storm's "hybrid" numbers states the same way but
+//! converts). The caller streams the entries of a part's rows ([`Stream`]); this module
+//! keeps the vectors, the bounds, the stopping rules, the deflation of end components and
+//! the order of parts and blocks.
 //!
-//! A streamed row is complete only when the whole traversal is done (entries come in the
-//! diagram's variable order, not row by row), so the sweeps are Jacobi sweeps: every
-//! update of a sweep reads the vectors of the sweep before. Upper bounds do not converge
-//! inside end components, and the matrix is not at hand to collapse them
-//! ([`super::System::quotient`] needs rows), so each sweep caps the upper bound of every
-//! maximal end component by the best value of a choice leaving it (deflation, Haddad and
+//! A streamed row is complete only when its part's walk is done (entries come in the
+//! diagram's variable order, not row by row), so inside a part the sweep is Jacobi; the
+//! parts of a block are streamed one after the other, each reading what the parts before
+//! it just wrote (Gauss-Seidel between parts). Upper bounds do not converge inside end
+//! components, and the matrix is not at hand to collapse them
+//! ([`super::System::quotient`] needs rows), so each sweep moves both bounds of every
+//! maximal end component to the best value of a choice leaving it (deflation, Haddad and
 //! Monmege 2018; Kelmendi et al. 2018): the robot reaches any state of an end component
-//! almost surely, and staying forever never reaches a target.
+//! almost surely and staying forever never reaches a target, so every state of a
+//! component is worth its best exit; the upper bound is capped by it, the lower lifted.
 //!
 //! Precision as in [`super::sound`]: block `b` stops once its gap is at most the largest
 //! gap of the blocks before it plus `2 epsilon / B` (`B` blocks), so every gap ends at most

@@ -1,16 +1,16 @@
 //! The hybrid solver of the symbolic engine (the architecture of PRISM's hybrid engine):
 //! as in the sparse solver, model, reachability, product and the qualitative
 //! precomputation stay on decision diagrams and the undecided states are numbered by an
-//! offset-labelled BDD, but the matrix is never stored. Each sweep traverses the
-//! product's MTBDDs with the ODDs beside them ([`Add::for_each_entry`]) and the numeric
-//! core's streamed Jacobi iteration ([`numeric::stream`]) multiplies the entries as they
-//! come: memory is the diagrams plus a few vectors over states and choices, at the price
-//! of Jacobi sweeps and a traversal per sweep. The human's part of a row is traversed
-//! once per state, the robot's once per choice, as Eq. 1 separates them.
+//! offset-labelled BDD, but the matrix is never stored as rows. The product's ADDs are
+//! converted once per part into hybrid decision diagrams ([`Hdd`]: the ODD offsets on
+//! their edges) and each sweep walks them while the numeric core's streamed iteration
+//! ([`numeric::stream`]) multiplies the entries as they come: memory is the diagrams plus
+//! a few vectors over states and choices. The human's part of a row is walked once per
+//! state, the robot's once per choice, as Eq. 1 separates them.
 //!
-//! Topological order: the blocks are the stages of the DFA's components (sinks first, as
-//! the ADD solver's), each with its own rows of the diagrams; maximal end components are
-//! found on BDDs and deflated in every sweep.
+//! Order: the blocks are the stages of the DFA's components (sinks first, as the ADD
+//! solver's), each cut into parts by distance from its exits ([`layers`]); maximal end
+//! components are found on BDDs and deflated in every sweep.
 
 use super::precompute::Spaces;
 use super::sparse::Numbering;
@@ -74,9 +74,7 @@ fn layers(
     sp: &Spaces,
     stage: &Bdd,
 ) -> Result<Vec<Bdd>, DdError> {
-    let pre = |x: &Bdd| -> Result<Bdd, DdError> {
-        p.trans01.and_exists(&x.relabel(&sp.to_next)?, &sp.act_next)
-    };
+    let pre = |x: &Bdd| super::precompute::pre(p, sp, x);
     let mut out = Vec::new();
     let mut left = stage.clone();
     let mut front = pre(&stage.not()?)?.and(stage)?;
@@ -140,16 +138,13 @@ pub(crate) fn solve(
     if owner.len() != k {
         return Err(e(DdError::Support));
     }
-    let (sh_const, _) = num
-        .constants(&p.human, &[Dim::Numbered(&num.odd)], &|k| k[0] as usize, n)
+    // (Exits are not needed: deflation works on the end components themselves.)
+    let first = |key: &[u64]| key[0] as usize;
+    let sh_const = num
+        .to_one(&p.human, &[Dim::Numbered(&num.odd)], &first, n)
         .map_err(e)?;
-    let (own_const, _) = num
-        .constants(
-            &p.robot,
-            &[Dim::Numbered(&choice_odd)],
-            &|k| k[0] as usize,
-            k,
-        )
+    let own_const = num
+        .to_one(&p.robot, &[Dim::Numbered(&choice_odd)], &first, k)
         .map_err(e)?;
     ck.check()?;
     // Blocks: the DFA's stages, cut into parts by distance from their exits, each part

@@ -381,6 +381,20 @@ pub(crate) fn build_model(
     Ok((mdp, ck))
 }
 
+/// The report of a solver on numbered states (sparse or hybrid): its lower-bound ADD, the
+/// numeric core's sweeps, method and blocks.
+fn numbered(
+    values: Add,
+    s: &crate::numeric::Solution,
+) -> (value_iteration::SymbolicVi, String, usize) {
+    let vi = value_iteration::SymbolicVi {
+        values,
+        iterations: s.iterations,
+        residual: s.residual,
+    };
+    (vi, s.method.clone(), s.blocks)
+}
+
 /// Runs the symbolic engine on a scenario.
 ///
 /// # Errors
@@ -460,32 +474,14 @@ pub fn solve(
         (Solver::Sparse, _) => {
             let out = sparse::solve(&inputs, &mut ck)?;
             initial_bounds = out.initial_bounds;
-            let s = &out.solution;
-            let r = (
-                value_iteration::SymbolicVi {
-                    values: out.values.clone(),
-                    iterations: s.iterations,
-                    residual: s.residual,
-                },
-                s.method.clone(),
-                s.blocks,
-            );
+            let r = numbered(out.values.clone(), &out.solution);
             sparse_out = Some(out);
             r
         }
         (Solver::Hybrid, _) => {
             let out = hybrid::solve(&inputs, &sp, &mut ck)?;
             initial_bounds = out.initial_bounds;
-            let s = out.solution;
-            (
-                value_iteration::SymbolicVi {
-                    values: out.values,
-                    iterations: s.iterations,
-                    residual: s.residual,
-                },
-                s.method,
-                s.blocks,
-            )
+            numbered(out.values, &out.solution)
         }
         (_, None) if scfg.sound => {
             let b = sound::interval_iteration(&inputs, &sp, &mut ck)?;

@@ -42,6 +42,11 @@ pub(crate) fn some_in(
     p.trans01.and_exists(&y.relabel(&sp.to_next)?, &sp.next)
 }
 
+/// The states `(x, q)` with some successor in `y`, through any action.
+pub(crate) fn pre(p: &SymbolicProduct, sp: &Spaces, y: &Bdd) -> Result<Bdd, crate::dd::DdError> {
+    p.trans01.and_exists(&y.relabel(&sp.to_next)?, &sp.act_next)
+}
+
 /// Enabled `(a, x, q)` whose every successor is in `x` (the choices that surely stay in it).
 pub(crate) fn surely_in(
     p: &SymbolicProduct,
@@ -94,11 +99,9 @@ pub(crate) fn prob0a(
     let mut r = p.target.clone();
     let mut i = 0;
     loop {
-        let pre = p
-            .trans01
-            .and_exists(&r.relabel(&sp.to_next).map_err(|e| ck.dd(e))?, &sp.act_next)
+        let new = pre(p, sp, &r)
+            .and_then(|x| x.or(&r))
             .map_err(|e| ck.dd(e))?;
-        let new = pre.or(&r).map_err(|e| ck.dd(e))?;
         if new == r {
             return p.reach.and_not(&r).map_err(|e| ck.dd(e));
         }

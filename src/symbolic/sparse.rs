@@ -137,24 +137,35 @@ impl Numbering {
         self.odd.len() as usize
     }
 
-    /// Per row of `dims` (`len` rows): the probability `f` moves to a value-1 state, and
-    /// whether it moves outside the numbered states with positive probability.
-    pub(super) fn constants(
+    /// Per row of `dims` (`len` rows): the probability `f` moves to a value-1 state.
+    pub(super) fn to_one(
         &self,
         f: &Add,
         dims: &[Dim<'_>],
         index: &dyn Fn(&[u64]) -> usize,
         len: usize,
-    ) -> Result<(Vec<f64>, Vec<bool>), DdError> {
+    ) -> Result<Vec<f64>, DdError> {
         let mut to_one = vec![0.0; len];
         f.times(&self.one_next)?
             .sum_abstract(&self.next)?
             .for_each_entry(dims, &mut |k, v| to_one[index(k)] = v)?;
+        Ok(to_one)
+    }
+
+    /// Per row of `dims` (`len` rows): whether `f` moves outside the numbered states with
+    /// positive probability.
+    fn exits(
+        &self,
+        f: &Add,
+        dims: &[Dim<'_>],
+        index: &dyn Fn(&[u64]) -> usize,
+        len: usize,
+    ) -> Result<Vec<bool>, DdError> {
         let mut exit = vec![false; len];
         f.times(&self.out_next)?
             .sum_abstract(&self.next)?
             .for_each_entry(dims, &mut |k, v| exit[index(k)] = v > 0.0)?;
-        Ok((to_one, exit))
+        Ok(exit)
     }
 
     /// The lower bounds back as an ADD over all product states (1 on `one`), and the
@@ -213,9 +224,10 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
             &mut |k, v| shared.push((k[0] as u32, k[1] as u32, v)),
         )
         .map_err(err)?;
-    let (sh_const, sh_exit) = num
-        .constants(&p.human, &[Dim::Numbered(odd)], &|k| k[0] as usize, n)
-        .map_err(e)?;
+    let rows = [Dim::Numbered(odd)];
+    let by_state = |k: &[u64]| k[0] as usize;
+    let sh_const = num.to_one(&p.human, &rows, &by_state, n).map_err(e)?;
+    let sh_exit = num.exits(&p.human, &rows, &by_state, n).map_err(e)?;
     ck.check()?;
     // The choices (enabled actions) and their own parts.
     let mut choices: Vec<(u32, u32)> = Vec::new();
@@ -241,13 +253,12 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
             &mut |k, v| own.push((index_of(k[0], k[1]) as u32, k[2] as u32, v)),
         )
         .map_err(err)?;
-    let (own_const, own_exit) = num
-        .constants(
-            &p.robot,
-            &choice_dims,
-            &|k| index_of(k[0], k[1]),
-            choices.len(),
-        )
+    let by_choice = |k: &[u64]| index_of(k[0], k[1]);
+    let own_const = num
+        .to_one(&p.robot, &choice_dims, &by_choice, choices.len())
+        .map_err(e)?;
+    let own_exit = num
+        .exits(&p.robot, &choice_dims, &by_choice, choices.len())
         .map_err(e)?;
     ck.check()?;
     // Into rows: entries sorted by state (shared) and by choice (own).
