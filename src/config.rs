@@ -54,6 +54,29 @@ impl Solver {
     }
 }
 
+/// How the symbolic engine keeps the qualitative transition relation (reachability, the
+/// product, `prob0a`/`prob1e`, end components, policy reachability).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum Relation {
+    /// In pieces: the enabled choices, the robot's moves per action, the human's moves
+    /// once (without action variables) and the DFA's step, with early quantification.
+    Partitioned,
+    /// One transition ADD over all actions and one BDD of the product's relation (the
+    /// first pipeline; for comparison).
+    Monolithic,
+}
+
+impl Relation {
+    /// The name used in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Relation::Partitioned => "partitioned",
+            Relation::Monolithic => "monolithic",
+        }
+    }
+}
+
 /// How sound bounds are computed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]

@@ -31,6 +31,19 @@ fn symbolic_is_the_default_engine_and_reports_node_counts() {
         "--json",
     ]);
     assert!((v["pmax"].as_f64().unwrap() - e["pmax"].as_f64().unwrap()).abs() < 1e-6);
+    // The partitioned relation is the default; `--relation monolithic` is the first
+    // pipeline's, with the same answer to the last bit.
+    assert_eq!(v["dd"]["relation"], "partitioned");
+    let m = json(&[
+        "synth",
+        "specs/compound5.toml",
+        "--relation",
+        "monolithic",
+        "--json",
+    ]);
+    assert_eq!(m["dd"]["relation"], "monolithic");
+    assert_eq!(m["pmax_bounds"], v["pmax_bounds"]);
+    assert_eq!(m["product_states"], v["product_states"]);
 }
 
 #[test]

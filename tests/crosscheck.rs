@@ -484,3 +484,55 @@ fn fastest_policies_take_the_fewest_expected_steps_in_both_engines() {
     let t = ex.policy_table("arch3", &sc.domain, &dfa, false);
     assert_eq!(t.entries[0].action.as_deref(), Some("pick(blue)"));
 }
+
+/// The partitioned transition relation against the monolithic one (issue: large block
+/// counts): on every bundled scenario under every encoding that applies, the same
+/// reachable counts, the same bounds to the last bit and the same policy table, with the
+/// sparse solver and (where it is fast) the ADD solver (the sets themselves are compared in one manager by the unit
+/// test in `symbolic::relation`).
+#[test]
+fn partitioned_and_monolithic_relations_agree_exactly() {
+    use probsynth::config::Relation;
+    for path in common::bundled() {
+        let sc = probsynth::scenario::load(&path).unwrap();
+        let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
+        for enc in [
+            EncodingKind::Integer,
+            EncodingKind::Object,
+            EncodingKind::Location,
+            EncodingKind::Class,
+        ] {
+            // The ADD solver where its sweeps converge in seconds (not on the slowly
+            // mixing guarded tower or the 3-spot temporal task).
+            let slow = ["guarded-tower6", "temporal3", "blocks6"].contains(&sc.name.as_str());
+            let solvers: &[Solver] = if slow {
+                &[Solver::Sparse]
+            } else {
+                &[Solver::Sparse, Solver::Add]
+            };
+            for &solver in solvers {
+                let run = |relation| {
+                    let mut cfg = SymbolicConfig::new(enc);
+                    cfg.relation = relation;
+                    let scfg = SolveConfig {
+                        solver,
+                        ..SolveConfig::default()
+                    };
+                    symbolic::solve(&sc, &dfa, &cfg, &scfg, &Limits::default(), &Silent)
+                        .unwrap_or_else(|e| panic!("{} {enc:?}: {e}", sc.name))
+                };
+                let (p, m) = (run(Relation::Partitioned), run(Relation::Monolithic));
+                let what = format!("{} {} {}", sc.name, enc.name(), solver.name());
+                assert_eq!(p.mdp_states, m.mdp_states, "{what}");
+                assert_eq!(p.product_states, m.product_states, "{what}");
+                let (bp, bm) = (p.bounds().unwrap(), m.bounds().unwrap());
+                assert_eq!(bp.0.to_bits(), bm.0.to_bits(), "{what}: lower bound");
+                assert_eq!(bp.1.to_bits(), bm.1.to_bits(), "{what}: upper bound");
+                let table = |s: &SymbolicSolution| {
+                    s.policy_table(&sc.name, &sc.domain, &dfa, 1 << 20).unwrap()
+                };
+                assert!(table(&p) == table(&m), "{what}: policy tables differ");
+            }
+        }
+    }
+}

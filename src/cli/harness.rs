@@ -283,6 +283,10 @@ pub struct ReproArgs {
     /// encoding's name as the column).
     #[arg(long, value_delimiter = ',', default_value = "auto")]
     pub solvers: Vec<crate::config::Solver>,
+    /// Transition relations of the symbolic engine, a column per form (`monolithic` adds
+    /// `+monolithic` to the column's name).
+    #[arg(long, value_delimiter = ',', default_value = "partitioned")]
+    pub relations: Vec<crate::config::Relation>,
     /// Also run reactive synthesis (symbolic, object encoding) with at most these numbers of
     /// interventions, one column per number.
     #[arg(long, value_delimiter = ',')]
@@ -345,12 +349,13 @@ fn scenario_paths(names: &Option<Vec<String>>) -> Result<Vec<(String, PathBuf)>,
     }
 }
 
-/// The (engine, column) pairs: a symbolic column is an encoding, or `encoding+solver`
-/// when a solver other than `auto` is asked for.
+/// The (engine, column) pairs: a symbolic column is an encoding, then `+solver` when a
+/// solver other than `auto` is asked for and `+monolithic` for the monolithic relation.
 fn combos(
     engines: &[super::Engine],
     encodings: &[EncodingKind],
     solvers: &[crate::config::Solver],
+    relations: &[crate::config::Relation],
 ) -> Vec<(String, String)> {
     let mut v = Vec::new();
     for e in engines {
@@ -358,12 +363,16 @@ fn combos(
             super::Engine::Symbolic => {
                 for k in encodings {
                     for s in solvers {
-                        let col = if *s == crate::config::Solver::Auto {
-                            k.name().to_string()
-                        } else {
-                            format!("{}+{}", k.name(), s.name())
-                        };
-                        v.push(("symbolic".to_string(), col));
+                        for r in relations {
+                            let mut col = k.name().to_string();
+                            if *s != crate::config::Solver::Auto {
+                                col = format!("{col}+{}", s.name());
+                            }
+                            if *r == crate::config::Relation::Monolithic {
+                                col = format!("{col}+{}", r.name());
+                            }
+                            v.push(("symbolic".to_string(), col));
+                        }
                     }
                 }
             }
@@ -393,13 +402,19 @@ fn synth_args(path: &Path, engine: &str, encoding: &str) -> Vec<String> {
         engine.into(),
     ];
     if engine == "symbolic" {
-        let (enc, solver) = encoding.split_once('+').unwrap_or((encoding, "auto"));
+        let mut parts = encoding.split('+');
         a.extend([
             "--encoding".to_string(),
-            enc.to_string(),
-            "--solver".to_string(),
-            solver.to_string(),
+            parts.next().unwrap_or("").to_string(),
         ]);
+        for p in parts {
+            let flag = if p == crate::config::Relation::Monolithic.name() {
+                "--relation"
+            } else {
+                "--solver"
+            };
+            a.extend([flag.to_string(), p.to_string()]);
+        }
     }
     a
 }
@@ -409,7 +424,7 @@ pub fn repro(a: ReproArgs, quiet: bool) -> Result<(), Error> {
     a.limits.check()?;
     let mem = a.limits.mem()?;
     let scen = scenario_paths(&a.scenarios)?;
-    let mut cs = combos(&a.engines, &a.encodings, &a.solvers);
+    let mut cs = combos(&a.engines, &a.encodings, &a.solvers, &a.relations);
     cs.extend(
         a.reactive
             .iter()
@@ -768,6 +783,9 @@ pub struct ScaleArgs {
     /// Solvers of the symbolic engine (as for `repro`).
     #[arg(long, value_delimiter = ',', default_value = "auto")]
     pub solvers: Vec<crate::config::Solver>,
+    /// Transition relations of the symbolic engine (as for `repro`).
+    #[arg(long, value_delimiter = ',', default_value = "partitioned")]
+    pub relations: Vec<crate::config::Relation>,
     #[command(flatten)]
     #[allow(missing_docs)]
     pub limits: HarnessLimits,
@@ -784,7 +802,7 @@ pub fn scale(a: ScaleArgs, quiet: bool) -> Result<(), Error> {
         )));
     }
     let dir = &a.limits.output;
-    let cs = combos(&a.engines, &a.encodings, &a.solvers);
+    let cs = combos(&a.engines, &a.encodings, &a.solvers, &a.relations);
     let ns: Vec<usize> = (a.from..=a.to).collect();
     let pb = bar((ns.len() * cs.len()) as u64, quiet);
     let mut records: Vec<RunRecord> = Vec::new();

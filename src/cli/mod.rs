@@ -13,7 +13,7 @@ mod serve;
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::config::{Limits, SolveConfig, Solver, SoundMethod, Stopping, ViMethod};
+use crate::config::{Limits, Relation, SolveConfig, Solver, SoundMethod, Stopping, ViMethod};
 use crate::dfa::{Dfa, DfaLimits};
 use crate::encoding::{EncodingKind, Ordering};
 use crate::gen::{Family, GenParams, GridGoal};
@@ -169,9 +169,25 @@ pub struct EncodingArgs {
     /// Bit order within a variable: `msb` or `lsb` first.
     #[arg(long)]
     pub bits: Option<String>,
+    /// The symbolic engine's transition relation: `partitioned` (the enabled choices, the
+    /// robot's moves, the human's moves once and the DFA's step as separate BDDs, with
+    /// early quantification; Eq. 1's ADDs only when a solver needs them) or `monolithic`
+    /// (one transition ADD over all actions, built at once, as the first pipeline did;
+    /// for comparison).
+    #[arg(long, value_enum, default_value = "partitioned")]
+    pub relation: Relation,
 }
 
 impl EncodingArgs {
+    /// The symbolic engine's settings: the ordering and the relation's form.
+    fn symbolic_config(&self) -> Result<SymbolicConfig, Error> {
+        let ordering = self.ordering()?;
+        let mut c = SymbolicConfig::new(ordering.encoding);
+        c.ordering = ordering;
+        c.relation = self.relation;
+        Ok(c)
+    }
+
     /// The ordering these arguments describe: the file (or the encoding's default), then
     /// each override.
     fn ordering(&self) -> Result<Ordering, Error> {
@@ -646,9 +662,7 @@ fn solve_scenario(
     let dfa_time = clock.lap();
     match args.engine {
         Engine::Symbolic => {
-            let ordering = args.enc.ordering()?;
-            let mut scfg = SymbolicConfig::new(ordering.encoding);
-            scfg.ordering = ordering;
+            let mut scfg = args.enc.symbolic_config()?;
             if let Some(max) = limits.max_nodes {
                 scfg.node_capacity = scfg.node_capacity.min(max.saturating_mul(2).max(1 << 16));
             }
@@ -689,6 +703,7 @@ fn solve_scenario(
                 residual: sol.residual,
                 dd: Some(report::DdSizes {
                     transition: tn as u64,
+                    relation: scfg.relation.name().into(),
                     reachable: rn as u64,
                     peak_live: peak as u64,
                 }),
@@ -1090,9 +1105,7 @@ fn reactive(
             )
         }
         Engine::Symbolic => {
-            let ordering = args.enc.ordering()?;
-            let mut scfg = SymbolicConfig::new(ordering.encoding);
-            scfg.ordering = ordering;
+            let scfg = args.enc.symbolic_config()?;
             let g = crate::symbolic::game::solve_game(&sc, &dfa, &scfg, gcfg, &limits, progress)?;
             let q0 = dfa.step(dfa.initial, d.label_bits(&d.initial, &sc.task.resolved));
             let first = g
@@ -1121,6 +1134,7 @@ fn reactive(
             let dd = report::DdSizes {
                 transition: g.mdp.game.succ.node_count() as u64
                     + g.mdp.game.human.node_count() as u64,
+                relation: "by-kind".into(),
                 reachable: g.reach.node_count() as u64,
                 peak_live: g.peak_nodes as u64,
             };

@@ -7,8 +7,13 @@ use crate::metrics::PhaseTimes;
 /// Node counts of the symbolic engine's decision diagrams.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct DdSizes {
-    /// Nodes of the transition ADD (of the product, as solved).
+    /// Nodes of the product's transition relation as stored: the transition ADD under
+    /// `--relation monolithic`; partitioned, the BDD pieces (robot moves, all moves, human
+    /// moves, DFA step, choices).
     pub transition: u64,
+    /// The relation's form: `partitioned` or `monolithic` (`by-kind` for the game, whose
+    /// robot, failure and human moves are separate relations).
+    pub relation: String,
     /// Nodes of the BDD of reachable MDP states.
     pub reachable: u64,
     /// Largest number of live nodes seen in the managers.
@@ -129,8 +134,8 @@ pub fn synth_text(r: &SynthReport) -> String {
     ));
     if let Some(d) = &r.dd {
         s.push_str(&format!(
-            "nodes: transition {}, reachable {}, peak live {}\n",
-            d.transition, d.reachable, d.peak_live
+            "nodes: transition {} ({}), reachable {}, peak live {}\n",
+            d.transition, d.relation, d.reachable, d.peak_live
         ));
     }
     let t = &r.times_s;

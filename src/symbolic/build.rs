@@ -264,56 +264,135 @@ pub(crate) fn label(dd: &Dd, enc: &dyn StateEnc, a: DomainAtom) -> Result<Bdd, D
     }
 }
 
-/// One human action as the builder sees it: where it is legal, its weight (0 where it is
-/// not legal) and its effect.
+/// One human action as the builder sees it: where it is legal, where its weight is
+/// positive, its effect, and its weight `[legal] factor(x) scale` (0 where not legal).
 pub(crate) struct HumanTerm {
     pub legal: Bdd,
-    pub weight: Add,
+    /// Where the weight is positive (within `legal`).
+    pub positive: Bdd,
     pub effect: Bdd,
+    /// A state-dependent factor of the weight (the source's `w_from`, a multiplicity).
+    pub factor: Option<Add>,
+    pub scale: f64,
+}
+
+impl HumanTerm {
+    fn weight(&self, am: &crate::dd::AddManager) -> Result<Add, DdError> {
+        let mut w = am.from_bdd(&self.legal)?;
+        if let Some(f) = &self.factor {
+            w = w.times(f)?;
+        }
+        w.scale(self.scale)
+    }
 }
 
 /// The human part of Eq. 1: `P_e(noop | x)` and `sum_e P_e(e | x) [x' = T_e(x)]`, with the
 /// state-dependent normalisation `W(x) = sum_e w_e [legal_e(x)]`.
-pub(crate) fn human_part(dd: &Dd, d: &Domain, terms: &[HumanTerm]) -> Result<(Add, Add), DdError> {
+pub(crate) fn human_part(dd: &Dd, noop: f64, terms: &[HumanTerm]) -> Result<(Add, Add), DdError> {
     let am = &dd.am;
-    if d.human.noop >= 1.0 || terms.is_empty() {
+    if noop >= 1.0 || terms.is_empty() {
         return Ok((am.constant(1.0)?, am.zero()?));
     }
-    let mut w = am.zero()?;
-    for t in terms {
-        w = w.plus(&t.weight)?;
-        dd.step()?;
-    }
+    let weights = terms
+        .iter()
+        .map(|t| t.weight(am))
+        .collect::<Result<Vec<_>, _>>()?;
+    let w = sum_tree(dd, weights.clone())?;
     let none = w.to_bdd(&dd.bm, |x| x <= 0.0)?;
     let none01 = am.from_bdd(&none)?;
-    let safe = w.plus(&none01)?; // W where positive, 1 where no action has weight
-                                 // `sum_e w_e [x' = T_e(x)]` first, in a balanced tree of sums (terms of similar
-                                 // size meet), then one division by `W(x)`: dividing every term by `W`, which depends
-                                 // on the whole state, would make each summand as large as the result.
+    // W where positive, 1 where no action has weight.
+    let safe = w.plus(&none01)?;
+    // `sum_e w_e [x' = T_e(x)]` first, in a balanced tree of sums (terms of similar size
+    // meet), then one division by `W(x)`: dividing every term by `W`, which depends on the
+    // whole state, would make each summand as large as the result.
     let mut parts: Vec<Add> = Vec::with_capacity(terms.len());
-    for t in terms {
-        parts.push(t.weight.times(&am.from_bdd(&t.effect)?)?);
+    for (t, w) in terms.iter().zip(weights) {
+        parts.push(w.times(&am.from_bdd(&t.effect)?)?);
         dd.step()?;
     }
-    while parts.len() > 1 {
-        let mut next = Vec::with_capacity(parts.len().div_ceil(2));
-        let mut it = parts.into_iter();
-        while let Some(a) = it.next() {
-            next.push(match it.next() {
-                Some(b) => a.plus(&b)?,
-                None => a,
-            });
+    let share = am.constant(1.0 - noop)?.div(&safe)?;
+    let h = sum_tree(dd, parts)?.times(&share)?;
+    let pnoop = none01.scale(1.0 - noop)?.plus(&am.constant(noop)?)?;
+    Ok((pnoop, h))
+}
+
+/// Eq. 1 as ADDs: the robot's part `[enabled_a(x)] P_noop(x) P_s(x' | x, a)` and the
+/// human's part `H(x, x')`.
+pub(crate) struct Eq1 {
+    pub robot: Add,
+    pub human: Add,
+}
+
+/// The rules of Eq. 1 before they are assembled: the human's terms and each robot
+/// action's enabled states and outcome `P_s(x' | x, a)`. The qualitative relation is made
+/// from them at once with BDDs ([`Rules::relation`]); the probabilities ([`Rules::eq1`],
+/// the normalisation `W(x)` and the sums over all actions) only when a solver needs them:
+/// a task the precomputation decides never builds them.
+pub(crate) struct Rules {
+    pub terms: Vec<HumanTerm>,
+    pub robot: Vec<(usize, Bdd, Add)>,
+    pub noop: f64,
+}
+
+/// Where Eq. 1 is positive, as BDDs: the robot's moves `(a, x, x')`, the human's moves
+/// `(x, x')`, and the enabled pairs `(a, x)`; and the human's legal moves, whatever their
+/// weight (the reactive game's adversary).
+pub(crate) struct Moves {
+    pub robot: Bdd,
+    pub human: Bdd,
+    pub enabled: Bdd,
+    pub legal_human: Bdd,
+}
+
+impl Rules {
+    /// Where each part of Eq. 1 is positive: a human term where its weight is, a robot
+    /// outcome where it is and `P_noop(x) > 0` (always when `noop > 0`, else where the
+    /// human has no move), under its action's guard.
+    pub fn relation(&self, dd: &Dd, layout: &Layout) -> Result<Moves, DdError> {
+        let bm = &dd.bm;
+        let moves = self.noop < 1.0 && !self.terms.is_empty();
+        let mut human = bm.f();
+        if moves {
+            for t in &self.terms {
+                human = human.or(&t.positive.and(&t.effect)?)?;
+                dd.step()?;
+            }
+        }
+        // Legal moves of weight 0 matter only to the game.
+        let legal_human = if moves && self.terms.iter().all(|t| t.positive == t.legal) {
+            human.clone()
+        } else {
+            human_relation(dd, &self.terms)?
+        };
+        let noop_pos = if !moves || self.noop > 0.0 {
+            bm.t()
+        } else {
+            let next = bm.cube(&layout.vars(&layout.state, Copy::Next))?;
+            human.exists(&next)?.not()?
+        };
+        let (mut robot, mut enabled) = (bm.f(), bm.f());
+        for (a, en, outcome) in &self.robot {
+            let sel = layout
+                .cube(bm, layout.action, Copy::Cur, *a as u64)?
+                .and(en)?;
+            enabled = enabled.or(&sel)?;
+            robot = robot.or(&sel.and(&outcome.to_bdd(bm, |p| p > 0.0)?)?)?;
             dd.step()?;
         }
-        parts = next;
+        Ok(Moves {
+            robot: robot.and(&noop_pos)?,
+            human,
+            enabled,
+            legal_human,
+        })
     }
-    let rest = 1.0 - d.human.noop;
-    let share = am.constant(rest)?.div(&safe)?;
-    let h = parts.pop().expect("terms is not empty").times(&share)?;
-    let pnoop = none01
-        .scale(1.0 - d.human.noop)?
-        .plus(&am.constant(d.human.noop)?)?;
-    Ok((pnoop, h))
+
+    /// The probabilities of Eq. 1.
+    pub fn eq1(&self, dd: &Dd, layout: &Layout) -> Result<Eq1, DdError> {
+        let (pnoop, human) = human_part(dd, self.noop, &self.terms)?;
+        let robot = assemble(dd, layout, &self.robot, &pnoop)?;
+        Ok(Eq1 { robot, human })
+    }
 }
 
 /// The relation of all legal human actions: `(x, x')` when one leads from `x` to `x'`.
@@ -343,38 +422,45 @@ pub(crate) fn reach(dd: &Dd, d: &Domain, enc: &dyn StateEnc, l: LocId) -> Result
     Ok(f)
 }
 
-/// The parts of `T(a, x, x') = sum_a [action = a] [enabled_a(x)] (P_noop(x) P_s(x'|x,a) +
-/// H(x, x'))`: the robot part, the enabled pairs, and `T` itself.
-pub(crate) struct Assembled {
-    pub robot: Add,
-    pub enabled: Bdd,
-    pub trans: Add,
-}
-
-/// Sums the robot actions and combines them with the human part.
+/// The robot's part of `T(a, x, x') = sum_a [action = a] [enabled_a(x)] (P_noop(x)
+/// P_s(x'|x,a) + H(x, x'))`: the robot actions summed, scaled by `P_noop`.
 pub(crate) fn assemble(
     dd: &Dd,
     layout: &Layout,
     robot: &[(usize, Bdd, Add)],
     pnoop: &Add,
-    human: &Add,
-) -> Result<Assembled, DdError> {
-    let mut r = dd.am.zero()?;
-    let mut enabled = dd.bm.f();
+) -> Result<Add, DdError> {
+    let mut parts = Vec::with_capacity(robot.len());
     for (a, en, outcome) in robot {
         let sel = layout
             .cube(&dd.bm, layout.action, Copy::Cur, *a as u64)?
             .and(en)?;
-        enabled = enabled.or(&sel)?;
-        r = r.plus(&dd.am.from_bdd(&sel)?.times(&pnoop.times(outcome)?)?)?;
+        // Restricted to its enabled states first: `outcome` alone spans every state.
+        parts.push(dd.am.from_bdd(&sel)?.times(outcome)?);
         dd.step()?;
     }
-    let trans = r.plus(&dd.am.from_bdd(&enabled)?.times(human)?)?;
-    Ok(Assembled {
-        robot: r,
-        enabled,
-        trans,
-    })
+    // `P_noop` once, after the sum: it depends on the whole state.
+    sum_tree(dd, parts)?.times(pnoop)
+}
+
+/// The sum of `parts` in a balanced tree (terms of similar size meet), 0 when empty.
+fn sum_tree(dd: &Dd, mut parts: Vec<Add>) -> Result<Add, DdError> {
+    while parts.len() > 1 {
+        let mut next = Vec::with_capacity(parts.len().div_ceil(2));
+        let mut it = parts.into_iter();
+        while let Some(a) = it.next() {
+            next.push(match it.next() {
+                Some(b) => a.plus(&b)?,
+                None => a,
+            });
+            dd.step()?;
+        }
+        parts = next;
+    }
+    match parts.pop() {
+        Some(a) => Ok(a),
+        None => dd.am.zero(),
+    }
 }
 
 /// Builds the `object` or `location` symbolic MDP from the rules.
@@ -454,13 +540,15 @@ pub(crate) fn build_rules(
     // Human actions.
     let h = &d.human;
     let mut terms = Vec::new();
+    let every_from = (ELSE..nl).all(|f| h.w_from[f as usize] > 0.0);
     for o in 0..no {
-        let mut from_w = am.zero()?;
+        let (mut from_w, mut from_pos) = (am.zero()?, bm.f());
         for f in ELSE..nl {
-            from_w = from_w.plus(
-                &am.from_bdd(&enc.at(&dd, o, f)?)?
-                    .scale(h.w_from[f as usize])?,
-            )?;
+            let here = enc.at(&dd, o, f)?;
+            from_w = from_w.plus(&am.from_bdd(&here)?.scale(h.w_from[f as usize])?)?;
+            if h.w_from[f as usize] > 0.0 {
+                from_pos = from_pos.or(&here)?;
+            }
         }
         for t in ELSE..nl {
             let mut src = bm.f();
@@ -479,26 +567,31 @@ pub(crate) fn build_rules(
                 continue;
             }
             let w = h.w_object[o as usize] * h.w_to[t as usize];
-            let weight = am.from_bdd(&legal)?.times(&from_w)?.scale(w)?;
+            let positive = match (w > 0.0, every_from) {
+                (false, _) => bm.f(),
+                (true, true) => legal.clone(),
+                (true, false) => legal.and(&from_pos)?,
+            };
             terms.push(HumanTerm {
                 legal,
-                weight,
+                positive,
                 effect: enc.moved(&dd, o, t)?,
+                factor: Some(from_w.clone()),
+                scale: w,
             });
         }
     }
     for p in 0..h.positions.len() as PosId {
         let legal = enc.human_at(&dd, p)?.not()?.and(&valid)?;
-        let weight = am.from_bdd(&legal)?.scale(h.w_step[p as usize])?;
+        let w = h.w_step[p as usize];
         terms.push(HumanTerm {
+            positive: if w > 0.0 { legal.clone() } else { bm.f() },
             legal,
-            weight,
             effect: enc.stepped(&dd, p)?,
+            factor: None,
+            scale: w,
         });
     }
-    let (pnoop, human) = human_part(&dd, d, &terms)?;
-    let human_rel = human_relation(&dd, &terms)?;
-    drop(terms);
     // Robot actions.
     let stay_rel = enc.unchanged(&dd)?;
     let mut robot = Vec::new();
@@ -561,33 +654,31 @@ pub(crate) fn build_rules(
             .plus(&fail.scale(1.0 - ps)?)?;
         robot.push((id, enabled, outcome));
     }
-    let asm = assemble(&dd, &layout, &robot, &pnoop, &human)?;
+    let rules = Rules {
+        terms,
+        robot,
+        noop: d.human.noop,
+    };
     let initial = state_cube(&dd, &layout, &enc.values(&d.initial))?;
     let labels = atoms
         .iter()
         .map(|&a| label(&dd, enc.as_ref(), a))
         .collect::<Result<Vec<_>, _>>()?;
     drop(enc);
-    let game = super::model::GameRelations {
-        succ: succ_rel,
-        fail: fail_rel,
-        human: human_rel,
-    };
-    Ok(SymbolicMdp {
+    SymbolicMdp::from_rules(
         dd,
         layout,
-        encoding: kind,
+        kind,
         actions,
-        trans: asm.trans,
-        robot: asm.robot,
-        human,
-        enabled: asm.enabled,
-        initial,
-        labels,
-        integer_states: Vec::new(),
-        classes: None,
-        game,
-    })
+        rules,
+        super::model::Parts {
+            initial,
+            labels,
+            succ: succ_rel,
+            fail: fail_rel,
+            classes: None,
+        },
+    )
 }
 
 /// The values of the state meta-variables of a concrete state under an encoding (not

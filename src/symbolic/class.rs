@@ -18,7 +18,7 @@
 //! `else` stands for one move per object of the class there, so its weight is multiplied
 //! by that count, as the concrete model sums them.
 
-use super::build::{human_part, state_cube, HumanTerm};
+use super::build::{state_cube, HumanTerm, Rules};
 use super::model::{Dd, SymAction, SymbolicMdp};
 use crate::dd::{Add, Bdd, DdError};
 use crate::domain::{Classes, Domain, DomainAtom, LocId, OnFailure, PosId, State, ELSE, GRIPPER};
@@ -212,34 +212,34 @@ pub(crate) fn build_class(
                 if legal.is_false() {
                     continue;
                 }
-                let mut weight = am.from_bdd(&legal)?;
-                if f == ELSE {
-                    weight = weight.times(&in_else[c as usize])?;
-                }
+                // From `else` the weight counts the class's objects there, at least
+                // one where the move is legal.
+                let w = w_obj * h.w_from[f as usize] * h.w_to[t as usize];
                 terms.push(HumanTerm {
+                    positive: if w > 0.0 { legal.clone() } else { bm.f() },
                     legal,
-                    weight: weight.scale(w_obj * h.w_from[f as usize] * h.w_to[t as usize])?,
                     effect: e.moved(&dd, c, f, t)?,
+                    factor: (f == ELSE).then(|| in_else[c as usize].clone()),
+                    scale: w,
                 });
             }
         }
     }
     for p in 0..h.positions.len() as PosId {
         let legal = e.human_at(&dd, p)?.not()?;
-        let weight = am.from_bdd(&legal)?.scale(h.w_step[p as usize])?;
+        let w = h.w_step[p as usize];
         let hm = e.human().expect("positions imply a human variable");
         let effect = layout
             .cube(bm, hm, Copy::Next, u64::from(p))?
             .and(&e.unchanged_but(&dd, &[hm])?)?;
         terms.push(HumanTerm {
+            positive: if w > 0.0 { legal.clone() } else { bm.f() },
             legal,
-            weight,
             effect,
+            factor: None,
+            scale: w,
         });
     }
-    let (pnoop, human) = human_part(&dd, d, &terms)?;
-    let human_rel = super::build::human_relation(&dd, &terms)?;
-    drop(terms);
     let stay_rel = e.unchanged_but(&dd, &[])?;
     let stay = am.from_bdd(&stay_rel)?;
     let (mut succ_rel, mut fail_rel) = (bm.f(), bm.f());
@@ -333,7 +333,11 @@ pub(crate) fn build_class(
         }
         robot.push((id, enabled, outcome));
     }
-    let asm = super::build::assemble(&dd, &layout, &robot, &pnoop, &human)?;
+    let rules = Rules {
+        terms,
+        robot,
+        noop: d.human.noop,
+    };
     let initial = state_cube(&dd, &layout, &class_values(d, classes, &d.initial))?;
     let labels = atoms
         .iter()
@@ -348,24 +352,18 @@ pub(crate) fn build_class(
         })
         .collect::<Result<Vec<_>, DdError>>()?;
     drop(e);
-    let game = super::model::GameRelations {
-        succ: succ_rel,
-        fail: fail_rel,
-        human: human_rel,
-    };
-    Ok(SymbolicMdp {
+    SymbolicMdp::from_rules(
         dd,
         layout,
-        encoding: kind,
+        kind,
         actions,
-        trans: asm.trans,
-        robot: asm.robot,
-        human,
-        enabled: asm.enabled,
-        initial,
-        labels,
-        integer_states: Vec::new(),
-        game,
-        classes: Some(classes.clone()),
-    })
+        rules,
+        super::model::Parts {
+            initial,
+            labels,
+            succ: succ_rel,
+            fail: fail_rel,
+            classes: Some(classes.clone()),
+        },
+    )
 }

@@ -4,7 +4,7 @@
 
 use super::model::SymbolicMdp;
 use super::policy::pick_min;
-use super::product::{dfa_relation, reachable};
+use super::product::{dfa_relation, image, reachable};
 use super::{Checkpoint, SymbolicConfig, SymbolicError};
 use crate::config::Limits;
 use crate::dd::{Bdd, DdError};
@@ -126,15 +126,8 @@ pub fn solve_game(
         .and_then(|x| x.exists(&act_cube))
         .and_then(|x| x.or(&human))
         .map_err(e)?;
-    let reach = reachable(
-        &m.dd,
-        &rel,
-        &initial,
-        &lay.vars(&gs, Copy::Cur),
-        &lay.next_to_cur(&gs),
-        &mut ck,
-        progress,
-    )?;
+    let post = image(&m.dd, &rel, &lay.vars(&gs, Copy::Cur), lay.next_to_cur(&gs)).map_err(e)?;
+    let reach = reachable(&initial, &post, &mut ck, progress)?;
     let targets = reach.and(&accepting).map_err(e)?;
     // The attractor.
     let to_next = lay.cur_to_next(&gs);
@@ -301,15 +294,8 @@ impl SymbolicGame {
                 iterations: 0,
                 after_gc: 0,
             };
-            let under = reachable(
-                dd,
-                &rel,
-                &self.initial,
-                &vars,
-                &lay.next_to_cur(&gs),
-                &mut ck,
-                &crate::progress::Silent,
-            )?;
+            let post = image(dd, &rel, &vars, lay.next_to_cur(&gs)).map_err(e)?;
+            let under = reachable(&self.initial, &post, &mut ck, &crate::progress::Silent)?;
             let n = under.count(&vars).map_err(e)?;
             if n > limit as u128 {
                 return Err(SymbolicError::Limit {

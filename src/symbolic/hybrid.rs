@@ -69,12 +69,8 @@ const MAX_PARTS: usize = 64;
 /// in this order carries the values in from the exits within one sweep, as Gauss-Seidel
 /// in a good order would. More than [`MAX_PARTS`] layers are merged, consecutive ones
 /// together.
-fn layers(
-    p: &super::product::SymbolicProduct,
-    sp: &Spaces,
-    stage: &Bdd,
-) -> Result<Vec<Bdd>, DdError> {
-    let pre = |x: &Bdd| super::precompute::pre(p, sp, x);
+fn layers(p: &super::product::SymbolicProduct, stage: &Bdd) -> Result<Vec<Bdd>, DdError> {
+    let pre = |x: &Bdd| super::precompute::pre(p, x);
     let mut out = Vec::new();
     let mut left = stage.clone();
     let mut front = pre(&stage.not()?)?.and(stage)?;
@@ -120,6 +116,7 @@ pub(crate) fn solve(
         ..
     } = *inp;
     ck.phase("solve (numbering)", progress);
+    let mx = inp.mx().map_err(e)?;
     let num = Numbering::new(inp).map_err(e)?;
     let n = num.len();
     // Choices numbered by an ODD over current and action variables; the k-th enabled
@@ -129,7 +126,7 @@ pub(crate) fn solve(
     let choice_odd = Odd::new(&p.enabled.and(&num.maybe).map_err(e)?, &cv).map_err(e)?;
     let k = choice_odd.len() as usize;
     let mut owner = Vec::with_capacity(k);
-    p.enabled01
+    mx.enabled01
         .for_each_entry(
             &[Dim::Numbered(&num.odd), Dim::Bits(&num.action_vars)],
             &mut |key, _| owner.push(key[0] as u32),
@@ -141,10 +138,10 @@ pub(crate) fn solve(
     // (Exits are not needed: deflation works on the end components themselves.)
     let first = |key: &[u64]| key[0] as usize;
     let sh_const = num
-        .to_one(&p.human, &[Dim::Numbered(&num.odd)], &first, n)
+        .to_one(&mx.human, &[Dim::Numbered(&num.odd)], &first, n)
         .map_err(e)?;
     let own_const = num
-        .to_one(&p.robot, &[Dim::Numbered(&choice_odd)], &first, k)
+        .to_one(&mx.robot, &[Dim::Numbered(&choice_odd)], &first, k)
         .map_err(e)?;
     ck.check()?;
     // Blocks: the DFA's stages, cut into parts by distance from their exits, each part
@@ -161,7 +158,7 @@ pub(crate) fn solve(
     let (mut human, mut robot) = (Vec::new(), Vec::new());
     for st in &stages {
         let layers = if sound {
-            layers(p, sp, st).map_err(e)?
+            layers(p, st).map_err(e)?
         } else {
             vec![st.clone()]
         };
@@ -169,12 +166,12 @@ pub(crate) fn solve(
         for part in &layers {
             parts.push(members(inp, &num.odd, part).map_err(e)?);
             let (h, r) = if stages.len() == 1 && layers.len() == 1 {
-                (p.human.clone(), p.robot.clone())
+                (mx.human.clone(), mx.robot.clone())
             } else {
                 let rows = dd.am.from_bdd(part).map_err(e)?;
                 (
-                    p.human.times(&rows).map_err(e)?,
-                    p.robot.times(&rows).map_err(e)?,
+                    mx.human.times(&rows).map_err(e)?,
+                    mx.robot.times(&rows).map_err(e)?,
                 )
             };
             human.push(h.to_hdd(&num.odd, &num.odd_next).map_err(e)?);

@@ -5,7 +5,7 @@
 use super::model::{Dd, SymAction, SymbolicMdp};
 use crate::dd::DdError;
 use crate::domain::{Domain, DomainAtom};
-use crate::encoding::{Copy, EncodingKind, Layout};
+use crate::encoding::{Copy, Layout};
 use crate::explicit::ExplicitMdp;
 
 /// Builds the integer-encoded MDP from an explored MDP.
@@ -86,24 +86,27 @@ pub(crate) fn build_integer(
     let rel = |vars: &[u32], e: &mut Vec<(u128, f64)>| -> Result<crate::dd::Bdd, DdError> {
         dd.am.from_entries(vars, e)?.to_bdd(&dd.bm, |x| x > 0.0)
     };
-    let game = super::model::GameRelations {
-        succ: rel(&key_vars, &mut succ)?,
-        fail: rel(&key_vars, &mut fail)?,
-        human: rel(&hvars, &mut hum)?,
-    };
-    Ok(SymbolicMdp {
+    let legal_human = rel(&hvars, &mut hum)?;
+    let (succ, fail) = (rel(&key_vars, &mut succ)?, rel(&key_vars, &mut fail)?);
+    SymbolicMdp::from_eq1(
         dd,
         layout,
-        encoding: EncodingKind::Integer,
         actions,
-        robot: trans.clone(),
-        trans,
-        human,
-        enabled,
-        initial,
-        labels,
-        integer_states: mdp.states.clone(),
-        classes: None,
-        game,
-    })
+        (
+            super::build::Eq1 {
+                robot: trans,
+                human,
+            },
+            enabled,
+            legal_human,
+        ),
+        super::model::Parts {
+            initial,
+            labels,
+            succ,
+            fail,
+            classes: None,
+        },
+        mdp.states.clone(),
+    )
 }

@@ -20,6 +20,7 @@ mod model;
 mod policy;
 mod precompute;
 mod product;
+mod relation;
 mod sound;
 mod sparse;
 mod value_iteration;
@@ -29,7 +30,7 @@ use std::collections::HashMap;
 pub use model::{Dd, SymAction, SymbolicMdp};
 pub use product::SymbolicProduct;
 
-use crate::config::{Limits, SolveConfig, Solver};
+use crate::config::{Limits, Relation, SolveConfig, Solver};
 use crate::dd::{Add, AddManager, Bdd, BddManager, DdError};
 use crate::dfa::Dfa;
 use crate::domain::{Domain, LocId, ObjId, State, ELSE};
@@ -125,6 +126,8 @@ pub struct SymbolicConfig {
     pub terminal_capacity: usize,
     /// Apply-cache entries of each manager.
     pub cache_capacity: usize,
+    /// The transition relation's form.
+    pub relation: Relation,
 }
 
 impl SymbolicConfig {
@@ -137,6 +140,7 @@ impl SymbolicConfig {
             node_capacity: 1 << 24,
             terminal_capacity: 1 << 21,
             cache_capacity: 1 << 18,
+            relation: Relation::Partitioned,
         }
     }
 }
@@ -154,6 +158,8 @@ const SPARSE_BUDGET_BYTES: u64 = 1 << 30;
 /// precomputation, the settings.
 pub(crate) struct Inputs<'a> {
     pub p: &'a product::SymbolicProduct,
+    /// The MDP the product was made from (its Eq. 1 for the matrices).
+    pub mdp: &'a SymbolicMdp,
     pub lay: &'a Layout,
     pub dd: &'a model::Dd,
     /// States of value 0.
@@ -165,6 +171,13 @@ pub(crate) struct Inputs<'a> {
     pub cfg: &'a SolveConfig,
     pub limits: &'a Limits,
     pub progress: &'a dyn Progress,
+}
+
+impl Inputs<'_> {
+    /// The product's matrices (made on the first call).
+    pub(crate) fn mx(&self) -> Result<&product::Matrices, DdError> {
+        self.p.matrices(self.mdp)
+    }
 }
 
 /// Limits, peak tracking and garbage collection between steps.
@@ -374,7 +387,18 @@ pub(crate) fn build_model(
             None => build::build_rules(dd, d, layout, kind, atoms),
         },
     };
-    let mdp = built.map_err(|e| ck.dd(e))?;
+    let mut mdp = built.map_err(|e| ck.dd(e))?;
+    if cfg.relation == Relation::Monolithic {
+        // `T = robot + [enabled] * human`: the human's part copied under every action.
+        let t = mdp
+            .eq1()
+            .and_then(|q| {
+                let en = mdp.dd.am.from_bdd(&mdp.enabled)?;
+                q.robot.plus(&en.times(&q.human)?)
+            })
+            .map_err(|e| ck.dd(e))?;
+        mdp.trans = Some(t);
+    }
     ck.bm.gc();
     ck.am.gc();
     ck.check()?;
@@ -434,7 +458,7 @@ pub fn solve(
     // Precomputation.
     ck.phase("precompute", progress);
     let sp = precompute::Spaces::new(&mdp.dd.bm, lay).map_err(|x| e(x, "precompute"))?;
-    let prob0 = precompute::prob0a(&product, &sp, &mut ck, progress)?;
+    let prob0 = precompute::prob0a(&product, &mut ck, progress)?;
     let (prob1, attractor) = match scfg.horizon {
         None => precompute::prob1e(&product, &sp, &prob0, &mut ck, progress)?,
         Some(_) => (product.target.clone(), mdp.dd.bm.f()),
@@ -447,9 +471,18 @@ pub fn solve(
         None => (prob0.clone(), prob1.clone()),
         Some(_) => (prob0.clone(), product.target.clone()),
     };
+    let maybe = product
+        .reach
+        .and_not(&zero_one.0)
+        .and_then(|m| m.and_not(&zero_one.1))
+        .map_err(|x| e(x, "solve"))?;
+    let decided_all = maybe.is_false();
     let solver = match scfg.solver {
+        Solver::Auto if decided_all => Solver::Sparse,
         Solver::Auto => {
-            let bytes = sparse::memory_estimate(&product, lay).map_err(|x| e(x, "solve"))?;
+            let mx = product.matrices(&mdp).map_err(|x| e(x, "solve"))?;
+            let bytes =
+                sparse::memory_estimate(mx, lay, &mdp.dd.am, &maybe).map_err(|x| e(x, "solve"))?;
             if bytes <= SPARSE_BUDGET_BYTES {
                 Solver::Sparse
             } else {
@@ -460,6 +493,7 @@ pub fn solve(
     };
     let inputs = Inputs {
         p: &product,
+        mdp: &mdp,
         lay,
         dd: &mdp.dd,
         zero: &zero_one.0,
@@ -471,6 +505,26 @@ pub fn solve(
     };
     let mut sparse_out = None;
     let (vi, method, blocks) = match (solver, scfg.horizon) {
+        _ if decided_all => {
+            // Nothing to iterate: every reachable state has value 0 or 1 (or is a target).
+            let at_one = !product
+                .initial
+                .and(&zero_one.1)
+                .map_err(|x| e(x, "solve"))?
+                .is_false();
+            let v = if at_one { 1.0 } else { 0.0 };
+            initial_bounds = Some((v, v));
+            let values = mdp.dd.am.from_bdd(&zero_one.1).map_err(|x| e(x, "solve"))?;
+            (
+                value_iteration::SymbolicVi {
+                    values,
+                    iterations: 0,
+                    residual: 0.0,
+                },
+                "none: the precomputation decided every state (exact)".to_string(),
+                0,
+            )
+        }
         (Solver::Sparse, _) => {
             let out = sparse::solve(&inputs, &mut ck)?;
             initial_bounds = out.initial_bounds;
@@ -531,23 +585,25 @@ pub fn solve(
             // Choices within epsilon can lose far more than epsilon where the chain mixes
             // slowly; the sparse solver finds the undecided states' policy on its system
             // and makes it optimal by policy iteration.
+            let decided = || {
+                product
+                    .enabled
+                    .and(&prob0)
+                    .and_then(|z| z.or(&almost_sure))
+                    .and_then(|d| policy::pick_min(&mdp.dd.bm, &d, &bits))
+                    .map_err(|x| e(x, "policy"))
+            };
             Some(match &sparse_out {
-                Some(out) => {
-                    let decided = product
-                        .enabled
-                        .and(&prob0)
-                        .and_then(|z| z.or(&almost_sure))
-                        .and_then(|d| policy::pick_min(&mdp.dd.bm, &d, &bits))
-                        .map_err(|x| e(x, "policy"))?;
-                    out.policy(&mdp.dd, &decided, scfg.epsilon.max(1e-12), limits)?
-                }
+                _ if decided_all => decided()?,
+                Some(out) => out.policy(&mdp.dd, &decided()?, scfg.epsilon.max(1e-12), limits)?,
                 None => {
                     let maybe = product
                         .reach
                         .and_not(&prob0)
                         .and_then(|m| m.and_not(&prob1))
                         .map_err(|x| e(x, "policy"))?;
-                    let st = value_iteration::Stepper::new(&product, lay, &maybe, &mdp.dd.am, &sp)
+                    let mx = inputs.mx().map_err(|x| e(x, "policy"))?;
+                    let st = value_iteration::Stepper::new(mx, lay, &maybe, &mdp.dd.am, &sp)
                         .map_err(|x| e(x, "policy"))?;
                     policy::extract(&inputs, &st, &sp, &almost_sure, &vi.values, &bits, &mut ck)?
                 }
@@ -632,15 +688,17 @@ impl SymbolicSolution {
             .and_not(&self.prob0)
             .and_then(|m| m.and_not(&self.prob1))
             .map_err(e)?;
-        let st = value_iteration::Stepper::new(&self.product, lay, &maybe, &self.mdp.dd.am, &sp)
-            .map_err(e)?;
+        let mx = self.product.matrices(&self.mdp).map_err(e)?;
+        let st = value_iteration::Stepper::new(mx, lay, &maybe, &self.mdp.dd.am, &sp).map_err(e)?;
         st.step(&self.values).map_err(e)
     }
 
-    /// Node counts: the product's transition ADD, the reachable-state BDD, the peak.
+    /// Node counts: the product's transition relation as stored (the transition ADD
+    /// under `--relation monolithic`, else the BDD pieces), the reachable-state BDD, the
+    /// peak.
     pub fn dd_sizes(&self) -> (usize, usize, usize) {
         (
-            self.product.trans.node_count(),
+            self.product.relation_nodes(),
             self.product.reach_mdp.node_count(),
             self.peak_nodes,
         )
@@ -736,13 +794,7 @@ impl SymbolicSolution {
             source: x,
         };
         let ps = lay.product_state();
-        let act = dd.bm.cube(&lay.vars(&[lay.action], Copy::Cur)).map_err(e)?;
-        let rel = self
-            .product
-            .trans01
-            .and(policy)
-            .and_then(|r| r.exists(&act))
-            .map_err(e)?;
+        let rel = self.product.rel.restrict_choices(policy).map_err(e)?;
         let init = self.initial_bdd().map_err(e)?;
         let mut ck = Checkpoint {
             phase: "policy",
@@ -755,15 +807,7 @@ impl SymbolicSolution {
             iterations: 0,
             after_gc: 0,
         };
-        let under = product::reachable(
-            dd,
-            &rel,
-            &init,
-            &lay.vars(&ps, Copy::Cur),
-            &lay.next_to_cur(&ps),
-            &mut ck,
-            &crate::progress::Silent,
-        )?;
+        let under = product::reachable(&init, &|s| rel.post(s), &mut ck, &crate::progress::Silent)?;
         let vars = lay.vars(&ps, Copy::Cur);
         let n = under.count(&vars).map_err(e)?;
         if n > limit as u128 {

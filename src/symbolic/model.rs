@@ -1,6 +1,7 @@
 //! The symbolic MDP: a plain bundle of decision diagrams and the variable layout.
 
-use crate::dd::{Add, AddManager, Bdd, BddManager};
+use super::build::{Eq1, Rules};
+use crate::dd::{Add, AddManager, Bdd, BddManager, DdError};
 use crate::domain::{Classes, Domain, LocId, RobotAction, State, ELSE};
 use crate::encoding::{EncodingKind, Layout};
 
@@ -85,14 +86,12 @@ pub struct SymbolicMdp {
     /// The meaning of each value of the action variable.
     pub actions: Vec<SymAction>,
     /// `T(action, x, x')`: Eq. 1, 0 where the action is not enabled; it equals
-    /// `robot + [enabled] * human`.
-    pub trans: Add,
-    /// The robot's part of Eq. 1, `[enabled_a(x)] P_noop(x) P_s(x' | x, a)` (at most two
-    /// successors per row).
-    pub robot: Add,
-    /// The human's part of Eq. 1, `sum_e P_e(e | x) [x' = T_e(x)]`, the same for every
-    /// action.
-    pub human: Add,
+    /// `robot + [enabled] * human`. Built only for `--relation monolithic`.
+    pub trans: Option<Add>,
+    /// `(a, x, x')` where the robot's part of Eq. 1 is positive.
+    pub robot01: Bdd,
+    /// `(x, x')` where the human's part of Eq. 1 is positive.
+    pub human01: Bdd,
     /// `(action, x)` where the action is enabled.
     pub enabled: Bdd,
     /// The initial state (current variables).
@@ -105,6 +104,108 @@ pub struct SymbolicMdp {
     pub game: GameRelations,
     /// The classes of the quotient (`class` and `occupancy`; `None` otherwise).
     pub classes: Option<Classes>,
+    /// The rules Eq. 1 is assembled from (`None` when it was given whole).
+    rules: Option<Rules>,
+    /// Eq. 1's ADDs, made from the rules on first use.
+    eq1: std::sync::OnceLock<Eq1>,
+}
+
+/// What a builder gives besides the rules of Eq. 1: the initial state, the labels, the
+/// robot's moves of the reactive game (its adversary's come with the rules), the classes.
+pub(crate) struct Parts {
+    pub initial: Bdd,
+    pub labels: Vec<Bdd>,
+    pub succ: Bdd,
+    pub fail: Bdd,
+    pub classes: Option<Classes>,
+}
+
+impl SymbolicMdp {
+    /// The MDP from the rules: the relation's BDDs now, Eq. 1's ADDs on first use.
+    pub(crate) fn from_rules(
+        dd: Dd,
+        layout: Layout,
+        encoding: EncodingKind,
+        actions: Vec<SymAction>,
+        rules: Rules,
+        parts: Parts,
+    ) -> Result<Self, DdError> {
+        let moves = rules.relation(&dd, &layout)?;
+        Ok(SymbolicMdp {
+            dd,
+            layout,
+            encoding,
+            actions,
+            trans: None,
+            robot01: moves.robot,
+            human01: moves.human,
+            enabled: moves.enabled,
+            initial: parts.initial,
+            labels: parts.labels,
+            integer_states: Vec::new(),
+            game: GameRelations {
+                succ: parts.succ,
+                fail: parts.fail,
+                human: moves.legal_human,
+            },
+            classes: parts.classes,
+            rules: Some(rules),
+            eq1: std::sync::OnceLock::new(),
+        })
+    }
+
+    /// The MDP from Eq. 1's ADDs given whole (the `integer` encoding's enumeration), with
+    /// the human's legal moves for the game.
+    pub(crate) fn from_eq1(
+        dd: Dd,
+        layout: Layout,
+        actions: Vec<SymAction>,
+        (eq1, enabled, legal_human): (Eq1, Bdd, Bdd),
+        parts: Parts,
+        integer_states: Vec<State>,
+    ) -> Result<Self, DdError> {
+        let cell = std::sync::OnceLock::new();
+        let robot01 = eq1.robot.to_bdd(&dd.bm, |v| v > 0.0)?;
+        let human01 = eq1.human.to_bdd(&dd.bm, |v| v > 0.0)?;
+        let _ = cell.set(eq1);
+        Ok(SymbolicMdp {
+            dd,
+            layout,
+            encoding: EncodingKind::Integer,
+            actions,
+            trans: None,
+            robot01,
+            human01,
+            enabled,
+            initial: parts.initial,
+            labels: parts.labels,
+            integer_states,
+            game: GameRelations {
+                succ: parts.succ,
+                fail: parts.fail,
+                human: legal_human,
+            },
+            classes: parts.classes,
+            rules: None,
+            eq1: cell,
+        })
+    }
+
+    /// Eq. 1's ADDs (assembled from the rules on the first call).
+    ///
+    /// # Errors
+    /// [`DdError`] when a manager is full or the deadline passes.
+    pub(crate) fn eq1(&self) -> Result<&Eq1, DdError> {
+        if let Some(e) = self.eq1.get() {
+            return Ok(e);
+        }
+        let rules = self
+            .rules
+            .as_ref()
+            .expect("an MDP without Eq. 1 has its rules");
+        let e = rules.eq1(&self.dd, &self.layout)?;
+        Ok(self.eq1.get_or_init(|| e))
+    }
 }
 
 /// The moves of the reactive game as BDD relations over `(action,) x, x'`.

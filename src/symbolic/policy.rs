@@ -49,10 +49,10 @@ pub(crate) fn fastest_almost_sure(
         .map_err(e)?;
     let safe = prob1
         .or(&p.target)
-        .and_then(|g| surely_in(p, sp, &g))
+        .and_then(|g| surely_in(p, &g))
         .and_then(|x| x.and(&region))
         .map_err(e)?;
-    let st = Stepper::new(p, lay, &region, am, sp).map_err(e)?;
+    let st = Stepper::new(inp.mx().map_err(e)?, lay, &region, am, sp).map_err(e)?;
     let one = am.constant(1.0).map_err(e)?;
     let safe01 = am.from_bdd(&safe).map_err(e)?;
     // Choices that are not safe cost more than any expected time, so the minimum never

@@ -9,10 +9,6 @@ use crate::progress::Progress;
 
 /// The cubes and renamings the fixpoints use.
 pub(crate) struct Spaces {
-    /// Action and next product-state variables.
-    pub act_next: Bdd,
-    /// Next product-state variables.
-    pub next: Bdd,
     /// Current to next product-state variables.
     pub to_next: Vec<(u32, u32)>,
     /// Action variables.
@@ -22,11 +18,7 @@ pub(crate) struct Spaces {
 impl Spaces {
     pub fn new(bm: &crate::dd::BddManager, lay: &Layout) -> Result<Self, crate::dd::DdError> {
         let ps = lay.product_state();
-        let mut an = lay.vars(&[lay.action], Copy::Cur);
-        an.extend(lay.vars(&ps, Copy::Next));
         Ok(Spaces {
-            act_next: bm.cube(&an)?,
-            next: bm.cube(&lay.vars(&ps, Copy::Next))?,
             to_next: lay.cur_to_next(&ps),
             action: bm.cube(&lay.vars(&[lay.action], Copy::Cur))?,
         })
@@ -34,26 +26,18 @@ impl Spaces {
 }
 
 /// `(a, x, q)` with some successor in `y`.
-pub(crate) fn some_in(
-    p: &SymbolicProduct,
-    sp: &Spaces,
-    y: &Bdd,
-) -> Result<Bdd, crate::dd::DdError> {
-    p.trans01.and_exists(&y.relabel(&sp.to_next)?, &sp.next)
+pub(crate) fn some_in(p: &SymbolicProduct, y: &Bdd) -> Result<Bdd, crate::dd::DdError> {
+    p.rel.some_in(y)
 }
 
 /// The states `(x, q)` with some successor in `y`, through any action.
-pub(crate) fn pre(p: &SymbolicProduct, sp: &Spaces, y: &Bdd) -> Result<Bdd, crate::dd::DdError> {
-    p.trans01.and_exists(&y.relabel(&sp.to_next)?, &sp.act_next)
+pub(crate) fn pre(p: &SymbolicProduct, y: &Bdd) -> Result<Bdd, crate::dd::DdError> {
+    p.rel.pre(y)
 }
 
 /// Enabled `(a, x, q)` whose every successor is in `x` (the choices that surely stay in it).
-pub(crate) fn surely_in(
-    p: &SymbolicProduct,
-    sp: &Spaces,
-    x: &Bdd,
-) -> Result<Bdd, crate::dd::DdError> {
-    p.enabled.and_not(&some_in(p, sp, &x.not()?)?)
+pub(crate) fn surely_in(p: &SymbolicProduct, x: &Bdd) -> Result<Bdd, crate::dd::DdError> {
+    p.enabled.and_not(&some_in(p, &x.not()?)?)
 }
 
 /// The states that reach `y` with positive probability through `allowed` choices (`y`
@@ -69,13 +53,17 @@ pub(crate) fn positive_attractor(
     progress: &dyn Progress,
 ) -> Result<(Bdd, Bdd), SymbolicError> {
     let e = |x| SymbolicError::Dd { phase, source: x };
+    // Frontier by frontier: a state outside `y` with a choice into the last layer had none
+    // into the layers before (it would have entered then), so the choices recorded at its
+    // entry are those into all of `y`, as if `some_in` were taken of the whole set.
     let mut y = y.clone();
+    let mut front = y.clone();
     let mut choice = ck.bm.f();
     let mut i = 0;
     loop {
-        let cand = some_in(p, sp, &y)
-            .and_then(|s| s.and(allowed))
-            .and_then(|c| c.and_not(&y))
+        let cand = allowed
+            .and_not(&y)
+            .and_then(|among| p.rel.some_in_among(&front, &among))
             .map_err(e)?;
         let new = cand.exists(&sp.action).map_err(e)?;
         if new.is_false() {
@@ -83,6 +71,7 @@ pub(crate) fn positive_attractor(
         }
         choice = choice.or(&cand).map_err(e)?;
         y = y.or(&new).map_err(e)?;
+        front = new;
         i += 1;
         progress.tick(i, None);
         ck.check()?;
@@ -92,20 +81,22 @@ pub(crate) fn positive_attractor(
 /// Reachable states from which no policy reaches a target.
 pub(crate) fn prob0a(
     p: &SymbolicProduct,
-    sp: &Spaces,
     ck: &mut Checkpoint,
     progress: &dyn Progress,
 ) -> Result<Bdd, SymbolicError> {
+    // The pre-image distributes over unions: only the last layer's is new.
     let mut r = p.target.clone();
+    let mut front = r.clone();
     let mut i = 0;
     loop {
-        let new = pre(p, sp, &r)
-            .and_then(|x| x.or(&r))
+        let new = pre(p, &front)
+            .and_then(|x| x.and_not(&r))
             .map_err(|e| ck.dd(e))?;
-        if new == r {
+        if new.is_false() {
             return p.reach.and_not(&r).map_err(|e| ck.dd(e));
         }
-        r = new;
+        r = r.or(&new).map_err(|e| ck.dd(e))?;
+        front = new;
         i += 1;
         progress.tick(i, None);
         ck.check()?;
@@ -123,7 +114,7 @@ pub(crate) fn prob1e(
 ) -> Result<(Bdd, Bdd), SymbolicError> {
     let mut x = p.reach.and_not(prob0).map_err(ck_err)?;
     loop {
-        let valid = surely_in(p, sp, &x).map_err(ck_err)?;
+        let valid = surely_in(p, &x).map_err(ck_err)?;
         let (y, choice) = positive_attractor(p, sp, &p.target, &valid, "precompute", ck, progress)?;
         if y == x {
             return Ok((y, choice));

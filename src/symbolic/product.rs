@@ -2,24 +2,34 @@
 //! `MDP x DFA` (SPEC 5): `(x, q) --a--> (x', delta(q, L(x')))`, targets absorbing.
 
 use super::model::{Dd, SymbolicMdp};
+use super::relation::Transitions;
 use super::{Checkpoint, SymbolicError};
 use crate::dd::{Add, Bdd, Cube, DdError};
 use crate::dfa::Dfa;
 use crate::encoding::Copy;
 use crate::progress::Progress;
 
+/// The product's matrices the solvers read, rows only at reachable non-target states.
+pub(crate) struct Matrices {
+    /// The robot part of Eq. 1.
+    pub robot: Add,
+    /// Its human part, without action variables.
+    pub human: Add,
+    /// `(a, x, q)` with the action enabled, as a 0/1 ADD.
+    pub enabled01: Add,
+}
+
 /// The product, restricted to its reachable part.
 pub struct SymbolicProduct {
-    /// `T(a, x, q, x', q')`, rows only at reachable non-target states.
-    pub trans: Add,
-    /// Its robot part (rows as `trans`).
-    pub robot: Add,
-    /// Its human part, without action variables (rows as `trans`).
-    pub human: Add,
-    /// `(a, x, q)` with the action enabled, as a 0/1 ADD (rows as `trans`).
-    pub enabled01: Add,
-    /// Where `trans` is positive.
-    pub trans01: Bdd,
+    /// `T(a, x, q, x', q')`, rows only at reachable non-target states (`--relation
+    /// monolithic` only; the solvers read the matrices).
+    pub trans: Option<Add>,
+    /// `(x, q, x', q')`: the rows (reachable non-target states) with their DFA step.
+    rows: Bdd,
+    /// The solvers' matrices, made on first use.
+    matrices: std::sync::OnceLock<Matrices>,
+    /// The qualitative transition relation (partitioned or monolithic), rows as `robot`.
+    pub(crate) rel: Transitions,
     /// `(a, x, q)` pairs with some successor (the enabled actions).
     pub enabled: Bdd,
     /// Reachable MDP states.
@@ -34,25 +44,19 @@ pub struct SymbolicProduct {
     pub accepting: Bdd,
 }
 
-/// Least fixpoint of `from` under the relation `rel(cur, next)`: the states reachable.
+/// Least fixpoint of `from` under the image `post` (successors as current states): the
+/// states reachable, frontier by frontier.
 pub(crate) fn reachable(
-    dd: &Dd,
-    rel: &Bdd,
     from: &Bdd,
-    cur_vars: &[u32],
-    next_to_cur: &[(u32, u32)],
+    post: &dyn Fn(&Bdd) -> Result<Bdd, DdError>,
     ck: &mut Checkpoint,
     progress: &dyn Progress,
 ) -> Result<Bdd, SymbolicError> {
-    let cube = dd.bm.cube(cur_vars).map_err(|e| ck.dd(e))?;
     let mut r = from.clone();
     let mut frontier = from.clone();
     let mut step = 0u64;
     loop {
-        let img = frontier
-            .and_exists(rel, &cube)
-            .and_then(|i| i.relabel(next_to_cur))
-            .map_err(|e| ck.dd(e))?;
+        let img = post(&frontier).map_err(|e| ck.dd(e))?;
         let new = img.and_not(&r).map_err(|e| ck.dd(e))?;
         if new.is_false() {
             return Ok(r);
@@ -63,6 +67,18 @@ pub(crate) fn reachable(
         progress.tick(step, None);
         ck.check()?;
     }
+}
+
+/// The image through one BDD relation `rel(cur, next)` (the game's moves, the action
+/// already quantified): `s` to the successors over current variables.
+pub(crate) fn image<'a>(
+    dd: &Dd,
+    rel: &'a Bdd,
+    cur_vars: &[u32],
+    next_to_cur: Vec<(u32, u32)>,
+) -> Result<impl Fn(&Bdd) -> Result<Bdd, DdError> + 'a, DdError> {
+    let cube = dd.bm.cube(cur_vars)?;
+    Ok(move |s: &Bdd| s.and_exists(rel, &cube)?.relabel(&next_to_cur))
 }
 
 fn guard_bdd(dd: &Dd, cubes: &[Cube], labels: &[Bdd]) -> Result<Bdd, DdError> {
@@ -118,80 +134,92 @@ pub(crate) fn build(
     progress: &dyn Progress,
 ) -> Result<SymbolicProduct, SymbolicError> {
     let dd = &m.dd;
+    let bm = &dd.bm;
     let lay = &m.layout;
-    let st = lay.state.clone();
-    let ps = lay.product_state();
-    let action_cube = dd
-        .bm
-        .cube(&lay.vars(&[lay.action], Copy::Cur))
-        .map_err(|e| ck.dd(e))?;
+    let e = |r: Result<Bdd, DdError>, ck: &Checkpoint| r.map_err(|e| ck.dd(e));
     // MDP reachability.
     ck.phase("reach", progress);
-    let pos = m.trans.to_bdd(&dd.bm, |x| x > 0.0).map_err(|e| ck.dd(e))?;
-    let rel = pos.exists(&action_cube).map_err(|e| ck.dd(e))?;
-    let reach_mdp = reachable(
-        dd,
-        &rel,
-        &m.initial,
-        &lay.vars(&st, Copy::Cur),
-        &lay.next_to_cur(&st),
-        ck,
-        progress,
-    )?;
-    drop(rel);
-    drop(pos);
+    let mdp_rel = Transitions::of_mdp(
+        bm,
+        lay,
+        &m.robot01,
+        &m.human01,
+        &m.enabled,
+        m.trans.as_ref(),
+    )
+    .map_err(|x| ck.dd(x))?;
+    let reach_mdp = reachable(&m.initial, &|s| mdp_rel.post(s), ck, progress)?;
     // The DFA, reading the label of the next state.
     ck.phase("product", progress);
-    let e = |r: Result<Bdd, DdError>, ck: &Checkpoint| r.map_err(|e| ck.dd(e));
     let (delta, accepting) = dfa_relation(m, dfa).map_err(|x| ck.dd(x))?;
-    let restrict = e(reach_mdp.and(&delta), ck)?;
-    let restrict01 = dd.am.from_bdd(&restrict).map_err(|x| ck.dd(x))?;
-    let trans = m.trans.times(&restrict01).map_err(|x| ck.dd(x))?;
+    let choices = e(
+        m.enabled
+            .and(&reach_mdp)
+            .and_then(|c| c.and_not(&accepting)),
+        ck,
+    )?;
+    let rel = mdp_rel
+        .with_dfa(bm, lay, &delta, &choices)
+        .map_err(|x| ck.dd(x))?;
+    drop(mdp_rel);
     ck.check()?;
     let initial = e(
         m.initial
-            .and(&e(lay.cube(&dd.bm, lay.dfa, Copy::Cur, q_init as u64), ck)?),
+            .and(&e(lay.cube(bm, lay.dfa, Copy::Cur, q_init as u64), ck)?),
         ck,
     )?;
-    let pos = trans.to_bdd(&dd.bm, |x| x > 0.0).map_err(|x| ck.dd(x))?;
-    let rel = e(pos.exists(&action_cube), ck)?;
-    let reach = reachable(
-        dd,
-        &rel,
-        &initial,
-        &lay.vars(&ps, Copy::Cur),
-        &lay.next_to_cur(&ps),
-        ck,
-        progress,
-    )?;
-    let reach01 = dd.am.from_bdd(&reach).map_err(|x| ck.dd(x))?;
-    let trans = trans.times(&reach01).map_err(|x| ck.dd(x))?;
-    let trans01 = e(pos.and(&reach), ck)?;
-    let next_cube = e(dd.bm.cube(&lay.vars(&ps, Copy::Next)), ck)?;
-    let enabled = e(trans01.exists(&next_cube), ck)?;
+    let reach = reachable(&initial, &|s| rel.post(s), ck, progress)?;
+    let rel = rel.restrict_states(&reach).map_err(|x| ck.dd(x))?;
+    let enabled = rel.choices().clone();
     let target = e(reach.and(&accepting), ck)?;
-    let rows = restrict01.times(&reach01).map_err(|x| ck.dd(x))?;
-    let robot = m.robot.times(&rows).map_err(|x| ck.dd(x))?;
-    let human = m.human.times(&rows).map_err(|x| ck.dd(x))?;
-    let enabled01 = dd
-        .am
-        .from_bdd(&e(
-            m.enabled.and(&reach).and_then(|x| x.and_not(&accepting)),
-            ck,
-        )?)
-        .map_err(|x| ck.dd(x))?;
-    ck.check()?;
-    Ok(SymbolicProduct {
-        trans,
-        robot,
-        human,
-        enabled01,
-        trans01,
+    let rows = e(delta.and(&reach), ck)?;
+    let mut p = SymbolicProduct {
+        trans: None,
+        rows,
+        matrices: std::sync::OnceLock::new(),
+        rel,
         enabled,
         reach_mdp,
         reach,
         initial,
         target,
         accepting,
-    })
+    };
+    if let Some(t) = &m.trans {
+        // The first pipeline: the whole transition ADD and the matrices at once.
+        let rows01 = dd.am.from_bdd(&p.rows).map_err(|x| ck.dd(x))?;
+        p.trans = Some(t.times(&rows01).map_err(|x| ck.dd(x))?);
+        p.matrices(m).map_err(|x| ck.dd(x))?;
+    }
+    ck.check()?;
+    Ok(p)
+}
+
+impl SymbolicProduct {
+    /// The solvers' matrices: Eq. 1's ADDs restricted to the rows (made on the first call).
+    ///
+    /// # Errors
+    /// [`DdError`] when a manager is full or the deadline passes.
+    pub(crate) fn matrices(&self, m: &SymbolicMdp) -> Result<&Matrices, DdError> {
+        if let Some(x) = self.matrices.get() {
+            return Ok(x);
+        }
+        let eq1 = m.eq1()?;
+        let am = &m.dd.am;
+        let rows01 = am.from_bdd(&self.rows)?;
+        let x = Matrices {
+            robot: eq1.robot.times(&rows01)?,
+            human: eq1.human.times(&rows01)?,
+            enabled01: am.from_bdd(&self.enabled)?,
+        };
+        Ok(self.matrices.get_or_init(|| x))
+    }
+
+    /// Node counts of the transition relation as stored: the transition ADD under
+    /// `--relation monolithic`, else the relation's pieces.
+    pub(crate) fn relation_nodes(&self) -> usize {
+        self.trans
+            .as_ref()
+            .map_or_else(|| self.rel.node_count(), Add::node_count)
+    }
 }

@@ -6,6 +6,7 @@
 
 use super::precompute::Spaces;
 use super::product::SymbolicProduct;
+use super::relation::Transitions;
 use super::value_iteration::Stepper;
 use super::{Checkpoint, SymbolicError};
 use crate::config::{SolveConfig, Stopping};
@@ -14,39 +15,24 @@ use crate::encoding::{Copy, Layout};
 use crate::progress::Progress;
 
 struct Graph<'a> {
-    p: &'a SymbolicProduct,
-    sp: &'a Spaces,
-    next: Vec<(u32, u32)>,
-    /// Current product-state and action variables.
-    cur_act: Bdd,
     vars: Vec<u32>,
     bm: &'a crate::dd::BddManager,
 }
 
 impl Graph<'_> {
-    /// The `(a, s)` pairs of `c` (with `t`, the transitions from `c`) whose every
-    /// successor is in `c`.
-    fn staying(&self, t: &Bdd, c: &Bdd) -> Result<Bdd, DdError> {
-        let leave = t.and_exists(&c.not()?.relabel(&self.sp.to_next)?, &self.sp.next)?;
-        self.p.enabled.and(c)?.and_not(&leave)
-    }
-    /// Successors of `s` through the transitions `t`.
-    fn post(&self, t: &Bdd, s: &Bdd) -> Result<Bdd, DdError> {
-        t.and_exists(s, &self.cur_act)?.relabel(&self.next)
-    }
-    /// Predecessors of `s` through the transitions `t`.
-    fn pre(&self, t: &Bdd, s: &Bdd) -> Result<Bdd, DdError> {
-        t.and_exists(&s.relabel(&self.sp.to_next)?, &self.sp.act_next)
+    /// The `(a, s)` pairs of `t`'s rows whose every successor is in `c`.
+    fn staying(t: &Transitions, c: &Bdd) -> Result<Bdd, DdError> {
+        t.choices().and_not(&t.some_in(&c.not()?)?)
     }
     /// What `t` reaches from `from` (or reaches `from`, backwards), frontier by frontier.
-    fn closure(&self, t: &Bdd, from: &Bdd, forward: bool) -> Result<Bdd, DdError> {
+    fn closure(t: &Transitions, from: &Bdd, forward: bool) -> Result<Bdd, DdError> {
         let mut r = from.clone();
         let mut front = from.clone();
         loop {
             let step = if forward {
-                self.post(t, &front)?
+                t.post(&front)?
             } else {
-                self.pre(t, &front)?
+                t.pre(&front)?
             };
             front = step.and_not(&r)?;
             if front.is_false() {
@@ -91,36 +77,31 @@ pub(crate) fn maximal_end_components(
 ) -> Result<Vec<Mec>, SymbolicError> {
     let e = |x| SymbolicError::from_dd("solve (sound)", x);
     let ps = lay.product_state();
-    let vars = lay.vars(&ps, Copy::Cur);
     let g = Graph {
-        p,
-        sp,
-        next: lay.next_to_cur(&ps),
-        cur_act: bm.cube(&vars).and_then(|c| c.and(&sp.action)).map_err(e)?,
-        vars,
+        vars: lay.vars(&ps, Copy::Cur),
         bm,
     };
     let mut work = Vec::with_capacity(regions.len());
     for r in regions {
-        work.push((r.clone(), p.trans01.and(r).map_err(e)?));
+        work.push((r.clone(), p.rel.restrict_states(r).map_err(e)?));
     }
     let mut out = Vec::new();
     while let Some((mut c, mut t)) = work.pop() {
         // Trim: keep states with an action staying in c, and a predecessor and a
         // successor in c through such actions.
         let (inside, act) = loop {
-            let act = g.staying(&t, &c).map_err(e)?;
-            let inside = t.and(&act).map_err(e)?;
+            let act = Graph::staying(&t, &c).map_err(e)?;
+            let inside = t.restrict_choices(&act).map_err(e)?;
             let with = act.exists(&sp.action).map_err(e)?;
             let with = with
-                .and(&g.post(&inside, &with).map_err(e)?)
-                .and_then(|w| w.and(&g.pre(&inside, &w)?))
+                .and(&inside.post(&with).map_err(e)?)
+                .and_then(|w| w.and(&inside.pre(&w)?))
                 .map_err(e)?;
             if with == c {
                 break (inside, act);
             }
             c = with;
-            t = t.and(&c).map_err(e)?;
+            t = t.restrict_states(&c).map_err(e)?;
         };
         if c.is_false() {
             continue;
@@ -128,8 +109,8 @@ pub(crate) fn maximal_end_components(
         ck.check()?;
         // One strongly connected component around a state; if it is all of c, c is maximal.
         let v = g.one_state(&c).map_err(e)?;
-        let fw = g.closure(&inside, &v, true).map_err(e)?;
-        let bw = g.closure(&inside, &v, false).map_err(e)?;
+        let fw = Graph::closure(&inside, &v, true).map_err(e)?;
+        let bw = Graph::closure(&inside, &v, false).map_err(e)?;
         let scc = fw.and(&bw).map_err(e)?;
         if scc == c {
             let exits = p.enabled.and(&c).and_then(|x| x.and_not(&act)).map_err(e)?;
@@ -145,7 +126,7 @@ pub(crate) fn maximal_end_components(
         ];
         for part in parts {
             if !part.is_false() {
-                let tp = t.and(&part).map_err(e)?;
+                let tp = t.restrict_states(&part).map_err(e)?;
                 work.push((part, tp));
             }
         }
@@ -176,25 +157,25 @@ pub(super) fn dfa_stages(
     maybe: &Bdd,
 ) -> Result<Vec<Bdd>, DdError> {
     let n = lay.metas[lay.dfa].domain as usize;
-    let dfa_vars: Vec<u32> = lay.vars(&[lay.dfa], Copy::Cur);
-    let dfa_next: Vec<u32> = lay.vars(&[lay.dfa], Copy::Next);
-    let keep: Vec<u32> = dfa_vars.iter().chain(&dfa_next).copied().collect();
-    let others: Vec<u32> = (0..lay.num_vars).filter(|v| !keep.contains(v)).collect();
-    let moves = p.trans01.and(maybe)?.exists(&bm.cube(&others)?)?;
     let mut succ: Vec<Vec<u32>> = vec![Vec::new(); n];
     let mut here = Vec::with_capacity(n);
     for (q, out) in succ.iter_mut().enumerate() {
-        let from = moves.and(&lay.cube(bm, lay.dfa, Copy::Cur, q as u64)?)?;
+        let from = maybe.and(&lay.cube(bm, lay.dfa, Copy::Cur, q as u64)?)?;
+        let next = if from.is_false() {
+            from.clone()
+        } else {
+            p.rel.post(&from)?
+        };
         for r in 0..n {
             if r != q
-                && !from
-                    .and(&lay.cube(bm, lay.dfa, Copy::Next, r as u64)?)?
+                && !next
+                    .and(&lay.cube(bm, lay.dfa, Copy::Cur, r as u64)?)?
                     .is_false()
             {
                 out.push(r as u32);
             }
         }
-        here.push(maybe.and(&lay.cube(bm, lay.dfa, Copy::Cur, q as u64)?)?);
+        here.push(from);
     }
     let comps = crate::numeric::graph::sccs(n, &|_| true, &|q, v| v.extend(&succ[q]));
     let mut stages = Vec::new();
@@ -258,7 +239,7 @@ pub(crate) fn interval_iteration(
         Ok(v)
     };
     let cx = Ctx {
-        p,
+        mx: inp.mx().map_err(e)?,
         lay,
         dd,
         sp,
@@ -283,7 +264,7 @@ pub(crate) fn interval_iteration(
 
 /// What every stage's sweeps read.
 struct Ctx<'a> {
-    p: &'a SymbolicProduct,
+    mx: &'a super::product::Matrices,
     lay: &'a Layout,
     dd: &'a super::Dd,
     sp: &'a Spaces,
@@ -309,7 +290,7 @@ impl Iv {
         ck: &mut Checkpoint,
     ) -> Result<f64, SymbolicError> {
         let Ctx {
-            p,
+            mx,
             lay,
             dd,
             sp,
@@ -318,7 +299,7 @@ impl Iv {
         } = *cx;
         let e = |x| SymbolicError::from_dd("solve (sound)", x);
         let am = &dd.am;
-        let st = Stepper::new(p, lay, rows, am, sp).map_err(e)?;
+        let st = Stepper::new(mx, lay, rows, am, sp).map_err(e)?;
         let rows01 = am.from_bdd(rows).map_err(e)?;
         let keep = am.from_bdd(&rows.not().map_err(e)?).map_err(e)?;
         loop {

@@ -7,7 +7,6 @@
 //! policy and for queries.
 
 use super::model::Dd;
-use super::product::SymbolicProduct;
 use super::{Checkpoint, Inputs, SymbolicError};
 use crate::config::Limits;
 use crate::dd::{Add, Bdd, DdError, Dim, Odd};
@@ -83,15 +82,23 @@ impl SparseOutcome {
     }
 }
 
-/// Bytes the sparse system of the undecided states would take, from the number of
-/// non-zero entries of the product's matrices (an upper estimate: rows of every reachable
-/// non-target state are counted).
-pub(crate) fn memory_estimate(p: &SymbolicProduct, lay: &Layout) -> Result<u64, DdError> {
+/// Bytes the sparse system of the undecided states `maybe` would take, from the number
+/// of non-zero entries in their rows of the product's matrices.
+pub(crate) fn memory_estimate(
+    mx: &super::product::Matrices,
+    lay: &Layout,
+    am: &crate::dd::AddManager,
+    maybe: &Bdd,
+) -> Result<u64, DdError> {
+    if maybe.is_false() {
+        return Ok(0);
+    }
+    let m01 = am.from_bdd(maybe)?;
     let mut rows = lay.vars(&lay.product_state(), Copy::Cur);
     rows.extend(lay.vars(&lay.product_state(), Copy::Next));
-    let human = p.human.count_nonzero(&rows)?;
+    let human = mx.human.times(&m01)?.count_nonzero(&rows)?;
     rows.extend(lay.vars(&[lay.action], Copy::Cur));
-    let robot = p.robot.count_nonzero(&rows)?;
+    let robot = mx.robot.times(&m01)?.count_nonzero(&rows)?;
     // 12 bytes an entry in the system, 16 while it is sorted into rows.
     Ok(((human + robot) as u64).saturating_mul(28))
 }
@@ -203,13 +210,13 @@ impl Numbering {
 pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutcome, SymbolicError> {
     let e = |x| SymbolicError::from_dd("solve (numbering)", x);
     let Inputs {
-        p,
         cfg,
         limits,
         progress,
         ..
     } = *inp;
     ck.phase("solve (numbering)", progress);
+    let mx = inp.mx().map_err(e)?;
     let num = Numbering::new(inp).map_err(e)?;
     let (odd, odd_next) = (&num.odd, &num.odd_next);
     let action_vars = num.action_vars.clone();
@@ -218,7 +225,7 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
     let choice_dims = [Dim::Numbered(odd), Dim::Bits(&action_vars)];
     // The human's part, once per state.
     let mut shared: Vec<(u32, u32, f64)> = Vec::new();
-    p.human
+    mx.human
         .for_each_entry(
             &[Dim::Numbered(odd), Dim::Numbered(odd_next)],
             &mut |k, v| shared.push((k[0] as u32, k[1] as u32, v)),
@@ -226,12 +233,12 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
         .map_err(err)?;
     let rows = [Dim::Numbered(odd)];
     let by_state = |k: &[u64]| k[0] as usize;
-    let sh_const = num.to_one(&p.human, &rows, &by_state, n).map_err(e)?;
-    let sh_exit = num.exits(&p.human, &rows, &by_state, n).map_err(e)?;
+    let sh_const = num.to_one(&mx.human, &rows, &by_state, n).map_err(e)?;
+    let sh_exit = num.exits(&mx.human, &rows, &by_state, n).map_err(e)?;
     ck.check()?;
     // The choices (enabled actions) and their own parts.
     let mut choices: Vec<(u32, u32)> = Vec::new();
-    p.enabled01
+    mx.enabled01
         .for_each_entry(&choice_dims, &mut |k, _| {
             choices.push((k[0] as u32, k[1] as u32))
         })
@@ -243,7 +250,7 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
             .expect("every robot entry belongs to an enabled action")
     };
     let mut own: Vec<(u32, u32, f64)> = Vec::new();
-    p.robot
+    mx.robot
         .for_each_entry(
             &[
                 Dim::Numbered(odd),
@@ -255,10 +262,10 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
         .map_err(err)?;
     let by_choice = |k: &[u64]| index_of(k[0], k[1]);
     let own_const = num
-        .to_one(&p.robot, &choice_dims, &by_choice, choices.len())
+        .to_one(&mx.robot, &choice_dims, &by_choice, choices.len())
         .map_err(e)?;
     let own_exit = num
-        .exits(&p.robot, &choice_dims, &by_choice, choices.len())
+        .exits(&mx.robot, &choice_dims, &by_choice, choices.len())
         .map_err(e)?;
     ck.check()?;
     // Into rows: entries sorted by state (shared) and by choice (own).

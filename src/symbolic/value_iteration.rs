@@ -3,7 +3,7 @@
 //! over the action variables.
 
 use super::precompute::Spaces;
-use super::product::SymbolicProduct;
+use super::product::Matrices;
 use super::{Checkpoint, SymbolicError};
 use crate::config::Stopping;
 use crate::dd::{Add, Bdd};
@@ -35,7 +35,7 @@ pub(crate) struct Stepper {
 
 impl Stepper {
     pub fn new(
-        p: &SymbolicProduct,
+        mx: &Matrices,
         lay: &Layout,
         rows: &Bdd,
         am: &crate::dd::AddManager,
@@ -44,9 +44,9 @@ impl Stepper {
         let r = am.from_bdd(rows)?;
         let ps = lay.product_state();
         Ok(Stepper {
-            robot: p.robot.times(&r)?,
-            human: p.human.times(&r)?,
-            enabled: p.enabled01.times(&r)?,
+            robot: mx.robot.times(&r)?,
+            human: mx.human.times(&r)?,
+            enabled: mx.enabled01.times(&r)?,
             next_vars: lay.vars(&ps, Copy::Next),
             to_next: sp.to_next.clone(),
             action_vars: lay.vars(&[lay.action], Copy::Cur),
@@ -93,7 +93,7 @@ pub(crate) fn value_iteration(
             residual: 0.0,
         });
     }
-    let st = Stepper::new(p, lay, &maybe, am, sp).map_err(e)?;
+    let st = Stepper::new(inp.mx().map_err(e)?, lay, &maybe, am, sp).map_err(e)?;
     let mut v = one.clone();
     let mut iterations = 0u64;
     let mut residual = f64::INFINITY;
@@ -142,7 +142,7 @@ pub(crate) fn bounded(
         .and_then(|m| m.and_not(inp.one))
         .map_err(e)?;
     let one = am.from_bdd(inp.one).map_err(e)?;
-    let st = Stepper::new(p, lay, &rows, am, sp).map_err(e)?;
+    let st = Stepper::new(inp.mx().map_err(e)?, lay, &rows, am, sp).map_err(e)?;
     let mut v = one.clone();
     let mut residual = 0.0;
     for i in 0..k {
