@@ -131,13 +131,15 @@ pub struct SymbolicConfig {
 }
 
 impl SymbolicConfig {
-    /// The defaults for an encoding: its default ordering, room for 2^24 nodes per
-    /// manager (reserved virtually; memory is used as nodes are made).
+    /// The defaults for an encoding: its default ordering, room for 2^26 nodes per
+    /// manager (reserved virtually; memory is used as nodes are made, so small runs pay
+    /// nothing for it: tower13 under `object` peaks at 28 M live nodes, and 2^24 made it
+    /// collect garbage until it ran out).
     pub fn new(encoding: EncodingKind) -> Self {
         SymbolicConfig {
             encoding,
             ordering: Ordering::default_for(encoding),
-            node_capacity: 1 << 24,
+            node_capacity: 1 << 26,
             terminal_capacity: 1 << 21,
             cache_capacity: 1 << 18,
             relation: Relation::Partitioned,
