@@ -304,3 +304,40 @@ fn repro_has_a_reactive_column_per_bound() {
     );
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// The game's moves kept apart with early quantification (the default) against their
+/// conjunction with the DFA's and the counter's step (`--relation monolithic`): the same
+/// reachable and winning states, the same realizability and the same strategy table, on
+/// every bundled scenario under `object` and `class`, K = 0..2, failures adversarial or not.
+#[test]
+fn partitioned_and_monolithic_games_agree() {
+    use probsynth::config::Relation;
+    for path in common::bundled() {
+        let sc = probsynth::scenario::load(&path).unwrap();
+        let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
+        for enc in [EncodingKind::Object, EncodingKind::Class] {
+            for (k, adversarial_failures) in [(0, false), (1, false), (1, true), (2, false)] {
+                let gcfg = GameConfig {
+                    max_interventions: k,
+                    adversarial_failures,
+                };
+                let run = |relation| {
+                    let mut cfg = SymbolicConfig::new(enc);
+                    cfg.relation = relation;
+                    solve_sym(&sc, &dfa, &cfg, gcfg, &Limits::default(), &Silent).unwrap()
+                };
+                let (p, m) = (run(Relation::Partitioned), run(Relation::Monolithic));
+                let what = format!("{} {enc:?} k={k} failures={adversarial_failures}", sc.name);
+                assert_eq!(p.realizable, m.realizable, "{what}");
+                assert_eq!(p.game_states, m.game_states, "{what}");
+                assert_eq!(p.winning_states, m.winning_states, "{what}");
+                assert_eq!(p.iterations, m.iterations, "{what}");
+                let t = |g: &SymbolicGame| {
+                    g.strategy_table(&sc.name, &sc.domain, &dfa, 1 << 20)
+                        .unwrap()
+                };
+                assert!(t(&p) == t(&m), "{what}: strategy tables differ");
+            }
+        }
+    }
+}

@@ -10,6 +10,7 @@ use crate::config::Limits;
 use crate::dd::{Bdd, DdError};
 use crate::dfa::Dfa;
 use crate::encoding::Copy;
+use crate::encoding::Layout;
 use crate::explicit::game::GameConfig;
 use crate::metrics::{PhaseTimes, Stopwatch};
 use crate::policy::PolicyEntry;
@@ -86,47 +87,34 @@ pub fn solve_game(
             .map_err(e)?;
     }
     let live = accepting.not().map_err(e)?;
-    let succ = m
-        .game
-        .succ
-        .and(&delta)
-        .and_then(|x| x.and(&keep))
-        .and_then(|x| x.and(&live))
-        .map_err(e)?;
-    let fail = if game.adversarial_failures {
-        m.game
-            .fail
-            .and(&delta)
-            .and_then(|x| x.and(&keep))
-            .and_then(|x| x.and(&live))
-            .map_err(e)?
-    } else {
-        bm.f()
-    };
-    let human = m
-        .game
-        .human
-        .and(&delta)
-        .and_then(|x| x.and(&dec))
-        .and_then(|x| x.and(&live))
-        .map_err(e)?;
     let mut gs = lay.product_state();
     gs.push(c);
-    let next_cube = bm.cube(&lay.vars(&gs, Copy::Next)).map_err(e)?;
-    let act_cube = bm.cube(&lay.vars(&[lay.action], Copy::Cur)).map_err(e)?;
-    let enabled = succ.exists(&next_cube).map_err(e)?;
+    let v = GameVars::new(bm, lay, &gs).map_err(e)?;
+    let mono = cfg.relation == crate::config::Relation::Monolithic;
+    let step_keep = delta.and(&keep).map_err(e)?;
+    let succ = Kind::new(&m.game.succ, &step_keep, &live, mono).map_err(e)?;
+    let fail = if game.adversarial_failures {
+        Kind::new(&m.game.fail, &step_keep, &live, mono).map_err(e)?
+    } else {
+        Kind::new(&bm.f(), &bm.f(), &live, mono).map_err(e)?
+    };
+    let step_dec = delta.and(&dec).map_err(e)?;
+    let human = Kind::new(&m.game.human, &step_dec, &live, mono).map_err(e)?;
+    let act_cube = v.act.clone();
+    let enabled = succ.moves_into(&v, &bm.t()).map_err(e)?;
     let q_init = dfa.step(dfa.initial, d.label_bits(&d.initial, atoms));
     let initial = m
         .initial
         .and(&lay.cube(bm, lay.dfa, Copy::Cur, q_init as u64).map_err(e)?)
         .and_then(|x| x.and(&lay.cube(bm, c, Copy::Cur, k_max)?))
         .map_err(e)?;
-    let rel = succ
-        .or(&fail)
-        .and_then(|x| x.exists(&act_cube))
-        .and_then(|x| x.or(&human))
-        .map_err(e)?;
-    let post = image(&m.dd, &rel, &lay.vars(&gs, Copy::Cur), lay.next_to_cur(&gs)).map_err(e)?;
+    let post = |s: &Bdd| -> Result<Bdd, DdError> {
+        let mut img = bm.f();
+        for k in [&succ, &fail, &human] {
+            img = img.or(&k.post(&v, s)?)?;
+        }
+        img.relabel(&v.to_cur)
+    };
     let reach = reachable(&initial, &post, &mut ck, progress)?;
     let targets = reach.and(&accepting).map_err(e)?;
     // The attractor.
@@ -136,9 +124,9 @@ pub fn solve_game(
     let mut iterations = 0u64;
     loop {
         let not_yn = y.not().and_then(|x| x.relabel(&to_next)).map_err(e)?;
-        let bad_succ = succ.and_exists(&not_yn, &next_cube).map_err(e)?;
-        let bad_fail = fail.and_exists(&not_yn, &next_cube).map_err(e)?;
-        let bad_hum = human.and_exists(&not_yn, &next_cube).map_err(e)?;
+        let bad_succ = succ.moves_into(&v, &not_yn).map_err(e)?;
+        let bad_fail = fail.moves_into(&v, &not_yn).map_err(e)?;
+        let bad_hum = human.moves_into(&v, &not_yn).map_err(e)?;
         let good = enabled
             .and_not(&bad_succ)
             .and_then(|x| x.and_not(&bad_fail))
@@ -339,5 +327,86 @@ impl SymbolicGame {
         );
         self.mdp.mark_quotient(d, &mut t);
         Ok(t)
+    }
+}
+
+/// The cubes and renamings of the game's relational products.
+struct GameVars {
+    act: Bdd,
+    act_x: Bdd,
+    xn: Bdd,
+    qk: Bdd,
+    qkn: Bdd,
+    next: Bdd,
+    cur_act: Bdd,
+    to_cur: Vec<(u32, u32)>,
+}
+
+impl GameVars {
+    fn new(bm: &crate::dd::BddManager, lay: &Layout, gs: &[usize]) -> Result<Self, DdError> {
+        let act = bm.cube(&lay.vars(&[lay.action], Copy::Cur))?;
+        let qk: Vec<usize> = gs
+            .iter()
+            .copied()
+            .filter(|m| !lay.state.contains(m))
+            .collect();
+        Ok(GameVars {
+            act_x: bm.cube(&lay.vars(&lay.state, Copy::Cur))?.and(&act)?,
+            cur_act: bm.cube(&lay.vars(gs, Copy::Cur))?.and(&act)?,
+            act,
+            xn: bm.cube(&lay.vars(&lay.state, Copy::Next))?,
+            qk: bm.cube(&lay.vars(&qk, Copy::Cur))?,
+            qkn: bm.cube(&lay.vars(&qk, Copy::Next))?,
+            next: bm.cube(&lay.vars(gs, Copy::Next))?,
+            to_cur: lay.next_to_cur(gs),
+        })
+    }
+}
+
+/// One kind of move of the game (the robot's success, its failure, the human's move): its
+/// relation over MDP states `(a?, x, x')`, the step of the DFA and the counter it takes
+/// `(q, x', q', k, k')`, and the live states `q` it moves from; conjoined into one BDD
+/// (`--relation monolithic`) or kept apart and quantified early.
+struct Kind {
+    piece: Bdd,
+    step: Bdd,
+    live: Bdd,
+    whole: Option<Bdd>,
+}
+
+impl Kind {
+    fn new(piece: &Bdd, step: &Bdd, live: &Bdd, monolithic: bool) -> Result<Self, DdError> {
+        Ok(Kind {
+            whole: if monolithic {
+                Some(piece.and(step)?.and(live)?)
+            } else {
+                None
+            },
+            piece: piece.clone(),
+            step: step.clone(),
+            live: live.clone(),
+        })
+    }
+
+    /// `(a?, x, q, k)` with a move of this kind into `yn` (a set over next variables).
+    fn moves_into(&self, v: &GameVars, yn: &Bdd) -> Result<Bdd, DdError> {
+        match &self.whole {
+            Some(w) => w.and_exists(yn, &v.next),
+            None => {
+                let z = self.step.and_exists(yn, &v.qkn)?;
+                self.piece.and_exists(&z, &v.xn)?.and(&self.live)
+            }
+        }
+    }
+
+    /// The successors of `s` by this kind of move, over next variables.
+    fn post(&self, v: &GameVars, s: &Bdd) -> Result<Bdd, DdError> {
+        match &self.whole {
+            Some(w) => w.and_exists(s, &v.cur_act),
+            None => {
+                let r = self.piece.and_exists(&s.and(&self.live)?, &v.act_x)?;
+                self.step.and_exists(&r, &v.qk)
+            }
+        }
     }
 }
