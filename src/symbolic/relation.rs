@@ -195,13 +195,34 @@ impl Transitions {
 
     fn restrict(&self, c: &Bdd, whole: bool) -> Result<Self, DdError> {
         let choices = self.choices.and(c)?;
+        let rows = choices.exists(&self.vars.act)?;
+        let form = match &self.form {
+            Form::Monolithic(t) => Form::Monolithic(t.and(c)?),
+            Form::Partitioned {
+                robot,
+                any,
+                human,
+                delta,
+            } => {
+                // The move pieces shrink with the rows (over MDP states: the DFA state
+                // projected out), so products on a small piece of the relation stay small;
+                // `choices and robot` is unchanged, as `choices` lies in the projection.
+                let (pairs, states) = match &self.vars.q {
+                    Some(q) => (choices.exists(q)?, rows.exists(q)?),
+                    None => (choices.clone(), rows.clone()),
+                };
+                Form::Partitioned {
+                    robot: robot.and(&pairs)?,
+                    any: any.and(&states)?,
+                    human: human.and(&states)?,
+                    delta: delta.clone(),
+                }
+            }
+        };
         Ok(Transitions {
-            rows: choices.exists(&self.vars.act)?,
+            rows,
             whole,
-            form: match &self.form {
-                Form::Monolithic(t) => Form::Monolithic(t.and(c)?),
-                f => f.clone(),
-            },
+            form,
             choices,
             vars: self.vars.clone(),
         })
