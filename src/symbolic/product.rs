@@ -169,7 +169,7 @@ pub(crate) fn build(
         ck,
     )?;
     let reach = reachable(&initial, &|s| rel.post(s), ck, progress)?;
-    let rel = rel.restrict_states(&reach).map_err(|x| ck.dd(x))?;
+    let rel = rel.restrict_rows(&reach).map_err(|x| ck.dd(x))?;
     let enabled = rel.choices().clone();
     let target = e(reach.and(&accepting), ck)?;
     let rows = e(delta.and(&reach), ck)?;

@@ -185,19 +185,27 @@ impl Transitions {
 
     /// The relation with its rows restricted to the states `c`.
     pub(crate) fn restrict_states(&self, c: &Bdd) -> Result<Self, DdError> {
-        self.restrict(c, self.whole)
+        self.restrict(c, self.whole, true)
+    }
+
+    /// The relation with its rows restricted to the states `c`, a large part of them (the
+    /// reachable states): the move pieces are left whole, as shrinking them would cost
+    /// more than it saves.
+    pub(crate) fn restrict_rows(&self, c: &Bdd) -> Result<Self, DdError> {
+        self.restrict(c, self.whole, false)
     }
 
     /// The relation restricted to the choices `c` (a set of `(a, s)`).
     pub(crate) fn restrict_choices(&self, c: &Bdd) -> Result<Self, DdError> {
-        self.restrict(c, false)
+        self.restrict(c, false, true)
     }
 
-    fn restrict(&self, c: &Bdd, whole: bool) -> Result<Self, DdError> {
+    fn restrict(&self, c: &Bdd, whole: bool, shrink: bool) -> Result<Self, DdError> {
         let choices = self.choices.and(c)?;
         let rows = choices.exists(&self.vars.act)?;
         let form = match &self.form {
             Form::Monolithic(t) => Form::Monolithic(t.and(c)?),
+            f @ Form::Partitioned { .. } if !shrink => f.clone(),
             Form::Partitioned {
                 robot,
                 any,
