@@ -243,7 +243,7 @@ impl Transitions {
 
     /// `z(q, x')` (or `z(x')` without a DFA): some step into `y` from the next MDP state
     /// `x'` and the current DFA state `q`.
-    fn into_y(&self, y: &Bdd, delta: Option<&Bdd>) -> Result<Bdd, DdError> {
+    fn step_to(&self, y: &Bdd, delta: Option<&Bdd>) -> Result<Bdd, DdError> {
         let yn = y.relabel(&self.vars.to_next)?;
         match (delta, &self.vars.qn) {
             (Some(d), Some(qn)) => d.and_exists(&yn, qn),
@@ -269,7 +269,7 @@ impl Transitions {
                 delta,
                 ..
             } => {
-                let z = self.into_y(y, delta.as_ref())?;
+                let z = self.step_to(y, delta.as_ref())?;
                 let r = robot.and_exists(&z, &self.vars.xn)?;
                 let h = human.and_exists(&z, &self.vars.xn)?;
                 among.and(&r)?.or(&among.and(&h)?)
@@ -290,7 +290,7 @@ impl Transitions {
                 human,
                 delta,
             } => {
-                let z = self.into_y(y, delta.as_ref())?;
+                let z = self.step_to(y, delta.as_ref())?;
                 if self.whole {
                     return any.and_exists(&z, &self.vars.xn)?.and(&self.rows);
                 }
