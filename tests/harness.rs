@@ -273,3 +273,60 @@ fn scale_tables_plots_and_the_largest_size() {
     assert_eq!(records(&dir.join("scale.json")).len(), 6);
     std::fs::remove_dir_all(dir).ok();
 }
+
+#[test]
+fn scale_compares_the_two_relations_column_by_column() {
+    let dir = out_dir("scale-relations");
+    let out = common::run(&[
+        "scale",
+        "tower",
+        "--from",
+        "2",
+        "--to",
+        "3",
+        "--encodings",
+        "object",
+        "--engines",
+        "symbolic",
+        "--solvers",
+        "auto,sparse",
+        "--relations",
+        "partitioned,monolithic",
+        "--timeout",
+        "60",
+        "-o",
+        dir.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let md = std::fs::read_to_string(dir.join("scale.md")).unwrap();
+    for col in [
+        "- object: 3",
+        "- object+monolithic: 3",
+        "- object+sparse: 3",
+        "- object+sparse+monolithic: 3",
+    ] {
+        assert!(md.contains(col), "{col} missing in {md}");
+    }
+    // The answers agree; each child ran with the form its column names (the partitioned
+    // relation reports its BDD pieces, the monolithic one its transition ADD).
+    let recs = records(&dir.join("scale.json"));
+    assert_eq!(recs.len(), 8);
+    for r in &recs {
+        let col = r["encoding"].as_str().unwrap_or_default();
+        if let Some(base) = col.strip_suffix("+monolithic") {
+            let twin = recs
+                .iter()
+                .find(|x| x["encoding"] == base && x["blocks"] == r["blocks"])
+                .unwrap_or_else(|| panic!("no partitioned twin of {r}"));
+            assert_eq!(twin["pmax"], r["pmax"], "{r}");
+            assert_eq!(twin["mdp_states"], r["mdp_states"], "{r}");
+            assert_ne!(twin["dd_transition"], r["dd_transition"], "{r}");
+        }
+    }
+    std::fs::remove_dir_all(dir).ok();
+}

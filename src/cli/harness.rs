@@ -518,6 +518,11 @@ pub struct SweepArgs {
     /// The encoding to sweep.
     #[arg(long, value_enum, default_value = "object")]
     pub encoding: EncodingKind,
+    /// The transition relation's form every ordering is run with (node counts are of the
+    /// transition ADD under `monolithic`, of the relation's BDD pieces under
+    /// `partitioned`).
+    #[arg(long, value_enum, default_value = "partitioned")]
+    pub relation: crate::config::Relation,
     #[command(flatten)]
     #[allow(missing_docs)]
     pub limits: HarnessLimits,
@@ -687,6 +692,7 @@ pub fn sweep(a: SweepArgs, quiet: bool) -> Result<(), Error> {
         if !o.state.is_empty() {
             args.extend(["--state-order".to_string(), o.state.join(",")]);
         }
+        args.extend(["--relation".to_string(), a.relation.name().to_string()]);
         let mut r = record(
             &sc.name,
             "symbolic",
@@ -717,7 +723,7 @@ pub fn sweep(a: SweepArgs, quiet: bool) -> Result<(), Error> {
             .partial_cmp(&y.1.time_s)
             .unwrap_or(std::cmp::Ordering::Equal)
     });
-    let mut text = String::from("| ordering | status | time | transition ADD | reachable BDD | peak live |\n|---|---|---|---|---|---|\n");
+    let mut text = format!("| ordering | status | time | transition ({}) | reachable BDD | peak live |\n|---|---|---|---|---|---|\n", a.relation.name());
     for (o, r) in &rows {
         let n = |x: Option<u64>| x.map(|v| v.to_string()).unwrap_or_else(|| "-".into());
         text.push_str(&format!(
@@ -731,7 +737,7 @@ pub fn sweep(a: SweepArgs, quiet: bool) -> Result<(), Error> {
         ));
     }
     if let Some((o, r)) = best {
-        let note = format!("the fastest of {} orderings swept for {} ({:?} strategy, seed {}): {:.3} s, {} transition ADD nodes", rows.len(), sc.name, a.strategy, a.seed, r.time_s.unwrap_or(0.0), r.dd_transition.unwrap_or(0));
+        let note = format!("the fastest of {} orderings swept for {} ({:?} strategy, seed {}): {:.3} s, {} transition nodes ({} relation)", rows.len(), sc.name, a.strategy, a.seed, r.time_s.unwrap_or(0.0), r.dd_transition.unwrap_or(0), a.relation.name());
         report::write_file(&dir.join("best-ordering.toml"), &ordering_toml(o, &note))?;
         text.push_str(&format!(
             "\nbest: {} ({}), written to {}/best-ordering.toml\n",
@@ -749,8 +755,12 @@ pub fn sweep(a: SweepArgs, quiet: bool) -> Result<(), Error> {
     let best_pt = best.and_then(|(_, r)| Some((r.dd_transition? as f64, r.time_s?)));
     hr::plot_scatter(
         &dir.join("sweep"),
-        &format!("{}: transition ADD size against time", sc.name),
-        "transition ADD nodes (log)",
+        &format!(
+            "{}: transition size ({} relation) against time",
+            sc.name,
+            a.relation.name()
+        ),
+        "transition nodes (log)",
         "seconds (log)",
         &pts,
         best_pt,
