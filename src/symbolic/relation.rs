@@ -168,17 +168,17 @@ impl Transitions {
             form,
             vars,
         };
-        if r.whole {
-            // Every enabled choice has a move (Eq. 1 gives the robot's outcome or the
-            // human's moves positive mass), so a row keeps all its choices or none.
-            r.rows = r.pre(&bm.t())?;
-            r.choices = r.choices.and(&r.rows)?;
-        } else {
+        if let Form::Monolithic(t) = &r.form {
+            // Choice by choice, from the relation itself: the check of the shortcut below.
             r.choices = r.some_in(&bm.t())?;
             r.rows = r.choices.exists(&r.vars.act)?;
-        }
-        if let Form::Monolithic(t) = &r.form {
             r.form = Form::Monolithic(t.and(&r.choices)?);
+        } else {
+            // Every enabled choice has a move (Eq. 1 gives the robot's outcome or the
+            // human's moves positive mass), so a row keeps all its choices or none; the
+            // unit test below compares the result with the monolithic form's.
+            r.rows = r.pre(&bm.t())?;
+            r.choices = r.choices.and(&r.rows)?;
         }
         Ok(r)
     }
