@@ -65,6 +65,10 @@ pub enum Relation {
     /// One transition ADD over all actions and one BDD of the product's relation (the
     /// first pipeline; for comparison).
     Monolithic,
+    /// In pieces as `partitioned`, but the robot's and the human's moves always applied
+    /// one after the other, never as one all-moves piece (the other grouping, for
+    /// comparison).
+    Split,
 }
 
 impl Relation {
@@ -73,6 +77,7 @@ impl Relation {
         match self {
             Relation::Partitioned => "partitioned",
             Relation::Monolithic => "monolithic",
+            Relation::Split => "split",
         }
     }
 }

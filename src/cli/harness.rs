@@ -283,8 +283,8 @@ pub struct ReproArgs {
     /// encoding's name as the column).
     #[arg(long, value_delimiter = ',', default_value = "auto")]
     pub solvers: Vec<crate::config::Solver>,
-    /// Transition relations of the symbolic engine, a column per form (`monolithic` adds
-    /// `+monolithic` to the column's name).
+    /// Transition relations of the symbolic engine, a column per form (`monolithic` and
+    /// `split` add `+monolithic` and `+split` to the column's name).
     #[arg(long, value_delimiter = ',', default_value = "partitioned")]
     pub relations: Vec<crate::config::Relation>,
     /// Also run reactive synthesis (symbolic, object encoding) with at most these numbers of
@@ -368,7 +368,7 @@ fn combos(
                             if *s != crate::config::Solver::Auto {
                                 col = format!("{col}+{}", s.name());
                             }
-                            if *r == crate::config::Relation::Monolithic {
+                            if *r != crate::config::Relation::Partitioned {
                                 col = format!("{col}+{}", r.name());
                             }
                             v.push(("symbolic".to_string(), col));
@@ -408,11 +408,13 @@ fn synth_args(path: &Path, engine: &str, encoding: &str) -> Vec<String> {
             parts.next().unwrap_or("").to_string(),
         ]);
         for p in parts {
-            let flag = if p == crate::config::Relation::Monolithic.name() {
-                "--relation"
-            } else {
-                "--solver"
-            };
+            let relation = [
+                crate::config::Relation::Monolithic,
+                crate::config::Relation::Split,
+            ]
+            .iter()
+            .any(|r| r.name() == p);
+            let flag = if relation { "--relation" } else { "--solver" };
             a.extend([flag.to_string(), p.to_string()]);
         }
     }

@@ -171,9 +171,10 @@ pub struct EncodingArgs {
     pub bits: Option<String>,
     /// The symbolic engine's transition relation: `partitioned` (the enabled choices, the
     /// robot's moves, the human's moves once and the DFA's step as separate BDDs, with
-    /// early quantification; Eq. 1's ADDs only when a solver needs them) or `monolithic`
-    /// (one transition ADD over all actions, built at once, as the first pipeline did;
-    /// for comparison).
+    /// early quantification; Eq. 1's ADDs only when a solver needs them), `split` (the
+    /// same pieces, the robot's and the human's moves never joined into one all-moves
+    /// piece) or `monolithic` (one transition ADD over all actions, built at once, as the
+    /// first pipeline did; for comparison).
     #[arg(long, value_enum, default_value = "partitioned")]
     pub relation: Relation,
 }

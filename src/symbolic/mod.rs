@@ -390,6 +390,7 @@ pub(crate) fn build_model(
         },
     };
     let mut mdp = built.map_err(|e| ck.dd(e))?;
+    mdp.relation = cfg.relation;
     if cfg.relation == Relation::Monolithic {
         // `T = robot + [enabled] * human`: the human's part copied under every action.
         let t = mdp

@@ -104,6 +104,8 @@ pub struct SymbolicMdp {
     pub game: GameRelations,
     /// The classes of the quotient (`class` and `occupancy`; `None` otherwise).
     pub classes: Option<Classes>,
+    /// The transition relation's form (set by [`super::build_model`]).
+    pub(crate) relation: crate::config::Relation,
     /// The rules Eq. 1 is assembled from (`None` when it was given whole).
     rules: Option<Rules>,
     /// Eq. 1's ADDs, made from the rules on first use.
@@ -149,6 +151,7 @@ impl SymbolicMdp {
                 human: moves.legal_human,
             },
             classes: parts.classes,
+            relation: crate::config::Relation::Partitioned,
             rules: Some(rules),
             eq1: std::sync::OnceLock::new(),
         })
@@ -186,6 +189,7 @@ impl SymbolicMdp {
                 human: legal_human,
             },
             classes: parts.classes,
+            relation: crate::config::Relation::Partitioned,
             rules: None,
             eq1: cell,
         })

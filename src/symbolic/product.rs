@@ -142,10 +142,9 @@ pub(crate) fn build(
     let mdp_rel = Transitions::of_mdp(
         bm,
         lay,
-        &m.robot01,
-        &m.human01,
-        &m.enabled,
+        (&m.robot01, &m.human01, &m.enabled),
         m.trans.as_ref(),
+        m.relation == crate::config::Relation::Split,
     )
     .map_err(|x| ck.dd(x))?;
     let reach_mdp = reachable(&m.initial, &|s| mdp_rel.post(s), ck, progress)?;

@@ -55,8 +55,9 @@ enum Form {
     /// `choices and (robot or human) and delta`.
     Partitioned {
         robot: Bdd,
-        /// `(exists a. robot) or human`: the moves through any action.
-        any: Bdd,
+        /// `(exists a. robot) or human`: the moves through any action (`None` under
+        /// `--relation split`: the robot's and the human's moves always apart).
+        any: Option<Bdd>,
         human: Bdd,
         delta: Option<Bdd>,
     },
@@ -109,22 +110,25 @@ impl Vars {
 
 impl Transitions {
     /// The MDP's relation (states `x`, no DFA) from where the robot's and the human's
-    /// parts of Eq. 1 are positive and the enabled pairs: partitioned, or monolithic from
-    /// the whole transition ADD `trans`.
+    /// parts of Eq. 1 are positive and the enabled pairs: partitioned (with the all-moves
+    /// piece unless `split`), or monolithic from the whole transition ADD `trans`.
     pub(crate) fn of_mdp(
         bm: &BddManager,
         lay: &Layout,
-        robot: &Bdd,
-        human: &Bdd,
-        enabled: &Bdd,
+        (robot, human, enabled): (&Bdd, &Bdd, &Bdd),
         trans: Option<&Add>,
+        split: bool,
     ) -> Result<Self, DdError> {
         let form = match trans {
             Some(t) => Form::Monolithic(t.to_bdd(bm, |v| v > 0.0)?),
             None => {
                 let act = bm.cube(&lay.vars(&[lay.action], Copy::Cur))?;
                 Form::Partitioned {
-                    any: robot.exists(&act)?.or(human)?,
+                    any: if split {
+                        None
+                    } else {
+                        Some(robot.exists(&act)?.or(human)?)
+                    },
                     robot: robot.clone(),
                     human: human.clone(),
                     delta: None,
@@ -221,7 +225,10 @@ impl Transitions {
                 };
                 Form::Partitioned {
                     robot: robot.and(&pairs)?,
-                    any: any.and(&states)?,
+                    any: match any {
+                        Some(a) => Some(a.and(&states)?),
+                        None => None,
+                    },
                     human: human.and(&states)?,
                     delta: delta.clone(),
                 }
@@ -291,7 +298,7 @@ impl Transitions {
                 delta,
             } => {
                 let z = self.step_to(y, delta.as_ref())?;
-                if self.whole {
+                if let (true, Some(any)) = (self.whole, any) {
                     return any.and_exists(&z, &self.vars.xn)?.and(&self.rows);
                 }
                 let r = robot
@@ -315,7 +322,7 @@ impl Transitions {
             } => {
                 // (q, x'): `a` and `x` go against the robot's piece, `x` against the human's.
                 let from = self.rows.and(s)?;
-                let u = if self.whole {
+                let u = if let (true, Some(any)) = (self.whole, any) {
                     any.and_exists(&from, &self.vars.x)?
                 } else {
                     let r = robot.and_exists(&self.choices.and(s)?, &self.vars.act_x)?;
@@ -361,7 +368,7 @@ impl Transitions {
                 delta,
             } => {
                 robot.node_count()
-                    + any.node_count()
+                    + any.as_ref().map_or(0, Bdd::node_count)
                     + human.node_count()
                     + delta.as_ref().map_or(0, Bdd::node_count)
                     + self.choices.node_count()
@@ -372,8 +379,8 @@ impl Transitions {
 
 #[cfg(test)]
 mod tests {
-    //! Partitioned against monolithic in one manager, so every set compares exactly (BDDs
-    //! are canonical): the relation itself, reachability, the product, `prob0a`,
+    //! Partitioned (with the all-moves piece, and split) against monolithic in one
+    //! manager, so every set compares exactly (BDDs are canonical): the relation itself, reachability, the product, `prob0a`,
     //! `prob1e` with its choices, the DFA stages and the maximal end components, on every
     //! bundled scenario under every encoding that applies.
     use super::super::{build_model, precompute, product, sound, SymbolicConfig};
@@ -448,79 +455,88 @@ ltlf = "F occupied(c)"
                 assert!(m.trans.is_some());
                 let mono = product::build(&m, &dfa, q0, &mut ck, &Silent).unwrap();
                 m.trans = None;
-                let part = product::build(&m, &dfa, q0, &mut ck, &Silent).unwrap();
-                assert!(matches!(mono.rel.form, Form::Monolithic(_)), "{what}");
-                assert!(matches!(part.rel.form, Form::Partitioned { .. }), "{what}");
-                assert!(
-                    mono.rel.full().unwrap() == part.rel.full().unwrap(),
-                    "{what}: relation"
-                );
-                assert!(mono.reach_mdp == part.reach_mdp, "{what}: MDP reachability");
-                assert!(mono.reach == part.reach, "{what}: product reachability");
-                assert!(mono.enabled == part.enabled, "{what}: enabled choices");
-                assert!(mono.target == part.target, "{what}: targets");
-                let (mm, pm) = (mono.matrices(&m).unwrap(), part.matrices(&m).unwrap());
-                assert!(
-                    mm.robot == pm.robot && mm.human == pm.human,
-                    "{what}: matrices"
-                );
-                // The relation's BDDs made from the rules are where Eq. 1 is positive.
-                let eq1 = m.eq1().unwrap();
-                let pos = |a: &crate::dd::Add| a.to_bdd(&m.dd.bm, |v| v > 0.0).unwrap();
-                assert!(pos(&eq1.robot) == m.robot01, "{what}: robot moves");
-                assert!(pos(&eq1.human) == m.human01, "{what}: human moves");
-                let lay = &m.layout;
-                let sp = precompute::Spaces::new(&m.dd.bm, lay).unwrap();
-                let z = precompute::prob0a(&mono, &mut ck, &Silent).unwrap();
-                assert!(
-                    z == precompute::prob0a(&part, &mut ck, &Silent).unwrap(),
-                    "{what}"
-                );
-                let (one, att) = precompute::prob1e(&mono, &sp, &z, &mut ck, &Silent).unwrap();
-                let (one2, att2) = precompute::prob1e(&part, &sp, &z, &mut ck, &Silent).unwrap();
-                assert!(one == one2 && att == att2, "{what}: prob1e");
-                let maybe = mono.reach.and_not(&z).unwrap().and_not(&one).unwrap();
-                let st = sound::dfa_stages(&mono, lay, &m.dd.bm, &maybe).unwrap();
-                let st2 = sound::dfa_stages(&part, lay, &m.dd.bm, &maybe).unwrap();
-                assert!(st == st2, "{what}: DFA stages");
-                let mecs =
-                    sound::maximal_end_components(&mono, &sp, lay, &m.dd.bm, &st, &mut ck).unwrap();
-                let mecs2 =
-                    sound::maximal_end_components(&part, &sp, lay, &m.dd.bm, &st, &mut ck).unwrap();
-                assert_eq!(mecs.len(), mecs2.len(), "{what}: end components");
-                for (a, b) in mecs.iter().zip(&mecs2) {
+                for relation in [Relation::Partitioned, Relation::Split] {
+                    m.relation = relation;
+                    let what = format!("{what} {}", relation.name());
+                    let part = product::build(&m, &dfa, q0, &mut ck, &Silent).unwrap();
+                    assert!(matches!(mono.rel.form, Form::Monolithic(_)), "{what}");
+                    let split = matches!(part.rel.form, Form::Partitioned { any: None, .. });
+                    assert!(matches!(part.rel.form, Form::Partitioned { .. }), "{what}");
+                    assert_eq!(split, relation == Relation::Split, "{what}");
                     assert!(
-                        a.states == b.states && a.exits == b.exits,
-                        "{what}: an end component"
+                        mono.rel.full().unwrap() == part.rel.full().unwrap(),
+                        "{what}: relation"
+                    );
+                    assert!(mono.reach_mdp == part.reach_mdp, "{what}: MDP reachability");
+                    assert!(mono.reach == part.reach, "{what}: product reachability");
+                    assert!(mono.enabled == part.enabled, "{what}: enabled choices");
+                    assert!(mono.target == part.target, "{what}: targets");
+                    let (mm, pm) = (mono.matrices(&m).unwrap(), part.matrices(&m).unwrap());
+                    assert!(
+                        mm.robot == pm.robot && mm.human == pm.human,
+                        "{what}: matrices"
+                    );
+                    // The relation's BDDs made from the rules are where Eq. 1 is positive.
+                    let eq1 = m.eq1().unwrap();
+                    let pos = |a: &crate::dd::Add| a.to_bdd(&m.dd.bm, |v| v > 0.0).unwrap();
+                    assert!(pos(&eq1.robot) == m.robot01, "{what}: robot moves");
+                    assert!(pos(&eq1.human) == m.human01, "{what}: human moves");
+                    let lay = &m.layout;
+                    let sp = precompute::Spaces::new(&m.dd.bm, lay).unwrap();
+                    let z = precompute::prob0a(&mono, &mut ck, &Silent).unwrap();
+                    assert!(
+                        z == precompute::prob0a(&part, &mut ck, &Silent).unwrap(),
+                        "{what}"
+                    );
+                    let (one, att) = precompute::prob1e(&mono, &sp, &z, &mut ck, &Silent).unwrap();
+                    let (one2, att2) =
+                        precompute::prob1e(&part, &sp, &z, &mut ck, &Silent).unwrap();
+                    assert!(one == one2 && att == att2, "{what}: prob1e");
+                    let maybe = mono.reach.and_not(&z).unwrap().and_not(&one).unwrap();
+                    let st = sound::dfa_stages(&mono, lay, &m.dd.bm, &maybe).unwrap();
+                    let st2 = sound::dfa_stages(&part, lay, &m.dd.bm, &maybe).unwrap();
+                    assert!(st == st2, "{what}: DFA stages");
+                    let mecs =
+                        sound::maximal_end_components(&mono, &sp, lay, &m.dd.bm, &st, &mut ck)
+                            .unwrap();
+                    let mecs2 =
+                        sound::maximal_end_components(&part, &sp, lay, &m.dd.bm, &st, &mut ck)
+                            .unwrap();
+                    assert_eq!(mecs.len(), mecs2.len(), "{what}: end components");
+                    for (a, b) in mecs.iter().zip(&mecs2) {
+                        assert!(
+                            a.states == b.states && a.exits == b.exits,
+                            "{what}: an end component"
+                        );
+                    }
+                    // The pre-image and image of an arbitrary set agree too (not only fixpoints).
+                    let half =
+                        m.dd.bm
+                            .var(lay.vars(&lay.state, crate::encoding::Copy::Cur)[0])
+                            .unwrap();
+                    let some = mono.reach.and(&half).unwrap();
+                    assert!(
+                        mono.rel.pre(&some).unwrap() == part.rel.pre(&some).unwrap(),
+                        "{what}"
+                    );
+                    assert!(
+                        mono.rel.post(&some).unwrap() == part.rel.post(&some).unwrap(),
+                        "{what}"
+                    );
+                    let pol = att.or(&mono.enabled.and(&z).unwrap()).unwrap();
+                    let (a, b) = (
+                        mono.rel.restrict_choices(&pol).unwrap(),
+                        part.rel.restrict_choices(&pol).unwrap(),
+                    );
+                    assert!(
+                        a.post(&some).unwrap() == b.post(&some).unwrap(),
+                        "{what}: restricted image"
+                    );
+                    assert!(
+                        a.pre(&some).unwrap() == b.pre(&some).unwrap(),
+                        "{what}: restricted pre-image"
                     );
                 }
-                // The pre-image and image of an arbitrary set agree too (not only fixpoints).
-                let half =
-                    m.dd.bm
-                        .var(lay.vars(&lay.state, crate::encoding::Copy::Cur)[0])
-                        .unwrap();
-                let some = mono.reach.and(&half).unwrap();
-                assert!(
-                    mono.rel.pre(&some).unwrap() == part.rel.pre(&some).unwrap(),
-                    "{what}"
-                );
-                assert!(
-                    mono.rel.post(&some).unwrap() == part.rel.post(&some).unwrap(),
-                    "{what}"
-                );
-                let pol = att.or(&mono.enabled.and(&z).unwrap()).unwrap();
-                let (a, b) = (
-                    mono.rel.restrict_choices(&pol).unwrap(),
-                    part.rel.restrict_choices(&pol).unwrap(),
-                );
-                assert!(
-                    a.post(&some).unwrap() == b.post(&some).unwrap(),
-                    "{what}: restricted image"
-                );
-                assert!(
-                    a.pre(&some).unwrap() == b.pre(&some).unwrap(),
-                    "{what}: restricted pre-image"
-                );
                 compared += 1;
             }
         }
