@@ -36,6 +36,17 @@ fn assert_png(path: &Path) {
     );
 }
 
+/// Runs the binary and fails the test, with its stderr, unless it succeeds.
+fn run_ok(args: &[&str]) -> std::process::Output {
+    let out = common::run(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 fn records(path: &Path) -> Vec<serde_json::Value> {
     serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(path).unwrap())
         .unwrap()
@@ -47,7 +58,7 @@ fn records(path: &Path) -> Vec<serde_json::Value> {
 #[test]
 fn repro_writes_table_json_csv_and_plots_with_the_same_numbers() {
     let dir = out_dir("repro");
-    let out = common::run(&[
+    run_ok(&[
         "repro",
         "--scenarios",
         "arch3,blocks4",
@@ -61,11 +72,6 @@ fn repro_writes_table_json_csv_and_plots_with_the_same_numbers() {
         dir.to_str().unwrap(),
         "--quiet",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     for f in [
         "table1.md",
         "results.json",
@@ -121,7 +127,7 @@ fn limits_give_to_and_oom_cells_and_the_run_goes_on() {
     let dir = out_dir("limits");
     // 1 MB of resident memory is passed at once by any process: OOM; the explicit engine
     // runs with the same limit and so does every other cell: the harness goes on.
-    let out = common::run(&[
+    run_ok(&[
         "repro",
         "--scenarios",
         "blocks3",
@@ -135,18 +141,13 @@ fn limits_give_to_and_oom_cells_and_the_run_goes_on() {
         dir.to_str().unwrap(),
         "--quiet",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let recs = records(&dir.join("results.json"));
     assert_eq!(recs.len(), 2);
     assert!(recs.iter().all(|r| r["status"] == "OOM"), "{recs:?}");
     let table = std::fs::read_to_string(dir.join("table1.md")).unwrap();
     assert!(table.contains("OOM"));
     // A time limit far below the run: TO, then the next combination still runs.
-    let out = common::run(&[
+    run_ok(&[
         "repro",
         "--scenarios",
         "temporal3,arch3",
@@ -160,11 +161,6 @@ fn limits_give_to_and_oom_cells_and_the_run_goes_on() {
         dir.to_str().unwrap(),
         "--quiet",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let recs = records(&dir.join("results.json"));
     let status: Vec<&str> = recs.iter().map(|r| r["status"].as_str().unwrap()).collect();
     assert_eq!(status, ["TO", "ok"], "{recs:?}");
@@ -177,7 +173,7 @@ fn limits_give_to_and_oom_cells_and_the_run_goes_on() {
 #[test]
 fn sweep_saves_the_best_ordering_and_plots_size_against_time() {
     let dir = out_dir("sweep");
-    let out = common::run(&[
+    run_ok(&[
         "sweep",
         "specs/blocks4.toml",
         "--orderings",
@@ -192,11 +188,6 @@ fn sweep_saves_the_best_ordering_and_plots_size_against_time() {
         dir.to_str().unwrap(),
         "--quiet",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     for f in [
         "sweep.json",
         "sweep.csv",
@@ -214,17 +205,12 @@ fn sweep_saves_the_best_ordering_and_plots_size_against_time() {
     .unwrap();
     assert_eq!(best.encoding, probsynth::encoding::EncodingKind::Location);
     // The saved ordering runs.
-    let out = common::run(&[
+    run_ok(&[
         "synth",
         "specs/blocks4.toml",
         "--ordering",
         dir.join("best-ordering.toml").to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let recs = records(&dir.join("sweep.json"));
     assert_eq!(recs.len(), 4);
     assert!(recs.iter().all(|r| r["dd_transition"].as_u64().is_some()));
@@ -234,7 +220,7 @@ fn sweep_saves_the_best_ordering_and_plots_size_against_time() {
 #[test]
 fn scale_tables_plots_and_the_largest_size() {
     let dir = out_dir("scale");
-    let out = common::run(&[
+    run_ok(&[
         "scale",
         "tower",
         "--from",
@@ -249,11 +235,6 @@ fn scale_tables_plots_and_the_largest_size() {
         dir.to_str().unwrap(),
         "--quiet",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     for f in [
         "scale.md",
         "scale.json",
@@ -277,7 +258,7 @@ fn scale_tables_plots_and_the_largest_size() {
 #[test]
 fn scale_compares_the_two_relations_column_by_column() {
     let dir = out_dir("scale-relations");
-    let out = common::run(&[
+    run_ok(&[
         "scale",
         "tower",
         "--from",
@@ -298,11 +279,6 @@ fn scale_compares_the_two_relations_column_by_column() {
         dir.to_str().unwrap(),
         "--quiet",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let md = std::fs::read_to_string(dir.join("scale.md")).unwrap();
     for col in [
         "- object: 3",

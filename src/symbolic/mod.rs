@@ -600,11 +600,7 @@ pub fn solve(
                 _ if decided_all => decided()?,
                 Some(out) => out.policy(&mdp.dd, &decided()?, scfg.epsilon.max(1e-12), limits)?,
                 None => {
-                    let maybe = product
-                        .reach
-                        .and_not(&prob0)
-                        .and_then(|m| m.and_not(&prob1))
-                        .map_err(|x| e(x, "policy"))?;
+                    // Without a horizon `maybe` is `reach \ (prob0 | prob1)`.
                     let mx = inputs.mx().map_err(|x| e(x, "policy"))?;
                     let st = value_iteration::Stepper::new(mx, lay, &maybe, &mdp.dd.am, &sp)
                         .map_err(|x| e(x, "policy"))?;

@@ -25,11 +25,6 @@ impl Spaces {
     }
 }
 
-/// `(a, x, q)` with some successor in `y`.
-pub(crate) fn some_in(p: &SymbolicProduct, y: &Bdd) -> Result<Bdd, crate::dd::DdError> {
-    p.rel.some_in(y)
-}
-
 /// The states `(x, q)` with some successor in `y`, through any action.
 pub(crate) fn pre(p: &SymbolicProduct, y: &Bdd) -> Result<Bdd, crate::dd::DdError> {
     p.rel.pre(y)
@@ -37,7 +32,7 @@ pub(crate) fn pre(p: &SymbolicProduct, y: &Bdd) -> Result<Bdd, crate::dd::DdErro
 
 /// Enabled `(a, x, q)` whose every successor is in `x` (the choices that surely stay in it).
 pub(crate) fn surely_in(p: &SymbolicProduct, x: &Bdd) -> Result<Bdd, crate::dd::DdError> {
-    p.enabled.and_not(&some_in(p, &x.not()?)?)
+    p.rel.surely_in(x)
 }
 
 /// The states that reach `y` with positive probability through `allowed` choices (`y`

@@ -284,6 +284,11 @@ impl Transitions {
         }
     }
 
+    /// The choices whose every successor is in `x` (the choices that surely stay in it).
+    pub(crate) fn surely_in(&self, x: &Bdd) -> Result<Bdd, DdError> {
+        self.choices.and_not(&self.some_in(&x.not()?)?)
+    }
+
     /// The states with some successor in `y` through any choice.
     pub(crate) fn pre(&self, y: &Bdd) -> Result<Bdd, DdError> {
         match &self.form {

@@ -20,10 +20,6 @@ struct Graph<'a> {
 }
 
 impl Graph<'_> {
-    /// The `(a, s)` pairs of `t`'s rows whose every successor is in `c`.
-    fn staying(t: &Transitions, c: &Bdd) -> Result<Bdd, DdError> {
-        t.choices().and_not(&t.some_in(&c.not()?)?)
-    }
     /// What `t` reaches from `from` (or reaches `from`, backwards), frontier by frontier.
     fn closure(t: &Transitions, from: &Bdd, forward: bool) -> Result<Bdd, DdError> {
         let mut r = from.clone();
@@ -90,7 +86,7 @@ pub(crate) fn maximal_end_components(
         // Trim: keep states with an action staying in c, and a predecessor and a
         // successor in c through such actions.
         let (inside, act) = loop {
-            let act = Graph::staying(&t, &c).map_err(e)?;
+            let act = t.surely_in(&c).map_err(e)?;
             let inside = t.restrict_choices(&act).map_err(e)?;
             let with = act.exists(&sp.action).map_err(e)?;
             let with = with
