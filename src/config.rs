@@ -101,6 +101,26 @@ pub enum SoundMethod {
     Policy,
 }
 
+/// Which engine computes the result.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Engine {
+    /// Decision diagrams end to end (the default).
+    Symbolic,
+    /// Enumerated states in sparse matrices (the reference).
+    Explicit,
+}
+
+impl Engine {
+    /// The engine's name as the command line and the report spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Engine::Symbolic => "symbolic",
+            Engine::Explicit => "explicit",
+        }
+    }
+}
+
 /// Resource limits; each one ends the run with an error naming it.
 #[derive(Clone, Debug, Default)]
 pub struct Limits {
@@ -112,6 +132,34 @@ pub struct Limits {
     pub max_nodes: Option<usize>,
     /// Set when the run starts, from `timeout`.
     pub deadline: Option<Instant>,
+    /// Set from outside (the Python package's Ctrl-C) to end the run at the next check; the
+    /// run then ends as if the deadline had passed, and the caller that set the flag says
+    /// why.
+    pub cancel: Option<Cancel>,
+}
+
+/// A flag another thread raises to end a run at its next limit check.
+pub type Cancel = std::sync::Arc<std::sync::atomic::AtomicBool>;
+
+/// When a long loop must stop: the run's deadline and its cancel flag (what loops that see
+/// no other limit check).
+#[derive(Clone, Debug, Default)]
+pub struct Stop {
+    /// The deadline.
+    pub at: Option<Instant>,
+    /// The cancel flag.
+    pub cancel: Option<Cancel>,
+}
+
+impl Stop {
+    /// Whether the deadline has passed or the run was cancelled.
+    pub fn passed(&self) -> bool {
+        self.at.is_some_and(|d| Instant::now() >= d)
+            || self
+                .cancel
+                .as_ref()
+                .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
+    }
 }
 
 impl Limits {
@@ -121,9 +169,33 @@ impl Limits {
         self
     }
 
-    /// Whether the deadline has passed.
+    /// Whether the deadline has passed or the run was cancelled.
     pub fn expired(&self) -> bool {
-        self.deadline.is_some_and(|d| Instant::now() >= d)
+        self.deadline.is_some_and(|d| Instant::now() >= d) || self.cancelled()
+    }
+
+    /// The deadline and the cancel flag, for loops that check nothing else.
+    pub fn stop(&self) -> Stop {
+        Stop {
+            at: self.deadline,
+            cancel: self.cancel.clone(),
+        }
+    }
+
+    /// Whether the run was cancelled.
+    pub fn cancelled(&self) -> bool {
+        self.cancel
+            .as_ref()
+            .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
+    }
+
+    /// The limits of the DFA construction: the same deadline and cancel flag.
+    pub fn dfa(&self) -> crate::dfa::DfaLimits {
+        crate::dfa::DfaLimits {
+            deadline: self.deadline,
+            cancel: self.cancel.clone(),
+            ..crate::dfa::DfaLimits::default()
+        }
     }
 }
 

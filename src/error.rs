@@ -31,6 +31,9 @@ pub enum Error {
     /// A command-line argument or a file it names is wrong.
     #[error("{0}")]
     Usage(String),
+    /// The run was cancelled from outside (the Python package's Ctrl-C).
+    #[error("interrupted")]
+    Interrupted,
     /// Writing an output file failed.
     #[error("cannot write {path}: {message}")]
     Output {
@@ -67,6 +70,7 @@ impl Error {
             Error::Explicit(e) if e.is_limit() => 2,
             Error::Symbolic(e) if e.is_limit() => 2,
             Error::Dfa(DfaError::StateLimit { .. } | DfaError::Dd(_) | DfaError::Timeout) => 2,
+            Error::Interrupted => 130,
             _ => 1,
         }
     }

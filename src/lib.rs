@@ -21,6 +21,8 @@
 //!   iteration), used by the explicit engine and the symbolic engine's sparse solver.
 //! - [`explicit`]: the explicit-state engine (enumerated states, sparse storage).
 //! - [`gen`]: writes scenario files of the scalable families.
+//! - [`synth`]: the pipeline in one call (DFA, engine, report, policy source), for the CLI
+//!   and the Python package.
 //! - [`report`]: everything that is printed or written (with `scenario` and `cli`, the
 //!   only modules that do I/O).
 //! - [`cli`]: argument parsing and wiring; no algorithms.
@@ -50,5 +52,6 @@ pub mod report;
 pub mod scenario;
 pub mod simulate;
 pub mod symbolic;
+pub mod synth;
 
 pub use error::Error;

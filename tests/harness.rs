@@ -306,3 +306,141 @@ fn scale_compares_the_two_relations_column_by_column() {
     }
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// A table cell with the run's measurements (`0.072s`, `54MB`) replaced by `#`: what two
+/// runs of the same combination share.
+fn without_measurements(table: &str) -> String {
+    table
+        .lines()
+        .map(|l| {
+            l.split(" | ")
+                .map(|c| {
+                    let num = c.trim_end_matches(['s', 'B', 'M', 'G', ' ', '|']);
+                    if !num.is_empty() && num != c && num.parse::<f64>().is_ok() {
+                        "#".to_string()
+                    } else {
+                        c.to_string()
+                    }
+                })
+                .collect::<Vec<_>>()
+                .join(" | ")
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// The records without what differs between two runs of the same combination.
+fn without_run_measurements(mut v: Vec<serde_json::Value>) -> Vec<serde_json::Value> {
+    for r in &mut v {
+        let o = r.as_object_mut().unwrap();
+        o.remove("time_s");
+        o.remove("peak_rss_bytes");
+    }
+    v
+}
+
+#[test]
+fn a_job_list_run_collects_to_the_local_table() {
+    let local = out_dir("jobs-local");
+    let jobs = out_dir("jobs-list");
+    let common = [
+        "repro",
+        "--scenarios",
+        "arch3,blocks3,guarded-tower6",
+        "--encodings",
+        "object,location",
+        "--engines",
+        "symbolic,explicit",
+        "--timeout",
+        "60",
+        "--quiet",
+    ];
+    let mut a = common.to_vec();
+    a.extend(["-o", local.to_str().unwrap()]);
+    run_ok(&a);
+    let list = jobs.with_extension("txt");
+    let mut b = common.to_vec();
+    b.extend([
+        "-o",
+        jobs.to_str().unwrap(),
+        "--emit-jobs",
+        list.to_str().unwrap(),
+    ]);
+    let out = run_ok(&b);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("wrote 9 jobs"));
+    assert!(!jobs.join("table1.md").exists(), "--emit-jobs runs nothing");
+    let lines = std::fs::read_to_string(&list).unwrap();
+    assert_eq!(lines.lines().count(), 9, "{lines}");
+    // GNU parallel, as a user would run the list (CI installs it; without it the lines run
+    // one by one in bash, which checks the same files).
+    let have_parallel = std::process::Command::new("parallel")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    let st = if have_parallel {
+        std::process::Command::new("parallel")
+            .args(["-j", "2"])
+            .stdin(std::fs::File::open(&list).unwrap())
+            .status()
+            .unwrap()
+    } else {
+        eprintln!("note: GNU parallel not installed; running the job lines with bash");
+        std::process::Command::new("bash")
+            .arg(&list)
+            .status()
+            .unwrap()
+    };
+    assert!(st.success());
+    run_ok(&["collect", jobs.to_str().unwrap()]);
+    let table = |d: &Path| std::fs::read_to_string(d.join("table1.md")).unwrap();
+    assert_eq!(
+        without_measurements(&table(&jobs)),
+        without_measurements(&table(&local)),
+        "collected:\n{}\nlocal:\n{}",
+        table(&jobs),
+        table(&local)
+    );
+    assert_eq!(
+        without_run_measurements(records(&jobs.join("results.json"))),
+        without_run_measurements(records(&local.join("results.json")))
+    );
+    for f in ["results.csv", "plot.svg", "plot.png"] {
+        assert!(jobs.join(f).exists(), "{f}");
+    }
+
+    // A job that left no result is `missing`; running its line again through the Slurm
+    // array script (task 5, as `sbatch` would) brings it back.
+    let status = jobs.join("results").join("00005.status");
+    std::fs::remove_file(&status).unwrap();
+    run_ok(&["collect", jobs.to_str().unwrap()]);
+    let t = table(&jobs);
+    assert_eq!(t.matches("missing").count(), 2, "time and size cells:\n{t}");
+    let sbatch = list.with_extension("txt.sbatch");
+    let script = std::fs::read_to_string(&sbatch).unwrap();
+    assert!(script.contains("#SBATCH --array=1-9"), "{script}");
+    let st = std::process::Command::new("bash")
+        .arg(&sbatch)
+        .env("SLURM_ARRAY_TASK_ID", "5")
+        .status()
+        .unwrap();
+    assert!(st.success());
+    assert!(status.exists());
+    run_ok(&["collect", jobs.to_str().unwrap()]);
+    assert_eq!(
+        without_measurements(&table(&jobs)),
+        without_measurements(&table(&local))
+    );
+}
+
+#[test]
+fn collect_names_a_folder_without_a_job_list() {
+    let dir = out_dir("collect-nothing");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = common::run(&["collect", dir.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("jobs.json") && err.contains("--emit-jobs"),
+        "{err}"
+    );
+}

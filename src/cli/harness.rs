@@ -1,12 +1,25 @@
-//! The reproduction harness: `repro`, `sweep` and `scale`. Each combination runs in a child
-//! process (this same binary, `synth --json`), so a blow-up cannot take the harness down;
-//! the parent enforces the time limit and the memory limit (resident memory read from the
-//! OS while the child runs, and the child's own peak count when it ends) and reports the peak.
+//! The reproduction harness: `repro`, `sweep` and `scale`. Each command makes a plan (one
+//! job per combination: the child command line `synth --json ...`), runs it and turns the
+//! records into tables, CSV, JSON and plots.
+//!
+//! Locally each job runs in a child process (this same binary, or the Python package's
+//! `python -m probsynth`), so a blow-up cannot take the harness down; the parent enforces
+//! the time limit and the memory limit (resident memory read from the OS while the child
+//! runs, and the child's own peak count when it ends) and reports the peak.
+//!
+//! With `--emit-jobs FILE` the plan is written instead: one shell line per job (the same
+//! child command, its report, messages and exit status going to `OUTPUT/results/`), a Slurm
+//! array script beside it, and `OUTPUT/jobs.json` (the command and the working folder).
+//! `probsynth collect OUTPUT` makes the plan again from `jobs.json`, reads the results and
+//! writes the same files as a local run, with `missing` where a job left no result.
 
+use std::ffi::OsString;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
+
+use serde::{Deserialize, Serialize};
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -31,6 +44,11 @@ pub struct HarnessLimits {
     /// The folder for the tables, raw results and plots.
     #[arg(long, short, default_value = "probsynth-out")]
     pub output: PathBuf,
+    /// Write the combinations as a job list instead of running them: one shell line each
+    /// (for `parallel < FILE` or the Slurm array script `FILE.sbatch` written beside it),
+    /// results into `OUTPUT/results/`; `probsynth collect OUTPUT` makes the tables.
+    #[arg(long, value_name = "FILE")]
+    pub emit_jobs: Option<PathBuf>,
 }
 
 fn parse_bytes(s: &str) -> Result<u64, Error> {
@@ -76,22 +94,67 @@ fn proc_status_kb(pid: u32, key: &str) -> Option<u64> {
         .and_then(|v| v.parse().ok())
 }
 
-/// Runs `probsynth ARGS` as a child with the limits; classifies the end.
-fn run_child(
-    args: &[String],
-    timeout: f64,
-    mem: Option<u64>,
-) -> (String, Option<serde_json::Value>, Option<String>, f64, u64) {
-    let exe = std::env::current_exe().unwrap_or_else(|_| PathBuf::from("probsynth"));
-    let mut full = args.to_vec();
-    full.extend([
+/// How the harness starts its children, and whether it may draw progress.
+pub struct Runner {
+    /// The program and its leading arguments: this binary, or `python -m probsynth`.
+    pub program: Vec<OsString>,
+    /// No progress bar.
+    pub quiet: bool,
+    /// Raised from outside (the Python package's Ctrl-C): the running child is killed and
+    /// the command ends with [`Error::Interrupted`].
+    pub cancel: Option<crate::config::Cancel>,
+    /// The command line after the program name (`sweep x.toml --orderings 5`), kept in
+    /// `jobs.json` by `--emit-jobs` so that `collect` can make the same plan again.
+    pub command: Vec<String>,
+}
+
+impl Runner {
+    /// Children are this same binary.
+    pub fn this_binary(quiet: bool, command: Vec<String>) -> Self {
+        let exe = std::env::current_exe().unwrap_or_else(|_| PathBuf::from("probsynth"));
+        Runner {
+            program: vec![exe.into_os_string()],
+            quiet,
+            cancel: None,
+            command,
+        }
+    }
+
+    fn cancelled(&self) -> bool {
+        self.cancel
+            .as_ref()
+            .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
+    }
+}
+
+/// What a harness command did: the records of the runs (none when it wrote a job list) and
+/// the text it prints.
+pub struct Outcome {
+    /// One record per combination run (or collected).
+    pub records: Vec<RunRecord>,
+    /// The table and the files written, as printed.
+    pub text: String,
+}
+
+/// How a child ended: status, report, message, seconds, peak bytes.
+type Ended = (String, Option<serde_json::Value>, Option<String>, f64, u64);
+
+/// The arguments every child gets after its own.
+fn child_tail(timeout: f64) -> [String; 4] {
+    [
         "--timeout".to_string(),
         format!("{timeout}"),
         "--quiet".to_string(),
         "--json".to_string(),
-    ]);
+    ]
+}
+
+/// Runs a child with the limits; classifies the end.
+fn run_child(runner: &Runner, args: &[String], timeout: f64, mem: Option<u64>) -> Ended {
+    let mut full: Vec<OsString> = runner.program[1..].to_vec();
+    full.extend(args.iter().chain(&child_tail(timeout)).map(OsString::from));
     let t0 = Instant::now();
-    let mut child = match Command::new(exe)
+    let mut child = match Command::new(&runner.program[0])
         .args(&full)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -142,6 +205,11 @@ fn run_child(
             let _ = child.kill();
             break child.wait().ok();
         }
+        if runner.cancelled() {
+            killed = Some("interrupted");
+            let _ = child.kill();
+            break child.wait().ok();
+        }
         std::thread::sleep(Duration::from_millis(10));
     };
     let secs = t0.elapsed().as_secs_f64();
@@ -157,9 +225,29 @@ fn run_child(
             peak,
         );
     }
+    classify(
+        status.and_then(|s| s.code()),
+        &stdout,
+        &stderr,
+        secs,
+        peak,
+        mem,
+    )
+}
+
+/// Classifies a child's end from its exit status, its output and its messages (for a run
+/// here and for a job's files alike).
+fn classify(
+    code: Option<i32>,
+    stdout: &str,
+    stderr: &str,
+    secs: f64,
+    peak: u64,
+    mem: Option<u64>,
+) -> Ended {
     let msg = stderr.trim().trim_start_matches("error: ").to_string();
-    match status.and_then(|s| s.code()) {
-        Some(0) => match serde_json::from_str::<serde_json::Value>(&stdout) {
+    match code {
+        Some(0) => match serde_json::from_str::<serde_json::Value>(stdout) {
             Ok(v) => {
                 // A child faster than the polling interval still counts its own peak (`VmHWM`
                 // just before it ends, in its report): above the limit it is `OOM` whether or
@@ -203,7 +291,7 @@ fn record(
     engine: &str,
     encoding: &str,
     blocks: Option<usize>,
-    r: (String, Option<serde_json::Value>, Option<String>, f64, u64),
+    r: Ended,
 ) -> RunRecord {
     let (status, v, message, secs, peak) = r;
     let g = |k: &str| v.as_ref().and_then(|v| v.get(k)).cloned();
@@ -263,6 +351,312 @@ fn write_json<T: serde::Serialize>(path: &Path, v: &T) -> Result<(), Error> {
     report::write_file(path, &(text + "\n"))
 }
 
+/// One combination: where its record goes and the child's arguments.
+struct Job {
+    scenario: String,
+    engine: String,
+    column: String,
+    blocks: Option<usize>,
+    args: Vec<String>,
+}
+
+/// `OUTPUT/jobs.json`: what `collect` needs to make the plan again and read the results.
+#[derive(Serialize, Deserialize)]
+struct JobsFile {
+    /// The harness command after the program name, without `--emit-jobs`.
+    command: Vec<String>,
+    /// The folder the job lines run in (relative paths of the command are from here).
+    cwd: PathBuf,
+    /// The number of jobs (lines).
+    jobs: usize,
+}
+
+/// Where the records come from: children run here, or a job list's results folder.
+#[derive(Clone, Copy)]
+enum From<'a> {
+    Run,
+    Collect(&'a Path),
+}
+
+impl From<'_> {
+    /// The folder relative paths of the command are read from.
+    fn base(&self) -> Result<PathBuf, Error> {
+        match self {
+            From::Run => Ok(PathBuf::new()),
+            From::Collect(dir) => Ok(read_jobs_file(dir)?.cwd),
+        }
+    }
+}
+
+fn read_jobs_file(dir: &Path) -> Result<JobsFile, Error> {
+    let path = dir.join("jobs.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        Error::Usage(format!(
+            "cannot read {}: {e} (collect reads the folder a run with --emit-jobs wrote)",
+            path.display()
+        ))
+    })?;
+    serde_json::from_str(&text).map_err(|e| Error::Usage(format!("{}: {e}", path.display())))
+}
+
+/// A result file of job `i` (1-based, as `$SLURM_ARRAY_TASK_ID`).
+fn result_path(dir: &Path, i: usize, ext: &str) -> PathBuf {
+    dir.join("results").join(format!("{i:05}.{ext}"))
+}
+
+fn quote(s: &str) -> String {
+    format!("'{}'", s.replace('\'', "'\\''"))
+}
+
+/// The job's end as its files tell it; `missing` when it left no exit status.
+fn collect_job(dir: &Path, i: usize, mem: Option<u64>) -> Ended {
+    let read = |ext| std::fs::read_to_string(result_path(dir, i, ext)).ok();
+    let Some(status) = read("status") else {
+        return (
+            "missing".into(),
+            None,
+            Some(format!(
+                "no {} (the job did not run or did not finish)",
+                result_path(dir, i, "status").display()
+            )),
+            0.0,
+            0,
+        );
+    };
+    let mut f = status.split_whitespace();
+    let code = f.next().and_then(|c| c.parse::<i32>().ok());
+    let t: Vec<f64> = f.filter_map(|x| x.parse().ok()).collect();
+    let secs = match t[..] {
+        [a, b] => (b - a).max(0.0),
+        _ => 0.0,
+    };
+    classify(
+        code,
+        &read("json").unwrap_or_default(),
+        &read("err").unwrap_or_default(),
+        secs,
+        0,
+        mem,
+    )
+}
+
+/// Runs (or collects) the jobs in order, a record each; with `skip_after_failure` a column
+/// that did not finish at one size is not run at the larger ones (its later jobs get
+/// `None`), as `scale` does.
+fn execute(
+    jobs: &[Job],
+    runner: &Runner,
+    lim: &HarnessLimits,
+    from: From<'_>,
+    skip_after_failure: bool,
+) -> Result<Vec<Option<RunRecord>>, Error> {
+    let mem = lim.mem()?;
+    let quiet = runner.quiet || matches!(from, From::Collect(_));
+    let pb = bar(jobs.len() as u64, quiet);
+    let mut failed: Vec<String> = Vec::new();
+    let mut out = Vec::new();
+    for (i, j) in jobs.iter().enumerate() {
+        pb.set_message(format!("{} {}", j.scenario, j.column));
+        if skip_after_failure && failed.contains(&j.column) {
+            out.push(None);
+            pb.inc(1);
+            continue;
+        }
+        let ended = match from {
+            From::Run => run_child(runner, &j.args, lim.timeout, mem),
+            From::Collect(dir) => collect_job(dir, i + 1, mem),
+        };
+        if runner.cancelled() {
+            pb.finish_and_clear();
+            return Err(Error::Interrupted);
+        }
+        let r = record(&j.scenario, &j.engine, &j.column, j.blocks, ended);
+        if r.status != "ok" {
+            failed.push(j.column.clone());
+        }
+        out.push(Some(r));
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+    Ok(out)
+}
+
+/// `--emit-jobs FILE`: the job lines, the Slurm array script `FILE.sbatch` and
+/// `OUTPUT/jobs.json`.
+fn emit(jobs: &[Job], runner: &Runner, lim: &HarnessLimits, file: &Path) -> Result<Outcome, Error> {
+    let cwd = std::env::current_dir()
+        .map_err(|e| Error::Usage(format!("cannot read the working folder: {e}")))?;
+    let abs = |p: &Path| {
+        if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            cwd.join(p)
+        }
+    };
+    let dir = abs(&lim.output);
+    let results = dir.join("results");
+    std::fs::create_dir_all(&results).map_err(|e| Error::Output {
+        path: results.display().to_string(),
+        message: e.to_string(),
+    })?;
+    let program: Vec<String> = runner
+        .program
+        .iter()
+        .map(|p| quote(&p.to_string_lossy()))
+        .collect();
+    let mut lines = String::new();
+    for (i, j) in jobs.iter().enumerate() {
+        let n = i + 1;
+        let args: Vec<String> = j
+            .args
+            .iter()
+            .chain(&child_tail(lim.timeout))
+            .map(|a| quote(a))
+            .collect();
+        let q = |ext| quote(&result_path(&dir, n, ext).display().to_string());
+        lines.push_str(&format!(
+            "cd {} && {{ t0=$(date +%s.%N); {} {} > {} 2> {}; echo \"$? $t0 $(date +%s.%N)\" > {}; }}\n",
+            quote(&cwd.display().to_string()),
+            program.join(" "),
+            args.join(" "),
+            q("json"),
+            q("err"),
+            q("status"),
+        ));
+    }
+    report::write_file(file, &lines)?;
+    let file_abs = abs(file);
+    // Slurm's time limit: the child's own limit plus a minute for start and report.
+    let secs = lim.timeout.ceil() as u64 + 60;
+    let mem = lim
+        .mem()?
+        .map(|b| format!("#SBATCH --mem={}M\n", b.div_ceil(1_000_000)))
+        .unwrap_or_default();
+    let sbatch = format!(
+        "#!/bin/bash\n# The job list {list} as a Slurm array: task N runs line N.\n#SBATCH --job-name=probsynth\n#SBATCH --array=1-{n}\n#SBATCH --cpus-per-task=1\n#SBATCH --time={h:02}:{m:02}:{s:02}\n{mem}#SBATCH --output={dir}/results/slurm-%a.out\nset -euo pipefail\nline=$(sed -n \"${{SLURM_ARRAY_TASK_ID}}p\" {qlist})\nbash -c \"$line\"\n",
+        list = file_abs.display(),
+        n = jobs.len(),
+        h = secs / 3600,
+        m = secs / 60 % 60,
+        s = secs % 60,
+        dir = dir.display(),
+        qlist = quote(&file_abs.display().to_string()),
+    );
+    let mut sb = file.as_os_str().to_os_string();
+    sb.push(".sbatch");
+    let sb = PathBuf::from(sb);
+    report::write_file(&sb, &sbatch)?;
+    write_json(
+        &dir.join("jobs.json"),
+        &JobsFile {
+            command: runner.command.clone(),
+            cwd: cwd.clone(),
+            jobs: jobs.len(),
+        },
+    )?;
+    Ok(Outcome {
+        records: Vec::new(),
+        text: format!(
+            "wrote {} jobs to {} and the Slurm array script {}\nrun them with `parallel < {}` or `sbatch {}`, then `probsynth collect {}`\n",
+            jobs.len(),
+            file.display(),
+            sb.display(),
+            file.display(),
+            sb.display(),
+            lim.output.display()
+        ),
+    })
+}
+
+/// The command line without `--emit-jobs FILE` (what `collect` makes the plan from).
+fn without_emit(command: &[String]) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut skip = false;
+    for a in command {
+        if skip {
+            skip = false;
+        } else if a == "--emit-jobs" {
+            skip = true;
+        } else if !a.starts_with("--emit-jobs=") {
+            out.push(a.clone());
+        }
+    }
+    out
+}
+
+/// Arguments of `collect`.
+#[derive(Args, Debug)]
+pub struct CollectArgs {
+    /// The output folder of a run with `--emit-jobs` (it holds `jobs.json` and `results/`).
+    pub dir: PathBuf,
+}
+
+/// `probsynth collect DIR`: the tables, CSV, JSON and plots of a job list's results, as a
+/// local run writes them; combinations without a result are `missing`.
+pub fn collect(a: CollectArgs, runner: &Runner) -> Result<Outcome, Error> {
+    let jf = read_jobs_file(&a.dir)?;
+    let mut argv = vec!["probsynth".to_string()];
+    argv.extend(without_emit(&jf.command));
+    let cli = <super::Cli as clap::Parser>::try_parse_from(&argv).map_err(|e| {
+        Error::Usage(format!(
+            "{}: the saved command `{}` no longer parses: {}",
+            a.dir.join("jobs.json").display(),
+            jf.command.join(" "),
+            e.render().to_string().trim()
+        ))
+    })?;
+    let from = From::Collect(&a.dir);
+    let out = match cli.command {
+        super::Command::Repro(mut r) => {
+            r.limits.output = a.dir.clone();
+            r.limits.emit_jobs = None;
+            repro_from(r, runner, from)?
+        }
+        super::Command::Sweep(mut r) => {
+            r.limits.output = a.dir.clone();
+            r.limits.emit_jobs = None;
+            sweep_from(r, runner, from)?
+        }
+        super::Command::Scale(mut r) => {
+            r.limits.output = a.dir.clone();
+            r.limits.emit_jobs = None;
+            scale_from(r, runner, from)?
+        }
+        _ => {
+            return Err(Error::Usage(format!(
+                "{}: not a harness command (repro, sweep, scale)",
+                a.dir.join("jobs.json").display()
+            )))
+        }
+    };
+    let n = out.records.len();
+    if n != jf.jobs {
+        // Scale leaves out a column's sizes after its first failure; say so.
+        return Ok(Outcome {
+            text: format!(
+                "{}\n({} of {} jobs counted: scale leaves out a column's sizes after its first failure)\n",
+                out.text, n, jf.jobs
+            ),
+            ..out
+        });
+    }
+    Ok(out)
+}
+
+/// Makes the plan, then runs it here, writes it as a job list, or collects its results.
+fn plan_run(
+    jobs: &[Job],
+    runner: &Runner,
+    lim: &HarnessLimits,
+    from: From<'_>,
+    skip_after_failure: bool,
+) -> Result<Result<Vec<Option<RunRecord>>, Outcome>, Error> {
+    if let (From::Run, Some(file)) = (from, &lim.emit_jobs) {
+        return Ok(Err(emit(jobs, runner, lim, file)?));
+    }
+    Ok(Ok(execute(jobs, runner, lim, from, skip_after_failure)?))
+}
+
 /// Arguments of `repro`.
 #[derive(Args, Debug)]
 pub struct ReproArgs {
@@ -296,18 +690,21 @@ pub struct ReproArgs {
     pub limits: HarnessLimits,
 }
 
-fn scenario_paths(names: &Option<Vec<String>>) -> Result<Vec<(String, PathBuf)>, Error> {
+fn scenario_paths(
+    names: &Option<Vec<String>>,
+    base: &Path,
+) -> Result<Vec<(String, PathBuf)>, Error> {
     match names {
         Some(list) => list
             .iter()
             .map(|n| {
                 let p = PathBuf::from(n);
-                let p = if p.exists() {
+                let p = if base.join(&p).exists() {
                     p
                 } else {
                     PathBuf::from("specs").join(format!("{n}.toml"))
                 };
-                if !p.exists() {
+                if !base.join(&p).exists() {
                     return Err(Error::Usage(format!(
                         "--scenarios: no scenario `{n}` (neither a file nor specs/{n}.toml)"
                     )));
@@ -339,7 +736,7 @@ fn scenario_paths(names: &Option<Vec<String>>) -> Result<Vec<(String, PathBuf)>,
                         PathBuf::from("specs").join(format!("{n}.toml")),
                     )
                 })
-                .filter(|(_, p)| p.exists())
+                .filter(|(_, p)| base.join(p).exists())
                 .collect();
             if v.is_empty() {
                 return Err(Error::Usage("no bundled scenarios in ./specs: run from the repository root or give --scenarios".into()));
@@ -422,32 +819,35 @@ fn synth_args(path: &Path, engine: &str, encoding: &str) -> Vec<String> {
 }
 
 /// `probsynth repro`.
-pub fn repro(a: ReproArgs, quiet: bool) -> Result<(), Error> {
+pub fn repro(a: ReproArgs, runner: &Runner) -> Result<Outcome, Error> {
+    repro_from(a, runner, From::Run)
+}
+
+fn repro_from(a: ReproArgs, runner: &Runner, from: From<'_>) -> Result<Outcome, Error> {
     a.limits.check()?;
-    let mem = a.limits.mem()?;
-    let scen = scenario_paths(&a.scenarios)?;
+    let scen = scenario_paths(&a.scenarios, &from.base()?)?;
     let mut cs = combos(&a.engines, &a.encodings, &a.solvers, &a.relations);
     cs.extend(
         a.reactive
             .iter()
             .map(|k| ("symbolic".to_string(), format!("reactive-k{k}"))),
     );
-    let pb = bar((scen.len() * cs.len()) as u64, quiet);
-    let mut records = Vec::new();
+    let mut jobs = Vec::new();
     for (name, path) in &scen {
         for (engine, enc) in &cs {
-            pb.set_message(format!("{name} {enc}"));
-            records.push(record(
-                name,
-                engine,
-                enc,
-                None,
-                run_child(&synth_args(path, engine, enc), a.limits.timeout, mem),
-            ));
-            pb.inc(1);
+            jobs.push(Job {
+                scenario: name.clone(),
+                engine: engine.clone(),
+                column: enc.clone(),
+                blocks: None,
+                args: synth_args(path, engine, enc),
+            });
         }
     }
-    pb.finish_and_clear();
+    let records: Vec<RunRecord> = match plan_run(&jobs, runner, &a.limits, from, false)? {
+        Ok(r) => r.into_iter().flatten().collect(),
+        Err(emitted) => return Ok(emitted),
+    };
     let dir = &a.limits.output;
     let table = hr::table1(&records);
     report::write_file(&dir.join("table1.md"), &table)?;
@@ -487,10 +887,13 @@ pub fn repro(a: ReproArgs, quiet: bool) -> Result<(), Error> {
             ),
         ],
     )?;
-    report::print_text(&format!(
-        "{table}\nwrote {}/table1.md, results.json, results.csv, plot.svg, plot.png\n",
-        dir.display()
-    ))
+    Ok(Outcome {
+        text: format!(
+            "{table}\nwrote {}/table1.md, results.json, results.csv, plot.svg, plot.png\n",
+            dir.display()
+        ),
+        records,
+    })
 }
 
 /// How `sweep` chooses orderings.
@@ -666,22 +1069,23 @@ fn ordering_toml(o: &Ordering, note: &str) -> String {
 }
 
 /// `probsynth sweep`.
-pub fn sweep(a: SweepArgs, quiet: bool) -> Result<(), Error> {
+pub fn sweep(a: SweepArgs, runner: &Runner) -> Result<Outcome, Error> {
+    sweep_from(a, runner, From::Run)
+}
+
+fn sweep_from(a: SweepArgs, runner: &Runner, from: From<'_>) -> Result<Outcome, Error> {
     a.limits.check()?;
-    let mem = a.limits.mem()?;
     if a.orderings == 0 {
         return Err(Error::Usage("--orderings 0: give at least one".into()));
     }
-    let sc = crate::scenario::load(&a.scenario)?;
+    let sc = crate::scenario::load(&from.base()?.join(&a.scenario))?;
     if a.encoding == EncodingKind::Occupancy {
         sc.occupancy_allowed()
             .map_err(|w| Error::Usage(format!("the occupancy encoding does not apply: {w}")))?;
     }
     let cands = candidates(&sc, a.encoding, a.orderings, a.seed, a.strategy);
-    let pb = bar(cands.len() as u64, quiet);
-    let mut rows: Vec<(Ordering, RunRecord)> = Vec::new();
+    let mut jobs = Vec::new();
     for o in &cands {
-        pb.set_message(o.source.clone());
         let mut args = synth_args(&a.scenario, "symbolic", a.encoding.name());
         args.extend([
             "--groups".to_string(),
@@ -695,13 +1099,21 @@ pub fn sweep(a: SweepArgs, quiet: bool) -> Result<(), Error> {
             args.extend(["--state-order".to_string(), o.state.join(",")]);
         }
         args.extend(["--relation".to_string(), a.relation.name().to_string()]);
-        let mut r = record(
-            &sc.name,
-            "symbolic",
-            a.encoding.name(),
-            None,
-            run_child(&args, a.limits.timeout, mem),
-        );
+        jobs.push(Job {
+            scenario: sc.name.clone(),
+            engine: "symbolic".into(),
+            column: a.encoding.name().into(),
+            blocks: None,
+            args,
+        });
+    }
+    let done = match plan_run(&jobs, runner, &a.limits, from, false)? {
+        Ok(r) => r,
+        Err(emitted) => return Ok(emitted),
+    };
+    let mut rows: Vec<(Ordering, RunRecord)> = Vec::new();
+    for (o, r) in cands.iter().zip(done) {
+        let Some(mut r) = r else { continue };
         // The candidate's name, then the layout as the child read it.
         r.ordering = Some(match &r.ordering {
             Some(d) => format!(
@@ -712,9 +1124,7 @@ pub fn sweep(a: SweepArgs, quiet: bool) -> Result<(), Error> {
             None => o.source.clone(),
         });
         rows.push((o.clone(), r));
-        pb.inc(1);
     }
-    pb.finish_and_clear();
     let dir = &a.limits.output;
     let records: Vec<RunRecord> = rows.iter().map(|r| r.1.clone()).collect();
     write_json(&dir.join("sweep.json"), &records)?;
@@ -767,7 +1177,7 @@ pub fn sweep(a: SweepArgs, quiet: bool) -> Result<(), Error> {
         &pts,
         best_pt,
     )?;
-    report::print_text(&text)
+    Ok(Outcome { records, text })
 }
 
 /// Arguments of `scale`.
@@ -804,9 +1214,12 @@ pub struct ScaleArgs {
 }
 
 /// `probsynth scale`.
-pub fn scale(a: ScaleArgs, quiet: bool) -> Result<(), Error> {
+pub fn scale(a: ScaleArgs, runner: &Runner) -> Result<Outcome, Error> {
+    scale_from(a, runner, From::Run)
+}
+
+fn scale_from(a: ScaleArgs, runner: &Runner, from: From<'_>) -> Result<Outcome, Error> {
     a.limits.check()?;
-    let mem = a.limits.mem()?;
     if a.from == 0 || a.to < a.from {
         return Err(Error::Usage(format!(
             "--from {} --to {}: give 1 <= from <= to",
@@ -816,9 +1229,8 @@ pub fn scale(a: ScaleArgs, quiet: bool) -> Result<(), Error> {
     let dir = &a.limits.output;
     let cs = combos(&a.engines, &a.encodings, &a.solvers, &a.relations);
     let ns: Vec<usize> = (a.from..=a.to).collect();
-    let pb = bar((ns.len() * cs.len()) as u64, quiet);
     let mut records: Vec<RunRecord> = Vec::new();
-    let mut stopped: Vec<bool> = vec![false; cs.len()];
+    let mut jobs = Vec::new();
     for &n in &ns {
         let text = match crate::gen::generate(&GenParams {
             family: a.family,
@@ -827,7 +1239,6 @@ pub fn scale(a: ScaleArgs, quiet: bool) -> Result<(), Error> {
         }) {
             Ok(t) => t,
             Err(e) => {
-                pb.inc(cs.len() as u64);
                 records.push(RunRecord {
                     scenario: format!("{}{n}", a.family.name()),
                     engine: "-".into(),
@@ -851,24 +1262,23 @@ pub fn scale(a: ScaleArgs, quiet: bool) -> Result<(), Error> {
         };
         let name = format!("{}{n}", a.family.name());
         let path = dir.join("instances").join(format!("{name}.toml"));
-        report::write_file(&path, &text)?;
-        for (i, (engine, enc)) in cs.iter().enumerate() {
-            pb.set_message(format!("{name} {enc}"));
-            if !stopped[i] {
-                let r = record(
-                    &name,
-                    engine,
-                    enc,
-                    Some(n),
-                    run_child(&synth_args(&path, engine, enc), a.limits.timeout, mem),
-                );
-                stopped[i] = r.status != "ok";
-                records.push(r);
-            }
-            pb.inc(1);
+        if let From::Run = from {
+            report::write_file(&path, &text)?;
+        }
+        for (engine, enc) in &cs {
+            jobs.push(Job {
+                scenario: name.clone(),
+                engine: engine.clone(),
+                column: enc.clone(),
+                blocks: Some(n),
+                args: synth_args(&path, engine, enc),
+            });
         }
     }
-    pb.finish_and_clear();
+    match plan_run(&jobs, runner, &a.limits, from, true)? {
+        Ok(r) => records.extend(r.into_iter().flatten()),
+        Err(emitted) => return Ok(emitted),
+    }
     write_json(&dir.join("scale.json"), &records)?;
     report::write_file(&dir.join("scale.csv"), &hr::csv(&records))?;
     // Sizes beyond the point where every combination stopped have no row and no x position.
@@ -947,8 +1357,11 @@ pub fn scale(a: ScaleArgs, quiet: bool) -> Result<(), Error> {
             ),
         ],
     )?;
-    report::print_text(&format!(
-        "{md}\nwrote {}/scale.md, scale.json, scale.csv, scale.svg, scale.png\n",
-        dir.display()
-    ))
+    Ok(Outcome {
+        text: format!(
+            "{md}\nwrote {}/scale.md, scale.json, scale.csv, scale.svg, scale.png\n",
+            dir.display()
+        ),
+        records,
+    })
 }

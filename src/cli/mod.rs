@@ -8,7 +8,7 @@ use std::ffi::OsString;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-mod harness;
+pub mod harness;
 mod serve;
 
 use clap::{Args, Parser, Subcommand};
@@ -17,7 +17,6 @@ use crate::config::{Limits, Relation, SolveConfig, Solver, SoundMethod, Stopping
 use crate::dfa::{Dfa, DfaLimits};
 use crate::encoding::{EncodingKind, Ordering};
 use crate::gen::{Family, GenParams, GridGoal};
-use crate::metrics::Stopwatch;
 use crate::policy::PolicyTable;
 use crate::report::SynthReport;
 use crate::report::{self, ExploreReport, StderrProgress};
@@ -67,6 +66,9 @@ pub enum Command {
     Scale(harness::ScaleArgs),
     /// Probabilistic against reactive synthesis on one scenario.
     Compare(CompareArgs),
+    /// Make the tables, CSV, JSON and plots of a job list's results (`--emit-jobs`), as a
+    /// local run of the same command writes them.
+    Collect(harness::CollectArgs),
 }
 
 /// Limits shared by the commands that build models.
@@ -85,7 +87,11 @@ pub struct LimitArgs {
 }
 
 impl LimitArgs {
-    fn limits(&self) -> Result<Limits, Error> {
+    /// The limits, the deadline counted from now.
+    ///
+    /// # Errors
+    /// [`Error::Usage`] for a timeout that is not a positive number.
+    pub fn limits(&self) -> Result<Limits, Error> {
         let timeout = match self.timeout {
             Some(t) if !(t.is_finite() && t > 0.0) => {
                 return Err(Error::Usage(format!(
@@ -138,14 +144,7 @@ pub struct DfaArgs {
     pub json: bool,
 }
 
-/// Which engine computes the result.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum Engine {
-    /// Decision diagrams end to end (the default).
-    Symbolic,
-    /// Enumerated states in sparse matrices (the reference).
-    Explicit,
-}
+pub use crate::config::Engine;
 
 /// Encoding and ordering of the symbolic engine.
 #[derive(Args, Debug, Clone)]
@@ -181,7 +180,7 @@ pub struct EncodingArgs {
 
 impl EncodingArgs {
     /// The symbolic engine's settings: the ordering and the relation's form.
-    fn symbolic_config(&self) -> Result<SymbolicConfig, Error> {
+    pub fn symbolic_config(&self) -> Result<SymbolicConfig, Error> {
         let ordering = self.ordering()?;
         let mut c = SymbolicConfig::new(ordering.encoding);
         c.ordering = ordering;
@@ -290,7 +289,24 @@ pub struct SolveArgs {
 }
 
 impl SolveArgs {
-    fn config(&self, horizon: Option<u64>) -> Result<SolveConfig, Error> {
+    /// The whole run's settings: engine, encoding, numerics and limits (started now).
+    ///
+    /// # Errors
+    /// [`Error::Usage`] for a malformed value or an unreadable ordering file.
+    pub fn options(&self, horizon: Option<u64>) -> Result<crate::synth::Options, Error> {
+        Ok(crate::synth::Options {
+            engine: self.engine,
+            symbolic: self.enc.symbolic_config()?,
+            solve: self.config(horizon)?,
+            limits: self.limits.limits()?,
+        })
+    }
+
+    /// The numerical settings these arguments describe.
+    ///
+    /// # Errors
+    /// [`Error::Usage`] for an epsilon outside (0, 1).
+    pub fn config(&self, horizon: Option<u64>) -> Result<SolveConfig, Error> {
         if !(self.epsilon.is_finite() && self.epsilon > 0.0 && self.epsilon < 1.0) {
             return Err(Error::Usage(format!(
                 "--epsilon {}: expected a number in (0, 1)",
@@ -338,7 +354,8 @@ pub struct GameArgs {
 }
 
 impl GameArgs {
-    fn config(&self) -> crate::explicit::game::GameConfig {
+    /// The game's settings.
+    pub fn config(&self) -> crate::explicit::game::GameConfig {
         crate::explicit::game::GameConfig {
             max_interventions: self.max_interventions,
             adversarial_failures: self.adversarial_failures,
@@ -515,7 +532,13 @@ where
     I: IntoIterator<Item = T>,
     T: Into<OsString> + Clone,
 {
-    let cli = match Cli::try_parse_from(args) {
+    let args: Vec<OsString> = args.into_iter().map(Into::into).collect();
+    let command: Vec<String> = args
+        .iter()
+        .skip(1)
+        .map(|a| a.to_string_lossy().into_owned())
+        .collect();
+    let cli = match Cli::try_parse_from(&args) {
         Ok(c) => c,
         Err(e) => {
             use clap::error::ErrorKind;
@@ -548,11 +571,25 @@ where
         Command::Serve(a) => serve::serve(a, &progress),
         Command::Export(ExportCommand::Prism(a)) => export_prism(a, &progress),
         Command::Export(ExportCommand::Explicit(a)) => export_explicit(a, &progress),
-        Command::Repro(a) => harness::repro(a, cli.quiet),
-        Command::Sweep(a) => harness::sweep(a, cli.quiet),
-        Command::Scale(a) => harness::scale(a, cli.quiet),
+        Command::Repro(a) => print_outcome(harness::repro(a, &runner(cli.quiet, command))?),
+        Command::Sweep(a) => print_outcome(harness::sweep(a, &runner(cli.quiet, command))?),
+        Command::Scale(a) => print_outcome(harness::scale(a, &runner(cli.quiet, command))?),
+        Command::Collect(a) => print_outcome(harness::collect(a, &runner(cli.quiet, command))?),
         Command::Compare(a) => compare(a, &progress),
     }
+}
+
+fn runner(quiet: bool, command: Vec<String>) -> harness::Runner {
+    // The command line as the harness keeps it for `collect`: without the global flag.
+    let command = command
+        .into_iter()
+        .filter(|a| a != "--quiet" && a != "-q")
+        .collect();
+    harness::Runner::this_binary(quiet, command)
+}
+
+fn print_outcome(o: harness::Outcome) -> Result<(), Error> {
+    report::print_text(&o.text)
 }
 
 fn explore(a: ExploreArgs, progress: &StderrProgress) -> Result<(), Error> {
@@ -560,13 +597,7 @@ fn explore(a: ExploreArgs, progress: &StderrProgress) -> Result<(), Error> {
     let limits = a.limits.limits()?;
     let t0 = Instant::now();
     let mdp = explicit::explore(&sc.domain, &limits, progress)?;
-    let r = ExploreReport {
-        scenario: sc.name.clone(),
-        mdp_states: mdp.num_states() as u64,
-        state_action_pairs: mdp.num_choices() as u64,
-        transitions: mdp.num_transitions() as u64,
-        time_s: t0.elapsed().as_secs_f64(),
-    };
+    let r = ExploreReport::of(&sc.name, &mdp, t0.elapsed().as_secs_f64());
     if a.json {
         report::print_json(&r)?;
     } else {
@@ -578,17 +609,23 @@ fn explore(a: ExploreArgs, progress: &StderrProgress) -> Result<(), Error> {
     Ok(())
 }
 
+impl GenArgs {
+    /// The family member these arguments describe.
+    pub fn params(&self) -> GenParams {
+        GenParams {
+            family: self.family,
+            blocks: self.blocks,
+            rows: self.rows,
+            cols: self.cols,
+            goal: self.goal,
+            success: self.success,
+            noop: self.noop,
+        }
+    }
+}
+
 fn gen(a: GenArgs) -> Result<(), Error> {
-    let p = GenParams {
-        family: a.family,
-        blocks: a.blocks,
-        rows: a.rows,
-        cols: a.cols,
-        goal: a.goal,
-        success: a.success,
-        noop: a.noop,
-    };
-    let text = crate::gen::generate(&p).map_err(Error::Usage)?;
+    let text = crate::gen::generate(&a.params()).map_err(Error::Usage)?;
     // Check what we write with the same reader users will use.
     scenario::parse_str(&text, "generated scenario", "generated")?;
     match a.output {
@@ -622,24 +659,9 @@ fn read_input(path: &std::path::Path, what: &str) -> Result<String, Error> {
         .map_err(|e| Error::Usage(format!("cannot read {what} {}: {e}", path.display())))
 }
 
-/// The most product states a symbolic policy is enumerated into for a policy file.
-const MAX_POLICY_TABLE: usize = 5_000_000;
+use crate::synth::Solved;
 
-/// A solved scenario: its report and, for the unbounded objective, the policy.
-struct Solved {
-    scenario: Scenario,
-    dfa: Dfa,
-    report: SynthReport,
-    /// Every reachable product state (for queries), or `None` under `--horizon`.
-    table_all: Option<PolicyTable>,
-    /// The product states reachable under the policy (the policy file).
-    table: Option<PolicyTable>,
-    /// The symbolic solution, for queries of any reachable state.
-    symbolic: Option<crate::symbolic::SymbolicSolution>,
-}
-
-/// Solves the scenario; `want_table` asks the symbolic engine for the policy as a table
-/// (enumerated state by state, so only when a policy file, a simulation or a trace needs it).
+/// Reads the scenario and solves it (see [`crate::synth::synthesize`]).
 fn solve_scenario(
     path: &std::path::Path,
     args: &SolveArgs,
@@ -647,151 +669,25 @@ fn solve_scenario(
     want_table: bool,
     progress: &StderrProgress,
 ) -> Result<Solved, Error> {
-    let mut clock = Stopwatch::start();
+    let o = args.options(horizon)?;
     let t0 = Instant::now();
-    let cfg = args.config(horizon)?;
-    let limits = args.limits.limits()?;
     let sc = scenario::load(path)?;
-    let parse = clock.lap();
-    let dfa = Dfa::from_formula(
-        &sc.task.formula,
-        &DfaLimits {
-            deadline: limits.deadline,
-            ..DfaLimits::default()
-        },
-    )?;
-    let dfa_time = clock.lap();
-    match args.engine {
-        Engine::Symbolic => {
-            let mut scfg = args.enc.symbolic_config()?;
-            if let Some(max) = limits.max_nodes {
-                scfg.node_capacity = scfg.node_capacity.min(max.saturating_mul(2).max(1 << 16));
-            }
-            let sol = crate::symbolic::solve(&sc, &dfa, &scfg, &cfg, &limits, progress)?;
-            clock.lap();
-            let mut times = sol.times.clone();
-            let has_policy = sol.policy.is_some();
-            let table = if has_policy && want_table {
-                Some(sol.policy_table(&sc.name, &sc.domain, &dfa, MAX_POLICY_TABLE)?)
-            } else {
-                None
-            };
-            let initial_action = if has_policy {
-                sol.initial_entry(&sc.domain).action
-            } else {
-                None
-            };
-            times.policy += clock.lap();
-            times.parse = parse;
-            times.dfa = dfa_time;
-            times.total = t0.elapsed().as_secs_f64();
-            let (tn, rn, peak) = sol.dd_sizes();
-            let report = SynthReport {
-                scenario: sc.name.clone(),
-                engine: "symbolic".into(),
-                encoding: scfg.encoding.name().into(),
-                ordering: Some(scfg.ordering.describe()),
-                pmax: sol.pmax(),
-                pmax_bounds: sol.bounds().map(|(a, b)| [a, b]),
-                method: sol.method.clone(),
-                solver: Some(sol.solver.name().into()),
-                blocks: sol.blocks,
-                horizon,
-                dfa_states: dfa.num_states() as u64,
-                mdp_states: sol.mdp_states,
-                product_states: sol.product_states,
-                iterations: sol.iterations,
-                residual: sol.residual,
-                dd: Some(report::DdSizes {
-                    transition: tn as u64,
-                    relation: scfg.relation.name().into(),
-                    reachable: rn as u64,
-                    peak_live: peak as u64,
-                }),
-                times_s: times,
-                peak_rss_bytes: report::peak_rss_bytes(),
-                policy_value: None,
-                initial_action,
-                realizable: None,
-                winning_states: None,
-                max_interventions: None,
-                classes: (scfg.encoding == EncodingKind::Class).then(|| sc.classes().1),
-            };
-            Ok(Solved {
-                scenario: sc,
-                dfa,
-                report,
-                table_all: None,
-                table,
-                symbolic: Some(sol),
-            })
-        }
-        Engine::Explicit => {
-            let sol =
-                explicit::solve(&sc.domain, &sc.task.resolved, &dfa, &cfg, &limits, progress)?;
-            clock.lap();
-            let mut times = sol.times.clone();
-            let (table, table_all, policy_value, initial_action) = match &sol.policy {
-                Some(p) => {
-                    let (lo, _) = explicit::policy::evaluate_sound(
-                        &sol.product.matrix,
-                        &sol.product.target,
-                        p,
-                        0,
-                        &cfg,
-                        &limits,
-                    )?;
-                    let tables =
-                        |all| want_table.then(|| sol.policy_table(&sc.name, &sc.domain, &dfa, all));
-                    (
-                        tables(false),
-                        tables(true),
-                        Some(lo),
-                        sol.initial_entry(&sc.domain).action,
-                    )
-                }
-                None => (None, None, None, None),
-            };
-            times.policy += clock.lap();
-            times.parse = parse;
-            times.dfa = dfa_time;
-            times.total = t0.elapsed().as_secs_f64();
-            let report = SynthReport {
-                scenario: sc.name.clone(),
-                engine: "explicit".into(),
-                encoding: "explicit".into(),
-                ordering: None,
-                pmax: sol.pmax(),
-                pmax_bounds: sol.bounds().map(|(a, b)| [a, b]),
-                method: sol.method.clone(),
-                solver: None,
-                blocks: sol.blocks,
-                horizon,
-                dfa_states: dfa.num_states() as u64,
-                mdp_states: sol.mdp.num_states() as u128,
-                product_states: sol.product.num_states() as u128,
-                iterations: sol.iterations,
-                residual: sol.residual,
-                dd: None,
-                times_s: times,
-                peak_rss_bytes: report::peak_rss_bytes(),
-                policy_value,
-                initial_action,
-                realizable: None,
-                winning_states: None,
-                max_interventions: None,
-                classes: None,
-            };
-            Ok(Solved {
-                scenario: sc,
-                dfa,
-                report,
-                table_all,
-                table,
-                symbolic: None,
-            })
-        }
-    }
+    crate::synth::synthesize(sc, &o, want_table, t0.elapsed().as_secs_f64(), progress)
+}
+
+/// Reads the scenario and plays the reactive game (see [`crate::synth::reactive`]).
+fn reactive(
+    path: &std::path::Path,
+    args: &SolveArgs,
+    game: &GameArgs,
+    want_table: bool,
+    progress: &StderrProgress,
+) -> Result<(SynthReport, Option<PolicyTable>), Error> {
+    let o = args.options(None)?;
+    let t0 = Instant::now();
+    let sc = scenario::load(path)?;
+    let parse = t0.elapsed().as_secs_f64();
+    crate::synth::reactive(&sc, &o, game.config(), want_table, parse, progress)
 }
 
 fn synth(a: SynthArgs, progress: &StderrProgress) -> Result<(), Error> {
@@ -934,7 +830,12 @@ fn policy(a: PolicyArgs, progress: &StderrProgress) -> Result<(), Error> {
         }
     };
     let e = source.lookup(d, &state, q).ok_or_else(|| {
-        Error::Usage(serve::unreachable_message(d, &state, q, a.policy.is_some()))
+        Error::Usage(crate::synth::unreachable_message(
+            d,
+            &state,
+            q,
+            a.policy.is_some(),
+        ))
     })?;
     // A quotient table holds abstract actions (`pick_from(l)`): say the concrete one.
     let concrete = source.action(d, &e, &state);
@@ -988,13 +889,7 @@ fn export_prism(a: ExportPrismArgs, progress: &StderrProgress) -> Result<(), Err
 fn export_explicit(a: ExportExplicitArgs, progress: &StderrProgress) -> Result<(), Error> {
     let limits = a.limits.limits()?;
     let sc = scenario::load(&a.scenario)?;
-    let dfa = Dfa::from_formula(
-        &sc.task.formula,
-        &DfaLimits {
-            deadline: limits.deadline,
-            ..DfaLimits::default()
-        },
-    )?;
+    let dfa = Dfa::from_formula(&sc.task.formula, &limits.dfa())?;
     let mdp = explicit::explore(&sc.domain, &limits, progress)?;
     let letters = explicit::letters(&sc.domain, &mdp, &sc.task.resolved);
     let product = explicit::build_product(&mdp, &letters, &dfa, &limits, progress)?;
@@ -1034,200 +929,6 @@ fn limit_json(
         report::print_json(&v)?;
     }
     Ok(e)
-}
-
-/// Reactive synthesis: the report and, when asked, the winning strategy as a table.
-fn reactive(
-    path: &std::path::Path,
-    args: &SolveArgs,
-    game: &GameArgs,
-    want_table: bool,
-    progress: &StderrProgress,
-) -> Result<(SynthReport, Option<PolicyTable>), Error> {
-    let t0 = Instant::now();
-    let mut clock = Stopwatch::start();
-    let limits = args.limits.limits()?;
-    let sc = scenario::load(path)?;
-    let parse = clock.lap();
-    let dfa = Dfa::from_formula(
-        &sc.task.formula,
-        &DfaLimits {
-            deadline: limits.deadline,
-            ..DfaLimits::default()
-        },
-    )?;
-    let dfa_time = clock.lap();
-    let gcfg = game.config();
-    let d = &sc.domain;
-    let (
-        mut times,
-        realizable,
-        winning,
-        states,
-        mdp_states,
-        iterations,
-        first,
-        table,
-        dd,
-        enc,
-        ordering,
-    ) = match args.engine {
-        Engine::Explicit => {
-            let g =
-                explicit::game::solve_game(d, &sc.task.resolved, &dfa, gcfg, &limits, progress)?;
-            let mdp_states = g
-                .nodes
-                .iter()
-                .map(|n| &n.state)
-                .collect::<std::collections::HashSet<_>>()
-                .len() as u128;
-            let first = g.strategy[0].map(|a| d.show_action(a));
-            let table = if want_table {
-                Some(explicit_strategy_table(&sc, &dfa, &g))
-            } else {
-                None
-            };
-            let times = crate::metrics::PhaseTimes {
-                solve: clock.lap(),
-                ..Default::default()
-            };
-            (
-                times,
-                g.realizable(),
-                g.winning_states() as u128,
-                g.nodes.len() as u128,
-                mdp_states,
-                g.iterations,
-                first,
-                table,
-                None,
-                "explicit".to_string(),
-                None,
-            )
-        }
-        Engine::Symbolic => {
-            let scfg = args.enc.symbolic_config()?;
-            let g = crate::symbolic::game::solve_game(&sc, &dfa, &scfg, gcfg, &limits, progress)?;
-            let q0 = dfa.step(dfa.initial, d.label_bits(&d.initial, &sc.task.resolved));
-            let first = g
-                .lookup(d, &d.initial, q0, gcfg.max_interventions)
-                .and_then(|e| e.action);
-            let table = if want_table {
-                Some(g.strategy_table(&sc.name, d, &dfa, 5_000_000)?)
-            } else {
-                None
-            };
-            let lay = &g.mdp.layout;
-            let mdp_states = g
-                .reach
-                .exists(
-                    &g.mdp
-                        .dd
-                        .bm
-                        .cube(&lay.vars(
-                            &[lay.dfa, lay.counter.expect("counter")],
-                            crate::encoding::Copy::Cur,
-                        ))
-                        .map_err(|e| crate::symbolic::SymbolicError::from_dd("game", e))?,
-                )
-                .and_then(|r| r.count(&lay.vars(&lay.state, crate::encoding::Copy::Cur)))
-                .map_err(|e| crate::symbolic::SymbolicError::from_dd("game", e))?;
-            let dd = report::DdSizes {
-                transition: g.mdp.game.succ.node_count() as u64
-                    + g.mdp.game.human.node_count() as u64,
-                relation: "by-kind".into(),
-                reachable: g.reach.node_count() as u64,
-                peak_live: g.peak_nodes as u64,
-            };
-            (
-                g.times.clone(),
-                g.realizable,
-                g.winning_states,
-                g.game_states,
-                mdp_states,
-                g.iterations,
-                first,
-                table,
-                Some(dd),
-                scfg.encoding.name().to_string(),
-                Some(scfg.ordering.describe()),
-            )
-        }
-    };
-    times.parse = parse;
-    times.dfa = dfa_time;
-    times.total = t0.elapsed().as_secs_f64();
-    let classes = (enc == "class").then(|| sc.classes().1);
-    let report = SynthReport {
-        scenario: sc.name.clone(),
-        engine: format!("{:?}", args.engine).to_lowercase(),
-        encoding: enc,
-        ordering,
-        pmax: if realizable { 1.0 } else { 0.0 },
-        pmax_bounds: Some(if realizable { [1.0, 1.0] } else { [0.0, 0.0] }),
-        method: "attractor of the reactive game (exact)".into(),
-        solver: None,
-        blocks: 1,
-        horizon: None,
-        dfa_states: dfa.num_states() as u64,
-        mdp_states,
-        product_states: states,
-        iterations,
-        residual: 0.0,
-        dd,
-        times_s: times,
-        peak_rss_bytes: report::peak_rss_bytes(),
-        policy_value: None,
-        initial_action: first,
-        realizable: Some(realizable),
-        winning_states: Some(winning),
-        max_interventions: Some(gcfg.max_interventions),
-        classes,
-    };
-    Ok((report, table))
-}
-
-/// The explicit game's winning strategy as a table (the nodes reachable under it).
-fn explicit_strategy_table(
-    sc: &Scenario,
-    dfa: &Dfa,
-    g: &explicit::game::GameSolution,
-) -> PolicyTable {
-    let d = &sc.domain;
-    let mut entries = Vec::new();
-    if g.realizable() {
-        let mut seen = vec![false; g.nodes.len()];
-        let mut queue = std::collections::VecDeque::from([0usize]);
-        seen[0] = true;
-        while let Some(v) = queue.pop_front() {
-            let n = &g.nodes[v];
-            entries.push(crate::policy::PolicyEntry {
-                state: d.state_assignment(&n.state),
-                dfa: n.q as usize,
-                action: g.strategy[v].map(|a| d.show_action(a)),
-                value: if g.winning[v] { 1.0 } else { 0.0 },
-                target: g.target[v],
-                interventions: Some(n.left),
-            });
-            if let Some(a) = g.strategy[v] {
-                if let Some((_, res)) = g.moves[v].iter().find(|(b, _)| *b == a) {
-                    for &t in res {
-                        if !seen[t as usize] {
-                            seen[t as usize] = true;
-                            queue.push_back(t as usize);
-                        }
-                    }
-                }
-            }
-        }
-    }
-    PolicyTable::new(
-        &sc.name,
-        "explicit-game",
-        if g.realizable() { 1.0 } else { 0.0 },
-        dfa.atom_names(),
-        entries,
-    )
 }
 
 fn compare(a: CompareArgs, progress: &StderrProgress) -> Result<(), Error> {

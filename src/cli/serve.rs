@@ -11,11 +11,9 @@ use serde::Serialize;
 
 use super::{load_table, solve_scenario, SolveArgs};
 use crate::dfa::{Dfa, DfaLimits};
-use crate::domain::{Domain, State};
-use crate::policy::{concrete_action, PolicyEntry, PolicyTable};
 use crate::report::{self, StderrProgress};
 use crate::scenario::{self, Scenario};
-use crate::symbolic::SymbolicSolution;
+use crate::synth::{unreachable_message, PolicySource};
 use crate::Error;
 
 /// Arguments of `serve`.
@@ -29,30 +27,6 @@ pub struct ServeArgs {
     #[command(flatten)]
     #[allow(missing_docs)]
     pub solve: SolveArgs,
-}
-
-/// Where the answers come from: a table, or the symbolic solution (any reachable state).
-pub(super) enum Source {
-    Table(PolicyTable),
-    Symbolic(Box<SymbolicSolution>),
-}
-
-impl Source {
-    pub(super) fn lookup(&self, d: &Domain, s: &State, q: usize) -> Option<PolicyEntry> {
-        match self {
-            Source::Table(t) => t.lookup(d, s, q).cloned(),
-            Source::Symbolic(sym) => sym.lookup(d, s, q),
-        }
-    }
-
-    /// The concrete robot action of an entry in `s` (quotient actions made concrete).
-    pub(super) fn action(&self, d: &Domain, e: &PolicyEntry, s: &State) -> Option<String> {
-        let classes = match self {
-            Source::Table(t) => t.quotient_classes(d),
-            Source::Symbolic(sym) => sym.classes().cloned(),
-        };
-        concrete_action(d, classes.as_ref(), e, s).map(|x| d.show_action(x))
-    }
 }
 
 /// The first line: the policy is ready.
@@ -98,44 +72,20 @@ pub(super) fn policy_source(
     policy_file: Option<&std::path::Path>,
     solve: &SolveArgs,
     progress: &StderrProgress,
-) -> Result<(Scenario, Dfa, Source, f64), Error> {
+) -> Result<(Scenario, Dfa, PolicySource, f64), Error> {
     match policy_file {
         Some(path) => {
             let sc = scenario::load(scenario)?;
             let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default())?;
             let t = load_table(path, &sc, &dfa)?;
             let p = t.pmax;
-            Ok((sc, dfa, Source::Table(t), p))
+            Ok((sc, dfa, PolicySource::Table(t), p))
         }
         None => {
             let want_table = solve.engine == super::Engine::Explicit;
-            let s = solve_scenario(scenario, solve, None, want_table, progress)?;
-            let p = s.report.pmax;
-            let source = match (s.table_all, s.symbolic) {
-                (Some(t), _) => Source::Table(t),
-                (None, Some(sym)) => Source::Symbolic(Box::new(sym)),
-                (None, None) => {
-                    return Err(Error::Usage(
-                        "no stationary policy for a bounded objective".into(),
-                    ))
-                }
-            };
-            Ok((s.scenario, s.dfa, source, p))
+            PolicySource::of(solve_scenario(scenario, solve, None, want_table, progress)?)
         }
     }
-}
-
-/// Why an observed state has no answer.
-pub(super) fn unreachable_message(d: &Domain, s: &State, q: usize, from_file: bool) -> String {
-    format!(
-        "state {} with DFA state {q} is not reachable from the scenario's initial state{}",
-        d.show_state(s),
-        if from_file {
-            " under this policy (the policy file holds only those)"
-        } else {
-            ""
-        }
-    )
 }
 
 /// Solves once, then answers observed states from stdin until it closes.

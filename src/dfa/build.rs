@@ -161,9 +161,13 @@ pub(crate) fn build(
     let mut next = 0;
     while next < states.len() {
         if next % 256 == 0
-            && limits
+            && (limits
                 .deadline
                 .is_some_and(|d| std::time::Instant::now() >= d)
+                || limits
+                    .cancel
+                    .as_ref()
+                    .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed)))
         {
             return Err(DfaError::Timeout);
         }

@@ -70,6 +70,8 @@ pub struct DfaLimits {
     pub max_states: usize,
     /// When the construction must stop.
     pub deadline: Option<std::time::Instant>,
+    /// Raised from outside to stop the construction (as the deadline does).
+    pub cancel: Option<crate::config::Cancel>,
 }
 
 impl Default for DfaLimits {
@@ -77,6 +79,7 @@ impl Default for DfaLimits {
         DfaLimits {
             max_states: 2_000_000,
             deadline: None,
+            cancel: None,
         }
     }
 }

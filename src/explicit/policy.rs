@@ -31,7 +31,7 @@ pub fn extract(
     attractor: &[Option<u32>],
     solved: Solved<'_>,
     tol: f64,
-    deadline: Option<std::time::Instant>,
+    deadline: &crate::config::Stop,
 ) -> Choices {
     let Solved { sys, class, lower } = solved;
     use crate::numeric::{policy, Class};
@@ -66,7 +66,7 @@ pub fn fastest_almost_sure(
     prob1: &[bool],
     epsilon: f64,
     max_iterations: u64,
-    deadline: Option<std::time::Instant>,
+    deadline: &crate::config::Stop,
 ) -> Result<(Choices, u64), ExplicitError> {
     let n = m.num_states();
     let region: Vec<usize> = (0..n).filter(|&s| prob1[s] && !target[s]).collect();
@@ -95,7 +95,7 @@ pub fn fastest_almost_sure(
                 detail: format!("expected times not converged after {sweeps} sweeps"),
             });
         }
-        if deadline.is_some_and(|d| std::time::Instant::now() > d) {
+        if deadline.passed() {
             return Err(ExplicitError::Limit {
                 limit: "--timeout",
                 phase: "policy",
@@ -150,7 +150,14 @@ pub fn evaluate(
     from: usize,
     max_iterations: u64,
 ) -> Result<PolicyValue, ExplicitError> {
-    evaluate_until(m, target, policy, from, max_iterations, None)
+    evaluate_until(
+        m,
+        target,
+        policy,
+        from,
+        max_iterations,
+        &crate::config::Stop::default(),
+    )
 }
 
 /// [`evaluate`] that also stops at a deadline.
@@ -163,7 +170,7 @@ pub fn evaluate_until(
     policy: &Choices,
     from: usize,
     max_iterations: u64,
-    deadline: Option<std::time::Instant>,
+    deadline: &crate::config::Stop,
 ) -> Result<PolicyValue, ExplicitError> {
     let n = m.num_states();
     let mut reachable = vec![false; n];
@@ -246,7 +253,7 @@ pub fn evaluate_until(
         if residual < 1e-14 || maybe.is_empty() {
             break;
         }
-        if iterations % 64 == 0 && deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+        if iterations % 64 == 0 && deadline.passed() {
             return Err(ExplicitError::Limit {
                 limit: "--timeout",
                 phase: "policy evaluation",

@@ -125,7 +125,7 @@ pub fn solve(
                     &prob1,
                     cfg.epsilon,
                     cfg.max_iterations,
-                    limits.deadline,
+                    &limits.stop(),
                 )?;
                 fast.iter().zip(&attractor).map(|(f, a)| f.or(*a)).collect()
             } else {
@@ -141,7 +141,7 @@ pub fn solve(
                     lower: &sol.lower,
                 },
                 cfg.epsilon.max(1e-12),
-                limits.deadline,
+                &limits.stop(),
             );
             Some(choices)
         }

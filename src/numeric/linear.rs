@@ -66,7 +66,7 @@ pub fn solve_chain<const K: usize>(
     rows: Vec<Vec<(u32, f64)>>,
     b: Vec<[f64; K]>,
     max_entries: usize,
-    deadline: Option<std::time::Instant>,
+    deadline: &crate::config::Stop,
 ) -> Option<Vec<[f64; K]>> {
     let el = eliminate(&rows, max_entries, deadline)?;
     let mut x = el.solve(b.clone());
@@ -100,7 +100,7 @@ pub fn solve_chain<const K: usize>(
 fn eliminate(
     rows: &[Vec<(u32, f64)>],
     max_entries: usize,
-    deadline: Option<std::time::Instant>,
+    deadline: &crate::config::Stop,
 ) -> Option<Eliminated> {
     let n = rows.len();
     let mut out: Vec<FxHashMap<u32, f64>> = Vec::with_capacity(n);
@@ -137,9 +137,7 @@ fn eliminate(
         if gone[s] || c != cost(s, &out, &pred) {
             continue;
         }
-        if order.len().is_multiple_of(1024)
-            && deadline.is_some_and(|d| std::time::Instant::now() >= d)
-        {
+        if order.len().is_multiple_of(1024) && deadline.passed() {
             return None;
         }
         order.push(s as u32);
@@ -220,7 +218,7 @@ mod tests {
         let b: Vec<[f64; 2]> = (1..=9)
             .map(|i| [if i == 9 { 0.5 } else { 0.0 }, 1.0])
             .collect();
-        let x = solve_chain(rows, b, 1000, None).unwrap();
+        let x = solve_chain(rows, b, 1000, &crate::config::Stop::default()).unwrap();
         for (k, v) in x.iter().enumerate() {
             let i = (k + 1) as f64;
             assert!((v[0] - i / 10.0).abs() < 1e-12, "{k}: {v:?}");
@@ -235,7 +233,7 @@ mod tests {
             vec![vec![(0, 0.5), (1, 0.25)], vec![(0, 0.5)]],
             vec![[0.25], [0.0]],
             100,
-            None,
+            &crate::config::Stop::default(),
         )
         .unwrap();
         assert!(
@@ -246,7 +244,7 @@ mod tests {
             vec![vec![(1, 0.5)], vec![(0, 0.5)]],
             vec![[0.5], [0.5]],
             1,
-            None
+            &crate::config::Stop::default()
         )
         .is_none());
     }

@@ -16,7 +16,7 @@ pub fn evaluate(
     sys: &System,
     choice: &[usize],
     max_entries: usize,
-    deadline: Option<std::time::Instant>,
+    deadline: &crate::config::Stop,
 ) -> Option<Vec<f64>> {
     let n = sys.num_states();
     // States that reach positive one-step mass through the chain.
@@ -150,7 +150,7 @@ pub fn greedy(sys: &System, x: &[f64], tol: f64) -> Vec<usize> {
 pub fn improve(
     sys: &System,
     choice: &mut [usize],
-    deadline: Option<std::time::Instant>,
+    deadline: &crate::config::Stop,
 ) -> Option<Vec<f64>> {
     if sys.num_states() > super::sound::PI_MAX_STATES {
         return None;

@@ -438,7 +438,7 @@ impl Block<'_> {
                 b.push([k, 1.0]);
             }
             let Some(v) =
-                super::linear::solve_chain(rows, b, budget_entries, budget.limits.deadline)
+                super::linear::solve_chain(rows, b, budget_entries, &budget.limits.stop())
             else {
                 return Ok(false);
             };

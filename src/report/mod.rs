@@ -37,6 +37,19 @@ pub struct ExploreReport {
     pub time_s: f64,
 }
 
+impl ExploreReport {
+    /// The figures of an enumerated MDP.
+    pub fn of(scenario: &str, mdp: &ExplicitMdp, time_s: f64) -> Self {
+        ExploreReport {
+            scenario: scenario.to_string(),
+            mdp_states: mdp.num_states() as u64,
+            state_action_pairs: mdp.num_choices() as u64,
+            transitions: mdp.num_transitions() as u64,
+            time_s,
+        }
+    }
+}
+
 /// Writes `value` as pretty JSON to stdout.
 ///
 /// # Errors

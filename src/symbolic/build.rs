@@ -515,6 +515,7 @@ pub(crate) fn build_rules(
     if kind == EncodingKind::Location {
         // Every object in at most one location variable.
         for o in 0..no {
+            dd.step()?;
             let mut seen = bm.f();
             for l in (0..nl).filter(|&l| l != ELSE) {
                 let here = enc.at(&dd, o, l)?;
@@ -551,6 +552,7 @@ pub(crate) fn build_rules(
             }
         }
         for t in ELSE..nl {
+            dd.step()?;
             let mut src = bm.f();
             for f in (ELSE..nl).filter(|&f| f != t) {
                 let ok = enc
@@ -598,6 +600,7 @@ pub(crate) fn build_rules(
     let mut actions = Vec::new();
     let (mut succ_rel, mut fail_rel) = (bm.f(), bm.f());
     for id in 0..d.num_action_ids() {
+        dd.step()?;
         let a = d.action_of(id);
         actions.push(SymAction::Robot(a));
         let (enabled, succ, fail_r, ps) = match a {

@@ -363,7 +363,7 @@ pub(crate) fn build_model(
     let dd = Dd {
         bm: bm.clone(),
         am: am.clone(),
-        deadline: limits.deadline,
+        stop: limits.stop(),
     };
     let mut ck = Checkpoint {
         phase: "build",

@@ -13,8 +13,8 @@ pub struct Dd {
     pub bm: BddManager,
     /// Probabilities and values.
     pub am: AddManager,
-    /// When the run must stop.
-    pub deadline: Option<std::time::Instant>,
+    /// When the run must stop (its deadline or cancel flag).
+    pub stop: crate::config::Stop,
 }
 
 impl Dd {
@@ -26,10 +26,7 @@ impl Dd {
     pub fn step(&self) -> Result<(), crate::dd::DdError> {
         self.bm.maybe_gc();
         self.am.maybe_gc();
-        if self
-            .deadline
-            .is_some_and(|d| std::time::Instant::now() >= d)
-        {
+        if self.stop.passed() {
             return Err(crate::dd::DdError::Interrupted);
         }
         Ok(())

@@ -51,7 +51,7 @@ impl SparseOutcome {
             return Ok(decided.clone());
         }
         let mut local = numeric::policy::greedy(&self.sys, &self.solution.lower, tol);
-        let _ = numeric::policy::improve(&self.sys, &mut local, limits.deadline);
+        let _ = numeric::policy::improve(&self.sys, &mut local, &limits.stop());
         // Back into a BDD: the chosen action bits (plus one) of every state as an ADD, one
         // threshold per action value.
         let code: Vec<f64> = local

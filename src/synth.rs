@@ -1,0 +1,457 @@
+//! # The pipeline in one call
+//!
+//! Scenario, task DFA, engine, report and policy: what `synth`, `simulate`, `policy`,
+//! `serve` and `compare` do once their arguments are read, and what the Python package
+//! calls. The engines live in [`crate::explicit`] and [`crate::symbolic`]; this module only
+//! chooses one, times the phases and fills in the report (SPEC 8). No I/O.
+
+use std::time::Instant;
+
+use crate::config::{Engine, Limits, SolveConfig};
+use crate::dfa::Dfa;
+use crate::domain::{Domain, State};
+use crate::encoding::EncodingKind;
+use crate::explicit::game::GameConfig;
+use crate::metrics::Stopwatch;
+use crate::policy::{concrete_action, PolicyEntry, PolicyTable};
+use crate::progress::Progress;
+use crate::report::{self, SynthReport};
+use crate::scenario::Scenario;
+use crate::symbolic::{SymbolicConfig, SymbolicSolution};
+use crate::{explicit, Error};
+
+/// Everything a synthesis run is configured by.
+#[derive(Clone, Debug)]
+pub struct Options {
+    /// The engine.
+    pub engine: Engine,
+    /// The symbolic engine's encoding, ordering and relation (unused by the explicit one).
+    pub symbolic: SymbolicConfig,
+    /// The numerical solution (epsilon, soundness, solver, horizon, ...).
+    pub solve: SolveConfig,
+    /// Time, state and node limits, and the cancel flag.
+    pub limits: Limits,
+}
+
+/// The most product states a symbolic policy is enumerated into for a policy file.
+pub const MAX_POLICY_TABLE: usize = 5_000_000;
+
+/// A solved scenario: its report and, for the unbounded objective, the policy.
+pub struct Solved {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// The task's DFA.
+    pub dfa: Dfa,
+    /// The report (SPEC 8).
+    pub report: SynthReport,
+    /// Explicit engine: every reachable product state (for queries), or `None` under
+    /// `--horizon` or when no table was asked for.
+    pub table_all: Option<PolicyTable>,
+    /// The product states reachable under the policy (the policy file), when asked for.
+    pub table: Option<PolicyTable>,
+    /// The symbolic solution, for queries of any reachable state.
+    pub symbolic: Option<SymbolicSolution>,
+}
+
+/// Solves the scenario (the task's DFA, then the chosen engine); `want_table` asks the
+/// symbolic engine for the policy as a table (enumerated state by state, so only when a
+/// policy file, a simulation or a trace needs it). `parse_s` is the time it took to read
+/// the scenario, counted into the report's times.
+///
+/// # Errors
+/// The DFA's or the engine's errors, limits among them.
+pub fn synthesize(
+    sc: Scenario,
+    o: &Options,
+    want_table: bool,
+    parse_s: f64,
+    progress: &dyn Progress,
+) -> Result<Solved, Error> {
+    let mut clock = Stopwatch::start();
+    let t0 = Instant::now();
+    let cfg = &o.solve;
+    let limits = &o.limits;
+    let horizon = cfg.horizon;
+    let parse = parse_s;
+    let dfa = Dfa::from_formula(&sc.task.formula, &limits.dfa())?;
+    let dfa_time = clock.lap();
+    match o.engine {
+        Engine::Symbolic => {
+            let mut scfg = o.symbolic.clone();
+            if let Some(max) = limits.max_nodes {
+                scfg.node_capacity = scfg.node_capacity.min(max.saturating_mul(2).max(1 << 16));
+            }
+            let sol = crate::symbolic::solve(&sc, &dfa, &scfg, cfg, limits, progress)?;
+            clock.lap();
+            let mut times = sol.times.clone();
+            let has_policy = sol.policy.is_some();
+            let table = if has_policy && want_table {
+                Some(sol.policy_table(&sc.name, &sc.domain, &dfa, MAX_POLICY_TABLE)?)
+            } else {
+                None
+            };
+            let initial_action = if has_policy {
+                sol.initial_entry(&sc.domain).action
+            } else {
+                None
+            };
+            times.policy += clock.lap();
+            times.parse = parse;
+            times.dfa = dfa_time;
+            times.total = parse + t0.elapsed().as_secs_f64();
+            let (tn, rn, peak) = sol.dd_sizes();
+            let report = SynthReport {
+                scenario: sc.name.clone(),
+                engine: "symbolic".into(),
+                encoding: scfg.encoding.name().into(),
+                ordering: Some(scfg.ordering.describe()),
+                pmax: sol.pmax(),
+                pmax_bounds: sol.bounds().map(|(a, b)| [a, b]),
+                method: sol.method.clone(),
+                solver: Some(sol.solver.name().into()),
+                blocks: sol.blocks,
+                horizon,
+                dfa_states: dfa.num_states() as u64,
+                mdp_states: sol.mdp_states,
+                product_states: sol.product_states,
+                iterations: sol.iterations,
+                residual: sol.residual,
+                dd: Some(report::DdSizes {
+                    transition: tn as u64,
+                    relation: scfg.relation.name().into(),
+                    reachable: rn as u64,
+                    peak_live: peak as u64,
+                }),
+                times_s: times,
+                peak_rss_bytes: report::peak_rss_bytes(),
+                policy_value: None,
+                initial_action,
+                realizable: None,
+                winning_states: None,
+                max_interventions: None,
+                classes: (scfg.encoding == EncodingKind::Class).then(|| sc.classes().1),
+            };
+            Ok(Solved {
+                scenario: sc,
+                dfa,
+                report,
+                table_all: None,
+                table,
+                symbolic: Some(sol),
+            })
+        }
+        Engine::Explicit => {
+            let sol = explicit::solve(&sc.domain, &sc.task.resolved, &dfa, cfg, limits, progress)?;
+            clock.lap();
+            let mut times = sol.times.clone();
+            let (table, table_all, policy_value, initial_action) = match &sol.policy {
+                Some(p) => {
+                    let (lo, _) = explicit::policy::evaluate_sound(
+                        &sol.product.matrix,
+                        &sol.product.target,
+                        p,
+                        0,
+                        cfg,
+                        limits,
+                    )?;
+                    let tables =
+                        |all| want_table.then(|| sol.policy_table(&sc.name, &sc.domain, &dfa, all));
+                    (
+                        tables(false),
+                        tables(true),
+                        Some(lo),
+                        sol.initial_entry(&sc.domain).action,
+                    )
+                }
+                None => (None, None, None, None),
+            };
+            times.policy += clock.lap();
+            times.parse = parse;
+            times.dfa = dfa_time;
+            times.total = parse + t0.elapsed().as_secs_f64();
+            let report = SynthReport {
+                scenario: sc.name.clone(),
+                engine: "explicit".into(),
+                encoding: "explicit".into(),
+                ordering: None,
+                pmax: sol.pmax(),
+                pmax_bounds: sol.bounds().map(|(a, b)| [a, b]),
+                method: sol.method.clone(),
+                solver: None,
+                blocks: sol.blocks,
+                horizon,
+                dfa_states: dfa.num_states() as u64,
+                mdp_states: sol.mdp.num_states() as u128,
+                product_states: sol.product.num_states() as u128,
+                iterations: sol.iterations,
+                residual: sol.residual,
+                dd: None,
+                times_s: times,
+                peak_rss_bytes: report::peak_rss_bytes(),
+                policy_value,
+                initial_action,
+                realizable: None,
+                winning_states: None,
+                max_interventions: None,
+                classes: None,
+            };
+            Ok(Solved {
+                scenario: sc,
+                dfa,
+                report,
+                table_all,
+                table,
+                symbolic: None,
+            })
+        }
+    }
+}
+
+/// Reactive synthesis: the report and, when asked, the winning strategy as a table.
+///
+/// # Errors
+/// The DFA's or the game solver's errors, limits among them.
+pub fn reactive(
+    sc: &Scenario,
+    o: &Options,
+    gcfg: GameConfig,
+    want_table: bool,
+    parse_s: f64,
+    progress: &dyn Progress,
+) -> Result<(SynthReport, Option<PolicyTable>), Error> {
+    let t0 = Instant::now();
+    let mut clock = Stopwatch::start();
+    let limits = &o.limits;
+    let parse = parse_s;
+    let dfa = Dfa::from_formula(&sc.task.formula, &limits.dfa())?;
+    let dfa_time = clock.lap();
+    let d = &sc.domain;
+    let (
+        mut times,
+        realizable,
+        winning,
+        states,
+        mdp_states,
+        iterations,
+        first,
+        table,
+        dd,
+        enc,
+        ordering,
+    ) = match o.engine {
+        Engine::Explicit => {
+            let g = explicit::game::solve_game(d, &sc.task.resolved, &dfa, gcfg, limits, progress)?;
+            let mdp_states = g
+                .nodes
+                .iter()
+                .map(|n| &n.state)
+                .collect::<std::collections::HashSet<_>>()
+                .len() as u128;
+            let first = g.strategy[0].map(|a| d.show_action(a));
+            let table = if want_table {
+                Some(explicit_strategy_table(sc, &dfa, &g))
+            } else {
+                None
+            };
+            let times = crate::metrics::PhaseTimes {
+                solve: clock.lap(),
+                ..Default::default()
+            };
+            (
+                times,
+                g.realizable(),
+                g.winning_states() as u128,
+                g.nodes.len() as u128,
+                mdp_states,
+                g.iterations,
+                first,
+                table,
+                None,
+                "explicit".to_string(),
+                None,
+            )
+        }
+        Engine::Symbolic => {
+            let scfg = &o.symbolic;
+            let g = crate::symbolic::game::solve_game(sc, &dfa, scfg, gcfg, limits, progress)?;
+            let q0 = dfa.step(dfa.initial, d.label_bits(&d.initial, &sc.task.resolved));
+            let first = g
+                .lookup(d, &d.initial, q0, gcfg.max_interventions)
+                .and_then(|e| e.action);
+            let table = if want_table {
+                Some(g.strategy_table(&sc.name, d, &dfa, 5_000_000)?)
+            } else {
+                None
+            };
+            let lay = &g.mdp.layout;
+            let mdp_states = g
+                .reach
+                .exists(
+                    &g.mdp
+                        .dd
+                        .bm
+                        .cube(&lay.vars(
+                            &[lay.dfa, lay.counter.expect("counter")],
+                            crate::encoding::Copy::Cur,
+                        ))
+                        .map_err(|e| crate::symbolic::SymbolicError::from_dd("game", e))?,
+                )
+                .and_then(|r| r.count(&lay.vars(&lay.state, crate::encoding::Copy::Cur)))
+                .map_err(|e| crate::symbolic::SymbolicError::from_dd("game", e))?;
+            let dd = report::DdSizes {
+                transition: g.mdp.game.succ.node_count() as u64
+                    + g.mdp.game.human.node_count() as u64,
+                relation: "by-kind".into(),
+                reachable: g.reach.node_count() as u64,
+                peak_live: g.peak_nodes as u64,
+            };
+            (
+                g.times.clone(),
+                g.realizable,
+                g.winning_states,
+                g.game_states,
+                mdp_states,
+                g.iterations,
+                first,
+                table,
+                Some(dd),
+                scfg.encoding.name().to_string(),
+                Some(scfg.ordering.describe()),
+            )
+        }
+    };
+    times.parse = parse;
+    times.dfa = dfa_time;
+    times.total = parse + t0.elapsed().as_secs_f64();
+    let classes = (enc == "class").then(|| sc.classes().1);
+    let report = SynthReport {
+        scenario: sc.name.clone(),
+        engine: o.engine.name().into(),
+        encoding: enc,
+        ordering,
+        pmax: if realizable { 1.0 } else { 0.0 },
+        pmax_bounds: Some(if realizable { [1.0, 1.0] } else { [0.0, 0.0] }),
+        method: "attractor of the reactive game (exact)".into(),
+        solver: None,
+        blocks: 1,
+        horizon: None,
+        dfa_states: dfa.num_states() as u64,
+        mdp_states,
+        product_states: states,
+        iterations,
+        residual: 0.0,
+        dd,
+        times_s: times,
+        peak_rss_bytes: report::peak_rss_bytes(),
+        policy_value: None,
+        initial_action: first,
+        realizable: Some(realizable),
+        winning_states: Some(winning),
+        max_interventions: Some(gcfg.max_interventions),
+        classes,
+    };
+    Ok((report, table))
+}
+
+/// The explicit game's winning strategy as a table (the nodes reachable under it).
+fn explicit_strategy_table(
+    sc: &Scenario,
+    dfa: &Dfa,
+    g: &explicit::game::GameSolution,
+) -> PolicyTable {
+    let d = &sc.domain;
+    let mut entries = Vec::new();
+    if g.realizable() {
+        let mut seen = vec![false; g.nodes.len()];
+        let mut queue = std::collections::VecDeque::from([0usize]);
+        seen[0] = true;
+        while let Some(v) = queue.pop_front() {
+            let n = &g.nodes[v];
+            entries.push(crate::policy::PolicyEntry {
+                state: d.state_assignment(&n.state),
+                dfa: n.q as usize,
+                action: g.strategy[v].map(|a| d.show_action(a)),
+                value: if g.winning[v] { 1.0 } else { 0.0 },
+                target: g.target[v],
+                interventions: Some(n.left),
+            });
+            if let Some(a) = g.strategy[v] {
+                if let Some((_, res)) = g.moves[v].iter().find(|(b, _)| *b == a) {
+                    for &t in res {
+                        if !seen[t as usize] {
+                            seen[t as usize] = true;
+                            queue.push_back(t as usize);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    PolicyTable::new(
+        &sc.name,
+        "explicit-game",
+        if g.realizable() { 1.0 } else { 0.0 },
+        dfa.atom_names(),
+        entries,
+    )
+}
+
+/// Where a policy's answers come from: a table, or the symbolic solution (any reachable
+/// state).
+pub enum PolicySource {
+    /// A policy table (a file, or the explicit engine's every reachable state).
+    Table(PolicyTable),
+    /// The symbolic engine's solution.
+    Symbolic(Box<SymbolicSolution>),
+}
+
+impl PolicySource {
+    /// The source a solved scenario answers from: the explicit engine's table of every
+    /// reachable state, else the symbolic solution.
+    ///
+    /// # Errors
+    /// [`Error::Usage`] for a bounded objective (no stationary policy).
+    pub fn of(s: Solved) -> Result<(Scenario, Dfa, PolicySource, f64), Error> {
+        let p = s.report.pmax;
+        let source = match (s.table_all, s.symbolic) {
+            (Some(t), _) => PolicySource::Table(t),
+            (None, Some(sym)) => PolicySource::Symbolic(Box::new(sym)),
+            (None, None) => {
+                return Err(Error::Usage(
+                    "no stationary policy for a bounded objective".into(),
+                ))
+            }
+        };
+        Ok((s.scenario, s.dfa, source, p))
+    }
+
+    /// The entry of product state (`s`, `q`), `None` when it is not reachable.
+    pub fn lookup(&self, d: &Domain, s: &State, q: usize) -> Option<PolicyEntry> {
+        match self {
+            PolicySource::Table(t) => t.lookup(d, s, q).cloned(),
+            PolicySource::Symbolic(sym) => sym.lookup(d, s, q),
+        }
+    }
+
+    /// The concrete robot action of an entry in `s` (quotient actions made concrete).
+    pub fn action(&self, d: &Domain, e: &PolicyEntry, s: &State) -> Option<String> {
+        let classes = match self {
+            PolicySource::Table(t) => t.quotient_classes(d),
+            PolicySource::Symbolic(sym) => sym.classes().cloned(),
+        };
+        concrete_action(d, classes.as_ref(), e, s).map(|x| d.show_action(x))
+    }
+}
+
+/// Why an observed state has no answer.
+pub fn unreachable_message(d: &Domain, s: &State, q: usize, from_file: bool) -> String {
+    format!(
+        "state {} with DFA state {q} is not reachable from the scenario's initial state{}",
+        d.show_state(s),
+        if from_file {
+            " under this policy (the policy file holds only those)"
+        } else {
+            ""
+        }
+    )
+}
