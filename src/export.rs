@@ -12,10 +12,13 @@
 //! The DFA module reads the label of the *current* state and moves in lockstep with every
 //! robot action, so after `k` steps it holds `delta*(q0, L(s_0) ... L(s_{k-1}))`; the label
 //! `"accept"` holds where one more step on `L(s_k)` would accept. This is the product of
-//! SPEC 5 shifted by one letter, with the same reachability probability. The schema
-//! encodings split each step of Eq. 1 into three PRISM steps (the robot commits, the human
-//! interrupts or not, the action takes effect), so PRISM's and Storm's state counts are
-//! larger than probsynth's while Pmax is the same. Generation is pure; writing the files
+//! SPEC 5 shifted by one letter, with the same reachability probability. By default every
+//! encoding takes one PRISM step per step of Eq. 1 (the schema encodings write the human's
+//! normalising sum as a formula of the state), so the world module's reachable valuations
+//! are exactly probsynth's MDP states and PRISM's and Storm's engines can be timed on the
+//! same model. [`PrismSteps::Three`] splits each step into three (the robot commits, the
+//! human interrupts or not, the action takes effect): more states, the same Pmax, and a
+//! model Storm's sparse builder reads much faster. Generation is pure; writing the files
 //! is the command line's job.
 
 use std::fmt::Write;
@@ -164,12 +167,25 @@ fn dfa_part(out: &mut String, dfa: &Dfa, atom_exprs: &[String], labels: &[String
     );
 }
 
+/// How many PRISM steps the schema encodings take per step of Eq. 1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum PrismSteps {
+    /// One, like probsynth's MDP (the same reachable states): a like-for-like model for
+    /// timing PRISM's and Storm's engines.
+    One,
+    /// Three (the robot commits, the human interrupts or not, the action takes effect):
+    /// more states, but the human's normalising sum is written once, which Storm's sparse
+    /// builder reads far faster.
+    Three,
+}
+
 /// PRISM files of a scenario under an encoding. `mdp` (the explored MDP) is needed for the
-/// integer encoding only.
+/// integer encoding only; `steps` applies to the schema encodings.
 pub fn prism(
     sc: &Scenario,
     dfa: &Dfa,
     enc: PrismEncoding,
+    steps: PrismSteps,
     mdp: Option<&ExplicitMdp>,
 ) -> Result<PrismFiles, String> {
     let mut out = String::new();
@@ -188,14 +204,13 @@ pub fn prism(
             integer(&mut out, d, m, &sc.task.resolved)
         }
         PrismEncoding::Object | PrismEncoding::Location => {
-            schema(&mut out, d, enc, &sc.task.resolved)
+            schema(&mut out, d, enc, steps, &sc.task.resolved)
         }
     };
-    // The schema encodings take three steps per MDP step; only phase 0 is a decision state.
-    let decision = if enc == PrismEncoding::Integer {
-        "true"
-    } else {
-        "phase=0"
+    // Under three phases only phase 0 is a decision state.
+    let decision = match (enc, steps) {
+        (PrismEncoding::Integer, _) | (_, PrismSteps::One) => "true",
+        _ => "phase=0",
     };
     dfa_part(&mut out, dfa, &atom_exprs, &labels, decision);
     Ok(PrismFiles {
@@ -350,7 +365,13 @@ impl Vars<'_> {
     }
 }
 
-fn schema(out: &mut String, d: &Domain, enc: PrismEncoding, atoms: &[DomainAtom]) -> Vec<String> {
+fn schema(
+    out: &mut String,
+    d: &Domain,
+    enc: PrismEncoding,
+    steps: PrismSteps,
+    atoms: &[DomainAtom],
+) -> Vec<String> {
     let v = Vars { d, enc };
     let nl = d.num_locations() as LocId;
     let no = d.num_objects() as ObjId;
@@ -450,54 +471,85 @@ fn schema(out: &mut String, d: &Domain, enc: PrismEncoding, atoms: &[DomainAtom]
     if d.robot.wait || no == 0 {
         acts.push((RobotAction::Wait, "true".into(), "true".into(), None));
     }
-    // Three phases per step of Eq. 1, so that the human's normalising sum `hw` appears in
-    // one command instead of in every robot command (PRISM formulas are inlined, and
-    // Storm's parse and build time grew with the product of the two): phase 0 the robot
-    // commits to an action (the DFA steps on this label, reading the unchanged state's
-    // label), phase 1 the human interrupts or lets the action through, phase 2 the
-    // action takes effect.
-    let noop = num(h.noop);
     let rest = num(1.0 - h.noop);
-    let _ = writeln!(
-        out,
-        "  phase : [0..2] init 0;\n  act : [0..{}] init 0;",
-        acts.len().max(2) - 1
-    );
-    for (k, (a, guard, _, _)) in acts.iter().enumerate() {
-        let _ = writeln!(
-            out,
-            "  [{}] phase=0 & {guard} -> (phase'=1) & (act'={k});",
-            action_label(d, *a)
-        );
-    }
-    let mut ups = vec!["pnoop:(phase'=2)".to_string()];
-    if h.noop < 1.0 {
-        for (k, (u, _, _)) in moves.iter().enumerate() {
-            ups.push(format!(
-                "(legal_{k} ? {rest}*w_{k}/(hw>0 ? hw : 1) : 0):{u} & (phase'=0) & (act'=0)"
-            ));
+    let human_ups = |extra: &str| -> Vec<String> {
+        if h.noop >= 1.0 {
+            return Vec::new();
         }
-    }
-    let _ = writeln!(out, "  [] phase=1 -> {};", ups.join(" + "));
-    for (k, (a, _, succ, fail)) in acts.iter().enumerate() {
-        let ps = match a {
-            RobotAction::Pick(o) | RobotAction::Place(o, _) => d.objects[*o as usize].success,
-            RobotAction::Wait => 1.0,
-        };
-        let with_phase = |u: &str| {
-            if u == "true" {
-                "(phase'=0) & (act'=0)".to_string()
-            } else {
-                format!("{u} & (phase'=0) & (act'=0)")
-            }
-        };
-        let mut ups = vec![format!("{}:{}", num(ps), with_phase(succ))];
-        if let Some(f) = fail {
-            if ps < 1.0 {
-                ups.push(format!("{}:{}", num(1.0 - ps), with_phase(f)));
+        moves
+            .iter()
+            .enumerate()
+            .map(|(k, (u, _, _))| {
+                format!("(legal_{k} ? {rest}*w_{k}/(hw>0 ? hw : 1) : 0):{u}{extra}")
+            })
+            .collect()
+    };
+    let success = |a: &RobotAction| match a {
+        RobotAction::Pick(o) | RobotAction::Place(o, _) => d.objects[*o as usize].success,
+        RobotAction::Wait => 1.0,
+    };
+    match steps {
+        PrismSteps::One => {
+            // One PRISM step per step of Eq. 1, as probsynth's MDP has it: each robot
+            // command carries the robot's outcomes scaled by `pnoop` and every human move
+            // scaled by its share of the human's normalising sum `hw` (a formula of the
+            // state, which PRISM and Storm inline into every command: the price of a
+            // like-for-like state space). An illegal move has probability 0 there.
+            for (a, guard, succ, fail) in &acts {
+                let ps = success(a);
+                let mut ups = vec![format!("pnoop*{}:{succ}", num(ps))];
+                if let Some(f) = fail {
+                    if ps < 1.0 {
+                        ups.push(format!("pnoop*{}:{f}", num(1.0 - ps)));
+                    }
+                }
+                ups.extend(human_ups(""));
+                let _ = writeln!(
+                    out,
+                    "  [{}] {guard} -> {};",
+                    action_label(d, *a),
+                    ups.join(" + ")
+                );
             }
         }
-        let _ = writeln!(out, "  [] phase=2 & act={k} -> {};", ups.join(" + "));
+        PrismSteps::Three => {
+            // Three phases per step of Eq. 1, so that `hw` appears in one command instead
+            // of in every robot command: phase 0 the robot commits to an action (the DFA
+            // steps on this label, reading the unchanged state's label), phase 1 the human
+            // interrupts or lets the action through, phase 2 the action takes effect.
+            let _ = writeln!(
+                out,
+                "  phase : [0..2] init 0;\n  act : [0..{}] init 0;",
+                acts.len().max(2) - 1
+            );
+            for (k, (a, guard, _, _)) in acts.iter().enumerate() {
+                let _ = writeln!(
+                    out,
+                    "  [{}] phase=0 & {guard} -> (phase'=1) & (act'={k});",
+                    action_label(d, *a)
+                );
+            }
+            let mut ups = vec!["pnoop:(phase'=2)".to_string()];
+            ups.extend(human_ups(" & (phase'=0) & (act'=0)"));
+            let _ = writeln!(out, "  [] phase=1 -> {};", ups.join(" + "));
+            for (k, (a, _, succ, fail)) in acts.iter().enumerate() {
+                let ps = success(a);
+                let with_phase = |u: &str| {
+                    if u == "true" {
+                        "(phase'=0) & (act'=0)".to_string()
+                    } else {
+                        format!("{u} & (phase'=0) & (act'=0)")
+                    }
+                };
+                let mut ups = vec![format!("{}:{}", num(ps), with_phase(succ))];
+                if let Some(f) = fail {
+                    if ps < 1.0 {
+                        ups.push(format!("{}:{}", num(1.0 - ps), with_phase(f)));
+                    }
+                }
+                let _ = writeln!(out, "  [] phase=2 & act={k} -> {};", ups.join(" + "));
+            }
+        }
     }
     let _ = writeln!(out, "endmodule\n");
     // Formulas used above.
@@ -540,7 +592,7 @@ fn schema(out: &mut String, d: &Domain, enc: PrismEncoding, atoms: &[DomainAtom]
             hw.join(" + ")
         }
     );
-    let _ = writeln!(out, "formula pnoop = (hw>0 ? {noop} : 1);\n");
+    let _ = writeln!(out, "formula pnoop = (hw>0 ? {} : 1);\n", num(h.noop));
     atoms
         .iter()
         .map(|a| match *a {

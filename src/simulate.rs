@@ -68,6 +68,126 @@ pub fn wilson(k: u64, n: u64) -> (f64, f64) {
     (lo, hi)
 }
 
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum End {
+    /// The DFA accepted.
+    Success,
+    /// The DFA can no longer accept, or the policy's value is 0 (nothing can succeed).
+    Failure,
+    /// The step bound was reached first.
+    Unfinished,
+}
+
+/// One step of a recorded run: the state seen, the DFA state after it, and what the policy
+/// did there.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Step {
+    /// The domain state.
+    pub state: crate::domain::State,
+    /// The DFA state after reading its label.
+    pub dfa: usize,
+    /// The robot action taken (shown), `None` at the end of the run.
+    pub action: Option<String>,
+    /// The policy's value here.
+    pub value: Option<f64>,
+}
+
+/// A recorded run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trace {
+    /// Every state of the run, the first one initial.
+    pub steps: Vec<Step>,
+    /// How it ended.
+    pub end: End,
+}
+
+/// What every run of a simulation shares.
+struct Sim<'a> {
+    domain: &'a Domain,
+    atoms: &'a [DomainAtom],
+    dfa: &'a Dfa,
+    dead: Vec<bool>,
+    table: &'a PolicyTable,
+    max_steps: u64,
+}
+
+impl Sim<'_> {
+    /// One run from the initial state; `record` receives each step. The one loop of both
+    /// [`simulate`] and [`trace`].
+    fn run(
+        &self,
+        rng: &mut ChaCha8Rng,
+        record: &mut dyn FnMut(Step),
+    ) -> Result<(End, u64), String> {
+        let Sim {
+            domain,
+            atoms,
+            dfa,
+            ref dead,
+            table,
+            max_steps,
+        } = *self;
+        let mut s = domain.initial.clone();
+        let mut q = dfa.step(dfa.initial, domain.label_bits(&s, atoms));
+        let mut steps = 0u64;
+        loop {
+            let last = |s: &crate::domain::State, value: f64| Step {
+                state: s.clone(),
+                dfa: q,
+                action: None,
+                value: Some(value),
+            };
+            if dfa.accepting[q] {
+                record(last(&s, 1.0));
+                return Ok((End::Success, steps));
+            }
+            if dead[q] {
+                record(last(&s, 0.0));
+                return Ok((End::Failure, steps));
+            }
+            let e = table.lookup(domain, &s, q).ok_or_else(|| {
+                format!(
+                    "the policy has no entry for {} with DFA state {q}",
+                    domain.show_state(&s)
+                )
+            })?;
+            if e.value <= 0.0 {
+                record(last(&s, e.value));
+                return Ok((End::Failure, steps));
+            }
+            if steps >= max_steps {
+                record(last(&s, e.value));
+                return Ok((End::Unfinished, steps));
+            }
+            let a = table
+                .action(domain, e, &s)
+                .ok_or_else(|| format!("the policy entry for {} has no valid action", e.state))?;
+            record(Step {
+                state: s.clone(),
+                dfa: q,
+                action: Some(domain.show_action(a)),
+                value: Some(e.value),
+            });
+            let dist = domain.transition(&s, a);
+            let u: f64 = rng.gen();
+            let mut acc = 0.0;
+            let mut pick = dist.len() - 1;
+            for (i, (_, p)) in dist.iter().enumerate() {
+                acc += p;
+                if u < acc {
+                    pick = i;
+                    break;
+                }
+            }
+            s = dist[pick].0.clone();
+            q = dfa.step(q, domain.label_bits(&s, atoms));
+            steps += 1;
+        }
+    }
+}
+
 /// Simulates `plan.runs` runs of `table`'s policy with a seeded random generator.
 ///
 /// # Errors
@@ -88,54 +208,27 @@ pub fn simulate(
     } = plan;
     progress.phase("simulate");
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let dead = dfa.dead_states();
+    let sim = Sim {
+        domain,
+        atoms,
+        dfa,
+        dead: dfa.dead_states(),
+        table,
+        max_steps,
+    };
     let (mut successes, mut unfinished, mut steps_ok) = (0u64, 0u64, 0u64);
     for r in 0..runs {
         if r % 256 == 0 {
             progress.tick(r, None);
         }
-        let mut s = domain.initial.clone();
-        let mut q = dfa.step(dfa.initial, domain.label_bits(&s, atoms));
-        let mut steps = 0u64;
-        loop {
-            if dfa.accepting[q] {
+        let (end, steps) = sim.run(&mut rng, &mut |_| {})?;
+        match end {
+            End::Success => {
                 successes += 1;
                 steps_ok += steps;
-                break;
             }
-            if dead[q] {
-                break;
-            }
-            let e = table.lookup(domain, &s, q).ok_or_else(|| {
-                format!(
-                    "the policy has no entry for {} with DFA state {q}",
-                    domain.show_state(&s)
-                )
-            })?;
-            if e.value <= 0.0 {
-                break;
-            }
-            if steps >= max_steps {
-                unfinished += 1;
-                break;
-            }
-            let a = table
-                .action(domain, e, &s)
-                .ok_or_else(|| format!("the policy entry for {} has no valid action", e.state))?;
-            let dist = domain.transition(&s, a);
-            let u: f64 = rng.gen();
-            let mut acc = 0.0;
-            let mut pick = dist.len() - 1;
-            for (i, (_, p)) in dist.iter().enumerate() {
-                acc += p;
-                if u < acc {
-                    pick = i;
-                    break;
-                }
-            }
-            s = dist[pick].0.clone();
-            q = dfa.step(q, domain.label_bits(&s, atoms));
-            steps += 1;
+            End::Unfinished => unfinished += 1,
+            End::Failure => {}
         }
     }
     progress.finish();
@@ -158,6 +251,32 @@ pub fn simulate(
         },
         seed,
     })
+}
+
+/// The first run [`simulate`] makes with this seed, recorded step by step (for a
+/// storyboard).
+///
+/// # Errors
+/// As [`simulate`].
+pub fn trace(
+    domain: &Domain,
+    atoms: &[DomainAtom],
+    dfa: &Dfa,
+    table: &PolicyTable,
+    seed: u64,
+    max_steps: u64,
+) -> Result<Trace, String> {
+    let sim = Sim {
+        domain,
+        atoms,
+        dfa,
+        dead: dfa.dead_states(),
+        table,
+        max_steps,
+    };
+    let mut steps = Vec::new();
+    let (end, _) = sim.run(&mut ChaCha8Rng::seed_from_u64(seed), &mut |s| steps.push(s))?;
+    Ok(Trace { steps, end })
 }
 
 #[cfg(test)]

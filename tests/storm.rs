@@ -1,6 +1,7 @@
 //! The PRISM export checked by a real peer: Storm (stormpy) builds every exported model of
 //! every bundled scenario, in each encoding, and checks `Pmax=? [ F "accept" ]`; its value
-//! must equal probsynth's within 1e-6; so must Storm's value on the product that `export explicit`
+//! must equal probsynth's within 1e-6 and its world module (all but the DFA) must reach
+//! exactly probsynth's MDP states; so must Storm's value on the product that `export explicit`
 //! writes, with the same number of states. This test fails, never skips, when Storm is missing:
 //! `bash tests/run.sh` (the README's test command) installs it in `.venv`.
 
@@ -111,6 +112,12 @@ fn storm_agrees_on_the_explicit_export_of_every_bundled_scenario() {
 }
 
 fn ours(path: &str) -> (f64, u64) {
+    let (p, _, product) = ours_all(path);
+    (p, product)
+}
+
+/// Pmax, MDP states and product states, from the explicit engine.
+fn ours_all(path: &str) -> (f64, u64, u64) {
     let out = common::run(&[
         "synth",
         path,
@@ -124,21 +131,40 @@ fn ours(path: &str) -> (f64, u64) {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     (
         v["pmax"].as_f64().unwrap(),
+        v["mdp_states"].as_u64().unwrap(),
         v["product_states"].as_u64().unwrap(),
     )
 }
 
+/// Storm on the PRISM exports of a bundled scenario: the one-step exports of every
+/// encoding, and with `three_phase` also the three-phase ones of the schema encodings.
 fn check_scenario(name: &str) {
+    check_exports(name, false)
+}
+
+fn check_exports(name: &str, three_phase: bool) {
     let path = format!("specs/{name}.toml");
-    let (pmax, states) = ours(&path);
+    let (pmax, mdp_states, states) = ours_all(&path);
     let dir = std::env::temp_dir().join(format!("probsynth-storm-{}-{name}", std::process::id()));
-    for enc in ["integer", "object", "location"] {
+    let mut integer_states = None;
+    for (enc, steps) in [
+        ("integer", "one"),
+        ("object", "one"),
+        ("location", "one"),
+        ("object", "three"),
+        ("location", "three"),
+    ] {
+        if steps == "three" && !three_phase {
+            continue;
+        }
         let out = common::run(&[
             "export",
             "prism",
             &path,
             "--encoding",
             enc,
+            "--steps",
+            steps,
             "-o",
             dir.to_str().unwrap(),
         ]);
@@ -152,7 +178,25 @@ fn check_scenario(name: &str) {
             &dir.join(format!("{name}.props")),
         );
         let v = r["value"].as_f64().unwrap();
-        println!("{name:10} {enc:8}: Storm {v:.9} ({} states) probsynth {pmax:.9} ({states} product states)", r["states"]);
+        // Under one step, the schema encodings are the integer model state for state.
+        match (enc, steps) {
+            ("integer", _) => integer_states = r["states"].as_u64(),
+            (_, "one") => assert_eq!(
+                r["states"].as_u64(),
+                integer_states,
+                "{name} {enc}: Storm's product differs from the integer export's"
+            ),
+            _ => {}
+        }
+        let enc = format!("{enc}/{steps}");
+        println!("{name:10} {enc:14}: Storm {v:.9} ({} states, {} world states) probsynth {pmax:.9} ({mdp_states} MDP, {states} product states)", r["states"], r["world_states"]);
+        // The world module reaches exactly probsynth's states (under one PRISM step per MDP
+        // step, and under three once the phase is set aside).
+        assert_eq!(
+            r["world_states"].as_u64().unwrap(),
+            mdp_states,
+            "{name} {enc}: Storm's world states differ from probsynth's MDP"
+        );
         assert!(
             (v - pmax).abs() < 1e-6,
             "{name} {enc}: Storm {v} vs probsynth {pmax}"
@@ -169,7 +213,7 @@ fn check_scenario(name: &str) {
 #[test]
 fn storm_agrees_on_the_small_scenarios() {
     for name in ["arch3", "blocks3", "blocks4", "blocks5"] {
-        check_scenario(name);
+        check_exports(name, true);
     }
 }
 
@@ -185,10 +229,15 @@ fn storm_agrees_on_compound5() {
 
 #[test]
 fn storm_agrees_on_temporal3() {
-    check_scenario("temporal3");
+    check_exports("temporal3", true);
 }
 
 #[test]
 fn storm_agrees_on_diagonal3() {
     check_scenario("diagonal3");
+}
+
+#[test]
+fn storm_agrees_on_guarded_tower6() {
+    check_scenario("guarded-tower6");
 }

@@ -421,6 +421,10 @@ pub struct SimulateArgs {
     /// Use this policy file instead of computing the optimal policy.
     #[arg(long, value_name = "FILE")]
     pub policy: Option<PathBuf>,
+    /// Also draw the first run (the one this seed starts with) as a storyboard: an SVG
+    /// with a panel per step (blocks, human, DFA state, action).
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
@@ -445,6 +449,10 @@ pub struct PolicyArgs {
     /// the current state; its labels give the DFA state.
     #[arg(long, value_name = "FILE")]
     pub trace: Option<PathBuf>,
+    /// With `--trace`: draw the trace as a storyboard (an SVG with a panel per state, the
+    /// DFA state after it and the policy's action there).
+    #[arg(long, value_name = "FILE", requires = "trace")]
+    pub svg: Option<PathBuf>,
     /// Use this policy file instead of computing the optimal policy.
     #[arg(long, value_name = "FILE")]
     pub policy: Option<PathBuf>,
@@ -488,6 +496,12 @@ pub struct ExportPrismArgs {
     /// The encoding of the model.
     #[arg(long, value_enum, default_value = "object")]
     pub encoding: crate::export::PrismEncoding,
+    /// PRISM steps per MDP step of the `object` and `location` encodings: `one` (the
+    /// same states as probsynth's MDP, for timing PRISM and Storm like for like) or
+    /// `three` (more states, but the human's normalising sum written once: Storm's sparse
+    /// builder reads it much faster).
+    #[arg(long, value_enum, default_value = "one")]
+    pub steps: crate::export::PrismSteps,
     /// The folder to write `NAME-ENCODING.nm` and `NAME.props` into.
     #[arg(long, short)]
     pub output: PathBuf,
@@ -783,11 +797,72 @@ fn simulate(a: SimulateArgs, progress: &StderrProgress) -> Result<(), Error> {
         progress,
     )
     .map_err(Error::Usage)?;
+    if let Some(path) = &a.svg {
+        let t = crate::simulate::trace(
+            &sc.domain,
+            &sc.task.resolved,
+            &dfa,
+            &table,
+            a.seed,
+            a.max_steps,
+        )
+        .map_err(Error::Usage)?;
+        let ending = match t.end {
+            crate::simulate::End::Success => "the task is satisfied".to_string(),
+            crate::simulate::End::Failure => "the task can no longer be satisfied".to_string(),
+            crate::simulate::End::Unfinished => format!("stopped after {} steps", a.max_steps),
+        };
+        let panels: Vec<report::storyboard::Panel> = t
+            .steps
+            .into_iter()
+            .map(|s| report::storyboard::Panel {
+                state: s.state,
+                dfa: s.dfa,
+                action: s.action,
+                value: s.value,
+            })
+            .collect();
+        let title = format!(
+            "{}: the first run of seed {} (Pmax = {pmax:.4})",
+            sc.name, a.seed
+        );
+        write_storyboard(path, &sc, &dfa, &title, &ending, panels)?;
+    }
     if a.json {
         report::print_json(&out)
     } else {
         report::print_text(&report::simulation_text(&out, Some(pmax)))
     }
+}
+
+/// The most panels a storyboard draws: a longer run shows its first steps and its last.
+const MAX_PANELS: usize = 64;
+
+fn write_storyboard(
+    path: &std::path::Path,
+    sc: &Scenario,
+    dfa: &Dfa,
+    title: &str,
+    ending: &str,
+    mut panels: Vec<report::storyboard::Panel>,
+) -> Result<(), Error> {
+    let mut title = title.to_string();
+    if panels.len() > MAX_PANELS {
+        let n = panels.len();
+        let last = panels.pop().expect("non-empty");
+        panels.truncate(MAX_PANELS - 1);
+        panels.push(last);
+        title = format!("{title}; steps {}..{} not drawn", MAX_PANELS - 1, n - 2);
+    }
+    let sheet = report::storyboard::Sheet {
+        title: &title,
+        ending,
+        accepting: &dfa.accepting,
+    };
+    report::write_file(
+        path,
+        &report::storyboard::storyboard_svg(&sc.domain, &sheet, &panels),
+    )
 }
 
 fn policy(a: PolicyArgs, progress: &StderrProgress) -> Result<(), Error> {
@@ -822,6 +897,28 @@ fn policy(a: PolicyArgs, progress: &StderrProgress) -> Result<(), Error> {
             }
             if trace.last() != Some(&state) {
                 trace.push(state.clone());
+            }
+            if let Some(svg) = &a.svg {
+                let mut q = dfa.initial;
+                let panels: Vec<report::storyboard::Panel> = trace
+                    .iter()
+                    .map(|s| {
+                        q = dfa.step(q, d.label_bits(s, &sc.task.resolved));
+                        let e = source.lookup(d, s, q);
+                        report::storyboard::Panel {
+                            state: s.clone(),
+                            dfa: q,
+                            action: e.as_ref().map(|e| {
+                                source
+                                    .action(d, e, s)
+                                    .unwrap_or_else(|| "none (the task is satisfied)".into())
+                            }),
+                            value: e.map(|e| e.value),
+                        }
+                    })
+                    .collect();
+                let title = format!("{}: the trace {}", sc.name, path.display());
+                write_storyboard(svg, &sc, &dfa, &title, "not reachable", panels)?;
             }
             crate::policy::dfa_after(d, &dfa, &sc.task.resolved, &trace)
         }
@@ -873,7 +970,8 @@ fn export_prism(a: ExportPrismArgs, progress: &StderrProgress) -> Result<(), Err
         }
         _ => None,
     };
-    let files = crate::export::prism(&sc, &dfa, a.encoding, mdp.as_ref()).map_err(Error::Usage)?;
+    let files =
+        crate::export::prism(&sc, &dfa, a.encoding, a.steps, mdp.as_ref()).map_err(Error::Usage)?;
     let enc = format!("{:?}", a.encoding).to_lowercase();
     let model = a.output.join(format!("{}-{enc}.nm", sc.name));
     let props = a.output.join(format!("{}.props", sc.name));

@@ -7,6 +7,7 @@
 mod dfa;
 pub mod harness;
 mod progress_bar;
+pub mod storyboard;
 mod synth;
 
 use std::io::Write;

@@ -1,5 +1,7 @@
 """Checks a PRISM model with Storm (stormpy): prints Pmax of the initial state with
-Storm's sound bounds and the model's size, as one JSON line.
+Storm's sound bounds and the model's size, as one JSON line. `world_states` counts the
+distinct valuations of the world module's variables (everything but the DFA's `q` and the
+three-phase export's `phase` and `act`), to be compared with probsynth's MDP state count.
 
 usage: check.py MODEL.nm PROPS.props
 """
@@ -15,7 +17,16 @@ def main():
     program = stormpy.parse_prism_program(model_path)
     with open(props_path) as f:
         props = stormpy.parse_properties(f.read(), program)
-    model = stormpy.build_model(program, props)
+    options = stormpy.BuilderOptions([p.get_raw_formula() for p in props])
+    options.set_build_state_valuations()
+    model = stormpy.build_model(program, options=options)
+    valuations = model.state_valuations
+    world = set()
+    for s in range(model.nr_states):
+        v = json.loads(str(valuations.to_json(s)))
+        for k in ("q", "phase", "act"):  # the DFA, and the three-phase export's stage
+            v.pop(k, None)
+        world.add(tuple(sorted(v.items())))
     env = stormpy.environments.sound()
     try:
         env.solver_environment.minmax_solver_environment.precision = stormpy.Rational("1e-10")
@@ -30,6 +41,7 @@ def main():
         "value": result.get_value(init),
         "bounds": [float(lower), float(upper)],
         "states": model.nr_states,
+        "world_states": len(world),
         "transitions": model.nr_transitions,
         "choices": model.nr_choices,
         "storm": stormpy.__version__,
