@@ -297,11 +297,43 @@ def test_sweep_scale_and_a_collected_job_list(tmp_path, at_root):
 # --- interrupts ------------------------------------------------------------------------
 
 
+@pytest.fixture
+def ctrl_c():
+    """SIGINT raises KeyboardInterrupt, as in an interactive session (a background job of
+    a non-interactive shell, such as CI, starts with SIGINT ignored)."""
+    saved = signal.getsignal(signal.SIGINT)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, saved)
+
+
 def interrupt_after(seconds: float) -> None:
     threading.Timer(seconds, os.kill, (os.getpid(), signal.SIGINT)).start()
 
 
-def test_ctrl_c_ends_a_long_synthesis_at_its_next_check():
+def test_long_calls_release_the_gil():
+    """Python keeps running while a synthesis works: a C call holding the GIL would stop
+    this loop until it returned."""
+    sc = ps.from_toml(ps.generate("tower", 9), "tower9")
+    done = threading.Event()
+    result = {}
+
+    def work():
+        result["r"] = ps.synth(sc)
+        done.set()
+
+    t = threading.Thread(target=work)
+    t.start()
+    spins = 0
+    while not done.is_set():
+        spins += 1
+        time.sleep(0.001)
+    t.join()
+    assert result["r"].report.pmax == 1.0
+    assert spins > 50, spins
+
+
+def test_ctrl_c_ends_a_long_synthesis_at_its_next_check(ctrl_c):
     sc = ps.from_toml(ps.generate("tower", 12), "tower12")
     interrupt_after(0.5)
     with pytest.raises(KeyboardInterrupt) as e:
@@ -312,7 +344,7 @@ def test_ctrl_c_ends_a_long_synthesis_at_its_next_check():
     assert ps.synth(ps.load(SPECS / "blocks3.toml")).report.pmax == 1.0
 
 
-def test_ctrl_c_stops_the_harness_and_its_child(tmp_path, at_root):
+def test_ctrl_c_stops_the_harness_and_its_child(tmp_path, at_root, ctrl_c):
     interrupt_after(1.0)
     with pytest.raises(KeyboardInterrupt) as e:
         ps.scale("tower", start=12, stop=14, encodings=["object"], engines=["symbolic"], timeout=300, output=str(tmp_path))
