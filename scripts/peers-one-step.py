@@ -23,7 +23,7 @@ import time
 
 BIN = "./target/release/probsynth"
 PY = ".venv/bin/python"
-LIMIT = 120
+LIMIT = int(os.environ.get("PEERS_LIMIT", "120"))
 
 STORM = r"""
 import json, sys, time, stormpy, stormpy.environments
@@ -56,7 +56,11 @@ def timed(cmd):
     dt = time.time() - t0
     if out.returncode != 0:
         return None, "ERR " + out.stderr.strip().splitlines()[-1][:60] if out.stderr.strip() else "ERR"
-    return json.loads(out.stdout), dt
+    try:
+        return json.loads(out.stdout), dt
+    except json.JSONDecodeError:
+        # Storm writes warnings to stdout too; its report is the last line.
+        return json.loads(out.stdout.strip().splitlines()[-1]), dt
 
 
 def cell(r, dt):
@@ -102,8 +106,8 @@ def main():
                         # Storm's sparse engine is sound: it must agree.
                         assert abs(r["value"] - sym["pmax"]) < 1e-6, (name, enc, r, sym["pmax"])
                     if r is not None and engine == "dd":
-                        dd_value = f"{r['value']:.6f}"
-            pmax = f"{sym['pmax']:.6f}" if sym else "-"
+                        dd_value = f"{r['value']:.9f}"
+            pmax = f"{sym['pmax']:.9f}" if sym else "-"
             states = exp["mdp_states"] if exp else "-"
             print(f"| {name} | {states} | {cell(sym, t_sym)} | {cell(exp, t_exp)} | " + " | ".join(cells) + f" | {pmax} | {dd_value} |", flush=True)
 

@@ -113,7 +113,24 @@ struct Sim<'a> {
     max_steps: u64,
 }
 
-impl Sim<'_> {
+impl<'a> Sim<'a> {
+    fn new(
+        domain: &'a Domain,
+        atoms: &'a [DomainAtom],
+        dfa: &'a Dfa,
+        table: &'a PolicyTable,
+        max_steps: u64,
+    ) -> Self {
+        Sim {
+            domain,
+            atoms,
+            dfa,
+            dead: dfa.dead_states(),
+            table,
+            max_steps,
+        }
+    }
+
     /// One run from the initial state; `record` receives each step. The one loop of both
     /// [`simulate`] and [`trace`].
     fn run(
@@ -208,14 +225,7 @@ pub fn simulate(
     } = plan;
     progress.phase("simulate");
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let sim = Sim {
-        domain,
-        atoms,
-        dfa,
-        dead: dfa.dead_states(),
-        table,
-        max_steps,
-    };
+    let sim = Sim::new(domain, atoms, dfa, table, max_steps);
     let (mut successes, mut unfinished, mut steps_ok) = (0u64, 0u64, 0u64);
     for r in 0..runs {
         if r % 256 == 0 {
@@ -266,14 +276,7 @@ pub fn trace(
     seed: u64,
     max_steps: u64,
 ) -> Result<Trace, String> {
-    let sim = Sim {
-        domain,
-        atoms,
-        dfa,
-        dead: dfa.dead_states(),
-        table,
-        max_steps,
-    };
+    let sim = Sim::new(domain, atoms, dfa, table, max_steps);
     let mut steps = Vec::new();
     let (end, _) = sim.run(&mut ChaCha8Rng::seed_from_u64(seed), &mut |s| steps.push(s))?;
     Ok(Trace { steps, end })

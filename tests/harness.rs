@@ -36,17 +36,6 @@ fn assert_png(path: &Path) {
     );
 }
 
-/// Runs the binary and fails the test, with its stderr, unless it succeeds.
-fn run_ok(args: &[&str]) -> std::process::Output {
-    let out = common::run(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
-
 fn records(path: &Path) -> Vec<serde_json::Value> {
     serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(path).unwrap())
         .unwrap()
@@ -58,7 +47,7 @@ fn records(path: &Path) -> Vec<serde_json::Value> {
 #[test]
 fn repro_writes_table_json_csv_and_plots_with_the_same_numbers() {
     let dir = out_dir("repro");
-    run_ok(&[
+    common::run_ok(&[
         "repro",
         "--scenarios",
         "arch3,blocks4",
@@ -127,7 +116,7 @@ fn limits_give_to_and_oom_cells_and_the_run_goes_on() {
     let dir = out_dir("limits");
     // 1 MB of resident memory is passed at once by any process: OOM; the explicit engine
     // runs with the same limit and so does every other cell: the harness goes on.
-    run_ok(&[
+    common::run_ok(&[
         "repro",
         "--scenarios",
         "blocks3",
@@ -147,7 +136,7 @@ fn limits_give_to_and_oom_cells_and_the_run_goes_on() {
     let table = std::fs::read_to_string(dir.join("table1.md")).unwrap();
     assert!(table.contains("OOM"));
     // A time limit far below the run: TO, then the next combination still runs.
-    run_ok(&[
+    common::run_ok(&[
         "repro",
         "--scenarios",
         "temporal3,arch3",
@@ -173,7 +162,7 @@ fn limits_give_to_and_oom_cells_and_the_run_goes_on() {
 #[test]
 fn sweep_saves_the_best_ordering_and_plots_size_against_time() {
     let dir = out_dir("sweep");
-    run_ok(&[
+    common::run_ok(&[
         "sweep",
         "specs/blocks4.toml",
         "--orderings",
@@ -205,7 +194,7 @@ fn sweep_saves_the_best_ordering_and_plots_size_against_time() {
     .unwrap();
     assert_eq!(best.encoding, probsynth::encoding::EncodingKind::Location);
     // The saved ordering runs.
-    run_ok(&[
+    common::run_ok(&[
         "synth",
         "specs/blocks4.toml",
         "--ordering",
@@ -220,7 +209,7 @@ fn sweep_saves_the_best_ordering_and_plots_size_against_time() {
 #[test]
 fn scale_tables_plots_and_the_largest_size() {
     let dir = out_dir("scale");
-    run_ok(&[
+    common::run_ok(&[
         "scale",
         "tower",
         "--from",
@@ -258,7 +247,7 @@ fn scale_tables_plots_and_the_largest_size() {
 #[test]
 fn scale_compares_the_two_relations_column_by_column() {
     let dir = out_dir("scale-relations");
-    run_ok(&[
+    common::run_ok(&[
         "scale",
         "tower",
         "--from",
@@ -357,7 +346,7 @@ fn a_job_list_run_collects_to_the_local_table() {
     ];
     let mut a = common.to_vec();
     a.extend(["-o", local.to_str().unwrap()]);
-    run_ok(&a);
+    common::run_ok(&a);
     let list = jobs.with_extension("txt");
     let mut b = common.to_vec();
     b.extend([
@@ -366,7 +355,7 @@ fn a_job_list_run_collects_to_the_local_table() {
         "--emit-jobs",
         list.to_str().unwrap(),
     ]);
-    let out = run_ok(&b);
+    let out = common::run_ok(&b);
     assert!(String::from_utf8_lossy(&out.stdout).contains("wrote 9 jobs"));
     assert!(!jobs.join("table1.md").exists(), "--emit-jobs runs nothing");
     let lines = std::fs::read_to_string(&list).unwrap();
@@ -391,7 +380,7 @@ fn a_job_list_run_collects_to_the_local_table() {
             .unwrap()
     };
     assert!(st.success());
-    run_ok(&["collect", jobs.to_str().unwrap()]);
+    common::run_ok(&["collect", jobs.to_str().unwrap()]);
     let table = |d: &Path| std::fs::read_to_string(d.join("table1.md")).unwrap();
     assert_eq!(
         without_measurements(&table(&jobs)),
@@ -412,7 +401,7 @@ fn a_job_list_run_collects_to_the_local_table() {
     // array script (task 5, as `sbatch` would) brings it back.
     let status = jobs.join("results").join("00005.status");
     std::fs::remove_file(&status).unwrap();
-    run_ok(&["collect", jobs.to_str().unwrap()]);
+    common::run_ok(&["collect", jobs.to_str().unwrap()]);
     let t = table(&jobs);
     assert_eq!(t.matches("missing").count(), 2, "time and size cells:\n{t}");
     let sbatch = list.with_extension("txt.sbatch");
@@ -425,7 +414,7 @@ fn a_job_list_run_collects_to_the_local_table() {
         .unwrap();
     assert!(st.success());
     assert!(status.exists());
-    run_ok(&["collect", jobs.to_str().unwrap()]);
+    common::run_ok(&["collect", jobs.to_str().unwrap()]);
     assert_eq!(
         without_measurements(&table(&jobs)),
         without_measurements(&table(&local))

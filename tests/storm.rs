@@ -1,7 +1,9 @@
-//! The PRISM export checked by a real peer: Storm (stormpy) builds every exported model of
-//! every bundled scenario, in each encoding, and checks `Pmax=? [ F "accept" ]`; its value
-//! must equal probsynth's within 1e-6 and its world module (all but the DFA) must reach
-//! exactly probsynth's MDP states; so must Storm's value on the product that `export explicit`
+//! The PRISM export checked by a real peer: Storm (stormpy) builds the one-step `object`
+//! and `location` exports of every bundled scenario (and on the small ones also the integer
+//! and the three-phase exports) and checks `Pmax=? [ F "accept" ]`; its value must equal
+//! probsynth's within 1e-6, its world module (all but the DFA) must reach exactly
+//! probsynth's MDP states, and the one-step exports must give Storm the same product state
+//! for state; so must Storm's value on the product that `export explicit`
 //! writes, with the same number of states. This test fails, never skips, when Storm is missing:
 //! `bash tests/run.sh` (the README's test command) installs it in `.venv`.
 
@@ -136,27 +138,30 @@ fn ours_all(path: &str) -> (f64, u64, u64) {
     )
 }
 
-/// Storm on the PRISM exports of a bundled scenario: the one-step exports of every
-/// encoding, and with `three_phase` also the three-phase ones of the schema encodings.
-fn check_scenario(name: &str) {
-    check_exports(name, false)
-}
+/// Every export: the integer one, both schema encodings in one step and in three.
+const ALL: [(&str, &str); 5] = [
+    ("integer", "one"),
+    ("object", "one"),
+    ("location", "one"),
+    ("object", "three"),
+    ("location", "three"),
+];
+/// The like-for-like exports (Storm's sparse builder takes minutes on the larger ones).
+const ONE_STEP: [(&str, &str); 2] = [("object", "one"), ("location", "one")];
 
-fn check_exports(name: &str, three_phase: bool) {
+/// Storm on PRISM exports of a bundled scenario.
+fn check_exports(name: &str, exports: &[(&str, &str)]) {
     let path = format!("specs/{name}.toml");
     let (pmax, mdp_states, states) = ours_all(&path);
-    let dir = std::env::temp_dir().join(format!("probsynth-storm-{}-{name}", std::process::id()));
-    let mut integer_states = None;
-    for (enc, steps) in [
-        ("integer", "one"),
-        ("object", "one"),
-        ("location", "one"),
-        ("object", "three"),
-        ("location", "three"),
-    ] {
-        if steps == "three" && !three_phase {
-            continue;
-        }
+    let tag: Vec<&str> = exports.iter().map(|e| e.0).collect();
+    let dir = std::env::temp_dir().join(format!(
+        "probsynth-storm-{}-{name}-{}",
+        std::process::id(),
+        tag.join("-")
+    ));
+    // Storm's product of the first one-step export, which the others must equal.
+    let mut one_step_states = None;
+    for &(enc, steps) in exports {
         let out = common::run(&[
             "export",
             "prism",
@@ -178,15 +183,17 @@ fn check_exports(name: &str, three_phase: bool) {
             &dir.join(format!("{name}.props")),
         );
         let v = r["value"].as_f64().unwrap();
-        // Under one step, the schema encodings are the integer model state for state.
-        match (enc, steps) {
-            ("integer", _) => integer_states = r["states"].as_u64(),
-            (_, "one") => assert_eq!(
-                r["states"].as_u64(),
-                integer_states,
-                "{name} {enc}: Storm's product differs from the integer export's"
-            ),
-            _ => {}
+        // Under one step, the encodings are the same model state for state.
+        if steps == "one" {
+            match one_step_states {
+                None => one_step_states = r["states"].as_u64(),
+                Some(n) => assert_eq!(
+                    r["states"].as_u64(),
+                    Some(n),
+                    "{name} {enc}: Storm's product differs from the {}'s",
+                    exports[0].0
+                ),
+            }
         }
         let enc = format!("{enc}/{steps}");
         println!("{name:10} {enc:14}: Storm {v:.9} ({} states, {} world states) probsynth {pmax:.9} ({mdp_states} MDP, {states} product states)", r["states"], r["world_states"]);
@@ -212,32 +219,43 @@ fn check_exports(name: &str, three_phase: bool) {
 
 #[test]
 fn storm_agrees_on_the_small_scenarios() {
-    for name in ["arch3", "blocks3", "blocks4", "blocks5"] {
-        check_exports(name, true);
+    for name in ["arch3", "blocks3", "blocks4"] {
+        check_exports(name, &ALL);
     }
 }
 
 #[test]
-fn storm_agrees_on_blocks6() {
-    check_scenario("blocks6");
+fn storm_agrees_on_blocks5() {
+    check_exports("blocks5", &ONE_STEP);
+}
+
+// blocks6 in two tests, so that the two slow builds use both cores.
+#[test]
+fn storm_agrees_on_blocks6_object() {
+    check_exports("blocks6", &ONE_STEP[..1]);
+}
+
+#[test]
+fn storm_agrees_on_blocks6_location() {
+    check_exports("blocks6", &ONE_STEP[1..]);
 }
 
 #[test]
 fn storm_agrees_on_compound5() {
-    check_scenario("compound5");
+    check_exports("compound5", &ONE_STEP);
 }
 
 #[test]
 fn storm_agrees_on_temporal3() {
-    check_exports("temporal3", true);
+    check_exports("temporal3", &ONE_STEP);
 }
 
 #[test]
 fn storm_agrees_on_diagonal3() {
-    check_scenario("diagonal3");
+    check_exports("diagonal3", &ONE_STEP);
 }
 
 #[test]
 fn storm_agrees_on_guarded_tower6() {
-    check_scenario("guarded-tower6");
+    check_exports("guarded-tower6", &ONE_STEP);
 }

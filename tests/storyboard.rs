@@ -16,16 +16,6 @@ fn tmp(name: &str) -> std::path::PathBuf {
     d
 }
 
-fn run_ok(args: &[&str]) -> std::process::Output {
-    let out = common::run(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
-
 /// Renders the SVG and returns (width, height, share of pixels that are not white).
 fn render(svg: &Path, png: &Path) -> (u32, u32, f64) {
     let text = std::fs::read_to_string(svg).unwrap();
@@ -77,14 +67,14 @@ fn a_simulated_run_draws_a_panel_per_step_with_the_policys_actions() {
     let dir = tmp("simulate");
     let policy = dir.join("policy.json");
     let svg = dir.join("run.svg");
-    run_ok(&[
+    common::run_ok(&[
         "synth",
         "specs/temporal3.toml",
         "--policy",
         policy.to_str().unwrap(),
         "--quiet",
     ]);
-    let out = run_ok(&[
+    let out = common::run_ok(&[
         "simulate",
         "specs/temporal3.toml",
         "--policy",
@@ -144,7 +134,7 @@ fn a_trace_storyboard_steps_the_dfa_like_policy_trace() {
         "b1=r2c0,b2=r2c1,b3=r0c0,human=away",
     ];
     std::fs::write(&trace, states.join("\n") + "\n").unwrap();
-    let out = run_ok(&[
+    let out = common::run_ok(&[
         "policy",
         "specs/temporal3.toml",
         "--state",
@@ -164,7 +154,7 @@ fn a_trace_storyboard_steps_the_dfa_like_policy_trace() {
         assert_eq!(state, states[k]);
         // Each prefix of the trace, asked of `policy --trace`, gives this panel's answer.
         std::fs::write(&trace, states[..=k].join("\n") + "\n").unwrap();
-        let o = run_ok(&[
+        let o = common::run_ok(&[
             "policy",
             "specs/temporal3.toml",
             "--state",
