@@ -29,6 +29,10 @@ pub struct PolicyEntry {
     /// Reactive strategies: the interventions the human has left.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub interventions: Option<u32>,
+    /// Stochastic games: the adversary's answer to this entry's action (`pass`, the human
+    /// action it spends an intervention on, or `fail`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub adversary: Option<String>,
 }
 
 /// A policy file: the scenario it belongs to and its entries, the initial state first.

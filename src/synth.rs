@@ -374,6 +374,7 @@ fn explicit_strategy_table(
                 value: if g.winning[v] { 1.0 } else { 0.0 },
                 target: g.target[v],
                 interventions: Some(n.left),
+                adversary: None,
             });
             if let Some(a) = g.strategy[v] {
                 if let Some((_, res)) = g.moves[v].iter().find(|(b, _)| *b == a) {
@@ -453,5 +454,150 @@ pub fn unreachable_message(d: &Domain, s: &State, q: usize, from_file: bool) -> 
         } else {
             ""
         }
+    )
+}
+
+/// Solves the stochastic game of `--human stochastic-adversarial` (see
+/// [`explicit::sgame`]) on the explicit arena and reports `Pmaxmin_K` as sound bounds;
+/// `policy_value` is the lower bound of the chain with both strategies fixed. With
+/// `want_table`, the robot's strategy on every node reachable under it against any
+/// adversary, each entry with the adversary's answer.
+///
+/// # Errors
+/// [`Error`] for limits and for `--horizon` (the game has no bounded objective yet).
+pub fn stochastic(
+    sc: &Scenario,
+    o: &Options,
+    gcfg: GameConfig,
+    want_table: bool,
+    parse_s: f64,
+    progress: &dyn Progress,
+) -> Result<(SynthReport, Option<PolicyTable>), Error> {
+    if o.engine != Engine::Explicit {
+        return Err(Error::Usage(
+            "--human stochastic-adversarial runs on the explicit engine only (its arena and layered solver); add --engine explicit".into(),
+        ));
+    }
+    if o.solve.horizon.is_some() {
+        return Err(Error::Usage(
+            "--horizon with --human stochastic-adversarial: the stochastic game is solved for the unbounded objective only; drop --horizon".into(),
+        ));
+    }
+    let t0 = Instant::now();
+    let mut clock = Stopwatch::start();
+    let limits = &o.limits;
+    let dfa = Dfa::from_formula(&sc.task.formula, &limits.dfa())?;
+    let dfa_time = clock.lap();
+    let d = &sc.domain;
+    let g = explicit::sgame::solve_stochastic_game(
+        d,
+        &sc.task.resolved,
+        &dfa,
+        gcfg,
+        &o.solve,
+        limits,
+        progress,
+    )?;
+    let solve_time = clock.lap();
+    let (elo, _) = explicit::sgame::evaluate_strategies(&g, &o.solve, limits)?;
+    let policy_time = clock.lap();
+    let table = want_table.then(|| stochastic_table(sc, &dfa, &g));
+    let (lo, hi) = g.bounds();
+    let ar = &g.arena;
+    let mdp_states = ar
+        .nodes
+        .iter()
+        .map(|n| &n.state)
+        .collect::<std::collections::HashSet<_>>()
+        .len() as u128;
+    let times = crate::metrics::PhaseTimes {
+        parse: parse_s,
+        dfa: dfa_time,
+        solve: solve_time,
+        policy: policy_time,
+        total: parse_s + t0.elapsed().as_secs_f64(),
+        ..Default::default()
+    };
+    let report = SynthReport {
+        scenario: sc.name.clone(),
+        engine: o.engine.name().into(),
+        encoding: "explicit".into(),
+        ordering: None,
+        pmax: (lo + hi) / 2.0,
+        pmax_bounds: Some([lo, hi]),
+        method: format!(
+            "stochastic game against at most {} adversarial intervention(s){}: layered bounded value iteration (k = 0 by the MDP's sound solver, k >= 1 max-min with end components deflated)",
+            gcfg.max_interventions,
+            if gcfg.adversarial_failures { " and failures" } else { "" }
+        ),
+        solver: None,
+        blocks: g.layer_sizes.len(),
+        horizon: None,
+        dfa_states: dfa.num_states() as u64,
+        mdp_states,
+        product_states: ar.nodes.len() as u128,
+        iterations: g.iterations,
+        residual: g.residual,
+        dd: None,
+        times_s: times,
+        peak_rss_bytes: report::peak_rss_bytes(),
+        policy_value: Some(elo),
+        initial_action: g.action(0).map(|a| d.show_action(a)),
+        realizable: None,
+        winning_states: None,
+        max_interventions: Some(gcfg.max_interventions),
+        classes: None,
+    };
+    Ok((report, table))
+}
+
+/// The stochastic game's strategies as a table: the robot's choice at every node reachable
+/// under it (against any answer of the adversary and any outcome of Eq. 1), the
+/// adversary's answer beside it where it has interventions left.
+fn stochastic_table(
+    sc: &Scenario,
+    dfa: &Dfa,
+    g: &explicit::sgame::StochasticGameSolution,
+) -> PolicyTable {
+    let d = &sc.domain;
+    let ar = &g.arena;
+    let mut entries = Vec::new();
+    let mut seen = vec![false; ar.nodes.len()];
+    let mut queue = std::collections::VecDeque::from([0usize]);
+    seen[0] = true;
+    while let Some(v) = queue.pop_front() {
+        let n = &ar.nodes[v];
+        let c = g.strategy[v].map(|c| c as usize);
+        entries.push(PolicyEntry {
+            state: d.state_assignment(&n.state),
+            dfa: n.q as usize,
+            action: c.map(|c| d.show_action(ar.actions[c])),
+            value: g.lower[v],
+            target: ar.target[v],
+            interventions: Some(n.left),
+            adversary: c.filter(|_| n.left > 0).map(|c| g.answer[c].show(d)),
+        });
+        if let Some(c) = c {
+            let next = ar
+                .eq1
+                .entries(c)
+                .map(|(t, _)| t)
+                .chain(ar.interventions[v].iter().map(|&(_, t)| t as usize))
+                .chain(ar.failure[c].map(|t| t as usize));
+            for t in next {
+                if !seen[t] {
+                    seen[t] = true;
+                    queue.push_back(t);
+                }
+            }
+        }
+    }
+    let (lo, _) = g.bounds();
+    PolicyTable::new(
+        &sc.name,
+        "explicit-stochastic-game",
+        lo,
+        dfa.atom_names(),
+        entries,
     )
 }

@@ -460,11 +460,15 @@ fn synth(
     let cancel: Cancel = Arc::new(AtomicBool::new(false));
     opts.limits.cancel = Some(cancel.clone());
     let sc = scenario.inner.clone();
-    if o.human == Human::Adversarial {
+    if o.human != Human::Probabilistic {
         let game = o.game.config();
+        let run = if o.human == Human::Adversarial {
+            pipeline::reactive
+        } else {
+            pipeline::stochastic
+        };
         let r = interruptible(py, &cancel, move || {
-            let (r, _) =
-                pipeline::reactive(&sc, &opts, game, false, 0.0, &StderrProgress::new(progress))?;
+            let (r, _) = run(&sc, &opts, game, false, 0.0, &StderrProgress::new(progress))?;
             Ok(r)
         })?;
         return Ok((json(&r)?, None));

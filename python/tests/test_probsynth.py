@@ -186,6 +186,14 @@ def test_synth_bounded_and_reactive():
     c = cli("synth", str(SPECS / "blocks3.toml"), "--human", "adversarial")
     assert g.report.realizable == c["realizable"]
     assert g.report.winning_states == c["winning_states"]
+    h = SPECS / "games" / "handoff.toml"
+    s = ps.synth(ps.load(h), engine="explicit", human="stochastic-adversarial",
+                 max_interventions=1, adversarial_failures=True)
+    lo, hi = s.report.pmax_bounds
+    assert lo <= 27 / 77 <= hi  # derived in the scenario's header
+    c = cli("synth", str(h), "--engine", "explicit", "--human", "stochastic-adversarial",
+            "--max-interventions", "1", "--adversarial-failures")
+    assert c["pmax_bounds"] == [lo, hi]
 
 
 def test_synth_errors_are_typed():

@@ -340,6 +340,9 @@ pub enum Human {
     /// The human is an adversary with a bounded number of interventions: reactive
     /// synthesis.
     Adversarial,
+    /// The human acts by its distribution but may turn adversarial up to
+    /// `--max-interventions` times: a stochastic game, `Pmaxmin_K` (explicit engine).
+    StochasticAdversarial,
 }
 
 /// The reactive game's settings.
@@ -704,10 +707,35 @@ fn reactive(
     crate::synth::reactive(&sc, &o, game.config(), want_table, parse, progress)
 }
 
+/// Reads the scenario and solves the stochastic game (see [`crate::synth::stochastic`]).
+fn stochastic(
+    path: &std::path::Path,
+    args: &SolveArgs,
+    game: &GameArgs,
+    want_table: bool,
+    progress: &StderrProgress,
+) -> Result<(SynthReport, Option<PolicyTable>), Error> {
+    let o = args.options(None)?;
+    let t0 = Instant::now();
+    let sc = scenario::load(path)?;
+    let parse = t0.elapsed().as_secs_f64();
+    crate::synth::stochastic(&sc, &o, game.config(), want_table, parse, progress)
+}
+
 fn synth(a: SynthArgs, progress: &StderrProgress) -> Result<(), Error> {
-    if a.human == Human::Adversarial {
+    if a.human != Human::Probabilistic {
+        if a.horizon.is_some() {
+            return Err(Error::Usage(
+                "--horizon applies to --human probabilistic only (the games are solved for the unbounded objective); drop --horizon".into(),
+            ));
+        }
+        let run = if a.human == Human::Adversarial {
+            reactive
+        } else {
+            stochastic
+        };
         let (report, table) =
-            match reactive(&a.scenario, &a.solve, &a.game, a.policy.is_some(), progress) {
+            match run(&a.scenario, &a.solve, &a.game, a.policy.is_some(), progress) {
                 Ok(x) => x,
                 Err(e) => return Err(limit_json(a.json, &a.scenario, &a.solve, e)?),
             };
@@ -1044,6 +1072,31 @@ fn compare(a: CompareArgs, progress: &StderrProgress) -> Result<(), Error> {
     } else {
         "neither finds a way: Pmax is 0 and no strategy wins".to_string()
     };
+    // The stochastic game between the two: the model's human, adversarial up to K times
+    // (the explicit arena; K = 1..3).
+    let mut o = a.solve.options(None)?;
+    o.engine = Engine::Explicit;
+    let sc = scenario::load(&a.scenario)?;
+    let mut games = Vec::new();
+    for kk in 1..=3 {
+        let g = GameArgs {
+            max_interventions: kk,
+            adversarial_failures: a.game.adversarial_failures,
+        };
+        let (r, _) = crate::synth::stochastic(&sc, &o, g.config(), false, 0.0, progress)?;
+        games.push((kk, r.pmax_bounds.unwrap_or([r.pmax, r.pmax])));
+    }
+    let cost = games[0].1[0];
+    let game_verdict = if p - games[0].1[1] > 1e-6 {
+        format!(
+            "one adversarial step costs the robot {:.4} (Pmax {p:.4}, Pmaxmin_1 <= {:.4})",
+            p - games[0].1[1],
+            games[0].1[1]
+        )
+    } else {
+        format!("one adversarial step costs nothing measurable (Pmaxmin_1 >= {cost:.4})")
+    };
+    let verdict = format!("{verdict}; {game_verdict}");
     if a.json {
         let v = serde_json::json!({
             "scenario": prob.report.scenario,
@@ -1054,13 +1107,19 @@ fn compare(a: CompareArgs, progress: &StderrProgress) -> Result<(), Error> {
             "winning_states": react.winning_states,
             "game_states": react.product_states,
             "reactive_first_action": react.initial_action,
+            "pmaxmin": games.iter().map(|(kk, b)| serde_json::json!({"k": kk, "bounds": b})).collect::<Vec<_>>(),
             "verdict": verdict,
         });
         report::print_json(&v)
     } else {
+        let rows: String = games
+            .iter()
+            .map(|(kk, b)| format!("  Pmaxmin_{kk} in [{:.6}, {:.6}]\n", b[0], b[1]))
+            .collect();
         report::print_text(&format!(
-            "probabilistic synthesis: Pmax = {p:.6}, first action {}\nreactive synthesis (at most {k} interventions): {}, the robot wins from {} of {} game states, first action {}\n{verdict}\n",
+            "probabilistic synthesis: Pmax = {p:.6}, first action {}\nstochastic game (the model's human, adversarial up to K times{}):\n{rows}reactive synthesis (at most {k} interventions): {}, the robot wins from {} of {} game states, first action {}\n{verdict}\n",
             prob.report.initial_action.as_deref().unwrap_or("none"),
+            if a.game.adversarial_failures { ", failures too" } else { "" },
             if real { "realizable" } else { "not realizable" },
             react.winning_states.unwrap_or(0),
             react.product_states,

@@ -13,6 +13,7 @@ mod mdp;
 pub mod policy;
 pub mod precompute;
 mod product;
+pub mod sgame;
 mod solve;
 mod table;
 

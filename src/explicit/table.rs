@@ -72,6 +72,7 @@ impl ExplicitSolution {
             value: self.values[s],
             target: p.target[s],
             interventions: None,
+            adversary: None,
         }
     }
 }

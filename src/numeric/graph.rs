@@ -89,6 +89,18 @@ pub struct EndComponent {
 /// connected components, repeat until nothing changes). An end component may stay inside
 /// forever, so upper bounds do not converge there without deflation.
 pub fn maximal_end_components(sys: &System, region: &[bool]) -> Vec<EndComponent> {
+    maximal_end_components_among(sys, region, &|_| true)
+}
+
+/// The maximal end components among the states in `region` using only the choices
+/// `usable` admits (the others count as leaving, so they are among the exits): the
+/// stochastic game's solver asks for the end components in which the adversary's
+/// optimal answer keeps play going ([`super::game`]).
+pub fn maximal_end_components_among(
+    sys: &System,
+    region: &[bool],
+    usable: &dyn Fn(usize) -> bool,
+) -> Vec<EndComponent> {
     let n = sys.num_states();
     let mut comp: Vec<u32> = (0..n)
         .map(|s| if region[s] { 0 } else { u32::MAX })
@@ -102,7 +114,7 @@ pub fn maximal_end_components(sys: &System, region: &[bool]) -> Vec<EndComponent
             }
             let mut any = false;
             for c in sys.choices(s) {
-                let stay = sys.stays(s, c, &|t| comp[t] == comp[s]);
+                let stay = usable(c) && sys.stays(s, c, &|t| comp[t] == comp[s]);
                 allowed[c] = stay;
                 any |= stay;
             }

@@ -76,7 +76,8 @@ pub struct SynthReport {
     /// `--human adversarial`: reachable game states from which the robot wins.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub winning_states: Option<u128>,
-    /// `--human adversarial`: the interventions the human may make.
+    /// `--human adversarial` and `stochastic-adversarial`: the interventions the human may
+    /// make (with `stochastic-adversarial`, `pmax` and `pmax_bounds` are `Pmaxmin_K`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_interventions: Option<u32>,
     /// The `class` encoding: its classes of interchangeable objects, one sentence each
@@ -98,6 +99,11 @@ pub fn synth_text(r: &SynthReport) -> String {
     if let Some(c) = &r.classes {
         s.push_str(&format!("classes: {}\n", c.join("; ")));
     }
+    // The stochastic game reports `Pmaxmin_K` in the `pmax` fields.
+    let name = match (r.realizable, r.max_interventions) {
+        (None, Some(k)) => format!("Pmaxmin_{k}"),
+        _ => "Pmax".to_string(),
+    };
     match (r.realizable, r.horizon) {
         (Some(real), _) => s.push_str(&format!(
             "reactive synthesis against at most {} interventions: {}; the robot wins from {} of {} game states\n",
@@ -107,11 +113,11 @@ pub fn synth_text(r: &SynthReport) -> String {
             r.product_states
         )),
         (None, Some(k)) => s.push_str(&format!("Pmax within {k} steps = {:.9}\n", r.pmax)),
-        (None, None) => s.push_str(&format!("Pmax = {:.9}\n", r.pmax)),
+        (None, None) => s.push_str(&format!("{name} = {:.9}\n", r.pmax)),
     }
     if let Some([lo, hi]) = r.pmax_bounds {
         s.push_str(&format!(
-            "sound bounds: {lo:.9} <= Pmax <= {hi:.9} (gap {:.2e})\n",
+            "sound bounds: {lo:.9} <= {name} <= {hi:.9} (gap {:.2e})\n",
             hi - lo
         ));
     }

@@ -212,6 +212,7 @@ impl SymbolicGame {
             value: if win { 1.0 } else { 0.0 },
             target,
             interventions: Some(left),
+            adversary: None,
         })
     }
 }

@@ -767,6 +767,7 @@ impl SymbolicSolution {
             value,
             target,
             interventions: None,
+            adversary: None,
         }
     }
 

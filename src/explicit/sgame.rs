@@ -1,0 +1,550 @@
+//! The stochastic game on the explicit arena: a probabilistic human who may turn
+//! adversarial up to K times.
+//!
+//! A node is a product state with the interventions the adversary has left, `(s, q, k)`.
+//! At each step the robot chooses an action `a`; then, while `k > 0`, the adversary may
+//! spend an intervention: any legal human action (the reactive game's set, `T_e(s, e)`)
+//! or, with adversarial failures, the failure of `a`; the play goes on at `k - 1`.
+//! Otherwise the step follows Eq. 1 at the same `k`. The robot maximises, the adversary
+//! minimises the probability of reaching an accepting DFA state: `Pmaxmin_K`.
+//!
+//! The counter never grows, so the game is solved layer by layer, `k = 0` first: layer 0
+//! is the MDP (solved by the MDP's sound solver, so `Pmaxmin_0 = Pmax`), and in layer `k`
+//! every intervention leads to a node of layer `k - 1` whose bounds are known, which makes
+//! each choice a capped choice of [`crate::numeric::game`] (the adversary cuts it where its
+//! best intervention is worth less than letting Eq. 1 happen). An adversary with more
+//! budget may leave it unused, so `Pmaxmin_K` never grows with K.
+//!
+//! Nodes outside the robot's positive attractor of the targets have value 0 and nodes of
+//! its almost-sure winning region value 1 (the qualitative precomputation, as game
+//! attractors: [`Arena::zero`], [`Arena::one`]); the rest is left to the numeric core,
+//! whose deflation handles the end components.
+
+use rustc_hash::FxHashMap;
+
+use super::game::{GameConfig, Node};
+use super::policy::{evaluate_sound, Choices};
+use super::{ExplicitError, Sparse};
+use crate::config::{Limits, SolveConfig};
+use crate::dfa::Dfa;
+use crate::domain::{Domain, DomainAtom, HumanAction, RobotAction, State};
+use crate::numeric::{self, game::Caps, Class, System};
+use crate::progress::Progress;
+
+/// The game arena: nodes, the robot's choices with their Eq. 1 distributions, and the
+/// adversary's interventions.
+#[derive(Clone, Debug, Default)]
+pub struct Arena {
+    /// The nodes reachable under any play, the initial one first.
+    pub nodes: Vec<Node>,
+    /// Whether each node is a target (accepting DFA state; no choices).
+    pub target: Vec<bool>,
+    /// The robot's choices of each node and their Eq. 1 distributions (nodes of the same
+    /// layer).
+    pub eq1: Sparse,
+    /// The robot action of each choice.
+    pub actions: Vec<RobotAction>,
+    /// The interventions of each node (the human's legal actions, into layer `k - 1`;
+    /// none at `k = 0` or at targets).
+    pub interventions: Vec<Vec<(HumanAction, u32)>>,
+    /// The failure of each choice when the adversary may force it (into layer `k - 1`).
+    pub failure: Vec<Option<u32>>,
+}
+
+/// What the adversary does after the robot's choice.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Answer {
+    /// Eq. 1 takes its course.
+    Pass,
+    /// The human's action, spending an intervention; the node it leads to.
+    Intervene(HumanAction, u32),
+    /// The robot's action fails, spending an intervention; the node it leads to.
+    Fail(u32),
+}
+
+impl Answer {
+    /// The answer in policy files: `pass`, the human action, or `fail`.
+    pub fn show(self, d: &Domain) -> String {
+        match self {
+            Answer::Pass => "pass".into(),
+            Answer::Intervene(e, _) => d.show_human_action(e),
+            Answer::Fail(_) => "fail".into(),
+        }
+    }
+}
+
+/// The solved stochastic game.
+#[derive(Clone, Debug)]
+pub struct StochasticGameSolution {
+    /// The arena.
+    pub arena: Arena,
+    /// Lower bounds per node.
+    pub lower: Vec<f64>,
+    /// Upper bounds per node.
+    pub upper: Vec<f64>,
+    /// The robot's choice (an index into the arena's choices) per non-target node.
+    pub strategy: Choices,
+    /// The adversary's answer to every choice of the arena.
+    pub answer: Vec<Answer>,
+    /// Sweeps over all layers.
+    pub iterations: u64,
+    /// The largest gap at the end.
+    pub residual: f64,
+    /// End components deflated in the last deflation of each layer, summed.
+    pub end_components: usize,
+    /// Nodes of each layer, `k = 0` first.
+    pub layer_sizes: Vec<usize>,
+}
+
+impl StochasticGameSolution {
+    /// Bounds on `Pmaxmin_K` from the initial node.
+    pub fn bounds(&self) -> (f64, f64) {
+        (self.lower[0], self.upper[0])
+    }
+
+    /// The robot action at node `v`.
+    pub fn action(&self, v: usize) -> Option<RobotAction> {
+        self.strategy[v].map(|c| self.arena.actions[c as usize])
+    }
+}
+
+/// Enumerates the arena from the initial node.
+///
+/// # Errors
+/// [`ExplicitError::Limit`] when `--max-states` or the deadline is passed.
+pub fn build_arena(
+    domain: &Domain,
+    atoms: &[DomainAtom],
+    dfa: &Dfa,
+    cfg: GameConfig,
+    limits: &Limits,
+    progress: &dyn Progress,
+) -> Result<Arena, ExplicitError> {
+    progress.phase("arena");
+    let step = |q: u32, s: &State| dfa.step(q as usize, domain.label_bits(s, atoms)) as u32;
+    let layers = cfg.max_interventions as usize + 1;
+    // Product states are numbered and expanded once (Eq. 1's rows, the interventions and
+    // the failures, over product-state numbers); a node is a product state and a layer.
+    let mut pids: FxHashMap<(State, u32), u32> = FxHashMap::default();
+    let mut pstates: Vec<(State, u32)> = Vec::new();
+    let mut expanded: Vec<Option<Expanded>> = Vec::new();
+    let mut node_at: Vec<u32> = Vec::new();
+    let mut pid = |pstates: &mut Vec<(State, u32)>,
+                   expanded: &mut Vec<Option<Expanded>>,
+                   node_at: &mut Vec<u32>,
+                   s: State,
+                   q: u32|
+     -> u32 {
+        *pids.entry((s.clone(), q)).or_insert_with(|| {
+            pstates.push((s, q));
+            expanded.push(None);
+            node_at.extend(std::iter::repeat_n(u32::MAX, layers));
+            pstates.len() as u32 - 1
+        })
+    };
+    let mut ar = Arena {
+        eq1: Sparse::new(),
+        ..Arena::default()
+    };
+    let mut of_node: Vec<(u32, u32)> = Vec::new();
+    let node = |of_node: &mut Vec<(u32, u32)>,
+                node_at: &mut Vec<u32>,
+                p: u32,
+                k: u32|
+     -> Result<u32, ExplicitError> {
+        let slot = &mut node_at[p as usize * layers + k as usize];
+        if *slot == u32::MAX {
+            if limits.max_states.is_some_and(|m| of_node.len() >= m) {
+                return Err(ExplicitError::Limit {
+                    limit: "--max-states",
+                    phase: "arena",
+                    detail: format!("more than {} game nodes", of_node.len()),
+                });
+            }
+            *slot = of_node.len() as u32;
+            of_node.push((p, k));
+        }
+        Ok(*slot)
+    };
+    let s0 = domain.initial.clone();
+    let q0 = step(dfa.initial as u32, &s0);
+    let p0 = pid(&mut pstates, &mut expanded, &mut node_at, s0, q0);
+    node(&mut of_node, &mut node_at, p0, cfg.max_interventions)?;
+    let mut next = 0;
+    while next < of_node.len() {
+        if next % 4096 == 0 {
+            progress.tick(next as u64, None);
+            if limits.expired() {
+                return Err(ExplicitError::Limit {
+                    limit: "--timeout",
+                    phase: "arena",
+                    detail: format!("{} game nodes", of_node.len()),
+                });
+            }
+        }
+        let (p, k) = of_node[next];
+        let (state, q) = pstates[p as usize].clone();
+        let is_target = dfa.accepting[q as usize];
+        if !is_target && expanded[p as usize].is_none() {
+            let mut at = |t: State| {
+                let qt = step(q, &t);
+                pid(&mut pstates, &mut expanded, &mut node_at, t, qt)
+            };
+            let inter: Vec<(HumanAction, u32)> = domain
+                .human_actions(&state)
+                .into_iter()
+                .map(|(e, _)| (e, at(domain.human_effect(&state, e))))
+                .collect();
+            let human = domain.human_distribution(&state);
+            let choices = domain
+                .robot_actions(&state)
+                .into_iter()
+                .map(|a| {
+                    let row: Vec<(u32, f64)> = domain
+                        .combine(&human, &state, a)
+                        .into_iter()
+                        .map(|(t, pr)| (at(t), pr))
+                        .collect();
+                    let fail = if cfg.adversarial_failures {
+                        domain.robot_failure(&state, a).map(&mut at)
+                    } else {
+                        None
+                    };
+                    (a, row, fail)
+                })
+                .collect();
+            expanded[p as usize] = Some(Expanded { inter, choices });
+        }
+        let mut inter = Vec::new();
+        if !is_target {
+            let ex = expanded[p as usize].take().expect("expanded above");
+            if k > 0 {
+                for &(e, t) in &ex.inter {
+                    inter.push((e, node(&mut of_node, &mut node_at, t, k - 1)?));
+                }
+            }
+            for (a, row, fail) in &ex.choices {
+                for &(t, pr) in row {
+                    let j = node(&mut of_node, &mut node_at, t, k)?;
+                    ar.eq1.push_entry(j, pr);
+                }
+                ar.eq1.end_choice();
+                ar.actions.push(*a);
+                ar.failure.push(match (k > 0, fail) {
+                    (true, Some(f)) => Some(node(&mut of_node, &mut node_at, *f, k - 1)?),
+                    _ => None,
+                });
+            }
+            expanded[p as usize] = Some(ex);
+        }
+        ar.target.push(is_target);
+        ar.interventions.push(inter);
+        ar.eq1.end_state();
+        next += 1;
+    }
+    ar.nodes = of_node
+        .iter()
+        .map(|&(p, k)| Node {
+            state: pstates[p as usize].0.clone(),
+            q: pstates[p as usize].1,
+            left: k,
+        })
+        .collect();
+    progress.finish();
+    Ok(ar)
+}
+
+/// A product state's moves, over product-state numbers.
+struct Expanded {
+    inter: Vec<(HumanAction, u32)>,
+    choices: Vec<ExpandedChoice>,
+}
+
+/// A robot action, its Eq. 1 row and its failure.
+type ExpandedChoice = (RobotAction, Vec<(u32, f64)>, Option<u32>);
+
+impl Arena {
+    /// Nodes of value 0: the complement of the robot's positive attractor of the targets
+    /// (a node is in it when some choice has every adversary option inside it and some
+    /// Eq. 1 outcome inside it). Outside it, every choice has an answer that keeps play
+    /// outside for sure, so no target is ever reached (the game's `prob0`).
+    pub fn zero(&self) -> Vec<bool> {
+        let n = self.nodes.len();
+        let m = self.actions.len();
+        // Per choice: options not yet positive, and whether an Eq. 1 outcome is.
+        let mut missing: Vec<u32> = vec![0; m];
+        let mut hit = vec![false; m];
+        // Per node: (choice, whether as an option) of every choice it is a successor of.
+        let mut pred: Vec<Vec<(u32, bool)>> = vec![Vec::new(); n];
+        for v in 0..n {
+            for c in self.eq1.choices(v) {
+                for (t, _) in self.eq1.entries(c) {
+                    pred[t].push((c as u32, false));
+                }
+                for (_, t) in self.options(v, c) {
+                    missing[c] += 1;
+                    pred[t].push((c as u32, true));
+                }
+            }
+        }
+        let owner = self.eq1.choice_owner();
+        let mut pos = self.target.clone();
+        let mut stack: Vec<usize> = (0..n).filter(|&v| pos[v]).collect();
+        while let Some(t) = stack.pop() {
+            for &(c, option) in &pred[t] {
+                let c = c as usize;
+                if option {
+                    missing[c] -= 1;
+                } else {
+                    hit[c] = true;
+                }
+                let v = owner[c] as usize;
+                if !pos[v] && hit[c] && missing[c] == 0 {
+                    pos[v] = true;
+                    stack.push(v);
+                }
+            }
+        }
+        pos.iter().map(|p| !p).collect()
+    }
+
+    /// Nodes of value 1 besides the targets: the robot wins almost surely (the game's
+    /// `prob1`). The greatest fixpoint of `Y = Attr(Y)`, starting from the nodes not in
+    /// [`Arena::zero`], where `Attr(Y)` is the robot's attractor of the targets inside `Y`:
+    /// a node joins it by a choice whose Eq. 1 outcomes all stay in `Y` with one already in
+    /// the attractor, and whose adversary options all lead into the attractor.
+    pub fn one(&self, zero: &[bool]) -> Vec<bool> {
+        let n = self.nodes.len();
+        let m = self.actions.len();
+        let owner = self.eq1.choice_owner();
+        let mut pred: Vec<Vec<(u32, bool)>> = vec![Vec::new(); n];
+        for v in 0..n {
+            for c in self.eq1.choices(v) {
+                for (t, _) in self.eq1.entries(c) {
+                    pred[t].push((c as u32, false));
+                }
+                for (_, t) in self.options(v, c) {
+                    pred[t].push((c as u32, true));
+                }
+            }
+        }
+        let mut y: Vec<bool> = zero.iter().map(|z| !z).collect();
+        loop {
+            let mut missing: Vec<u32> = vec![0; m];
+            let mut hit = vec![false; m];
+            let mut usable = vec![true; m];
+            for v in 0..n {
+                for c in self.eq1.choices(v) {
+                    missing[c] = self.options(v, c).count() as u32;
+                    usable[c] = y[v] && self.eq1.entries(c).all(|(t, _)| y[t]);
+                }
+            }
+            let mut x: Vec<bool> = (0..n).map(|v| self.target[v] && y[v]).collect();
+            let mut stack: Vec<usize> = (0..n).filter(|&v| x[v]).collect();
+            while let Some(t) = stack.pop() {
+                for &(c, option) in &pred[t] {
+                    let c = c as usize;
+                    if option {
+                        missing[c] -= 1;
+                    } else {
+                        hit[c] = true;
+                    }
+                    let v = owner[c] as usize;
+                    if !x[v] && usable[c] && hit[c] && missing[c] == 0 {
+                        x[v] = true;
+                        stack.push(v);
+                    }
+                }
+            }
+            if x == y {
+                return x;
+            }
+            y = x;
+        }
+    }
+
+    /// The adversary's options against choice `c` of node `v`, with their nodes.
+    fn options(&self, v: usize, c: usize) -> impl Iterator<Item = (Answer, usize)> + '_ {
+        self.interventions[v]
+            .iter()
+            .map(|&(e, t)| (Answer::Intervene(e, t), t as usize))
+            .chain(self.failure[c].map(|t| (Answer::Fail(t), t as usize)))
+    }
+}
+
+/// Builds and solves the game: the arena, then its layers (module doc). The bounds are
+/// sound; their gap is at most `2 epsilon` (each of the `K + 1` layers adds at most
+/// `2 epsilon / (K + 1)`).
+///
+/// # Errors
+/// [`ExplicitError::Limit`] on `--max-states`, the iteration bound or the deadline.
+pub fn solve_stochastic_game(
+    domain: &Domain,
+    atoms: &[DomainAtom],
+    dfa: &Dfa,
+    game: GameConfig,
+    cfg: &SolveConfig,
+    limits: &Limits,
+    progress: &dyn Progress,
+) -> Result<StochasticGameSolution, ExplicitError> {
+    let ar = build_arena(domain, atoms, dfa, game, limits, progress)?;
+    let n = ar.nodes.len();
+    let zero = ar.zero();
+    let one = ar.one(&zero);
+    let cfg = SolveConfig {
+        sound: true,
+        horizon: None,
+        epsilon: cfg.epsilon / f64::from(game.max_interventions + 1),
+        ..cfg.clone()
+    };
+    let mut lower = vec![0.0; n];
+    let mut upper = vec![0.0; n];
+    let mut strategy: Choices = vec![None; n];
+    let mut answer = vec![Answer::Pass; ar.actions.len()];
+    let (mut iterations, mut end_components, mut residual) = (0u64, 0usize, 0f64);
+    let mut layer_sizes = Vec::new();
+    let mut inherited: f64 = 0.0;
+    for k in 0..=game.max_interventions {
+        progress.phase(if k == 0 {
+            "solve (k = 0: the MDP)"
+        } else {
+            "solve (game layer)"
+        });
+        let members: Vec<usize> = (0..n).filter(|&v| ar.nodes[v].left == k).collect();
+        layer_sizes.push(members.len());
+        let mut local = vec![u32::MAX; n];
+        for (i, &v) in members.iter().enumerate() {
+            local[v] = i as u32;
+        }
+        let mut rows = Sparse::new();
+        for &v in &members {
+            for c in ar.eq1.choices(v) {
+                for (t, p) in ar.eq1.entries(c) {
+                    rows.push_entry(local[t], p);
+                }
+                rows.end_choice();
+            }
+            rows.end_state();
+        }
+        let class = Class::of_states(members.len(), |i| one[members[i]], |i| zero[members[i]]);
+        let sys = System::from_rows(&rows, &class);
+        // The arena choice of every choice of the system (its states are the undecided
+        // members in order, each with all its choices).
+        let mut of_choice = Vec::with_capacity(sys.num_choices());
+        let mut node_of = Vec::with_capacity(sys.num_states());
+        for (i, &v) in members.iter().enumerate() {
+            if let Class::Maybe(_) = class[i] {
+                node_of.push(v);
+                of_choice.extend(ar.eq1.choices(v).map(|c| (v, c)));
+            }
+        }
+        let mut caps = Caps::none(sys.num_choices());
+        let mut capped = false;
+        for (g, &(v, c)) in of_choice.iter().enumerate() {
+            for (_, t) in ar.options(v, c) {
+                caps.lo[g] = caps.lo[g].min(lower[t]);
+                caps.hi[g] = caps.hi[g].min(upper[t]);
+                capped = true;
+            }
+        }
+        let sol = if capped {
+            numeric::game::solve(&sys, &caps, inherited, &cfg, limits, progress)?
+        } else {
+            numeric::solve(&sys, &cfg, limits, progress)?
+        };
+        let hi = sol.upper.clone().expect("sound bounds");
+        for (i, &v) in members.iter().enumerate() {
+            (lower[v], upper[v]) = match class[i] {
+                Class::One => (1.0, 1.0),
+                Class::Zero => (0.0, 0.0),
+                Class::Maybe(j) => (sol.lower[j as usize], hi[j as usize]),
+            };
+        }
+        iterations += sol.iterations;
+        end_components += sol.end_components;
+        residual = residual.max(sol.residual);
+        inherited = inherited.max(sol.residual);
+        // The robot's strategy: greedy with progress for the lower bounds, made optimal by
+        // policy iteration where there is no adversary.
+        let tol = cfg.epsilon.max(1e-12);
+        let local_choice = if capped {
+            numeric::game::greedy(&sys, &caps.lo, &sol.lower, tol)
+        } else {
+            let mut ch = numeric::policy::greedy(&sys, &sol.lower, tol);
+            let _ = numeric::policy::improve(&sys, &mut ch, &limits.stop());
+            ch
+        };
+        for (j, &g) in local_choice.iter().enumerate() {
+            if g != usize::MAX {
+                strategy[node_of[j]] = Some(of_choice[g].1 as u32);
+            }
+        }
+        for &v in &members {
+            if !ar.target[v] && strategy[v].is_none() {
+                // Value-0 nodes: any choice.
+                strategy[v] = ar.eq1.choices(v).next().map(|c| c as u32);
+            }
+        }
+        // The adversary's answers: its cheapest intervention where it is worth less than
+        // letting Eq. 1 happen (for the lower bounds).
+        for &v in &members {
+            for c in ar.eq1.choices(v) {
+                let cont: f64 = ar.eq1.entries(c).map(|(t, p)| p * lower[t]).sum();
+                let best = ar
+                    .options(v, c)
+                    .min_by(|a, b| lower[a.1].total_cmp(&lower[b.1]));
+                if let Some((a, t)) = best {
+                    if lower[t] < cont {
+                        answer[c] = a;
+                    }
+                }
+            }
+        }
+    }
+    progress.finish();
+    Ok(StochasticGameSolution {
+        arena: ar,
+        lower,
+        upper,
+        strategy,
+        answer,
+        iterations,
+        residual,
+        end_components,
+        layer_sizes,
+    })
+}
+
+/// Both strategies fixed: the Markov chain on the nodes they visit from the initial one,
+/// solved by the numeric core (the MDP's code, one choice per state); sound bounds on the
+/// probability of reaching a target.
+///
+/// # Errors
+/// [`ExplicitError::Limit`] on the iteration bound or the deadline.
+pub fn evaluate_strategies(
+    g: &StochasticGameSolution,
+    cfg: &SolveConfig,
+    limits: &Limits,
+) -> Result<(f64, f64), ExplicitError> {
+    let ar = &g.arena;
+    let n = ar.nodes.len();
+    let mut chain = Sparse::new();
+    let mut policy: Choices = vec![None; n];
+    for (v, slot) in policy.iter_mut().enumerate() {
+        if let (false, Some(c)) = (ar.target[v], g.strategy[v]) {
+            let c = c as usize;
+            match g.answer[c] {
+                Answer::Pass => {
+                    for (t, p) in ar.eq1.entries(c) {
+                        chain.push_entry(t as u32, p);
+                    }
+                }
+                Answer::Intervene(_, t) | Answer::Fail(t) => chain.push_entry(t, 1.0),
+            }
+            *slot = Some(chain.num_choices() as u32);
+            chain.end_choice();
+        }
+        chain.end_state();
+    }
+    evaluate_sound(&chain, &ar.target, &policy, 0, cfg, limits)
+}

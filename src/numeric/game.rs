@@ -1,0 +1,225 @@
+//! Sound bounds for one layer of the stochastic game: a [`System`] whose choices the
+//! adversary may cut short.
+//!
+//! In the stochastic game of `explicit::sgame` the robot picks a choice, then the
+//! adversary either lets it take effect (the choice's distribution, Eq. 1) or spends an
+//! intervention, which ends the layer: the play goes on in the layer with one intervention
+//! fewer, whose values are already known. For the layer that makes the value of choice `c`
+//! `min(cap(c), shared(s) . x + own(c) . x + b)`, with `cap(c)` the best intervention's
+//! value (at least 1 where there is none), and the layer's value the least fixpoint of
+//! `x(s) = max_c min(cap(c), ...)`: a simple stochastic game with the robot maximising
+//! and the adversary minimising.
+//!
+//! The caps are themselves intervals (the lower layer's bounds), so the lower bound
+//! iterates with the lower caps and the upper bound with the upper caps; both stay sound.
+//! The lower bound rises from 0 to the least fixpoint. The upper bound falls from 1 but can
+//! stick above the value where play may stay forever: the bounded value iteration of
+//! Kelmendi, Kramer, Kretinsky and Weininger (CAV 2018) repairs that by deflation. Every
+//! few sweeps it restricts the adversary to its choices that are optimal for the current
+//! lower bound (let the choice go on, where `cont_L(c) <= cap_L(c)`; a choice the
+//! adversary cuts counts as leaving), finds the maximal end components of what is left,
+//! and lowers the upper bound of each to the best value by which the robot can leave it
+//! (`max` over its exits of `min(cap_U(c), cont_U(c))`). Deflating any such set is sound
+//! (the adversary can keep play inside by letting every staying choice go on, and
+//! staying forever is worth 0), and deflating these sets makes the upper bound converge
+//! (their Theorem 2).
+//!
+//! End components cannot be collapsed beforehand as for MDPs (the states of an end
+//! component of a game need not share a value), and the sweeps run over the whole layer
+//! in state order (no topological blocks).
+
+use super::graph::maximal_end_components_among;
+use super::sound::{gap, Budget};
+use super::{NumericError, Solution, System};
+use crate::config::{Limits, SolveConfig};
+use crate::progress::Progress;
+
+/// The adversary's caps on the choices of a [`System`], lower and upper bounds of the
+/// best intervention's value per choice (`>= 1` where it has none).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Caps {
+    /// Lower bounds, one per choice.
+    pub lo: Vec<f64>,
+    /// Upper bounds, one per choice.
+    pub hi: Vec<f64>,
+}
+
+impl Caps {
+    /// No caps on any of `n` choices (the MDP).
+    pub fn none(n: usize) -> Caps {
+        Caps {
+            lo: vec![f64::INFINITY; n],
+            hi: vec![f64::INFINITY; n],
+        }
+    }
+}
+
+/// The value of choice `c` of `s` under `x` when the adversary may cut it at `cap`.
+pub fn capped(sys: &System, s: usize, c: usize, x: &[f64], cap: f64) -> f64 {
+    cap.min(sys.choice_value(s, c, x))
+}
+
+/// The max-min Bellman update of `s` (0 without choices).
+pub fn bellman(sys: &System, s: usize, x: &[f64], caps: &[f64]) -> f64 {
+    let cont = sys.shared_value(s, x);
+    let best = sys
+        .choices(s)
+        .map(|c| caps[c].min(cont + sys.own_value(c, x)))
+        .fold(f64::NEG_INFINITY, f64::max);
+    if best == f64::NEG_INFINITY {
+        0.0
+    } else {
+        best
+    }
+}
+
+/// Lowers the upper bounds of the end components in which the adversary's answers that are
+/// optimal for `lo` keep play going to their best exit; returns how many there were.
+fn deflate(sys: &System, caps: &Caps, lo: &[f64], hi: &mut [f64]) -> usize {
+    let n = sys.num_states();
+    let mut goes_on = vec![false; sys.num_choices()];
+    for s in 0..n {
+        for c in sys.choices(s) {
+            goes_on[c] = sys.choice_value(s, c, lo) <= caps.lo[c];
+        }
+    }
+    let ecs = maximal_end_components_among(sys, &vec![true; n], &|c| goes_on[c]);
+    for ec in &ecs {
+        let best = ec
+            .exits
+            .iter()
+            .map(|&(s, c)| capped(sys, s as usize, c as usize, hi, caps.hi[c as usize]))
+            .fold(0.0, f64::max);
+        for &s in &ec.states {
+            let s = s as usize;
+            hi[s] = hi[s].min(best);
+        }
+    }
+    ecs.len()
+}
+
+/// Sound bounds on the layer `sys` with the adversary's `caps`: bounded value iteration,
+/// Gauss-Seidel sweeps of both bounds with deflation after sweeps 1, 2, 4, 8, ... and every
+/// 32nd, until `upper - lower <= inherited + 2 epsilon` everywhere (`inherited`: the largest
+/// gap of the caps; relative to the upper bound with `--relative`).
+///
+/// # Errors
+/// [`NumericError::Limit`] on the iteration bound or the deadline.
+pub fn solve(
+    sys: &System,
+    caps: &Caps,
+    inherited: f64,
+    cfg: &SolveConfig,
+    limits: &Limits,
+    progress: &dyn Progress,
+) -> Result<Solution, NumericError> {
+    let n = sys.num_states();
+    let mut lo = vec![0.0f64; n];
+    let mut hi = vec![1.0f64; n];
+    let mut budget = Budget {
+        iterations: 0,
+        cfg,
+        limits,
+        progress,
+    };
+    let tol = inherited + 2.0 * cfg.epsilon;
+    let width = |lo: &[f64], hi: &[f64]| {
+        (0..n)
+            .map(|s| gap(lo[s], hi[s], cfg.stopping))
+            .fold(0.0, f64::max)
+    };
+    let mut sweeps = 0u64;
+    let mut end_components = 0;
+    loop {
+        for s in 0..n {
+            lo[s] = lo[s].max(bellman(sys, s, &lo, &caps.lo));
+            hi[s] = hi[s].min(bellman(sys, s, &hi, &caps.hi));
+        }
+        sweeps += 1;
+        if sweeps.is_power_of_two() || sweeps.is_multiple_of(32) {
+            end_components = deflate(sys, caps, &lo, &mut hi);
+        }
+        let g = width(&lo, &hi);
+        if g <= tol {
+            break;
+        }
+        budget.sweep(g)?;
+    }
+    progress.finish();
+    Ok(Solution {
+        residual: width(&lo, &hi),
+        lower: lo,
+        upper: Some(hi),
+        iterations: sweeps,
+        blocks: 1,
+        end_components,
+        method:
+            "bounded value iteration for stochastic games (Gauss-Seidel, end components deflated)"
+                .into(),
+    })
+}
+
+/// A robot strategy for the layer, greedy for the lower bounds `x` with progress: among
+/// the choices within `tol` of a state's best, one that the adversary optimally cuts
+/// (the layer ends), or one through which mass leaves towards value 1, or one leading to a
+/// state already ranked (breadth-first backwards), so that ties cannot trap the robot in a
+/// loop; a state left unranked takes its best choice.
+pub fn greedy(sys: &System, caps: &[f64], x: &[f64], tol: f64) -> Vec<usize> {
+    let n = sys.num_states();
+    let mut best_c = vec![usize::MAX; n];
+    let mut best_v = vec![f64::NEG_INFINITY; n];
+    for s in 0..n {
+        for c in sys.choices(s) {
+            let v = capped(sys, s, c, x, caps[c]);
+            if v > best_v[s] {
+                best_v[s] = v;
+                best_c[s] = c;
+            }
+        }
+    }
+    let near = |s: usize, c: usize| capped(sys, s, c, x, caps[c]) >= best_v[s] - tol;
+    let mut chosen = vec![usize::MAX; n];
+    let mut frontier = Vec::new();
+    for s in 0..n {
+        if best_c[s] == usize::MAX {
+            continue;
+        }
+        if best_v[s] <= tol {
+            chosen[s] = best_c[s];
+            frontier.push(s);
+            continue;
+        }
+        if let Some(c) = sys.choices(s).find(|&c| {
+            near(s, c)
+                && (caps[c] < sys.choice_value(s, c, x) || sys.sh_const[s] + sys.own_const[c] > 0.0)
+        }) {
+            chosen[s] = c;
+            frontier.push(s);
+        }
+    }
+    // Backwards over the choices near the best: a state is ranked once one of them reaches
+    // a ranked state.
+    let mut pred: Vec<Vec<(u32, u32)>> = vec![Vec::new(); n];
+    for s in 0..n {
+        for c in sys.choices(s) {
+            for (t, _) in sys.shared(s).chain(sys.own.entries(c)) {
+                pred[t].push((s as u32, c as u32));
+            }
+        }
+    }
+    while let Some(t) = frontier.pop() {
+        for &(s, c) in &pred[t] {
+            let (s, c) = (s as usize, c as usize);
+            if chosen[s] == usize::MAX && near(s, c) {
+                chosen[s] = c;
+                frontier.push(s);
+            }
+        }
+    }
+    for s in 0..n {
+        if chosen[s] == usize::MAX {
+            chosen[s] = best_c[s];
+        }
+    }
+    chosen
+}

@@ -1,0 +1,175 @@
+//! The stochastic game (issue 14): a probabilistic human who may turn adversarial up to K
+//! times. Hand-computed values on `specs/games/handoff.toml`; on every bundled scenario
+//! `Pmaxmin_0` equals the MDP's `Pmax`, `Pmaxmin_K` does not grow with K, and both
+//! strategies fixed give a chain (solved by the MDP's code) whose value lies in the
+//! reported bounds; the CLI's policy file and errors.
+
+mod common;
+
+use probsynth::config::{Limits, SolveConfig};
+use probsynth::dfa::{Dfa, DfaLimits};
+use probsynth::explicit::game::GameConfig;
+use probsynth::explicit::sgame::{evaluate_strategies, solve_stochastic_game};
+use probsynth::progress::Silent;
+use probsynth::scenario::Scenario;
+
+fn game(sc: &Scenario, k: u32, adversarial_failures: bool) -> (f64, f64, (f64, f64)) {
+    let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
+    let cfg = SolveConfig::default();
+    let g = solve_stochastic_game(
+        &sc.domain,
+        &sc.task.resolved,
+        &dfa,
+        GameConfig {
+            max_interventions: k,
+            adversarial_failures,
+        },
+        &cfg,
+        &Limits::default(),
+        &Silent,
+    )
+    .unwrap();
+    let (lo, hi) = g.bounds();
+    let chain = evaluate_strategies(&g, &cfg, &Limits::default()).unwrap();
+    (lo, hi, chain)
+}
+
+fn handoff() -> Scenario {
+    probsynth::scenario::load(&common::root().join("specs/games/handoff.toml")).unwrap()
+}
+
+#[test]
+fn handoff_has_the_values_derived_in_its_header() {
+    let sc = handoff();
+    // (K, adversarial failures, exact value), derived in the scenario's header.
+    let cases = [
+        (0, false, 72.0 / 77.0),
+        (0, true, 72.0 / 77.0),
+        (1, false, 0.9),
+        (1, true, 27.0 / 77.0),
+        (2, false, 0.9),
+        (2, true, 0.0),
+    ];
+    for (k, af, exact) in cases {
+        let (lo, hi, (clo, chi)) = game(&sc, k, af);
+        assert!(
+            lo <= exact + 1e-12 && exact <= hi + 1e-12 && hi - lo <= 2e-6,
+            "K = {k}, failures {af}: bounds [{lo}, {hi}] vs exact {exact}"
+        );
+        assert!(
+            clo <= exact + 1e-9 && exact <= chi + 1e-6,
+            "K = {k}, failures {af}: the strategies' chain [{clo}, {chi}] vs exact {exact}"
+        );
+    }
+}
+
+#[test]
+fn every_bundled_scenario_k0_is_pmax_and_values_fall_with_k() {
+    for path in common::bundled() {
+        let sc = probsynth::scenario::load(&path).unwrap();
+        let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
+        let mdp = probsynth::explicit::solve(
+            &sc.domain,
+            &sc.task.resolved,
+            &dfa,
+            &SolveConfig::default(),
+            &Limits::default(),
+            &Silent,
+        )
+        .unwrap();
+        let (plo, phi) = mdp.bounds().unwrap();
+        let mut prev = (plo, phi);
+        for k in 0..=3 {
+            let (lo, hi, (clo, chi)) = game(&sc, k, false);
+            let name = &sc.name;
+            assert!(lo <= hi + 1e-12, "{name} K = {k}: bounds [{lo}, {hi}]");
+            if k == 0 {
+                assert!(
+                    lo <= phi + 1e-9 && plo <= hi + 1e-9,
+                    "{name}: Pmaxmin_0 [{lo}, {hi}] vs Pmax [{plo}, {phi}]"
+                );
+            }
+            assert!(
+                lo <= prev.1 + 1e-9,
+                "{name}: Pmaxmin_{k} >= {lo} above Pmaxmin_{} <= {}",
+                k.saturating_sub(1),
+                prev.1
+            );
+            // The strategies achieve the value: the chain's bounds meet the game's.
+            assert!(
+                clo <= hi + 1e-9 && lo <= chi + 1e-6 && chi - clo <= 1e-5,
+                "{name} K = {k}: chain [{clo}, {chi}] vs game [{lo}, {hi}]"
+            );
+            prev = (lo, hi);
+        }
+    }
+}
+
+#[test]
+fn the_cli_writes_both_strategies_and_refuses_what_it_cannot_do() {
+    let dir = std::env::temp_dir().join(format!("probsynth-sgame-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let policy = dir.join("p.json");
+    let out = common::run(&[
+        "synth",
+        "specs/games/handoff.toml",
+        "--engine",
+        "explicit",
+        "--human",
+        "stochastic-adversarial",
+        "--max-interventions",
+        "1",
+        "--adversarial-failures",
+        "--json",
+        "--quiet",
+        "--policy",
+        policy.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let b = r["pmax_bounds"].as_array().unwrap();
+    let exact = 27.0 / 77.0;
+    assert!(b[0].as_f64().unwrap() <= exact + 1e-12 && exact <= b[1].as_f64().unwrap() + 1e-12);
+    assert_eq!(r["max_interventions"], 1);
+    let t: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&policy).unwrap()).unwrap();
+    let first = &t["entries"][0];
+    // Held at K = 1: the robot places, the adversary fails the place.
+    assert_eq!(first["state"], "b=gripper");
+    assert_eq!(first["interventions"], 1);
+    assert_eq!(first["action"], "place(b,goal)");
+    assert_eq!(first["adversary"], "fail");
+    // In else with no intervention left the robot picks and Eq. 1 decides.
+    let e0 = t["entries"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["state"] == "b=else" && e["interventions"] == 0)
+        .expect("b in else at K = 0 is reachable");
+    assert_eq!(e0["action"], "pick(b)");
+    assert!(e0.get("adversary").is_none());
+    // Refusals: the symbolic engine, a horizon.
+    let out = common::run(&[
+        "synth",
+        "specs/games/handoff.toml",
+        "--human",
+        "stochastic-adversarial",
+    ]);
+    common::assert_user_error(&out, &["--engine explicit"], "symbolic stochastic game");
+    let out = common::run(&[
+        "synth",
+        "specs/games/handoff.toml",
+        "--engine",
+        "explicit",
+        "--human",
+        "stochastic-adversarial",
+        "--horizon",
+        "3",
+    ]);
+    common::assert_user_error(&out, &["--horizon"], "horizon");
+    let _ = std::fs::remove_dir_all(&dir);
+}
