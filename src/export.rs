@@ -698,3 +698,113 @@ pub fn explicit_product(
         properties: "Pmax=? [ F \"accept\" ]\n".into(),
     }
 }
+
+/// The stochastic game of `--human stochastic-adversarial` as a PRISM-games model
+/// (`smg`, turn-based): the explicit arena enumerated (one value of `s` per node, the
+/// interventions left part of the node), a `turn` variable (0: the robot chooses, 1: the
+/// adversary answers) and the robot's pending choice `c`. The robot's commands carry its
+/// action labels; the adversary's are `pass` (Eq. 1 takes its course), `intervene` (one
+/// command per legal human action, into the layer below) and `fail` (adversarial
+/// failures). Targets and nodes without a robot action loop on `done`. The property is
+/// rPATL's `<<robot>> Pmax=? [ F "goal" ]`, which is `Pmaxmin_K`.
+pub fn prism_game(
+    sc: &Scenario,
+    arena: &crate::explicit::sgame::Arena,
+    game: crate::explicit::game::GameConfig,
+) -> PrismFiles {
+    let d = &sc.domain;
+    let ar = arena;
+    let n = ar.nodes.len();
+    let m = ar.actions.len();
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "// probsynth export of scenario {} as a stochastic game: at most {} adversarial intervention(s){}\n// task: {}\n// s numbers the arena's nodes (product state and interventions left), breadth-first\nsmg\n",
+        sc.name,
+        game.max_interventions,
+        if game.adversarial_failures { " and failures" } else { "" },
+        sc.task.formula
+    );
+    // Each player lists the labels it owns (PRISM-games refuses labels no command uses).
+    let idle: Vec<usize> = (0..n)
+        .filter(|&v| ar.target[v] || ar.eq1.choices(v).is_empty())
+        .collect();
+    let mut labels: Vec<String> = ar.actions.iter().map(|&a| action_label(d, a)).collect();
+    labels.sort();
+    labels.dedup();
+    if !idle.is_empty() {
+        labels.push("done".into());
+    }
+    let mut adversary = vec!["pass"];
+    if ar.interventions.iter().any(|i| !i.is_empty()) {
+        adversary.push("intervene");
+    }
+    if ar.failure.iter().any(Option::is_some) {
+        adversary.push("fail");
+    }
+    let owned = |ls: &mut dyn Iterator<Item = &str>| {
+        ls.map(|l| format!("[{l}]")).collect::<Vec<_>>().join(", ")
+    };
+    let _ = writeln!(
+        out,
+        "player robot\n  {}\nendplayer\nplayer adversary\n  {}\nendplayer\n",
+        owned(&mut labels.iter().map(String::as_str)),
+        owned(&mut adversary.iter().copied())
+    );
+    let _ = writeln!(
+        out,
+        "module game\n  s : [0..{}] init 0;\n  turn : [0..1] init 0;\n  c : [0..{}] init 0;",
+        n.saturating_sub(1),
+        m.saturating_sub(1)
+    );
+    for v in 0..n {
+        for c in ar.eq1.choices(v) {
+            let _ = writeln!(
+                out,
+                "  [{}] turn=0 & s={v} -> (turn'=1) & (c'={c});",
+                action_label(d, ar.actions[c])
+            );
+        }
+    }
+    let back = "(turn'=0) & (c'=0)";
+    for v in 0..n {
+        for c in ar.eq1.choices(v) {
+            let row: Vec<String> = ar
+                .eq1
+                .entries(c)
+                .map(|(t, p)| format!("{}:(s'={t}) & {back}", num(p)))
+                .collect();
+            let _ = writeln!(
+                out,
+                "  [pass] turn=1 & c={c} & s={v} -> {};",
+                row.join(" + ")
+            );
+            for &(_, t) in &ar.interventions[v] {
+                let _ = writeln!(
+                    out,
+                    "  [intervene] turn=1 & c={c} & s={v} -> (s'={t}) & {back};"
+                );
+            }
+            if let Some(t) = ar.failure[c] {
+                let _ = writeln!(out, "  [fail] turn=1 & c={c} & s={v} -> (s'={t}) & {back};");
+            }
+        }
+    }
+    if !idle.is_empty() {
+        let _ = writeln!(out, "  [done] turn=0 & ({}) -> true;", ranges(&idle));
+    }
+    let targets: Vec<usize> = (0..n).filter(|&v| ar.target[v]).collect();
+    let _ = writeln!(
+        out,
+        "endmodule\n\nlabel \"goal\" = turn=0 & ({});",
+        if targets.is_empty() {
+            "false".to_string()
+        } else {
+            ranges(&targets)
+        }
+    );
+    PrismFiles {
+        model: out,
+        properties: "<<robot>> Pmax=? [ F \"goal\" ]\n".into(),
+    }
+}

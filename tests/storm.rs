@@ -1,6 +1,7 @@
 //! The PRISM export checked by a real peer: Storm (stormpy) builds the one-step `object`
-//! and `location` exports of every bundled scenario (and on the small ones also the integer
-//! and the three-phase exports) and checks `Pmax=? [ F "accept" ]`; its value must equal
+//! and `location` exports of the bundled scenarios up to blocks5 (and on the small ones
+//! also the integer and the three-phase exports), one export of each larger one, and
+//! checks `Pmax=? [ F "accept" ]`; its value must equal
 //! probsynth's within 1e-6, its world module (all but the DFA) must reach exactly
 //! probsynth's MDP states, and the one-step exports must give Storm the same product state
 //! for state; so must Storm's value on the product that `export explicit`
@@ -229,33 +230,128 @@ fn storm_agrees_on_blocks5() {
     check_exports("blocks5", &ONE_STEP);
 }
 
-// blocks6 in two tests, so that the two slow builds use both cores.
+// The larger scenarios: one export each (Storm's sparse builder takes 15 s to 80 s on a
+// one-step export there, docs/RESULTS.md; the product's identity across the one-step
+// encodings is checked on the scenarios above). blocks6 in its three-phase form, which
+// Storm builds in seconds (its one-step exports take Storm 81 s and more than 120 s).
 #[test]
-fn storm_agrees_on_blocks6_object() {
-    check_exports("blocks6", &ONE_STEP[..1]);
-}
-
-#[test]
-fn storm_agrees_on_blocks6_location() {
-    check_exports("blocks6", &ONE_STEP[1..]);
+fn storm_agrees_on_blocks6() {
+    check_exports("blocks6", &[("object", "three")]);
 }
 
 #[test]
 fn storm_agrees_on_compound5() {
-    check_exports("compound5", &ONE_STEP);
+    check_exports("compound5", &ONE_STEP[1..]);
 }
 
 #[test]
 fn storm_agrees_on_temporal3() {
-    check_exports("temporal3", &ONE_STEP);
+    check_exports("temporal3", &ONE_STEP[..1]);
 }
 
 #[test]
 fn storm_agrees_on_diagonal3() {
-    check_exports("diagonal3", &ONE_STEP);
+    check_exports("diagonal3", &ONE_STEP[..1]);
 }
 
 #[test]
 fn storm_agrees_on_guarded_tower6() {
-    check_exports("guarded-tower6", &ONE_STEP);
+    check_exports("guarded-tower6", &ONE_STEP[1..]);
+}
+
+/// The stochastic game's PRISM-games export: Storm builds it (one state per arena node
+/// and one per robot choice, where the adversary answers) and `tests/storm/game.py`
+/// solves the game on Storm's matrix; the value must equal probsynth's bounds and, on
+/// `handoff`, the values derived in its header.
+#[test]
+fn storm_builds_the_game_export_and_its_value_agrees() {
+    use probsynth::explicit::game::GameConfig;
+    let cases: [(&str, u32, bool, Option<f64>); 5] = [
+        ("specs/games/handoff.toml", 0, false, Some(72.0 / 77.0)),
+        ("specs/games/handoff.toml", 1, true, Some(27.0 / 77.0)),
+        ("specs/games/handoff.toml", 2, false, Some(0.9)),
+        ("specs/arch3.toml", 1, false, None),
+        ("specs/blocks3.toml", 2, true, None),
+    ];
+    let dir = std::env::temp_dir().join(format!("probsynth-storm-game-{}", std::process::id()));
+    for (path, k, af, exact) in cases {
+        let sc = probsynth::scenario::load(&common::root().join(path)).unwrap();
+        let dfa = probsynth::dfa::Dfa::from_formula(&sc.task.formula, &Default::default()).unwrap();
+        let cfg = GameConfig {
+            max_interventions: k,
+            adversarial_failures: af,
+        };
+        let g = probsynth::explicit::sgame::solve_stochastic_game(
+            &sc.domain,
+            &sc.task.resolved,
+            &dfa,
+            cfg,
+            &Default::default(),
+            &Default::default(),
+            &probsynth::progress::Silent,
+        )
+        .unwrap();
+        let (lo, hi) = g.bounds();
+        let k_s = k.to_string();
+        let mut args = vec![
+            "export",
+            "prism",
+            path,
+            "--game",
+            "--max-interventions",
+            &k_s,
+        ];
+        if af {
+            args.push("--adversarial-failures");
+        }
+        args.extend(["-o", dir.to_str().unwrap()]);
+        let out = common::run(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let py = python();
+        let name = &sc.name;
+        let out = Command::new(&py)
+            .arg(common::root().join("tests/storm/game.py"))
+            .arg(dir.join(format!("{name}-game.prism")))
+            .arg(dir.join(format!("{name}-game.props")))
+            .output()
+            .unwrap_or_else(|e| {
+                panic!("cannot run {} ({e}): run `bash tests/run.sh`", py.display())
+            });
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let r: serde_json::Value = serde_json::from_slice(
+            out.stdout
+                .split(|&b| b == b'\n')
+                .find(|l| l.starts_with(b"{"))
+                .unwrap(),
+        )
+        .unwrap();
+        let v = r["value"].as_f64().unwrap();
+        println!(
+            "{name} K = {k} failures {af}: Storm's model {v:.12}, probsynth [{lo:.12}, {hi:.12}]"
+        );
+        assert_eq!(
+            r["states"].as_u64().unwrap() as usize,
+            g.arena.nodes.len() + g.arena.actions.len(),
+            "{name}: Storm's states vs arena nodes and choices"
+        );
+        assert!(
+            lo - 1e-9 <= v && v <= hi + 1e-9,
+            "{name} K = {k}: {v} outside [{lo}, {hi}]"
+        );
+        if let Some(x) = exact {
+            assert!(
+                (v - x).abs() < 1e-9,
+                "{name} K = {k}: Storm's model {v} vs exact {x}"
+            );
+        }
+    }
+    std::fs::remove_dir_all(dir).ok();
 }

@@ -505,9 +505,17 @@ pub struct ExportPrismArgs {
     /// builder reads it much faster).
     #[arg(long, value_enum, default_value = "one")]
     pub steps: crate::export::PrismSteps,
-    /// The folder to write `NAME-ENCODING.nm` and `NAME.props` into.
+    /// The folder to write `NAME-ENCODING.nm` and `NAME.props` into (with `--game`:
+    /// `NAME-game.prism` and `NAME-game.props`).
     #[arg(long, short)]
     pub output: PathBuf,
+    /// Write the stochastic game of `--human stochastic-adversarial` instead (PRISM-games'
+    /// `smg` language, the arena enumerated; `--encoding` and `--steps` do not apply).
+    #[arg(long)]
+    pub game: bool,
+    #[command(flatten)]
+    #[allow(missing_docs)]
+    pub game_args: GameArgs,
 }
 
 /// Arguments of `gen`.
@@ -992,6 +1000,28 @@ fn export_prism(a: ExportPrismArgs, progress: &StderrProgress) -> Result<(), Err
     use crate::export::PrismEncoding;
     let sc = scenario::load(&a.scenario)?;
     let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default())?;
+    if a.game {
+        let cfg = a.game_args.config();
+        let arena = explicit::sgame::build_arena(
+            &sc.domain,
+            &sc.task.resolved,
+            &dfa,
+            cfg,
+            &Limits::default(),
+            progress,
+        )?;
+        let files = crate::export::prism_game(&sc, &arena, cfg);
+        let model = a.output.join(format!("{}-game.prism", sc.name));
+        let props = a.output.join(format!("{}-game.props", sc.name));
+        report::write_file(&model, &files.model)?;
+        report::write_file(&props, &files.properties)?;
+        return report::print_text(&format!(
+            "wrote {} ({} nodes) and {}\n",
+            model.display(),
+            arena.nodes.len(),
+            props.display()
+        ));
+    }
     let mdp = match a.encoding {
         PrismEncoding::Integer => {
             Some(explicit::explore(&sc.domain, &Limits::default(), progress)?)
