@@ -269,29 +269,54 @@ impl Arena {
     /// Eq. 1 outcome inside it). Outside it, every choice has an answer that keeps play
     /// outside for sure, so no target is ever reached (the game's `prob0`).
     pub fn zero(&self) -> Vec<bool> {
+        self.zero_with(&self.preds())
+    }
+
+    /// For every node, `(choice, whether as an adversary option)` of each choice it is a
+    /// successor of, in compressed rows: `(start, items)`.
+    fn preds(&self) -> (Vec<u32>, Vec<(u32, bool)>) {
+        let n = self.nodes.len();
+        let mut count = vec![0u32; n + 1];
+        let each = |f: &mut dyn FnMut(usize, u32, bool)| {
+            for v in 0..n {
+                for c in self.eq1.choices(v) {
+                    for (t, _) in self.eq1.entries(c) {
+                        f(t, c as u32, false);
+                    }
+                    for (_, t) in self.options(v, c) {
+                        f(t, c as u32, true);
+                    }
+                }
+            }
+        };
+        each(&mut |t, _, _| count[t + 1] += 1);
+        for i in 0..n {
+            count[i + 1] += count[i];
+        }
+        let mut fill = count.clone();
+        let mut items = vec![(0u32, false); count[n] as usize];
+        each(&mut |t, c, o| {
+            items[fill[t] as usize] = (c, o);
+            fill[t] += 1;
+        });
+        (count, items)
+    }
+
+    fn zero_with(&self, (start, items): &(Vec<u32>, Vec<(u32, bool)>)) -> Vec<bool> {
         let n = self.nodes.len();
         let m = self.actions.len();
-        // Per choice: options not yet positive, and whether an Eq. 1 outcome is.
         let mut missing: Vec<u32> = vec![0; m];
         let mut hit = vec![false; m];
-        // Per node: (choice, whether as an option) of every choice it is a successor of.
-        let mut pred: Vec<Vec<(u32, bool)>> = vec![Vec::new(); n];
         for v in 0..n {
             for c in self.eq1.choices(v) {
-                for (t, _) in self.eq1.entries(c) {
-                    pred[t].push((c as u32, false));
-                }
-                for (_, t) in self.options(v, c) {
-                    missing[c] += 1;
-                    pred[t].push((c as u32, true));
-                }
+                missing[c] = self.options(v, c).count() as u32;
             }
         }
         let owner = self.eq1.choice_owner();
         let mut pos = self.target.clone();
         let mut stack: Vec<usize> = (0..n).filter(|&v| pos[v]).collect();
         while let Some(t) = stack.pop() {
-            for &(c, option) in &pred[t] {
+            for &(c, option) in &items[start[t] as usize..start[t + 1] as usize] {
                 let c = c as usize;
                 if option {
                     missing[c] -= 1;
@@ -314,20 +339,13 @@ impl Arena {
     /// a node joins it by a choice whose Eq. 1 outcomes all stay in `Y` with one already in
     /// the attractor, and whose adversary options all lead into the attractor.
     pub fn one(&self, zero: &[bool]) -> Vec<bool> {
+        self.one_with(zero, &self.preds())
+    }
+
+    fn one_with(&self, zero: &[bool], (start, items): &(Vec<u32>, Vec<(u32, bool)>)) -> Vec<bool> {
         let n = self.nodes.len();
         let m = self.actions.len();
         let owner = self.eq1.choice_owner();
-        let mut pred: Vec<Vec<(u32, bool)>> = vec![Vec::new(); n];
-        for v in 0..n {
-            for c in self.eq1.choices(v) {
-                for (t, _) in self.eq1.entries(c) {
-                    pred[t].push((c as u32, false));
-                }
-                for (_, t) in self.options(v, c) {
-                    pred[t].push((c as u32, true));
-                }
-            }
-        }
         let mut y: Vec<bool> = zero.iter().map(|z| !z).collect();
         loop {
             let mut missing: Vec<u32> = vec![0; m];
@@ -342,7 +360,7 @@ impl Arena {
             let mut x: Vec<bool> = (0..n).map(|v| self.target[v] && y[v]).collect();
             let mut stack: Vec<usize> = (0..n).filter(|&v| x[v]).collect();
             while let Some(t) = stack.pop() {
-                for &(c, option) in &pred[t] {
+                for &(c, option) in &items[start[t] as usize..start[t + 1] as usize] {
                     let c = c as usize;
                     if option {
                         missing[c] -= 1;
@@ -389,8 +407,10 @@ pub fn solve_stochastic_game(
 ) -> Result<StochasticGameSolution, ExplicitError> {
     let ar = build_arena(domain, atoms, dfa, game, limits, progress)?;
     let n = ar.nodes.len();
-    let zero = ar.zero();
-    let one = ar.one(&zero);
+    let preds = ar.preds();
+    let zero = ar.zero_with(&preds);
+    let one = ar.one_with(&zero, &preds);
+    drop(preds);
     let cfg = SolveConfig {
         sound: true,
         horizon: None,

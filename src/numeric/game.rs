@@ -223,3 +223,57 @@ pub fn greedy(sys: &System, caps: &[f64], x: &[f64], tol: f64) -> Vec<usize> {
     }
     chosen
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::numeric::SystemBuilder;
+
+    /// A: `cut` to B (the adversary cuts it at 0.2) or a self-loop; B: back to A, or
+    /// 0.9 to a value-1 state. Values: B = 0.9, A = min(0.2, B) = 0.2. Upper bounds
+    /// need deflation twice over: {A, B} while the lower bound is low, then {A} alone
+    /// once the adversary's cut is optimal.
+    #[test]
+    fn deflation_finds_the_value_inside_end_components() {
+        let mut b = SystemBuilder::new();
+        b.own(1, 1.0); // A -> B, capped
+        b.end_choice(0.0, false);
+        b.own(0, 1.0); // A -> A
+        b.end_choice(0.0, false);
+        b.end_state(0.0, false);
+        b.own(0, 1.0); // B -> A
+        b.end_choice(0.0, false);
+        b.end_choice(0.9, true); // B: 0.9 to value 1, 0.1 to value 0
+        b.end_state(0.0, false);
+        let sys = b.finish();
+        let caps = Caps {
+            lo: vec![0.2, f64::INFINITY, f64::INFINITY, f64::INFINITY],
+            hi: vec![0.2, f64::INFINITY, f64::INFINITY, f64::INFINITY],
+        };
+        let cfg = SolveConfig {
+            epsilon: 1e-9,
+            ..SolveConfig::default()
+        };
+        let sol = solve(
+            &sys,
+            &caps,
+            0.0,
+            &cfg,
+            &Limits::default(),
+            &crate::progress::Silent,
+        )
+        .unwrap();
+        let hi = sol.upper.unwrap();
+        for (s, v) in [(0, 0.2), (1, 0.9)] {
+            assert!(
+                sol.lower[s] <= v + 1e-12 && v <= hi[s] + 1e-12 && hi[s] - sol.lower[s] <= 2e-9,
+                "state {s}: [{}, {}] vs {v}",
+                sol.lower[s],
+                hi[s]
+            );
+        }
+        // The robot's strategy: A takes the cut choice (the loop is worth nothing), B
+        // leaves.
+        assert_eq!(greedy(&sys, &caps.lo, &sol.lower, 1e-9), vec![0, 3]);
+    }
+}
