@@ -230,13 +230,12 @@ fn storm_agrees_on_blocks5() {
     check_exports("blocks5", &ONE_STEP);
 }
 
-// The larger scenarios: one export each (Storm's sparse builder takes 15 s to 80 s on a
-// one-step export there, docs/RESULTS.md; the product's identity across the one-step
-// encodings is checked on the scenarios above). blocks6 in its three-phase form, which
-// Storm builds in seconds (its one-step exports take Storm 81 s and more than 120 s).
+// The larger scenarios: one one-step export each, the one Storm builds faster (its sparse
+// builder takes 9 s to 81 s on them, docs/RESULTS.md; the product's identity across the
+// one-step encodings is checked on the scenarios above).
 #[test]
 fn storm_agrees_on_blocks6() {
-    check_exports("blocks6", &[("object", "three")]);
+    check_exports("blocks6", &ONE_STEP[1..]);
 }
 
 #[test]
