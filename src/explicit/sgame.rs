@@ -17,7 +17,7 @@
 //!
 //! Nodes outside the robot's positive attractor of the targets have value 0 and nodes of
 //! its almost-sure winning region value 1 (the qualitative precomputation, as game
-//! attractors: [`Arena::zero`], [`Arena::one`]); the rest is left to the numeric core,
+//! attractors: [`Arena::qualitative`]); the rest is left to the numeric core,
 //! whose deflation handles the end components.
 
 use rustc_hash::FxHashMap;
@@ -135,12 +135,16 @@ pub fn build_arena(
                    s: State,
                    q: u32|
      -> u32 {
-        *pids.entry((s.clone(), q)).or_insert_with(|| {
-            pstates.push((s, q));
-            expanded.push(None);
-            node_at.extend(std::iter::repeat_n(u32::MAX, layers));
-            pstates.len() as u32 - 1
-        })
+        let key = (s, q);
+        if let Some(&i) = pids.get(&key) {
+            return i;
+        }
+        let i = pstates.len() as u32;
+        pstates.push(key.clone());
+        pids.insert(key, i);
+        expanded.push(None);
+        node_at.extend(std::iter::repeat_n(u32::MAX, layers));
+        i
     };
     let mut ar = Arena {
         eq1: Sparse::new(),
@@ -264,12 +268,56 @@ struct Expanded {
 type ExpandedChoice = (RobotAction, Vec<(u32, f64)>, Option<u32>);
 
 impl Arena {
-    /// Nodes of value 0: the complement of the robot's positive attractor of the targets
-    /// (a node is in it when some choice has every adversary option inside it and some
-    /// Eq. 1 outcome inside it). Outside it, every choice has an answer that keeps play
-    /// outside for sure, so no target is ever reached (the game's `prob0`).
-    pub fn zero(&self) -> Vec<bool> {
-        self.zero_with(&self.preds())
+    /// The qualitative precomputation as game attractors: the nodes of value 0 and the
+    /// nodes of value 1 (targets included).
+    ///
+    /// `Attr(Y)`, the robot's attractor of the targets inside `Y`: a node joins it by a
+    /// choice whose adversary options all lead into the attractor and whose Eq. 1
+    /// outcomes all stay in `Y`, one of them already in the attractor. With `Y` all nodes
+    /// this is the positive attractor: outside it every choice has an answer that keeps
+    /// play outside for sure, so no target is ever reached (value 0, the game's `prob0`).
+    /// The greatest fixpoint of `Y = Attr(Y)` is where the robot wins almost surely
+    /// (value 1, `prob1`).
+    pub fn qualitative(&self) -> (Vec<bool>, Vec<bool>) {
+        let (start, items) = self.preds();
+        let n = self.nodes.len();
+        let m = self.actions.len();
+        let owner = self.eq1.choice_owner();
+        let mut y = vec![true; n];
+        let mut zero = None;
+        loop {
+            let mut missing: Vec<u32> = vec![0; m];
+            let mut hit = vec![false; m];
+            let mut usable = vec![true; m];
+            for v in 0..n {
+                for c in self.eq1.choices(v) {
+                    missing[c] = self.options(v, c).count() as u32;
+                    usable[c] = y[v] && self.eq1.entries(c).all(|(t, _)| y[t]);
+                }
+            }
+            let mut x: Vec<bool> = (0..n).map(|v| self.target[v] && y[v]).collect();
+            let mut stack: Vec<usize> = (0..n).filter(|&v| x[v]).collect();
+            while let Some(t) = stack.pop() {
+                for &(c, option) in &items[start[t] as usize..start[t + 1] as usize] {
+                    let c = c as usize;
+                    if option {
+                        missing[c] -= 1;
+                    } else {
+                        hit[c] = true;
+                    }
+                    let v = owner[c] as usize;
+                    if !x[v] && usable[c] && hit[c] && missing[c] == 0 {
+                        x[v] = true;
+                        stack.push(v);
+                    }
+                }
+            }
+            let zero = zero.get_or_insert_with(|| x.iter().map(|p| !p).collect::<Vec<bool>>());
+            if x == y {
+                return (zero.clone(), x);
+            }
+            y = x;
+        }
     }
 
     /// For every node, `(choice, whether as an adversary option)` of each choice it is a
@@ -302,85 +350,6 @@ impl Arena {
         (count, items)
     }
 
-    fn zero_with(&self, (start, items): &(Vec<u32>, Vec<(u32, bool)>)) -> Vec<bool> {
-        let n = self.nodes.len();
-        let m = self.actions.len();
-        let mut missing: Vec<u32> = vec![0; m];
-        let mut hit = vec![false; m];
-        for v in 0..n {
-            for c in self.eq1.choices(v) {
-                missing[c] = self.options(v, c).count() as u32;
-            }
-        }
-        let owner = self.eq1.choice_owner();
-        let mut pos = self.target.clone();
-        let mut stack: Vec<usize> = (0..n).filter(|&v| pos[v]).collect();
-        while let Some(t) = stack.pop() {
-            for &(c, option) in &items[start[t] as usize..start[t + 1] as usize] {
-                let c = c as usize;
-                if option {
-                    missing[c] -= 1;
-                } else {
-                    hit[c] = true;
-                }
-                let v = owner[c] as usize;
-                if !pos[v] && hit[c] && missing[c] == 0 {
-                    pos[v] = true;
-                    stack.push(v);
-                }
-            }
-        }
-        pos.iter().map(|p| !p).collect()
-    }
-
-    /// Nodes of value 1 besides the targets: the robot wins almost surely (the game's
-    /// `prob1`). The greatest fixpoint of `Y = Attr(Y)`, starting from the nodes not in
-    /// [`Arena::zero`], where `Attr(Y)` is the robot's attractor of the targets inside `Y`:
-    /// a node joins it by a choice whose Eq. 1 outcomes all stay in `Y` with one already in
-    /// the attractor, and whose adversary options all lead into the attractor.
-    pub fn one(&self, zero: &[bool]) -> Vec<bool> {
-        self.one_with(zero, &self.preds())
-    }
-
-    fn one_with(&self, zero: &[bool], (start, items): &(Vec<u32>, Vec<(u32, bool)>)) -> Vec<bool> {
-        let n = self.nodes.len();
-        let m = self.actions.len();
-        let owner = self.eq1.choice_owner();
-        let mut y: Vec<bool> = zero.iter().map(|z| !z).collect();
-        loop {
-            let mut missing: Vec<u32> = vec![0; m];
-            let mut hit = vec![false; m];
-            let mut usable = vec![true; m];
-            for v in 0..n {
-                for c in self.eq1.choices(v) {
-                    missing[c] = self.options(v, c).count() as u32;
-                    usable[c] = y[v] && self.eq1.entries(c).all(|(t, _)| y[t]);
-                }
-            }
-            let mut x: Vec<bool> = (0..n).map(|v| self.target[v] && y[v]).collect();
-            let mut stack: Vec<usize> = (0..n).filter(|&v| x[v]).collect();
-            while let Some(t) = stack.pop() {
-                for &(c, option) in &items[start[t] as usize..start[t + 1] as usize] {
-                    let c = c as usize;
-                    if option {
-                        missing[c] -= 1;
-                    } else {
-                        hit[c] = true;
-                    }
-                    let v = owner[c] as usize;
-                    if !x[v] && usable[c] && hit[c] && missing[c] == 0 {
-                        x[v] = true;
-                        stack.push(v);
-                    }
-                }
-            }
-            if x == y {
-                return x;
-            }
-            y = x;
-        }
-    }
-
     /// The adversary's options against choice `c` of node `v`, with their nodes.
     fn options(&self, v: usize, c: usize) -> impl Iterator<Item = (Answer, usize)> + '_ {
         self.interventions[v]
@@ -407,10 +376,7 @@ pub fn solve_stochastic_game(
 ) -> Result<StochasticGameSolution, ExplicitError> {
     let ar = build_arena(domain, atoms, dfa, game, limits, progress)?;
     let n = ar.nodes.len();
-    let preds = ar.preds();
-    let zero = ar.zero_with(&preds);
-    let one = ar.one_with(&zero, &preds);
-    drop(preds);
+    let (zero, one) = ar.qualitative();
     let cfg = SolveConfig {
         sound: true,
         horizon: None,
