@@ -736,7 +736,7 @@ pub fn prism_game(
         labels.push("done".into());
     }
     let mut adversary = vec!["pass"];
-    if ar.interventions.iter().any(|i| !i.is_empty()) {
+    if (0..n).any(|v| !ar.interventions(v).is_empty()) {
         adversary.push("intervene");
     }
     if ar.failure.iter().any(Option::is_some) {
@@ -779,7 +779,7 @@ pub fn prism_game(
                 "  [pass] turn=1 & c={c} & s={v} -> {};",
                 row.join(" + ")
             );
-            for &(_, t) in &ar.interventions[v] {
+            for &(_, t) in ar.interventions(v) {
                 let _ = writeln!(
                     out,
                     "  [intervene] turn=1 & c={c} & s={v} -> (s'={t}) & {back};"

@@ -505,9 +505,9 @@ pub fn stochastic(
     let (lo, hi) = g.bounds();
     let ar = &g.arena;
     let mdp_states = ar
-        .nodes
+        .states
         .iter()
-        .map(|n| &n.state)
+        .map(|(s, _)| s)
         .collect::<std::collections::HashSet<_>>()
         .len() as u128;
     let times = crate::metrics::PhaseTimes {
@@ -566,23 +566,23 @@ fn stochastic_table(
     let mut queue = std::collections::VecDeque::from([0usize]);
     seen[0] = true;
     while let Some(v) = queue.pop_front() {
-        let n = &ar.nodes[v];
+        let left = ar.left(v);
         let c = g.strategy[v].map(|c| c as usize);
         entries.push(PolicyEntry {
-            state: d.state_assignment(&n.state),
-            dfa: n.q as usize,
+            state: d.state_assignment(ar.state(v)),
+            dfa: ar.q(v) as usize,
             action: c.map(|c| d.show_action(ar.actions[c])),
             value: g.lower[v],
             target: ar.target[v],
-            interventions: Some(n.left),
-            adversary: c.filter(|_| n.left > 0).map(|c| g.answer[c].show(d)),
+            interventions: Some(left),
+            adversary: c.filter(|_| left > 0).map(|c| g.answer[c].show(d)),
         });
         if let Some(c) = c {
             let next = ar
                 .eq1
                 .entries(c)
                 .map(|(t, _)| t)
-                .chain(ar.interventions[v].iter().map(|&(_, t)| t as usize))
+                .chain(ar.interventions(v).iter().map(|&(_, t)| t as usize))
                 .chain(ar.failure[c].map(|t| t as usize));
             for t in next {
                 if !seen[t] {

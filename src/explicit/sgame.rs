@@ -22,7 +22,7 @@
 
 use rustc_hash::FxHashMap;
 
-use super::game::{GameConfig, Node};
+use super::game::GameConfig;
 use super::policy::{evaluate_sound, Choices};
 use super::{ExplicitError, Sparse};
 use crate::config::{Limits, SolveConfig};
@@ -35,8 +35,11 @@ use crate::progress::Progress;
 /// adversary's interventions.
 #[derive(Clone, Debug, Default)]
 pub struct Arena {
-    /// The nodes reachable under any play, the initial one first.
-    pub nodes: Vec<Node>,
+    /// The product states `(s, q)` of the nodes, each once.
+    pub states: Vec<(State, u32)>,
+    /// The nodes reachable under any play, the initial one first: a product state (an
+    /// index into `states`) and the interventions left.
+    pub nodes: Vec<(u32, u32)>,
     /// Whether each node is a target (accepting DFA state; no choices).
     pub target: Vec<bool>,
     /// The robot's choices of each node and their Eq. 1 distributions (nodes of the same
@@ -44,9 +47,10 @@ pub struct Arena {
     pub eq1: Sparse,
     /// The robot action of each choice.
     pub actions: Vec<RobotAction>,
-    /// The interventions of each node (the human's legal actions, into layer `k - 1`;
-    /// none at `k = 0` or at targets).
-    pub interventions: Vec<Vec<(HumanAction, u32)>>,
+    /// Node `v`'s interventions are `inter[inter_start[v]..inter_start[v + 1]]` (the
+    /// human's legal actions, into layer `k - 1`; none at `k = 0` or at targets).
+    inter_start: Vec<u32>,
+    inter: Vec<(HumanAction, u32)>,
     /// The failure of each choice when the adversary may force it (into layer `k - 1`).
     pub failure: Vec<Option<u32>>,
 }
@@ -148,6 +152,7 @@ pub fn build_arena(
     };
     let mut ar = Arena {
         eq1: Sparse::new(),
+        inter_start: vec![0],
         ..Arena::default()
     };
     let mut of_node: Vec<(u32, u32)> = Vec::new();
@@ -219,12 +224,12 @@ pub fn build_arena(
                 .collect();
             expanded[p as usize] = Some(Expanded { inter, choices });
         }
-        let mut inter = Vec::new();
         if !is_target {
             let ex = expanded[p as usize].take().expect("expanded above");
             if k > 0 {
                 for &(e, t) in &ex.inter {
-                    inter.push((e, node(&mut of_node, &mut node_at, t, k - 1)?));
+                    let j = node(&mut of_node, &mut node_at, t, k - 1)?;
+                    ar.inter.push((e, j));
                 }
             }
             for (a, row, fail) in &ex.choices {
@@ -242,18 +247,12 @@ pub fn build_arena(
             expanded[p as usize] = Some(ex);
         }
         ar.target.push(is_target);
-        ar.interventions.push(inter);
+        ar.inter_start.push(ar.inter.len() as u32);
         ar.eq1.end_state();
         next += 1;
     }
-    ar.nodes = of_node
-        .iter()
-        .map(|&(p, k)| Node {
-            state: pstates[p as usize].0.clone(),
-            q: pstates[p as usize].1,
-            left: k,
-        })
-        .collect();
+    ar.nodes = of_node;
+    ar.states = pstates;
     progress.finish();
     Ok(ar)
 }
@@ -268,6 +267,26 @@ struct Expanded {
 type ExpandedChoice = (RobotAction, Vec<(u32, f64)>, Option<u32>);
 
 impl Arena {
+    /// The domain state of node `v`.
+    pub fn state(&self, v: usize) -> &State {
+        &self.states[self.nodes[v].0 as usize].0
+    }
+
+    /// The DFA state of node `v`.
+    pub fn q(&self, v: usize) -> u32 {
+        self.states[self.nodes[v].0 as usize].1
+    }
+
+    /// The interventions node `v`'s adversary has left.
+    pub fn left(&self, v: usize) -> u32 {
+        self.nodes[v].1
+    }
+
+    /// Node `v`'s interventions: the human's legal actions and the nodes they lead to.
+    pub fn interventions(&self, v: usize) -> &[(HumanAction, u32)] {
+        &self.inter[self.inter_start[v] as usize..self.inter_start[v + 1] as usize]
+    }
+
     /// The qualitative precomputation as game attractors: the nodes of value 0 and the
     /// nodes of value 1 (targets included).
     ///
@@ -352,7 +371,7 @@ impl Arena {
 
     /// The adversary's options against choice `c` of node `v`, with their nodes.
     fn options(&self, v: usize, c: usize) -> impl Iterator<Item = (Answer, usize)> + '_ {
-        self.interventions[v]
+        self.interventions(v)
             .iter()
             .map(|&(e, t)| (Answer::Intervene(e, t), t as usize))
             .chain(self.failure[c].map(|t| (Answer::Fail(t), t as usize)))
@@ -396,7 +415,7 @@ pub fn solve_stochastic_game(
         } else {
             "solve (game layer)"
         });
-        let members: Vec<usize> = (0..n).filter(|&v| ar.nodes[v].left == k).collect();
+        let members: Vec<usize> = (0..n).filter(|&v| ar.left(v) == k).collect();
         layer_sizes.push(members.len());
         let mut local = vec![u32::MAX; n];
         for (i, &v) in members.iter().enumerate() {
