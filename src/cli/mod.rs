@@ -700,23 +700,20 @@ fn solve_scenario(
     crate::synth::synthesize(sc, &o, want_table, t0.elapsed().as_secs_f64(), progress)
 }
 
-/// Reads the scenario and plays the reactive game (see [`crate::synth::reactive`]).
-fn reactive(
-    path: &std::path::Path,
-    args: &SolveArgs,
-    game: &GameArgs,
-    want_table: bool,
-    progress: &StderrProgress,
-) -> Result<(SynthReport, Option<PolicyTable>), Error> {
-    let o = args.options(None)?;
-    let t0 = Instant::now();
-    let sc = scenario::load(path)?;
-    let parse = t0.elapsed().as_secs_f64();
-    crate::synth::reactive(&sc, &o, game.config(), want_table, parse, progress)
-}
+/// A game of the library: [`crate::synth::reactive`] or [`crate::synth::stochastic`].
+type GameRun = fn(
+    &Scenario,
+    &crate::synth::Options,
+    crate::explicit::game::GameConfig,
+    bool,
+    f64,
+    &dyn crate::progress::Progress,
+) -> Result<(SynthReport, Option<PolicyTable>), Error>;
 
-/// Reads the scenario and solves the stochastic game (see [`crate::synth::stochastic`]).
-fn stochastic(
+/// Reads the scenario and plays a game on it: `run` is [`crate::synth::reactive`] or
+/// [`crate::synth::stochastic`].
+fn game(
+    run: GameRun,
     path: &std::path::Path,
     args: &SolveArgs,
     game: &GameArgs,
@@ -727,7 +724,7 @@ fn stochastic(
     let t0 = Instant::now();
     let sc = scenario::load(path)?;
     let parse = t0.elapsed().as_secs_f64();
-    crate::synth::stochastic(&sc, &o, game.config(), want_table, parse, progress)
+    run(&sc, &o, game.config(), want_table, parse, progress)
 }
 
 fn synth(a: SynthArgs, progress: &StderrProgress) -> Result<(), Error> {
@@ -737,16 +734,22 @@ fn synth(a: SynthArgs, progress: &StderrProgress) -> Result<(), Error> {
                 "--horizon applies to --human probabilistic only (the games are solved for the unbounded objective); drop --horizon".into(),
             ));
         }
-        let run = if a.human == Human::Adversarial {
-            reactive
+        let run: GameRun = if a.human == Human::Adversarial {
+            crate::synth::reactive
         } else {
-            stochastic
+            crate::synth::stochastic
         };
-        let (report, table) =
-            match run(&a.scenario, &a.solve, &a.game, a.policy.is_some(), progress) {
-                Ok(x) => x,
-                Err(e) => return Err(limit_json(a.json, &a.scenario, &a.solve, e)?),
-            };
+        let (report, table) = match game(
+            run,
+            &a.scenario,
+            &a.solve,
+            &a.game,
+            a.policy.is_some(),
+            progress,
+        ) {
+            Ok(x) => x,
+            Err(e) => return Err(limit_json(a.json, &a.scenario, &a.solve, e)?),
+        };
         if let (Some(path), Some(t)) = (&a.policy, &table) {
             let text = serde_json::to_string_pretty(t).map_err(|e| Error::Output {
                 path: path.display().to_string(),
@@ -1089,7 +1092,14 @@ fn limit_json(
 
 fn compare(a: CompareArgs, progress: &StderrProgress) -> Result<(), Error> {
     let prob = solve_scenario(&a.scenario, &a.solve, None, false, progress)?;
-    let (react, _) = reactive(&a.scenario, &a.solve, &a.game, false, progress)?;
+    let (react, _) = game(
+        crate::synth::reactive,
+        &a.scenario,
+        &a.solve,
+        &a.game,
+        false,
+        progress,
+    )?;
     let p = prob.report.pmax;
     let real = react.realizable.unwrap_or(false);
     let k = a.game.max_interventions;
