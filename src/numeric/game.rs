@@ -276,4 +276,174 @@ mod tests {
         // leaves.
         assert_eq!(greedy(&sys, &caps.lo, &sol.lower, 1e-9), vec![0, 3]);
     }
+
+    /// The value of the game with both positional strategies fixed: `choice[s]` for the
+    /// robot, `cut[c]` for the adversary; exact by Gaussian elimination over the states
+    /// that reach positive mass (the others have value 0).
+    fn chain_value(sys: &System, caps: &[f64], choice: &[usize], cut: &[bool]) -> Vec<f64> {
+        let n = sys.num_states();
+        // Row of each state: successors and the constant.
+        let mut rows: Vec<(Vec<(usize, f64)>, f64)> = Vec::new();
+        for (s, &c) in choice.iter().enumerate() {
+            if cut[c] {
+                rows.push((Vec::new(), caps[c]));
+            } else {
+                let succ: Vec<(usize, f64)> = sys.shared(s).chain(sys.own.entries(c)).collect();
+                rows.push((succ, sys.sh_const[s] + sys.own_const[c]));
+            }
+        }
+        // States that reach positive constant mass.
+        let mut good: Vec<bool> = rows.iter().map(|r| r.1 > 0.0).collect();
+        loop {
+            let mut changed = false;
+            for s in 0..n {
+                if !good[s] && rows[s].0.iter().any(|&(t, p)| p > 0.0 && good[t]) {
+                    good[s] = true;
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        // (I - P) x = b on the good states.
+        let idx: Vec<usize> = (0..n).filter(|&s| good[s]).collect();
+        let k = idx.len();
+        let pos = |s: usize| idx.iter().position(|&t| t == s);
+        let mut a = vec![vec![0.0; k + 1]; k];
+        for (i, &s) in idx.iter().enumerate() {
+            a[i][i] += 1.0;
+            for &(t, p) in &rows[s].0 {
+                if let Some(j) = pos(t) {
+                    a[i][j] -= p;
+                }
+            }
+            a[i][k] = rows[s].1;
+        }
+        for col in 0..k {
+            let piv = (col..k)
+                .max_by(|&x, &y| a[x][col].abs().total_cmp(&a[y][col].abs()))
+                .unwrap();
+            a.swap(col, piv);
+            let pivot = a[col].clone();
+            for (r, row) in a.iter_mut().enumerate() {
+                if r != col {
+                    let f = row[col] / pivot[col];
+                    for (x, p) in row.iter_mut().zip(&pivot).skip(col) {
+                        *x -= f * p;
+                    }
+                }
+            }
+        }
+        let mut x = vec![0.0; n];
+        for (i, &s) in idx.iter().enumerate() {
+            x[s] = a[i][k] / a[i][i];
+        }
+        x
+    }
+
+    /// Every positional strategy pair of a small random game: the value is
+    /// `max_robot min_adversary` of the chain values (positional strategies suffice for
+    /// both players in simple stochastic games), and the solver's bounds must contain it.
+    fn exact_value(sys: &System, caps: &[f64]) -> Vec<f64> {
+        let n = sys.num_states();
+        let m = sys.num_choices();
+        let per: Vec<Vec<usize>> = (0..n).map(|s| sys.choices(s).collect()).collect();
+        let mut best = vec![f64::NEG_INFINITY; n];
+        let robots: usize = per.iter().map(|c| c.len()).product();
+        for r in 0..robots {
+            let mut code = r;
+            let choice: Vec<usize> = per
+                .iter()
+                .map(|cs| {
+                    let c = cs[code % cs.len()];
+                    code /= cs.len();
+                    c
+                })
+                .collect();
+            let mut worst = vec![f64::INFINITY; n];
+            for a in 0..(1usize << m) {
+                let cut: Vec<bool> = (0..m)
+                    .map(|c| a >> c & 1 == 1 && caps[c].is_finite())
+                    .collect();
+                let v = chain_value(sys, caps, &choice, &cut);
+                for s in 0..n {
+                    worst[s] = worst[s].min(v[s]);
+                }
+            }
+            // The robot's strategy must be best from every state at once for positional
+            // optimality; the value per state is the best over strategies of that state's
+            // worst case.
+            for s in 0..n {
+                best[s] = best[s].max(worst[s]);
+            }
+        }
+        best
+    }
+
+    fn random_game() -> impl Strategy<Value = (System, Vec<f64>)> {
+        use proptest::collection::vec;
+        // Per state: a shared mass and its targets, then 1 or 2 choices, each with own
+        // weights to states, to value 1 and to value 0, and maybe a cap.
+        (1usize..=3).prop_flat_map(|n| {
+            vec(
+                (
+                    0.0f64..0.5,
+                    vec(0usize..n, 0..=2),
+                    vec(
+                        (
+                            vec((0usize..n, 0.01f64..1.0), 0..=2),
+                            0.0f64..1.0,
+                            0.0f64..1.0,
+                            proptest::option::of(0.0f64..1.0),
+                        ),
+                        1..=2,
+                    ),
+                ),
+                n,
+            )
+            .prop_map(move |states| {
+                let mut b = SystemBuilder::new();
+                let mut caps = Vec::new();
+                for (sh, sh_to, choices) in &states {
+                    let sh = if sh_to.is_empty() { 0.0 } else { *sh };
+                    for &t in sh_to {
+                        b.shared(t as u32, sh / sh_to.len() as f64);
+                    }
+                    for (own, one, zero, cap) in choices {
+                        let total: f64 = own.iter().map(|e| e.1).sum::<f64>() + one + zero;
+                        let scale = if total > 0.0 { (1.0 - sh) / total } else { 0.0 };
+                        for &(t, w) in own {
+                            b.own(t as u32, w * scale);
+                        }
+                        let to_one = if total > 0.0 { one * scale } else { 0.0 };
+                        b.end_choice(to_one, to_one > 0.0 || *zero > 0.0 || total == 0.0);
+                        caps.push(cap.unwrap_or(f64::INFINITY));
+                    }
+                    b.end_state(0.0, false);
+                }
+                (b.finish(), caps)
+            })
+        })
+    }
+
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+        #[test]
+        fn bounds_contain_the_value_of_every_small_game((sys, caps) in random_game()) {
+            let cfg = SolveConfig { epsilon: 1e-9, ..SolveConfig::default() };
+            let caps = Caps { lo: caps.clone(), hi: caps };
+            let sol = solve(&sys, &caps, 0.0, &cfg, &Limits::default(), &crate::progress::Silent).unwrap();
+            let hi = sol.upper.clone().unwrap();
+            let exact = exact_value(&sys, &caps.lo);
+            for s in 0..sys.num_states() {
+                prop_assert!(
+                    sol.lower[s] <= exact[s] + 1e-7 && exact[s] <= hi[s] + 1e-7,
+                    "state {s}: [{}, {}] vs exact {}", sol.lower[s], hi[s], exact[s]
+                );
+            }
+        }
+    }
 }
