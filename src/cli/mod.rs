@@ -64,7 +64,8 @@ pub enum Command {
     Sweep(harness::SweepArgs),
     /// Solve growing members of a family until the limits; table and plots against size.
     Scale(harness::ScaleArgs),
-    /// Probabilistic against reactive synthesis on one scenario.
+    /// Probabilistic synthesis, the stochastic game (K = 1..3, explicit arena) and reactive
+    /// synthesis on one scenario.
     Compare(CompareArgs),
     /// Make the tables, CSV, JSON and plots of a job list's results (`--emit-jobs`), as a
     /// local run of the same command writes them.
@@ -1106,7 +1107,7 @@ fn compare(a: CompareArgs, progress: &StderrProgress) -> Result<(), Error> {
     let verdict = if !real && p > 0.0 {
         format!("reactive synthesis finds no strategy that guarantees the task against {k} intervention(s), yet the probabilistic policy succeeds with probability {p:.4} against the human model (the paper's Fig. 7 situation: a robot that relies on a cooperative human)")
     } else if real && p < 1.0 - 1e-9 {
-        format!("the robot can guarantee the task against {k} adversarial intervention(s), although against the human model it succeeds only with {p:.4}: the model's human may act more than {k} times")
+        format!("the robot can guarantee the task against {k} adversarial intervention(s), although against the human model it succeeds only with {p:.4}: the model's human may act more than {k} times, and robot actions fail by chance, where the reactive game's succeed unless the adversary fails them")
     } else if real {
         format!("both agree: the task is guaranteed against {k} intervention(s) and has probability {p:.4} against the human model")
     } else {
