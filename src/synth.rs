@@ -13,6 +13,7 @@ use crate::domain::{Domain, State};
 use crate::encoding::EncodingKind;
 use crate::explicit::game::GameConfig;
 use crate::metrics::Stopwatch;
+use crate::numeric::graph::breadth_first;
 use crate::policy::{concrete_action, PolicyEntry, PolicyTable};
 use crate::progress::Progress;
 use crate::report::{self, SynthReport};
@@ -362,10 +363,14 @@ fn explicit_strategy_table(
     let d = &sc.domain;
     let mut entries = Vec::new();
     if g.realizable() {
-        let mut seen = vec![false; g.nodes.len()];
-        let mut queue = std::collections::VecDeque::from([0usize]);
-        seen[0] = true;
-        while let Some(v) = queue.pop_front() {
+        let order = breadth_first(g.nodes.len(), 0, &mut |v, out| {
+            if let Some(a) = g.strategy[v] {
+                if let Some((_, res)) = g.moves[v].iter().find(|(b, _)| *b == a) {
+                    out.extend(res.iter().map(|&t| t as usize));
+                }
+            }
+        });
+        for v in order {
             let n = &g.nodes[v];
             entries.push(crate::policy::PolicyEntry {
                 state: d.state_assignment(&n.state),
@@ -376,16 +381,6 @@ fn explicit_strategy_table(
                 interventions: Some(n.left),
                 adversary: None,
             });
-            if let Some(a) = g.strategy[v] {
-                if let Some((_, res)) = g.moves[v].iter().find(|(b, _)| *b == a) {
-                    for &t in res {
-                        if !seen[t as usize] {
-                            seen[t as usize] = true;
-                            queue.push_back(t as usize);
-                        }
-                    }
-                }
-            }
         }
     }
     PolicyTable::new(
@@ -561,37 +556,29 @@ fn stochastic_table(
 ) -> PolicyTable {
     let d = &sc.domain;
     let ar = &g.arena;
-    let mut entries = Vec::new();
-    let mut seen = vec![false; ar.nodes.len()];
-    let mut queue = std::collections::VecDeque::from([0usize]);
-    seen[0] = true;
-    while let Some(v) = queue.pop_front() {
-        let left = ar.left(v);
-        let c = g.strategy[v].map(|c| c as usize);
-        entries.push(PolicyEntry {
-            state: d.state_assignment(ar.state(v)),
-            dfa: ar.q(v) as usize,
-            action: c.map(|c| d.show_action(ar.actions[c])),
-            value: g.lower[v],
-            target: ar.target[v],
-            interventions: Some(left),
-            adversary: c.filter(|_| left > 0).map(|c| g.answer[c].show(d)),
-        });
-        if let Some(c) = c {
-            let next = ar
-                .eq1
-                .entries(c)
-                .map(|(t, _)| t)
-                .chain(ar.interventions(v).iter().map(|&(_, t)| t as usize))
-                .chain(ar.failure[c].map(|t| t as usize));
-            for t in next {
-                if !seen[t] {
-                    seen[t] = true;
-                    queue.push_back(t);
-                }
-            }
+    let order = breadth_first(ar.nodes.len(), 0, &mut |v, out| {
+        if let Some(c) = g.strategy[v].map(|c| c as usize) {
+            out.extend(ar.eq1.entries(c).map(|(t, _)| t));
+            out.extend(ar.interventions(v).iter().map(|&(_, t)| t as usize));
+            out.extend(ar.failure[c].map(|t| t as usize));
         }
-    }
+    });
+    let entries = order
+        .into_iter()
+        .map(|v| {
+            let left = ar.left(v);
+            let c = g.strategy[v].map(|c| c as usize);
+            PolicyEntry {
+                state: d.state_assignment(ar.state(v)),
+                dfa: ar.q(v) as usize,
+                action: c.map(|c| d.show_action(ar.actions[c])),
+                value: g.lower[v],
+                target: ar.target[v],
+                interventions: Some(left),
+                adversary: c.filter(|_| left > 0).map(|c| g.answer[c].show(d)),
+            }
+        })
+        .collect();
     let (lo, _) = g.bounds();
     PolicyTable::new(
         &sc.name,

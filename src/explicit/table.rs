@@ -29,20 +29,11 @@ impl ExplicitSolution {
         if all {
             order.extend(0..n);
         } else {
-            let mut seen = vec![false; n];
-            let mut queue = std::collections::VecDeque::from([0usize]);
-            seen[0] = true;
-            while let Some(s) = queue.pop_front() {
-                order.push(s);
+            order = crate::numeric::graph::breadth_first(n, 0, &mut |s, out| {
                 if let Some(c) = policy[s] {
-                    for (t, _) in p.matrix.entries(c as usize) {
-                        if !seen[t] {
-                            seen[t] = true;
-                            queue.push_back(t);
-                        }
-                    }
+                    out.extend(p.matrix.entries(c as usize).map(|(t, _)| t));
                 }
-            }
+            });
         }
         let entries = order.into_iter().map(|s| self.entry(domain, s)).collect();
         PolicyTable::new(scenario, "explicit", self.pmax(), dfa.atom_names(), entries)

@@ -1,7 +1,34 @@
 //! Graph structure of a [`System`]: strongly connected components in topological order
-//! and maximal end components.
+//! and maximal end components; and the breadth-first order of any graph given by its
+//! successors (the states a policy or strategy visits).
 
 use super::System;
+
+/// The states reachable from `start` in breadth-first order, over `n` states whose
+/// successors `succ` appends (in the order they are visited).
+pub fn breadth_first(
+    n: usize,
+    start: usize,
+    succ: &mut dyn FnMut(usize, &mut Vec<usize>),
+) -> Vec<usize> {
+    let mut seen = vec![false; n];
+    seen[start] = true;
+    let mut order = vec![start];
+    let mut buf = Vec::new();
+    let mut i = 0;
+    while i < order.len() {
+        buf.clear();
+        succ(order[i], &mut buf);
+        for &t in &buf {
+            if !seen[t] {
+                seen[t] = true;
+                order.push(t);
+            }
+        }
+        i += 1;
+    }
+    order
+}
 
 /// Strongly connected components of the graph on the `alive` states with the successors
 /// `succ` gives (iterative Tarjan). Components come sinks first: every component a state
