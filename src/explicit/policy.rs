@@ -280,9 +280,8 @@ pub fn evaluate_until(
     })
 }
 
-/// Sound bounds on the probability that `policy` reaches a target from state `from`: its
-/// Markov chain solved by the numeric core with the settings of `cfg` (sound, whatever
-/// `cfg` says about the plain rule), the same code that computed `Pmax`.
+/// Sound bounds on the probability that `policy` reaches a target from state `from`
+/// ([`crate::numeric::policy::evaluate_chain`], the code that computed `Pmax`).
 ///
 /// # Errors
 /// [`ExplicitError::Limit`] on the iteration bound or the deadline.
@@ -294,48 +293,7 @@ pub fn evaluate_sound(
     cfg: &crate::config::SolveConfig,
     limits: &crate::config::Limits,
 ) -> Result<(f64, f64), ExplicitError> {
-    use crate::numeric::{self, Class, System};
-    let n = m.num_states();
-    // Only the states the policy visits from `from`.
-    let mut seen = vec![false; n];
-    let mut stack = vec![from];
-    seen[from] = true;
-    while let Some(s) = stack.pop() {
-        if let (false, Some(c)) = (target[s], policy[s]) {
-            for (t, _) in m.entries(c as usize) {
-                if !seen[t] {
-                    seen[t] = true;
-                    stack.push(t);
-                }
-            }
-        }
-    }
-    let mut chain = Sparse::new();
-    for s in 0..n {
-        if let (true, false, Some(c)) = (seen[s], target[s], policy[s]) {
-            for (t, p) in m.entries(c as usize) {
-                chain.push_entry(t as u32, p);
-            }
-            chain.end_choice();
-        }
-        chain.end_state();
-    }
-    let class = Class::of_states(n, |s| target[s], |s| policy[s].is_none() || !seen[s]);
-    let sys = System::from_rows(&chain, &class);
-    let cfg = crate::config::SolveConfig {
-        sound: true,
-        horizon: None,
-        ..cfg.clone()
-    };
-    let sol = numeric::solve(&sys, &cfg, limits, &crate::progress::Silent)?;
-    Ok(match class[from] {
-        Class::One => (1.0, 1.0),
-        Class::Zero => (0.0, 0.0),
-        Class::Maybe(j) => (
-            sol.lower[j as usize],
-            sol.upper
-                .as_ref()
-                .map_or(sol.lower[j as usize], |u| u[j as usize]),
-        ),
-    })
+    Ok(crate::numeric::policy::evaluate_chain(
+        m, target, policy, from, cfg, limits,
+    )?)
 }

@@ -23,12 +23,13 @@
 use rustc_hash::FxHashMap;
 
 use super::game::GameConfig;
-use super::policy::{evaluate_sound, Choices};
+use super::policy::Choices;
 use super::{ExplicitError, Sparse};
 use crate::config::{Limits, SolveConfig};
 use crate::dfa::Dfa;
 use crate::domain::{Domain, DomainAtom, HumanAction, RobotAction, State};
-use crate::numeric::{self, game::Caps, Class, System};
+use crate::numeric::layered::{Layer, Layered};
+use crate::numeric::{self, Class};
 use crate::progress::Progress;
 
 /// The game arena: nodes, the robot's choices with their Eq. 1 distributions, and the
@@ -98,6 +99,12 @@ pub struct StochasticGameSolution {
     pub end_components: usize,
     /// Nodes of each layer, `k = 0` first.
     pub layer_sizes: Vec<usize>,
+    /// The layers as the numeric core solved them.
+    pub layers: Vec<Layer>,
+    /// Their solution.
+    pub layered: Layered,
+    /// The arena node of every node of every layer.
+    pub members: Vec<Vec<u32>>,
 }
 
 impl StochasticGameSolution {
@@ -296,8 +303,9 @@ impl Arena {
     /// this is the positive attractor: outside it every choice has an answer that keeps
     /// play outside for sure, so no target is ever reached (value 0, the game's `prob0`).
     /// The greatest fixpoint of `Y = Attr(Y)` is where the robot wins almost surely
-    /// (value 1, `prob1`).
-    pub fn qualitative(&self) -> (Vec<bool>, Vec<bool>) {
+    /// (value 1, `prob1`); the choice by which each of its non-target nodes joined it in the
+    /// last round is an almost-sure winning strategy (the third vector).
+    pub fn qualitative(&self) -> (Vec<bool>, Vec<bool>, Vec<Option<u32>>) {
         let (start, items) = self.preds();
         let n = self.nodes.len();
         let m = self.actions.len();
@@ -315,6 +323,7 @@ impl Arena {
                 }
             }
             let mut x: Vec<bool> = (0..n).map(|v| self.target[v] && y[v]).collect();
+            let mut sure: Vec<Option<u32>> = vec![None; n];
             let mut stack: Vec<usize> = (0..n).filter(|&v| x[v]).collect();
             while let Some(t) = stack.pop() {
                 for &(c, option) in &items[start[t] as usize..start[t + 1] as usize] {
@@ -327,16 +336,68 @@ impl Arena {
                     let v = owner[c] as usize;
                     if !x[v] && usable[c] && hit[c] && missing[c] == 0 {
                         x[v] = true;
+                        sure[v] = Some(c as u32);
                         stack.push(v);
                     }
                 }
             }
             let zero = zero.get_or_insert_with(|| x.iter().map(|p| !p).collect::<Vec<bool>>());
             if x == y {
-                return (zero.clone(), x);
+                return (zero.clone(), x, sure);
             }
             y = x;
         }
+    }
+
+    /// The layers of the numeric core ([`numeric::layered`]): the nodes of each layer in
+    /// arena order with their choices in arena order, the adversary's options as
+    /// [`Arena::options`] lists them; and the arena node of every node of every layer.
+    pub fn layers(
+        &self,
+        zero: &[bool],
+        one: &[bool],
+        sure: &[Option<u32>],
+        max_interventions: u32,
+    ) -> (Vec<Layer>, Vec<Vec<u32>>) {
+        let n = self.nodes.len();
+        let mut members: Vec<Vec<u32>> = vec![Vec::new(); max_interventions as usize + 1];
+        let mut local = vec![0u32; n];
+        for v in 0..n {
+            let m = &mut members[self.left(v) as usize];
+            local[v] = m.len() as u32;
+            m.push(v as u32);
+        }
+        let layers = members
+            .iter()
+            .map(|m| {
+                let mut l = Layer {
+                    rows: Sparse::new(),
+                    option_start: vec![0],
+                    ..Layer::default()
+                };
+                for &v in m {
+                    let v = v as usize;
+                    for c in self.eq1.choices(v) {
+                        for (t, p) in self.eq1.entries(c) {
+                            l.rows.push_entry(local[t], p);
+                        }
+                        l.rows.end_choice();
+                        l.options.extend(self.options(v, c).map(|(_, t)| local[t]));
+                        l.option_start.push(l.options.len() as u32);
+                    }
+                    l.rows.end_state();
+                    l.target.push(self.target[v]);
+                    l.sure.push(sure[v].map(|c| {
+                        c - self.eq1.row_start[v] as u32
+                            + l.rows.row_start[l.target.len() - 1] as u32
+                    }));
+                }
+                l.class =
+                    Class::of_states(m.len(), |i| one[m[i] as usize], |i| zero[m[i] as usize]);
+                l
+            })
+            .collect();
+        (layers, members)
     }
 
     /// For every node, `(choice, whether as an adversary option)` of each choice it is a
@@ -378,9 +439,9 @@ impl Arena {
     }
 }
 
-/// Builds and solves the game: the arena, then its layers (module doc). The bounds are
-/// sound; their gap is at most `2 epsilon` (each of the `K + 1` layers adds at most
-/// `2 epsilon / (K + 1)`).
+/// Builds and solves the game: the arena, its qualitative precomputation, then its layers
+/// by the numeric core ([`numeric::layered::solve`]). The bounds are sound; their gap is at
+/// most `2 epsilon`.
 ///
 /// # Errors
 /// [`ExplicitError::Limit`] on `--max-states`, the iteration bound or the deadline.
@@ -395,133 +456,51 @@ pub fn solve_stochastic_game(
 ) -> Result<StochasticGameSolution, ExplicitError> {
     let ar = build_arena(domain, atoms, dfa, game, limits, progress)?;
     let n = ar.nodes.len();
-    let (zero, one) = ar.qualitative();
-    let cfg = SolveConfig {
-        sound: true,
-        horizon: None,
-        epsilon: cfg.epsilon / f64::from(game.max_interventions + 1),
-        ..cfg.clone()
-    };
+    let (zero, one, sure) = ar.qualitative();
+    let (layers, members) = ar.layers(&zero, &one, &sure, game.max_interventions);
+    let layered = numeric::layered::solve(&layers, cfg, limits, progress)?;
+    // Back to the arena's numbering.
     let mut lower = vec![0.0; n];
     let mut upper = vec![0.0; n];
     let mut strategy: Choices = vec![None; n];
     let mut answer = vec![Answer::Pass; ar.actions.len()];
-    let (mut iterations, mut end_components, mut residual) = (0u64, 0usize, 0f64);
-    let mut layer_sizes = Vec::new();
-    let mut inherited: f64 = 0.0;
-    for k in 0..=game.max_interventions {
-        progress.phase(if k == 0 {
-            "solve (k = 0: the MDP)"
-        } else {
-            "solve (game layer)"
-        });
-        let members: Vec<usize> = (0..n).filter(|&v| ar.left(v) == k).collect();
-        layer_sizes.push(members.len());
-        let mut local = vec![u32::MAX; n];
-        for (i, &v) in members.iter().enumerate() {
-            local[v] = i as u32;
-        }
-        let mut rows = Sparse::new();
-        for &v in &members {
-            for c in ar.eq1.choices(v) {
-                for (t, p) in ar.eq1.entries(c) {
-                    rows.push_entry(local[t], p);
-                }
-                rows.end_choice();
-            }
-            rows.end_state();
-        }
-        let class = Class::of_states(members.len(), |i| one[members[i]], |i| zero[members[i]]);
-        let sys = System::from_rows(&rows, &class);
-        // The arena choice of every choice of the system (its states are the undecided
-        // members in order, each with all its choices).
-        let mut of_choice = Vec::with_capacity(sys.num_choices());
-        let mut node_of = Vec::with_capacity(sys.num_states());
-        for (i, &v) in members.iter().enumerate() {
-            if let Class::Maybe(_) = class[i] {
-                node_of.push(v);
-                of_choice.extend(ar.eq1.choices(v).map(|c| (v, c)));
-            }
-        }
-        let mut caps = Caps::none(sys.num_choices());
-        let mut capped = false;
-        for (g, &(v, c)) in of_choice.iter().enumerate() {
-            for (_, t) in ar.options(v, c) {
-                caps.lo[g] = caps.lo[g].min(lower[t]);
-                caps.hi[g] = caps.hi[g].min(upper[t]);
-                capped = true;
-            }
-        }
-        let sol = if capped {
-            numeric::game::solve(&sys, &caps, inherited, &cfg, limits, progress)?
-        } else {
-            numeric::solve(&sys, &cfg, limits, progress)?
-        };
-        let hi = sol.upper.clone().expect("sound bounds");
-        for (i, &v) in members.iter().enumerate() {
-            (lower[v], upper[v]) = match class[i] {
-                Class::One => (1.0, 1.0),
-                Class::Zero => (0.0, 0.0),
-                Class::Maybe(j) => (sol.lower[j as usize], hi[j as usize]),
-            };
-        }
-        iterations += sol.iterations;
-        end_components += sol.end_components;
-        residual = residual.max(sol.residual);
-        inherited = inherited.max(sol.residual);
-        // The robot's strategy: greedy with progress for the lower bounds, made optimal by
-        // policy iteration where there is no adversary.
-        let tol = cfg.epsilon.max(1e-12);
-        let local_choice = if capped {
-            numeric::game::greedy(&sys, &caps.lo, &sol.lower, tol)
-        } else {
-            let mut ch = numeric::policy::greedy(&sys, &sol.lower, tol);
-            let _ = numeric::policy::improve(&sys, &mut ch, &limits.stop());
-            ch
-        };
-        for (j, &g) in local_choice.iter().enumerate() {
-            if g != usize::MAX {
-                strategy[node_of[j]] = Some(of_choice[g].1 as u32);
-            }
-        }
-        for &v in &members {
-            if !ar.target[v] && strategy[v].is_none() {
-                // Value-0 nodes: any choice.
-                strategy[v] = ar.eq1.choices(v).next().map(|c| c as u32);
-            }
-        }
-        // The adversary's answers: its cheapest intervention where it is worth less than
-        // letting Eq. 1 happen (for the lower bounds).
-        for &v in &members {
-            for c in ar.eq1.choices(v) {
-                let cont: f64 = ar.eq1.entries(c).map(|(t, p)| p * lower[t]).sum();
-                let best = ar
-                    .options(v, c)
-                    .min_by(|a, b| lower[a.1].total_cmp(&lower[b.1]));
-                if let Some((a, t)) = best {
-                    if lower[t] < cont {
-                        answer[c] = a;
-                    }
+    for ((l, s), m) in layers.iter().zip(&layered.layers).zip(&members) {
+        for (i, &v) in m.iter().enumerate() {
+            let v = v as usize;
+            (lower[v], upper[v]) = (s.lower[i], s.upper[i]);
+            let first = ar.eq1.row_start[v];
+            let of = |c: usize| first + c - l.rows.row_start[i];
+            strategy[v] = s.choice[i].map(|c| of(c as usize) as u32);
+            for c in l.rows.choices(i) {
+                if let Some(j) = s.answer[c] {
+                    let arena_c = of(c);
+                    answer[arena_c] = ar
+                        .options(v, arena_c)
+                        .nth(j as usize)
+                        .expect("the layer's options are the arena's")
+                        .0;
                 }
             }
         }
     }
-    progress.finish();
     Ok(StochasticGameSolution {
+        layer_sizes: members.iter().map(Vec::len).collect(),
         arena: ar,
         lower,
         upper,
         strategy,
         answer,
-        iterations,
-        residual,
-        end_components,
-        layer_sizes,
+        iterations: layered.iterations,
+        residual: layered.residual,
+        end_components: layered.end_components,
+        layers,
+        layered,
+        members,
     })
 }
 
 /// Both strategies fixed: the Markov chain on the nodes they visit from the initial one,
-/// solved by the numeric core (the MDP's code, one choice per state); sound bounds on the
+/// solved by the numeric core ([`numeric::layered::evaluate`]); sound bounds on the
 /// probability of reaching a target.
 ///
 /// # Errors
@@ -531,25 +510,12 @@ pub fn evaluate_strategies(
     cfg: &SolveConfig,
     limits: &Limits,
 ) -> Result<(f64, f64), ExplicitError> {
-    let ar = &g.arena;
-    let n = ar.nodes.len();
-    let mut chain = Sparse::new();
-    let mut policy: Choices = vec![None; n];
-    for (v, slot) in policy.iter_mut().enumerate() {
-        if let (false, Some(c)) = (ar.target[v], g.strategy[v]) {
-            let c = c as usize;
-            match g.answer[c] {
-                Answer::Pass => {
-                    for (t, p) in ar.eq1.entries(c) {
-                        chain.push_entry(t as u32, p);
-                    }
-                }
-                Answer::Intervene(_, t) | Answer::Fail(t) => chain.push_entry(t, 1.0),
-            }
-            *slot = Some(chain.num_choices() as u32);
-            chain.end_choice();
-        }
-        chain.end_state();
-    }
-    evaluate_sound(&chain, &ar.target, &policy, 0, cfg, limits)
+    let top = g.layers.len() - 1;
+    Ok(numeric::layered::evaluate(
+        &g.layers,
+        &g.layered,
+        (top, 0),
+        cfg,
+        limits,
+    )?)
 }

@@ -15,6 +15,7 @@
 
 pub mod game;
 pub mod graph;
+pub mod layered;
 pub mod linear;
 pub mod plain;
 pub mod policy;

@@ -1,0 +1,297 @@
+//! The stochastic game of a probabilistic human who may turn adversarial up to K times,
+//! solved layer by layer: the numeric half that both engines share. Each engine numbers
+//! the nodes of every layer (the nodes with `k` interventions left) its own way (the
+//! explicit engine by enumeration, the symbolic one by an ODD per layer), runs its
+//! qualitative precomputation as game attractors, and hands the layers over as [`Layer`]s;
+//! this module solves them `k = 0` up and evaluates the strategies.
+//!
+//! The counter never grows, so in layer `k` every intervention leads to a node of layer
+//! `k - 1` whose bounds are known: layer 0 is the MDP (solved by the MDP's sound solver,
+//! [`super::solve`], so `Pmaxmin_0 = Pmax`), and each higher layer is a [`System`] whose
+//! choices the adversary may cut at the lower layer's values, solved by bounded value
+//! iteration for simple stochastic games ([`super::game`]).
+
+use super::game::{self, Caps};
+use super::{policy, Class, NumericError, Sparse, System};
+use crate::config::{Limits, SolveConfig};
+use crate::progress::Progress;
+
+/// One layer of the game, over the layer's own node numbers.
+#[derive(Clone, Debug, Default)]
+pub struct Layer {
+    /// The robot's choices per node with their Eq. 1 distributions (into this layer).
+    pub rows: Sparse,
+    /// The targets (no choices).
+    pub target: Vec<bool>,
+    /// The qualitative precomputation per node: value 1 (targets included), value 0, or
+    /// undecided (numbered in node order, as [`Class::of_states`] does).
+    pub class: Vec<Class>,
+    /// The adversary's options against choice `c` (nodes of the layer below) are
+    /// `options[option_start[c]..option_start[c + 1]]`; none in layer 0.
+    pub option_start: Vec<u32>,
+    /// See `option_start`.
+    pub options: Vec<u32>,
+    /// An almost-sure winning choice at each value-1 non-target node (the attractor's).
+    pub sure: Vec<Option<u32>>,
+}
+
+impl Layer {
+    /// The adversary's options against choice `c`.
+    pub fn options_of(&self, c: usize) -> &[u32] {
+        &self.options[self.option_start[c] as usize..self.option_start[c + 1] as usize]
+    }
+
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.rows.num_states()
+    }
+
+    /// Whether the layer has no nodes.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// The bounds and strategies of one layer.
+#[derive(Clone, Debug, Default)]
+pub struct LayerSolution {
+    /// Lower bounds per node.
+    pub lower: Vec<f64>,
+    /// Upper bounds per node.
+    pub upper: Vec<f64>,
+    /// The robot's choice (a choice of the layer's rows) per non-target node.
+    pub choice: Vec<Option<u32>>,
+    /// The adversary's answer to every choice of the layer: the position of the option it
+    /// takes among the choice's options, `None` where it lets Eq. 1 happen.
+    pub answer: Vec<Option<u32>>,
+}
+
+/// The solved game.
+#[derive(Clone, Debug, Default)]
+pub struct Layered {
+    /// Per layer, `k = 0` first.
+    pub layers: Vec<LayerSolution>,
+    /// Sweeps over all layers.
+    pub iterations: u64,
+    /// The largest gap at the end.
+    pub residual: f64,
+    /// End components deflated in the last deflation of each layer, summed.
+    pub end_components: usize,
+}
+
+/// Solves the layers `k = 0` up. The bounds are sound; their gap is at most
+/// `2 epsilon` (each of the `K + 1` layers adds at most `2 epsilon / (K + 1)`). The robot's
+/// strategy is greedy with progress for the lower bounds (made optimal by policy iteration
+/// where there is no adversary), the attractor's choice at value-1 nodes and the first
+/// choice at value-0 nodes; the adversary takes its cheapest option where it is worth
+/// less than letting Eq. 1 happen (for the lower bounds).
+///
+/// # Errors
+/// [`NumericError::Limit`] on the iteration bound or the deadline.
+pub fn solve(
+    layers: &[Layer],
+    cfg: &SolveConfig,
+    limits: &Limits,
+    progress: &dyn Progress,
+) -> Result<Layered, NumericError> {
+    let cfg = SolveConfig {
+        sound: true,
+        horizon: None,
+        epsilon: cfg.epsilon / layers.len().max(1) as f64,
+        ..cfg.clone()
+    };
+    let mut out = Layered::default();
+    let mut inherited: f64 = 0.0;
+    for (k, layer) in layers.iter().enumerate() {
+        progress.phase(if k == 0 {
+            "solve (k = 0: the MDP)"
+        } else {
+            "solve (game layer)"
+        });
+        let below = k.checked_sub(1).map(|j| &out.layers[j]);
+        let ls = LayerSystem::new(layer, below);
+        let sys = &ls.sys;
+        let sol = match &ls.caps {
+            Some(caps) => game::solve(sys, caps, inherited, &cfg, limits, progress)?,
+            None => super::solve(sys, &cfg, limits, progress)?,
+        };
+        let n = layer.len();
+        let hi = sol.upper.clone().expect("sound bounds");
+        let (mut lower, mut upper) = (vec![0.0; n], vec![0.0; n]);
+        for v in 0..n {
+            (lower[v], upper[v]) = match layer.class[v] {
+                Class::One => (1.0, 1.0),
+                Class::Zero => (0.0, 0.0),
+                Class::Maybe(j) => (sol.lower[j as usize], hi[j as usize]),
+            };
+        }
+        out.iterations += sol.iterations;
+        out.end_components += sol.end_components;
+        out.residual = out.residual.max(sol.residual);
+        inherited = inherited.max(sol.residual);
+        let tol = cfg.epsilon.max(1e-12);
+        let local = match &ls.caps {
+            Some(caps) => game::greedy(sys, &caps.lo, &sol.lower, tol),
+            None => {
+                let mut ch = policy::greedy(sys, &sol.lower, tol);
+                let _ = policy::improve(sys, &mut ch, &limits.stop());
+                ch
+            }
+        };
+        let mut choice = vec![None; n];
+        for (j, &g) in local.iter().enumerate() {
+            if g != usize::MAX {
+                choice[ls.node_of[j]] = Some(ls.of_choice[g] as u32);
+            }
+        }
+        for (v, ch) in choice.iter_mut().enumerate() {
+            if !layer.target[v] && ch.is_none() {
+                *ch = layer.sure[v].or_else(|| layer.rows.choices(v).next().map(|c| c as u32));
+            }
+        }
+        let mut answer = vec![None; layer.rows.num_choices()];
+        if let Some(b) = below {
+            for (c, a) in answer.iter_mut().enumerate() {
+                let cont = layer.rows.choice_value(c, &lower);
+                let best = layer
+                    .options_of(c)
+                    .iter()
+                    .enumerate()
+                    .min_by(|x, y| b.lower[*x.1 as usize].total_cmp(&b.lower[*y.1 as usize]));
+                if let Some((i, &t)) = best {
+                    if b.lower[t as usize] < cont {
+                        *a = Some(i as u32);
+                    }
+                }
+            }
+        }
+        out.layers.push(LayerSolution {
+            lower,
+            upper,
+            choice,
+            answer,
+        });
+    }
+    progress.finish();
+    Ok(out)
+}
+
+/// The system of a layer's undecided nodes with the adversary's caps on its choices
+/// (`None` where no choice has an option), and the node and the layer's choice of every
+/// state and choice of the system.
+struct LayerSystem {
+    sys: System,
+    caps: Option<Caps>,
+    node_of: Vec<usize>,
+    of_choice: Vec<usize>,
+}
+
+impl LayerSystem {
+    fn new(layer: &Layer, below: Option<&LayerSolution>) -> Self {
+        let sys = System::from_rows(&layer.rows, &layer.class);
+        // The system's states are the undecided nodes in order, each with all its choices.
+        let mut of_choice = Vec::with_capacity(sys.num_choices());
+        let mut node_of = Vec::with_capacity(sys.num_states());
+        for v in 0..layer.len() {
+            if let Class::Maybe(_) = layer.class[v] {
+                node_of.push(v);
+                of_choice.extend(layer.rows.choices(v));
+            }
+        }
+        let mut caps = Caps::none(sys.num_choices());
+        let mut capped = false;
+        if let Some(b) = below {
+            for (g, &c) in of_choice.iter().enumerate() {
+                for &t in layer.options_of(c) {
+                    caps.lo[g] = caps.lo[g].min(b.lower[t as usize]);
+                    caps.hi[g] = caps.hi[g].min(b.upper[t as usize]);
+                    capped = true;
+                }
+            }
+        }
+        LayerSystem {
+            sys,
+            caps: capped.then_some(caps),
+            node_of,
+            of_choice,
+        }
+    }
+}
+
+/// Both strategies fixed: the Markov chain on the nodes of all layers (the adversary's
+/// answer taken where it cuts a choice, Eq. 1 where it does not), solved by the numeric
+/// core ([`policy::evaluate_chain`], the MDP's code); sound bounds on the probability of
+/// reaching a target from node `from` of layer `layer`.
+///
+/// # Errors
+/// [`NumericError::Limit`] on the iteration bound or the deadline.
+pub fn evaluate(
+    layers: &[Layer],
+    sol: &Layered,
+    (layer, from): (usize, usize),
+    cfg: &SolveConfig,
+    limits: &Limits,
+) -> Result<(f64, f64), NumericError> {
+    let mut offset = vec![0usize];
+    for l in layers {
+        offset.push(offset.last().copied().unwrap_or(0) + l.len());
+    }
+    let mut chain = Sparse::new();
+    let mut target = Vec::with_capacity(offset[layers.len()]);
+    let mut policy: Vec<Option<u32>> = Vec::with_capacity(target.capacity());
+    for (k, l) in layers.iter().enumerate() {
+        let s = &sol.layers[k];
+        for v in 0..l.len() {
+            let mut chosen = None;
+            if let (false, Some(c)) = (l.target[v], s.choice[v]) {
+                let c = c as usize;
+                match s.answer[c] {
+                    None => {
+                        for (t, p) in l.rows.entries(c) {
+                            chain.push_entry((offset[k] + t) as u32, p);
+                        }
+                    }
+                    Some(i) => {
+                        let t = l.options_of(c)[i as usize] as usize;
+                        chain.push_entry((offset[k - 1] + t) as u32, 1.0);
+                    }
+                }
+                chosen = Some(chain.num_choices() as u32);
+                chain.end_choice();
+            }
+            chain.end_state();
+            target.push(l.target[v]);
+            policy.push(chosen);
+        }
+    }
+    policy::evaluate_chain(&chain, &target, &policy, offset[layer] + from, cfg, limits)
+}
+
+/// The nodes the robot's strategy visits from node `from` of layer `layer`, against any
+/// answer of the adversary and any outcome of Eq. 1, breadth-first, as `(layer, node)`.
+pub fn visited(
+    layers: &[Layer],
+    sol: &Layered,
+    (layer, from): (usize, usize),
+) -> Vec<(usize, usize)> {
+    let mut offset = vec![0usize];
+    for l in layers {
+        offset.push(offset.last().copied().unwrap_or(0) + l.len());
+    }
+    let locate = |g: usize| {
+        let k = offset.partition_point(|&o| o <= g) - 1;
+        (k, g - offset[k])
+    };
+    let order =
+        super::graph::breadth_first(offset[layers.len()], offset[layer] + from, &mut |g, out| {
+            let (k, v) = locate(g);
+            if let Some(c) = sol.layers[k].choice[v] {
+                let (l, c) = (&layers[k], c as usize);
+                out.extend(l.rows.entries(c).map(|(t, _)| offset[k] + t));
+                if k > 0 {
+                    out.extend(l.options_of(c).iter().map(|&t| offset[k - 1] + t as usize));
+                }
+            }
+        });
+    order.into_iter().map(locate).collect()
+}
