@@ -453,8 +453,8 @@ pub fn unreachable_message(d: &Domain, s: &State, q: usize, from_file: bool) -> 
 }
 
 /// Solves the stochastic game of `--human stochastic-adversarial` (see
-/// [`explicit::sgame`]) on the explicit arena and reports `Pmaxmin_K` as sound bounds;
-/// `policy_value` is the lower bound of the chain with both strategies fixed. With
+/// [`explicit::sgame`] and [`crate::symbolic::sgame`]) and reports `Pmaxmin_K` as sound
+/// bounds; `policy_value` is the lower bound of the chain with both strategies fixed. With
 /// `want_table`, the robot's strategy on every node reachable under it against any
 /// adversary, each entry with the adversary's answer.
 ///
@@ -468,11 +468,6 @@ pub fn stochastic(
     parse_s: f64,
     progress: &dyn Progress,
 ) -> Result<(SynthReport, Option<PolicyTable>), Error> {
-    if o.engine != Engine::Explicit {
-        return Err(Error::Usage(
-            "--human stochastic-adversarial runs on the explicit engine only (its arena and layered solver); add --engine explicit".into(),
-        ));
-    }
     if o.solve.horizon.is_some() {
         return Err(Error::Usage(
             "--horizon with --human stochastic-adversarial: the stochastic game is solved for the unbounded objective only; drop --horizon".into(),
@@ -484,106 +479,205 @@ pub fn stochastic(
     let dfa = Dfa::from_formula(&sc.task.formula, &limits.dfa())?;
     let dfa_time = clock.lap();
     let d = &sc.domain;
-    let g = explicit::sgame::solve_stochastic_game(
-        d,
-        &sc.task.resolved,
-        &dfa,
-        gcfg,
-        &o.solve,
-        limits,
-        progress,
-    )?;
-    let solve_time = clock.lap();
-    let (elo, _) = explicit::sgame::evaluate_strategies(&g, &o.solve, limits)?;
-    let policy_time = clock.lap();
-    let table = want_table.then(|| stochastic_table(sc, &dfa, &g));
-    let (lo, hi) = g.bounds();
-    let ar = &g.arena;
-    let mdp_states = ar
-        .states
-        .iter()
-        .map(|(s, _)| s)
-        .collect::<std::collections::HashSet<_>>()
-        .len() as u128;
-    let times = crate::metrics::PhaseTimes {
-        parse: parse_s,
-        dfa: dfa_time,
-        solve: solve_time,
-        policy: policy_time,
-        total: parse_s + t0.elapsed().as_secs_f64(),
-        ..Default::default()
+    let atoms = &sc.task.resolved;
+    let run = match o.engine {
+        Engine::Explicit => {
+            let g = explicit::sgame::solve_stochastic_game(
+                d, atoms, &dfa, gcfg, &o.solve, limits, progress,
+            )?;
+            let solve = clock.lap();
+            let (elo, _) = explicit::sgame::evaluate_strategies(&g, &o.solve, limits)?;
+            let ar = &g.arena;
+            let table = want_table.then(|| {
+                layered_table(
+                    sc,
+                    &dfa,
+                    "explicit-stochastic-game",
+                    (&g.layers, &g.layered),
+                    (g.layers.len() - 1, 0),
+                    &|k, v| {
+                        let a = g.members[k][v] as usize;
+                        (ar.state(a).clone(), ar.q(a) as usize)
+                    },
+                    &|k, v, c| d.show_action(ar.actions[g.arena_choice(k, v, c)]),
+                    &|k, v, c| g.answer[g.arena_choice(k, v, c)].show(d),
+                )
+            });
+            StochasticRun {
+                bounds: g.bounds(),
+                chain: elo,
+                first: g.action(0).map(|a| d.show_action(a)),
+                table,
+                mdp_states: ar
+                    .states
+                    .iter()
+                    .map(|(s, _)| s)
+                    .collect::<std::collections::HashSet<_>>()
+                    .len() as u128,
+                nodes: ar.nodes.len() as u128,
+                layered: g.layered.clone(),
+                times: crate::metrics::PhaseTimes {
+                    solve,
+                    policy: clock.lap(),
+                    ..Default::default()
+                },
+                dd: None,
+                encoding: "explicit".into(),
+                ordering: None,
+            }
+        }
+        Engine::Symbolic => {
+            let scfg = &o.symbolic;
+            let g = crate::symbolic::sgame::solve_stochastic_game(
+                sc, &dfa, scfg, gcfg, &o.solve, limits, progress,
+            )?;
+            let mut times = g.times.clone();
+            clock.lap();
+            let (elo, _) = crate::numeric::layered::evaluate(
+                &g.layers,
+                &g.layered,
+                g.start(),
+                &o.solve,
+                limits,
+            )
+            .map_err(crate::symbolic::SymbolicError::from)?;
+            let (top, v0) = g.start();
+            let first = g.layered.layers[top].choice[v0].map(|c| g.action_name(d, top, c as usize));
+            let table = want_table.then(|| {
+                let mut t = layered_table(
+                    sc,
+                    &dfa,
+                    "symbolic-stochastic-game",
+                    (&g.layers, &g.layered),
+                    g.start(),
+                    &|k, v| g.node(d, k, v),
+                    &|k, _, c| g.action_name(d, k, c),
+                    &|k, v, c| g.answer_name(d, &dfa, atoms, k, v, c),
+                );
+                g.mdp.mark_quotient(d, &mut t);
+                t
+            });
+            times.policy = clock.lap();
+            StochasticRun {
+                bounds: g.bounds(),
+                chain: elo,
+                first,
+                table,
+                mdp_states: g.mdp_states,
+                nodes: g.nodes,
+                layered: g.layered.clone(),
+                dd: Some(report::DdSizes {
+                    transition: g.product.relation_nodes() as u64,
+                    relation: scfg.relation.name().into(),
+                    reachable: g.arena.node_count() as u64,
+                    peak_live: g.peak_nodes as u64,
+                }),
+                times,
+                encoding: scfg.encoding.name().to_string(),
+                ordering: Some(scfg.ordering.describe()),
+            }
+        }
     };
+    let (lo, hi) = run.bounds;
+    let mut times = run.times;
+    times.parse = parse_s;
+    times.dfa = dfa_time;
+    times.total = parse_s + t0.elapsed().as_secs_f64();
+    let classes = (run.encoding == "class").then(|| sc.classes().1);
     let report = SynthReport {
         scenario: sc.name.clone(),
         engine: o.engine.name().into(),
-        encoding: "explicit".into(),
-        ordering: None,
+        encoding: run.encoding,
+        ordering: run.ordering,
         pmax: (lo + hi) / 2.0,
         pmax_bounds: Some([lo, hi]),
         method: format!(
-            "stochastic game against at most {} adversarial intervention(s){}: layered bounded value iteration (k = 0 by the MDP's sound solver, k >= 1 max-min with end components deflated)",
+            "stochastic game against at most {} adversarial intervention(s){}: layered bounded value iteration (k = 0 by the MDP's sound solver, k >= 1 max-min with end components deflated){}",
             gcfg.max_interventions,
-            if gcfg.adversarial_failures { " and failures" } else { "" }
+            if gcfg.adversarial_failures { " and failures" } else { "" },
+            if o.engine == Engine::Symbolic {
+                "; arena and attractors on BDDs, layers numbered by ODDs"
+            } else {
+                ""
+            }
         ),
         solver: None,
-        blocks: g.layer_sizes.len(),
+        blocks: run.layered.layers.len(),
         horizon: None,
         dfa_states: dfa.num_states() as u64,
-        mdp_states,
-        product_states: ar.nodes.len() as u128,
-        iterations: g.iterations,
-        residual: g.residual,
-        dd: None,
+        mdp_states: run.mdp_states,
+        product_states: run.nodes,
+        iterations: run.layered.iterations,
+        residual: run.layered.residual,
+        dd: run.dd,
         times_s: times,
         peak_rss_bytes: report::peak_rss_bytes(),
-        policy_value: Some(elo),
-        initial_action: g.action(0).map(|a| d.show_action(a)),
+        policy_value: Some(run.chain),
+        initial_action: run.first,
         realizable: None,
         winning_states: None,
         max_interventions: Some(gcfg.max_interventions),
-        classes: None,
+        classes,
     };
-    Ok((report, table))
+    Ok((report, run.table))
 }
 
-/// The stochastic game's strategies as a table: the robot's choice at every node reachable
-/// under it (against any answer of the adversary and any outcome of Eq. 1), the
-/// adversary's answer beside it where it has interventions left.
-fn stochastic_table(
+/// What either engine's stochastic game gives the report.
+struct StochasticRun {
+    bounds: (f64, f64),
+    /// The lower bound of the chain with both strategies fixed.
+    chain: f64,
+    first: Option<String>,
+    table: Option<PolicyTable>,
+    mdp_states: u128,
+    nodes: u128,
+    layered: crate::numeric::layered::Layered,
+    times: crate::metrics::PhaseTimes,
+    dd: Option<report::DdSizes>,
+    encoding: String,
+    ordering: Option<String>,
+}
+
+/// The stochastic game's strategies as a table, for either engine: the robot's choice at
+/// every node reachable under it from `start` (against any answer of the adversary and any
+/// outcome of Eq. 1, [`crate::numeric::layered::visited`]), the adversary's answer beside
+/// it where it has interventions left. `node`, `action` and `answer` name a node `(k, v)`,
+/// its choice `c` and the adversary's answer to it in the engine's terms.
+#[allow(clippy::too_many_arguments)]
+fn layered_table(
     sc: &Scenario,
     dfa: &Dfa,
-    g: &explicit::sgame::StochasticGameSolution,
+    engine: &str,
+    (layers, sol): (
+        &[crate::numeric::layered::Layer],
+        &crate::numeric::layered::Layered,
+    ),
+    start: (usize, usize),
+    node: &dyn Fn(usize, usize) -> (State, usize),
+    action: &dyn Fn(usize, usize, usize) -> String,
+    answer: &dyn Fn(usize, usize, usize) -> String,
 ) -> PolicyTable {
     let d = &sc.domain;
-    let ar = &g.arena;
-    let order = breadth_first(ar.nodes.len(), 0, &mut |v, out| {
-        if let Some(c) = g.strategy[v].map(|c| c as usize) {
-            out.extend(ar.eq1.entries(c).map(|(t, _)| t));
-            out.extend(ar.interventions(v).iter().map(|&(_, t)| t as usize));
-            out.extend(ar.failure[c].map(|t| t as usize));
-        }
-    });
-    let entries = order
+    let entries = crate::numeric::layered::visited(layers, sol, start)
         .into_iter()
-        .map(|v| {
-            let left = ar.left(v);
-            let c = g.strategy[v].map(|c| c as usize);
+        .map(|(k, v)| {
+            let (s, q) = node(k, v);
+            let c = sol.layers[k].choice[v].map(|c| c as usize);
             PolicyEntry {
-                state: d.state_assignment(ar.state(v)),
-                dfa: ar.q(v) as usize,
-                action: c.map(|c| d.show_action(ar.actions[c])),
-                value: g.lower[v],
-                target: ar.target[v],
-                interventions: Some(left),
-                adversary: c.filter(|_| left > 0).map(|c| g.answer[c].show(d)),
+                state: d.state_assignment(&s),
+                dfa: q,
+                action: c.map(|c| action(k, v, c)),
+                value: sol.layers[k].lower[v],
+                target: layers[k].target[v],
+                interventions: Some(k as u32),
+                adversary: c.filter(|_| k > 0).map(|c| answer(k, v, c)),
             }
         })
         .collect();
-    let (lo, _) = g.bounds();
     PolicyTable::new(
         &sc.name,
-        "explicit-stochastic-game",
-        lo,
+        engine,
+        sol.layers[start.0].lower[start.1],
         dfa.atom_names(),
         entries,
     )

@@ -436,6 +436,19 @@ fn hybrid_decision_diagrams_hold_the_numbered_entries() {
             Odd::new(&bdd_of(&e, &rs), &rows).unwrap(),
             Odd::new(&bdd_of(&e, &cs), &cols).unwrap(),
         );
+        // Unranking: the assignment of each member's rank is the member's (on the rows).
+        for x in 0..1u32 << N {
+            if let Some(r) = rank(&rs, &rows, x) {
+                let a = ro.assignment(r).expect("a rank in range");
+                let want: Vec<(u32, bool)> = rows.iter().map(|&v| (v, bit(x, v))).collect();
+                let mut got = a.clone();
+                got.sort_unstable();
+                let mut want = want;
+                want.sort_unstable();
+                assert_eq!(got, want, "round {round}: assignment of rank {r}");
+            }
+        }
+        assert_eq!(ro.assignment(ro.len()), None);
         let mut want = Vec::new();
         for x in 0..1u32 << N {
             let v = f.eval(&|var| bit(x, var));

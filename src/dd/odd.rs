@@ -166,6 +166,28 @@ impl Odd {
         }
         Some(at)
     }
+
+    /// The assignment of index `i` (the inverse of [`Odd::index`]): each numbered variable
+    /// with its value, or `None` when `i` is out of range.
+    pub fn assignment(&self, mut i: u64) -> Option<Vec<(u32, bool)>> {
+        if i >= self.len() {
+            return None;
+        }
+        let mut n = self.root;
+        let mut out = Vec::with_capacity(self.vars.len());
+        for &v in &self.vars {
+            let node = self.nodes[n as usize];
+            let value = i >= node.else_count;
+            if value {
+                i -= node.else_count;
+                n = node.then;
+            } else {
+                n = node.els;
+            }
+            out.push((v, value));
+        }
+        Some(out)
+    }
 }
 
 /// How one group of an ADD's variables is read by [`Add::for_each_entry`].

@@ -113,6 +113,13 @@ impl StochasticGameSolution {
         (self.lower[0], self.upper[0])
     }
 
+    /// The arena choice of choice `c` of node `v` of layer `k` (the layers keep the arena's
+    /// order of choices).
+    pub fn arena_choice(&self, k: usize, v: usize, c: usize) -> usize {
+        let a = self.members[k][v] as usize;
+        self.arena.eq1.row_start[a] + c - self.layers[k].rows.row_start[v]
+    }
+
     /// The robot action at node `v`.
     pub fn action(&self, v: usize) -> Option<RobotAction> {
         self.strategy[v].map(|c| self.arena.actions[c as usize])

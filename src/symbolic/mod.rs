@@ -21,6 +21,7 @@ mod policy;
 mod precompute;
 mod product;
 mod relation;
+pub mod sgame;
 mod sound;
 mod sparse;
 mod value_iteration;

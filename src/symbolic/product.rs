@@ -125,6 +125,20 @@ pub(crate) fn dfa_relation(m: &SymbolicMdp, dfa: &Dfa) -> Result<(Bdd, Bdd), DdE
     Ok((delta, accepting))
 }
 
+/// The moves by which the stochastic game's adversary spends an intervention, for the
+/// reachability of its arena (nodes `(x, q, k)`, the counter `k` in its own
+/// meta-variable): Eq. 1's moves keep the counter, these take one off.
+pub(crate) struct Spend {
+    /// `(x, x')`: the MDP states an intervention or a forced failure leads to.
+    pub mdp: Bdd,
+    /// `(x, q, k, x', q', k')`: the arena's moves that spend an intervention.
+    pub arena: Bdd,
+    /// `k`: the counter's value at the initial node.
+    pub start: Bdd,
+    /// The arena's meta-variables: the product state's and the counter.
+    pub metas: Vec<usize>,
+}
+
 /// Builds the reachable product of `m` with `dfa`; `q_init` is `delta(q0, L(s0))`.
 pub(crate) fn build(
     m: &SymbolicMdp,
@@ -133,6 +147,33 @@ pub(crate) fn build(
     ck: &mut Checkpoint,
     progress: &dyn Progress,
 ) -> Result<SymbolicProduct, SymbolicError> {
+    Ok(build_with(m, dfa, q_init, None, ck, progress)?.0)
+}
+
+/// Builds the product of `m` with `dfa` over the product states of the stochastic game's
+/// arena, and the arena's reachable nodes `(x, q, k)`: from the initial node, Eq. 1's moves
+/// and the adversary's (`spend`). The product's rows are the product states of all nodes,
+/// so each layer's rows are a restriction of its matrices.
+pub(crate) fn build_arena(
+    m: &SymbolicMdp,
+    dfa: &Dfa,
+    q_init: usize,
+    spend: &Spend,
+    ck: &mut Checkpoint,
+    progress: &dyn Progress,
+) -> Result<(SymbolicProduct, Bdd), SymbolicError> {
+    let (p, arena) = build_with(m, dfa, q_init, Some(spend), ck, progress)?;
+    Ok((p, arena.expect("an arena with spend")))
+}
+
+fn build_with(
+    m: &SymbolicMdp,
+    dfa: &Dfa,
+    q_init: usize,
+    spend: Option<&Spend>,
+    ck: &mut Checkpoint,
+    progress: &dyn Progress,
+) -> Result<(SymbolicProduct, Option<Bdd>), SymbolicError> {
     let dd = &m.dd;
     let bm = &dd.bm;
     let lay = &m.layout;
@@ -147,7 +188,27 @@ pub(crate) fn build(
         m.relation == crate::config::Relation::Split,
     )
     .map_err(|x| ck.dd(x))?;
-    let reach_mdp = reachable(&m.initial, &|s| mdp_rel.post(s), ck, progress)?;
+    let spend_mdp = match spend {
+        Some(sp) => Some(
+            image(
+                dd,
+                &sp.mdp,
+                &lay.vars(&lay.state, Copy::Cur),
+                lay.next_to_cur(&lay.state),
+            )
+            .map_err(|x| ck.dd(x))?,
+        ),
+        None => None,
+    };
+    let reach_mdp = reachable(
+        &m.initial,
+        &|s| match &spend_mdp {
+            Some(adv) => mdp_rel.post(s)?.or(&adv(s)?),
+            None => mdp_rel.post(s),
+        },
+        ck,
+        progress,
+    )?;
     // The DFA, reading the label of the next state.
     ck.phase("product", progress);
     let (delta, accepting) = dfa_relation(m, dfa).map_err(|x| ck.dd(x))?;
@@ -167,7 +228,31 @@ pub(crate) fn build(
             .and(&e(lay.cube(bm, lay.dfa, Copy::Cur, q_init as u64), ck)?),
         ck,
     )?;
-    let reach = reachable(&initial, &|s| rel.post(s), ck, progress)?;
+    let (reach, arena) = match spend {
+        None => (reachable(&initial, &|s| rel.post(s), ck, progress)?, None),
+        Some(sp) => {
+            // Eq. 1's relation leaves the counter's variables alone, so its image keeps
+            // the counter; the adversary's moves take one off.
+            ck.phase("arena", progress);
+            let adv = image(
+                dd,
+                &sp.arena,
+                &lay.vars(&sp.metas, Copy::Cur),
+                lay.next_to_cur(&sp.metas),
+            )
+            .map_err(|x| ck.dd(x))?;
+            let from = e(initial.and(&sp.start), ck)?;
+            let arena = reachable(&from, &|s| rel.post(s)?.or(&adv(s)?), ck, progress)?;
+            let counter: Vec<usize> = sp
+                .metas
+                .iter()
+                .copied()
+                .filter(|x| !lay.product_state().contains(x))
+                .collect();
+            let cube = e(bm.cube(&lay.vars(&counter, Copy::Cur)), ck)?;
+            (e(arena.exists(&cube), ck)?, Some(arena))
+        }
+    };
     let rel = rel.restrict_rows(&reach).map_err(|x| ck.dd(x))?;
     let enabled = rel.choices().clone();
     let target = e(reach.and(&accepting), ck)?;
@@ -191,7 +276,7 @@ pub(crate) fn build(
         p.matrices(m).map_err(|x| ck.dd(x))?;
     }
     ck.check()?;
-    Ok(p)
+    Ok((p, arena))
 }
 
 impl SymbolicProduct {
