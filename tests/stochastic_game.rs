@@ -2,7 +2,8 @@
 //! times. Hand-computed values on `specs/games/handoff.toml`; on every bundled scenario
 //! `Pmaxmin_0` equals the MDP's `Pmax`, `Pmaxmin_K` does not grow with K, and both
 //! strategies fixed give a chain (solved by the MDP's code) whose value lies in the
-//! reported bounds; the CLI's policy file and errors.
+//! reported bounds; the symbolic engine agrees with the explicit one (bounds, arena size,
+//! strategy table) under every encoding; the CLI's policy file and errors.
 
 mod common;
 
@@ -152,14 +153,57 @@ fn the_cli_writes_both_strategies_and_refuses_what_it_cannot_do() {
         .expect("b in else at K = 0 is reachable");
     assert_eq!(e0["action"], "pick(b)");
     assert!(e0.get("adversary").is_none());
-    // Refusals: the symbolic engine, a horizon.
+    // The symbolic engine writes the same table (the same nodes, actions, answers and
+    // values up to the solvers' tolerance).
+    let sym_policy = dir.join("s.json");
     let out = common::run(&[
         "synth",
         "specs/games/handoff.toml",
         "--human",
         "stochastic-adversarial",
+        "--max-interventions",
+        "1",
+        "--adversarial-failures",
+        "--json",
+        "--quiet",
+        "--policy",
+        sym_policy.to_str().unwrap(),
     ]);
-    common::assert_user_error(&out, &["--engine explicit"], "symbolic stochastic game");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&sym_policy).unwrap()).unwrap();
+    let key = |e: &serde_json::Value| {
+        (
+            e["state"].to_string(),
+            e["dfa"].to_string(),
+            e["interventions"].to_string(),
+            e["action"].to_string(),
+            e["adversary"].to_string(),
+            e["target"].to_string(),
+        )
+    };
+    let mut a: Vec<_> = t["entries"].as_array().unwrap().iter().map(key).collect();
+    let mut b: Vec<_> = s["entries"].as_array().unwrap().iter().map(key).collect();
+    a.sort();
+    b.sort();
+    assert_eq!(a, b, "explicit and symbolic strategy tables");
+    assert_eq!(s["entries"][0]["state"], "b=gripper");
+    // Refusals: the ADD and streamed solvers, a horizon.
+    for solver in ["add", "hybrid"] {
+        let out = common::run(&[
+            "synth",
+            "specs/games/handoff.toml",
+            "--human",
+            "stochastic-adversarial",
+            "--solver",
+            solver,
+        ]);
+        common::assert_user_error(&out, &["--solver", "sparse"], "game solver");
+    }
     let out = common::run(&[
         "synth",
         "specs/games/handoff.toml",
@@ -172,4 +216,169 @@ fn the_cli_writes_both_strategies_and_refuses_what_it_cannot_do() {
     ]);
     common::assert_user_error(&out, &["--horizon"], "horizon");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The symbolic engine's game against the explicit engine's on every bundled scenario
+/// and K = 0..3: the same number of nodes, overlapping bounds each at most `2 epsilon`
+/// wide, the strategies' chain inside them; `Pmaxmin_0` against the symbolic MDP's Pmax.
+/// The object encoding everywhere, the other encodings (and the monolithic relation) on
+/// the small scenarios, with adversarial failures on some.
+#[test]
+fn the_symbolic_engine_agrees_with_the_explicit_one() {
+    use probsynth::encoding::EncodingKind;
+    use probsynth::symbolic::{sgame, SymbolicConfig};
+    let cfg = SolveConfig::default();
+    let sym = |sc: &Scenario, dfa: &Dfa, enc: EncodingKind, mono: bool, g: GameConfig| {
+        let mut scfg = SymbolicConfig::new(enc);
+        if mono {
+            scfg.relation = probsynth::config::Relation::Monolithic;
+        }
+        let s = sgame::solve_stochastic_game(sc, dfa, &scfg, g, &cfg, &Limits::default(), &Silent)
+            .unwrap_or_else(|e| panic!("{} {enc:?}: {e}", sc.name));
+        let chain = probsynth::numeric::layered::evaluate(
+            &s.layers,
+            &s.layered,
+            s.start(),
+            &cfg,
+            &Limits::default(),
+        )
+        .unwrap();
+        (s.bounds(), s.nodes, chain)
+    };
+    let mut paths = common::bundled();
+    paths.push(common::root().join("specs/games/handoff.toml"));
+    for path in paths {
+        let sc = probsynth::scenario::load(&path).unwrap();
+        let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
+        let small = sc.domain.num_objects() <= 3;
+        for k in 0..=3 {
+            for af in [false, true] {
+                if af && !small && k != 2 {
+                    continue;
+                }
+                let g = GameConfig {
+                    max_interventions: k,
+                    adversarial_failures: af,
+                };
+                let ex = solve_stochastic_game(
+                    &sc.domain,
+                    &sc.task.resolved,
+                    &dfa,
+                    g,
+                    &cfg,
+                    &Limits::default(),
+                    &Silent,
+                )
+                .unwrap();
+                let (elo, ehi) = ex.bounds();
+                let mut runs = vec![(EncodingKind::Object, false)];
+                if small {
+                    runs.extend([
+                        (EncodingKind::Location, false),
+                        (EncodingKind::Location, true),
+                        (EncodingKind::Integer, false),
+                    ]);
+                }
+                for (enc, mono) in runs {
+                    let ((lo, hi), nodes, (clo, chi)) = sym(&sc, &dfa, enc, mono, g);
+                    let what = format!("{} K = {k} failures {af} {enc:?} mono {mono}", sc.name);
+                    assert_eq!(nodes, ex.arena.nodes.len() as u128, "{what}: nodes");
+                    assert!(
+                        lo <= ehi + 1e-12
+                            && elo <= hi + 1e-12
+                            && hi - lo <= 2.0 * cfg.epsilon + 1e-12,
+                        "{what}: symbolic [{lo}, {hi}] vs explicit [{elo}, {ehi}]"
+                    );
+                    assert!(
+                        clo <= hi + 1e-9 && lo <= chi + 1e-6,
+                        "{what}: chain [{clo}, {chi}] vs game [{lo}, {hi}]"
+                    );
+                }
+            }
+        }
+        // K = 0 is the symbolic MDP's Pmax (its sparse solver).
+        let mdp = probsynth::symbolic::solve(
+            &sc,
+            &dfa,
+            &SymbolicConfig::new(EncodingKind::Object),
+            &cfg,
+            &Limits::default(),
+            &Silent,
+        )
+        .unwrap();
+        let (plo, phi) = mdp.bounds().unwrap();
+        let ((lo, hi), _, _) = sym(
+            &sc,
+            &dfa,
+            EncodingKind::Object,
+            false,
+            GameConfig {
+                max_interventions: 0,
+                adversarial_failures: false,
+            },
+        );
+        assert!(
+            lo <= phi + 1e-12 && plo <= hi + 1e-12,
+            "{}: symbolic Pmaxmin_0 [{lo}, {hi}] vs Pmax [{plo}, {phi}]",
+            sc.name
+        );
+    }
+}
+
+/// The quotient encodings solve the quotient game: the same bounds as the explicit game
+/// of the concrete scenario (class on every scenario it applies to, occupancy where the
+/// task names no object).
+#[test]
+fn the_quotient_encodings_give_the_concrete_games_value() {
+    use probsynth::encoding::EncodingKind;
+    use probsynth::symbolic::{sgame, SymbolicConfig};
+    let cfg = SolveConfig::default();
+    for name in ["temporal3", "diagonal3", "blocks4", "arch3"] {
+        let sc = common::load(name);
+        let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
+        for k in [1, 2] {
+            let g = GameConfig {
+                max_interventions: k,
+                adversarial_failures: true,
+            };
+            let ex = solve_stochastic_game(
+                &sc.domain,
+                &sc.task.resolved,
+                &dfa,
+                g,
+                &cfg,
+                &Limits::default(),
+                &Silent,
+            )
+            .unwrap();
+            let (elo, ehi) = ex.bounds();
+            for enc in [EncodingKind::Class, EncodingKind::Occupancy] {
+                let mut scfg = SymbolicConfig::new(enc);
+                let s = match sgame::solve_stochastic_game(
+                    &sc,
+                    &dfa,
+                    &scfg,
+                    g,
+                    &cfg,
+                    &Limits::default(),
+                    &Silent,
+                ) {
+                    Ok(s) => s,
+                    // Occupancy refuses tasks that name an object.
+                    Err(probsynth::symbolic::SymbolicError::Unsupported(_))
+                        if enc == EncodingKind::Occupancy =>
+                    {
+                        continue
+                    }
+                    Err(e) => panic!("{name} {enc:?}: {e}"),
+                };
+                let (lo, hi) = s.bounds();
+                assert!(
+                    lo <= ehi + 1e-12 && elo <= hi + 1e-12,
+                    "{name} K = {k} {enc:?}: [{lo}, {hi}] vs explicit [{elo}, {ehi}]"
+                );
+                assert!(s.nodes <= ex.arena.nodes.len() as u128);
+            }
+        }
+    }
 }

@@ -20,7 +20,7 @@
 use super::model::SymbolicMdp;
 use super::product::{dfa_relation, Spend, SymbolicProduct};
 use super::{Checkpoint, SymbolicConfig, SymbolicError};
-use crate::config::{Limits, SolveConfig};
+use crate::config::{Limits, SolveConfig, Solver};
 use crate::dd::{Bdd, DdError, Dim, Odd};
 use crate::dfa::Dfa;
 use crate::domain::{Domain, State};
@@ -81,6 +81,12 @@ pub fn solve_stochastic_game(
     limits: &Limits,
     progress: &dyn Progress,
 ) -> Result<SymbolicStochasticGame, SymbolicError> {
+    if let s @ (Solver::Add | Solver::Hybrid) = scfg.solver {
+        return Err(SymbolicError::Unsupported(format!(
+            "--solver {} with --human stochastic-adversarial: the game's layers are solved by the sparse solver (decision diagrams up to the ODD numbering, then the numeric core); use --solver sparse or auto",
+            s.name()
+        )));
+    }
     let d = &sc.domain;
     let atoms = &sc.task.resolved;
     let mut clock = Stopwatch::start();
