@@ -1,6 +1,8 @@
-//! The stochastic game (issue 14) against the MDP it extends, same group, same scenario:
-//! the explicit engine's MDP solve (`explicit::solve`, the baseline) and the game with
-//! K = 1 and K = 3 on the explicit arena, blocks6 and temporal3.
+//! The stochastic game (issue 14) against the MDP it extends, same group, same scenario,
+//! per engine: the MDP solve (the baseline: `explicit::solve`, and `symbolic::solve` under
+//! `object` with its default sparse solver) and the game with K = 1 and K = 3 (the
+//! explicit arena; the symbolic arena with layers numbered by ODDs), blocks6 and
+//! temporal3.
 
 mod common;
 
@@ -48,6 +50,46 @@ fn bench(c: &mut Criterion) {
                     .bounds()
                 })
             });
+        }
+        let scfg =
+            probsynth::symbolic::SymbolicConfig::new(probsynth::encoding::EncodingKind::Object);
+        g.bench_with_input(BenchmarkId::new(name, "symbolic-mdp"), &(), |b, _| {
+            b.iter(|| {
+                probsynth::symbolic::solve(
+                    &sc,
+                    &dfa,
+                    &scfg,
+                    &SolveConfig::default(),
+                    &Limits::default(),
+                    &Silent,
+                )
+                .unwrap()
+                .pmax()
+            })
+        });
+        for k in [1, 3] {
+            g.bench_with_input(
+                BenchmarkId::new(name, format!("symbolic-game-k{k}")),
+                &k,
+                |b, &k| {
+                    b.iter(|| {
+                        probsynth::symbolic::sgame::solve_stochastic_game(
+                            &sc,
+                            &dfa,
+                            &scfg,
+                            GameConfig {
+                                max_interventions: k,
+                                adversarial_failures: false,
+                            },
+                            &SolveConfig::default(),
+                            &Limits::default(),
+                            &Silent,
+                        )
+                        .unwrap()
+                        .bounds()
+                    })
+                },
+            );
         }
     }
     g.finish();
