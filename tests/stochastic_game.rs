@@ -353,7 +353,7 @@ fn the_quotient_encodings_give_the_concrete_games_value() {
             .unwrap();
             let (elo, ehi) = ex.bounds();
             for enc in [EncodingKind::Class, EncodingKind::Occupancy] {
-                let mut scfg = SymbolicConfig::new(enc);
+                let scfg = SymbolicConfig::new(enc);
                 let s = match sgame::solve_stochastic_game(
                     &sc,
                     &dfa,

@@ -293,7 +293,7 @@ def synth(scenario: Scenario, *, progress: bool = False, **options: Any) -> Synt
     ``bits``, ``relation``, ``solver``, ``epsilon``, ``relative``, ``max_iterations``,
     ``method``, ``plain``, ``sound_method``, ``no_topological``, ``fastest``, ``horizon``,
     ``human`` (``"adversarial"`` for reactive synthesis, ``"stochastic-adversarial"`` for
-    the stochastic game with ``engine="explicit"``: ``pmax`` is then ``Pmaxmin_K``),
+    the stochastic game, either engine: ``pmax`` is then ``Pmaxmin_K``),
     ``max_interventions``,
     ``adversarial_failures``, ``timeout``, ``max_states``, ``max_nodes``.
     ``progress=True`` draws the phases on stderr."""

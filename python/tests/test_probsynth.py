@@ -194,6 +194,10 @@ def test_synth_bounded_and_reactive():
     c = cli("synth", str(h), "--engine", "explicit", "--human", "stochastic-adversarial",
             "--max-interventions", "1", "--adversarial-failures")
     assert c["pmax_bounds"] == [lo, hi]
+    y = ps.synth(ps.load(h), human="stochastic-adversarial", max_interventions=1,
+                 adversarial_failures=True)  # the symbolic engine
+    ylo, yhi = y.report.pmax_bounds
+    assert ylo <= 27 / 77 <= yhi and y.report.engine == "symbolic"
 
 
 def test_synth_errors_are_typed():
