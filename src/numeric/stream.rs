@@ -20,6 +20,7 @@
 //! gap of the blocks before it plus `2 epsilon / B` (`B` blocks), so every gap ends at most
 //! `2 epsilon`; a final check over all blocks enforces the configured rule.
 
+use super::game::Caps;
 use super::sound::{gap, Budget};
 use super::{NumericError, Solution};
 use crate::config::{Limits, SolveConfig};
@@ -82,6 +83,8 @@ pub struct Shape {
 struct Work<'a, S: Stream> {
     m: &'a S,
     shape: &'a Shape,
+    /// The adversary's caps on the choices (a layer of the stochastic game).
+    caps: Option<&'a Caps>,
     choices: Vec<Vec<u32>>,
     ecs: Vec<Vec<usize>>,
     sh: Vec<[f64; 2]>,
@@ -90,10 +93,11 @@ struct Work<'a, S: Stream> {
 }
 
 impl<'a, S: Stream> Work<'a, S> {
-    fn new(m: &'a S, shape: &'a Shape) -> Self {
+    fn new(m: &'a S, shape: &'a Shape, caps: Option<&'a Caps>) -> Self {
         let n = shape.sh_const.len();
         let k = shape.owner.len();
-        let mut part_of = vec![0usize; n];
+        // States outside every part keep their values; their choices are never summed.
+        let mut part_of = vec![usize::MAX; n];
         for (b, states) in shape.parts.iter().enumerate() {
             for &s in states {
                 part_of[s as usize] = b;
@@ -101,7 +105,9 @@ impl<'a, S: Stream> Work<'a, S> {
         }
         let mut choices = vec![Vec::new(); shape.parts.len()];
         for (c, &s) in shape.owner.iter().enumerate() {
-            choices[part_of[s as usize]].push(c as u32);
+            if let Some(b) = choices.get_mut(part_of[s as usize]) {
+                b.push(c as u32);
+            }
         }
         let mut block_of_part = vec![0usize; shape.parts.len()];
         for (b, r) in shape.blocks.iter().enumerate() {
@@ -118,6 +124,7 @@ impl<'a, S: Stream> Work<'a, S> {
         Work {
             m,
             shape,
+            caps,
             choices,
             ecs,
             sh: vec![[0.0; 2]; n],
@@ -168,7 +175,9 @@ impl<'a, S: Stream> Work<'a, S> {
             own()?;
         }
         for &c in &self.choices[b] {
-            let (s, v) = (self.shape.owner[c as usize] as usize, self.own[c as usize]);
+            let c = c as usize;
+            let s = self.shape.owner[c] as usize;
+            let v = self.choice(c);
             let m = &mut self.best[s];
             m[0] = m[0].max(v[0]);
             m[1] = m[1].max(v[1]);
@@ -176,14 +185,25 @@ impl<'a, S: Stream> Work<'a, S> {
         Ok(())
     }
 
+    /// Choice `c`'s value in both lanes from the last `apply` of its part (cut at the
+    /// adversary's caps in a game layer).
+    fn choice(&self, c: usize) -> [f64; 2] {
+        let (h, o) = (self.sh[self.shape.owner[c] as usize], self.own[c]);
+        let v = [h[0] + o[0], h[1] + o[1]];
+        match self.caps {
+            Some(k) => [v[0].min(k.lo[c]), v[1].min(k.hi[c])],
+            None => v,
+        }
+    }
+
     /// The Bellman update of state `s` in both lanes from the last `apply` (0 without
     /// choices).
     fn value(&self, s: usize) -> [f64; 2] {
-        let (b, h) = (self.best[s], self.sh[s]);
+        let b = self.best[s];
         if b[0] == f64::NEG_INFINITY {
             [0.0; 2]
         } else {
-            [h[0] + b[0], h[1] + b[1]]
+            b
         }
     }
 
@@ -232,9 +252,8 @@ impl<'a, S: Stream> Work<'a, S> {
                     let ec = &self.shape.end_components[i];
                     let mut best = [0.0f64; 2];
                     for &c in &ec.exits {
-                        let c = c as usize;
-                        let (h, o) = (self.sh[self.shape.owner[c] as usize], self.own[c]);
-                        best = [best[0].max(h[0] + o[0]), best[1].max(h[1] + o[1])];
+                        let v = self.choice(c as usize);
+                        best = [best[0].max(v[0]), best[1].max(v[1])];
                     }
                     for &s in &ec.states {
                         let v = &mut x[s as usize];
@@ -259,7 +278,7 @@ pub fn solve<S: Stream>(
     progress: &dyn Progress,
 ) -> Result<Solution, S::Error> {
     let n = shape.sh_const.len();
-    let mut w = Work::new(m, shape);
+    let mut w = Work::new(m, shape, None);
     let all: Vec<usize> = (0..shape.blocks.len()).collect();
     let mut budget = Budget {
         iterations: 0,
@@ -355,6 +374,152 @@ pub fn solve<S: Stream>(
             }
         ),
     })
+}
+
+/// A streamed layer of the stochastic game ([`super::game`]) also yields its end
+/// components for the adversary's current answers.
+pub trait GameStream: Stream {
+    /// The maximal end components among the states of the parts that use only the choices
+    /// `goes_on` admits (the others count as exits): where the adversary's answers that are
+    /// optimal for the lower bounds let play go on.
+    ///
+    /// # Errors
+    /// The traversal's own failures.
+    fn end_components(&self, goes_on: &[bool]) -> Result<Vec<Deflate>, Self::Error>;
+}
+
+/// A streamed layer of the stochastic game and its solution: the states outside every
+/// part keep their values from `start` (`[lower, upper]` per state: the layer's decided
+/// nodes), the others start at `[0, 1]`. Bounded value iteration as [`super::game::solve`]
+/// does on a stored system: both bounds swept with each choice cut at the adversary's
+/// `caps` (Gauss-Seidel between parts, Jacobi inside one), the upper bounds of the end
+/// components of the adversary's lower-bound-optimal answers deflated after sweeps 1, 2,
+/// 4, 8, ... and every 32nd, until every gap is at most `inherited + 2 epsilon`. Returns
+/// the solution over every state.
+///
+/// # Errors
+/// The stream's failures; [`NumericError::Limit`] on the iteration bound or the deadline.
+#[allow(clippy::too_many_arguments)]
+pub fn solve_game<S: GameStream>(
+    m: &S,
+    shape: &Shape,
+    caps: &Caps,
+    start: &[[f64; 2]],
+    inherited: f64,
+    cfg: &SolveConfig,
+    limits: &Limits,
+    progress: &dyn Progress,
+) -> Result<Solution, S::Error> {
+    let mut w = Work::new(m, shape, Some(caps));
+    let mut x = start.to_vec();
+    for &s in shape.parts.iter().flatten() {
+        x[s as usize] = [0.0, 1.0];
+    }
+    let mut budget = Budget {
+        iterations: 0,
+        cfg,
+        limits,
+        progress,
+    };
+    let tol = inherited + 2.0 * cfg.epsilon;
+    let all: Vec<usize> = (0..shape.blocks.len()).collect();
+    let width = |w: &Work<'_, S>, x: &[[f64; 2]]| {
+        w.states(&all)
+            .map(|s| gap(x[s][0], x[s][1], cfg.stopping))
+            .fold(0.0, f64::max)
+    };
+    let (mut sweeps, mut end_components) = (0u64, 0usize);
+    let mut goes_on = vec![false; shape.owner.len()];
+    loop {
+        let g = width(&w, &x);
+        if g <= tol {
+            break;
+        }
+        budget.sweep(g)?;
+        for part in 0..shape.parts.len() {
+            w.apply(part, &x)?;
+            for &s in &shape.parts[part] {
+                let (s, v) = (s as usize, w.value(s as usize));
+                x[s] = [x[s][0].max(v[0]), x[s][1].min(v[1])];
+            }
+        }
+        sweeps += 1;
+        if sweeps.is_power_of_two() || sweeps.is_multiple_of(32) {
+            // From the sums of the last walk: the adversary lets a choice go on where that
+            // is worth no more than its cap. Deflating any set is sound; these sets make
+            // the upper bounds converge.
+            for c in w.choices.iter().flatten() {
+                let c = *c as usize;
+                let h = w.sh[shape.owner[c] as usize][0];
+                goes_on[c] = h + w.own[c][0] <= caps.lo[c];
+            }
+            let ecs = m.end_components(&goes_on)?;
+            end_components = ecs.len();
+            for ec in &ecs {
+                let best = ec
+                    .exits
+                    .iter()
+                    .map(|&c| w.choice(c as usize)[1])
+                    .fold(0.0, f64::max);
+                for &s in &ec.states {
+                    let v = &mut x[s as usize][1];
+                    *v = v.min(best);
+                }
+            }
+        }
+    }
+    progress.finish();
+    let residual = width(&w, &x);
+    Ok(Solution {
+        lower: x.iter().map(|v| v[0]).collect(),
+        upper: Some(x.iter().map(|v| v[1]).collect()),
+        iterations: sweeps,
+        residual,
+        blocks: shape.blocks.len(),
+        end_components,
+        method: "bounded value iteration for stochastic games, streamed (Jacobi inside a part, Gauss-Seidel between parts, end components deflated)".into(),
+    })
+}
+
+/// The value of every choice of the parts under `x` in one walk (cut at `caps` when
+/// given; `-inf` for choices outside the parts): what the strategies are read from.
+///
+/// # Errors
+/// The stream's failures.
+pub fn choice_values<S: Stream>(
+    m: &S,
+    shape: &Shape,
+    caps: Option<&Caps>,
+    x: &[f64],
+) -> Result<Vec<f64>, S::Error> {
+    let mut w = Work::new(m, shape, caps);
+    let xx: Vec<[f64; 2]> = x.iter().map(|&v| [v, v]).collect();
+    let mut out = vec![f64::NEG_INFINITY; shape.owner.len()];
+    for part in 0..shape.parts.len() {
+        w.apply(part, &xx)?;
+        for &c in &w.choices[part] {
+            out[c as usize] = w.choice(c as usize)[0];
+        }
+    }
+    Ok(out)
+}
+
+/// The stored system's end components among the choices `goes_on` admits, for checking
+/// the streamed game solver against the stored one.
+impl GameStream for (&super::System, &[u32]) {
+    fn end_components(&self, goes_on: &[bool]) -> Result<Vec<Deflate>, NumericError> {
+        let (sys, _) = *self;
+        let region = vec![true; sys.num_states()];
+        Ok(
+            super::graph::maximal_end_components_among(sys, &region, &|c| goes_on[c])
+                .into_iter()
+                .map(|ec| Deflate {
+                    states: ec.states,
+                    exits: ec.exits.iter().map(|&(_, c)| c).collect(),
+                })
+                .collect(),
+        )
+    }
 }
 
 /// A stored [`super::System`] streamed entry by entry, for checking the streamed solver
@@ -523,6 +688,77 @@ mod tests {
                 );
                 assert!(h - sol.lower[i] <= 2e-9);
                 assert!((stored.lower[i] - exact).abs() <= 2e-9);
+            }
+        }
+    }
+
+    /// The streamed game solver against the stored one ([`crate::numeric::game::solve`]) on
+    /// random capped systems with end components, under two cuts: their bounds overlap and
+    /// the streamed one stops only once its gap is small. Without deflation the upper
+    /// bounds of the end components would never fall (the iteration bound ends the run).
+    #[test]
+    fn the_streamed_game_solver_agrees_with_the_stored_one() {
+        use crate::numeric::game::{self, Caps};
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let cfg = SolveConfig {
+            epsilon: 1e-9,
+            ..SolveConfig::default()
+        };
+        for round in 0..60 {
+            let n = rng.gen_range(1..7usize);
+            let mut b = SystemBuilder::new();
+            let mut lo_caps = Vec::new();
+            for _ in 0..n {
+                for _ in 0..rng.gen_range(1..4) {
+                    // Most choices keep all their mass among the states (end components).
+                    let mut left = 1.0f64;
+                    for _ in 0..rng.gen_range(0..3) {
+                        let p = (left * rng.gen_range(0.1..1.0f64) * 100.0).round() / 100.0;
+                        if p > 0.0 && p < left {
+                            b.own(rng.gen_range(0..n) as u32, p);
+                            left -= p;
+                        }
+                    }
+                    let to_one = if rng.gen_bool(0.3) { left } else { 0.0 };
+                    if to_one == 0.0 && rng.gen_bool(0.8) {
+                        b.own(rng.gen_range(0..n) as u32, left);
+                    }
+                    b.end_choice(to_one, to_one > 0.0);
+                    lo_caps.push(if rng.gen_bool(0.4) {
+                        rng.gen_range(0.0..1.0f64)
+                    } else {
+                        f64::INFINITY
+                    });
+                }
+                b.end_state(0.0, false);
+            }
+            let sys = b.finish();
+            let caps = Caps {
+                hi: lo_caps.clone(),
+                lo: lo_caps,
+            };
+            let stored = game::solve(&sys, &caps, 0.0, &cfg, &Limits::default(), &Silent).unwrap();
+            let shi = stored.upper.as_ref().unwrap();
+            for cut in [Cut::Whole, Cut::States] {
+                let (shape, part_of) = shape_of(&sys, cut);
+                let m = (&sys, part_of.as_slice());
+                let start = vec![[0.0, 1.0]; n];
+                let sol =
+                    solve_game(&m, &shape, &caps, &start, 0.0, &cfg, &Limits::default(), &Silent)
+                        .unwrap_or_else(|e| panic!("round {round} {cut:?}: {e}"));
+                let hi = sol.upper.as_ref().unwrap();
+                for s in 0..n {
+                    assert!(
+                        sol.lower[s] <= shi[s] + 1e-12 && stored.lower[s] <= hi[s] + 1e-12,
+                        "round {round} {cut:?} state {s}: streamed [{}, {}] stored [{}, {}]",
+                        sol.lower[s],
+                        hi[s],
+                        stored.lower[s],
+                        shi[s]
+                    );
+                    assert!(hi[s] - sol.lower[s] <= 2e-9 + 1e-12);
+                }
             }
         }
     }
