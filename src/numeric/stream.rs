@@ -720,11 +720,17 @@ mod tests {
                             left -= p;
                         }
                     }
-                    let to_one = if rng.gen_bool(0.3) { left } else { 0.0 };
-                    if to_one == 0.0 && rng.gen_bool(0.8) {
+                    // The rest: to value 1, to a state, or lost (value 0); both of the
+                    // first and the last leave the system.
+                    let (to_one, kept) = match rng.gen_range(0..10) {
+                        0..=2 => (left, false),
+                        3..=8 => (0.0, true),
+                        _ => (0.0, false),
+                    };
+                    if kept {
                         b.own(rng.gen_range(0..n) as u32, left);
                     }
-                    b.end_choice(to_one, to_one > 0.0);
+                    b.end_choice(to_one, !kept);
                     lo_caps.push(if rng.gen_bool(0.4) {
                         rng.gen_range(0.0..1.0f64)
                     } else {
