@@ -14,6 +14,9 @@ use probsynth::explicit::sgame::{evaluate_strategies, solve_stochastic_game};
 use probsynth::progress::Silent;
 use probsynth::scenario::Scenario;
 
+/// A symbolic run: encoding, monolithic relation, streamed solver.
+type Run = (probsynth::encoding::EncodingKind, bool, bool);
+
 fn game(sc: &Scenario, k: u32, adversarial_failures: bool) -> (f64, f64, (f64, f64)) {
     let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
     let cfg = SolveConfig::default();
@@ -192,18 +195,41 @@ fn the_cli_writes_both_strategies_and_refuses_what_it_cannot_do() {
     b.sort();
     assert_eq!(a, b, "explicit and symbolic strategy tables");
     assert_eq!(s["entries"][0]["state"], "b=gripper");
-    // Refusals: the ADD and streamed solvers, a horizon.
-    for solver in ["add", "hybrid"] {
-        let out = common::run(&[
-            "synth",
-            "specs/games/handoff.toml",
-            "--human",
-            "stochastic-adversarial",
-            "--solver",
-            solver,
-        ]);
-        common::assert_user_error(&out, &["--solver", "sparse"], "game solver");
-    }
+    // The streamed solver's table too.
+    let out = common::run(&[
+        "synth",
+        "specs/games/handoff.toml",
+        "--human",
+        "stochastic-adversarial",
+        "--max-interventions",
+        "1",
+        "--adversarial-failures",
+        "--solver",
+        "hybrid",
+        "--quiet",
+        "--policy",
+        sym_policy.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let h: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&sym_policy).unwrap()).unwrap();
+    let mut c: Vec<_> = h["entries"].as_array().unwrap().iter().map(key).collect();
+    c.sort();
+    assert_eq!(a, c, "explicit and streamed symbolic strategy tables");
+    // Refusals: the ADD solver, a horizon.
+    let out = common::run(&[
+        "synth",
+        "specs/games/handoff.toml",
+        "--human",
+        "stochastic-adversarial",
+        "--solver",
+        "add",
+    ]);
+    common::assert_user_error(&out, &["--solver", "sparse", "hybrid"], "game solver");
     let out = common::run(&[
         "synth",
         "specs/games/handoff.toml",
@@ -222,17 +248,26 @@ fn the_cli_writes_both_strategies_and_refuses_what_it_cannot_do() {
 /// and K = 0..3: the same number of nodes, overlapping bounds each at most `2 epsilon`
 /// wide, the strategies' chain inside them; `Pmaxmin_0` against the symbolic MDP's Pmax.
 /// The object encoding everywhere, the other encodings (and the monolithic relation) on
-/// the small scenarios, with adversarial failures on some.
+/// the small scenarios, with adversarial failures on some; the sparse and the streamed
+/// (hybrid) solver.
 #[test]
 fn the_symbolic_engine_agrees_with_the_explicit_one() {
     use probsynth::encoding::EncodingKind;
     use probsynth::symbolic::{sgame, SymbolicConfig};
     let cfg = SolveConfig::default();
-    let sym = |sc: &Scenario, dfa: &Dfa, enc: EncodingKind, mono: bool, g: GameConfig| {
+    let sym = |sc: &Scenario, dfa: &Dfa, (enc, mono, hybrid): Run, g: GameConfig| {
         let mut scfg = SymbolicConfig::new(enc);
         if mono {
             scfg.relation = probsynth::config::Relation::Monolithic;
         }
+        let cfg = SolveConfig {
+            solver: if hybrid {
+                probsynth::config::Solver::Hybrid
+            } else {
+                probsynth::config::Solver::Sparse
+            },
+            ..cfg.clone()
+        };
         let s = sgame::solve_stochastic_game(sc, dfa, &scfg, g, &cfg, &Limits::default(), &Silent)
             .unwrap_or_else(|e| panic!("{} {enc:?}: {e}", sc.name));
         let chain = probsynth::numeric::layered::evaluate(
@@ -271,17 +306,23 @@ fn the_symbolic_engine_agrees_with_the_explicit_one() {
                 )
                 .unwrap();
                 let (elo, ehi) = ex.bounds();
-                let mut runs = vec![(EncodingKind::Object, false)];
+                let mut runs = vec![(EncodingKind::Object, false, false)];
+                // The streamed solver (its layer 0 is the MDP's hybrid solver, which takes
+                // 40,000 sweeps on guarded-tower6: once there).
+                if sc.name != "guarded-tower6" || (k == 1 && !af) {
+                    runs.push((EncodingKind::Object, false, true));
+                }
                 if small {
                     runs.extend([
-                        (EncodingKind::Location, false),
-                        (EncodingKind::Location, true),
-                        (EncodingKind::Integer, false),
+                        (EncodingKind::Location, false, false),
+                        (EncodingKind::Location, true, false),
+                        (EncodingKind::Integer, false, false),
+                        (EncodingKind::Location, false, true),
                     ]);
                 }
-                for (enc, mono) in runs {
-                    let ((lo, hi), nodes, (clo, chi)) = sym(&sc, &dfa, enc, mono, g);
-                    let what = format!("{} K = {k} failures {af} {enc:?} mono {mono}", sc.name);
+                for run in runs {
+                    let ((lo, hi), nodes, (clo, chi)) = sym(&sc, &dfa, run, g);
+                    let what = format!("{} K = {k} failures {af} {run:?}", sc.name);
                     assert_eq!(nodes, ex.arena.nodes.len() as u128, "{what}: nodes");
                     assert!(
                         lo <= ehi + 1e-12
@@ -310,8 +351,7 @@ fn the_symbolic_engine_agrees_with_the_explicit_one() {
         let ((lo, hi), _, _) = sym(
             &sc,
             &dfa,
-            EncodingKind::Object,
-            false,
+            (EncodingKind::Object, false, false),
             GameConfig {
                 max_interventions: 0,
                 adversarial_failures: false,

@@ -750,9 +750,17 @@ mod tests {
                 let (shape, part_of) = shape_of(&sys, cut);
                 let m = (&sys, part_of.as_slice());
                 let start = vec![[0.0, 1.0]; n];
-                let sol =
-                    solve_game(&m, &shape, &caps, &start, 0.0, &cfg, &Limits::default(), &Silent)
-                        .unwrap_or_else(|e| panic!("round {round} {cut:?}: {e}"));
+                let sol = solve_game(
+                    &m,
+                    &shape,
+                    &caps,
+                    &start,
+                    0.0,
+                    &cfg,
+                    &Limits::default(),
+                    &Silent,
+                )
+                .unwrap_or_else(|e| panic!("round {round} {cut:?}: {e}"));
                 let hi = sol.upper.as_ref().unwrap();
                 for s in 0..n {
                     assert!(

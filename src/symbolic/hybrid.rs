@@ -28,6 +28,8 @@ pub(crate) struct HybridOutcome {
     pub initial_bounds: Option<(f64, f64)>,
     /// The numeric core's report.
     pub solution: numeric::Solution,
+    /// The numbering of the undecided states the solution's vectors follow.
+    pub odd: Odd,
 }
 
 /// The product's matrices, restricted to each block's rows, as hybrid decision diagrams
@@ -69,7 +71,10 @@ const MAX_PARTS: usize = 64;
 /// in this order carries the values in from the exits within one sweep, as Gauss-Seidel
 /// in a good order would. More than [`MAX_PARTS`] layers are merged, consecutive ones
 /// together.
-fn layers(p: &super::product::SymbolicProduct, stage: &Bdd) -> Result<Vec<Bdd>, DdError> {
+pub(super) fn layers(
+    p: &super::product::SymbolicProduct,
+    stage: &Bdd,
+) -> Result<Vec<Bdd>, DdError> {
     let pre = |x: &Bdd| super::precompute::pre(p, x);
     let mut out = Vec::new();
     let mut left = stage.clone();
@@ -216,5 +221,6 @@ pub(crate) fn solve(
         values,
         initial_bounds,
         solution,
+        odd: num.odd,
     })
 }

@@ -81,11 +81,10 @@ pub fn solve_stochastic_game(
     limits: &Limits,
     progress: &dyn Progress,
 ) -> Result<SymbolicStochasticGame, SymbolicError> {
-    if let s @ (Solver::Add | Solver::Hybrid) = scfg.solver {
-        return Err(SymbolicError::Unsupported(format!(
-            "--solver {} with --human stochastic-adversarial: the game's layers are solved by the sparse solver (decision diagrams up to the ODD numbering, then the numeric core); use --solver sparse or auto",
-            s.name()
-        )));
+    if scfg.solver == Solver::Add {
+        return Err(SymbolicError::Unsupported(
+            "--solver add with --human stochastic-adversarial: the game's layers are solved by the sparse solver (decision diagrams up to the ODD numbering, then the numeric core) or the hybrid one (streamed); use --solver sparse, hybrid or auto".into(),
+        ));
     }
     let d = &sc.domain;
     let atoms = &sc.task.resolved;
@@ -167,6 +166,17 @@ pub fn solve_stochastic_game(
     let mut interventions = Vec::new();
     let mut odds: Vec<Odd> = Vec::new();
     let mut below: Option<(Bdd, Odd)> = None;
+    // `--solver hybrid`: each layer streamed and solved as it is read (the layer below's
+    // bounds are its caps), each with its share of the precision as in `layered::solve`.
+    let streamed = scfg.solver == Solver::Hybrid;
+    let mut streamed_sol = Layered::default();
+    let mut inherited: f64 = 0.0;
+    let lcfg = SolveConfig {
+        sound: true,
+        horizon: None,
+        epsilon: scfg.epsilon / (k_max + 1) as f64,
+        ..scfg.clone()
+    };
     let ps = lay.product_state();
     let (to_next, next_vars) = (lay.cur_to_next(&ps), lay.vars(&ps, Copy::Next));
     for k in 0..=k_max {
@@ -184,18 +194,80 @@ pub fn solve_stochastic_game(
             inter: &inter,
             fail: &fail,
         };
-        let (layer, odd, acts, inters) =
-            read_layer(&m, &p, &sets, &odd_next, &rel, below.as_ref()).map_err(e)?;
+        if streamed {
+            let idx = LayerIndex::new(&m, &p, &r).map_err(e)?;
+            let (inter_k, fail_k) = options(&m, &idx, &r, &rel, below.as_ref()).map_err(e)?;
+            let st = solve_streamed(
+                &m,
+                &p,
+                &sets,
+                &idx,
+                &odd_next,
+                (&inter_k, &fail_k),
+                streamed_sol.layers.last(),
+                inherited,
+                &lcfg,
+                &mut ck,
+                limits,
+                progress,
+            )?;
+            inherited = inherited.max(st.residual);
+            streamed_sol.iterations += st.iterations;
+            streamed_sol.residual = streamed_sol.residual.max(st.residual);
+            streamed_sol.end_components += st.end_components;
+            // The strategy's layer: each node with its chosen choice only, what the
+            // strategies' chain and the table read.
+            let e = |x: DdError| SymbolicError::from_dd("policy", x);
+            let mut l = layer_rows(
+                &m,
+                &p,
+                &idx,
+                &odd_next,
+                (&inter_k, &fail_k),
+                Some(&st.sol.choice),
+            )
+            .map_err(e)?;
+            let (zero_k, one_k) = (
+                idx.flags(&m.dd.am, &sets.zero).map_err(e)?,
+                idx.flags(&m.dd.am, &sets.one).map_err(e)?,
+            );
+            l.target = idx.flags(&m.dd.am, &sets.target).map_err(e)?;
+            l.class = Class::of_states(idx.len(), |i| one_k[i], |i| zero_k[i]);
+            l.sure = vec![None; idx.len()];
+            let mut sol = st.sol;
+            let mut acts = Vec::new();
+            let mut answer = Vec::new();
+            for v in 0..idx.len() {
+                if let Some(c) = sol.choice[v] {
+                    sol.choice[v] = Some(l.rows.row_start[v] as u32);
+                    acts.push(idx.choices[c as usize].1);
+                    answer.push(sol.answer[c as usize]);
+                }
+            }
+            sol.answer = answer;
+            streamed_sol.layers.push(sol);
+            layers.push(l);
+            actions.push(acts);
+            interventions.push(inter_k.iter().map(|x| x.len() as u32).collect());
+            odds.push(idx.odd);
+        } else {
+            let (layer, odd, acts, inters) =
+                read_layer(&m, &p, &sets, &odd_next, &rel, below.as_ref()).map_err(e)?;
+            layers.push(layer);
+            actions.push(acts);
+            interventions.push(inters);
+            odds.push(odd);
+        }
         below = Some((r_next, odd_next));
-        layers.push(layer);
-        actions.push(acts);
-        interventions.push(inters);
-        odds.push(odd);
         ck.check()?;
     }
     drop(below);
-    ck.phase("solve", progress);
-    let layered = layered::solve(&layers, scfg, limits, progress)?;
+    let layered = if streamed {
+        streamed_sol
+    } else {
+        ck.phase("solve", progress);
+        layered::solve(&layers, scfg, limits, progress)?
+    };
     times.solve = clock.lap();
     let e = |x: DdError| SymbolicError::from_dd("solve", x);
     let init = p.initial.pick_path().unwrap_or_default();
@@ -316,15 +388,207 @@ struct Relations<'a> {
     fail: &'a Bdd,
 }
 
-/// A layer read for the numeric core, its numbering, the action value of each of its
-/// choices and the interventions of each node.
+/// A layer's numbering: its product states by an ODD, its choices sorted by (state,
+/// action value), and the 0/1 ADD of its states.
+struct LayerIndex {
+    odd: Odd,
+    choices: Vec<(u32, u32)>,
+    /// The position in `choices` of each choice in level order (the numbering of an ODD
+    /// over the state and action variables, which the streamed solver's diagrams use).
+    level_order: Vec<u32>,
+    rows01: crate::dd::Add,
+}
+
+impl LayerIndex {
+    fn new(m: &SymbolicMdp, p: &SymbolicProduct, nodes: &Bdd) -> Result<Self, DdError> {
+        let lay = &m.layout;
+        let odd = Odd::new(nodes, &lay.vars(&lay.product_state(), Copy::Cur))?;
+        let rows01 = m.dd.am.from_bdd(nodes)?;
+        let action_vars = lay.vars(&[lay.action], Copy::Cur);
+        let mut listed: Vec<(u32, u32)> = Vec::new();
+        p.matrices(m)?.enabled01.times(&rows01)?.for_each_entry(
+            &[Dim::Numbered(&odd), Dim::Bits(&action_vars)],
+            &mut |k, _| listed.push((k[0] as u32, k[1] as u32)),
+        )?;
+        let mut choices = listed.clone();
+        choices.sort_unstable();
+        let level_order = listed
+            .iter()
+            .map(|x| choices.binary_search(x).expect("listed above") as u32)
+            .collect();
+        Ok(LayerIndex {
+            odd,
+            choices,
+            level_order,
+            rows01,
+        })
+    }
+
+    fn len(&self) -> usize {
+        self.odd.len() as usize
+    }
+
+    fn index_of(&self, s: u64, a: u64) -> usize {
+        self.choices
+            .binary_search(&(s as u32, a as u32))
+            .expect("every robot entry belongs to an enabled action")
+    }
+
+    /// Per node: whether it is in `set` (product states).
+    fn flags(&self, am: &crate::dd::AddManager, set: &Bdd) -> Result<Vec<bool>, DdError> {
+        let mut out = vec![false; self.len()];
+        am.from_bdd(set)?
+            .for_each_entry(&[Dim::Numbered(&self.odd)], &mut |k, _| {
+                out[k[0] as usize] = true
+            })?;
+        Ok(out)
+    }
+
+    /// Per node: the first of its choices in `set` (`(a, x, q)`).
+    fn first_in(
+        &self,
+        am: &crate::dd::AddManager,
+        action_vars: &[u32],
+        set: &Bdd,
+    ) -> Result<Vec<Option<u32>>, DdError> {
+        let mut out: Vec<Option<u32>> = vec![None; self.len()];
+        am.from_bdd(set)?.for_each_entry(
+            &[Dim::Numbered(&self.odd), Dim::Bits(action_vars)],
+            &mut |k, _| {
+                let c = self.index_of(k[0], k[1]) as u32;
+                let slot = &mut out[k[0] as usize];
+                if slot.is_none_or(|d| c < d) {
+                    *slot = Some(c);
+                }
+            },
+        )?;
+        Ok(out)
+    }
+}
+
+/// The adversary's options into the layer below (`below`: its product states over next
+/// variables and their numbering): the interventions of every node and the forced failure
+/// of every choice.
+fn options(
+    m: &SymbolicMdp,
+    idx: &LayerIndex,
+    nodes: &Bdd,
+    rel: &Relations<'_>,
+    below: Option<&(Bdd, Odd)>,
+) -> Result<(Vec<Vec<u32>>, Vec<Vec<u32>>), DdError> {
+    let am = &m.dd.am;
+    let action_vars = m.layout.vars(&[m.layout.action], Copy::Cur);
+    let mut inter: Vec<Vec<u32>> = vec![Vec::new(); idx.len()];
+    let mut fail: Vec<Vec<u32>> = vec![Vec::new(); idx.choices.len()];
+    if let Some((below_next, below_odd)) = below {
+        let into = |r: &Bdd| r.and(nodes)?.and(below_next);
+        am.from_bdd(&into(rel.inter)?)?.for_each_entry(
+            &[Dim::Numbered(&idx.odd), Dim::Numbered(below_odd)],
+            &mut |k, _| inter[k[0] as usize].push(k[1] as u32),
+        )?;
+        am.from_bdd(&into(rel.fail)?)?.for_each_entry(
+            &[
+                Dim::Numbered(&idx.odd),
+                Dim::Bits(&action_vars),
+                Dim::Numbered(below_odd),
+            ],
+            &mut |k, _| fail[idx.index_of(k[0], k[1])].push(k[2] as u32),
+        )?;
+    }
+    Ok((inter, fail))
+}
+
+/// The rows of a layer from the product's matrices (per choice the human's entries and
+/// the robot's, merged by successor; `odd_next` numbers the layer's product states over
+/// next variables) with the adversary's options (interventions, then the forced failure):
+/// every choice, or with `keep` only each node's kept choice.
+fn layer_rows(
+    m: &SymbolicMdp,
+    p: &SymbolicProduct,
+    idx: &LayerIndex,
+    odd_next: &Odd,
+    (inter, fail): (&[Vec<u32>], &[Vec<u32>]),
+    keep: Option<&[Option<u32>]>,
+) -> Result<Layer, DdError> {
+    let lay = &m.layout;
+    let action_vars = lay.vars(&[lay.action], Copy::Cur);
+    let mx = p.matrices(m)?;
+    let n = idx.len();
+    let kept = |s: usize, c: usize| keep.is_none_or(|k| k[s] == Some(c as u32));
+    let mut shared: Vec<(u32, u32, f64)> = Vec::new();
+    mx.human.times(&idx.rows01)?.for_each_entry(
+        &[Dim::Numbered(&idx.odd), Dim::Numbered(odd_next)],
+        &mut |k, v| shared.push((k[0] as u32, k[1] as u32, v)),
+    )?;
+    let mut own: Vec<(u32, u32, f64)> = Vec::new();
+    mx.robot.times(&idx.rows01)?.for_each_entry(
+        &[
+            Dim::Numbered(&idx.odd),
+            Dim::Bits(&action_vars),
+            Dim::Numbered(odd_next),
+        ],
+        &mut |k, v| {
+            let c = idx.index_of(k[0], k[1]);
+            if kept(k[0] as usize, c) {
+                own.push((c as u32, k[2] as u32, v));
+            }
+        },
+    )?;
+    shared.sort_unstable_by_key(|x| (x.0, x.1));
+    own.sort_unstable_by_key(|x| (x.0, x.1));
+    let mut l = Layer {
+        rows: Sparse::new(),
+        option_start: vec![0],
+        ..Layer::default()
+    };
+    let choices = &idx.choices;
+    let (mut si, mut oi, mut ci) = (0, 0, 0);
+    for s in 0..n as u32 {
+        let s_end = si + shared[si..].partition_point(|x| x.0 == s);
+        while ci < choices.len() && choices[ci].0 == s {
+            let o_end = oi + own[oi..].partition_point(|x| x.0 as usize == ci);
+            if kept(s as usize, ci) {
+                let (mut i, mut j) = (si, oi);
+                while i < s_end || j < o_end {
+                    let (ti, tj) = (
+                        shared
+                            .get(i)
+                            .filter(|_| i < s_end)
+                            .map_or(u32::MAX, |x| x.1),
+                        own.get(j).filter(|_| j < o_end).map_or(u32::MAX, |x| x.1),
+                    );
+                    let t = ti.min(tj);
+                    let mut pr = 0.0;
+                    if ti == t {
+                        pr += shared[i].2;
+                        i += 1;
+                    }
+                    if tj == t {
+                        pr += own[j].2;
+                        j += 1;
+                    }
+                    l.rows.push_entry(t, pr);
+                }
+                l.rows.end_choice();
+                l.options.extend(&inter[s as usize]);
+                l.options.extend(&fail[ci]);
+                l.option_start.push(l.options.len() as u32);
+            }
+            oi = o_end;
+            ci += 1;
+        }
+        si = s_end;
+        l.rows.end_state();
+    }
+    Ok(l)
+}
+
+/// A layer read for the numeric core (every choice), its numbering's choices' action
+/// values and the interventions of each node.
 type ReadLayer = (Layer, Odd, Vec<u32>, Vec<u32>);
 
-/// Reads layer `sets` into the numeric core's form: its product states numbered by an ODD,
-/// each choice's Eq. 1 row from the product's matrices (the human's part and the robot's
-/// merged; `odd_next` numbers the layer's product states over next variables), the
-/// adversary's options (interventions, then the forced failure) into the layer below
-/// (`below`: its product states over next variables and their numbering).
+/// Reads layer `sets` into the numeric core's form ([`layer_rows`] over a [`LayerIndex`],
+/// with the qualitative classes and the almost-sure choices).
 fn read_layer(
     m: &SymbolicMdp,
     p: &SymbolicProduct,
@@ -333,126 +597,19 @@ fn read_layer(
     rel: &Relations<'_>,
     below: Option<&(Bdd, Odd)>,
 ) -> Result<ReadLayer, DdError> {
-    let lay = &m.layout;
     let am = &m.dd.am;
-    let cur = lay.vars(&lay.product_state(), Copy::Cur);
-    let action_vars = lay.vars(&[lay.action], Copy::Cur);
-    let odd = Odd::new(&sets.nodes, &cur)?;
-    let n = odd.len() as usize;
-    let rows01 = am.from_bdd(&sets.nodes)?;
-    let mx = p.matrices(m)?;
-    let choice_dims = [Dim::Numbered(&odd), Dim::Bits(&action_vars)];
-    let mut choices: Vec<(u32, u32)> = Vec::new();
-    mx.enabled01
-        .times(&rows01)?
-        .for_each_entry(&choice_dims, &mut |k, _| {
-            choices.push((k[0] as u32, k[1] as u32))
-        })?;
-    choices.sort_unstable();
-    let index_of = |s: u64, a: u64| {
-        choices
-            .binary_search(&(s as u32, a as u32))
-            .expect("every robot entry belongs to an enabled action")
-    };
-    let mut shared: Vec<(u32, u32, f64)> = Vec::new();
-    mx.human.times(&rows01)?.for_each_entry(
-        &[Dim::Numbered(&odd), Dim::Numbered(odd_next)],
-        &mut |k, v| shared.push((k[0] as u32, k[1] as u32, v)),
-    )?;
-    let mut own: Vec<(u32, u32, f64)> = Vec::new();
-    mx.robot.times(&rows01)?.for_each_entry(
-        &[
-            Dim::Numbered(&odd),
-            Dim::Bits(&action_vars),
-            Dim::Numbered(odd_next),
-        ],
-        &mut |k, v| own.push((index_of(k[0], k[1]) as u32, k[2] as u32, v)),
-    )?;
-    shared.sort_unstable_by_key(|x| (x.0, x.1));
-    own.sort_unstable_by_key(|x| (x.0, x.1));
-    // The adversary's options into the layer below.
-    let mut inter: Vec<Vec<u32>> = vec![Vec::new(); n];
-    let mut fail: Vec<Vec<u32>> = vec![Vec::new(); choices.len()];
-    if let Some((below_next, below_odd)) = below {
-        let into = |r: &Bdd| r.and(&sets.nodes)?.and(below_next);
-        am.from_bdd(&into(rel.inter)?)?.for_each_entry(
-            &[Dim::Numbered(&odd), Dim::Numbered(below_odd)],
-            &mut |k, _| inter[k[0] as usize].push(k[1] as u32),
-        )?;
-        am.from_bdd(&into(rel.fail)?)?.for_each_entry(
-            &[
-                Dim::Numbered(&odd),
-                Dim::Bits(&action_vars),
-                Dim::Numbered(below_odd),
-            ],
-            &mut |k, _| fail[index_of(k[0], k[1])].push(k[2] as u32),
-        )?;
-    }
-    let flags = |set: &Bdd| -> Result<Vec<bool>, DdError> {
-        let mut out = vec![false; n];
-        am.from_bdd(set)?
-            .for_each_entry(&[Dim::Numbered(&odd)], &mut |k, _| {
-                out[k[0] as usize] = true
-            })?;
-        Ok(out)
-    };
-    let (zero, one, target) = (flags(&sets.zero)?, flags(&sets.one)?, flags(&sets.target)?);
-    let mut sure = vec![None; n];
-    am.from_bdd(&sets.sure)?
-        .for_each_entry(&choice_dims, &mut |k, _| {
-            let slot = &mut sure[k[0] as usize];
-            if slot.is_none() {
-                *slot = Some(index_of(k[0], k[1]) as u32);
-            }
-        })?;
-    // The rows: per choice the human's entries and the robot's, merged by successor.
-    let mut l = Layer {
-        rows: Sparse::new(),
-        option_start: vec![0],
-        ..Layer::default()
-    };
-    let (mut si, mut oi, mut ci) = (0, 0, 0);
-    for s in 0..n as u32 {
-        let s_end = si + shared[si..].partition_point(|x| x.0 == s);
-        while ci < choices.len() && choices[ci].0 == s {
-            let o_end = oi + own[oi..].partition_point(|x| x.0 as usize == ci);
-            let (mut i, mut j) = (si, oi);
-            while i < s_end || j < o_end {
-                let (ti, tj) = (
-                    shared
-                        .get(i)
-                        .filter(|_| i < s_end)
-                        .map_or(u32::MAX, |x| x.1),
-                    own.get(j).filter(|_| j < o_end).map_or(u32::MAX, |x| x.1),
-                );
-                let t = ti.min(tj);
-                let mut pr = 0.0;
-                if ti == t {
-                    pr += shared[i].2;
-                    i += 1;
-                }
-                if tj == t {
-                    pr += own[j].2;
-                    j += 1;
-                }
-                l.rows.push_entry(t, pr);
-            }
-            l.rows.end_choice();
-            l.options.extend(&inter[s as usize]);
-            l.options.extend(&fail[ci]);
-            l.option_start.push(l.options.len() as u32);
-            oi = o_end;
-            ci += 1;
-        }
-        si = s_end;
-        l.rows.end_state();
-    }
-    l.target = target;
-    l.sure = sure;
+    let action_vars = m.layout.vars(&[m.layout.action], Copy::Cur);
+    let idx = LayerIndex::new(m, p, &sets.nodes)?;
+    let n = idx.len();
+    let (inter, fail) = options(m, &idx, &sets.nodes, rel, below)?;
+    let mut l = layer_rows(m, p, &idx, odd_next, (&inter, &fail), None)?;
+    let (zero, one) = (idx.flags(am, &sets.zero)?, idx.flags(am, &sets.one)?);
+    l.target = idx.flags(am, &sets.target)?;
+    l.sure = idx.first_in(am, &action_vars, &sets.sure)?;
     l.class = Class::of_states(n, |i| one[i], |i| zero[i]);
-    let acts = choices.iter().map(|x| x.1).collect();
+    let acts = idx.choices.iter().map(|x| x.1).collect();
     let inters = inter.iter().map(|x| x.len() as u32).collect();
-    Ok((l, odd, acts, inters))
+    Ok((l, idx.odd, acts, inters))
 }
 
 impl SymbolicStochasticGame {
@@ -532,4 +689,497 @@ impl SymbolicStochasticGame {
             })
             .map_or_else(|| "intervene".into(), |h| d.show_human_action(h))
     }
+}
+
+/// The streamed form of a layer (`--solver hybrid`, the architecture of the MDP's hybrid
+/// solver, [`super::hybrid`]): the undecided nodes' rows of the product's matrices as
+/// hybrid decision diagrams per part (cut by distance from the exits), walked once per
+/// sweep, with the end components of the adversary's current answers found on BDDs.
+struct Streamed<'a> {
+    human: Vec<crate::dd::Hdd>,
+    robot: Vec<crate::dd::Hdd>,
+    idx: &'a LayerIndex,
+    choice_odd: Odd,
+    mec: std::sync::Mutex<MecInputs<'a>>,
+}
+
+/// What the end components of a streamed layer are computed from.
+struct MecInputs<'a> {
+    m: &'a SymbolicMdp,
+    p: &'a SymbolicProduct,
+    sp: super::precompute::Spaces,
+    maybe: Bdd,
+    ck: Checkpoint,
+}
+
+impl crate::numeric::stream::Stream for Streamed<'_> {
+    type Error = SymbolicError;
+    fn shared<F: FnMut(u32, u32, f64)>(&self, b: usize, mut f: F) -> Result<(), SymbolicError> {
+        self.human[b].for_each(&mut f);
+        Ok(())
+    }
+    fn own<F: FnMut(u32, u32, f64)>(&self, b: usize, mut f: F) -> Result<(), SymbolicError> {
+        let order = &self.idx.level_order;
+        self.robot[b].for_each(&mut |c, t, p| f(order[c as usize], t, p));
+        Ok(())
+    }
+}
+
+impl crate::numeric::stream::GameStream for Streamed<'_> {
+    fn end_components(
+        &self,
+        goes_on: &[bool],
+    ) -> Result<Vec<crate::numeric::stream::Deflate>, SymbolicError> {
+        let mut mi = self
+            .mec
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        let MecInputs {
+            m,
+            p,
+            sp,
+            maybe,
+            ck,
+        } = &mut *mi;
+        let e = |x| SymbolicError::from_dd("solve (end components)", x);
+        let am = &m.dd.am;
+        let vals: Vec<f64> = self
+            .idx
+            .level_order
+            .iter()
+            .map(|&c| f64::from(u8::from(goes_on[c as usize])))
+            .collect();
+        let allowed = am
+            .from_odd(&self.choice_odd, &vals)
+            .and_then(|a| a.to_bdd(&m.dd.bm, |v| v > 0.5))
+            .map_err(e)?;
+        let lay = &m.layout;
+        let mecs = super::sound::maximal_end_components_among(
+            p,
+            sp,
+            lay,
+            &m.dd.bm,
+            std::slice::from_ref(maybe),
+            Some(&allowed),
+            ck,
+        )?;
+        let order = &self.idx.level_order;
+        let mut out = Vec::with_capacity(mecs.len());
+        for mec in mecs {
+            let mut states = Vec::new();
+            am.from_bdd(&mec.states)
+                .and_then(|a| {
+                    a.for_each_entry(&[Dim::Numbered(&self.idx.odd)], &mut |k, _| {
+                        states.push(k[0] as u32)
+                    })
+                })
+                .map_err(e)?;
+            let mut exits = Vec::new();
+            am.from_bdd(&mec.exits)
+                .and_then(|a| {
+                    a.for_each_entry(&[Dim::Numbered(&self.choice_odd)], &mut |k, _| {
+                        exits.push(order[k[0] as usize])
+                    })
+                })
+                .map_err(e)?;
+            out.push(crate::numeric::stream::Deflate { states, exits });
+        }
+        Ok(out)
+    }
+}
+
+/// What the streamed solution of a layer gives: its bounds and strategies over the layer's
+/// numbering (every node, choices in the index's order), the sweeps, the gap and the end
+/// components of the last deflation.
+struct StreamedLayer {
+    sol: layered::LayerSolution,
+    iterations: u64,
+    residual: f64,
+    end_components: usize,
+}
+
+/// Solves layer `sets` by streaming (module doc of [`Streamed`]): bounded value iteration
+/// over the hybrid diagrams with the adversary's caps from the layer below (`below`: its
+/// bounds over its numbering), then the robot's strategy, greedy with progress for the
+/// lower bounds as [`crate::numeric::game::greedy`] picks it (the choices within `tol` of
+/// a node's best; the progress found on BDDs as a positive attractor through them), and
+/// the adversary's answers, as [`layered::solve`] picks them.
+#[allow(clippy::too_many_arguments)]
+fn solve_streamed(
+    m: &SymbolicMdp,
+    p: &SymbolicProduct,
+    sets: &LayerSets,
+    idx: &LayerIndex,
+    odd_next: &Odd,
+    (inter, fail): (&[Vec<u32>], &[Vec<u32>]),
+    below: Option<&layered::LayerSolution>,
+    inherited: f64,
+    scfg: &SolveConfig,
+    ck: &mut Checkpoint,
+    limits: &Limits,
+    progress: &dyn Progress,
+) -> Result<StreamedLayer, SymbolicError> {
+    use crate::numeric::game::Caps;
+    use crate::numeric::stream::{self, Shape};
+    let e = |x| SymbolicError::from_dd("solve (hybrid diagrams)", x);
+    let lay = &m.layout;
+    let (am, bm) = (&m.dd.am, &m.dd.bm);
+    let action_vars = lay.vars(&[lay.action], Copy::Cur);
+    let n = idx.len();
+    let k = idx.choices.len();
+    let (zero, one) = (
+        idx.flags(am, &sets.zero).map_err(e)?,
+        idx.flags(am, &sets.one).map_err(e)?,
+    );
+    let target = idx.flags(am, &sets.target).map_err(e)?;
+    let sure = idx.first_in(am, &action_vars, &sets.sure).map_err(e)?;
+    let maybe = sets
+        .nodes
+        .and_not(&sets.zero)
+        .and_then(|x| x.and_not(&sets.one))
+        .map_err(e)?;
+    // The diagrams of the undecided rows, per part.
+    let mut cv = lay.vars(&lay.product_state(), Copy::Cur);
+    cv.extend(&action_vars);
+    let choice_odd = Odd::new(&p.enabled.and(&sets.nodes).map_err(e)?, &cv).map_err(e)?;
+    if choice_odd.len() as usize != k {
+        return Err(e(DdError::Support));
+    }
+    let mx = p.matrices(m).map_err(e)?;
+    let parts_bdd = if maybe.is_false() {
+        Vec::new()
+    } else {
+        super::hybrid::layers(p, &maybe).map_err(e)?
+    };
+    let (mut human, mut robot, mut parts) = (Vec::new(), Vec::new(), Vec::new());
+    for part in &parts_bdd {
+        parts.push(
+            idx.flags(am, part)
+                .map_err(e)?
+                .iter()
+                .enumerate()
+                .filter(|x| *x.1)
+                .map(|x| x.0 as u32)
+                .collect::<Vec<u32>>(),
+        );
+        let rows = am.from_bdd(part).map_err(e)?;
+        human.push(
+            mx.human
+                .times(&rows)
+                .and_then(|h| h.to_hdd(&idx.odd, odd_next))
+                .map_err(e)?,
+        );
+        robot.push(
+            mx.robot
+                .times(&rows)
+                .and_then(|r| r.to_hdd(&choice_odd, odd_next))
+                .map_err(e)?,
+        );
+        ck.check()?;
+    }
+    let shape = Shape {
+        owner: idx.choices.iter().map(|x| x.0).collect(),
+        sh_const: vec![0.0; n],
+        own_const: vec![0.0; k],
+        blocks: vec![0..parts.len()],
+        parts,
+        end_components: Vec::new(),
+    };
+    let trav = Streamed {
+        human,
+        robot,
+        idx,
+        choice_odd,
+        mec: std::sync::Mutex::new(MecInputs {
+            m,
+            p,
+            sp: super::precompute::Spaces::new(bm, lay).map_err(e)?,
+            maybe: maybe.clone(),
+            ck: Checkpoint {
+                phase: "solve (end components)",
+                bm: bm.clone(),
+                am: am.clone(),
+                limits: limits.clone(),
+                terminal_capacity: usize::MAX,
+                node_capacity: usize::MAX,
+                peak: 0,
+                iterations: 0,
+                after_gc: 0,
+            },
+        }),
+    };
+    // The caps: the cheapest option's bounds in the layer below.
+    let mut caps = Caps::none(k);
+    let (mut lo_opt, mut arg_opt) = (vec![f64::INFINITY; k], vec![None; k]);
+    if let Some(b) = below {
+        for (c, &(s, _)) in idx.choices.iter().enumerate() {
+            for (i, &t) in inter[s as usize].iter().chain(&fail[c]).enumerate() {
+                let t = t as usize;
+                caps.lo[c] = caps.lo[c].min(b.lower[t]);
+                caps.hi[c] = caps.hi[c].min(b.upper[t]);
+                if b.lower[t] < lo_opt[c] {
+                    lo_opt[c] = b.lower[t];
+                    arg_opt[c] = Some(i as u32);
+                }
+            }
+        }
+    }
+    let start: Vec<[f64; 2]> = (0..n)
+        .map(|v| if one[v] { [1.0, 1.0] } else { [0.0, 0.0] })
+        .collect();
+    ck.phase("solve", progress);
+    let (lower, upper, sol) = match below {
+        Some(_) => {
+            let sol = stream::solve_game(
+                &trav, &shape, &caps, &start, inherited, scfg, limits, progress,
+            )?;
+            (
+                sol.lower.clone(),
+                sol.upper.clone().expect("sound bounds"),
+                sol,
+            )
+        }
+        None => {
+            // Layer 0 is the MDP: the MDP's hybrid solver (topological blocks, its maximal
+            // end components deflated from both sides), so `Pmaxmin_0 = Pmax` as the sparse
+            // path has it; its vectors over the undecided states, back to the layer's.
+            let outside = p
+                .reach
+                .and_not(&sets.nodes)
+                .and_then(|x| x.or(&sets.zero))
+                .map_err(e)?;
+            let inp = super::Inputs {
+                p,
+                mdp: m,
+                lay,
+                dd: &m.dd,
+                zero: &outside,
+                one: &sets.one,
+                initial: &p.initial,
+                cfg: scfg,
+                limits,
+                progress,
+            };
+            let sp = super::precompute::Spaces::new(bm, lay).map_err(e)?;
+            let out = super::hybrid::solve(&inp, &sp, ck)?;
+            let hi = out.solution.upper.clone().expect("sound bounds");
+            let (mut lower, mut upper): (Vec<f64>, Vec<f64>) =
+                start.iter().map(|x| (x[0], x[1])).unzip();
+            let rank: Vec<f64> = (0..out.odd.len()).map(|i| i as f64 + 1.0).collect();
+            am.from_odd(&out.odd, &rank)
+                .and_then(|a| {
+                    a.for_each_entry(&[Dim::Numbered(&idx.odd)], &mut |kk, r| {
+                        let (v, j) = (kk[0] as usize, r as usize - 1);
+                        (lower[v], upper[v]) = (out.solution.lower[j], hi[j]);
+                    })
+                })
+                .map_err(e)?;
+            (lower, upper, out.solution)
+        }
+    };
+    // The robot's strategy, greedy with progress for the lower bounds.
+    ck.phase("policy", progress);
+    let tol = scfg.epsilon.max(1e-12);
+    let capped = stream::choice_values(&trav, &shape, Some(&caps), &lower)?;
+    let cont = stream::choice_values(&trav, &shape, None, &lower)?;
+    let mut best = vec![f64::NEG_INFINITY; n];
+    let mut best_c: Vec<Option<u32>> = vec![None; n];
+    for (c, &(s, _)) in idx.choices.iter().enumerate() {
+        if capped[c] > best[s as usize] {
+            best[s as usize] = capped[c];
+            best_c[s as usize] = Some(c as u32);
+        }
+    }
+    let into_one = p
+        .rel
+        .some_in(&sets.one)
+        .and_then(|x| x.and(&maybe))
+        .map_err(e)?;
+    let mut to_one = vec![false; k];
+    am.from_bdd(&into_one)
+        .and_then(|a| {
+            a.for_each_entry(
+                &[Dim::Numbered(&idx.odd), Dim::Bits(&action_vars)],
+                &mut |kk, _| to_one[idx.index_of(kk[0], kk[1])] = true,
+            )
+        })
+        .map_err(e)?;
+    let mut choice: Vec<Option<u32>> = vec![None; n];
+    let mut near = vec![0.0f64; k];
+    for (c, &(s, _)) in idx.choices.iter().enumerate() {
+        let s = s as usize;
+        if best_c[s].is_some() && capped[c] >= best[s] - tol {
+            near[c] = 1.0;
+            if choice[s].is_none() && (caps.lo[c] < cont[c] || to_one[c]) {
+                choice[s] = Some(c as u32);
+            }
+        }
+    }
+    for v in 0..n {
+        if best_c[v].is_some() && best[v] <= tol {
+            choice[v] = best_c[v];
+        }
+    }
+    // Backwards through the near choices from the nodes already ranked.
+    let level_vals: Vec<f64> = idx.level_order.iter().map(|&c| near[c as usize]).collect();
+    let near_bdd = am
+        .from_odd(&trav.choice_odd, &level_vals)
+        .and_then(|a| a.to_bdd(bm, |v| v > 0.5))
+        .map_err(e)?;
+    let ranked: Vec<f64> = (0..n)
+        .map(|v| f64::from(u8::from(choice[v].is_some())))
+        .collect();
+    let ranked_bdd = am
+        .from_odd(&idx.odd, &ranked)
+        .and_then(|a| a.to_bdd(bm, |v| v > 0.5))
+        .map_err(e)?;
+    let sp = super::precompute::Spaces::new(bm, lay).map_err(e)?;
+    let (_, entering) = super::precompute::positive_attractor(
+        p,
+        &sp,
+        &ranked_bdd,
+        &near_bdd,
+        "policy",
+        ck,
+        progress,
+    )?;
+    let entered = idx.first_in(am, &action_vars, &entering).map_err(e)?;
+    for v in 0..n {
+        if target[v] {
+            choice[v] = None;
+        } else if one[v] {
+            choice[v] = sure[v].or(choice[v]);
+        } else if zero[v] {
+            // Any choice: the node's first.
+            let c = idx.choices.partition_point(|x| (x.0 as usize) < v);
+            choice[v] = (c < k && idx.choices[c].0 as usize == v).then_some(c as u32);
+        } else if choice[v].is_none() {
+            choice[v] = entered[v].or(best_c[v]);
+        }
+    }
+    if below.is_none() {
+        improve_streamed(
+            m,
+            p,
+            idx,
+            odd_next,
+            (inter, fail),
+            (&zero, &one),
+            (&trav, &shape),
+            &mut choice,
+            limits,
+        )?;
+    }
+    // The adversary's answers: its cheapest option where that is worth less than
+    // letting Eq. 1 happen; at value-0 nodes wherever Eq. 1 may leave the value-0 nodes
+    // (an option into value 0 exists there, or the node would be in the attractor).
+    let mut answer = vec![None; k];
+    if below.is_some() {
+        for c in 0..k {
+            if cont[c] != f64::NEG_INFINITY && lo_opt[c] < cont[c] {
+                answer[c] = arg_opt[c];
+            }
+        }
+        let stays = p.rel.surely_in(&sets.zero).map_err(e)?;
+        let mut stay = vec![false; k];
+        am.from_bdd(&stays)
+            .and_then(|a| {
+                a.for_each_entry(
+                    &[Dim::Numbered(&idx.odd), Dim::Bits(&action_vars)],
+                    &mut |kk, _| stay[idx.index_of(kk[0], kk[1])] = true,
+                )
+            })
+            .map_err(e)?;
+        for (c, &(s, _)) in idx.choices.iter().enumerate() {
+            if zero[s as usize] && !stay[c] {
+                answer[c] = arg_opt[c];
+            }
+        }
+    }
+    Ok(StreamedLayer {
+        sol: layered::LayerSolution {
+            lower,
+            upper,
+            choice,
+            answer,
+        },
+        iterations: sol.iterations,
+        residual: sol.residual,
+        end_components: sol.end_components,
+    })
+}
+
+/// Policy iteration on a streamed MDP layer (layer 0), as [`crate::numeric::policy::improve`]
+/// does on a stored system for the sparse path: the chain of the current choices (its rows
+/// read for the chosen choices only) evaluated exactly by state elimination, every
+/// undecided node switched to a choice strictly better under those values (one walk of the
+/// diagrams), at most 32 rounds of at most [`crate::numeric::sound::PI_MAX_STATES`] states;
+/// the greedy choices stay where elimination fills in past its bound.
+#[allow(clippy::too_many_arguments)]
+fn improve_streamed(
+    m: &SymbolicMdp,
+    p: &SymbolicProduct,
+    idx: &LayerIndex,
+    odd_next: &Odd,
+    options: (&[Vec<u32>], &[Vec<u32>]),
+    (zero, one): (&[bool], &[bool]),
+    (trav, shape): (&Streamed<'_>, &crate::numeric::stream::Shape),
+    choice: &mut [Option<u32>],
+    limits: &Limits,
+) -> Result<(), SymbolicError> {
+    let e = |x| SymbolicError::from_dd("policy", x);
+    let n = idx.len();
+    let class = Class::of_states(n, |i| one[i], |i| zero[i]);
+    let maybe = class
+        .iter()
+        .filter(|c| matches!(c, Class::Maybe(_)))
+        .count();
+    if maybe == 0 || maybe > crate::numeric::sound::PI_MAX_STATES {
+        return Ok(());
+    }
+    let range = |v: usize| {
+        let a = idx.choices.partition_point(|x| (x.0 as usize) < v);
+        let b = idx.choices.partition_point(|x| (x.0 as usize) <= v);
+        a..b
+    };
+    for _ in 0..32 {
+        let l = layer_rows(m, p, idx, odd_next, options, Some(choice)).map_err(e)?;
+        let sys = crate::numeric::System::from_rows(&l.rows, &class);
+        let local: Vec<usize> = (0..sys.num_states())
+            .map(|j| sys.choices(j).start)
+            .collect();
+        let max_entries = 2 * sys.num_entries() + (1 << 18);
+        let Some(vals) =
+            crate::numeric::policy::evaluate(&sys, &local, max_entries, &limits.stop())
+        else {
+            return Ok(());
+        };
+        let x: Vec<f64> = class
+            .iter()
+            .map(|c| match c {
+                Class::One => 1.0,
+                Class::Zero => 0.0,
+                Class::Maybe(j) => vals[*j as usize],
+            })
+            .collect();
+        let cv = crate::numeric::stream::choice_values(trav, shape, None, &x)?;
+        let mut changed = false;
+        for v in 0..n {
+            let (Class::Maybe(_), Some(cur)) = (class[v], choice[v]) else {
+                continue;
+            };
+            let mut best = cv[cur as usize];
+            for c in range(v) {
+                if cv[c] > best + 1e-12 {
+                    best = cv[c];
+                    choice[v] = Some(c as u32);
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    Ok(())
 }

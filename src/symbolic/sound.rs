@@ -71,6 +71,21 @@ pub(crate) fn maximal_end_components(
     regions: &[Bdd],
     ck: &mut Checkpoint,
 ) -> Result<Vec<Mec>, SymbolicError> {
+    maximal_end_components_among(p, sp, lay, bm, regions, None, ck)
+}
+
+/// [`maximal_end_components`] using only the choices `allowed` admits (`(a, x, q)`; the
+/// others count as leaving, so they are among the exits): the stochastic game's streamed
+/// layers ask for the end components in which the adversary's answers keep play going.
+pub(crate) fn maximal_end_components_among(
+    p: &SymbolicProduct,
+    sp: &Spaces,
+    lay: &Layout,
+    bm: &crate::dd::BddManager,
+    regions: &[Bdd],
+    allowed: Option<&Bdd>,
+    ck: &mut Checkpoint,
+) -> Result<Vec<Mec>, SymbolicError> {
     let e = |x| SymbolicError::from_dd("solve (sound)", x);
     let ps = lay.product_state();
     let g = Graph {
@@ -79,7 +94,12 @@ pub(crate) fn maximal_end_components(
     };
     let mut work = Vec::with_capacity(regions.len());
     for r in regions {
-        work.push((r.clone(), p.rel.restrict_states(r).map_err(e)?));
+        let t = p.rel.restrict_states(r).map_err(e)?;
+        let t = match allowed {
+            Some(a) => t.restrict_choices(a).map_err(e)?,
+            None => t,
+        };
+        work.push((r.clone(), t));
     }
     let mut out = Vec::new();
     while let Some((mut c, mut t)) = work.pop() {
