@@ -521,6 +521,7 @@ pub fn stochastic(
                     policy: clock.lap(),
                     ..Default::default()
                 },
+                solver: None,
                 dd: None,
                 encoding: "explicit".into(),
                 ordering: None,
@@ -566,6 +567,7 @@ pub fn stochastic(
                 mdp_states: g.mdp_states,
                 nodes: g.nodes,
                 layered: g.layered.clone(),
+                solver: Some(g.solver.name().into()),
                 dd: Some(report::DdSizes {
                     transition: g.product.relation_nodes() as u64,
                     relation: scfg.relation.name().into(),
@@ -595,13 +597,13 @@ pub fn stochastic(
             "stochastic game against at most {} adversarial intervention(s){}: layered bounded value iteration (k = 0 by the MDP's sound solver, k >= 1 max-min with end components deflated){}",
             gcfg.max_interventions,
             if gcfg.adversarial_failures { " and failures" } else { "" },
-            if o.engine == Engine::Symbolic {
-                "; arena and attractors on BDDs, layers numbered by ODDs"
-            } else {
-                ""
+            match run.solver.as_deref() {
+                Some("hybrid") => "; arena and attractors on BDDs, layers numbered by ODDs and streamed from HDDs",
+                Some(_) => "; arena and attractors on BDDs, layers numbered by ODDs",
+                None => "",
             }
         ),
-        solver: None,
+        solver: run.solver,
         blocks: run.layered.layers.len(),
         horizon: None,
         dfa_states: dfa.num_states() as u64,
@@ -633,6 +635,7 @@ struct StochasticRun {
     nodes: u128,
     layered: crate::numeric::layered::Layered,
     times: crate::metrics::PhaseTimes,
+    solver: Option<String>,
     dd: Option<report::DdSizes>,
     encoding: String,
     ordering: Option<String>,

@@ -56,6 +56,8 @@ pub struct SymbolicStochasticGame {
     odds: Vec<Odd>,
     /// The initial node's number in the top layer.
     pub initial: usize,
+    /// The solver that ran: sparse (stored rows) or hybrid (streamed).
+    pub solver: Solver,
     /// Reachable nodes.
     pub nodes: u128,
     /// Reachable MDP states (of all nodes).
@@ -168,7 +170,17 @@ pub fn solve_stochastic_game(
     let mut below: Option<(Bdd, Odd)> = None;
     // `--solver hybrid`: each layer streamed and solved as it is read (the layer below's
     // bounds are its caps), each with its share of the precision as in `layered::solve`.
-    let streamed = scfg.solver == Solver::Hybrid;
+    let streamed = match scfg.solver {
+        Solver::Hybrid => true,
+        // As for the MDP: the streamed solver once the stored rows of all layers would
+        // pass the sparse solver's memory budget.
+        Solver::Auto => {
+            let mx = p.matrices(&m).map_err(e)?;
+            let per_layer = super::sparse::memory_estimate(mx, lay, &m.dd.am, &p.reach).map_err(e)?;
+            per_layer.saturating_mul(k_max + 1) > super::SPARSE_BUDGET_BYTES
+        }
+        _ => false,
+    };
     let mut streamed_sol = Layered::default();
     let mut inherited: f64 = 0.0;
     let lcfg = SolveConfig {
@@ -295,6 +307,11 @@ pub fn solve_stochastic_game(
         interventions,
         odds,
         initial,
+        solver: if streamed {
+            Solver::Hybrid
+        } else {
+            Solver::Sparse
+        },
         nodes,
         mdp_states,
         attractor_steps,
