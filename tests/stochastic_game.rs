@@ -114,7 +114,7 @@ fn the_cli_writes_both_strategies_and_refuses_what_it_cannot_do() {
     let dir = std::env::temp_dir().join(format!("probsynth-sgame-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let policy = dir.join("p.json");
-    let out = common::run(&[
+    let out = common::run_ok(&[
         "synth",
         "specs/games/handoff.toml",
         "--engine",
@@ -129,11 +129,6 @@ fn the_cli_writes_both_strategies_and_refuses_what_it_cannot_do() {
         "--policy",
         policy.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let b = r["pmax_bounds"].as_array().unwrap();
     let exact = 27.0 / 77.0;
@@ -159,7 +154,7 @@ fn the_cli_writes_both_strategies_and_refuses_what_it_cannot_do() {
     // The symbolic engine writes the same table (the same nodes, actions, answers and
     // values up to the solvers' tolerance).
     let sym_policy = dir.join("s.json");
-    let out = common::run(&[
+    common::run_ok(&[
         "synth",
         "specs/games/handoff.toml",
         "--human",
@@ -172,11 +167,6 @@ fn the_cli_writes_both_strategies_and_refuses_what_it_cannot_do() {
         "--policy",
         sym_policy.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&sym_policy).unwrap()).unwrap();
     let key = |e: &serde_json::Value| {
@@ -196,7 +186,7 @@ fn the_cli_writes_both_strategies_and_refuses_what_it_cannot_do() {
     assert_eq!(a, b, "explicit and symbolic strategy tables");
     assert_eq!(s["entries"][0]["state"], "b=gripper");
     // The streamed solver's table too.
-    let out = common::run(&[
+    common::run_ok(&[
         "synth",
         "specs/games/handoff.toml",
         "--human",
@@ -210,11 +200,6 @@ fn the_cli_writes_both_strategies_and_refuses_what_it_cannot_do() {
         "--policy",
         sym_policy.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let h: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&sym_policy).unwrap()).unwrap();
     let mut c: Vec<_> = h["entries"].as_array().unwrap().iter().map(key).collect();

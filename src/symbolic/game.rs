@@ -77,15 +77,7 @@ pub fn solve_game(
     let k_max = u64::from(game.max_interventions);
     let (delta, accepting) = dfa_relation(&m, dfa).map_err(e)?;
     let keep = lay.unchanged(bm, c).map_err(e)?;
-    let mut dec = bm.f();
-    for j in 1..=k_max {
-        dec = dec
-            .or(&lay
-                .cube(bm, c, Copy::Cur, j)
-                .and_then(|x| x.and(&lay.cube(bm, c, Copy::Next, j - 1)?))
-                .map_err(e)?)
-            .map_err(e)?;
-    }
+    let dec = decrement(bm, lay, k_max).map_err(e)?;
     let live = accepting.not().map_err(e)?;
     let mut gs = lay.product_state();
     gs.push(c);
@@ -252,15 +244,7 @@ impl SymbolicGame {
                 .and_then(|r| r.exists(&act))
                 .and_then(|r| r.and(&keep))
                 .map_err(e)?;
-            let mut dec = dd.bm.f();
-            for j in 1..=lay.metas[c].domain.saturating_sub(1) {
-                dec = dec
-                    .or(&lay
-                        .cube(&dd.bm, c, Copy::Cur, j)
-                        .and_then(|x| x.and(&lay.cube(&dd.bm, c, Copy::Next, j - 1)?))
-                        .map_err(e)?)
-                    .map_err(e)?;
-            }
+            let dec = decrement(&dd.bm, lay, lay.metas[c].domain.saturating_sub(1)).map_err(e)?;
             let moving = self.strategy.exists(&act).map_err(e)?;
             let rel = robot
                 .or(&self
@@ -329,6 +313,24 @@ impl SymbolicGame {
         self.mdp.mark_quotient(d, &mut t);
         Ok(t)
     }
+}
+
+/// `(k, k')` with `k' = k - 1` for `k = 1..=k_max`: the interventions counter's step when
+/// the adversary spends one.
+pub(super) fn decrement(
+    bm: &crate::dd::BddManager,
+    lay: &Layout,
+    k_max: u64,
+) -> Result<Bdd, DdError> {
+    let c = lay.counter.expect("a game layout has a counter");
+    let mut dec = bm.f();
+    for j in 1..=k_max {
+        let step = lay
+            .cube(bm, c, Copy::Cur, j)?
+            .and(&lay.cube(bm, c, Copy::Next, j - 1)?)?;
+        dec = dec.or(&step)?;
+    }
+    Ok(dec)
 }
 
 /// The cubes and renamings of the game's relational products.

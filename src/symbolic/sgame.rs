@@ -101,15 +101,7 @@ pub fn solve_stochastic_game(
     let bm = &m.dd.bm;
     let c = lay.counter.expect("the game layout has a counter");
     let (delta, accepting) = dfa_relation(&m, dfa).map_err(e)?;
-    let mut dec = bm.f();
-    for j in 1..=k_max {
-        dec = dec
-            .or(&lay
-                .cube(bm, c, Copy::Cur, j)
-                .and_then(|x| x.and(&lay.cube(bm, c, Copy::Next, j - 1)?))
-                .map_err(e)?)
-            .map_err(e)?;
-    }
+    let dec = super::game::decrement(bm, lay, k_max).map_err(e)?;
     let act = bm.cube(&lay.vars(&[lay.action], Copy::Cur)).map_err(e)?;
     // The adversary's moves over product states: a legal human action, and with
     // adversarial failures the failure of the robot's action.
@@ -176,7 +168,8 @@ pub fn solve_stochastic_game(
         // pass the sparse solver's memory budget.
         Solver::Auto => {
             let mx = p.matrices(&m).map_err(e)?;
-            let per_layer = super::sparse::memory_estimate(mx, lay, &m.dd.am, &p.reach).map_err(e)?;
+            let per_layer =
+                super::sparse::memory_estimate(mx, lay, &m.dd.am, &p.reach).map_err(e)?;
             per_layer.saturating_mul(k_max + 1) > super::SPARSE_BUDGET_BYTES
         }
         _ => false,
@@ -461,6 +454,21 @@ impl LayerIndex {
         Ok(out)
     }
 
+    /// Per choice: whether it is in `set` (`(a, x, q)`).
+    fn choice_flags(
+        &self,
+        am: &crate::dd::AddManager,
+        action_vars: &[u32],
+        set: &Bdd,
+    ) -> Result<Vec<bool>, DdError> {
+        let mut out = vec![false; self.choices.len()];
+        am.from_bdd(set)?.for_each_entry(
+            &[Dim::Numbered(&self.odd), Dim::Bits(action_vars)],
+            &mut |k, _| out[self.index_of(k[0], k[1])] = true,
+        )?;
+        Ok(out)
+    }
+
     /// Per node: the first of its choices in `set` (`(a, x, q)`).
     fn first_in(
         &self,
@@ -469,16 +477,16 @@ impl LayerIndex {
         set: &Bdd,
     ) -> Result<Vec<Option<u32>>, DdError> {
         let mut out: Vec<Option<u32>> = vec![None; self.len()];
-        am.from_bdd(set)?.for_each_entry(
-            &[Dim::Numbered(&self.odd), Dim::Bits(action_vars)],
-            &mut |k, _| {
-                let c = self.index_of(k[0], k[1]) as u32;
-                let slot = &mut out[k[0] as usize];
-                if slot.is_none_or(|d| c < d) {
-                    *slot = Some(c);
-                }
-            },
-        )?;
+        for (c, inside) in self
+            .choice_flags(am, action_vars, set)?
+            .into_iter()
+            .enumerate()
+        {
+            let slot = &mut out[self.choices[c].0 as usize];
+            if inside && slot.is_none() {
+                *slot = Some(c as u32);
+            }
+        }
         Ok(out)
     }
 }
@@ -1012,15 +1020,7 @@ fn solve_streamed(
         .some_in(&sets.one)
         .and_then(|x| x.and(&maybe))
         .map_err(e)?;
-    let mut to_one = vec![false; k];
-    am.from_bdd(&into_one)
-        .and_then(|a| {
-            a.for_each_entry(
-                &[Dim::Numbered(&idx.odd), Dim::Bits(&action_vars)],
-                &mut |kk, _| to_one[idx.index_of(kk[0], kk[1])] = true,
-            )
-        })
-        .map_err(e)?;
+    let to_one = idx.choice_flags(am, &action_vars, &into_one).map_err(e)?;
     let mut choice: Vec<Option<u32>> = vec![None; n];
     let mut near = vec![0.0f64; k];
     for (c, &(s, _)) in idx.choices.iter().enumerate() {
@@ -1098,15 +1098,7 @@ fn solve_streamed(
             }
         }
         let stays = p.rel.surely_in(&sets.zero).map_err(e)?;
-        let mut stay = vec![false; k];
-        am.from_bdd(&stays)
-            .and_then(|a| {
-                a.for_each_entry(
-                    &[Dim::Numbered(&idx.odd), Dim::Bits(&action_vars)],
-                    &mut |kk, _| stay[idx.index_of(kk[0], kk[1])] = true,
-                )
-            })
-            .map_err(e)?;
+        let stay = idx.choice_flags(am, &action_vars, &stays).map_err(e)?;
         for (c, &(s, _)) in idx.choices.iter().enumerate() {
             if zero[s as usize] && !stay[c] {
                 answer[c] = arg_opt[c];
