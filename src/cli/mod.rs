@@ -64,7 +64,7 @@ pub enum Command {
     Sweep(harness::SweepArgs),
     /// Solve growing members of a family until the limits; table and plots against size.
     Scale(harness::ScaleArgs),
-    /// Probabilistic synthesis, the stochastic game (K = 1..3, explicit arena) and reactive
+    /// Probabilistic synthesis, the stochastic game (K = 1..3) and reactive
     /// synthesis on one scenario.
     Compare(CompareArgs),
     /// Make the tables, CSV, JSON and plots of a job list's results (`--emit-jobs`), as a
@@ -1114,9 +1114,8 @@ fn compare(a: CompareArgs, progress: &StderrProgress) -> Result<(), Error> {
         "neither finds a way: Pmax is 0 and no strategy wins".to_string()
     };
     // The stochastic game between the two: the model's human, adversarial up to K times
-    // (the explicit arena; K = 1..3).
-    let mut o = a.solve.options(None)?;
-    o.engine = Engine::Explicit;
+    // (K = 1..3, on the engine and solver chosen).
+    let o = a.solve.options(None)?;
     let sc = scenario::load(&a.scenario)?;
     let mut games = Vec::new();
     for kk in 1..=3 {

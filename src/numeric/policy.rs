@@ -222,7 +222,39 @@ pub fn evaluate_chain(
         }
         chain.end_state();
     }
-    let class = Class::of_states(n, |s| target[s], |s| policy[s].is_none() || !seen[s]);
+    // The chain's qualitative precomputation (PRISM's for DTMCs, on its graph): value 0
+    // where no target is reachable, value 1 where no such state is.
+    let mut pred: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for s in 0..n {
+        for c in chain.choices(s) {
+            for (t, p) in chain.entries(c) {
+                if p > 0.0 {
+                    pred[t].push(s as u32);
+                }
+            }
+        }
+    }
+    let backwards = |from: Vec<bool>| {
+        let mut mark = from;
+        let mut stack: Vec<usize> = (0..n).filter(|&s| mark[s]).collect();
+        while let Some(t) = stack.pop() {
+            for &u in &pred[t] {
+                if !mark[u as usize] {
+                    mark[u as usize] = true;
+                    stack.push(u as usize);
+                }
+            }
+        }
+        mark
+    };
+    let reaches = backwards((0..n).map(|s| seen[s] && target[s]).collect());
+    let zero: Vec<bool> = (0..n).map(|s| !seen[s] || !reaches[s]).collect();
+    let risky = backwards((0..n).map(|s| seen[s] && zero[s]).collect());
+    let class = Class::of_states(
+        n,
+        |s| target[s] || (seen[s] && !risky[s]),
+        |s| policy[s].is_none() || zero[s],
+    );
     let sys = System::from_rows(&chain, &class);
     let cfg = crate::config::SolveConfig {
         sound: true,
@@ -240,4 +272,38 @@ pub fn evaluate_chain(
                 .map_or(sol.lower[j as usize], |u| u[j as usize]),
         ),
     })
+}
+
+#[cfg(test)]
+mod chain_tests {
+    use super::*;
+
+    /// s0 moves to the target s1 or to the trap s2 (a self-loop) with 1/2 each; s3 moves
+    /// to the target surely. The chain's precomputation decides s2 (0) and s3 (1); s0 is
+    /// iterated to 1/2 (calling it 1 or 0 would be caught).
+    #[test]
+    fn the_chains_precomputation_decides_exactly_the_sure_states() {
+        let mut m = Sparse::new();
+        m.push_entry(1, 0.5);
+        m.push_entry(2, 0.5);
+        m.end_choice();
+        m.end_state();
+        m.end_state(); // s1: target
+        m.push_entry(2, 1.0);
+        m.end_choice();
+        m.end_state();
+        m.push_entry(1, 1.0);
+        m.end_choice();
+        m.end_state();
+        let target = [false, true, false, false];
+        let policy = [Some(0), None, Some(1), Some(2)];
+        let cfg = crate::config::SolveConfig::default();
+        let limits = crate::config::Limits::default();
+        let at = |s| evaluate_chain(&m, &target, &policy, s, &cfg, &limits).unwrap();
+        let (lo, hi) = at(0);
+        assert!(lo <= 0.5 && 0.5 <= hi && hi - lo <= 2e-6, "[{lo}, {hi}]");
+        assert_eq!(at(2), (0.0, 0.0));
+        assert_eq!(at(3), (1.0, 1.0));
+        assert_eq!(at(1), (1.0, 1.0));
+    }
 }

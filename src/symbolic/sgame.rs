@@ -491,6 +491,10 @@ impl LayerIndex {
     }
 }
 
+/// The adversary's options: the interventions of every node and the forced failure of
+/// every choice, as nodes of the layer below.
+type Options = (Vec<Vec<u32>>, Vec<Vec<u32>>);
+
 /// The adversary's options into the layer below (`below`: its product states over next
 /// variables and their numbering): the interventions of every node and the forced failure
 /// of every choice.
@@ -500,7 +504,7 @@ fn options(
     nodes: &Bdd,
     rel: &Relations<'_>,
     below: Option<&(Bdd, Odd)>,
-) -> Result<(Vec<Vec<u32>>, Vec<Vec<u32>>), DdError> {
+) -> Result<Options, DdError> {
     let am = &m.dd.am;
     let action_vars = m.layout.vars(&[m.layout.action], Copy::Cur);
     let mut inter: Vec<Vec<u32>> = vec![Vec::new(); idx.len()];
@@ -906,7 +910,7 @@ fn solve_streamed(
         owner: idx.choices.iter().map(|x| x.0).collect(),
         sh_const: vec![0.0; n],
         own_const: vec![0.0; k],
-        blocks: vec![0..parts.len()],
+        blocks: std::iter::once(0..parts.len()).collect(),
         parts,
         end_components: Vec::new(),
     };
