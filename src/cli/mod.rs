@@ -342,7 +342,7 @@ pub enum Human {
     /// synthesis.
     Adversarial,
     /// The human acts by its distribution but may turn adversarial up to
-    /// `--max-interventions` times: a stochastic game, `Pmaxmin_K` (explicit engine).
+    /// `--max-interventions` times: a stochastic game, `Pmaxmin_K` (either engine).
     StochasticAdversarial,
 }
 
