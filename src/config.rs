@@ -194,6 +194,7 @@ impl Limits {
         crate::dfa::DfaLimits {
             deadline: self.deadline,
             cancel: self.cancel.clone(),
+            max_nodes: self.max_nodes,
             ..crate::dfa::DfaLimits::default()
         }
     }

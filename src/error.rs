@@ -59,6 +59,7 @@ impl Error {
             Error::Dfa(DfaError::StateLimit { .. }) => Some(("DFA states", "dfa")),
             Error::Dfa(DfaError::Dd(_)) => Some(("decision-diagram memory", "dfa")),
             Error::Dfa(DfaError::Timeout) => Some(("--timeout", "dfa")),
+            Error::Dfa(DfaError::NodeLimit { .. }) => Some(("--max-nodes", "dfa")),
             _ => None,
         }
     }
@@ -69,7 +70,12 @@ impl Error {
         match self {
             Error::Explicit(e) if e.is_limit() => 2,
             Error::Symbolic(e) if e.is_limit() => 2,
-            Error::Dfa(DfaError::StateLimit { .. } | DfaError::Dd(_) | DfaError::Timeout) => 2,
+            Error::Dfa(
+                DfaError::StateLimit { .. }
+                | DfaError::Dd(_)
+                | DfaError::Timeout
+                | DfaError::NodeLimit { .. },
+            ) => 2,
             Error::Interrupted => 130,
             _ => 1,
         }

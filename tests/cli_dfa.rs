@@ -87,3 +87,29 @@ fn formula_errors_name_the_column() {
     let out = common::run(&["dfa"]);
     common::assert_user_error(&out, &["--formula"], "dfa without input");
 }
+
+/// The translation's decision diagrams obey `--max-nodes` (a limit error, exit 2, naming
+/// the limit and the DFA construction) and `--timeout`; without them it runs to the end.
+#[test]
+fn the_translation_stops_at_its_node_limit() {
+    let f: Vec<String> = (1..=10).map(|i| format!("F a{i}")).collect();
+    let f = f.join(" & ");
+    let out = common::run(&["dfa", "--formula", &f, "--max-nodes", "200"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--max-nodes")
+            && err.contains("DFA construction")
+            && !err.contains("panicked"),
+        "{err}"
+    );
+    let out = common::run(&["dfa", "--formula", &f, "--max-nodes", "100000000"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("states: 1024"));
+    let out = common::run(&["dfa", "--formula", &f, "--timeout=-1"]);
+    common::assert_user_error(&out, &["--timeout"], "a negative timeout");
+}

@@ -81,8 +81,8 @@ pub struct LimitArgs {
     /// Explicit engine: stop when more states than this are found (exit status 2).
     #[arg(long, value_name = "N")]
     pub max_states: Option<usize>,
-    /// Symbolic engine: stop when the decision diagrams hold more live nodes than this
-    /// (exit status 2).
+    /// Symbolic engine and the DFA construction: stop when the decision diagrams hold more
+    /// live nodes than this (exit status 2).
     #[arg(long, value_name = "N")]
     pub max_nodes: Option<usize>,
 }
@@ -143,6 +143,10 @@ pub struct DfaArgs {
     /// Print the SPEC 8 JSON instead of text.
     #[arg(long)]
     pub json: bool,
+    /// `--timeout`, `--max-nodes` (the construction's decision diagrams) and
+    /// `--max-states` (the automaton before minimisation).
+    #[command(flatten)]
+    pub limits: LimitArgs,
 }
 
 pub use crate::config::Engine;
@@ -667,7 +671,11 @@ fn dfa(a: DfaArgs) -> Result<(), Error> {
         (None, None) => return Err(Error::Usage("give a scenario file or --formula".into())),
     };
     let t0 = Instant::now();
-    let d = Dfa::from_formula(&formula, &DfaLimits::default())?;
+    let mut limits = a.limits.limits()?.dfa();
+    if let Some(n) = a.limits.max_states {
+        limits.max_states = n;
+    }
+    let d = Dfa::from_formula(&formula, &limits)?;
     let secs = t0.elapsed().as_secs_f64();
     let shown = formula.to_string();
     if let Some(path) = &a.dot {

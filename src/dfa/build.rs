@@ -118,7 +118,9 @@ pub(crate) fn build(
     limits: &super::DfaLimits,
 ) -> Result<RawDfa, DfaError> {
     let max_states = limits.max_states;
-    let mgr = BddManager::new(1 << 22, 1 << 18, 1);
+    // The node store is reserved virtually, so a small translation pays nothing for it;
+    // `--max-nodes` bounds it below that (checked between states).
+    let mgr = BddManager::new(1 << 26, 1 << 18, 1);
     mgr.add_vars(n_atoms);
     let mut b = Builder {
         arena,
@@ -131,7 +133,12 @@ pub(crate) fn build(
     let init = b.obligation(true, root)?;
     // Close the obligation set: each obligation's progression may create further ones.
     let mut steps: Vec<Option<Bdd>> = Vec::new();
+    let mut closed = 0usize;
     while let Some(i) = b.pending.pop() {
+        closed += 1;
+        if closed.is_multiple_of(64) {
+            check(&mgr, limits)?;
+        }
         let f = b.obligations[i].1;
         let t = b.prog(f)?;
         if steps.len() <= i {
@@ -171,6 +178,9 @@ pub(crate) fn build(
         {
             return Err(DfaError::Timeout);
         }
+        if next % 256 == 0 {
+            check(&mgr, limits)?;
+        }
         let psi = states[next].clone();
         accepting.push(psi.eval(&at_end));
         let succ = psi.substitute(&subst)?;
@@ -190,6 +200,21 @@ pub(crate) fn build(
         next += 1;
     }
     Ok(RawDfa { dags, accepting })
+}
+
+/// Enforces `--max-nodes` on the construction's manager (after collecting its garbage:
+/// the count includes dead nodes).
+fn check(mgr: &BddManager, limits: &super::DfaLimits) -> Result<(), DfaError> {
+    if let Some(limit) = limits.max_nodes {
+        if mgr.num_nodes() > limit {
+            mgr.gc();
+            let nodes = mgr.num_nodes();
+            if nodes > limit {
+                return Err(DfaError::NodeLimit { limit, nodes });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Records the atom part of `f` in `dag`; nodes on obligation variables (or constants)

@@ -36,6 +36,16 @@ pub enum DfaError {
     /// The run's time limit passed during the construction.
     #[error("limit reached: --timeout during the DFA construction")]
     Timeout,
+    /// The construction's decision diagrams passed `--max-nodes` live nodes.
+    #[error(
+        "limit reached: --max-nodes during the DFA construction ({nodes} live nodes > {limit})"
+    )]
+    NodeLimit {
+        /// The limit.
+        limit: usize,
+        /// Live nodes after garbage collection.
+        nodes: usize,
+    },
     /// The BDD manager of the construction is full.
     #[error("DFA construction: {0}")]
     Dd(#[from] DdError),
@@ -72,6 +82,9 @@ pub struct DfaLimits {
     pub deadline: Option<std::time::Instant>,
     /// Raised from outside to stop the construction (as the deadline does).
     pub cancel: Option<crate::config::Cancel>,
+    /// Most live decision-diagram nodes (`--max-nodes`); without it the manager grows
+    /// until its node store (2^26 nodes, reserved virtually) or the memory is exhausted.
+    pub max_nodes: Option<usize>,
 }
 
 impl Default for DfaLimits {
@@ -80,6 +93,7 @@ impl Default for DfaLimits {
             max_states: 2_000_000,
             deadline: None,
             cancel: None,
+            max_nodes: None,
         }
     }
 }
