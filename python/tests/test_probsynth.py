@@ -211,7 +211,10 @@ def test_synth_errors_are_typed():
     with pytest.raises(ps.UserError):
         ps.synth(sc, epsilon=2.0)
     with pytest.raises(ps.LimitError) as e:
-        ps.synth(sc, max_nodes=10)
+        ps.synth(sc, max_nodes=10)  # the DFA construction's diagrams pass it first
+    assert (e.value.limit, e.value.phase, e.value.kind) == ("--max-nodes", "dfa", "limit")
+    with pytest.raises(ps.LimitError) as e:
+        ps.synth(sc, max_nodes=200)
     assert (e.value.limit, e.value.phase, e.value.kind) == ("--max-nodes", "build", "limit")
     with pytest.raises(ps.LimitError) as e:
         ps.synth(ps.load(SPECS / "temporal3.toml"), plain=True, max_iterations=1)
