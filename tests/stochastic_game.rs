@@ -152,23 +152,7 @@ fn the_cli_writes_both_strategies_and_refuses_what_it_cannot_do() {
     assert_eq!(e0["action"], "pick(b)");
     assert!(e0.get("adversary").is_none());
     // The symbolic engine writes the same table (the same nodes, actions, answers and
-    // values up to the solvers' tolerance).
-    let sym_policy = dir.join("s.json");
-    common::run_ok(&[
-        "synth",
-        "specs/games/handoff.toml",
-        "--human",
-        "stochastic-adversarial",
-        "--max-interventions",
-        "1",
-        "--adversarial-failures",
-        "--json",
-        "--quiet",
-        "--policy",
-        sym_policy.to_str().unwrap(),
-    ]);
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&sym_policy).unwrap()).unwrap();
+    // values up to the solvers' tolerance), with the sparse and the streamed solver.
     let key = |e: &serde_json::Value| {
         (
             e["state"].to_string(),
@@ -179,32 +163,39 @@ fn the_cli_writes_both_strategies_and_refuses_what_it_cannot_do() {
             e["target"].to_string(),
         )
     };
-    let mut a: Vec<_> = t["entries"].as_array().unwrap().iter().map(key).collect();
-    let mut b: Vec<_> = s["entries"].as_array().unwrap().iter().map(key).collect();
-    a.sort();
-    b.sort();
-    assert_eq!(a, b, "explicit and symbolic strategy tables");
+    let sorted = |t: &serde_json::Value| {
+        let mut k: Vec<_> = t["entries"].as_array().unwrap().iter().map(key).collect();
+        k.sort();
+        k
+    };
+    let sym_policy = dir.join("s.json");
+    let symbolic_table = |solver: &str| -> serde_json::Value {
+        common::run_ok(&[
+            "synth",
+            "specs/games/handoff.toml",
+            "--human",
+            "stochastic-adversarial",
+            "--max-interventions",
+            "1",
+            "--adversarial-failures",
+            "--solver",
+            solver,
+            "--quiet",
+            "--policy",
+            sym_policy.to_str().unwrap(),
+        ]);
+        serde_json::from_str(&std::fs::read_to_string(&sym_policy).unwrap()).unwrap()
+    };
+    let a = sorted(&t);
+    let s = symbolic_table("sparse");
+    assert_eq!(a, sorted(&s), "explicit and symbolic strategy tables");
     assert_eq!(s["entries"][0]["state"], "b=gripper");
-    // The streamed solver's table too.
-    common::run_ok(&[
-        "synth",
-        "specs/games/handoff.toml",
-        "--human",
-        "stochastic-adversarial",
-        "--max-interventions",
-        "1",
-        "--adversarial-failures",
-        "--solver",
-        "hybrid",
-        "--quiet",
-        "--policy",
-        sym_policy.to_str().unwrap(),
-    ]);
-    let h: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&sym_policy).unwrap()).unwrap();
-    let mut c: Vec<_> = h["entries"].as_array().unwrap().iter().map(key).collect();
-    c.sort();
-    assert_eq!(a, c, "explicit and streamed symbolic strategy tables");
+    let h = symbolic_table("hybrid");
+    assert_eq!(
+        a,
+        sorted(&h),
+        "explicit and streamed symbolic strategy tables"
+    );
     // Refusals: the ADD solver, a horizon.
     let out = common::run(&[
         "synth",

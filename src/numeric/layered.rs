@@ -232,10 +232,7 @@ pub fn evaluate(
     cfg: &SolveConfig,
     limits: &Limits,
 ) -> Result<(f64, f64), NumericError> {
-    let mut offset = vec![0usize];
-    for l in layers {
-        offset.push(offset.last().copied().unwrap_or(0) + l.len());
-    }
+    let offset = offsets(layers);
     let mut chain = Sparse::new();
     let mut target = Vec::with_capacity(offset[layers.len()]);
     let mut policy: Vec<Option<u32>> = Vec::with_capacity(target.capacity());
@@ -267,6 +264,16 @@ pub fn evaluate(
     policy::evaluate_chain(&chain, &target, &policy, offset[layer] + from, cfg, limits)
 }
 
+/// Where each layer's nodes start in one numbering of all layers (one more entry than
+/// layers).
+fn offsets(layers: &[Layer]) -> Vec<usize> {
+    let mut offset = vec![0usize];
+    for l in layers {
+        offset.push(offset.last().copied().unwrap_or(0) + l.len());
+    }
+    offset
+}
+
 /// The nodes the robot's strategy visits from node `from` of layer `layer`, against any
 /// answer of the adversary and any outcome of Eq. 1, breadth-first, as `(layer, node)`.
 pub fn visited(
@@ -274,10 +281,7 @@ pub fn visited(
     sol: &Layered,
     (layer, from): (usize, usize),
 ) -> Vec<(usize, usize)> {
-    let mut offset = vec![0usize];
-    for l in layers {
-        offset.push(offset.last().copied().unwrap_or(0) + l.len());
-    }
+    let offset = offsets(layers);
     let locate = |g: usize| {
         let k = offset.partition_point(|&o| o <= g) - 1;
         (k, g - offset[k])

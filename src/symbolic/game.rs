@@ -256,17 +256,7 @@ impl SymbolicGame {
                     .map_err(e)?)
                 .and_then(|r| r.and(&delta))
                 .map_err(e)?;
-            let mut ck = Checkpoint {
-                phase: "game",
-                bm: dd.bm.clone(),
-                am: dd.am.clone(),
-                limits: Limits::default(),
-                terminal_capacity: usize::MAX,
-                node_capacity: usize::MAX,
-                peak: 0,
-                iterations: 0,
-                after_gc: 0,
-            };
+            let mut ck = Checkpoint::side("game", dd, Limits::default());
             let post = image(dd, &rel, &vars, lay.next_to_cur(&gs)).map_err(e)?;
             let under = reachable(&self.initial, &post, &mut ck, &crate::progress::Silent)?;
             let n = under.count(&vars).map_err(e)?;

@@ -198,6 +198,23 @@ pub(crate) struct Checkpoint {
 }
 
 impl Checkpoint {
+    /// A checkpoint of its own for a side computation on the managers `dd` (a table, the
+    /// end components of a streamed layer): `limits` enforced, no capacities to collect
+    /// against.
+    fn side(phase: &'static str, dd: &model::Dd, limits: Limits) -> Self {
+        Checkpoint {
+            phase,
+            bm: dd.bm.clone(),
+            am: dd.am.clone(),
+            limits,
+            terminal_capacity: usize::MAX,
+            node_capacity: usize::MAX,
+            peak: 0,
+            iterations: 0,
+            after_gc: 0,
+        }
+    }
+
     fn phase(&mut self, name: &'static str, progress: &dyn Progress) {
         progress.phase(name);
         self.phase = name;

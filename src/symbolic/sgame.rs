@@ -232,12 +232,8 @@ pub fn solve_stochastic_game(
                 Some(&st.sol.choice),
             )
             .map_err(e)?;
-            let (zero_k, one_k) = (
-                idx.flags(&m.dd.am, &sets.zero).map_err(e)?,
-                idx.flags(&m.dd.am, &sets.one).map_err(e)?,
-            );
-            l.target = idx.flags(&m.dd.am, &sets.target).map_err(e)?;
-            l.class = Class::of_states(idx.len(), |i| one_k[i], |i| zero_k[i]);
+            l.target = st.target;
+            l.class = st.class;
             l.sure = vec![None; idx.len()];
             let mut sol = st.sol;
             let mut acts = Vec::new();
@@ -736,7 +732,7 @@ struct Streamed<'a> {
 struct MecInputs<'a> {
     m: &'a SymbolicMdp,
     p: &'a SymbolicProduct,
-    sp: super::precompute::Spaces,
+    sp: &'a super::precompute::Spaces,
     maybe: Bdd,
     ck: Checkpoint,
 }
@@ -822,6 +818,9 @@ impl crate::numeric::stream::GameStream for Streamed<'_> {
 /// components of the last deflation.
 struct StreamedLayer {
     sol: layered::LayerSolution,
+    /// The layer's qualitative classes and targets, per node.
+    class: Vec<Class>,
+    target: Vec<bool>,
     iterations: u64,
     residual: f64,
     end_components: usize,
@@ -861,6 +860,7 @@ fn solve_streamed(
         idx.flags(am, &sets.one).map_err(e)?,
     );
     let target = idx.flags(am, &sets.target).map_err(e)?;
+    let class = Class::of_states(n, |i| one[i], |i| zero[i]);
     let sure = idx.first_in(am, &action_vars, &sets.sure).map_err(e)?;
     let maybe = sets
         .nodes
@@ -914,6 +914,7 @@ fn solve_streamed(
         parts,
         end_components: Vec::new(),
     };
+    let sp = super::precompute::Spaces::new(bm, lay).map_err(e)?;
     let trav = Streamed {
         human,
         robot,
@@ -922,19 +923,9 @@ fn solve_streamed(
         mec: std::sync::Mutex::new(MecInputs {
             m,
             p,
-            sp: super::precompute::Spaces::new(bm, lay).map_err(e)?,
+            sp: &sp,
             maybe: maybe.clone(),
-            ck: Checkpoint {
-                phase: "solve (end components)",
-                bm: bm.clone(),
-                am: am.clone(),
-                limits: limits.clone(),
-                terminal_capacity: usize::MAX,
-                node_capacity: usize::MAX,
-                peak: 0,
-                iterations: 0,
-                after_gc: 0,
-            },
+            ck: Checkpoint::side("solve (end components)", &m.dd, limits.clone()),
         }),
     };
     // The caps: the cheapest option's bounds in the layer below.
@@ -989,7 +980,6 @@ fn solve_streamed(
                 limits,
                 progress,
             };
-            let sp = super::precompute::Spaces::new(bm, lay).map_err(e)?;
             let out = super::hybrid::solve(&inp, &sp, ck)?;
             let hi = out.solution.upper.clone().expect("sound bounds");
             let (mut lower, mut upper): (Vec<f64>, Vec<f64>) =
@@ -1054,7 +1044,6 @@ fn solve_streamed(
         .from_odd(&idx.odd, &ranked)
         .and_then(|a| a.to_bdd(bm, |v| v > 0.5))
         .map_err(e)?;
-    let sp = super::precompute::Spaces::new(bm, lay).map_err(e)?;
     let (_, entering) = super::precompute::positive_attractor(
         p,
         &sp,
@@ -1085,7 +1074,7 @@ fn solve_streamed(
             idx,
             odd_next,
             (inter, fail),
-            (&zero, &one),
+            &class,
             (&trav, &shape),
             &mut choice,
             limits,
@@ -1116,6 +1105,8 @@ fn solve_streamed(
             choice,
             answer,
         },
+        class,
+        target,
         iterations: sol.iterations,
         residual: sol.residual,
         end_components: sol.end_components,
@@ -1135,14 +1126,13 @@ fn improve_streamed(
     idx: &LayerIndex,
     odd_next: &Odd,
     options: (&[Vec<u32>], &[Vec<u32>]),
-    (zero, one): (&[bool], &[bool]),
+    class: &[Class],
     (trav, shape): (&Streamed<'_>, &crate::numeric::stream::Shape),
     choice: &mut [Option<u32>],
     limits: &Limits,
 ) -> Result<(), SymbolicError> {
     let e = |x| SymbolicError::from_dd("policy", x);
     let n = idx.len();
-    let class = Class::of_states(n, |i| one[i], |i| zero[i]);
     let maybe = class
         .iter()
         .filter(|c| matches!(c, Class::Maybe(_)))
@@ -1157,7 +1147,7 @@ fn improve_streamed(
     };
     for _ in 0..32 {
         let l = layer_rows(m, p, idx, odd_next, options, Some(choice)).map_err(e)?;
-        let sys = crate::numeric::System::from_rows(&l.rows, &class);
+        let sys = crate::numeric::System::from_rows(&l.rows, class);
         let local: Vec<usize> = (0..sys.num_states())
             .map(|j| sys.choices(j).start)
             .collect();
