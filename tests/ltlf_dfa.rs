@@ -7,7 +7,7 @@
 
 use std::collections::HashMap;
 
-use probsynth::dfa::{Dfa, DfaLimits};
+use probsynth::dfa::{Dfa, DfaLimits, Translation};
 use probsynth::ltlf::{parse_formula, satisfies, Atom, Formula};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
@@ -223,9 +223,50 @@ fn letters_of(t: usize, sp: &Space) -> Vec<u64> {
 }
 
 /// Checks the DFA of `f` against the oracle on every trace of length 1..=max_len.
+/// Asserts that two complete DFAs over the same atoms are isomorphic (the same states up
+/// to renumbering, with equal guards and acceptance): for minimal DFAs, that they accept
+/// the same language.
+fn assert_isomorphic(a: &Dfa, b: &Dfa, what: &str) {
+    assert_eq!(a.num_states(), b.num_states(), "{what}: state counts");
+    let mut map = vec![usize::MAX; a.num_states()];
+    map[a.initial] = b.initial;
+    let mut stack = vec![a.initial];
+    while let Some(q) = stack.pop() {
+        let p = map[q];
+        assert_eq!(a.accepting[q], b.accepting[p], "{what}: acceptance of {q}");
+        assert_eq!(a.edges[q].len(), b.edges[p].len(), "{what}: edges of {q}");
+        for e in &a.edges[q] {
+            let f = b.edges[p]
+                .iter()
+                .find(|f| f.guard == e.guard)
+                .unwrap_or_else(|| panic!("{what}: no edge of {p} with the guard of {q}'s"));
+            if map[e.target] == usize::MAX {
+                map[e.target] = f.target;
+                stack.push(e.target);
+            }
+            assert_eq!(map[e.target], f.target, "{what}: successor of {q}");
+        }
+    }
+}
+
+/// The DFA of `f` by the given translation.
+fn translate(f: &Formula, method: Translation) -> Dfa {
+    let limits = DfaLimits {
+        method,
+        ..DfaLimits::default()
+    };
+    Dfa::from_formula(f, &limits).unwrap_or_else(|e| panic!("{f} ({method:?}): {e}"))
+}
+
 fn check(f: &Formula, max_len: usize) {
     let atoms = f.atoms();
-    let dfa = Dfa::from_formula(f, &DfaLimits::default()).unwrap_or_else(|e| panic!("{f}: {e}"));
+    let dfa = translate(f, Translation::Compositional);
+    // Progression of the whole formula gives the same minimal DFA.
+    assert_isomorphic(
+        &dfa,
+        &translate(f, Translation::Progression),
+        &f.to_string(),
+    );
     assert_eq!(dfa.atoms, atoms);
     assert!(
         !dfa.accepting[dfa.initial],
@@ -563,6 +604,26 @@ proptest! {
     #[test]
     fn random_dfas_are_complete_minimal_and_correct(f in arb_formula()) {
         let dfa = Dfa::from_formula(&f, &DfaLimits::default()).unwrap();
+        assert_complete_and_minimal(&dfa, &f.to_string());
+        check(&f, 4);
+    }
+
+    /// Junctions of several temporal parts, where the compositional translation takes
+    /// products: against progression, the semantics, and minimality.
+    #[test]
+    fn products_with_minimisation_agree(
+        fs in prop::collection::vec(arb_formula(), 2..5),
+        ors in prop::collection::vec(any::<bool>(), 4),
+    ) {
+        let mut f = fs[0].clone();
+        for (k, g) in fs[1..].iter().enumerate() {
+            f = if ors[k] {
+                Formula::or(f, Formula::Eventually(Box::new(g.clone())))
+            } else {
+                Formula::and(f, Formula::Always(Box::new(g.clone())))
+            };
+        }
+        let dfa = translate(&f, Translation::Compositional);
         assert_complete_and_minimal(&dfa, &f.to_string());
         check(&f, 4);
     }

@@ -307,7 +307,7 @@ proptest! {
     fn random_text_never_panics_the_readers(s in ".{0,300}") {
         let _ = probsynth::scenario::parse_str(&s, "fuzz", "fuzz");
         if let Ok(f) = probsynth::ltlf::parse_formula(&s) {
-            let _ = Dfa::from_formula(&f, &DfaLimits { max_states: 2000, deadline: None, cancel: None, max_nodes: None });
+            let _ = Dfa::from_formula(&f, &DfaLimits { max_states: 2000, deadline: None, cancel: None, max_nodes: None, ..DfaLimits::default() });
             let _ = probsynth::ltlf::parse_formula(&f.to_string()).unwrap();
         }
         let _ = probsynth::encoding::Ordering::from_toml(&s, "fuzz");
@@ -320,7 +320,7 @@ proptest! {
         let m = mutate(&text, &ops);
         if let Ok(sc) = probsynth::scenario::parse_str(&m, "mutant", "mutant") {
             // A mutant that still reads must still build its automaton.
-            let _ = Dfa::from_formula(&sc.task.formula, &DfaLimits { max_states: 5000, deadline: None, cancel: None, max_nodes: None });
+            let _ = Dfa::from_formula(&sc.task.formula, &DfaLimits { max_states: 5000, deadline: None, cancel: None, max_nodes: None, ..DfaLimits::default() });
         }
     }
 
@@ -330,7 +330,7 @@ proptest! {
         let sc = probsynth::scenario::load(&files[idx % files.len()]).unwrap();
         let m = mutate(&sc.task.text, &ops);
         if let Ok(f) = probsynth::ltlf::parse_formula(&m) {
-            let _ = Dfa::from_formula(&f, &DfaLimits { max_states: 5000, deadline: None, cancel: None, max_nodes: None });
+            let _ = Dfa::from_formula(&f, &DfaLimits { max_states: 5000, deadline: None, cancel: None, max_nodes: None, ..DfaLimits::default() });
         }
     }
 }

@@ -14,7 +14,7 @@ mod serve;
 use clap::{Args, Parser, Subcommand};
 
 use crate::config::{Limits, Relation, SolveConfig, Solver, SoundMethod, Stopping, ViMethod};
-use crate::dfa::{Dfa, DfaLimits};
+use crate::dfa::{Dfa, DfaLimits, Translation};
 use crate::encoding::{EncodingKind, Ordering};
 use crate::gen::{Family, GenParams, GridGoal};
 use crate::policy::PolicyTable;
@@ -143,6 +143,10 @@ pub struct DfaArgs {
     /// Print the SPEC 8 JSON instead of text.
     #[arg(long)]
     pub json: bool,
+    /// How to translate: progression of the whole formula, or its Boolean structure by
+    /// products of minimal DFAs (the same minimal DFA either way).
+    #[arg(long, value_enum, default_value_t = Translation::Compositional)]
+    pub translation: Translation,
     /// `--timeout`, `--max-nodes` (the construction's decision diagrams) and
     /// `--max-states` (the automaton before minimisation).
     #[command(flatten)]
@@ -675,6 +679,7 @@ fn dfa(a: DfaArgs) -> Result<(), Error> {
     if let Some(n) = a.limits.max_states {
         limits.max_states = n;
     }
+    limits.method = a.translation;
     let d = Dfa::from_formula(&formula, &limits)?;
     let secs = t0.elapsed().as_secs_f64();
     let shown = formula.to_string();

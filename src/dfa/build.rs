@@ -45,8 +45,8 @@ pub(crate) struct RawDfa {
     pub accepting: Vec<bool>,
 }
 
-struct Builder {
-    arena: Arena,
+struct Builder<'a> {
+    arena: &'a Arena,
     mgr: BddManager,
     /// (strong, formula) of each obligation, in variable order below the atoms.
     obligations: Vec<(bool, NodeId)>,
@@ -55,7 +55,7 @@ struct Builder {
     pending: Vec<usize>,
 }
 
-impl Builder {
+impl Builder<'_> {
     fn obligation(&mut self, strong: bool, f: NodeId) -> Result<Bdd, DdError> {
         if let Some(&v) = self.ob_var.get(&(strong, f)) {
             return self.mgr.var(v);
@@ -112,7 +112,7 @@ impl Builder {
 
 /// Builds the reachable, unminimised DFA of the NNF formula `root` over `n_atoms` atoms.
 pub(crate) fn build(
-    arena: Arena,
+    arena: &Arena,
     root: NodeId,
     n_atoms: u32,
     limits: &super::DfaLimits,
@@ -167,15 +167,7 @@ pub(crate) fn build(
     let mut accepting = Vec::new();
     let mut next = 0;
     while next < states.len() {
-        if next % 256 == 0
-            && (limits
-                .deadline
-                .is_some_and(|d| std::time::Instant::now() >= d)
-                || limits
-                    .cancel
-                    .as_ref()
-                    .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed)))
-        {
+        if next % 256 == 0 && limits.expired() {
             return Err(DfaError::Timeout);
         }
         if next % 256 == 0 {

@@ -10,6 +10,7 @@
 //! A *letter* is a 64-bit set: bit `j` is the truth value of `atoms[j]`.
 
 mod build;
+mod compose;
 mod minimize;
 mod nnf;
 
@@ -85,6 +86,33 @@ pub struct DfaLimits {
     /// Most live decision-diagram nodes (`--max-nodes`); without it the manager grows
     /// until its node store (2^26 nodes, reserved virtually) or the memory is exhausted.
     pub max_nodes: Option<usize>,
+    /// How the formula is translated.
+    pub method: Translation,
+}
+
+/// How a formula is translated into its minimal DFA (every method gives the same DFA).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Translation {
+    /// Progression of the whole formula (one obligation automaton, minimised at the end).
+    Progression,
+    /// Progression of the temporal leaves, products of their minimal DFAs for the Boolean
+    /// structure, minimised after every product (`compose`); a junction with fewer than
+    /// two temporal parts goes to progression whole.
+    #[default]
+    Compositional,
+}
+
+impl DfaLimits {
+    /// Whether the deadline has passed or the run was cancelled.
+    pub(crate) fn expired(&self) -> bool {
+        self.deadline
+            .is_some_and(|d| std::time::Instant::now() >= d)
+            || self
+                .cancel
+                .as_ref()
+                .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
+    }
 }
 
 impl Default for DfaLimits {
@@ -94,6 +122,7 @@ impl Default for DfaLimits {
             deadline: None,
             cancel: None,
             max_nodes: None,
+            method: Translation::default(),
         }
     }
 }
@@ -110,7 +139,11 @@ impl Dfa {
         }
         let mut arena = nnf::Arena::new();
         let root = arena.intern(f, &atoms, false);
-        let raw = build::build(arena, root, atoms.len() as u32, limits)?;
+        let n = atoms.len() as u32;
+        let raw = match limits.method {
+            Translation::Progression => build::build(&arena, root, n, limits)?,
+            Translation::Compositional => compose::translate(&mut arena, root, n, limits)?,
+        };
         let (block, count) = minimize::refine(&raw.dags, &raw.accepting);
         Ok(Self::quotient(atoms, &raw, &block, count as usize))
     }

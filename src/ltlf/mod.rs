@@ -58,7 +58,24 @@ impl LtlfError {
             .map(|s| s.chars().count())
             .unwrap_or(1)
             .max(1);
-        let snippet = format!("  {src}\n  {}{}", " ".repeat(column - 1), "^".repeat(width));
+        // A long formula is shown as a window around the spot (the column stays exact).
+        let chars: Vec<char> = src.chars().collect();
+        let (from, to) = if chars.len() <= 100 {
+            (0, chars.len())
+        } else {
+            let from = (column - 1).saturating_sub(40);
+            (from, (column - 1 + width.min(40) + 40).min(chars.len()))
+        };
+        let (pre, post) = (
+            if from > 0 { "..." } else { "" },
+            if to < chars.len() { "..." } else { "" },
+        );
+        let shown: String = chars[from..to].iter().collect();
+        let snippet = format!(
+            "  {pre}{shown}{post}\n  {}{}",
+            " ".repeat(pre.len() + column - 1 - from),
+            "^".repeat(width.min(to.saturating_sub(column - 1)).max(1))
+        );
         LtlfError::Syntax {
             message: message.into(),
             column,
@@ -176,6 +193,25 @@ mod tests {
     }
 
     #[test]
+    fn syntax_errors_in_long_formulas_show_a_window() {
+        let long = format!("{} & & b", vec!["a"; 100].join(" & "));
+        match parse(&long).unwrap_err() {
+            LtlfError::Syntax {
+                column, snippet, ..
+            } => {
+                assert_eq!(column, 401);
+                let lines: Vec<&str> = snippet.lines().collect();
+                assert!(lines[0].len() < 100, "{snippet}");
+                // The caret sits under the second `&`.
+                let at = lines[1].find('^').unwrap();
+                assert_eq!(&lines[0][at..at + 1], "&", "{snippet}");
+                assert_eq!(&lines[0][at - 2..at - 1], "&", "{snippet}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
     fn syntax_errors_point_at_the_column() {
         let e = parse("F a & & b").unwrap_err();
         match e {
@@ -200,10 +236,27 @@ mod tests {
         assert!(parse(&s).is_err());
         let s = "!".repeat(100_000) + "a";
         assert!(parse(&s).is_err());
-        let chain = vec!["a"; 5000].join(" & ");
-        assert!(parse(&chain).is_err());
+        // Long chains of one associative operator are balanced trees, so they are not
+        // deep: a chain of 200,000 conjuncts parses, and its tree is shallow.
+        let chain = vec!["a"; 200_000].join(" & ");
+        let f = parse(&chain).unwrap().formula;
+        fn depth(f: &Formula) -> usize {
+            match f {
+                Formula::And(a, b) => 1 + depth(a).max(depth(b)),
+                _ => 0,
+            }
+        }
+        assert!(depth(&f) <= 300, "{}", depth(&f));
         let ok = vec!["a"; 500].join(" & ");
         assert!(parse(&ok).is_ok());
+        // But a long chain inside deep nesting still counts its first links.
+        let deep = format!(
+            "{}{}{}",
+            "(".repeat(900),
+            vec!["a"; 200].join(" & "),
+            ")".repeat(900)
+        );
+        assert!(parse(&deep).is_err());
     }
 
     #[test]

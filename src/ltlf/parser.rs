@@ -123,9 +123,25 @@ struct Parser<'a> {
     depth: usize,
 }
 
-/// Longest formula accepted, in tokens: later passes recurse over the tree, and this keeps
-/// their depth well inside the stack.
-const MAX_TOKENS: usize = 20_000;
+/// Longest formula accepted, in tokens. The passes after parsing recurse over the tree,
+/// whose depth `MAX_DEPTH` bounds (chains count), so this bound only keeps the token list
+/// in memory (it admits the synthesis competition's longest LTLf benchmarks, about 300,000
+/// tokens).
+const MAX_TOKENS: usize = 4_000_000;
+
+/// Longest chain of one binary operator built left-associated, as written; a longer chain
+/// (`&` and `|` only: the associative ones) becomes a balanced tree of the same meaning,
+/// so that its depth grows with the logarithm of its length.
+const LINEAR_CHAIN: usize = 256;
+
+/// A balanced tree over `ops` (at least one), left part at most as long as the right.
+fn balanced(mut ops: Vec<Formula>, mk: fn(Box<Formula>, Box<Formula>) -> Formula) -> Formula {
+    if ops.len() == 1 {
+        return ops.pop().expect("one operand");
+    }
+    let right = ops.split_off(ops.len() / 2);
+    mk(Box::new(balanced(ops, mk)), Box::new(balanced(right, mk)))
+}
 
 /// Deepest nesting accepted, so that a hostile input cannot overflow the stack.
 const MAX_DEPTH: usize = 1000;
@@ -189,8 +205,8 @@ impl<'a> Parser<'a> {
         Ok(r)
     }
 
-    /// A left-associative chain: each link deepens the tree by one, so links count
-    /// against the depth bound as nesting does.
+    /// A chain of one associative operator: left-associated up to `LINEAR_CHAIN` links,
+    /// which count against the depth bound as nesting does; longer, a balanced tree.
     fn chain(
         &mut self,
         op: Tok,
@@ -198,15 +214,21 @@ impl<'a> Parser<'a> {
         mk: fn(Box<Formula>, Box<Formula>) -> Formula,
     ) -> Result<Formula, LtlfError> {
         let base = self.depth;
-        let mut lhs = next(self)?;
+        let mut operands = vec![next(self)?];
         while self.peek().tok == op {
-            self.enter()?;
+            if operands.len() <= LINEAR_CHAIN {
+                self.enter()?;
+            }
             self.bump();
-            let rhs = next(self)?;
-            lhs = mk(Box::new(lhs), Box::new(rhs));
+            operands.push(next(self)?);
         }
         self.depth = base;
-        Ok(lhs)
+        if operands.len() <= LINEAR_CHAIN + 1 {
+            let mut it = operands.into_iter();
+            let first = it.next().expect("a chain has an operand");
+            return Ok(it.fold(first, |l, r| mk(Box::new(l), Box::new(r))));
+        }
+        Ok(balanced(operands, mk))
     }
 
     fn or(&mut self) -> Result<Formula, LtlfError> {

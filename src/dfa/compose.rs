@@ -1,0 +1,292 @@
+//! Compositional translation: the Boolean structure of a formula is translated by
+//! product of the minimal DFAs of its parts, minimising after every product.
+//!
+//! A formula in negation normal form is a Boolean combination (`And`, `Or`) of *temporal
+//! leaves*. Each leaf goes to progression (`build`) and is minimised; the DFAs of the
+//! children of an `And` or `Or` are combined two at a time, always the two smallest first
+//! (as Lydia does), and every product is minimised before it is combined again. The
+//! result is the same minimal DFA as progression of the whole formula (the minimal
+//! complete DFA of a language is unique up to numbering), but the intermediate automata
+//! stay minimal: progression of a conjunction builds obligation sets whose number can be
+//! far larger than the minimal DFA (random conjunctions of the synthesis competition's
+//! finite-trace track: 2 or 3 minimal states, progression out of memory).
+//!
+//! Children without temporal operators are one leaf together (progression of a
+//! propositional formula costs nothing, a product of their 3-state DFAs would), and a
+//! junction with at most one temporal child goes to progression whole: composition pays
+//! only where at least two temporal parts are combined.
+//!
+//! The product works on the automata's atom diagrams (`AtomDag`), so it needs no decision
+//! diagram manager: the diagram of a product state is the synchronous walk of the two
+//! diagrams, atoms in their common order, with pairs of successors as leaves.
+
+use std::collections::BinaryHeap;
+
+use rustc_hash::FxHashMap as HashMap;
+
+use super::build::{self, AtomDag, Child, RawDfa};
+use super::nnf::{Arena, Node, NodeId};
+use super::{minimize, DfaError, DfaLimits};
+
+/// How a junction's acceptance combines its parts'.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Junction {
+    And,
+    Or,
+}
+
+/// Whether the subformula `id` has a temporal operator.
+fn temporal(arena: &Arena, id: NodeId, memo: &mut HashMap<NodeId, bool>) -> bool {
+    if let Some(&t) = memo.get(&id) {
+        return t;
+    }
+    let t = match arena.get(id) {
+        Node::True | Node::False | Node::Lit(..) => false,
+        Node::And(cs) | Node::Or(cs) => {
+            let cs = cs.clone();
+            cs.iter().any(|&c| temporal(arena, c, memo))
+        }
+        Node::Next(_) | Node::WeakNext(_) | Node::Until(..) | Node::Release(..) => true,
+    };
+    memo.insert(id, t);
+    t
+}
+
+/// The temporal parts of the junction `id` (its children, the propositional ones joined
+/// into one), or `None` when `id` is a leaf or has fewer than two temporal parts.
+fn parts(
+    arena: &mut Arena,
+    id: NodeId,
+    memo: &mut HashMap<NodeId, bool>,
+) -> Option<(Junction, Vec<NodeId>)> {
+    let (j, cs) = match arena.get(id) {
+        Node::And(cs) => (Junction::And, cs.clone()),
+        Node::Or(cs) => (Junction::Or, cs.clone()),
+        _ => return None,
+    };
+    let (temp, prop): (Vec<NodeId>, Vec<NodeId>) =
+        cs.into_iter().partition(|&c| temporal(arena, c, memo));
+    if temp.len() < 2 {
+        return None;
+    }
+    let mut out = temp;
+    if !prop.is_empty() {
+        out.push(match j {
+            Junction::And => arena.and(prop),
+            Junction::Or => arena.or(prop),
+        });
+    }
+    Some((j, out))
+}
+
+/// The minimal DFA of `id` as a raw automaton (state 0 initial, every state distinct).
+pub(crate) fn translate(
+    arena: &mut Arena,
+    id: NodeId,
+    n_atoms: u32,
+    limits: &DfaLimits,
+) -> Result<RawDfa, DfaError> {
+    let mut memo = HashMap::default();
+    go(arena, id, n_atoms, limits, &mut memo)
+}
+
+fn go(
+    arena: &mut Arena,
+    id: NodeId,
+    n_atoms: u32,
+    limits: &DfaLimits,
+    memo: &mut HashMap<NodeId, bool>,
+) -> Result<RawDfa, DfaError> {
+    let Some((j, cs)) = parts(arena, id, memo) else {
+        let raw = build::build(arena, id, n_atoms, limits)?;
+        return Ok(minimal(&raw));
+    };
+    // Smallest two first; ties by order of appearance, so the result does not depend on
+    // the heap's internals.
+    let mut heap: BinaryHeap<std::cmp::Reverse<(usize, usize)>> = BinaryHeap::new();
+    let mut slots: Vec<Option<RawDfa>> = Vec::with_capacity(cs.len());
+    for c in cs {
+        let d = go(arena, c, n_atoms, limits, memo)?;
+        heap.push(std::cmp::Reverse((d.dags.len(), slots.len())));
+        slots.push(Some(d));
+    }
+    loop {
+        let std::cmp::Reverse((_, a)) = heap.pop().expect("a junction has parts");
+        let Some(std::cmp::Reverse((_, b))) = heap.pop() else {
+            return Ok(slots[a].take().expect("each part is combined once"));
+        };
+        let (x, y) = (
+            slots[a].take().expect("each part is combined once"),
+            slots[b].take().expect("each part is combined once"),
+        );
+        let p = minimal(&product(&x, &y, j, limits)?);
+        heap.push(std::cmp::Reverse((p.dags.len(), slots.len())));
+        slots.push(Some(p));
+    }
+}
+
+/// The minimal automaton of `raw`, states numbered breadth-first from the initial one.
+pub(crate) fn minimal(raw: &RawDfa) -> RawDfa {
+    let (block, count) = minimize::refine(&raw.dags, &raw.accepting);
+    let count = count as usize;
+    // Breadth-first over blocks, from a representative of each.
+    let mut rep = vec![usize::MAX; count];
+    for (s, &b) in block.iter().enumerate() {
+        if rep[b as usize] == usize::MAX {
+            rep[b as usize] = s;
+        }
+    }
+    let mut number = vec![u32::MAX; count];
+    let mut order: Vec<usize> = vec![block[0] as usize];
+    number[block[0] as usize] = 0;
+    let mut dags = Vec::with_capacity(count);
+    let mut accepting = Vec::with_capacity(count);
+    let mut next = 0;
+    while next < order.len() {
+        let s = rep[order[next]];
+        let src = &raw.dags[s];
+        // Copy the representative's diagram with its leaves renamed to block numbers.
+        let mut dag = AtomDag {
+            nodes: Vec::with_capacity(src.nodes.len()),
+            root: None,
+        };
+        let mut rename = |c: Child, order: &mut Vec<usize>| match c {
+            Child::Node(k) => Child::Node(k),
+            Child::Leaf(t) => {
+                let b = block[t as usize] as usize;
+                if number[b] == u32::MAX {
+                    number[b] = order.len() as u32;
+                    order.push(b);
+                }
+                Child::Leaf(number[b])
+            }
+        };
+        for &(v, h, l) in &src.nodes {
+            let h = rename(h, &mut order);
+            let l = rename(l, &mut order);
+            dag.nodes.push((v, h, l));
+        }
+        dag.root = Some(rename(
+            src.root.expect("a built state has a root"),
+            &mut order,
+        ));
+        dags.push(dag);
+        accepting.push(raw.accepting[s]);
+        next += 1;
+    }
+    RawDfa { dags, accepting }
+}
+
+/// The reachable synchronous product of `x` and `y`, accepting as the junction says.
+pub(crate) fn product(
+    x: &RawDfa,
+    y: &RawDfa,
+    j: Junction,
+    limits: &DfaLimits,
+) -> Result<RawDfa, DfaError> {
+    let mut index: HashMap<(u32, u32), u32> = HashMap::default();
+    let mut pairs: Vec<(u32, u32)> = vec![(0, 0)];
+    index.insert((0, 0), 0);
+    let mut dags = Vec::new();
+    let mut accepting = Vec::new();
+    let mut next = 0;
+    while next < pairs.len() {
+        if next % 256 == 0 && limits.expired() {
+            return Err(DfaError::Timeout);
+        }
+        let (a, b) = pairs[next];
+        let (da, db) = (&x.dags[a as usize], &y.dags[b as usize]);
+        let mut walk = Walk {
+            da,
+            db,
+            dag: AtomDag::default(),
+            memo: HashMap::default(),
+            index: &mut index,
+            pairs: &mut pairs,
+            max_states: limits.max_states,
+        };
+        let root = walk.pair(root_of(da), root_of(db))?;
+        let mut dag = walk.dag;
+        dag.root = Some(root);
+        dags.push(dag);
+        let (fa, fb) = (x.accepting[a as usize], y.accepting[b as usize]);
+        accepting.push(match j {
+            Junction::And => fa && fb,
+            Junction::Or => fa || fb,
+        });
+        next += 1;
+    }
+    Ok(RawDfa { dags, accepting })
+}
+
+fn root_of(d: &AtomDag) -> Child {
+    d.root.expect("a built state has a root")
+}
+
+/// The synchronous walk of two states' atom diagrams.
+struct Walk<'a> {
+    da: &'a AtomDag,
+    db: &'a AtomDag,
+    dag: AtomDag,
+    memo: HashMap<(Child, Child), Child>,
+    index: &'a mut HashMap<(u32, u32), u32>,
+    pairs: &'a mut Vec<(u32, u32)>,
+    max_states: usize,
+}
+
+/// The atom of a diagram node (`u32::MAX` for a leaf, below every atom).
+fn var_of(d: &AtomDag, c: Child) -> u32 {
+    match c {
+        Child::Node(k) => d.nodes[k as usize].0,
+        Child::Leaf(_) => u32::MAX,
+    }
+}
+
+/// The cofactors of `c` on atom `v` (`c` itself twice when it does not test `v`).
+fn cofactors(d: &AtomDag, c: Child, v: u32) -> (Child, Child) {
+    match c {
+        Child::Node(k) if d.nodes[k as usize].0 == v => {
+            let (_, h, l) = d.nodes[k as usize];
+            (h, l)
+        }
+        _ => (c, c),
+    }
+}
+
+impl Walk<'_> {
+    fn pair(&mut self, a: Child, b: Child) -> Result<Child, DfaError> {
+        if let Some(&c) = self.memo.get(&(a, b)) {
+            return Ok(c);
+        }
+        let c = match (a, b) {
+            (Child::Leaf(s), Child::Leaf(t)) => {
+                let id = match self.index.get(&(s, t)) {
+                    Some(&i) => i,
+                    None => {
+                        if self.pairs.len() >= self.max_states {
+                            return Err(DfaError::StateLimit {
+                                limit: self.max_states,
+                            });
+                        }
+                        let i = self.pairs.len() as u32;
+                        self.pairs.push((s, t));
+                        self.index.insert((s, t), i);
+                        i
+                    }
+                };
+                Child::Leaf(id)
+            }
+            _ => {
+                let v = var_of(self.da, a).min(var_of(self.db, b));
+                let (ah, al) = cofactors(self.da, a, v);
+                let (bh, bl) = cofactors(self.db, b, v);
+                let h = self.pair(ah, bh)?;
+                let l = self.pair(al, bl)?;
+                self.dag.nodes.push((v, h, l));
+                Child::Node(self.dag.nodes.len() as u32 - 1)
+            }
+        };
+        self.memo.insert((a, b), c);
+        Ok(c)
+    }
+}
