@@ -86,15 +86,33 @@ def run(cmd, timeout, stdin=None):
         return time.monotonic() - t0, None, "", "timeout"
 
 
+# MONA's own run is timed, not ltlf2dfa's Python around it (its guard simplification by
+# sympy can take longer than MONA itself): the child writes ltlf2dfa's MONA program, runs
+# `mona -q -u -w` on it as ltlf2dfa does, and counts the automaton's states but MONA's
+# initial state 0, which ltlf2dfa drops too.
 MONA_CHILD = r"""
-import sys
+import re, subprocess, sys, tempfile, time
+from ltlf2dfa.base import MonaProgram
 from ltlf2dfa.parser.ltlf import LTLfParser
+limit = float(sys.argv[1])
 f = LTLfParser()(sys.stdin.read())
-dot = f.to_dfa()
-import re
-states = set(re.findall(r"^ (\d+) ->", dot, re.M)) | set(re.findall(r"-> (\d+) ", dot))
-if "Could not find" in dot or not states:
-    sys.exit("mona gave no automaton")
+with tempfile.NamedTemporaryFile("w", suffix=".mona", delete=False) as fh:
+    fh.write(MonaProgram(f).mona_program())
+t0 = time.monotonic()
+try:
+    out = subprocess.run(["mona", "-q", "-u", "-w", fh.name], capture_output=True,
+                         text=True, timeout=limit).stdout
+except subprocess.TimeoutExpired:
+    print("TIMEOUT")
+    sys.exit(0)
+secs = time.monotonic() - t0
+if "Formula is unsatisfiable" in out:
+    states = {"1"}
+else:
+    states = set(re.findall(r"^State (\d+):", out, re.M)) - {"0"}
+if not states:
+    sys.exit("mona gave no automaton: " + out[-200:])
+print("SECS", secs)
 print("STATES", len(states))
 """
 
@@ -111,12 +129,14 @@ def probsynth(exe, formula, timeout):
 
 
 def mona(formula, timeout):
-    secs, rc, out, err = run([sys.executable, "-c", MONA_CHILD], timeout, stdin=formula)
+    secs, rc, out, err = run(
+        [sys.executable, "-c", MONA_CHILD, str(timeout)], timeout + 120, stdin=formula
+    )
     m = re.search(r"^STATES (\d+)$", out, re.M)
     if rc == 0 and m:
-        return "ok", secs, int(m.group(1))
-    if rc is None:
-        return "timeout", secs, None
+        return "ok", float(re.search(r"^SECS (\S+)$", out, re.M).group(1)), int(m.group(1))
+    if rc is None or "TIMEOUT" in out:
+        return "timeout", timeout, None
     return "error: " + (err.strip().splitlines() or [""])[-1][:120], secs, None
 
 

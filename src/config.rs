@@ -82,6 +82,36 @@ impl Relation {
     }
 }
 
+/// How the symbolic engine represents the task's DFA in the product.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum DfaForm {
+    /// The minimal DFA, enumerated state by state, in one variable (the first pipeline).
+    Enumerated,
+    /// Never enumerated: the minimal DFA of each top-level conjunct in its own bits, the
+    /// product's step the conjunction of theirs (`dfa::Conjuncts`).
+    Symbolic,
+    /// Symbolic where the enumerated DFA would be large (the product of the conjuncts'
+    /// DFAs has more than `AUTO_DFA_STATES` states) and no policy table is asked for;
+    /// enumerated otherwise.
+    Auto,
+}
+
+/// Above this many product states of the conjuncts' DFAs, `--dfa auto` keeps the DFA
+/// symbolic.
+pub const AUTO_DFA_STATES: u128 = 4096;
+
+impl DfaForm {
+    /// The name used in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            DfaForm::Enumerated => "enumerated",
+            DfaForm::Symbolic => "symbolic",
+            DfaForm::Auto => "auto",
+        }
+    }
+}
+
 /// How sound bounds are computed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]

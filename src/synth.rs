@@ -8,7 +8,8 @@
 use std::time::Instant;
 
 use crate::config::{Engine, Limits, SolveConfig};
-use crate::dfa::Dfa;
+use crate::config::{DfaForm, AUTO_DFA_STATES};
+use crate::dfa::{Conjuncts, Dfa};
 use crate::domain::{Domain, State};
 use crate::encoding::EncodingKind;
 use crate::explicit::game::GameConfig;
@@ -41,8 +42,8 @@ pub const MAX_POLICY_TABLE: usize = 5_000_000;
 pub struct Solved {
     /// The scenario.
     pub scenario: Scenario,
-    /// The task's DFA.
-    pub dfa: Dfa,
+    /// The task's DFA; `None` when it stayed symbolic (`--dfa-form`), never enumerated.
+    pub dfa: Option<Dfa>,
     /// The report (SPEC 8).
     pub report: SynthReport,
     /// Explicit engine: every reachable product state (for queries), or `None` under
@@ -74,22 +75,33 @@ pub fn synthesize(
     let limits = &o.limits;
     let horizon = cfg.horizon;
     let parse = parse_s;
-    let dfa = Dfa::from_formula(&sc.task.formula, &limits.dfa())?;
+    let (dfa, parts) = task_dfa(&sc, o, want_table)?;
     let dfa_time = clock.lap();
     match o.engine {
         Engine::Symbolic => {
+            let enumerated;
+            let parts = match &parts {
+                Some(p) => p,
+                None => {
+                    let d = dfa.as_ref().expect("an enumerated DFA without parts");
+                    enumerated = Conjuncts::single(d.clone());
+                    &enumerated
+                }
+            };
             let mut scfg = o.symbolic.clone();
             if let Some(max) = limits.max_nodes {
                 scfg.node_capacity = scfg.node_capacity.min(max.saturating_mul(2).max(1 << 16));
             }
-            let sol = crate::symbolic::solve(&sc, &dfa, &scfg, cfg, limits, progress)?;
+            let sol = crate::symbolic::solve_conjuncts(&sc, parts, &scfg, cfg, limits, progress)?;
             clock.lap();
             let mut times = sol.times.clone();
             let has_policy = sol.policy.is_some();
-            let table = if has_policy && want_table {
-                Some(sol.policy_table(&sc.name, &sc.domain, &dfa, MAX_POLICY_TABLE)?)
-            } else {
-                None
+            // A table is wanted only with the enumerated DFA (`task_dfa`).
+            let table = match (&dfa, has_policy && want_table) {
+                (Some(dfa), true) => {
+                    Some(sol.policy_table(&sc.name, &sc.domain, dfa, MAX_POLICY_TABLE)?)
+                }
+                _ => None,
             };
             let initial_action = if has_policy {
                 sol.initial_entry(&sc.domain).action
@@ -112,7 +124,9 @@ pub fn synthesize(
                 solver: Some(sol.solver.name().into()),
                 blocks: sol.blocks,
                 horizon,
-                dfa_states: dfa.num_states() as u64,
+                dfa_states: u64::try_from(parts.product_size()).unwrap_or(u64::MAX),
+                dfa_parts: (parts.len() > 1)
+                    .then(|| parts.parts.iter().map(|p| p.num_states() as u64).collect()),
                 mdp_states: sol.mdp_states,
                 product_states: sol.product_states,
                 iterations: sol.iterations,
@@ -142,6 +156,7 @@ pub fn synthesize(
             })
         }
         Engine::Explicit => {
+            let dfa = dfa.expect("the explicit engine enumerates the DFA");
             let sol = explicit::solve(&sc.domain, &sc.task.resolved, &dfa, cfg, limits, progress)?;
             clock.lap();
             let mut times = sol.times.clone();
@@ -182,6 +197,7 @@ pub fn synthesize(
                 blocks: sol.blocks,
                 horizon,
                 dfa_states: dfa.num_states() as u64,
+        dfa_parts: None,
                 mdp_states: sol.mdp.num_states() as u128,
                 product_states: sol.product.num_states() as u128,
                 iterations: sol.iterations,
@@ -198,7 +214,7 @@ pub fn synthesize(
             };
             Ok(Solved {
                 scenario: sc,
-                dfa,
+                dfa: Some(dfa),
                 report,
                 table_all,
                 table,
@@ -206,6 +222,41 @@ pub fn synthesize(
             })
         }
     }
+}
+
+/// The task's DFA for [`synthesize`]: enumerated (the explicit engine always; the
+/// symbolic one under `--dfa-form enumerated`, or `auto` when the DFA is small or a policy
+/// table is wanted), else left as the conjuncts' DFAs (`None` and the parts).
+///
+/// # Errors
+/// The DFA's errors; [`Error::Usage`] for `--dfa-form symbolic` with the explicit engine
+/// or with a policy table (whose DFA states are the enumerated DFA's).
+fn task_dfa(
+    sc: &Scenario,
+    o: &Options,
+    want_table: bool,
+) -> Result<(Option<Dfa>, Option<Conjuncts>), Error> {
+    let limits = o.limits.dfa();
+    let form = o.symbolic.dfa;
+    if form == DfaForm::Symbolic && o.engine == Engine::Explicit {
+        return Err(Error::Usage(
+            "--dfa-form symbolic: the explicit engine enumerates the DFA (it is the cross-check); use the symbolic engine".into(),
+        ));
+    }
+    if form == DfaForm::Symbolic && want_table {
+        return Err(Error::Usage(
+            "--dfa-form symbolic: policy files, serve, simulate and policy queries number the enumerated DFA's states; use --dfa-form enumerated (or auto) for them".into(),
+        ));
+    }
+    if o.engine == Engine::Explicit || form == DfaForm::Enumerated || (form == DfaForm::Auto && want_table) {
+        return Ok((Some(Dfa::from_formula(&sc.task.formula, &limits)?), None));
+    }
+    let parts = Conjuncts::from_formula(&sc.task.formula, &limits)?;
+    if form == DfaForm::Auto && (parts.len() == 1 || parts.product_size() <= AUTO_DFA_STATES) {
+        // Translated once more whole, so that its states are numbered as always.
+        return Ok((Some(Dfa::from_formula(&sc.task.formula, &limits)?), None));
+    }
+    Ok((None, Some(parts)))
 }
 
 /// Reactive synthesis: the report and, when asked, the winning strategy as a table.
@@ -337,6 +388,7 @@ pub fn reactive(
         blocks: 1,
         horizon: None,
         dfa_states: dfa.num_states() as u64,
+        dfa_parts: None,
         mdp_states,
         product_states: states,
         iterations,
@@ -418,7 +470,10 @@ impl PolicySource {
                 ))
             }
         };
-        Ok((s.scenario, s.dfa, source, p))
+        let dfa = s.dfa.ok_or_else(|| {
+            Error::Usage("policy queries need the enumerated DFA (--dfa-form enumerated)".into())
+        })?;
+        Ok((s.scenario, dfa, source, p))
     }
 
     /// The entry of product state (`s`, `q`), `None` when it is not reachable.
@@ -607,6 +662,7 @@ pub fn stochastic(
         blocks: run.layered.layers.len(),
         horizon: None,
         dfa_states: dfa.num_states() as u64,
+        dfa_parts: None,
         mdp_states: run.mdp_states,
         product_states: run.nodes,
         iterations: run.layered.iterations,

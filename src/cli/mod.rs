@@ -13,7 +13,9 @@ mod serve;
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::config::{Limits, Relation, SolveConfig, Solver, SoundMethod, Stopping, ViMethod};
+use crate::config::{
+    DfaForm, Limits, Relation, SolveConfig, Solver, SoundMethod, Stopping, ViMethod,
+};
 use crate::dfa::{Dfa, DfaLimits, Translation};
 use crate::encoding::{EncodingKind, Ordering};
 use crate::gen::{Family, GenParams, GridGoal};
@@ -185,6 +187,12 @@ pub struct EncodingArgs {
     /// first pipeline did; for comparison).
     #[arg(long, value_enum, default_value = "partitioned")]
     pub relation: Relation,
+    /// Symbolic engine: how the task's DFA enters the product. `enumerated`: the minimal
+    /// DFA, state by state; `symbolic`: never enumerated, each top-level conjunct's
+    /// minimal DFA in its own bits (tasks with many subgoals); `auto`: symbolic when the
+    /// conjuncts' product has more than 4096 states and no policy table is needed.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub dfa_form: DfaForm,
 }
 
 impl EncodingArgs {
@@ -194,6 +202,7 @@ impl EncodingArgs {
         let mut c = SymbolicConfig::new(ordering.encoding);
         c.ordering = ordering;
         c.relation = self.relation;
+        c.dfa = self.dfa_form;
         Ok(c)
     }
 
@@ -831,7 +840,9 @@ fn simulate(a: SimulateArgs, progress: &StderrProgress) -> Result<(), Error> {
             let p = s.report.pmax;
             (
                 s.scenario,
-                s.dfa,
+                s.dfa.ok_or_else(|| {
+                    Error::Usage("simulate needs the enumerated DFA (--dfa-form enumerated)".into())
+                })?,
                 s.table.expect("unbounded objective has a policy"),
                 p,
             )

@@ -40,6 +40,7 @@ pub(crate) struct AtomDag {
 
 /// The unminimised automaton: one atom diagram and one acceptance flag per state; state
 /// 0 is initial.
+#[derive(Clone, Debug)]
 pub(crate) struct RawDfa {
     pub dags: Vec<AtomDag>,
     pub accepting: Vec<bool>,

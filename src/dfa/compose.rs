@@ -90,6 +90,42 @@ pub(crate) fn translate(
     go(arena, id, n_atoms, limits, &mut memo)
 }
 
+/// The minimal DFAs of the top-level conjuncts of `id` (its temporal conjuncts, the
+/// propositional ones joined into one), or of `id` itself when it is not a conjunction of
+/// at least two temporal parts.
+pub(crate) fn conjuncts(
+    arena: &mut Arena,
+    id: NodeId,
+    n_atoms: u32,
+    limits: &DfaLimits,
+) -> Result<Vec<RawDfa>, DfaError> {
+    let mut memo = HashMap::default();
+    match parts(arena, id, &mut memo) {
+        Some((Junction::And, cs)) => cs
+            .into_iter()
+            .map(|c| go(arena, c, n_atoms, limits, &mut memo))
+            .collect(),
+        _ => Ok(vec![go(arena, id, n_atoms, limits, &mut memo)?]),
+    }
+}
+
+/// The reachable product of `parts` (at least one), accepting where all accept; minimised
+/// after every product when `minimise`.
+pub(crate) fn conjoin_all(
+    parts: &[RawDfa],
+    minimise: bool,
+    limits: &DfaLimits,
+) -> Result<RawDfa, DfaError> {
+    let mut acc = parts[0].clone();
+    for p in &parts[1..] {
+        acc = product(&acc, p, Junction::And, limits)?;
+        if minimise {
+            acc = minimal(&acc);
+        }
+    }
+    Ok(acc)
+}
+
 fn go(
     arena: &mut Arena,
     id: NodeId,

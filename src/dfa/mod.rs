@@ -11,10 +11,13 @@
 
 mod build;
 mod compose;
+mod conjuncts;
 mod minimize;
 mod nnf;
 
 use std::collections::{BTreeMap, VecDeque};
+
+pub use conjuncts::Conjuncts;
 
 use crate::dd::{Cube, DdError, Guard};
 use crate::ltlf::{Atom, Formula};
@@ -146,6 +149,14 @@ impl Dfa {
         };
         let (block, count) = minimize::refine(&raw.dags, &raw.accepting);
         Ok(Self::quotient(atoms, &raw, &block, count as usize))
+    }
+
+    /// The DFA of an automaton whose states are all distinct (kept as they are, numbered
+    /// breadth-first).
+    pub(crate) fn from_raw(atoms: Vec<Atom>, raw: &build::RawDfa) -> Dfa {
+        let n = raw.dags.len();
+        let block: Vec<u32> = (0..n as u32).collect();
+        Self::quotient(atoms, raw, &block, n)
     }
 
     /// The minimal DFA from the partition: one state per block, numbered breadth-first

@@ -49,8 +49,12 @@ pub struct SynthReport {
     pub blocks: usize,
     /// `--horizon`, if given.
     pub horizon: Option<u64>,
-    /// States of the minimal DFA.
+    /// States of the minimal DFA; with the symbolic DFA (`dfa_parts`), of the product of
+    /// the conjuncts' minimal DFAs, which may be larger (equivalent states stay apart).
     pub dfa_states: u64,
+    /// With the symbolic DFA: the states of each conjunct's minimal DFA.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dfa_parts: Option<Vec<u64>>,
     /// MDP states reachable from the initial state under any actions.
     pub mdp_states: u128,
     /// Product states reachable from the initial product state (targets absorbing).

@@ -8,7 +8,7 @@ use super::product::{dfa_relation, image, reachable};
 use super::{Checkpoint, SymbolicConfig, SymbolicError};
 use crate::config::Limits;
 use crate::dd::{Bdd, DdError};
-use crate::dfa::Dfa;
+use crate::dfa::{Conjuncts, Dfa};
 use crate::encoding::Copy;
 use crate::encoding::Layout;
 use crate::explicit::game::GameConfig;
@@ -62,7 +62,7 @@ pub fn solve_game(
     let mut times = PhaseTimes::default();
     let (m, mut ck) = super::build_model(
         sc,
-        dfa,
+        &Conjuncts::single(dfa.clone()),
         cfg,
         Some(u64::from(game.max_interventions) + 1),
         limits,
@@ -75,7 +75,7 @@ pub fn solve_game(
     let bm = &m.dd.bm;
     let c = lay.counter.expect("the game layout has a counter");
     let k_max = u64::from(game.max_interventions);
-    let (delta, accepting) = dfa_relation(&m, dfa).map_err(e)?;
+    let (delta, accepting) = dfa_relation(&m, &Conjuncts::single(dfa.clone())).map_err(e)?;
     let keep = lay.unchanged(bm, c).map_err(e)?;
     let dec = decrement(bm, lay, k_max).map_err(e)?;
     let live = accepting.not().map_err(e)?;
@@ -233,7 +233,7 @@ impl SymbolicGame {
         if self.realizable {
             // The game's moves under the strategy.
             let act = dd.bm.cube(&lay.vars(&[lay.action], Copy::Cur)).map_err(e)?;
-            let (delta, _) = dfa_relation(&self.mdp, dfa).map_err(e)?;
+            let (delta, _) = dfa_relation(&self.mdp, &Conjuncts::single(dfa.clone())).map_err(e)?;
             let keep = lay.unchanged(&dd.bm, c).map_err(e)?;
             let robot = self
                 .mdp

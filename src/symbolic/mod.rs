@@ -33,7 +33,7 @@ pub use product::SymbolicProduct;
 
 use crate::config::{Limits, Relation, SolveConfig, Solver};
 use crate::dd::{Add, AddManager, Bdd, BddManager, DdError};
-use crate::dfa::Dfa;
+use crate::dfa::{Conjuncts, Dfa};
 use crate::domain::{Domain, LocId, ObjId, State, ELSE};
 use crate::encoding::{Copy, EncodingKind, Layout, Ordering, OrderingError};
 use crate::explicit::ExplicitError;
@@ -129,6 +129,8 @@ pub struct SymbolicConfig {
     pub cache_capacity: usize,
     /// The transition relation's form.
     pub relation: Relation,
+    /// How the DFA enters the product (`--dfa`).
+    pub dfa: crate::config::DfaForm,
 }
 
 impl SymbolicConfig {
@@ -144,6 +146,7 @@ impl SymbolicConfig {
             terminal_capacity: 1 << 21,
             cache_capacity: 1 << 18,
             relation: Relation::Partitioned,
+            dfa: crate::config::DfaForm::Auto,
         }
     }
 }
@@ -326,7 +329,7 @@ pub struct SymbolicSolution {
 /// the MDP under the encoding, with the checkpoint that watches the limits from then on.
 pub(crate) fn build_model(
     sc: &Scenario,
-    dfa: &Dfa,
+    dfa: &Conjuncts,
     cfg: &SymbolicConfig,
     counter: Option<u64>,
     limits: &Limits,
@@ -369,7 +372,7 @@ pub(crate) fn build_model(
     );
     let layout = Layout::with_counter(
         &metas,
-        dfa.num_states() as u64,
+        dfa.domain(),
         n_actions as u64,
         counter,
         &cfg.ordering,
@@ -453,6 +456,23 @@ pub fn solve(
     limits: &Limits,
     progress: &dyn Progress,
 ) -> Result<SymbolicSolution, SymbolicError> {
+    solve_conjuncts(sc, &Conjuncts::single(dfa.clone()), cfg, scfg, limits, progress)
+}
+
+/// [`solve`] with the DFA as conjuncts: one part is the enumerated DFA, several stay
+/// symbolic in the product (each in its own bits of the DFA variable, see
+/// [`crate::dfa::Conjuncts`]).
+///
+/// # Errors
+/// As [`solve`].
+pub fn solve_conjuncts(
+    sc: &Scenario,
+    dfa: &Conjuncts,
+    cfg: &SymbolicConfig,
+    scfg: &SolveConfig,
+    limits: &Limits,
+    progress: &dyn Progress,
+) -> Result<SymbolicSolution, SymbolicError> {
     let d = &sc.domain;
     let atoms = &sc.task.resolved;
     let mut clock = Stopwatch::start();
@@ -460,7 +480,7 @@ pub fn solve(
     let (mdp, mut ck) = build_model(sc, dfa, cfg, None, limits, progress)?;
     times.build = clock.lap();
     // Product.
-    let q_init = dfa.step(dfa.initial, d.label_bits(&d.initial, atoms));
+    let q_init = dfa.step(dfa.initial(), d.label_bits(&d.initial, atoms));
     let product = product::build(&mdp, dfa, q_init, &mut ck, progress)?;
     times.product = clock.lap();
     let lay = &mdp.layout;
@@ -658,7 +678,7 @@ pub fn solve(
         times,
     };
     sol.initial = sol
-        .assignment(d, &d.initial, q_init)
+        .assignment(d, &d.initial, q_init as usize)
         .expect("the initial state has a code");
     Ok(sol)
 }

@@ -5,7 +5,7 @@ use super::model::{Dd, SymbolicMdp};
 use super::relation::Transitions;
 use super::{Checkpoint, SymbolicError};
 use crate::dd::{Add, Bdd, Cube, DdError};
-use crate::dfa::Dfa;
+use crate::dfa::Conjuncts;
 use crate::encoding::Copy;
 use crate::progress::Progress;
 
@@ -99,7 +99,13 @@ fn guard_bdd(dd: &Dd, cubes: &[Cube], labels: &[Bdd]) -> Result<Bdd, DdError> {
 
 /// The DFA as relations: `delta(q, x', q')` (the step on the next state's label, from
 /// non-accepting `q` only: targets are absorbing) and `accepting(q)`.
-pub(crate) fn dfa_relation(m: &SymbolicMdp, dfa: &Dfa) -> Result<(Bdd, Bdd), DdError> {
+///
+/// With several conjuncts (the symbolic DFA), each part's states sit in its own bits of
+/// the DFA variable: `delta` is the conjunction of the parts' step relations (each over
+/// its own bits and the next state's labels) outside the accepting codes, and
+/// `accepting` the conjunction of the parts' accepting sets. One part is the enumerated
+/// DFA, and the same code builds its relation.
+pub(crate) fn dfa_relation(m: &SymbolicMdp, dfa: &Conjuncts) -> Result<(Bdd, Bdd), DdError> {
     let dd = &m.dd;
     let lay = &m.layout;
     let labels_next: Vec<Bdd> = m
@@ -107,22 +113,44 @@ pub(crate) fn dfa_relation(m: &SymbolicMdp, dfa: &Dfa) -> Result<(Bdd, Bdd), DdE
         .iter()
         .map(|l| l.relabel(&lay.cur_to_next(&lay.state)))
         .collect::<Result<_, _>>()?;
-    let mut delta = dd.bm.f();
-    let mut accepting = dd.bm.f();
-    for q in 0..dfa.num_states() {
-        let here = lay.cube(&dd.bm, lay.dfa, Copy::Cur, q as u64)?;
-        if dfa.accepting[q] {
-            accepting = accepting.or(&here)?;
-            continue;
+    let meta = &lay.metas[lay.dfa];
+    // `part = v` over the bits of part `i`, copy `c`.
+    let cube = |i: usize, c: Copy, v: usize| -> Result<Bdd, DdError> {
+        let (o, w) = (dfa.offsets[i] as usize, dfa.widths[i] as usize);
+        let mut f = dd.bm.t();
+        for (k, &x) in meta.vars(c)[o..o + w].iter().enumerate() {
+            f = f.and(&if v >> k & 1 == 1 {
+                dd.bm.var(x)?
+            } else {
+                dd.bm.not_var(x)?
+            })?;
         }
-        for edge in &dfa.edges[q] {
-            let g = guard_bdd(dd, &edge.guard.disjoint_cubes(), &labels_next)?;
-            let to = lay.cube(&dd.bm, lay.dfa, Copy::Next, edge.target as u64)?;
-            delta = delta.or(&here.and(&g)?.and(&to)?)?;
+        Ok(f)
+    };
+    let mut delta = dd.bm.t();
+    let mut accepting = dd.bm.t();
+    for (i, part) in dfa.parts.iter().enumerate() {
+        let mut step = dd.bm.f();
+        let mut acc = dd.bm.f();
+        for q in 0..part.num_states() {
+            let here = cube(i, Copy::Cur, q)?;
+            if part.accepting[q] {
+                acc = acc.or(&here)?;
+                if dfa.len() == 1 {
+                    continue;
+                }
+            }
+            for edge in &part.edges[q] {
+                let g = guard_bdd(dd, &edge.guard.disjoint_cubes(), &labels_next)?;
+                let to = cube(i, Copy::Next, edge.target)?;
+                step = step.or(&here.and(&g)?.and(&to)?)?;
+            }
+            dd.step()?;
         }
-        dd.step()?;
+        delta = delta.and(&step)?;
+        accepting = accepting.and(&acc)?;
     }
-    Ok((delta, accepting))
+    Ok((delta.and_not(&accepting)?, accepting))
 }
 
 /// The moves by which the stochastic game's adversary spends an intervention, for the
@@ -142,8 +170,8 @@ pub(crate) struct Spend {
 /// Builds the reachable product of `m` with `dfa`; `q_init` is `delta(q0, L(s0))`.
 pub(crate) fn build(
     m: &SymbolicMdp,
-    dfa: &Dfa,
-    q_init: usize,
+    dfa: &Conjuncts,
+    q_init: u64,
     ck: &mut Checkpoint,
     progress: &dyn Progress,
 ) -> Result<SymbolicProduct, SymbolicError> {
@@ -156,8 +184,8 @@ pub(crate) fn build(
 /// so each layer's rows are a restriction of its matrices.
 pub(crate) fn build_arena(
     m: &SymbolicMdp,
-    dfa: &Dfa,
-    q_init: usize,
+    dfa: &Conjuncts,
+    q_init: u64,
     spend: &Spend,
     ck: &mut Checkpoint,
     progress: &dyn Progress,
@@ -168,8 +196,8 @@ pub(crate) fn build_arena(
 
 fn build_with(
     m: &SymbolicMdp,
-    dfa: &Dfa,
-    q_init: usize,
+    dfa: &Conjuncts,
+    q_init: u64,
     spend: Option<&Spend>,
     ck: &mut Checkpoint,
     progress: &dyn Progress,
@@ -225,7 +253,7 @@ fn build_with(
     ck.check()?;
     let initial = e(
         m.initial
-            .and(&e(lay.cube(bm, lay.dfa, Copy::Cur, q_init as u64), ck)?),
+            .and(&e(lay.cube(bm, lay.dfa, Copy::Cur, q_init), ck)?),
         ck,
     )?;
     let (reach, arena) = match spend {
