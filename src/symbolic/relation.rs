@@ -391,7 +391,7 @@ mod tests {
     use super::super::{build_model, precompute, product, sound, SymbolicConfig};
     use super::Form;
     use crate::config::{Limits, Relation};
-    use crate::dfa::{Dfa, DfaLimits};
+    use crate::dfa::{Conjuncts, DfaLimits};
     use crate::encoding::EncodingKind;
     use crate::progress::Silent;
 
@@ -435,9 +435,11 @@ ltlf = "F occupied(c)"
             .collect();
         scenarios.push(crate::scenario::parse_str(EAGER_HUMAN, "inline", "eager").unwrap());
         for sc in scenarios {
-            let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
+            // The DFA as conjuncts (several parts where the task is a conjunction), so that
+            // the symbolic DFA's relation is compared under both forms too.
+            let dfa = Conjuncts::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
             let q0 = dfa.step(
-                dfa.initial,
+                dfa.initial(),
                 sc.domain.label_bits(&sc.domain.initial, &sc.task.resolved),
             );
             for enc in [
