@@ -118,12 +118,84 @@ pub(crate) fn conjoin_all(
 ) -> Result<RawDfa, DfaError> {
     let mut acc = parts[0].clone();
     for p in &parts[1..] {
-        acc = product(&acc, p, Junction::And, limits)?;
+        acc = product(&acc, p, Junction::And, limits)?.0;
         if minimise {
             acc = minimal(&acc);
         }
     }
     Ok(acc)
+}
+
+/// The reachable product of `parts` (at least one) with every state in which some part is
+/// dead merged into one sink: the automaton of [`super::Conjuncts`]' codes. Returns the
+/// product and, for each of its states, its block (the sink's block is shared).
+pub(crate) fn conjoin_with_sink(
+    parts: &[RawDfa],
+    limits: &DfaLimits,
+) -> Result<(RawDfa, Vec<u32>, usize), DfaError> {
+    let mut acc = parts[0].clone();
+    let mut dead = dead_states(&acc);
+    for p in &parts[1..] {
+        let (prod, pairs) = product(&acc, p, Junction::And, limits)?;
+        let dp = dead_states(p);
+        dead = pairs
+            .iter()
+            .map(|&(a, b)| dead[a as usize] || dp[b as usize])
+            .collect();
+        acc = prod;
+    }
+    // Live states keep their own block; the dead ones share the first dead state's.
+    let mut block = Vec::with_capacity(dead.len());
+    let mut sink = None;
+    let mut count = 0u32;
+    for &d in &dead {
+        if d {
+            let b = *sink.get_or_insert_with(|| {
+                count += 1;
+                count - 1
+            });
+            block.push(b);
+        } else {
+            block.push(count);
+            count += 1;
+        }
+    }
+    Ok((acc, block, count as usize))
+}
+
+/// The states of `raw` from which no accepting state is reachable.
+pub(crate) fn dead_states(raw: &RawDfa) -> Vec<bool> {
+    let succ: Vec<Vec<u32>> = raw
+        .dags
+        .iter()
+        .map(|d| {
+            let mut v: Vec<u32> = d
+                .nodes
+                .iter()
+                .flat_map(|&(_, h, l)| [h, l])
+                .chain(d.root)
+                .filter_map(|c| match c {
+                    Child::Leaf(t) => Some(t),
+                    Child::Node(_) => None,
+                })
+                .collect();
+            v.sort_unstable();
+            v.dedup();
+            v
+        })
+        .collect();
+    let mut alive = raw.accepting.clone();
+    let mut changed = true;
+    while changed {
+        changed = false;
+        for s in 0..succ.len() {
+            if !alive[s] && succ[s].iter().any(|&t| alive[t as usize]) {
+                alive[s] = true;
+                changed = true;
+            }
+        }
+    }
+    alive.into_iter().map(|a| !a).collect()
 }
 
 fn go(
@@ -155,7 +227,7 @@ fn go(
             slots[a].take().expect("each part is combined once"),
             slots[b].take().expect("each part is combined once"),
         );
-        let p = minimal(&product(&x, &y, j, limits)?);
+        let p = minimal(&product(&x, &y, j, limits)?.0);
         heap.push(std::cmp::Reverse((p.dags.len(), slots.len())));
         slots.push(Some(p));
     }
@@ -213,13 +285,14 @@ pub(crate) fn minimal(raw: &RawDfa) -> RawDfa {
     RawDfa { dags, accepting }
 }
 
-/// The reachable synchronous product of `x` and `y`, accepting as the junction says.
+/// The reachable synchronous product of `x` and `y`, accepting as the junction says, and
+/// the pair of states of each of its states.
 pub(crate) fn product(
     x: &RawDfa,
     y: &RawDfa,
     j: Junction,
     limits: &DfaLimits,
-) -> Result<RawDfa, DfaError> {
+) -> Result<(RawDfa, Vec<(u32, u32)>), DfaError> {
     let mut index: HashMap<(u32, u32), u32> = HashMap::default();
     let mut pairs: Vec<(u32, u32)> = vec![(0, 0)];
     index.insert((0, 0), 0);
@@ -252,7 +325,7 @@ pub(crate) fn product(
         });
         next += 1;
     }
-    Ok(RawDfa { dags, accepting })
+    Ok((RawDfa { dags, accepting }, pairs))
 }
 
 fn root_of(d: &AtomDag) -> Child {

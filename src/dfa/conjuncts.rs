@@ -7,9 +7,15 @@
 //! each part its own bits in the product's decision diagrams and conjoins the parts'
 //! transition relations, so a task of `n` subgoals costs `n` small automata where the
 //! enumerated DFA has `2^n` states. A DFA state is then a *code*: part `i`'s state in the
-//! bits `offsets[i] .. offsets[i] + widths[i]`. The product of the parts is not minimised,
-//! so it may have more states than the minimal DFA (equivalent product states stay
-//! apart); it accepts the same language, so the maximal probability is the same.
+//! bits `offsets[i] .. offsets[i] + widths[i]`.
+//!
+//! The product of the parts is not minimised, with one exception: every code in which
+//! some part is *dead* (no accepting state reachable in that part) rejects every
+//! continuation, so all of them are one state, the *sink*, with a bit of its own above the
+//! parts' (the parts' bits zero). Without it, a task that fails for good (a broken safety
+//! clause) would keep every combination of subgoals done so far apart. Other equivalent
+//! codes stay apart, so the product may have more states than the minimal DFA; it accepts
+//! the same language, so the maximal probability is the same.
 
 use super::build::RawDfa;
 use super::{compose, nnf, Dfa, DfaError, DfaLimits, MAX_ATOMS};
@@ -26,6 +32,11 @@ pub struct Conjuncts {
     pub offsets: Vec<u32>,
     /// Bits of each part's state (enough for its states, at least one when it has two).
     pub widths: Vec<u32>,
+    /// The sink's code (its own bit above the parts'), when there are several parts and
+    /// one of them has a dead state.
+    pub sink: Option<u64>,
+    /// The dead states of each part.
+    pub dead: Vec<Vec<bool>>,
     /// The parts as atom diagrams, for their product.
     raws: Vec<RawDfa>,
 }
@@ -44,9 +55,11 @@ impl Conjuncts {
         let w = bits_for(dfa.num_states());
         Conjuncts {
             atoms: dfa.atoms.clone(),
+            dead: vec![dfa.dead_states()],
             parts: vec![dfa],
             offsets: vec![0],
             widths: vec![w],
+            sink: None,
             raws: Vec::new(),
         }
     }
@@ -77,7 +90,9 @@ impl Conjuncts {
             offsets.push(at);
             at += w;
         }
-        if at > 63 {
+        let dead: Vec<Vec<bool>> = parts.iter().map(Dfa::dead_states).collect();
+        let sink = (parts.len() > 1 && dead.iter().any(|d| d.contains(&true))).then_some(1u64 << at);
+        if at + u32::from(sink.is_some()) > 63 {
             return Err(DfaError::StateLimit {
                 limit: usize::MAX >> 1,
             });
@@ -87,6 +102,8 @@ impl Conjuncts {
             parts,
             offsets,
             widths,
+            sink,
+            dead,
             raws,
         })
     }
@@ -101,9 +118,9 @@ impl Conjuncts {
         self.parts.is_empty()
     }
 
-    /// Total bits of a code.
+    /// Total bits of a code (the parts' and the sink's).
     pub fn bits(&self) -> u32 {
-        self.widths.iter().sum()
+        self.widths.iter().sum::<u32>() + u32::from(self.sink.is_some())
     }
 
     /// The number of values a code's variable ranges over: the part's state count for
@@ -143,17 +160,24 @@ impl Conjuncts {
         0
     }
 
-    /// The successor of `code` on `letter`.
+    /// The successor of `code` on `letter` (the sink when some part is dead).
     pub fn step(&self, code: u64, letter: u64) -> u64 {
+        if Some(code) == self.sink {
+            return code;
+        }
         let next: Vec<usize> = (0..self.parts.len())
             .map(|i| self.parts[i].step(self.part_state(code, i), letter))
             .collect();
-        self.encode(&next)
+        match self.sink {
+            Some(s) if next.iter().enumerate().any(|(i, &q)| self.dead[i][q]) => s,
+            _ => self.encode(&next),
+        }
     }
 
     /// Whether every part accepts in `code`.
     pub fn accepting(&self, code: u64) -> bool {
-        (0..self.parts.len()).all(|i| self.parts[i].accepting[self.part_state(code, i)])
+        Some(code) != self.sink
+            && (0..self.parts.len()).all(|i| self.parts[i].accepting[self.part_state(code, i)])
     }
 
     /// The atoms as strings, in letter-bit order.
@@ -161,8 +185,9 @@ impl Conjuncts {
         self.atoms.iter().map(|a| a.to_string()).collect()
     }
 
-    /// The reachable product of the parts as one DFA, not minimised (the automaton the
-    /// symbolic product runs, for cross-checks), or minimised (the task's minimal DFA).
+    /// The reachable product of the parts as one DFA: minimised (the task's minimal DFA),
+    /// or not, but for the sink (the automaton the symbolic product runs, for
+    /// cross-checks).
     ///
     /// # Errors
     /// [`DfaError`] on a limit.
@@ -170,7 +195,11 @@ impl Conjuncts {
         if self.raws.is_empty() {
             return Ok(self.parts[0].clone());
         }
-        let raw = compose::conjoin_all(&self.raws, minimise, limits)?;
-        Ok(Dfa::from_raw(self.atoms.clone(), &raw))
+        if minimise {
+            let raw = compose::conjoin_all(&self.raws, true, limits)?;
+            return Ok(Dfa::from_raw(self.atoms.clone(), &raw));
+        }
+        let (raw, block, count) = compose::conjoin_with_sink(&self.raws, limits)?;
+        Ok(Dfa::quotient(self.atoms.clone(), &raw, &block, count))
     }
 }

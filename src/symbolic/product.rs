@@ -104,7 +104,9 @@ fn guard_bdd(dd: &Dd, cubes: &[Cube], labels: &[Bdd]) -> Result<Bdd, DdError> {
 /// the DFA variable: `delta` is the conjunction of the parts' step relations (each over
 /// its own bits and the next state's labels) outside the accepting codes, and
 /// `accepting` the conjunction of the parts' accepting sets. One part is the enumerated
-/// DFA, and the same code builds its relation.
+/// DFA, and the same code builds its relation. With a sink (see `Conjuncts`), a step into
+/// a code where some part is dead goes to the sink instead (its bit set, the parts' bits
+/// zero), and the sink loops on every letter.
 pub(crate) fn dfa_relation(m: &SymbolicMdp, dfa: &Conjuncts) -> Result<(Bdd, Bdd), DdError> {
     let dd = &m.dd;
     let lay = &m.layout;
@@ -149,6 +151,34 @@ pub(crate) fn dfa_relation(m: &SymbolicMdp, dfa: &Conjuncts) -> Result<(Bdd, Bdd
         }
         delta = delta.and(&step)?;
         accepting = accepting.and(&acc)?;
+    }
+    if let Some(sink) = dfa.sink {
+        let bit = sink.trailing_zeros() as usize;
+        let (fc, fnext) = (meta.cur[bit], meta.next[bit]);
+        let parts_bits = |c: Copy| meta.vars(c)[..bit].to_vec();
+        let zero = |c: Copy| -> Result<Bdd, DdError> {
+            let mut f = dd.bm.t();
+            for x in parts_bits(c) {
+                f = f.and(&dd.bm.not_var(x)?)?;
+            }
+            Ok(f)
+        };
+        let mut dead_next = dd.bm.f();
+        for (i, dead) in dfa.dead.iter().enumerate() {
+            for (q, _) in dead.iter().enumerate().filter(|(_, &d)| d) {
+                dead_next = dead_next.or(&cube(i, Copy::Next, q)?)?;
+            }
+        }
+        let (not_fc, not_fn) = (dd.bm.not_var(fc)?, dd.bm.not_var(fnext)?);
+        let (is_fc, is_fn) = (dd.bm.var(fc)?, dd.bm.var(fnext)?);
+        let to_live = delta.and_not(&dead_next)?.and(&not_fn)?;
+        let into_dead = delta
+            .and(&dead_next)?
+            .exists(&dd.bm.cube(&parts_bits(Copy::Next))?)?;
+        let to_sink = into_dead.and(&is_fn)?.and(&zero(Copy::Next)?)?;
+        let from_sink = is_fc.and(&zero(Copy::Cur)?)?.and(&is_fn)?.and(&zero(Copy::Next)?)?;
+        delta = not_fc.and(&to_live.or(&to_sink)?)?.or(&from_sink)?;
+        accepting = accepting.and(&not_fc)?;
     }
     Ok((delta.and_not(&accepting)?, accepting))
 }
