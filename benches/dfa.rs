@@ -1,10 +1,13 @@
 //! LTLf-to-DFA translation (issue: LTLf): the 12-eventuality conjunction (4096 states,
-//! 3^12 transitions), the compound5 task, and nested response patterns.
+//! 3^12 transitions), the compound5 task, and nested response patterns, by progression of
+//! the whole formula and compositionally (the default); and (issue 15) the translation to
+//! the symbolic DFA's conjuncts (`dfa::Conjuncts`, never enumerated) of `F a1 & ... & F aN`
+//! for N = 12 and 16.
 
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use probsynth::dfa::{Dfa, DfaLimits};
+use probsynth::dfa::{Conjuncts, Dfa, DfaLimits, Translation};
 use probsynth::ltlf::{parse_formula, Formula};
 
 fn inputs() -> Vec<(String, Formula)> {
@@ -42,13 +45,34 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("dfa");
     g.sample_size(10);
     for (name, f) in inputs() {
-        g.bench_with_input(BenchmarkId::from_parameter(&name), &f, |b, f| {
-            b.iter(|| {
-                Dfa::from_formula(f, &DfaLimits::default())
-                    .unwrap()
-                    .num_states()
-            })
-        });
+        for method in [Translation::Compositional, Translation::Progression] {
+            let limits = DfaLimits {
+                method,
+                ..DfaLimits::default()
+            };
+            let id = match method {
+                Translation::Compositional => name.clone(),
+                Translation::Progression => format!("{name}/progression"),
+            };
+            g.bench_with_input(BenchmarkId::from_parameter(&id), &f, |b, f| {
+                b.iter(|| Dfa::from_formula(f, &limits).unwrap().num_states())
+            });
+        }
+    }
+    for n in [12, 16] {
+        let conj: Vec<String> = (1..=n).map(|i| format!("F a{i}")).collect();
+        let f = parse_formula(&conj.join(" & ")).unwrap();
+        g.bench_with_input(
+            BenchmarkId::from_parameter(format!("F-conj-{n}/conjuncts")),
+            &f,
+            |b, f| {
+                b.iter(|| {
+                    Conjuncts::from_formula(f, &DfaLimits::default())
+                        .unwrap()
+                        .len()
+                })
+            },
+        );
     }
     g.finish();
 }

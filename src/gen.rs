@@ -458,7 +458,10 @@ fn subgoals(n: usize) -> Result<String, String> {
         "[domain]\nlocations = [{}]\nobjects = [{{ name = \"b1\", at = \"else\" }}]\n",
         cells.join(", ")
     );
-    let _ = writeln!(s, "[robot]\nsuccess = 0.9\non_failure = \"stay\"\nwait = true\n");
+    let _ = writeln!(
+        s,
+        "[robot]\nsuccess = 0.9\non_failure = \"stay\"\nwait = true\n"
+    );
     let _ = writeln!(
         s,
         "[human]\nnoop = 0.4\npositions = [\n  {{ name = \"near\", reach = [\"else\"] }},\n  {{ name = \"away\", reach = [\"else\"] }},\n]\n"

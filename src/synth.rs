@@ -7,8 +7,8 @@
 
 use std::time::Instant;
 
-use crate::config::{Engine, Limits, SolveConfig};
 use crate::config::{DfaForm, AUTO_DFA_STATES};
+use crate::config::{Engine, Limits, SolveConfig};
 use crate::dfa::{Conjuncts, Dfa};
 use crate::domain::{Domain, State};
 use crate::encoding::EncodingKind;
@@ -197,7 +197,7 @@ pub fn synthesize(
                 blocks: sol.blocks,
                 horizon,
                 dfa_states: dfa.num_states() as u64,
-        dfa_parts: None,
+                dfa_parts: None,
                 mdp_states: sol.mdp.num_states() as u128,
                 product_states: sol.product.num_states() as u128,
                 iterations: sol.iterations,
@@ -248,7 +248,10 @@ fn task_dfa(
             "--dfa-form symbolic: policy files, serve, simulate and policy queries number the enumerated DFA's states; use --dfa-form enumerated (or auto) for them".into(),
         ));
     }
-    if o.engine == Engine::Explicit || form == DfaForm::Enumerated || (form == DfaForm::Auto && want_table) {
+    if o.engine == Engine::Explicit
+        || form == DfaForm::Enumerated
+        || (form == DfaForm::Auto && want_table)
+    {
         return Ok((Some(Dfa::from_formula(&sc.task.formula, &limits)?), None));
     }
     let parts = Conjuncts::from_formula(&sc.task.formula, &limits)?;

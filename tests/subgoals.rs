@@ -79,9 +79,15 @@ fn the_symbolic_dfa_gives_the_enumerated_pmax_and_the_explicit_product() {
             let what = format!("{} {enc:?} ({} parts)", sc.name, parts.len());
             let ((lo, hi), n) = bounds(&sc, &parts, enc);
             let ((elo, ehi), en) = bounds(&sc, &whole, enc);
-            assert!(lo <= ehi + 1e-12 && elo <= hi + 1e-12, "{what}: [{lo}, {hi}] against [{elo}, {ehi}]");
+            assert!(
+                lo <= ehi + 1e-12 && elo <= hi + 1e-12,
+                "{what}: [{lo}, {hi}] against [{elo}, {ehi}]"
+            );
             if let Some(x) = exact {
-                assert!(lo <= x + 1e-12 && x <= hi + 1e-12, "{what}: {x} not in [{lo}, {hi}]");
+                assert!(
+                    lo <= x + 1e-12 && x <= hi + 1e-12,
+                    "{what}: {x} not in [{lo}, {hi}]"
+                );
             }
             assert_eq!(n, ex.product.num_states() as u128, "{what}: product states");
             if parts.len() == 1 {
@@ -89,7 +95,10 @@ fn the_symbolic_dfa_gives_the_enumerated_pmax_and_the_explicit_product() {
             }
         }
     }
-    assert!(several >= 8, "only {several} scenarios have several conjuncts");
+    assert!(
+        several >= 8,
+        "only {several} scenarios have several conjuncts"
+    );
 }
 
 #[test]
@@ -113,9 +122,7 @@ fn the_parts_product_is_the_minimal_dfa() {
             let word: Vec<u64> = (0..len)
                 .map(|_| rng.gen::<u64>() & ((1u64 << k) - 1))
                 .collect();
-            let code = word
-                .iter()
-                .fold(parts.initial(), |c, &l| parts.step(c, l));
+            let code = word.iter().fold(parts.initial(), |c, &l| parts.step(c, l));
             assert_eq!(
                 parts.accepting(code),
                 minimal.accepts(&word),

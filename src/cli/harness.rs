@@ -681,6 +681,10 @@ pub struct ReproArgs {
     /// `split` add `+monolithic` and `+split` to the column's name).
     #[arg(long, value_delimiter = ',', default_value = "partitioned")]
     pub relations: Vec<crate::config::Relation>,
+    /// How the symbolic engine's product holds the DFA, a column per form (`enumerated`
+    /// and `symbolic` add `+dfa-enumerated` and `+dfa-symbolic` to the column's name).
+    #[arg(long, value_delimiter = ',', default_value = "auto")]
+    pub dfa_forms: Vec<crate::config::DfaForm>,
     /// Also run reactive synthesis (symbolic, object encoding) with at most these numbers of
     /// interventions, one column per number.
     #[arg(long, value_delimiter = ',')]
@@ -753,6 +757,7 @@ fn combos(
     encodings: &[EncodingKind],
     solvers: &[crate::config::Solver],
     relations: &[crate::config::Relation],
+    forms: &[crate::config::DfaForm],
 ) -> Vec<(String, String)> {
     let mut v = Vec::new();
     for e in engines {
@@ -761,14 +766,19 @@ fn combos(
                 for k in encodings {
                     for s in solvers {
                         for r in relations {
-                            let mut col = k.name().to_string();
-                            if *s != crate::config::Solver::Auto {
-                                col = format!("{col}+{}", s.name());
+                            for f in forms {
+                                let mut col = k.name().to_string();
+                                if *s != crate::config::Solver::Auto {
+                                    col = format!("{col}+{}", s.name());
+                                }
+                                if *r != crate::config::Relation::Partitioned {
+                                    col = format!("{col}+{}", r.name());
+                                }
+                                if *f != crate::config::DfaForm::Auto {
+                                    col = format!("{col}+dfa-{}", f.name());
+                                }
+                                v.push(("symbolic".to_string(), col));
                             }
-                            if *r != crate::config::Relation::Partitioned {
-                                col = format!("{col}+{}", r.name());
-                            }
-                            v.push(("symbolic".to_string(), col));
                         }
                     }
                 }
@@ -805,6 +815,10 @@ fn synth_args(path: &Path, engine: &str, encoding: &str) -> Vec<String> {
             parts.next().unwrap_or("").to_string(),
         ]);
         for p in parts {
+            if let Some(form) = p.strip_prefix("dfa-") {
+                a.extend(["--dfa-form".to_string(), form.to_string()]);
+                continue;
+            }
             let relation = [
                 crate::config::Relation::Monolithic,
                 crate::config::Relation::Split,
@@ -826,7 +840,13 @@ pub fn repro(a: ReproArgs, runner: &Runner) -> Result<Outcome, Error> {
 fn repro_from(a: ReproArgs, runner: &Runner, from: From<'_>) -> Result<Outcome, Error> {
     a.limits.check()?;
     let scen = scenario_paths(&a.scenarios, &from.base()?)?;
-    let mut cs = combos(&a.engines, &a.encodings, &a.solvers, &a.relations);
+    let mut cs = combos(
+        &a.engines,
+        &a.encodings,
+        &a.solvers,
+        &a.relations,
+        &a.dfa_forms,
+    );
     cs.extend(
         a.reactive
             .iter()
@@ -1208,6 +1228,10 @@ pub struct ScaleArgs {
     /// Transition relations of the symbolic engine (as for `repro`).
     #[arg(long, value_delimiter = ',', default_value = "partitioned")]
     pub relations: Vec<crate::config::Relation>,
+    /// How the symbolic engine's product holds the DFA, a column per form (`enumerated`
+    /// and `symbolic` add `+dfa-enumerated` and `+dfa-symbolic` to the column's name).
+    #[arg(long, value_delimiter = ',', default_value = "auto")]
+    pub dfa_forms: Vec<crate::config::DfaForm>,
     #[command(flatten)]
     #[allow(missing_docs)]
     pub limits: HarnessLimits,
@@ -1227,7 +1251,13 @@ fn scale_from(a: ScaleArgs, runner: &Runner, from: From<'_>) -> Result<Outcome, 
         )));
     }
     let dir = &a.limits.output;
-    let cs = combos(&a.engines, &a.encodings, &a.solvers, &a.relations);
+    let cs = combos(
+        &a.engines,
+        &a.encodings,
+        &a.solvers,
+        &a.relations,
+        &a.dfa_forms,
+    );
     let ns: Vec<usize> = (a.from..=a.to).collect();
     let mut records: Vec<RunRecord> = Vec::new();
     let mut jobs = Vec::new();

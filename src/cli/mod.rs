@@ -265,7 +265,8 @@ pub struct SolveArgs {
     /// Stop on the relative instead of the absolute change.
     #[arg(long)]
     pub relative: bool,
-    /// Iteration bound of value iteration (reaching it is an error, exit status 2).
+    /// Iteration bound of value iteration: sweeps of each strongly connected block in a
+    /// topological solve (reaching it is an error, exit status 2).
     #[arg(long, default_value_t = 1_000_000)]
     pub max_iterations: u64,
     /// The sweep of `--plain` value iteration (interval iteration always sweeps

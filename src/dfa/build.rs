@@ -46,17 +46,39 @@ pub(crate) struct RawDfa {
     pub accepting: Vec<bool>,
 }
 
-struct Builder<'a> {
-    arena: &'a Arena,
+/// Progression's state across automata: one manager, and the obligations, their
+/// progressions and variables found so far, so that the leaves of a compositional
+/// translation share them (and the manager's setup is paid once).
+pub(crate) struct Translator {
     mgr: BddManager,
+    n_atoms: u32,
     /// (strong, formula) of each obligation, in variable order below the atoms.
     obligations: Vec<(bool, NodeId)>,
     ob_var: HashMap<(bool, NodeId), u32>,
     prog_memo: HashMap<NodeId, Bdd>,
     pending: Vec<usize>,
+    /// The progression of each obligation, once closed.
+    steps: Vec<Option<Bdd>>,
 }
 
-impl Builder<'_> {
+impl Translator {
+    /// A translator for formulas over `n_atoms` atoms.
+    pub(crate) fn new(n_atoms: u32) -> Translator {
+        // The node store is reserved virtually, so a small translation pays nothing for it;
+        // `--max-nodes` bounds it below that (checked between states).
+        let mgr = BddManager::new(1 << 26, 1 << 18, 1);
+        mgr.add_vars(n_atoms);
+        Translator {
+            mgr,
+            n_atoms,
+            obligations: Vec::new(),
+            ob_var: HashMap::default(),
+            prog_memo: HashMap::default(),
+            pending: Vec::new(),
+            steps: Vec::new(),
+        }
+    }
+
     fn obligation(&mut self, strong: bool, f: NodeId) -> Result<Bdd, DdError> {
         if let Some(&v) = self.ob_var.get(&(strong, f)) {
             return self.mgr.var(v);
@@ -70,11 +92,11 @@ impl Builder<'_> {
 
     /// The progression of `f` through one letter: a BDD over atom variables (the letter)
     /// and obligation variables (what the rest of the trace must satisfy).
-    fn prog(&mut self, f: NodeId) -> Result<Bdd, DdError> {
+    fn prog(&mut self, arena: &Arena, f: NodeId) -> Result<Bdd, DdError> {
         if let Some(b) = self.prog_memo.get(&f) {
             return Ok(b.clone());
         }
-        let r = match self.arena.get(f).clone() {
+        let r = match arena.get(f).clone() {
             Node::True => self.mgr.t(),
             Node::False => self.mgr.f(),
             Node::Lit(a, true) => self.mgr.var(a)?,
@@ -82,14 +104,14 @@ impl Builder<'_> {
             Node::And(cs) => {
                 let mut acc = self.mgr.t();
                 for c in cs {
-                    acc = acc.and(&self.prog(c)?)?;
+                    acc = acc.and(&self.prog(arena, c)?)?;
                 }
                 acc
             }
             Node::Or(cs) => {
                 let mut acc = self.mgr.f();
                 for c in cs {
-                    acc = acc.or(&self.prog(c)?)?;
+                    acc = acc.or(&self.prog(arena, c)?)?;
                 }
                 acc
             }
@@ -97,13 +119,13 @@ impl Builder<'_> {
             Node::WeakNext(g) => self.obligation(false, g)?,
             // a U b = b | (a & X(a U b))
             Node::Until(a, b) => {
-                let later = self.prog(a)?.and(&self.obligation(true, f)?)?;
-                self.prog(b)?.or(&later)?
+                let later = self.prog(arena, a)?.and(&self.obligation(true, f)?)?;
+                self.prog(arena, b)?.or(&later)?
             }
             // a R b = b & (a | WX(a R b))
             Node::Release(a, b) => {
-                let later = self.prog(a)?.or(&self.obligation(false, f)?)?;
-                self.prog(b)?.and(&later)?
+                let later = self.prog(arena, a)?.or(&self.obligation(false, f)?)?;
+                self.prog(arena, b)?.and(&later)?
             }
         };
         self.prog_memo.insert(f, r.clone());
@@ -118,81 +140,82 @@ pub(crate) fn build(
     n_atoms: u32,
     limits: &super::DfaLimits,
 ) -> Result<RawDfa, DfaError> {
-    let max_states = limits.max_states;
-    // The node store is reserved virtually, so a small translation pays nothing for it;
-    // `--max-nodes` bounds it below that (checked between states).
-    let mgr = BddManager::new(1 << 26, 1 << 18, 1);
-    mgr.add_vars(n_atoms);
-    let mut b = Builder {
-        arena,
-        mgr: mgr.clone(),
-        obligations: Vec::new(),
-        ob_var: HashMap::default(),
-        prog_memo: HashMap::default(),
-        pending: Vec::new(),
-    };
-    let init = b.obligation(true, root)?;
-    // Close the obligation set: each obligation's progression may create further ones.
-    let mut steps: Vec<Option<Bdd>> = Vec::new();
-    let mut closed = 0usize;
-    while let Some(i) = b.pending.pop() {
-        closed += 1;
-        if closed.is_multiple_of(64) {
-            check(&mgr, limits)?;
-        }
-        let f = b.obligations[i].1;
-        let t = b.prog(f)?;
-        if steps.len() <= i {
-            steps.resize(i + 1, None);
-        }
-        steps[i] = Some(t);
-    }
-    let vars: Vec<u32> = b.obligations.iter().map(|o| b.ob_var[o]).collect();
-    let steps: Vec<Bdd> = steps
-        .into_iter()
-        .map(|s| s.expect("every obligation has a progression"))
-        .collect();
-    let subst = mgr.substitution(vars.clone(), steps);
-    // Empty rest: S obligations false, W obligations true.
-    let at_end: Vec<(u32, bool)> = b
-        .obligations
-        .iter()
-        .zip(&vars)
-        .map(|(&(strong, _), &v)| (v, !strong))
-        .collect();
+    Translator::new(n_atoms).build(arena, root, limits)
+}
 
-    let mut states: Vec<Bdd> = vec![init.clone()];
-    let mut index: HashMap<Bdd, u32> = HashMap::default();
-    index.insert(init, 0);
-    let mut dags = Vec::new();
-    let mut accepting = Vec::new();
-    let mut next = 0;
-    while next < states.len() {
-        if next % 256 == 0 && limits.expired() {
-            return Err(DfaError::Timeout);
+impl Translator {
+    /// The reachable, unminimised DFA of the NNF formula `root`.
+    pub(crate) fn build(
+        &mut self,
+        arena: &Arena,
+        root: NodeId,
+        limits: &super::DfaLimits,
+    ) -> Result<RawDfa, DfaError> {
+        let max_states = limits.max_states;
+        let mgr = self.mgr.clone();
+        let n_atoms = self.n_atoms;
+        let init = self.obligation(true, root)?;
+        // Close the obligation set: each obligation's progression may create further ones.
+        let mut closed = 0usize;
+        while let Some(i) = self.pending.pop() {
+            closed += 1;
+            if closed.is_multiple_of(64) {
+                check(&mgr, limits)?;
+            }
+            let f = self.obligations[i].1;
+            let t = self.prog(arena, f)?;
+            if self.steps.len() <= i {
+                self.steps.resize(i + 1, None);
+            }
+            self.steps[i] = Some(t);
         }
-        if next % 256 == 0 {
-            check(&mgr, limits)?;
+        let vars: Vec<u32> = self.obligations.iter().map(|o| self.ob_var[o]).collect();
+        let steps: Vec<Bdd> = self
+            .steps
+            .iter()
+            .map(|s| s.clone().expect("every obligation has a progression"))
+            .collect();
+        let subst = mgr.substitution(vars.clone(), steps);
+        // Empty rest: S obligations false, W obligations true.
+        let at_end: Vec<(u32, bool)> = self
+            .obligations
+            .iter()
+            .zip(&vars)
+            .map(|(&(strong, _), &v)| (v, !strong))
+            .collect();
+        let mut states: Vec<Bdd> = vec![init.clone()];
+        let mut index: HashMap<Bdd, u32> = HashMap::default();
+        index.insert(init, 0);
+        let mut dags = Vec::new();
+        let mut accepting = Vec::new();
+        let mut next = 0;
+        while next < states.len() {
+            if next % 256 == 0 && limits.expired() {
+                return Err(DfaError::Timeout);
+            }
+            if next % 256 == 0 {
+                check(&mgr, limits)?;
+            }
+            let psi = states[next].clone();
+            accepting.push(psi.eval(&at_end));
+            let succ = psi.substitute(&subst)?;
+            let mut dag = AtomDag::default();
+            let mut memo: HashMap<Bdd, Child> = HashMap::default();
+            let root = walk(
+                &succ,
+                n_atoms,
+                &mut dag,
+                &mut memo,
+                &mut states,
+                &mut index,
+                max_states,
+            )?;
+            dag.root = Some(root);
+            dags.push(dag);
+            next += 1;
         }
-        let psi = states[next].clone();
-        accepting.push(psi.eval(&at_end));
-        let succ = psi.substitute(&subst)?;
-        let mut dag = AtomDag::default();
-        let mut memo: HashMap<Bdd, Child> = HashMap::default();
-        let root = walk(
-            &succ,
-            n_atoms,
-            &mut dag,
-            &mut memo,
-            &mut states,
-            &mut index,
-            max_states,
-        )?;
-        dag.root = Some(root);
-        dags.push(dag);
-        next += 1;
+        Ok(RawDfa { dags, accepting })
     }
-    Ok(RawDfa { dags, accepting })
 }
 
 /// Enforces `--max-nodes` on the construction's manager (after collecting its garbage:

@@ -16,6 +16,9 @@
 //! junction with at most one temporal child goes to progression whole: composition pays
 //! only where at least two temporal parts are combined.
 //!
+//! All leaves share one progression `Translator` (one manager, the obligations found so
+//! far), so the setup is paid once and equal obligations are progressed once.
+//!
 //! The product works on the automata's atom diagrams (`AtomDag`), so it needs no decision
 //! diagram manager: the diagram of a product state is the synchronous walk of the two
 //! diagrams, atoms in their common order, with pairs of successors as leaves.
@@ -24,7 +27,7 @@ use std::collections::BinaryHeap;
 
 use rustc_hash::FxHashMap as HashMap;
 
-use super::build::{self, AtomDag, Child, RawDfa};
+use super::build::{AtomDag, Child, RawDfa, Translator};
 use super::nnf::{Arena, Node, NodeId};
 use super::{minimize, DfaError, DfaLimits};
 
@@ -87,7 +90,7 @@ pub(crate) fn translate(
     limits: &DfaLimits,
 ) -> Result<RawDfa, DfaError> {
     let mut memo = HashMap::default();
-    go(arena, id, n_atoms, limits, &mut memo)
+    go(arena, id, &mut Translator::new(n_atoms), limits, &mut memo)
 }
 
 /// The minimal DFAs of the top-level conjuncts of `id` (its temporal conjuncts, the
@@ -100,12 +103,13 @@ pub(crate) fn conjuncts(
     limits: &DfaLimits,
 ) -> Result<Vec<RawDfa>, DfaError> {
     let mut memo = HashMap::default();
+    let mut t = Translator::new(n_atoms);
     match parts(arena, id, &mut memo) {
         Some((Junction::And, cs)) => cs
             .into_iter()
-            .map(|c| go(arena, c, n_atoms, limits, &mut memo))
+            .map(|c| go(arena, c, &mut t, limits, &mut memo))
             .collect(),
-        _ => Ok(vec![go(arena, id, n_atoms, limits, &mut memo)?]),
+        _ => Ok(vec![go(arena, id, &mut t, limits, &mut memo)?]),
     }
 }
 
@@ -201,12 +205,12 @@ pub(crate) fn dead_states(raw: &RawDfa) -> Vec<bool> {
 fn go(
     arena: &mut Arena,
     id: NodeId,
-    n_atoms: u32,
+    t: &mut Translator,
     limits: &DfaLimits,
     memo: &mut HashMap<NodeId, bool>,
 ) -> Result<RawDfa, DfaError> {
     let Some((j, cs)) = parts(arena, id, memo) else {
-        let raw = build::build(arena, id, n_atoms, limits)?;
+        let raw = t.build(arena, id, limits)?;
         return Ok(minimal(&raw));
     };
     // Smallest two first; ties by order of appearance, so the result does not depend on
@@ -214,7 +218,7 @@ fn go(
     let mut heap: BinaryHeap<std::cmp::Reverse<(usize, usize)>> = BinaryHeap::new();
     let mut slots: Vec<Option<RawDfa>> = Vec::with_capacity(cs.len());
     for c in cs {
-        let d = go(arena, c, n_atoms, limits, memo)?;
+        let d = go(arena, c, t, limits, memo)?;
         heap.push(std::cmp::Reverse((d.dags.len(), slots.len())));
         slots.push(Some(d));
     }

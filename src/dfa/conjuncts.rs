@@ -91,7 +91,8 @@ impl Conjuncts {
             at += w;
         }
         let dead: Vec<Vec<bool>> = parts.iter().map(Dfa::dead_states).collect();
-        let sink = (parts.len() > 1 && dead.iter().any(|d| d.contains(&true))).then_some(1u64 << at);
+        let sink =
+            (parts.len() > 1 && dead.iter().any(|d| d.contains(&true))).then_some(1u64 << at);
         if at + u32::from(sink.is_some()) > 63 {
             return Err(DfaError::StateLimit {
                 limit: usize::MAX >> 1,
@@ -136,10 +137,7 @@ impl Conjuncts {
     /// The number of states of the parts' product (the enumerated DFA's states for one
     /// part).
     pub fn product_size(&self) -> u128 {
-        self.parts
-            .iter()
-            .map(|d| d.num_states() as u128)
-            .product()
+        self.parts.iter().map(|d| d.num_states() as u128).product()
     }
 
     /// The state of part `i` in `code`.

@@ -118,6 +118,7 @@ pub fn solve(
     let mut hi = vec![1.0f64; n];
     let mut budget = Budget {
         iterations: 0,
+        block_start: 0,
         cfg,
         limits,
         progress,

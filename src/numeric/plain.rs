@@ -37,6 +37,7 @@ pub fn value_iteration(
     let mut residual = 0.0;
     let mut budget = super::sound::Budget {
         iterations: 0,
+        block_start: 0,
         cfg,
         limits,
         progress,

@@ -182,9 +182,14 @@ struct Block<'a> {
     tol: f64,
 }
 
-/// Counts sweeps and enforces the iteration bound and the deadline.
+/// Counts sweeps and enforces the iteration bound and the deadline. The bound
+/// (`--max-iterations`) applies to the sweeps since `block_start`: each strongly connected
+/// block of a topological solve gets the whole bound (a model of many small blocks, such
+/// as the `subgoals` family's 65,535 at N = 16, needs more sweeps in all than any one block).
 pub(super) struct Budget<'a> {
     pub(super) iterations: u64,
+    /// The sweep count when the current block began.
+    pub(super) block_start: u64,
     pub(super) cfg: &'a SolveConfig,
     pub(super) limits: &'a Limits,
     pub(super) progress: &'a dyn Progress,
@@ -193,7 +198,7 @@ pub(super) struct Budget<'a> {
 impl Budget<'_> {
     /// Counts a sweep of the plain rule, whose residual `r` is a change, not a bound.
     pub(super) fn plain(&mut self, r: f64) -> Result<(), NumericError> {
-        if self.iterations >= self.cfg.max_iterations {
+        if self.iterations - self.block_start >= self.cfg.max_iterations {
             return Err(NumericError::Limit {
                 limit: "--max-iterations",
                 phase: "solve",
@@ -222,7 +227,7 @@ impl Budget<'_> {
         if self.iterations.is_multiple_of(16) {
             self.progress.tick(self.iterations, Some(g));
         }
-        if self.iterations >= self.cfg.max_iterations {
+        if self.iterations - self.block_start >= self.cfg.max_iterations {
             return Err(NumericError::Limit {
                 limit: "--max-iterations",
                 phase: "solve (sound)",
@@ -534,6 +539,7 @@ pub fn solve(
     let tol = 2.0 * cfg.epsilon / blocks.chain as f64;
     let mut budget = Budget {
         iterations: 0,
+        block_start: 0,
         cfg,
         limits,
         progress,
@@ -564,6 +570,7 @@ pub fn solve(
             inherited,
             tol,
         };
+        budget.block_start = budget.iterations;
         match cfg.sound_method {
             SoundMethod::Interval => block.interval(&mut lo, &mut hi, &mut budget)?,
             SoundMethod::Optimistic => block.optimistic(&mut lo, &mut hi, &mut budget, false)?,
@@ -586,6 +593,7 @@ pub fn solve(
         tol: 2.0 * cfg.epsilon,
     };
     if !everything.done(&lo, &hi) {
+        budget.block_start = budget.iterations;
         everything.interval(&mut lo, &mut hi, &mut budget)?;
     }
     progress.finish();

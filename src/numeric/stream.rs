@@ -282,6 +282,7 @@ pub fn solve<S: Stream>(
     let all: Vec<usize> = (0..shape.blocks.len()).collect();
     let mut budget = Budget {
         iterations: 0,
+        block_start: 0,
         cfg,
         limits,
         progress,
@@ -417,6 +418,7 @@ pub fn solve_game<S: GameStream>(
     }
     let mut budget = Budget {
         iterations: 0,
+        block_start: 0,
         cfg,
         limits,
         progress,

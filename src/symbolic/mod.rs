@@ -456,7 +456,14 @@ pub fn solve(
     limits: &Limits,
     progress: &dyn Progress,
 ) -> Result<SymbolicSolution, SymbolicError> {
-    solve_conjuncts(sc, &Conjuncts::single(dfa.clone()), cfg, scfg, limits, progress)
+    solve_conjuncts(
+        sc,
+        &Conjuncts::single(dfa.clone()),
+        cfg,
+        scfg,
+        limits,
+        progress,
+    )
 }
 
 /// [`solve`] with the DFA as conjuncts: one part is the enumerated DFA, several stay

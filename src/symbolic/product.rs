@@ -176,7 +176,10 @@ pub(crate) fn dfa_relation(m: &SymbolicMdp, dfa: &Conjuncts) -> Result<(Bdd, Bdd
             .and(&dead_next)?
             .exists(&dd.bm.cube(&parts_bits(Copy::Next))?)?;
         let to_sink = into_dead.and(&is_fn)?.and(&zero(Copy::Next)?)?;
-        let from_sink = is_fc.and(&zero(Copy::Cur)?)?.and(&is_fn)?.and(&zero(Copy::Next)?)?;
+        let from_sink = is_fc
+            .and(&zero(Copy::Cur)?)?
+            .and(&is_fn)?
+            .and(&zero(Copy::Next)?)?;
         delta = not_fc.and(&to_live.or(&to_sink)?)?.or(&from_sink)?;
         accepting = accepting.and(&not_fc)?;
     }

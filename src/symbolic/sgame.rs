@@ -93,7 +93,14 @@ pub fn solve_stochastic_game(
     let mut clock = Stopwatch::start();
     let mut times = PhaseTimes::default();
     let k_max = u64::from(game.max_interventions);
-    let (m, mut ck) = super::build_model(sc, &Conjuncts::single(dfa.clone()), cfg, Some(k_max + 1), limits, progress)?;
+    let (m, mut ck) = super::build_model(
+        sc,
+        &Conjuncts::single(dfa.clone()),
+        cfg,
+        Some(k_max + 1),
+        limits,
+        progress,
+    )?;
     times.build = clock.lap();
     ck.phase("arena", progress);
     let e = |x: DdError| SymbolicError::from_dd("arena", x);
@@ -130,7 +137,14 @@ pub fn solve_stochastic_game(
         metas: metas.clone(),
     };
     let q_init = dfa.step(dfa.initial, d.label_bits(&d.initial, atoms));
-    let (p, arena) = super::product::build_arena(&m, &Conjuncts::single(dfa.clone()), q_init as u64, &spend, &mut ck, progress)?;
+    let (p, arena) = super::product::build_arena(
+        &m,
+        &Conjuncts::single(dfa.clone()),
+        q_init as u64,
+        &spend,
+        &mut ck,
+        progress,
+    )?;
     drop(spend);
     times.product = clock.lap();
     // The qualitative precomputation on the whole arena.
