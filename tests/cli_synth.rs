@@ -248,3 +248,71 @@ fn fastest_takes_blue_first_in_arch3() {
         assert_eq!(v["pmax"], 1.0);
     }
 }
+
+/// `--dfa-form` (issue 15): `auto` keeps a large DFA symbolic (and says so in the report),
+/// `symbolic` and `enumerated` give the same interval, and the forms that cannot apply are
+/// refused with a message.
+#[test]
+fn the_dfa_form_on_the_command_line() {
+    let path = tmp("subgoals13.toml");
+    let out = common::run(&[
+        "gen",
+        "subgoals",
+        "--blocks",
+        "13",
+        "-o",
+        path.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let p = path.to_str().unwrap();
+    let auto = json(&["synth", p, "--json", "--quiet"]);
+    // 13 two-state parts and the three-state safety part: 3 * 2^13 codes > 4096.
+    assert_eq!(
+        auto["dfa_parts"].as_array().map(Vec::len),
+        Some(14),
+        "{auto}"
+    );
+    assert_eq!(auto["dfa_states"], 3 * 8192);
+    let exact = 0.375f64.powi(13);
+    let b = &auto["pmax_bounds"];
+    assert!(
+        b[0].as_f64().unwrap() <= exact && exact <= b[1].as_f64().unwrap(),
+        "{b}"
+    );
+    // The small bundled task: `auto` enumerates; `symbolic` gives the same interval.
+    let t = "specs/temporal3.toml";
+    let en = json(&["synth", t, "--json", "--quiet"]);
+    assert!(en.get("dfa_parts").is_none(), "{en}");
+    let sy = json(&["synth", t, "--json", "--quiet", "--dfa-form", "symbolic"]);
+    assert_eq!(sy["dfa_parts"], serde_json::json!([4, 3]));
+    assert_eq!(en["pmax_bounds"], sy["pmax_bounds"]);
+    for (args, want) in [
+        (
+            vec!["synth", t, "--engine", "explicit", "--dfa-form", "symbolic"],
+            "the explicit engine enumerates the DFA",
+        ),
+        (
+            vec![
+                "simulate",
+                t,
+                "--runs",
+                "3",
+                "--seed",
+                "1",
+                "--dfa-form",
+                "symbolic",
+            ],
+            "number the enumerated DFA's states",
+        ),
+    ] {
+        let out = common::run(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: {err}");
+    }
+    let _ = std::fs::remove_file(&path);
+}
