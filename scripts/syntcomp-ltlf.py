@@ -160,13 +160,20 @@ def main():
     ap.add_argument("--csv", help="write one row per formula and tool")
     ap.add_argument("--no-mona", action="store_true")
     ap.add_argument("--families", help="comma-separated family names (default: all seven)")
+    ap.add_argument("--table", metavar="CSV", help="tabulate an earlier run's CSV, run nothing")
     a = ap.parse_args()
     fams = FAMILIES
     if a.families:
         want = a.families.split(",")
         fams = [f for f in FAMILIES if f[0] in want]
     rows = []
-    for name, sub in fams:
+    if a.table:
+        rows = list(csv.DictReader(open(a.table)))
+        for r in rows:
+            r["seconds"] = float(r["seconds"])
+        a.no_mona = not any(r["tool"] == "mona" for r in rows)
+        fams = [f for f in fams if any(r["family"] == f[0] for r in rows)]
+    for name, sub in ([] if a.table else fams):
         for path in files(a.root, sub, a.sample):
             formula = convert(open(path).read())
             rel = os.path.relpath(path, a.root)
@@ -178,7 +185,7 @@ def main():
                 rows.append(dict(r, tool="mona", status=st2, seconds=round(secs2, 4), states=n2))
             print(f"{rel}: probsynth {st} {secs:.2f}s {n}"
                   + ("" if a.no_mona else f" | mona {st2} {secs2:.2f}s {n2}"), file=sys.stderr)
-    if a.csv:
+    if a.csv and not a.table:
         with open(a.csv, "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=["family", "file", "tool", "status", "seconds", "states"])
             w.writeheader()
@@ -198,12 +205,14 @@ def main():
             for t in tools
         )
         # MONA's DFA accepts the empty trace where the formula holds on it; probsynth's
-        # never does (SPEC 4), which can add one state (a distinct rejecting initial state).
+        # never does (SPEC 4). That can add one state to probsynth's (a distinct rejecting
+        # initial state) or to MONA's (an accepting initial state that is never re-entered,
+        # as for a formula false on every non-empty trace but true on the empty one).
         agree = "-"
         if len(tools) == 2 and both:
             same = sum(
                 1 for f in both
-                if by["probsynth"][f]["states"] - by["mona"][f]["states"] in (0, 1)
+                if int(by["probsynth"][f]["states"]) - int(by["mona"][f]["states"]) in (-1, 0, 1)
             )
             agree = f"{same}/{len(both)} agree"
         print(f"| {name} | {n} | " + " | ".join(str(done[t]) for t in tools) + f" | {med} | {agree} |")

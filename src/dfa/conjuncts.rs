@@ -18,7 +18,7 @@
 //! the same language, so the maximal probability is the same.
 
 use super::build::RawDfa;
-use super::{compose, nnf, Dfa, DfaError, DfaLimits, MAX_ATOMS};
+use super::{compose, Dfa, DfaError, DfaLimits};
 use crate::ltlf::{Atom, Formula};
 
 /// The minimal DFAs of a formula's conjuncts, each over all of the formula's atoms.
@@ -71,12 +71,7 @@ impl Conjuncts {
     /// # Errors
     /// As [`Dfa::from_formula`]; also a code wider than 63 bits (as a state limit).
     pub fn from_formula(f: &Formula, limits: &DfaLimits) -> Result<Conjuncts, DfaError> {
-        let atoms = f.atoms();
-        if atoms.len() > MAX_ATOMS {
-            return Err(DfaError::TooManyAtoms(atoms.len()));
-        }
-        let mut arena = nnf::Arena::new();
-        let root = arena.intern(f, &atoms, false);
+        let (atoms, mut arena, root) = super::nnf_of(f)?;
         let n = atoms.len() as u32;
         let raws = compose::conjuncts(&mut arena, root, n, limits)?;
         let parts: Vec<Dfa> = raws

@@ -130,18 +130,24 @@ impl Default for DfaLimits {
     }
 }
 
+/// The atoms of `f` and its negation normal form, or an error when it has too many atoms.
+fn nnf_of(f: &Formula) -> Result<(Vec<Atom>, nnf::Arena, nnf::NodeId), DfaError> {
+    let atoms = f.atoms();
+    if atoms.len() > MAX_ATOMS {
+        return Err(DfaError::TooManyAtoms(atoms.len()));
+    }
+    let mut arena = nnf::Arena::new();
+    let root = arena.intern(f, &atoms, false);
+    Ok((atoms, arena, root))
+}
+
 impl Dfa {
     /// Translates `f` (macros already expanded) into its minimal complete DFA.
     ///
     /// # Errors
     /// [`DfaError`] when the formula has too many atoms or a limit is reached.
     pub fn from_formula(f: &Formula, limits: &DfaLimits) -> Result<Dfa, DfaError> {
-        let atoms = f.atoms();
-        if atoms.len() > MAX_ATOMS {
-            return Err(DfaError::TooManyAtoms(atoms.len()));
-        }
-        let mut arena = nnf::Arena::new();
-        let root = arena.intern(f, &atoms, false);
+        let (atoms, mut arena, root) = nnf_of(f)?;
         let n = atoms.len() as u32;
         let raw = match limits.method {
             Translation::Progression => build::build(&arena, root, n, limits)?,
