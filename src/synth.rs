@@ -89,6 +89,15 @@ pub fn synthesize(
                 }
             };
             let mut scfg = o.symbolic.clone();
+            if parts.len() > 1 && scfg.ordering.groups_default {
+                // The conjuncts' steps are functions of the state's labels: below the state
+                // they stay small (subgoals16 under `object`: 64 s against 7.0 s; subgoals12
+                // under `location`: 42.9 s against 0.98 s; docs/RESULTS.md).
+                use crate::encoding::Group;
+                scfg.ordering.groups = [Group::Action, Group::State, Group::Dfa];
+                scfg.ordering.source =
+                    format!("{} (symbolic DFA: dfa group last)", scfg.ordering.source);
+            }
             if let Some(max) = limits.max_nodes {
                 scfg.node_capacity = scfg.node_capacity.min(max.saturating_mul(2).max(1 << 16));
             }

@@ -948,6 +948,10 @@ pub struct SweepArgs {
     /// `partitioned`).
     #[arg(long, value_enum, default_value = "partitioned")]
     pub relation: crate::config::Relation,
+    /// How the product holds the DFA in every run (`symbolic`: the conjuncts' DFAs in
+    /// their own bits, placed together where the ordering puts the `dfa` group).
+    #[arg(long, value_enum, default_value = "auto")]
+    pub dfa_form: crate::config::DfaForm,
     #[command(flatten)]
     #[allow(missing_docs)]
     pub limits: HarnessLimits,
@@ -1119,6 +1123,7 @@ fn sweep_from(a: SweepArgs, runner: &Runner, from: From<'_>) -> Result<Outcome, 
             args.extend(["--state-order".to_string(), o.state.join(",")]);
         }
         args.extend(["--relation".to_string(), a.relation.name().to_string()]);
+        args.extend(["--dfa-form".to_string(), a.dfa_form.name().to_string()]);
         jobs.push(Job {
             scenario: sc.name.clone(),
             engine: "symbolic".into(),

@@ -231,6 +231,7 @@ impl EncodingArgs {
         if let Some(g) = &self.groups {
             o.groups =
                 Ordering::parse_groups(g, "--groups").map_err(|e| Error::Usage(e.to_string()))?;
+            o.groups_default = false;
             o.source = format!("{} + --groups", o.source);
         }
         if let Some(st) = &self.state_order {

@@ -63,6 +63,11 @@ pub struct Ordering {
     pub msb_first: bool,
     /// Where the ordering came from (a file path, or `default`).
     pub source: String,
+    /// Whether `groups` is the default's (no file or option set it), so that a run may
+    /// choose a better group order for its model: the symbolic DFA puts the `dfa` group
+    /// at the bottom.
+    #[serde(skip)]
+    pub groups_default: bool,
 }
 
 /// What is wrong with an ordering file or override.
@@ -97,6 +102,7 @@ impl Ordering {
             interleave: true,
             msb_first: true,
             source: "default".into(),
+            groups_default: true,
         }
     }
 
@@ -174,6 +180,7 @@ impl Ordering {
         };
         let mut o = Ordering::default_for(encoding);
         o.source = source.into();
+        o.groups_default = false;
         if let Some(g) = raw.groups {
             o.groups = Self::parse_groups(&g, source)?;
         }
