@@ -94,7 +94,25 @@ fn formula_errors_name_the_column() {
 fn the_translation_stops_at_its_node_limit() {
     let f: Vec<String> = (1..=10).map(|i| format!("F a{i}")).collect();
     let f = f.join(" & ");
-    let out = common::run(&["dfa", "--formula", &f, "--max-nodes", "200"]);
+    // The compositional translation's products hold no decision diagrams (each part's
+    // progression is small); `--max-states` bounds them.
+    let out = common::run(&["dfa", "--formula", &f, "--max-states", "100"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("100 states") && !err.contains("panicked"),
+        "{err}"
+    );
+    // Progression of the whole conjunction builds one large diagram.
+    let out = common::run(&[
+        "dfa",
+        "--formula",
+        &f,
+        "--max-nodes",
+        "200",
+        "--translation",
+        "progression",
+    ]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(
