@@ -113,21 +113,9 @@ pub(crate) fn conjuncts(
     }
 }
 
-/// The reachable product of `parts` (at least one), accepting where all accept; minimised
-/// after every product when `minimise`.
-pub(crate) fn conjoin_all(
-    parts: &[RawDfa],
-    minimise: bool,
-    limits: &DfaLimits,
-) -> Result<RawDfa, DfaError> {
-    let mut acc = parts[0].clone();
-    for p in &parts[1..] {
-        acc = product(&acc, p, Junction::And, limits)?.0;
-        if minimise {
-            acc = minimal(&acc);
-        }
-    }
-    Ok(acc)
+/// The minimal DFA of the conjunction of `parts` (at least one).
+pub(crate) fn conjoin_all(parts: &[RawDfa], limits: &DfaLimits) -> Result<RawDfa, DfaError> {
+    combine(parts.to_vec(), Junction::And, limits)
 }
 
 /// The reachable product of `parts` (at least one) with every state in which some part is
@@ -169,37 +157,18 @@ pub(crate) fn conjoin_with_sink(
 
 /// The states of `raw` from which no accepting state is reachable.
 pub(crate) fn dead_states(raw: &RawDfa) -> Vec<bool> {
-    let succ: Vec<Vec<u32>> = raw
-        .dags
-        .iter()
-        .map(|d| {
-            let mut v: Vec<u32> = d
-                .nodes
-                .iter()
-                .flat_map(|&(_, h, l)| [h, l])
-                .chain(d.root)
-                .filter_map(|c| match c {
-                    Child::Leaf(t) => Some(t),
-                    Child::Node(_) => None,
-                })
-                .collect();
-            v.sort_unstable();
-            v.dedup();
-            v
-        })
-        .collect();
-    let mut alive = raw.accepting.clone();
-    let mut changed = true;
-    while changed {
-        changed = false;
-        for s in 0..succ.len() {
-            if !alive[s] && succ[s].iter().any(|&t| alive[t as usize]) {
-                alive[s] = true;
-                changed = true;
-            }
-        }
-    }
-    alive.into_iter().map(|a| !a).collect()
+    super::dead_of(&raw.accepting, |s| {
+        let d = &raw.dags[s];
+        d.nodes
+            .iter()
+            .flat_map(|&(_, h, l)| [h, l])
+            .chain(d.root)
+            .filter_map(|c| match c {
+                Child::Leaf(t) => Some(t as usize),
+                Child::Node(_) => None,
+            })
+            .collect()
+    })
 }
 
 fn go(
@@ -213,12 +182,20 @@ fn go(
         let raw = t.build(arena, id, limits)?;
         return Ok(minimal(&raw));
     };
-    // Smallest two first; ties by order of appearance, so the result does not depend on
-    // the heap's internals.
+    let parts = cs
+        .into_iter()
+        .map(|c| go(arena, c, t, limits, memo))
+        .collect::<Result<Vec<_>, _>>()?;
+    combine(parts, j, limits)
+}
+
+/// The minimal product of `parts` (at least one) under the junction: the smallest two
+/// first, each product minimised; ties by order of appearance, so the result does not
+/// depend on the heap's internals.
+fn combine(parts: Vec<RawDfa>, j: Junction, limits: &DfaLimits) -> Result<RawDfa, DfaError> {
     let mut heap: BinaryHeap<std::cmp::Reverse<(usize, usize)>> = BinaryHeap::new();
-    let mut slots: Vec<Option<RawDfa>> = Vec::with_capacity(cs.len());
-    for c in cs {
-        let d = go(arena, c, t, limits, memo)?;
+    let mut slots: Vec<Option<RawDfa>> = Vec::with_capacity(2 * parts.len());
+    for d in parts {
         heap.push(std::cmp::Reverse((d.dags.len(), slots.len())));
         slots.push(Some(d));
     }

@@ -189,7 +189,7 @@ impl Conjuncts {
             return Ok(self.parts[0].clone());
         }
         if minimise {
-            let raw = compose::conjoin_all(&self.raws, true, limits)?;
+            let raw = compose::conjoin_all(&self.raws, limits)?;
             return Ok(Dfa::from_raw(self.atoms.clone(), &raw));
         }
         let (raw, block, count) = compose::conjoin_with_sink(&self.raws, limits)?;

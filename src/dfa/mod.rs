@@ -130,6 +130,24 @@ impl Default for DfaLimits {
     }
 }
 
+/// The states from which no accepting state is reachable, given each state's successors
+/// (for both of the automata's representations: guard edges and atom diagrams).
+fn dead_of(accepting: &[bool], successors: impl Fn(usize) -> Vec<usize>) -> Vec<bool> {
+    let succ: Vec<Vec<usize>> = (0..accepting.len()).map(successors).collect();
+    let mut alive = accepting.to_vec();
+    let mut changed = true;
+    while changed {
+        changed = false;
+        for q in 0..succ.len() {
+            if !alive[q] && succ[q].iter().any(|&t| alive[t]) {
+                alive[q] = true;
+                changed = true;
+            }
+        }
+    }
+    alive.into_iter().map(|a| !a).collect()
+}
+
 /// The atoms of `f` and its negation normal form, or an error when it has too many atoms.
 fn nnf_of(f: &Formula) -> Result<(Vec<Atom>, nnf::Arena, nnf::NodeId), DfaError> {
     let atoms = f.atoms();
@@ -254,19 +272,9 @@ impl Dfa {
     /// The states from which no accepting state can be reached (rejecting sinks and the
     /// states that lead only to them).
     pub fn dead_states(&self) -> Vec<bool> {
-        let n = self.num_states();
-        let mut alive = self.accepting.clone();
-        let mut changed = true;
-        while changed {
-            changed = false;
-            for q in 0..n {
-                if !alive[q] && self.edges[q].iter().any(|e| alive[e.target]) {
-                    alive[q] = true;
-                    changed = true;
-                }
-            }
-        }
-        alive.into_iter().map(|a| !a).collect()
+        dead_of(&self.accepting, |q| {
+            self.edges[q].iter().map(|e| e.target).collect()
+        })
     }
 
     /// The atoms as strings (`at(red,top)`), in letter-bit order.

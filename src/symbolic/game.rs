@@ -60,9 +60,11 @@ pub fn solve_game(
     let atoms = &sc.task.resolved;
     let mut clock = Stopwatch::start();
     let mut times = PhaseTimes::default();
+    // The games run the enumerated DFA (one part).
+    let parts = Conjuncts::single(dfa.clone());
     let (m, mut ck) = super::build_model(
         sc,
-        &Conjuncts::single(dfa.clone()),
+        &parts,
         cfg,
         Some(u64::from(game.max_interventions) + 1),
         limits,
@@ -75,7 +77,7 @@ pub fn solve_game(
     let bm = &m.dd.bm;
     let c = lay.counter.expect("the game layout has a counter");
     let k_max = u64::from(game.max_interventions);
-    let (delta, accepting) = dfa_relation(&m, &Conjuncts::single(dfa.clone())).map_err(e)?;
+    let (delta, accepting) = dfa_relation(&m, &parts).map_err(e)?;
     let keep = lay.unchanged(bm, c).map_err(e)?;
     let dec = decrement(bm, lay, k_max).map_err(e)?;
     let live = accepting.not().map_err(e)?;

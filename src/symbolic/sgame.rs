@@ -93,21 +93,16 @@ pub fn solve_stochastic_game(
     let mut clock = Stopwatch::start();
     let mut times = PhaseTimes::default();
     let k_max = u64::from(game.max_interventions);
-    let (m, mut ck) = super::build_model(
-        sc,
-        &Conjuncts::single(dfa.clone()),
-        cfg,
-        Some(k_max + 1),
-        limits,
-        progress,
-    )?;
+    // The games run the enumerated DFA (one part).
+    let parts = Conjuncts::single(dfa.clone());
+    let (m, mut ck) = super::build_model(sc, &parts, cfg, Some(k_max + 1), limits, progress)?;
     times.build = clock.lap();
     ck.phase("arena", progress);
     let e = |x: DdError| SymbolicError::from_dd("arena", x);
     let lay = &m.layout;
     let bm = &m.dd.bm;
     let c = lay.counter.expect("the game layout has a counter");
-    let (delta, accepting) = dfa_relation(&m, &Conjuncts::single(dfa.clone())).map_err(e)?;
+    let (delta, accepting) = dfa_relation(&m, &parts).map_err(e)?;
     let dec = super::game::decrement(bm, lay, k_max).map_err(e)?;
     let act = bm.cube(&lay.vars(&[lay.action], Copy::Cur)).map_err(e)?;
     // The adversary's moves over product states: a legal human action, and with
@@ -137,14 +132,8 @@ pub fn solve_stochastic_game(
         metas: metas.clone(),
     };
     let q_init = dfa.step(dfa.initial, d.label_bits(&d.initial, atoms));
-    let (p, arena) = super::product::build_arena(
-        &m,
-        &Conjuncts::single(dfa.clone()),
-        q_init as u64,
-        &spend,
-        &mut ck,
-        progress,
-    )?;
+    let (p, arena) =
+        super::product::build_arena(&m, &parts, q_init as u64, &spend, &mut ck, progress)?;
     drop(spend);
     times.product = clock.lap();
     // The qualitative precomputation on the whole arena.
