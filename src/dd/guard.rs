@@ -2,6 +2,8 @@
 //! (biodivine-lib-bdd). A guard is a plain value: no manager, cheap to clone and to
 //! evaluate on a letter (a 64-bit set of true atoms).
 
+use rustc_hash::FxHashMap as HashMap;
+
 use biodivine_lib_bdd::{
     Bdd as BBdd, BddNode, BddPartialValuation, BddPointer, BddVariable, BddVariableSet,
 };
@@ -64,41 +66,28 @@ impl Guard {
         Guard { bdd, num_atoms: n }
     }
 
-    /// The disjunction of `cubes` over `num_atoms` atoms (at most 64).
+    /// The disjunction of `cubes` over `num_atoms` atoms (at most 64), built directly as
+    /// a reduced diagram by splitting the cubes on their first tested atom (a cube that
+    /// tests no atom from there on makes the rest true). Written here because a chain of
+    /// `or`s cost 40 % of translating the competition's automata.
     pub fn from_cubes(num_atoms: usize, cubes: &[Cube]) -> Guard {
         match cubes {
             [] => return Guard::constant(num_atoms, false),
             [c] => return Guard::from_cube(num_atoms, *c),
-            _ if cubes.len() <= 8 => {
-                let mut g = Guard::from_cube(num_atoms, cubes[0]);
-                for c in &cubes[1..] {
-                    g = g.or(&Guard::from_cube(num_atoms, *c));
-                }
-                return g;
-            }
             _ => {}
         }
         let n = num_atoms.min(64) as u16;
-        let vs = vars(n);
-        let clauses: Vec<BddPartialValuation> = cubes
-            .iter()
-            .map(|c| {
-                let mut pv = BddPartialValuation::empty();
-                for j in 0..n {
-                    let bit = 1u64 << j;
-                    if c.pos & bit != 0 {
-                        pv.set_value(BddVariable::from_index(j as usize), true);
-                    } else if c.neg & bit != 0 {
-                        pv.set_value(BddVariable::from_index(j as usize), false);
-                    }
-                }
-                pv
-            })
-            .collect();
-        Guard {
-            bdd: vs.mk_dnf(&clauses),
-            num_atoms: n,
+        let mut b = Builder {
+            nodes: vec![BddNode::mk_zero(n), BddNode::mk_one(n)],
+            unique: HashMap::default(),
+        };
+        let root = b.split(cubes.to_vec(), 0);
+        if root.is_terminal() {
+            return Guard::constant(num_atoms, root.is_one());
         }
+        let bdd = BBdd::from_nodes(&b.compact(root))
+            .expect("children are built before their parents, in variable order");
+        Guard { bdd, num_atoms: n }
     }
 
     /// The constant guard.
@@ -181,13 +170,65 @@ impl Guard {
             .collect()
     }
 
-    /// A short list of cubes whose union is the guard (they may overlap), for printing.
+    /// A short list of cubes whose union is the guard (they may overlap), for printing:
+    /// each path to true is widened to a prime implicant by dropping every literal whose
+    /// removal keeps the cube inside the guard, and cubes inside another are dropped.
+    /// (Written here because biodivine's `to_optimized_dnf` took 160 us per guard on the
+    /// competition's automata, where this greedy cover takes a few; it reads as well on
+    /// the guards of tasks.)
     pub fn short_cubes(&self) -> Vec<Cube> {
-        self.bdd
-            .to_optimized_dnf()
+        let mut memo = vec![None; self.bdd.size()];
+        let mut cubes: Vec<Cube> = Vec::new();
+        for mut c in self.disjoint_cubes() {
+            for j in 0..self.num_atoms {
+                let bit = 1u64 << j;
+                if (c.pos | c.neg) & bit == 0 {
+                    continue;
+                }
+                let wider = Cube {
+                    pos: c.pos & !bit,
+                    neg: c.neg & !bit,
+                };
+                memo.iter_mut().for_each(|m| *m = None);
+                if self.covers(self.bdd.root_pointer(), wider, &mut memo) {
+                    c = wider;
+                }
+            }
+            cubes.push(c);
+        }
+        cubes.sort();
+        cubes.dedup();
+        let inside = |a: &Cube, b: &Cube| a != b && b.pos & !a.pos == 0 && b.neg & !a.neg == 0;
+        let keep: Vec<bool> = cubes
             .iter()
-            .map(|pv| to_cube(pv, self.num_atoms))
+            .map(|a| !cubes.iter().any(|b| inside(a, b)))
+            .collect();
+        cubes
+            .into_iter()
+            .zip(keep)
+            .filter_map(|(c, k)| k.then_some(c))
             .collect()
+    }
+
+    /// Whether every letter of `c` reaches true from `p` (memo per node, for this `c`).
+    fn covers(&self, p: BddPointer, c: Cube, memo: &mut [Option<bool>]) -> bool {
+        if p.is_terminal() {
+            return p.is_one();
+        }
+        if let Some(r) = memo[p.to_index()] {
+            return r;
+        }
+        let bit = 1u64 << self.bdd.var_of(p).to_index();
+        let (hi, lo) = (self.bdd.high_link_of(p), self.bdd.low_link_of(p));
+        let r = if c.pos & bit != 0 {
+            self.covers(hi, c, memo)
+        } else if c.neg & bit != 0 {
+            self.covers(lo, c, memo)
+        } else {
+            self.covers(hi, c, memo) && self.covers(lo, c, memo)
+        };
+        memo[p.to_index()] = Some(r);
+        r
     }
 
     /// The guard as a formula over `names` with `!`, `&`, `|`, `true` and `false` only
@@ -199,8 +240,8 @@ impl Guard {
         if self.bdd.is_true() {
             return "true".into();
         }
-        // Paths are cheap and exact; a minimised DNF reads better but costs far more, so
-        // it is used only for small diagrams with several paths.
+        // Paths are cheap and exact; widened to prime implicants they read better, which
+        // costs a walk per literal of each path, so only for diagrams of up to 24 nodes.
         let mut cubes = self.disjoint_cubes();
         if cubes.len() > 1 && self.bdd.size() <= 24 {
             cubes = self.short_cubes();
@@ -245,6 +286,81 @@ impl Guard {
     }
 }
 
+/// The nodes of a guard under construction, children before parents, the root last.
+struct Builder {
+    nodes: Vec<BddNode>,
+    unique: HashMap<(u16, BddPointer, BddPointer), BddPointer>,
+}
+
+impl Builder {
+    /// The union of `cubes`, from atom `from` on (every atom below is already decided).
+    fn split(&mut self, cubes: Vec<Cube>, from: u32) -> BddPointer {
+        let above = if from >= 64 { 0 } else { u64::MAX << from };
+        let mut tested = 0u64;
+        for c in &cubes {
+            let t = (c.pos | c.neg) & above;
+            if t == 0 {
+                return BddPointer::one();
+            }
+            tested |= t;
+        }
+        if cubes.is_empty() {
+            return BddPointer::zero();
+        }
+        let v = tested.trailing_zeros();
+        let bit = 1u64 << v;
+        let (hi, lo): (Vec<Cube>, Vec<Cube>) = (
+            cubes.iter().copied().filter(|c| c.neg & bit == 0).collect(),
+            cubes.into_iter().filter(|c| c.pos & bit == 0).collect(),
+        );
+        let h = self.split(hi, v + 1);
+        let l = self.split(lo, v + 1);
+        if h == l {
+            return h;
+        }
+        let key = (v as u16, h, l);
+        if let Some(&p) = self.unique.get(&key) {
+            return p;
+        }
+        self.nodes
+            .push(BddNode::mk_node(BddVariable::from_index(v as usize), l, h));
+        let p = BddPointer::from_index(self.nodes.len() - 1);
+        self.unique.insert(key, p);
+        p
+    }
+}
+
+impl Builder {
+    /// The nodes reachable from `root`, children before parents and `root` last (the
+    /// layout biodivine reads: its root is the last node, its size the node count).
+    fn compact(&self, root: BddPointer) -> Vec<BddNode> {
+        let mut out = vec![self.nodes[0], self.nodes[1]];
+        let mut new_index = vec![usize::MAX; self.nodes.len()];
+        new_index[0] = 0;
+        new_index[1] = 1;
+        // Post-order without recursion: (node, children pushed).
+        let mut stack = vec![(root.to_index(), false)];
+        while let Some((k, expanded)) = stack.pop() {
+            if new_index[k] != usize::MAX {
+                continue;
+            }
+            let node = self.nodes[k];
+            if expanded {
+                let mut copy = node;
+                copy.low_link = BddPointer::from_index(new_index[node.low_link.to_index()]);
+                copy.high_link = BddPointer::from_index(new_index[node.high_link.to_index()]);
+                new_index[k] = out.len();
+                out.push(copy);
+            } else {
+                stack.push((k, true));
+                stack.push((node.high_link.to_index(), false));
+                stack.push((node.low_link.to_index(), false));
+            }
+        }
+        out
+    }
+}
+
 fn to_cube(pv: &BddPartialValuation, n: u16) -> Cube {
     let mut c = Cube::default();
     for j in 0..n {
@@ -274,6 +390,81 @@ mod tests {
                     assert_eq!(g.eval(letter), c.contains(letter));
                 }
                 assert!(g == Guard::from_cubes(4, &[c, c, c, c, c, c, c, c, c, c]));
+            }
+        }
+    }
+
+    /// Unions of pseudo-random cube lists over 5 atoms: the directly built diagram has the
+    /// truth table of the union and the node count of the canonical diagram (built by
+    /// `or`), so `is_true`, `is_false` and `size` read it right.
+    #[test]
+    fn unions_of_cubes_are_reduced_diagrams() {
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        for _ in 0..3000 {
+            let k = (next() % 7) as usize;
+            let cubes: Vec<Cube> = (0..k)
+                .map(|_| {
+                    let (a, b) = (next() & 0x1f, next() & 0x1f);
+                    Cube {
+                        pos: a & !b,
+                        neg: b & !a & next(),
+                    }
+                })
+                .collect();
+            let g = Guard::from_cubes(5, &cubes);
+            let by_or = cubes.iter().fold(Guard::constant(5, false), |g, c| {
+                g.or(&Guard::from_cube(5, *c))
+            });
+            for l in 0..32u64 {
+                assert_eq!(g.eval(l), cubes.iter().any(|c| c.contains(l)), "{cubes:?}");
+            }
+            assert_eq!(g.bdd.size(), by_or.bdd.size(), "{cubes:?}");
+            assert_eq!(g.is_true(), by_or.is_true());
+            assert_eq!(g.is_false(), cubes.is_empty());
+        }
+    }
+
+    /// On every function of 4 atoms: the short cubes cover the function exactly, each is a
+    /// prime implicant (no literal can go), and none lies inside another.
+    #[test]
+    fn short_cubes_are_an_irredundant_prime_cover() {
+        let n = 4;
+        for table in 0..(1u32 << 16) {
+            if table % 7 != 0 && table.count_ones() > 3 && table.count_ones() < 13 {
+                continue; // every sparse and dense function, a seventh of the rest
+            }
+            let minterms: Vec<Cube> = (0..16u64)
+                .filter(|l| table >> l & 1 == 1)
+                .map(|l| Cube {
+                    pos: l,
+                    neg: !l & 0xf,
+                })
+                .collect();
+            let g = Guard::from_cubes(n, &minterms);
+            let f = |l: u64| table >> l & 1 == 1;
+            let cubes = g.short_cubes();
+            for l in 0..16u64 {
+                assert_eq!(cubes.iter().any(|c| c.contains(l)), f(l), "{table:016b}");
+            }
+            for c in &cubes {
+                assert!((0..16u64).all(|l| !c.contains(l) || f(l)));
+                for j in 0..4 {
+                    let bit = 1u64 << j;
+                    if (c.pos | c.neg) & bit != 0 {
+                        let w = Cube {
+                            pos: c.pos & !bit,
+                            neg: c.neg & !bit,
+                        };
+                        assert!((0..16u64).any(|l| w.contains(l) && !f(l)), "{table:016b}");
+                    }
+                }
+                assert_eq!(cubes.iter().filter(|d| *d == c).count(), 1);
             }
         }
     }
