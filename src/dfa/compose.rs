@@ -29,6 +29,7 @@ use rustc_hash::FxHashMap as HashMap;
 
 use super::build::{AtomDag, Child, RawDfa, Translator};
 use super::nnf::{Arena, Node, NodeId};
+use super::operators::{self, Binary};
 use super::{minimize, DfaError, DfaLimits};
 
 /// How a junction's acceptance combines its parts'.
@@ -56,11 +57,12 @@ fn temporal(arena: &Arena, id: NodeId, memo: &mut HashMap<NodeId, bool>) -> bool
 }
 
 /// The temporal parts of the junction `id` (its children, the propositional ones joined
-/// into one), or `None` when `id` is a leaf or has fewer than two temporal parts.
+/// into one), or `None` when `id` is a leaf or has fewer than `at_least` temporal parts.
 fn parts(
     arena: &mut Arena,
     id: NodeId,
     memo: &mut HashMap<NodeId, bool>,
+    at_least: usize,
 ) -> Option<(Junction, Vec<NodeId>)> {
     let (j, cs) = match arena.get(id) {
         Node::And(cs) => (Junction::And, cs.clone()),
@@ -69,7 +71,7 @@ fn parts(
     };
     let (temp, prop): (Vec<NodeId>, Vec<NodeId>) =
         cs.into_iter().partition(|&c| temporal(arena, c, memo));
-    if temp.len() < 2 {
+    if temp.len() < at_least {
         return None;
     }
     let mut out = temp;
@@ -89,8 +91,13 @@ pub(crate) fn translate(
     n_atoms: u32,
     limits: &DfaLimits,
 ) -> Result<RawDfa, DfaError> {
-    let mut memo = HashMap::default();
-    go(arena, id, &mut Translator::new(n_atoms), limits, &mut memo)
+    go(
+        arena,
+        id,
+        &mut Translator::new(n_atoms),
+        limits,
+        &mut Memo::default(),
+    )
 }
 
 /// The minimal DFAs of the top-level conjuncts of `id` (its temporal conjuncts, the
@@ -102,9 +109,9 @@ pub(crate) fn conjuncts(
     n_atoms: u32,
     limits: &DfaLimits,
 ) -> Result<Vec<RawDfa>, DfaError> {
-    let mut memo = HashMap::default();
+    let mut memo = Memo::default();
     let mut t = Translator::new(n_atoms);
-    match parts(arena, id, &mut memo) {
+    match parts(arena, id, &mut memo.temporal, 2) {
         Some((Junction::And, cs)) => cs
             .into_iter()
             .map(|c| go(arena, c, &mut t, limits, &mut memo))
@@ -157,18 +164,53 @@ pub(crate) fn conjoin_with_sink(
 
 /// The states of `raw` from which no accepting state is reachable.
 pub(crate) fn dead_states(raw: &RawDfa) -> Vec<bool> {
-    super::dead_of(&raw.accepting, |s| {
-        let d = &raw.dags[s];
-        d.nodes
-            .iter()
-            .flat_map(|&(_, h, l)| [h, l])
-            .chain(d.root)
-            .filter_map(|c| match c {
-                Child::Leaf(t) => Some(t as usize),
-                Child::Node(_) => None,
-            })
-            .collect()
-    })
+    super::dead_of(&raw.accepting, |s| successors(&raw.dags[s]))
+}
+
+/// The successor states a diagram names.
+pub(crate) fn successors(d: &AtomDag) -> Vec<usize> {
+    d.nodes
+        .iter()
+        .flat_map(|&(_, h, l)| [h, l])
+        .chain(d.root)
+        .filter_map(|c| match c {
+            Child::Leaf(t) => Some(t as usize),
+            Child::Node(_) => None,
+        })
+        .collect()
+}
+
+/// Whether `id` is translated by composition: a junction of at least two temporal parts,
+/// or of one that composes; `X`/`WX` of a temporal formula; `U`/`R` with a propositional
+/// left side and a temporal right side. Everything else goes to progression whole (where
+/// the operands are propositional, progression is as small as the minimal DFA).
+fn composes(arena: &mut Arena, id: NodeId, memo: &mut Memo) -> bool {
+    if let Some(&c) = memo.composes.get(&id) {
+        return c;
+    }
+    let c = match arena.get(id).clone() {
+        Node::True | Node::False | Node::Lit(..) => false,
+        Node::Next(f) | Node::WeakNext(f) => temporal(arena, f, &mut memo.temporal),
+        Node::Until(a, f) | Node::Release(a, f) => {
+            !temporal(arena, a, &mut memo.temporal) && temporal(arena, f, &mut memo.temporal)
+        }
+        Node::And(cs) | Node::Or(cs) => {
+            let temp: Vec<NodeId> = cs
+                .into_iter()
+                .filter(|&c| temporal(arena, c, &mut memo.temporal))
+                .collect();
+            temp.len() >= 2 || temp.iter().any(|&c| composes(arena, c, memo))
+        }
+    };
+    memo.composes.insert(id, c);
+    c
+}
+
+/// What `go` remembers per subformula.
+#[derive(Default)]
+struct Memo {
+    temporal: HashMap<NodeId, bool>,
+    composes: HashMap<NodeId, bool>,
 }
 
 fn go(
@@ -176,17 +218,41 @@ fn go(
     id: NodeId,
     t: &mut Translator,
     limits: &DfaLimits,
-    memo: &mut HashMap<NodeId, bool>,
+    memo: &mut Memo,
 ) -> Result<RawDfa, DfaError> {
-    let Some((j, cs)) = parts(arena, id, memo) else {
+    if !composes(arena, id, memo) {
         let raw = t.build(arena, id, limits)?;
         return Ok(minimal(&raw));
-    };
-    let parts = cs
-        .into_iter()
-        .map(|c| go(arena, c, t, limits, memo))
-        .collect::<Result<Vec<_>, _>>()?;
-    combine(parts, j, limits)
+    }
+    match arena.get(id).clone() {
+        Node::Next(f) => Ok(minimal(&operators::next(
+            &go(arena, f, t, limits, memo)?,
+            false,
+        ))),
+        Node::WeakNext(f) => Ok(minimal(&operators::next(
+            &go(arena, f, t, limits, memo)?,
+            true,
+        ))),
+        Node::Until(a, f) | Node::Release(a, f) => {
+            let op = match arena.get(id) {
+                Node::Until(..) => Binary::Until,
+                _ => Binary::Release,
+            };
+            let left = minimal(&t.build(arena, a, limits)?);
+            let right = go(arena, f, t, limits, memo)?;
+            Ok(minimal(&operators::binary(op, &left, &right, limits)?))
+        }
+        Node::And(_) | Node::Or(_) => {
+            let (j, cs) = parts(arena, id, &mut memo.temporal, 1)
+                .expect("a junction that composes has a temporal part");
+            let parts = cs
+                .into_iter()
+                .map(|c| go(arena, c, t, limits, memo))
+                .collect::<Result<Vec<_>, _>>()?;
+            combine(parts, j, limits)
+        }
+        Node::True | Node::False | Node::Lit(..) => unreachable!("literals do not compose"),
+    }
 }
 
 /// The minimal product of `parts` (at least one) under the junction: the smallest two

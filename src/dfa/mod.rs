@@ -14,6 +14,7 @@ mod compose;
 mod conjuncts;
 mod minimize;
 mod nnf;
+mod operators;
 
 use std::collections::{BTreeMap, VecDeque};
 

@@ -1,0 +1,347 @@
+//! Temporal operators on minimal DFAs: the automaton of `X f`, `WX f`, `a U f` and
+//! `a R f` (`a` propositional) from the minimal DFA of `f`, for the compositional
+//! translation (`compose`). Progression of a formula whose temporal operators nest deeply
+//! (`p1 U (p2 U (... U pn))`, the competition's Uright family) builds obligation sets far
+//! larger than the minimal DFA (n + 1 states); these constructions only ever hold sets of
+//! states of the operand's minimal DFA, which is minimised again after every operator.
+//!
+//! The operand's DFA `D` accepts the non-empty traces satisfying `f` (the empty trace is
+//! rejected: state 0 never accepts). On a trace `w` of length `n`:
+//!
+//! - `X f` holds iff `n >= 2` and `D` accepts `w[1..]`: a new initial state moves to `D`'s
+//!   initial state on every letter.
+//! - `WX f` holds iff `n = 1` or `D` accepts `w[1..]`: as `X f`, through an accepting copy
+//!   of `D`'s initial state.
+//! - `a U f` holds iff some `j < n` has `D` accepting `w[j..]` and `a` at every `k < j`.
+//!   The automaton runs a copy of `D` from every position `j` at which `a` held so far:
+//!   its state is `(open, S)`, `S` the set of states of the running copies and `open`
+//!   whether `a` held at every position read. Reading `σ` moves every copy in `S` and,
+//!   when `open`, starts one more from `D`'s initial state; `open` stays while `a(σ)`. It
+//!   accepts when some copy accepts.
+//! - `a R f` holds iff every `j < n` has `D` accepting `w[j..]` or `a` at some `k < j`:
+//!   the same copies, started while `a` has not held yet, and it accepts when every copy
+//!   accepts (and the trace is not empty).
+//!
+//! Copies that can no longer matter are dropped: under `U` a copy in `D`'s dead state (from
+//! which nothing is accepted), under `R` a copy in `D`'s universal state (from which
+//! everything is); a copy in the other of the two decides the whole state (accept
+//! everything under `U`, nothing under `R`). A minimal DFA has at most one state of each
+//! kind. The initial state is kept apart from every later state because it alone rejects
+//! as the empty trace does.
+
+use rustc_hash::FxHashMap as HashMap;
+
+use super::build::{AtomDag, Child, RawDfa};
+use super::compose::{dead_states, successors};
+use super::{DfaError, DfaLimits};
+
+/// The automaton of `X f` (or `WX f` when `weak`) from the minimal DFA of `f`.
+pub(crate) fn next(f: &RawDfa, weak: bool) -> RawDfa {
+    let shift = if weak { 2 } else { 1 };
+    let mut dags = Vec::with_capacity(f.dags.len() + shift as usize);
+    let mut accepting = Vec::with_capacity(dags.capacity());
+    dags.push(AtomDag {
+        nodes: Vec::new(),
+        root: Some(Child::Leaf(1)),
+    });
+    accepting.push(false);
+    if weak {
+        dags.push(shifted(&f.dags[0], shift));
+        accepting.push(true);
+    }
+    dags.extend(f.dags.iter().map(|d| shifted(d, shift)));
+    accepting.extend_from_slice(&f.accepting);
+    RawDfa { dags, accepting }
+}
+
+fn shifted(d: &AtomDag, by: u32) -> AtomDag {
+    let s = |c: Child| match c {
+        Child::Leaf(t) => Child::Leaf(t + by),
+        n => n,
+    };
+    AtomDag {
+        nodes: d.nodes.iter().map(|&(v, h, l)| (v, s(h), s(l))).collect(),
+        root: d.root.map(s),
+    }
+}
+
+/// `U` or `R`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Binary {
+    Until,
+    Release,
+}
+
+/// A state of the construction: the initial one, or `(open, sorted copies)`.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+enum Key {
+    Initial,
+    Copies(bool, Vec<u32>),
+}
+
+/// The automaton of `a U f` or `a R f` from the minimal DFA `a` of the propositional
+/// left side (its initial state's diagram says, by the acceptance of the leaf a letter
+/// reaches, whether the letter satisfies it) and the minimal DFA of `f`.
+pub(crate) fn binary(
+    op: Binary,
+    a: &RawDfa,
+    f: &RawDfa,
+    limits: &DfaLimits,
+) -> Result<RawDfa, DfaError> {
+    let dead = dead_states(f);
+    let flipped: Vec<bool> = f.accepting.iter().map(|&x| !x).collect();
+    let universal = super::dead_of(&flipped, |s| successors(&f.dags[s]));
+    // Under U a dead copy is dropped and a universal one decides; under R the other way.
+    let (dropped, deciding) = match op {
+        Binary::Until => (dead, universal),
+        Binary::Release => (universal, dead),
+    };
+    let within = inclusion(f);
+    // Under U a copy whose language lies inside another copy's adds nothing; under R one
+    // whose language contains another's.
+    let redundant = |s: u32, t: u32| match (&within, op) {
+        (None, _) => false,
+        (Some(w), Binary::Until) => w[s as usize][t as usize],
+        (Some(w), Binary::Release) => w[t as usize][s as usize],
+    };
+    let mut keys = vec![Key::Initial];
+    let mut index: HashMap<Key, u32> = HashMap::default();
+    index.insert(Key::Initial, 0);
+    let mut dags = Vec::new();
+    let mut accepting = Vec::new();
+    let mut next = 0;
+    while next < keys.len() {
+        if next % 256 == 0 && limits.expired() {
+            return Err(DfaError::Timeout);
+        }
+        let (open, copies) = match &keys[next] {
+            Key::Initial => (true, Vec::new()),
+            Key::Copies(o, s) => (*o, s.clone()),
+        };
+        accepting.push(match (&keys[next], op) {
+            (Key::Initial, _) => false,
+            (_, Binary::Until) => copies.iter().any(|&s| f.accepting[s as usize]),
+            (_, Binary::Release) => copies.iter().all(|&s| f.accepting[s as usize]),
+        });
+        // Participants: when open, `a`'s diagram and a new copy; then the running copies.
+        let mut dl: Vec<&AtomDag> = Vec::with_capacity(copies.len() + 2);
+        if open {
+            dl.push(&a.dags[0]);
+            dl.push(&f.dags[0]);
+        }
+        dl.extend(copies.iter().map(|&s| &f.dags[s as usize]));
+        let roots: Vec<Child> = dl.iter().map(|d| root(d)).collect();
+        let mut walk = Walk {
+            dl: &dl,
+            dag: AtomDag::default(),
+            memo: HashMap::default(),
+            leaf: |ts: &[u32]| -> Result<u32, DfaError> {
+                let (open, started) = if open {
+                    let holds = a.accepting[ts[0] as usize];
+                    let stays = match op {
+                        Binary::Until => holds,
+                        Binary::Release => !holds,
+                    };
+                    (stays, &ts[1..])
+                } else {
+                    (false, ts)
+                };
+                let key = if let Some(&d) = started.iter().find(|&&s| deciding[s as usize]) {
+                    Key::Copies(false, vec![d])
+                } else {
+                    let mut s: Vec<u32> = started
+                        .iter()
+                        .copied()
+                        .filter(|&s| !dropped[s as usize])
+                        .collect();
+                    s.sort_unstable();
+                    s.dedup();
+                    let kept: Vec<u32> = s
+                        .iter()
+                        .copied()
+                        .filter(|&x| !s.iter().any(|&y| y != x && redundant(x, y)))
+                        .collect();
+                    Key::Copies(open, kept)
+                };
+                if let Some(&i) = index.get(&key) {
+                    return Ok(i);
+                }
+                if keys.len() >= limits.max_states {
+                    return Err(DfaError::StateLimit {
+                        limit: limits.max_states,
+                    });
+                }
+                let i = keys.len() as u32;
+                index.insert(key.clone(), i);
+                keys.push(key);
+                Ok(i)
+            },
+        };
+        let root = walk.tuple(roots)?;
+        let mut dag = walk.dag;
+        dag.root = Some(root);
+        dags.push(dag);
+        next += 1;
+    }
+    Ok(RawDfa { dags, accepting })
+}
+
+/// Largest operand for which the language inclusion between its states is computed
+/// (pairs of states: 256^2).
+const INCLUSION_STATES: usize = 256;
+
+/// `w[s][t]` = every word accepted from state `s` of the minimal DFA `f` is accepted from
+/// `t` (the empty word by acceptance itself), or `None` when `f` is too large. Inclusion
+/// fails exactly at the pairs from which some word leads `s` to acceptance and `t` not:
+/// the least fixpoint from the pairs `(accepting, rejecting)` backwards over the pairs'
+/// successors, read off the synchronous walk of the two states' diagrams.
+fn inclusion(f: &RawDfa) -> Option<Vec<Vec<bool>>> {
+    let n = f.dags.len();
+    if n > INCLUSION_STATES {
+        return None;
+    }
+    let mut preds: Vec<Vec<u32>> = vec![Vec::new(); n * n];
+    for s in 0..n {
+        for t in 0..n {
+            let mut out = Vec::new();
+            let mut seen = rustc_hash::FxHashSet::default();
+            leaf_pairs(
+                &f.dags[s],
+                root(&f.dags[s]),
+                &f.dags[t],
+                root(&f.dags[t]),
+                &mut seen,
+                &mut out,
+            );
+            for (a, b) in out {
+                preds[a as usize * n + b as usize].push((s * n + t) as u32);
+            }
+        }
+    }
+    let mut fails = vec![false; n * n];
+    let mut stack: Vec<usize> = Vec::new();
+    for s in 0..n {
+        for t in 0..n {
+            if f.accepting[s] && !f.accepting[t] {
+                fails[s * n + t] = true;
+                stack.push(s * n + t);
+            }
+        }
+    }
+    while let Some(p) = stack.pop() {
+        for &q in &preds[p] {
+            if !fails[q as usize] {
+                fails[q as usize] = true;
+                stack.push(q as usize);
+            }
+        }
+    }
+    Some(
+        (0..n)
+            .map(|s| (0..n).map(|t| !fails[s * n + t]).collect())
+            .collect(),
+    )
+}
+
+fn root(d: &AtomDag) -> Child {
+    d.root.expect("a built state has a root")
+}
+
+/// The pairs of successors of two states' diagrams, letter by letter.
+fn leaf_pairs(
+    da: &AtomDag,
+    a: Child,
+    db: &AtomDag,
+    b: Child,
+    seen: &mut rustc_hash::FxHashSet<(Child, Child)>,
+    out: &mut Vec<(u32, u32)>,
+) {
+    if !seen.insert((a, b)) {
+        return;
+    }
+    let var = |d: &AtomDag, c: Child| match c {
+        Child::Node(k) => d.nodes[k as usize].0,
+        Child::Leaf(_) => u32::MAX,
+    };
+    let v = var(da, a).min(var(db, b));
+    if v == u32::MAX {
+        if let (Child::Leaf(x), Child::Leaf(y)) = (a, b) {
+            out.push((x, y));
+        }
+        return;
+    }
+    let split = |d: &AtomDag, c: Child| match c {
+        Child::Node(k) if d.nodes[k as usize].0 == v => {
+            let (_, h, l) = d.nodes[k as usize];
+            (h, l)
+        }
+        _ => (c, c),
+    };
+    let ((ah, al), (bh, bl)) = (split(da, a), split(db, b));
+    leaf_pairs(da, ah, db, bh, seen, out);
+    leaf_pairs(da, al, db, bl, seen, out);
+}
+
+/// The synchronous walk of several states' atom diagrams; `leaf` names the state a tuple
+/// of successors makes.
+struct Walk<'a, F> {
+    dl: &'a [&'a AtomDag],
+    dag: AtomDag,
+    memo: HashMap<Vec<Child>, Child>,
+    leaf: F,
+}
+
+impl<F: FnMut(&[u32]) -> Result<u32, DfaError>> Walk<'_, F> {
+    fn tuple(&mut self, cs: Vec<Child>) -> Result<Child, DfaError> {
+        if let Some(&c) = self.memo.get(&cs) {
+            return Ok(c);
+        }
+        let v = cs
+            .iter()
+            .zip(self.dl)
+            .filter_map(|(&c, d)| match c {
+                Child::Node(k) => Some(d.nodes[k as usize].0),
+                Child::Leaf(_) => None,
+            })
+            .min();
+        let c = match v {
+            None => {
+                let ts: Vec<u32> = cs
+                    .iter()
+                    .map(|c| match c {
+                        Child::Leaf(t) => *t,
+                        Child::Node(_) => unreachable!("every child is a leaf here"),
+                    })
+                    .collect();
+                Child::Leaf((self.leaf)(&ts)?)
+            }
+            Some(v) => {
+                let mut hi = Vec::with_capacity(cs.len());
+                let mut lo = Vec::with_capacity(cs.len());
+                for (&c, d) in cs.iter().zip(self.dl) {
+                    match c {
+                        Child::Node(k) if d.nodes[k as usize].0 == v => {
+                            let (_, h, l) = d.nodes[k as usize];
+                            hi.push(h);
+                            lo.push(l);
+                        }
+                        _ => {
+                            hi.push(c);
+                            lo.push(c);
+                        }
+                    }
+                }
+                let h = self.tuple(hi)?;
+                let l = self.tuple(lo)?;
+                if h == l {
+                    h
+                } else {
+                    self.dag.nodes.push((v, h, l));
+                    Child::Node(self.dag.nodes.len() as u32 - 1)
+                }
+            }
+        };
+        self.memo.insert(cs, c);
+        Ok(c)
+    }
+}
