@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use crate::config::{DfaForm, AUTO_DFA_STATES};
 use crate::config::{Engine, Limits, SolveConfig};
-use crate::dfa::{Conjuncts, Dfa};
+use crate::dfa::{Conjuncts, Dfa, DfaLimits};
 use crate::domain::{Domain, State};
 use crate::encoding::EncodingKind;
 use crate::explicit::game::GameConfig;
@@ -257,18 +257,34 @@ fn task_dfa(
             "--dfa-form symbolic: policy files, serve, simulate and policy queries number the enumerated DFA's states; use --dfa-form enumerated (or auto) for them".into(),
         ));
     }
-    if o.engine == Engine::Explicit
-        || form == DfaForm::Enumerated
-        || (form == DfaForm::Auto && want_table)
-    {
+    if o.engine == Engine::Explicit || (form == DfaForm::Auto && want_table) {
         return Ok((Some(Dfa::from_formula(&sc.task.formula, &limits)?), None));
     }
-    let parts = Conjuncts::from_formula(&sc.task.formula, &limits)?;
-    if form == DfaForm::Auto && (parts.len() == 1 || parts.product_size() <= AUTO_DFA_STATES) {
+    match symbolic_parts(sc, form, &limits)? {
+        Some(parts) => Ok((None, Some(parts))),
         // Translated once more whole, so that its states are numbered as always.
-        return Ok((Some(Dfa::from_formula(&sc.task.formula, &limits)?), None));
+        None => Ok((Some(Dfa::from_formula(&sc.task.formula, &limits)?), None)),
     }
-    Ok((None, Some(parts)))
+}
+
+/// The task's conjuncts when the symbolic engine keeps its DFA symbolic under `form` (and
+/// no policy table is wanted), or `None` when it enumerates the DFA.
+///
+/// # Errors
+/// The translation's errors, limits among them.
+pub fn symbolic_parts(
+    sc: &Scenario,
+    form: DfaForm,
+    limits: &DfaLimits,
+) -> Result<Option<Conjuncts>, Error> {
+    if form == DfaForm::Enumerated {
+        return Ok(None);
+    }
+    let parts = Conjuncts::from_formula(&sc.task.formula, limits)?;
+    if form == DfaForm::Auto && (parts.len() == 1 || parts.product_size() <= AUTO_DFA_STATES) {
+        return Ok(None);
+    }
+    Ok(Some(parts))
 }
 
 /// Reactive synthesis: the report and, when asked, the winning strategy as a table.

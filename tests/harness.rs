@@ -206,6 +206,75 @@ fn sweep_saves_the_best_ordering_and_plots_size_against_time() {
     std::fs::remove_dir_all(dir).ok();
 }
 
+/// With a symbolic DFA of several parts, the heuristic sweep also places each part right
+/// below the state variables it reads; those orderings give the same answer, and the best
+/// one, saved with its parts in `state`, loads and runs again (issue 15).
+#[test]
+fn sweep_places_the_conjuncts_near_what_they_read() {
+    let dir = out_dir("sweep-parts");
+    let sc = dir.join("subgoals4.toml");
+    std::fs::create_dir_all(&dir).unwrap();
+    common::run_ok(&[
+        "gen",
+        "subgoals",
+        "--blocks",
+        "4",
+        "-o",
+        sc.to_str().unwrap(),
+    ]);
+    common::run_ok(&[
+        "sweep",
+        sc.to_str().unwrap(),
+        "--orderings",
+        "8",
+        "--strategy",
+        "heuristic",
+        "--encoding",
+        "location",
+        "--dfa-form",
+        "symbolic",
+        "--timeout",
+        "60",
+        "-o",
+        dir.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let recs = records(&dir.join("sweep.json"));
+    assert_eq!(recs.len(), 8);
+    let placed: Vec<&serde_json::Value> = recs
+        .iter()
+        .filter(|r| {
+            r["ordering"]
+                .as_str()
+                .unwrap()
+                .contains("+parts-near-reads")
+        })
+        .collect();
+    assert_eq!(placed.len(), 4, "{recs:?}");
+    // human-first, then each cell with its part below it (q4 is the safety clause, which
+    // reads the gripper).
+    assert!(
+        placed.iter().any(|r| r["ordering"]
+            .as_str()
+            .unwrap()
+            .contains("state human,gripper,q4,c1,q0,c2,q1,c3,q2,c4,q3;")),
+        "{placed:?}"
+    );
+    let want = 0.375f64.powi(4);
+    for r in &recs {
+        assert!((r["pmax"].as_f64().unwrap() - want).abs() < 1e-6, "{r}");
+    }
+    common::run_ok(&[
+        "synth",
+        sc.to_str().unwrap(),
+        "--dfa-form",
+        "symbolic",
+        "--ordering",
+        dir.join("best-ordering.toml").to_str().unwrap(),
+    ]);
+    std::fs::remove_dir_all(dir).ok();
+}
+
 #[test]
 fn scale_tables_plots_and_the_largest_size() {
     let dir = out_dir("scale");

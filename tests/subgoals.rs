@@ -145,3 +145,96 @@ fn the_family_has_one_part_per_subgoal() {
     assert_eq!(sizes[12], 3);
     assert_eq!(parts.product_size(), 3 * 4096);
 }
+
+/// Ordering files place the conjuncts' bits (issue 15, point 3): in the dfa group in any
+/// order, or among the state variables, interleaved or blocked. The product is the same
+/// automaton under every placement: the same reachable product states and intervals that
+/// meet, containing the family's exact value.
+#[test]
+fn the_conjuncts_bits_can_be_placed_apart() {
+    use probsynth::encoding::{Group, Ordering};
+    for (sc, exact) in [
+        (family(4), Some(0.375f64.powi(4))),
+        (
+            scenario::load(std::path::Path::new("specs/temporal3.toml")).unwrap(),
+            None,
+        ),
+    ] {
+        let limits = DfaLimits::default();
+        let parts = Conjuncts::from_formula(&sc.task.formula, &limits).unwrap();
+        let n = parts.len();
+        assert!(n > 1, "{}: {n} parts", sc.name);
+        for enc in [EncodingKind::Object, EncodingKind::Location] {
+            let base = bounds(&sc, &parts, enc);
+            let d = &sc.domain;
+            let names: Vec<String> = match enc {
+                EncodingKind::Object => d.objects.iter().map(|o| o.name.clone()).collect(),
+                _ => d
+                    .locations
+                    .iter()
+                    .enumerate()
+                    .filter(|(i, _)| *i != probsynth::domain::ELSE as usize)
+                    .map(|(_, l)| l.name.clone())
+                    .collect(),
+            };
+            let mut orders = Vec::new();
+            let mut o = Ordering::default_for(enc);
+            o.groups = [Group::Action, Group::State, Group::Dfa];
+            o.groups_default = false;
+            o.dfa = (0..n).map(|k| format!("q{k}")).collect();
+            orders.push(o.clone());
+            // Each part after a state variable, round robin; interleaved and blocked.
+            let mut st = Vec::new();
+            for (i, name) in names.iter().enumerate() {
+                st.push(name.clone());
+                if i < n {
+                    st.push(format!("q{i}"));
+                }
+            }
+            o.dfa.clear();
+            o.state = st;
+            orders.push(o.clone());
+            if exact.is_some() {
+                // Blocked (every current bit above every next bit): temporal3 under it
+                // passes the node store in the build.
+                o.interleave = false;
+                o.msb_first = false;
+                orders.push(o);
+            }
+            for o in orders {
+                let what = format!(
+                    "{} {enc:?} {:?} {:?} interleave {}",
+                    sc.name, o.state, o.dfa, o.interleave
+                );
+                let mut cfg = SymbolicConfig::new(enc);
+                cfg.ordering = o;
+                let scfg = SolveConfig {
+                    epsilon: 1e-9,
+                    ..SolveConfig::default()
+                };
+                let s = symbolic::solve_conjuncts(
+                    &sc,
+                    &parts,
+                    &cfg,
+                    &scfg,
+                    &Limits::default(),
+                    &Silent,
+                )
+                .unwrap_or_else(|e| panic!("{what}: {e}"));
+                let (lo, hi) = s.bounds().unwrap_or((s.pmax(), s.pmax()));
+                assert_eq!(s.product_states, base.1, "{what}: product states");
+                assert!(
+                    lo <= base.0 .1 + 1e-12 && base.0 .0 <= hi + 1e-12,
+                    "{what}: [{lo}, {hi}] against {:?}",
+                    base.0
+                );
+                if let Some(x) = exact {
+                    assert!(
+                        lo <= x + 1e-12 && x <= hi + 1e-12,
+                        "{what}: {x} not in [{lo}, {hi}]"
+                    );
+                }
+            }
+        }
+    }
+}

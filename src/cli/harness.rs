@@ -986,12 +986,78 @@ const GROUP_ORDERS: [[Group; 3]; 6] = [
     [Group::State, Group::Dfa, Group::Action],
 ];
 
+/// For each part of a symbolic DFA, the state variables of `enc` its transitions read:
+/// the object of `at(o, l)` and `holding(o)` under `object`; the location of `at(o, l)`,
+/// `occupied(l)` and `empty(l)` (the gripper for `holding`) under the location-based
+/// encodings; `human` for `human_at(p)`.
+fn part_reads(
+    sc: &crate::scenario::Scenario,
+    enc: EncodingKind,
+    parts: &crate::dfa::Conjuncts,
+) -> Vec<Vec<String>> {
+    use crate::domain::DomainAtom;
+    let d = &sc.domain;
+    let by_object = enc == EncodingKind::Object;
+    parts
+        .parts
+        .iter()
+        .map(|p| {
+            let mask = p.reads();
+            let mut names: Vec<String> = Vec::new();
+            for (j, a) in p.atoms.iter().enumerate() {
+                if mask >> j & 1 == 0 {
+                    continue;
+                }
+                let name =
+                    match d.resolve_atom(a) {
+                        Ok(DomainAtom::At(o, _) | DomainAtom::Holding(o)) if by_object => {
+                            Some(d.objects[o as usize].name.clone())
+                        }
+                        Ok(
+                            DomainAtom::At(_, l) | DomainAtom::Occupied(l) | DomainAtom::Empty(l),
+                        ) if !by_object => Some(d.locations[l as usize].name.clone()),
+                        Ok(DomainAtom::Holding(_)) if !by_object => {
+                            Some(d.locations[crate::domain::GRIPPER as usize].name.clone())
+                        }
+                        Ok(DomainAtom::HumanAt(_)) => Some("human".to_string()),
+                        _ => None,
+                    };
+                if let Some(n) = name {
+                    if !names.contains(&n) {
+                        names.push(n);
+                    }
+                }
+            }
+            names
+        })
+        .collect()
+}
+
+/// `st` with each part `q<k>` placed right below the last state variable it reads (parts
+/// that read none stay in the dfa group).
+fn with_parts(st: &[String], reads: &[Vec<String>]) -> Vec<String> {
+    let mut out = st.to_vec();
+    for (k, r) in reads.iter().enumerate() {
+        let at = out
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| r.contains(n))
+            .map(|(i, _)| i)
+            .max();
+        if let Some(i) = at {
+            out.insert(i + 1, format!("q{k}"));
+        }
+    }
+    out
+}
+
 fn candidates(
     sc: &crate::scenario::Scenario,
     enc: EncodingKind,
     n: usize,
     seed: u64,
     strategy: Strategy,
+    reads: &[Vec<String>],
 ) -> Vec<Ordering> {
     let names = state_names(sc, enc);
     let mut out = Vec::new();
@@ -1046,6 +1112,14 @@ fn candidates(
                 h.extend(names.iter().filter(|n| *n != "human").cloned());
                 states.push(("human-first".into(), h));
             }
+            if reads.len() > 1 {
+                // A symbolic DFA's parts: each also right below what it reads.
+                let placed: Vec<(String, Vec<String>)> = states
+                    .iter()
+                    .map(|(l, st)| (format!("{l}+parts-near-reads"), with_parts(st, reads)))
+                    .collect();
+                states.extend(placed);
+            }
             'outer: for interleave in [true, false] {
                 for g in GROUP_ORDERS {
                     for (label, st) in &states {
@@ -1082,11 +1156,18 @@ fn group_names(g: &[Group; 3]) -> String {
 }
 
 fn ordering_toml(o: &Ordering, note: &str) -> String {
+    let list = |v: &[String]| {
+        v.iter()
+            .map(|s| format!("\"{s}\""))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     format!(
-        "# {note}\nencoding = \"{}\"\ngroups = [{}]\nstate = [{}]\ninterleave = {}\nbits = \"{}\"\n",
+        "# {note}\nencoding = \"{}\"\ngroups = [{}]\nstate = [{}]\n{}interleave = {}\nbits = \"{}\"\n",
         o.encoding.name(),
         group_names(&o.groups).split(',').map(|g| format!("\"{g}\"")).collect::<Vec<_>>().join(", "),
-        o.state.iter().map(|s| format!("\"{s}\"")).collect::<Vec<_>>().join(", "),
+        list(&o.state),
+        if o.dfa.is_empty() { String::new() } else { format!("dfa = [{}]\n", list(&o.dfa)) },
         o.interleave,
         if o.msb_first { "msb" } else { "lsb" }
     )
@@ -1107,7 +1188,12 @@ fn sweep_from(a: SweepArgs, runner: &Runner, from: From<'_>) -> Result<Outcome, 
         sc.occupancy_allowed()
             .map_err(|w| Error::Usage(format!("the occupancy encoding does not apply: {w}")))?;
     }
-    let cands = candidates(&sc, a.encoding, a.orderings, a.seed, a.strategy);
+    let reads =
+        match crate::synth::symbolic_parts(&sc, a.dfa_form, &crate::dfa::DfaLimits::default())? {
+            Some(parts) if parts.len() > 1 => part_reads(&sc, a.encoding, &parts),
+            _ => Vec::new(),
+        };
+    let cands = candidates(&sc, a.encoding, a.orderings, a.seed, a.strategy, &reads);
     let mut jobs = Vec::new();
     for o in &cands {
         let mut args = synth_args(&a.scenario, "symbolic", a.encoding.name());
@@ -1121,6 +1207,9 @@ fn sweep_from(a: SweepArgs, runner: &Runner, from: From<'_>) -> Result<Outcome, 
         ]);
         if !o.state.is_empty() {
             args.extend(["--state-order".to_string(), o.state.join(",")]);
+        }
+        if !o.dfa.is_empty() {
+            args.extend(["--dfa-order".to_string(), o.dfa.join(",")]);
         }
         args.extend(["--relation".to_string(), a.relation.name().to_string()]);
         args.extend(["--dfa-form".to_string(), a.dfa_form.name().to_string()]);

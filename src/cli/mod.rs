@@ -170,9 +170,13 @@ pub struct EncodingArgs {
     /// Group order, top first, such as `action,dfa,state`.
     #[arg(long, value_delimiter = ',')]
     pub groups: Option<Vec<String>>,
-    /// Order inside the state group (objects, or locations; `human` for the position).
+    /// Order inside the state group (objects, or locations; `human` for the position; a
+    /// symbolic DFA's part `q0`, `q1`, ... to place its bits there).
     #[arg(long, value_delimiter = ',')]
     pub state_order: Option<Vec<String>>,
+    /// Order of a symbolic DFA's parts (`q0`, `q1`, ...) inside the dfa group, top first.
+    #[arg(long, value_delimiter = ',')]
+    pub dfa_order: Option<Vec<String>>,
     /// Each current bit directly above its next bit (`true`) or blocks (`false`).
     #[arg(long)]
     pub interleave: Option<bool>,
@@ -237,6 +241,10 @@ impl EncodingArgs {
         if let Some(st) = &self.state_order {
             o.state = st.clone();
             o.source = format!("{} + --state-order", o.source);
+        }
+        if let Some(q) = &self.dfa_order {
+            o.dfa = q.clone();
+            o.source = format!("{} + --dfa-order", o.source);
         }
         if let Some(i) = self.interleave {
             o.interleave = i;

@@ -138,6 +138,14 @@ impl Guard {
         }
     }
 
+    /// The atoms the guard depends on, as a letter mask.
+    pub fn support(&self) -> u64 {
+        self.bdd
+            .support_set()
+            .iter()
+            .fold(0, |m, v| m | 1u64 << v.to_index())
+    }
+
     /// Whether no letter satisfies the guard.
     pub fn is_false(&self) -> bool {
         self.bdd.is_false()

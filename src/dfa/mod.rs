@@ -283,6 +283,14 @@ impl Dfa {
         self.atoms.iter().map(|a| a.to_string()).collect()
     }
 
+    /// The atoms some transition reads (a guard depends on them), as a letter mask.
+    pub fn reads(&self) -> u64 {
+        self.edges
+            .iter()
+            .flatten()
+            .fold(0, |m, e| m | e.guard.support())
+    }
+
     /// Number of transitions (edges with distinct targets).
     pub fn num_edges(&self) -> usize {
         self.edges.iter().map(Vec::len).sum()

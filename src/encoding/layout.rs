@@ -68,21 +68,41 @@ fn bits_for(domain: u64) -> usize {
     }
 }
 
+/// The DFA variable: its number of values and, for a symbolic DFA of several conjuncts,
+/// each part's bits inside a value (first bit, width), which an ordering may place apart.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DfaBits {
+    /// Number of values of the DFA variable.
+    pub domain: u64,
+    /// (first bit, width) of each part; empty or one part: the variable is one piece.
+    pub parts: Vec<(u32, u32)>,
+}
+
+impl DfaBits {
+    /// An enumerated DFA of `n` states (one part).
+    pub fn states(n: u64) -> DfaBits {
+        DfaBits {
+            domain: n,
+            parts: Vec::new(),
+        }
+    }
+}
+
 impl Layout {
     /// Lays out the state meta-variables `state` (name and domain, in the encoding's
-    /// order), a DFA variable with `dfa_states` values and an action variable with
-    /// `actions` values, as `ordering` says.
+    /// order), the DFA variable `dfa` and an action variable with `actions` values, as
+    /// `ordering` says.
     ///
     /// # Errors
     /// An [`OrderingError`] when `ordering.state` names an unknown variable, repeats one or
-    /// leaves one out.
+    /// leaves one out, or `ordering.dfa` (or `state`) names a part the DFA does not have.
     pub fn new(
         state: &[(String, u64)],
-        dfa_states: u64,
+        dfa: &DfaBits,
         actions: u64,
         ordering: &Ordering,
     ) -> Result<Layout, OrderingError> {
-        Self::with_counter(state, dfa_states, actions, None, ordering)
+        Self::with_counter(state, dfa, actions, None, ordering)
     }
 
     /// [`Layout::new`] with an interventions counter of `counter` values (reactive games).
@@ -91,7 +111,7 @@ impl Layout {
     /// As [`Layout::new`].
     pub fn with_counter(
         state: &[(String, u64)],
-        dfa_states: u64,
+        dfa_bits: &DfaBits,
         actions: u64,
         counter: Option<u64>,
         ordering: &Ordering,
@@ -111,7 +131,7 @@ impl Layout {
             metas.push(mk(n, *d));
         }
         let state_idx: Vec<usize> = (0..state.len()).collect();
-        metas.push(mk("q", dfa_states));
+        metas.push(mk("q", dfa_bits.domain));
         let dfa = metas.len() - 1;
         metas.push(mk("action", actions));
         let action = metas.len() - 1;
@@ -119,70 +139,130 @@ impl Layout {
             metas.push(mk("interventions", c));
             metas.len() - 1
         });
-        // Placement order inside the state group.
-        let placed: Vec<usize> = if ordering.state.is_empty() {
-            state_idx.clone()
+        for m in &mut metas {
+            let b = bits_for(m.domain);
+            m.cur = vec![0; b];
+            m.next = vec![0; b];
+        }
+        metas[action].next = Vec::new();
+        // The order of a run of bits `lo..hi` of one variable.
+        let order = |lo: usize, hi: usize| -> Vec<usize> {
+            if ordering.msb_first {
+                (lo..hi).rev().collect()
+            } else {
+                (lo..hi).collect()
+            }
+        };
+        // The DFA's pieces: each part's bits (named q0, q1, ...), and the rest (the sink's
+        // bit above the parts') at the top of the dfa group.
+        let qbits = metas[dfa].cur.len();
+        let spans: Vec<(usize, usize)> = if dfa_bits.parts.len() > 1 {
+            dfa_bits
+                .parts
+                .iter()
+                .map(|&(o, w)| (o as usize, (o + w) as usize))
+                .collect()
         } else {
-            let mut p = Vec::new();
-            for n in &ordering.state {
-                let i = state.iter().position(|(m, _)| m == n).ok_or_else(|| {
-                    err(format!(
-                        "state: unknown name `{n}` (this encoding's state variables: {})",
-                        state
-                            .iter()
-                            .map(|s| s.0.as_str())
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    ))
-                })?;
-                if p.contains(&i) {
+            vec![(0, qbits)]
+        };
+        let part_of = |name: &str| -> Option<usize> {
+            name.strip_prefix('q')
+                .and_then(|k| k.parse::<usize>().ok())
+                .filter(|&k| k < spans.len() && name == format!("q{k}"))
+        };
+        let parts_list = format!(
+            "the task's DFA has {} part{}: {}",
+            spans.len(),
+            if spans.len() == 1 { "" } else { "s" },
+            (0..spans.len())
+                .map(|k| format!("q{k}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        let unknown_part =
+            |key: &str, n: &str| err(format!("{key}: unknown name `{n}` ({parts_list})"));
+        let in_parts: usize = spans.iter().map(|&(lo, hi)| hi - lo).sum();
+        let rest: Vec<usize> = (in_parts..qbits).collect();
+        // Placement order inside the state group: state variables and DFA parts.
+        let mut placed: Vec<(usize, Vec<usize>)> = Vec::new();
+        let mut seen_state = vec![false; state.len()];
+        let mut seen_part = vec![false; spans.len()];
+        if let Some(c) = counter_meta {
+            placed.push((c, order(0, metas[c].cur.len())));
+        }
+        for n in &ordering.state {
+            if let Some(i) = state.iter().position(|(m, _)| m == n) {
+                if std::mem::replace(&mut seen_state[i], true) {
                     return Err(err(format!("state: `{n}` given twice")));
                 }
-                p.push(i);
-            }
-            // Names not listed follow, in the encoding's own order.
-            for i in &state_idx {
-                if !p.contains(i) {
-                    p.push(*i);
+                placed.push((i, order(0, metas[i].cur.len())));
+            } else if let Some(k) = part_of(n) {
+                if std::mem::replace(&mut seen_part[k], true) {
+                    return Err(err(format!("state: `{n}` given twice")));
                 }
-            }
-            p
-        };
-        let mut next_var = 0u32;
-        let mut var_names: Vec<String> = Vec::new();
-        let groups: Vec<(Group, Vec<usize>)> = ordering
-            .groups
-            .iter()
-            .map(|&g| {
-                let members = match g {
-                    Group::Action => vec![action],
-                    Group::Dfa => vec![dfa],
-                    Group::State => counter_meta
-                        .into_iter()
-                        .chain(placed.iter().copied())
-                        .collect(),
-                };
-                (g, members)
-            })
-            .collect();
-        for (g, members) in &groups {
-            for m in members {
-                let b = bits_for(metas[*m].domain);
-                metas[*m].cur = vec![0; b];
-                metas[*m].next = if *g != Group::Action {
-                    vec![0; b]
-                } else {
-                    Vec::new()
-                };
+                placed.push((dfa, order(spans[k].0, spans[k].1)));
+            } else {
+                return Err(err(format!(
+                    "state: unknown name `{n}` (this encoding's state variables: {}; {parts_list})",
+                    state
+                        .iter()
+                        .map(|s| s.0.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                )));
             }
         }
-        let order = |b: usize| -> Vec<usize> {
-            if ordering.msb_first {
-                (0..b).rev().collect()
-            } else {
-                (0..b).collect()
+        // State variables not listed follow, in the encoding's own order.
+        for i in 0..state.len() {
+            if !seen_state[i] {
+                placed.push((i, order(0, metas[i].cur.len())));
             }
-        };
+        }
+        // The dfa group: the rest, the listed parts, then the others (from the last part
+        // down with the most significant bit first, so that the default is one binary
+        // number as for any variable).
+        let mut dfa_items: Vec<(usize, Vec<usize>)> = Vec::new();
+        let mut listed = vec![false; spans.len()];
+        for n in &ordering.dfa {
+            let k = part_of(n).ok_or_else(|| unknown_part("dfa", n))?;
+            if seen_part[k] {
+                return Err(err(format!("dfa: `{n}` is placed in `state` too")));
+            }
+            if std::mem::replace(&mut listed[k], true) {
+                return Err(err(format!("dfa: `{n}` given twice")));
+            }
+            dfa_items.push((dfa, order(spans[k].0, spans[k].1)));
+        }
+        let mut others: Vec<usize> = (0..spans.len())
+            .filter(|&k| !listed[k] && !seen_part[k])
+            .collect();
+        if ordering.msb_first {
+            others.reverse();
+        }
+        dfa_items.extend(
+            others
+                .into_iter()
+                .map(|k| (dfa, order(spans[k].0, spans[k].1))),
+        );
+        if !rest.is_empty() {
+            let top = (dfa, order(rest[0], qbits));
+            if ordering.msb_first {
+                dfa_items.insert(0, top);
+            } else {
+                dfa_items.push(top);
+            }
+        }
+        let mut next_var = 0u32;
+        let mut var_names: Vec<String> = Vec::new();
+        let groups: Vec<Vec<(usize, Vec<usize>)>> = ordering
+            .groups
+            .iter()
+            .map(|&g| match g {
+                Group::Action => vec![(action, order(0, metas[action].cur.len()))],
+                Group::Dfa => dfa_items.clone(),
+                Group::State => placed.clone(),
+            })
+            .collect();
         let mut assign =
             |metas: &mut Vec<MetaVar>, m: usize, k: usize, c: Copy, names: &mut Vec<String>| {
                 let v = next_var;
@@ -198,12 +278,12 @@ impl Layout {
                 ));
             };
         if ordering.interleave {
-            for (g, members) in &groups {
-                for &m in members {
-                    for k in order(metas[m].cur.len()) {
-                        assign(&mut metas, m, k, Copy::Cur, &mut var_names);
-                        if *g != Group::Action {
-                            assign(&mut metas, m, k, Copy::Next, &mut var_names);
+            for items in &groups {
+                for (m, bits) in items {
+                    for &k in bits {
+                        assign(&mut metas, *m, k, Copy::Cur, &mut var_names);
+                        if *m != action {
+                            assign(&mut metas, *m, k, Copy::Next, &mut var_names);
                         }
                     }
                 }
@@ -212,13 +292,13 @@ impl Layout {
             // Blocked: every current bit (all groups, in group order) above every next bit
             // (the row/column layout of matrix diagrams).
             for c in [Copy::Cur, Copy::Next] {
-                for (g, members) in &groups {
-                    if c == Copy::Next && *g == Group::Action {
-                        continue;
-                    }
-                    for &m in members {
-                        for k in order(metas[m].cur.len()) {
-                            assign(&mut metas, m, k, c, &mut var_names);
+                for items in &groups {
+                    for (m, bits) in items {
+                        if c == Copy::Next && *m == action {
+                            continue;
+                        }
+                        for &k in bits {
+                            assign(&mut metas, *m, k, c, &mut var_names);
                         }
                     }
                 }
@@ -342,7 +422,7 @@ mod tests {
     fn layouts_follow_the_ordering() {
         let st = vec![("red".to_string(), 5), ("blue".to_string(), 5)];
         let o = Ordering::default_for(EncodingKind::Object);
-        let l = Layout::new(&st, 3, 4, &o).unwrap();
+        let l = Layout::new(&st, &DfaBits::states(3), 4, &o).unwrap();
         // action (2 bits), q (2 bits x 2), red (3 x 2), blue (3 x 2): 2 + 4 + 12.
         assert_eq!(l.num_vars, 18);
         assert_eq!(l.var_names[..4], ["action.1", "action.0", "q.1", "q.1'"]);
@@ -353,7 +433,7 @@ mod tests {
         o2.state = vec!["blue".into(), "red".into()];
         o2.interleave = false;
         o2.msb_first = false;
-        let l2 = Layout::new(&st, 3, 4, &o2).unwrap();
+        let l2 = Layout::new(&st, &DfaBits::states(3), 4, &o2).unwrap();
         assert_eq!(
             l2.var_names[..6],
             ["blue.0", "blue.1", "blue.2", "red.0", "red.1", "red.2"]
@@ -364,12 +444,68 @@ mod tests {
         assert_eq!(*l2.var_names.last().unwrap(), "q.1'");
         // A partial list puts the named variables first.
         o2.state = vec!["red".into()];
-        let l3 = Layout::new(&st, 3, 4, &o2).unwrap();
+        let l3 = Layout::new(&st, &DfaBits::states(3), 4, &o2).unwrap();
         assert_eq!(l3.var_names[..2], ["red.0", "red.1"]);
         o2.state = vec!["green".into()];
-        assert!(Layout::new(&st, 3, 4, &o2)
+        assert!(Layout::new(&st, &DfaBits::states(3), 4, &o2)
             .unwrap_err()
             .message
             .contains("unknown name `green`"));
+    }
+
+    /// A symbolic DFA of three parts (2, 1 and 2 bits, a sink bit above): by default one
+    /// binary number; `dfa` orders the parts, `state` places one among the state variables.
+    #[test]
+    fn dfa_parts_are_placed_as_the_ordering_says() {
+        let st = vec![("red".to_string(), 3u64), ("blue".to_string(), 3u64)];
+        let q = DfaBits {
+            domain: 1 << 6,
+            parts: vec![(0, 2), (2, 1), (3, 2)],
+        };
+        let mut o = Ordering::default_for(EncodingKind::Object);
+        o.groups = [Group::Dfa, Group::State, Group::Action];
+        let cur = |l: &Layout| -> Vec<String> {
+            l.var_names
+                .iter()
+                .filter(|n| !n.ends_with('\''))
+                .cloned()
+                .collect()
+        };
+        let l = Layout::new(&st, &q, 4, &o).unwrap();
+        assert_eq!(cur(&l)[..6], ["q.5", "q.4", "q.3", "q.2", "q.1", "q.0"]);
+        o.dfa = vec!["q0".into(), "q2".into()];
+        o.state = vec!["blue".into(), "q1".into()];
+        let l = Layout::new(&st, &q, 4, &o).unwrap();
+        assert_eq!(
+            cur(&l)[..11],
+            [
+                "q.5", "q.1", "q.0", "q.4", "q.3", "blue.1", "blue.0", "q.2", "red.1", "red.0",
+                "action.1"
+            ]
+        );
+        // Every bit of every copy has exactly one variable.
+        let mut all: Vec<u32> = l
+            .metas
+            .iter()
+            .flat_map(|m| m.cur.iter().chain(&m.next))
+            .copied()
+            .collect();
+        all.sort_unstable();
+        assert_eq!(all, (0..l.num_vars).collect::<Vec<_>>());
+        let bad = |dfa: &[&str], state: &[&str]| {
+            let mut o = o.clone();
+            o.dfa = dfa.iter().map(|s| s.to_string()).collect();
+            o.state = state.iter().map(|s| s.to_string()).collect();
+            Layout::new(&st, &q, 4, &o).unwrap_err().message
+        };
+        assert!(bad(&["q3"], &[])
+            .contains("unknown name `q3` (the task's DFA has 3 parts: q0, q1, q2)"));
+        assert!(bad(&["q1", "q1"], &[]).contains("`q1` given twice"));
+        assert!(bad(&["q1"], &["q1"]).contains("placed in `state` too"));
+        assert!(bad(&["q01"], &[]).contains("unknown name `q01`"));
+        assert!(Layout::new(&st, &DfaBits::states(3), 4, &o)
+            .unwrap_err()
+            .message
+            .contains("1 part: q0"));
     }
 }

@@ -10,5 +10,5 @@
 mod layout;
 mod ordering;
 
-pub use layout::{Copy, Layout, MetaVar};
+pub use layout::{Copy, DfaBits, Layout, MetaVar};
 pub use ordering::{EncodingKind, Group, Ordering, OrderingError};

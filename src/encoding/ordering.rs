@@ -56,6 +56,10 @@ pub struct Ordering {
     /// `location`, `occupancy` and `class`, `human` for the position); names not listed follow in
     /// file order.
     pub state: Vec<String>,
+    /// The conjuncts of a symbolic DFA (`q0`, `q1`, ... as the report's `dfa_parts`
+    /// numbers them) inside the `dfa` group, top first; parts not listed follow, from the
+    /// last down. A part named in `state` instead sits there, among the state variables.
+    pub dfa: Vec<String>,
     /// Each current bit directly above its next bit (else: all current bits, of every
     /// group, above all next bits: the row/column layout).
     pub interleave: bool,
@@ -86,6 +90,7 @@ struct Raw {
     encoding: Option<String>,
     groups: Option<Vec<String>>,
     state: Option<Vec<String>>,
+    dfa: Option<Vec<String>>,
     interleave: Option<bool>,
     bits: Option<String>,
     description: Option<String>,
@@ -99,6 +104,7 @@ impl Ordering {
             encoding,
             groups: [Group::Action, Group::Dfa, Group::State],
             state: Vec::new(),
+            dfa: Vec::new(),
             interleave: true,
             msb_first: true,
             source: "default".into(),
@@ -187,6 +193,9 @@ impl Ordering {
         if let Some(s) = raw.state {
             o.state = s;
         }
+        if let Some(q) = raw.dfa {
+            o.dfa = q;
+        }
         if let Some(i) = raw.interleave {
             o.interleave = i;
         }
@@ -214,13 +223,18 @@ impl Ordering {
             })
             .collect();
         format!(
-            "{} [{}; state {}; {}; {}]",
+            "{} [{}; state {}{}; {}; {}]",
             self.source,
             g.join(","),
             if self.state.is_empty() {
                 "file order".to_string()
             } else {
                 self.state.join(",")
+            },
+            if self.dfa.is_empty() {
+                String::new()
+            } else {
+                format!("; dfa {}", self.dfa.join(","))
             },
             if self.interleave {
                 "interleaved"

@@ -372,7 +372,7 @@ pub(crate) fn build_model(
     );
     let layout = Layout::with_counter(
         &metas,
-        dfa.domain(),
+        &dfa.layout_bits(),
         n_actions as u64,
         counter,
         &cfg.ordering,
