@@ -97,6 +97,21 @@ pub fn synthesize(
                 scfg.ordering.groups = [Group::Action, Group::State, Group::Dfa];
                 scfg.ordering.source =
                     format!("{} (symbolic DFA: dfa group last)", scfg.ordering.source);
+                if scfg.ordering.state.is_empty() && scfg.ordering.dfa.is_empty() {
+                    // Each part right below the state variables it reads (subgoals14 under
+                    // `location`: 1,238 transition nodes against 312,279, 2.5 s against
+                    // 5.9 s; docs/RESULTS.md).
+                    let reads = crate::encoding::part_reads(&sc.domain, scfg.encoding, parts);
+                    let names = crate::encoding::state_names(&sc.domain, scfg.encoding);
+                    let st = crate::encoding::with_parts(&names, &reads);
+                    if st.len() > names.len() {
+                        scfg.ordering.state = st;
+                        scfg.ordering.source = format!(
+                            "{} (symbolic DFA: parts near what they read)",
+                            scfg.ordering.source
+                        );
+                    }
+                }
             }
             if let Some(max) = limits.max_nodes {
                 scfg.node_capacity = scfg.node_capacity.min(max.saturating_mul(2).max(1 << 16));

@@ -959,22 +959,7 @@ pub struct SweepArgs {
 
 /// The state-group names of an encoding for a scenario.
 fn state_names(sc: &crate::scenario::Scenario, enc: EncodingKind) -> Vec<String> {
-    let d = &sc.domain;
-    let mut v: Vec<String> = match enc {
-        EncodingKind::Integer => vec!["s".into()],
-        EncodingKind::Object => d.objects.iter().map(|o| o.name.clone()).collect(),
-        _ => d
-            .locations
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| *i != crate::domain::ELSE as usize)
-            .map(|(_, l)| l.name.clone())
-            .collect(),
-    };
-    if !d.human.positions.is_empty() {
-        v.push("human".into());
-    }
-    v
+    crate::encoding::state_names(&sc.domain, enc)
 }
 
 const GROUP_ORDERS: [[Group; 3]; 6] = [
@@ -985,71 +970,6 @@ const GROUP_ORDERS: [[Group; 3]; 6] = [
     [Group::State, Group::Action, Group::Dfa],
     [Group::State, Group::Dfa, Group::Action],
 ];
-
-/// For each part of a symbolic DFA, the state variables of `enc` its transitions read:
-/// the object of `at(o, l)` and `holding(o)` under `object`; the location of `at(o, l)`,
-/// `occupied(l)` and `empty(l)` (the gripper for `holding`) under the location-based
-/// encodings; `human` for `human_at(p)`.
-fn part_reads(
-    sc: &crate::scenario::Scenario,
-    enc: EncodingKind,
-    parts: &crate::dfa::Conjuncts,
-) -> Vec<Vec<String>> {
-    use crate::domain::DomainAtom;
-    let d = &sc.domain;
-    let by_object = enc == EncodingKind::Object;
-    parts
-        .parts
-        .iter()
-        .map(|p| {
-            let mask = p.reads();
-            let mut names: Vec<String> = Vec::new();
-            for (j, a) in p.atoms.iter().enumerate() {
-                if mask >> j & 1 == 0 {
-                    continue;
-                }
-                let name =
-                    match d.resolve_atom(a) {
-                        Ok(DomainAtom::At(o, _) | DomainAtom::Holding(o)) if by_object => {
-                            Some(d.objects[o as usize].name.clone())
-                        }
-                        Ok(
-                            DomainAtom::At(_, l) | DomainAtom::Occupied(l) | DomainAtom::Empty(l),
-                        ) if !by_object => Some(d.locations[l as usize].name.clone()),
-                        Ok(DomainAtom::Holding(_)) if !by_object => {
-                            Some(d.locations[crate::domain::GRIPPER as usize].name.clone())
-                        }
-                        Ok(DomainAtom::HumanAt(_)) => Some("human".to_string()),
-                        _ => None,
-                    };
-                if let Some(n) = name {
-                    if !names.contains(&n) {
-                        names.push(n);
-                    }
-                }
-            }
-            names
-        })
-        .collect()
-}
-
-/// `st` with each part `q<k>` placed right below the last state variable it reads (parts
-/// that read none stay in the dfa group).
-fn with_parts(st: &[String], reads: &[Vec<String>]) -> Vec<String> {
-    let mut out = st.to_vec();
-    for (k, r) in reads.iter().enumerate() {
-        let at = out
-            .iter()
-            .enumerate()
-            .filter(|(_, n)| r.contains(n))
-            .map(|(i, _)| i)
-            .max();
-        if let Some(i) = at {
-            out.insert(i + 1, format!("q{k}"));
-        }
-    }
-    out
-}
 
 fn candidates(
     sc: &crate::scenario::Scenario,
@@ -1116,7 +1036,12 @@ fn candidates(
                 // A symbolic DFA's parts: each also right below what it reads.
                 let placed: Vec<(String, Vec<String>)> = states
                     .iter()
-                    .map(|(l, st)| (format!("{l}+parts-near-reads"), with_parts(st, reads)))
+                    .map(|(l, st)| {
+                        (
+                            format!("{l}+parts-near-reads"),
+                            crate::encoding::with_parts(st, reads),
+                        )
+                    })
                     .collect();
                 states.extend(placed);
             }
@@ -1190,7 +1115,9 @@ fn sweep_from(a: SweepArgs, runner: &Runner, from: From<'_>) -> Result<Outcome, 
     }
     let reads =
         match crate::synth::symbolic_parts(&sc, a.dfa_form, &crate::dfa::DfaLimits::default())? {
-            Some(parts) if parts.len() > 1 => part_reads(&sc, a.encoding, &parts),
+            Some(parts) if parts.len() > 1 => {
+                crate::encoding::part_reads(&sc.domain, a.encoding, &parts)
+            }
             _ => Vec::new(),
         };
     let cands = candidates(&sc, a.encoding, a.orderings, a.seed, a.strategy, &reads);

@@ -9,6 +9,8 @@
 
 mod layout;
 mod ordering;
+mod parts;
 
 pub use layout::{Copy, DfaBits, Layout, MetaVar};
 pub use ordering::{EncodingKind, Group, Ordering, OrderingError};
+pub use parts::{part_reads, state_names, with_parts};
