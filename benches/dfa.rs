@@ -38,6 +38,16 @@ fn inputs() -> Vec<(String, Formula)> {
             "response-x4".into(),
             parse_formula(&resp.join(" & ")).unwrap(),
         ),
+        // The competition's Uright pattern: `p1 U (p2 U (... U p11))`, 12 minimal states.
+        (
+            "U-nested-11".into(),
+            parse_formula(
+                &((1..11).map(|i| format!("p{i} U (")).collect::<String>()
+                    + "p11"
+                    + &")".repeat(10)),
+            )
+            .unwrap(),
+        ),
     ]
 }
 

@@ -414,6 +414,21 @@ const HAND: &[&str] = &[
     "F occupied(top) & G (occupied(top) -> occupied(left) & occupied(right))",
     "F (at(red, top) & holding(blue))",
     "G (holding(x) -> F at(x, top))",
+    // Temporal operators over temporal operands, translated from the operand's minimal DFA
+    // (dfa::operators): nested untils and releases, next and weak next of temporal
+    // formulas, `G`/`F` of junctions with one temporal part.
+    "a U (b U (c U d))",
+    "a R (b R (c R d))",
+    "a U (b R (c U d))",
+    "!a R (b U X c)",
+    "X X F a",
+    "WX (a U X b)",
+    "WX WX G a",
+    "X (a R WX b)",
+    "F (a & X (b U c))",
+    "G (a | X (b R c))",
+    "(a & b) U G (c | F d)",
+    "last U X (a U b)",
 ];
 
 #[test]
