@@ -62,6 +62,11 @@ pub(crate) struct Translator {
 }
 
 impl Translator {
+    /// The number of atoms.
+    pub(crate) fn n_atoms(&self) -> u32 {
+        self.n_atoms
+    }
+
     /// A translator for formulas over `n_atoms` atoms.
     pub(crate) fn new(n_atoms: u32) -> Translator {
         // The node store is reserved virtually, so a small translation pays nothing for it;

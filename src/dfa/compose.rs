@@ -225,10 +225,7 @@ fn go(
         return Ok(minimal(&raw));
     }
     match arena.get(id).clone() {
-        Node::Next(f) => Ok(minimal(&operators::next(
-            &go(arena, f, t, limits, memo)?,
-            false,
-        ))),
+        Node::Next(f) => Ok(operators::next_minimal(&go(arena, f, t, limits, memo)?)),
         Node::WeakNext(f) => Ok(minimal(&operators::next(
             &go(arena, f, t, limits, memo)?,
             true,
@@ -240,7 +237,15 @@ fn go(
             };
             let left = minimal(&t.build(arena, a, limits)?);
             let right = go(arena, f, t, limits, memo)?;
-            Ok(minimal(&operators::binary(op, &left, &right, limits)?))
+            match operators::binary(op, &left, &right, limits)? {
+                Some(raw) => Ok(minimal(&raw)),
+                // Progression with a translator of its own: the obligations the operand's
+                // parts left in the shared one slow it down (the competition's counters:
+                // 1.63 s against 0.39 s).
+                None => Ok(minimal(
+                    &Translator::new(t.n_atoms()).build(arena, id, limits)?,
+                )),
+            }
         }
         Node::And(_) | Node::Or(_) => {
             let (j, cs) = parts(arena, id, &mut memo.temporal, 1)

@@ -54,6 +54,57 @@ pub(crate) fn next(f: &RawDfa, weak: bool) -> RawDfa {
     RawDfa { dags, accepting }
 }
 
+/// The minimal DFA of `X f` from the minimal DFA of `f`, without a minimisation: the new
+/// initial state (rejecting, every letter to `f`'s initial state) is equivalent to a state
+/// of `f` only if that state rejects and moves to `f`'s initial state on every letter
+/// (states of a minimal DFA are pairwise inequivalent); then that state is the initial
+/// one, else the shifted automaton is minimal (every state reachable, all distinct).
+pub(crate) fn next_minimal(f: &RawDfa) -> RawDfa {
+    let same = (0..f.dags.len())
+        .find(|&s| !f.accepting[s] && successors(&f.dags[s]).iter().all(|&t| t == 0));
+    match same {
+        None => next(f, false),
+        Some(s) => renumbered(f, s),
+    }
+}
+
+/// `f` with state `s` as the initial one, states breadth-first from it (all of `f`'s
+/// states are reachable from `s` here: `s` moves to `f`'s initial state).
+fn renumbered(f: &RawDfa, s: usize) -> RawDfa {
+    let n = f.dags.len();
+    let mut number = vec![u32::MAX; n];
+    let mut order = vec![s];
+    number[s] = 0;
+    let mut i = 0;
+    while i < order.len() {
+        for t in successors(&f.dags[order[i]]) {
+            if number[t] == u32::MAX {
+                number[t] = order.len() as u32;
+                order.push(t);
+            }
+        }
+        i += 1;
+    }
+    let rename = |c: Child| match c {
+        Child::Leaf(t) => Child::Leaf(number[t as usize]),
+        c => c,
+    };
+    RawDfa {
+        dags: order
+            .iter()
+            .map(|&q| AtomDag {
+                nodes: f.dags[q]
+                    .nodes
+                    .iter()
+                    .map(|&(v, h, l)| (v, rename(h), rename(l)))
+                    .collect(),
+                root: f.dags[q].root.map(rename),
+            })
+            .collect(),
+        accepting: order.iter().map(|&q| f.accepting[q]).collect(),
+    }
+}
+
 fn shifted(d: &AtomDag, by: u32) -> AtomDag {
     let s = |c: Child| match c {
         Child::Leaf(t) => Child::Leaf(t + by),
@@ -79,15 +130,36 @@ enum Key {
     Copies(bool, Vec<u32>),
 }
 
+/// Largest number of states of the construction, per state of the operand, before
+/// `binary` gives up (plus a constant): sets of copies that do not collapse mean that
+/// progression, whose obligations can share what the copies cannot, is the better method
+/// (the competition's counters: `G` of a 1,028-state conjunction of one-step lookaheads,
+/// 10.7 s as copies against 0.98 s by progression).
+const COPIES_PER_STATE: usize = 16;
+
+/// Most nodes of the synchronous walks of one `binary` construction before it gives up:
+/// many copies of an operand with large diagrams make the walks expensive long before
+/// their states are many (Nim 4: `G` of a 165-state operand, 36 s as copies against
+/// 0.3 s by progression).
+const WALK_NODES: usize = 1 << 20;
+
 /// The automaton of `a U f` or `a R f` from the minimal DFA `a` of the propositional
 /// left side (its initial state's diagram says, by the acceptance of the leaf a letter
-/// reaches, whether the letter satisfies it) and the minimal DFA of `f`.
+/// reaches, whether the letter satisfies it) and the minimal DFA of `f`; `None` when `f`
+/// is too large for the inclusion pruning (more than `INCLUSION_STATES` states) or the
+/// sets of copies grow past `COPIES_PER_STATE` times its states: the caller translates
+/// the formula by progression then.
 pub(crate) fn binary(
     op: Binary,
     a: &RawDfa,
     f: &RawDfa,
     limits: &DfaLimits,
-) -> Result<RawDfa, DfaError> {
+) -> Result<Option<RawDfa>, DfaError> {
+    if f.dags.len() > INCLUSION_STATES {
+        return Ok(None);
+    }
+    let budget = COPIES_PER_STATE * f.dags.len() + 256;
+    let mut walked = 0usize;
     let dead = dead_states(f);
     let flipped: Vec<bool> = f.accepting.iter().map(|&x| !x).collect();
     let universal = super::dead_of(&flipped, |s| successors(&f.dags[s]));
@@ -135,7 +207,10 @@ pub(crate) fn binary(
             dl: &dl,
             dag: AtomDag::default(),
             memo: HashMap::default(),
-            leaf: |ts: &[u32]| -> Result<u32, DfaError> {
+            walked: &mut walked,
+            most: WALK_NODES,
+            over: Halt::Budget,
+            leaf: |ts: &[u32]| -> Result<u32, Halt> {
                 let (open, started) = if open {
                     let holds = a.accepting[ts[0] as usize];
                     let stays = match op {
@@ -167,9 +242,12 @@ pub(crate) fn binary(
                     return Ok(i);
                 }
                 if keys.len() >= limits.max_states {
-                    return Err(DfaError::StateLimit {
+                    return Err(Halt::Dfa(DfaError::StateLimit {
                         limit: limits.max_states,
-                    });
+                    }));
+                }
+                if keys.len() >= budget {
+                    return Err(Halt::Budget);
                 }
                 let i = keys.len() as u32;
                 index.insert(key.clone(), i);
@@ -177,13 +255,17 @@ pub(crate) fn binary(
                 Ok(i)
             },
         };
-        let root = walk.tuple(roots)?;
+        let root = match walk.tuple(roots) {
+            Ok(r) => r,
+            Err(Halt::Budget) => return Ok(None),
+            Err(Halt::Dfa(e)) => return Err(e),
+        };
         let mut dag = walk.dag;
         dag.root = Some(root);
         dags.push(dag);
         next += 1;
     }
-    Ok(RawDfa { dags, accepting })
+    Ok(Some(RawDfa { dags, accepting }))
 }
 
 /// Largest operand for which the language inclusion between its states is computed
@@ -191,7 +273,8 @@ pub(crate) fn binary(
 const INCLUSION_STATES: usize = 256;
 
 /// `w[s][t]` = every word accepted from state `s` of the minimal DFA `f` is accepted from
-/// `t` (the empty word by acceptance itself), or `None` when `f` is too large. Inclusion
+/// `t` (the empty word by acceptance itself), or `None` when `f` is too large (more than
+/// `INCLUSION_STATES` states, or its pairs' walks pass `WALK_NODES` nodes). Inclusion
 /// fails exactly at the pairs from which some word leads `s` to acceptance and `t` not:
 /// the least fixpoint from the pairs `(accepting, rejecting)` backwards over the pairs'
 /// successors, read off the synchronous walk of the two states' diagrams.
@@ -201,10 +284,12 @@ fn inclusion(f: &RawDfa) -> Option<Vec<Vec<bool>>> {
         return None;
     }
     let mut preds: Vec<Vec<u32>> = vec![Vec::new(); n * n];
+    let mut seen = rustc_hash::FxHashSet::default();
+    let mut walked = 0usize;
     for s in 0..n {
         for t in 0..n {
             let mut out = Vec::new();
-            let mut seen = rustc_hash::FxHashSet::default();
+            seen.clear();
             leaf_pairs(
                 &f.dags[s],
                 root(&f.dags[s]),
@@ -213,6 +298,10 @@ fn inclusion(f: &RawDfa) -> Option<Vec<Vec<bool>>> {
                 &mut seen,
                 &mut out,
             );
+            walked += seen.len();
+            if walked > WALK_NODES {
+                return None;
+            }
             for (a, b) in out {
                 preds[a as usize * n + b as usize].push((s * n + t) as u32);
             }
@@ -282,19 +371,35 @@ fn leaf_pairs(
     leaf_pairs(da, al, db, bl, seen, out);
 }
 
+/// Why the construction stopped: past its budget (progression takes over), or a limit.
+#[derive(Clone)]
+enum Halt {
+    Budget,
+    Dfa(DfaError),
+}
+
 /// The synchronous walk of several states' atom diagrams; `leaf` names the state a tuple
 /// of successors makes.
-struct Walk<'a, F> {
+struct Walk<'a, F, E> {
     dl: &'a [&'a AtomDag],
     dag: AtomDag,
     memo: HashMap<Vec<Child>, Child>,
+    /// Nodes walked so far (over all states of the construction), at most `most`, past
+    /// which the walk stops with `over`.
+    walked: &'a mut usize,
+    most: usize,
+    over: E,
     leaf: F,
 }
 
-impl<F: FnMut(&[u32]) -> Result<u32, DfaError>> Walk<'_, F> {
-    fn tuple(&mut self, cs: Vec<Child>) -> Result<Child, DfaError> {
+impl<E: Clone, F: FnMut(&[u32]) -> Result<u32, E>> Walk<'_, F, E> {
+    fn tuple(&mut self, cs: Vec<Child>) -> Result<Child, E> {
         if let Some(&c) = self.memo.get(&cs) {
             return Ok(c);
+        }
+        *self.walked += 1;
+        if *self.walked > self.most {
+            return Err(self.over.clone());
         }
         let v = cs
             .iter()
