@@ -450,3 +450,105 @@ impl<E: Clone, F: FnMut(&[u32]) -> Result<u32, E>> Walk<'_, F, E> {
         Ok(c)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dfa::compose::minimal;
+
+    /// The state reached from `s` on `letter` (bit `j` for atom `j`).
+    fn step(f: &RawDfa, s: usize, letter: u64) -> usize {
+        let d = &f.dags[s];
+        let mut c = d.root.unwrap();
+        loop {
+            match c {
+                Child::Leaf(t) => return t as usize,
+                Child::Node(k) => {
+                    let (v, h, l) = d.nodes[k as usize];
+                    c = if letter >> v & 1 == 1 { h } else { l };
+                }
+            }
+        }
+    }
+
+    fn accepts(f: &RawDfa, word: &[u64]) -> bool {
+        !word.is_empty() && f.accepting[word.iter().fold(0, |s, &l| step(f, s, l))]
+    }
+
+    fn words(n: usize) -> Vec<Vec<u64>> {
+        let mut out = vec![vec![]];
+        for len in 1..=n {
+            for bits in 0..(1u64 << len) {
+                out.push((0..len).map(|i| bits >> i & 1).collect());
+            }
+        }
+        out
+    }
+
+    /// One atom `a`: state 0 initial, `a` to the accepting sink 1, `!a` to 2; state 2 moves
+    /// to 0 on every letter (so `X f`'s new initial state is state 2 of `f`).
+    fn sample() -> RawDfa {
+        let test_a = |hi: u32, lo: u32| AtomDag {
+            nodes: vec![(0, Child::Leaf(hi), Child::Leaf(lo))],
+            root: Some(Child::Node(0)),
+        };
+        let all = |t: u32| AtomDag {
+            nodes: Vec::new(),
+            root: Some(Child::Leaf(t)),
+        };
+        RawDfa {
+            dags: vec![test_a(1, 2), all(1), all(0)],
+            accepting: vec![false, true, false],
+        }
+    }
+
+    #[test]
+    fn next_of_a_minimal_dfa_is_minimal_and_shifts_the_language() {
+        let f = sample();
+        assert_eq!(minimal(&f).dags.len(), 3, "the sample is minimal");
+        let x = next_minimal(&f);
+        assert_eq!(x.dags.len(), minimal(&next(&f, false)).dags.len());
+        assert_eq!(x.dags.len(), 3, "the new initial state is f's state 2");
+        for w in words(6) {
+            let want = w.len() >= 2 && accepts(&f, &w[1..]);
+            assert_eq!(accepts(&x, &w), want, "X f on {w:?}");
+            let weak = w.len() == 1 || (w.len() >= 2 && accepts(&f, &w[1..]));
+            assert_eq!(accepts(&next(&f, true), &w), weak, "WX f on {w:?}");
+        }
+    }
+
+    #[test]
+    fn until_and_release_run_copies_of_the_operand() {
+        let f = sample();
+        // `a` is atom 0 itself: the minimal DFA of the letter test.
+        let a = RawDfa {
+            dags: vec![
+                AtomDag {
+                    nodes: vec![(0, Child::Leaf(1), Child::Leaf(2))],
+                    root: Some(Child::Node(0)),
+                },
+                AtomDag {
+                    nodes: Vec::new(),
+                    root: Some(Child::Leaf(1)),
+                },
+                AtomDag {
+                    nodes: Vec::new(),
+                    root: Some(Child::Leaf(2)),
+                },
+            ],
+            accepting: vec![false, true, false],
+        };
+        let holds = |l: u64| l & 1 == 1;
+        let lim = DfaLimits::default();
+        let u = binary(Binary::Until, &a, &f, &lim).unwrap().unwrap();
+        let r = binary(Binary::Release, &a, &f, &lim).unwrap().unwrap();
+        for w in words(7) {
+            let n = w.len();
+            let at = |j: usize| accepts(&f, &w[j..]);
+            let until = (0..n).any(|j| at(j) && (0..j).all(|k| holds(w[k])));
+            let release = n > 0 && (0..n).all(|j| at(j) || (0..j).any(|k| holds(w[k])));
+            assert_eq!(accepts(&u, &w), until, "a U f on {w:?}");
+            assert_eq!(accepts(&r, &w), release, "a R f on {w:?}");
+        }
+    }
+}
