@@ -336,7 +336,9 @@ fn root(d: &AtomDag) -> Child {
     d.root.expect("a built state has a root")
 }
 
-/// The pairs of successors of two states' diagrams, letter by letter.
+/// The pairs of successors of two states' diagrams, letter by letter. (A walk of its own:
+/// the general `Walk` with a two-state tuple made nested untils 1.8 times slower, its keys
+/// being vectors.)
 fn leaf_pairs(
     da: &AtomDag,
     a: Child,
