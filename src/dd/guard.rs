@@ -4,9 +4,7 @@
 
 use rustc_hash::FxHashMap as HashMap;
 
-use biodivine_lib_bdd::{
-    Bdd as BBdd, BddNode, BddPartialValuation, BddPointer, BddVariable, BddVariableSet,
-};
+use biodivine_lib_bdd::{Bdd as BBdd, BddNode, BddPointer, BddVariable, BddVariableSet};
 
 /// A conjunction of literals over atom bits: atoms in `pos` must be true, atoms in `neg`
 /// false, the others are free.
@@ -172,10 +170,34 @@ impl Guard {
 
     /// Pairwise disjoint cubes whose union is the guard (one per path to true).
     pub fn disjoint_cubes(&self) -> Vec<Cube> {
-        self.bdd
-            .sat_clauses()
-            .map(|pv| to_cube(&pv, self.num_atoms))
-            .collect()
+        // A walk of the diagram's paths (biodivine's path iterator allocates a valuation
+        // per path, a third of printing an automaton of millions of transitions).
+        let mut out = Vec::new();
+        let mut stack = vec![(self.bdd.root_pointer(), Cube::default())];
+        while let Some((p, c)) = stack.pop() {
+            if p.is_terminal() {
+                if p.is_one() {
+                    out.push(c);
+                }
+                continue;
+            }
+            let bit = 1u64 << self.bdd.var_of(p).to_index();
+            stack.push((
+                self.bdd.low_link_of(p),
+                Cube {
+                    neg: c.neg | bit,
+                    ..c
+                },
+            ));
+            stack.push((
+                self.bdd.high_link_of(p),
+                Cube {
+                    pos: c.pos | bit,
+                    ..c
+                },
+            ));
+        }
+        out
     }
 
     /// A short list of cubes whose union is the guard (they may overlap), for printing:
@@ -254,43 +276,39 @@ impl Guard {
         if cubes.len() > 1 && self.bdd.size() <= 24 {
             cubes = self.short_cubes();
         }
-        let terms: Vec<String> = cubes
-            .iter()
-            .map(|c| {
-                let lits: Vec<String> = (0..self.num_atoms as usize)
-                    .filter_map(|j| {
-                        let bit = 1u64 << j;
-                        if c.pos & bit != 0 {
-                            Some(names[j].clone())
-                        } else if c.neg & bit != 0 {
-                            Some(format!("!{}", names[j]))
-                        } else {
-                            None
-                        }
-                    })
-                    .collect();
-                if lits.is_empty() {
-                    "true".to_string()
-                } else {
-                    lits.join(" & ")
+        let mut out = String::new();
+        for (i, c) in cubes.iter().enumerate() {
+            if i > 0 {
+                out.push_str(" | ");
+            }
+            let lits = (c.pos | c.neg).count_ones();
+            let wrap = cubes.len() > 1 && lits > 1;
+            if wrap {
+                out.push('(');
+            }
+            if lits == 0 {
+                out.push_str("true");
+            }
+            let mut first = true;
+            for (j, name) in names.iter().enumerate().take(self.num_atoms as usize) {
+                let bit = 1u64 << j;
+                if (c.pos | c.neg) & bit == 0 {
+                    continue;
                 }
-            })
-            .collect();
-        if terms.len() == 1 {
-            terms[0].clone()
-        } else {
-            terms
-                .iter()
-                .map(|t| {
-                    if t.contains('&') {
-                        format!("({t})")
-                    } else {
-                        t.clone()
-                    }
-                })
-                .collect::<Vec<_>>()
-                .join(" | ")
+                if !first {
+                    out.push_str(" & ");
+                }
+                first = false;
+                if c.neg & bit != 0 {
+                    out.push('!');
+                }
+                out.push_str(name);
+            }
+            if wrap {
+                out.push(')');
+            }
         }
+        out
     }
 }
 
@@ -367,18 +385,6 @@ impl Builder {
         }
         out
     }
-}
-
-fn to_cube(pv: &BddPartialValuation, n: u16) -> Cube {
-    let mut c = Cube::default();
-    for j in 0..n {
-        match pv.get_value(BddVariable::from_index(j as usize)) {
-            Some(true) => c.pos |= 1 << j,
-            Some(false) => c.neg |= 1 << j,
-            None => {}
-        }
-    }
-    c
 }
 
 #[cfg(test)]

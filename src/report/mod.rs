@@ -56,11 +56,16 @@ impl ExploreReport {
 /// # Errors
 /// [`Error::Output`] when stdout is closed.
 pub fn print_json<T: Serialize>(value: &T) -> Result<(), Error> {
-    let text = serde_json::to_string_pretty(value).map_err(|e| Error::Output {
+    // Written as it is serialised: a DFA of millions of transitions is never one string.
+    let err = |m: String| Error::Output {
         path: "stdout".into(),
-        message: e.to_string(),
-    })?;
-    print_text(&format!("{text}\n"))
+        message: m,
+    };
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    serde_json::to_writer_pretty(&mut out, value).map_err(|e| err(e.to_string()))?;
+    out.write_all(b"\n")
+        .and_then(|_| out.flush())
+        .map_err(|e| err(e.to_string()))
 }
 
 /// Writes a value as one line of JSON to stdout and flushes it (for line protocols).
