@@ -137,11 +137,20 @@ enum Key {
 /// 10.7 s as copies against 0.98 s by progression).
 const COPIES_PER_STATE: usize = 16;
 
+/// Most nodes of the synchronous walks of the language inclusion of an operand of `n`
+/// states and `nodes` diagram nodes before it gives up (then no copy is pruned by
+/// inclusion): a walk of two states costs about their diagrams' nodes, so about
+/// `2 n nodes` in all where the diagrams are alike (the nested untils, whose diagrams
+/// double with every level: 65,518 nodes at 17 states), and far more where they are not
+/// (165^2 pairs took 33 s on Nim 4, `G` of a 165-state operand; 0.3 s by progression).
+fn inclusion_budget(n: usize, nodes: usize) -> usize {
+    (1 << 20) + 4 * n * nodes
+}
+
 /// Most nodes of the synchronous walks of one `binary` construction before it gives up:
 /// many copies of an operand with large diagrams make the walks expensive long before
-/// their states are many (Nim 4: `G` of a 165-state operand, 36 s as copies against
-/// 0.3 s by progression).
-const WALK_NODES: usize = 1 << 20;
+/// their states are many. (`p1 U (... U p19)` walks about 2^22 at its top level.)
+const COPY_WALK_NODES: usize = 1 << 24;
 
 /// The automaton of `a U f` or `a R f` from the minimal DFA `a` of the propositional
 /// left side (its initial state's diagram says, by the acceptance of the leaf a letter
@@ -208,7 +217,7 @@ pub(crate) fn binary(
             dag: AtomDag::default(),
             memo: HashMap::default(),
             walked: &mut walked,
-            most: WALK_NODES,
+            most: COPY_WALK_NODES,
             over: Halt::Budget,
             leaf: |ts: &[u32]| -> Result<u32, Halt> {
                 let (open, started) = if open {
@@ -269,12 +278,12 @@ pub(crate) fn binary(
 }
 
 /// Largest operand for which the language inclusion between its states is computed
-/// (pairs of states: 256^2).
-const INCLUSION_STATES: usize = 256;
+/// (pairs of states: 64^2; larger operands go to progression, see `binary`).
+const INCLUSION_STATES: usize = 64;
 
 /// `w[s][t]` = every word accepted from state `s` of the minimal DFA `f` is accepted from
 /// `t` (the empty word by acceptance itself), or `None` when `f` is too large (more than
-/// `INCLUSION_STATES` states, or its pairs' walks pass `WALK_NODES` nodes). Inclusion
+/// `INCLUSION_STATES` states, or its pairs' walks pass `inclusion_budget`). Inclusion
 /// fails exactly at the pairs from which some word leads `s` to acceptance and `t` not:
 /// the least fixpoint from the pairs `(accepting, rejecting)` backwards over the pairs'
 /// successors, read off the synchronous walk of the two states' diagrams.
@@ -283,6 +292,7 @@ fn inclusion(f: &RawDfa) -> Option<Vec<Vec<bool>>> {
     if n > INCLUSION_STATES {
         return None;
     }
+    let budget = inclusion_budget(n, f.dags.iter().map(|d| d.nodes.len()).sum());
     let mut preds: Vec<Vec<u32>> = vec![Vec::new(); n * n];
     let mut seen = rustc_hash::FxHashSet::default();
     let mut walked = 0usize;
@@ -299,7 +309,7 @@ fn inclusion(f: &RawDfa) -> Option<Vec<Vec<bool>>> {
                 &mut out,
             );
             walked += seen.len();
-            if walked > WALK_NODES {
+            if walked > budget {
                 return None;
             }
             for (a, b) in out {
