@@ -121,8 +121,12 @@ def probsynth(exe, formula, timeout):
     secs, rc, out, err = run(
         [exe, "dfa", "-f", formula, "--json", "--timeout", str(timeout)], timeout + 5
     )
-    if rc == 0:
+    if rc == 0 and secs <= timeout:
         return "ok", secs, json.loads(out)["states"]
+    if rc == 0:
+        # `--timeout` bounds the translation; the whole run (output included) must also
+        # end within the limit, as MONA's must.
+        return "timeout", secs, None
     if rc is None or "--timeout" in err:
         return "timeout", secs, None
     return "error: " + err.strip().splitlines()[-1][:120] if err.strip() else "error", secs, None
