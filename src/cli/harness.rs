@@ -957,11 +957,6 @@ pub struct SweepArgs {
     pub limits: HarnessLimits,
 }
 
-/// The state-group names of an encoding for a scenario.
-fn state_names(sc: &crate::scenario::Scenario, enc: EncodingKind) -> Vec<String> {
-    crate::encoding::state_names(&sc.domain, enc)
-}
-
 const GROUP_ORDERS: [[Group; 3]; 6] = [
     [Group::Action, Group::Dfa, Group::State],
     [Group::Action, Group::State, Group::Dfa],
@@ -979,7 +974,7 @@ fn candidates(
     strategy: Strategy,
     reads: &[Vec<String>],
 ) -> Vec<Ordering> {
-    let names = state_names(sc, enc);
+    let names = crate::encoding::state_names(&sc.domain, enc);
     let mut out = Vec::new();
     match strategy {
         Strategy::Random => {

@@ -34,26 +34,30 @@ pub(crate) fn state_metas(
     integer_states: usize,
     classes: usize,
 ) -> Vec<(String, u64)> {
-    let mut v: Vec<(String, u64)> = match enc {
-        EncodingKind::Integer => return vec![("s".into(), integer_states as u64)],
-        EncodingKind::Object => d
-            .objects
-            .iter()
-            .map(|o| (o.name.clone(), d.num_locations() as u64))
-            .collect(),
-        EncodingKind::Location => (0..d.num_locations())
-            .filter(|&l| l != ELSE as usize)
-            .map(|l| (d.locations[l].name.clone(), d.num_objects() as u64 + 1))
-            .collect(),
-        EncodingKind::Occupancy | EncodingKind::Class => (0..d.num_locations())
-            .filter(|&l| l != ELSE as usize)
-            .map(|l| (d.locations[l].name.clone(), classes as u64 + 1))
-            .collect(),
-    };
-    if !d.human.positions.is_empty() {
-        v.push(("human".into(), d.human.positions.len() as u64));
+    if enc == EncodingKind::Integer {
+        return vec![("s".into(), integer_states as u64)];
     }
-    v
+    // The names are the layout's (`encoding::state_names`: the encoding's variables, then
+    // `human` when the human has positions); each variable's domain here.
+    let own = match enc {
+        EncodingKind::Object => d.num_locations() as u64,
+        EncodingKind::Location => d.num_objects() as u64 + 1,
+        _ => classes as u64 + 1,
+    };
+    let names = crate::encoding::state_names(d, enc);
+    let human = (!d.human.positions.is_empty()).then_some(names.len() - 1);
+    names
+        .into_iter()
+        .enumerate()
+        .map(|(i, n)| {
+            let v = if Some(i) == human {
+                d.human.positions.len() as u64
+            } else {
+                own
+            };
+            (n, v)
+        })
+        .collect()
 }
 
 /// Shared pieces: the layout and the per-meta `unchanged` relations.
