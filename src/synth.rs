@@ -393,9 +393,12 @@ pub fn reactive(
                 )
                 .and_then(|r| r.count(&lay.vars(&lay.state, crate::encoding::Copy::Cur)))
                 .map_err(|e| crate::symbolic::SymbolicError::from_dd("game", e))?;
+            let moves = g
+                .mdp
+                .game()
+                .map_err(|e| crate::symbolic::SymbolicError::from_dd("game", e))?;
             let dd = report::DdSizes {
-                transition: g.mdp.game.succ.node_count() as u64
-                    + g.mdp.game.human.node_count() as u64,
+                transition: moves.succ.node_count() as u64 + moves.human.node_count() as u64,
                 relation: "by-kind".into(),
                 reachable: g.reach.node_count() as u64,
                 peak_live: g.peak_nodes as u64,

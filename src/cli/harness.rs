@@ -49,6 +49,10 @@ pub struct HarnessLimits {
     /// results into `OUTPUT/results/`; `probsynth collect OUTPUT` makes the tables.
     #[arg(long, value_name = "FILE")]
     pub emit_jobs: Option<PathBuf>,
+    /// Worker threads of each child's BDD operations (`--threads` of `synth`; default:
+    /// the machine's cores, at most 8). `1` for single-threaded timings.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=256))]
+    pub threads: Option<u32>,
 }
 
 fn parse_bytes(s: &str) -> Result<u64, Error> {
@@ -140,19 +144,24 @@ pub struct Outcome {
 type Ended = (String, Option<serde_json::Value>, Option<String>, f64, u64);
 
 /// The arguments every child gets after its own.
-fn child_tail(timeout: f64) -> [String; 4] {
-    [
+fn child_tail(lim: &HarnessLimits) -> Vec<String> {
+    let mut v = vec![
         "--timeout".to_string(),
-        format!("{timeout}"),
+        format!("{}", lim.timeout),
         "--quiet".to_string(),
         "--json".to_string(),
-    ]
+    ];
+    if let Some(t) = lim.threads {
+        v.extend(["--threads".to_string(), t.to_string()]);
+    }
+    v
 }
 
 /// Runs a child with the limits; classifies the end.
-fn run_child(runner: &Runner, args: &[String], timeout: f64, mem: Option<u64>) -> Ended {
+fn run_child(runner: &Runner, args: &[String], lim: &HarnessLimits, mem: Option<u64>) -> Ended {
+    let timeout = lim.timeout;
     let mut full: Vec<OsString> = runner.program[1..].to_vec();
-    full.extend(args.iter().chain(&child_tail(timeout)).map(OsString::from));
+    full.extend(args.iter().chain(&child_tail(lim)).map(OsString::from));
     let t0 = Instant::now();
     let mut child = match Command::new(&runner.program[0])
         .args(&full)
@@ -463,7 +472,7 @@ fn execute(
             continue;
         }
         let ended = match from {
-            From::Run => run_child(runner, &j.args, lim.timeout, mem),
+            From::Run => run_child(runner, &j.args, lim, mem),
             From::Collect(dir) => collect_job(dir, i + 1, mem),
         };
         if runner.cancelled() {
@@ -510,7 +519,7 @@ fn emit(jobs: &[Job], runner: &Runner, lim: &HarnessLimits, file: &Path) -> Resu
         let args: Vec<String> = j
             .args
             .iter()
-            .chain(&child_tail(lim.timeout))
+            .chain(&child_tail(lim))
             .map(|a| quote(a))
             .collect();
         let q = |ext| quote(&result_path(&dir, n, ext).display().to_string());

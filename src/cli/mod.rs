@@ -197,6 +197,10 @@ pub struct EncodingArgs {
     /// conjuncts' product has more than 4096 states and no policy table is needed.
     #[arg(long, value_enum, default_value = "auto")]
     pub dfa_form: DfaForm,
+    /// Worker threads of the symbolic engine's BDD operations (OxiDD's parallel apply;
+    /// default: the machine's cores, at most 8). `1` for single-threaded timings.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=256))]
+    pub threads: Option<u32>,
 }
 
 impl EncodingArgs {
@@ -207,6 +211,9 @@ impl EncodingArgs {
         c.ordering = ordering;
         c.relation = self.relation;
         c.dfa = self.dfa_form;
+        if let Some(t) = self.threads {
+            c.threads = t;
+        }
         Ok(c)
     }
 

@@ -2,7 +2,7 @@
 //! `location` encodings, and the state predicates both share. No state is enumerated:
 //! every guard, update and weight is a decision diagram built from the domain's rules.
 
-use super::model::{Dd, SymAction, SymbolicMdp};
+use super::model::{Dd, GameRelations, SymAction, SymbolicMdp};
 use crate::dd::{Add, Bdd, DdError};
 use crate::domain::{
     Domain, DomainAtom, LocId, ObjId, OnFailure, PosId, RobotAction, State, ELSE, GRIPPER,
@@ -327,34 +327,111 @@ pub(crate) struct Eq1 {
     pub human: Add,
 }
 
+/// One outcome case of a robot action: where `cond` holds (within the action's enabled
+/// states), success (probability `ps`) leads by the relation `succ` and failure by `fail`.
+/// A named object's action has one case (`cond` true); a quotient's has one per class of
+/// the object moved.
+pub(crate) struct Case {
+    pub cond: Bdd,
+    pub succ: Bdd,
+    pub fail: Bdd,
+    pub ps: f64,
+}
+
+impl Case {
+    /// A case that holds everywhere.
+    pub fn always(dd: &Dd, succ: Bdd, fail: Bdd, ps: f64) -> Self {
+        Case {
+            cond: dd.bm.t(),
+            succ,
+            fail,
+            ps,
+        }
+    }
+
+    /// `P_s(x' | x, a)` of this case: `[cond] (ps [succ] + (1 - ps) [fail])`.
+    fn outcome(&self, am: &crate::dd::AddManager) -> Result<Add, DdError> {
+        let o = am
+            .from_bdd(&self.succ)?
+            .scale(self.ps)?
+            .plus(&am.from_bdd(&self.fail)?.scale(1.0 - self.ps)?)?;
+        if self.cond.is_true() {
+            Ok(o)
+        } else {
+            am.from_bdd(&self.cond)?.times(&o)
+        }
+    }
+
+    /// Where the outcome is positive: `cond and (succ if ps > 0, or fail if ps < 1)`.
+    fn positive(&self, dd: &Dd) -> Result<Bdd, DdError> {
+        let mut f = dd.bm.f();
+        if self.ps > 0.0 {
+            f = self.succ.clone();
+        }
+        if self.ps < 1.0 {
+            f = f.or(&self.fail)?;
+        }
+        f.and(&self.cond)
+    }
+}
+
+/// A robot action's rule: its value of the action variable, the states where it is
+/// enabled and its outcome cases.
+pub(crate) struct RobotRule {
+    pub id: usize,
+    pub enabled: Bdd,
+    pub cases: Vec<Case>,
+}
+
+impl RobotRule {
+    /// `[action = id] and enabled`.
+    fn select(&self, dd: &Dd, layout: &Layout) -> Result<Bdd, DdError> {
+        layout
+            .cube(&dd.bm, layout.action, Copy::Cur, self.id as u64)?
+            .and(&self.enabled)
+    }
+
+    /// `P_s(x' | x, a)`: the cases' outcomes summed (they hold in disjoint states).
+    fn outcome(&self, am: &crate::dd::AddManager) -> Result<Add, DdError> {
+        let mut o = am.zero()?;
+        for c in &self.cases {
+            o = o.plus(&c.outcome(am)?)?;
+        }
+        Ok(o)
+    }
+}
+
 /// The rules of Eq. 1 before they are assembled: the human's terms and each robot
-/// action's enabled states and outcome `P_s(x' | x, a)`. The qualitative relation is made
-/// from them at once with BDDs ([`Rules::relation`]); the probabilities ([`Rules::eq1`],
-/// the normalisation `W(x)` and the sums over all actions) only when a solver needs them:
-/// a task the precomputation decides never builds them.
+/// action's enabled states and outcome cases. The qualitative relation is made from them
+/// at once with BDDs ([`Rules::relation`]); the probabilities ([`Rules::eq1`], the
+/// normalisation `W(x)` and the sums over all actions) only when a solver needs them, and
+/// the reactive game's relations ([`Rules::game`]) only when a game is played: a task the
+/// precomputation decides never builds either.
 pub(crate) struct Rules {
     pub terms: Vec<HumanTerm>,
-    pub robot: Vec<(usize, Bdd, Add)>,
+    pub robot: Vec<RobotRule>,
     pub noop: f64,
 }
 
 /// Where Eq. 1 is positive, as BDDs: the robot's moves `(a, x, x')`, the human's moves
-/// `(x, x')`, and the enabled pairs `(a, x)`; and the human's legal moves, whatever their
-/// weight (the reactive game's adversary).
+/// `(x, x')`, and the enabled pairs `(a, x)`.
 pub(crate) struct Moves {
     pub robot: Bdd,
     pub human: Bdd,
     pub enabled: Bdd,
-    pub legal_human: Bdd,
 }
 
 impl Rules {
+    fn human_moves(&self) -> bool {
+        self.noop < 1.0 && !self.terms.is_empty()
+    }
+
     /// Where each part of Eq. 1 is positive: a human term where its weight is, a robot
     /// outcome where it is and `P_noop(x) > 0` (always when `noop > 0`, else where the
     /// human has no move), under its action's guard.
     pub fn relation(&self, dd: &Dd, layout: &Layout) -> Result<Moves, DdError> {
         let bm = &dd.bm;
-        let moves = self.noop < 1.0 && !self.terms.is_empty();
+        let moves = self.human_moves();
         let mut human = bm.f();
         if moves {
             for t in &self.terms {
@@ -362,12 +439,6 @@ impl Rules {
                 dd.step()?;
             }
         }
-        // Legal moves of weight 0 matter only to the game.
-        let legal_human = if moves && self.terms.iter().all(|t| t.positive == t.legal) {
-            human.clone()
-        } else {
-            human_relation(dd, &self.terms)?
-        };
         let noop_pos = if !moves || self.noop > 0.0 {
             bm.t()
         } else {
@@ -375,20 +446,46 @@ impl Rules {
             human.exists(&next)?.not()?
         };
         let (mut robot, mut enabled) = (bm.f(), bm.f());
-        for (a, en, outcome) in &self.robot {
-            let sel = layout
-                .cube(bm, layout.action, Copy::Cur, *a as u64)?
-                .and(en)?;
+        for r in &self.robot {
+            let sel = r.select(dd, layout)?;
             enabled = enabled.or(&sel)?;
-            robot = robot.or(&sel.and(&outcome.to_bdd(bm, |p| p > 0.0)?)?)?;
+            let mut pos = bm.f();
+            for c in &r.cases {
+                pos = pos.or(&c.positive(dd)?)?;
+            }
+            robot = robot.or(&sel.and(&pos)?)?;
             dd.step()?;
         }
         Ok(Moves {
             robot: robot.and(&noop_pos)?,
             human,
             enabled,
-            legal_human,
         })
+    }
+
+    /// The reactive game's relations: each robot action's success and (where it can fail)
+    /// failure moves, and the human's legal moves whatever their weight (`human`, the
+    /// positive ones, serves when every legal move has weight).
+    pub fn game(&self, dd: &Dd, layout: &Layout, human: &Bdd) -> Result<GameRelations, DdError> {
+        let bm = &dd.bm;
+        let (mut succ, mut fail) = (bm.f(), bm.f());
+        for r in &self.robot {
+            let sel = r.select(dd, layout)?;
+            for c in &r.cases {
+                let here = sel.and(&c.cond)?;
+                succ = succ.or(&here.and(&c.succ)?)?;
+                if c.ps < 1.0 {
+                    fail = fail.or(&here.and(&c.fail)?)?;
+                }
+            }
+            dd.step()?;
+        }
+        let human = if self.human_moves() && self.terms.iter().all(|t| t.positive == t.legal) {
+            human.clone()
+        } else {
+            human_relation(dd, &self.terms)?
+        };
+        Ok(GameRelations { succ, fail, human })
     }
 
     /// The probabilities of Eq. 1.
@@ -431,16 +528,17 @@ pub(crate) fn reach(dd: &Dd, d: &Domain, enc: &dyn StateEnc, l: LocId) -> Result
 pub(crate) fn assemble(
     dd: &Dd,
     layout: &Layout,
-    robot: &[(usize, Bdd, Add)],
+    robot: &[RobotRule],
     pnoop: &Add,
 ) -> Result<Add, DdError> {
     let mut parts = Vec::with_capacity(robot.len());
-    for (a, en, outcome) in robot {
-        let sel = layout
-            .cube(&dd.bm, layout.action, Copy::Cur, *a as u64)?
-            .and(en)?;
-        // Restricted to its enabled states first: `outcome` alone spans every state.
-        parts.push(dd.am.from_bdd(&sel)?.times(outcome)?);
+    for r in robot {
+        // Restricted to its enabled states first: the outcome alone spans every state.
+        parts.push(
+            dd.am
+                .from_bdd(&r.select(dd, layout)?)?
+                .times(&r.outcome(&dd.am)?)?,
+        );
         dd.step()?;
     }
     // `P_noop` once, after the sum: it depends on the whole state.
@@ -602,12 +700,11 @@ pub(crate) fn build_rules(
     let stay_rel = enc.unchanged(&dd)?;
     let mut robot = Vec::new();
     let mut actions = Vec::new();
-    let (mut succ_rel, mut fail_rel) = (bm.f(), bm.f());
     for id in 0..d.num_action_ids() {
         dd.step()?;
         let a = d.action_of(id);
         actions.push(SymAction::Robot(a));
-        let (enabled, succ, fail_r, ps) = match a {
+        let (enabled, case) = match a {
             RobotAction::Pick(o) => {
                 let mut src = bm.f();
                 for f in ELSE..nl {
@@ -615,9 +712,12 @@ pub(crate) fn build_rules(
                 }
                 (
                     occ[GRIPPER as usize].not()?.and(&src)?,
-                    enc.moved(&dd, o, GRIPPER)?,
-                    stay_rel.clone(),
-                    d.objects[o as usize].success,
+                    Case::always(
+                        &dd,
+                        enc.moved(&dd, o, GRIPPER)?,
+                        stay_rel.clone(),
+                        d.objects[o as usize].success,
+                    ),
                 )
             }
             RobotAction::Place(o, l) => {
@@ -627,9 +727,12 @@ pub(crate) fn build_rules(
                 };
                 (
                     enc.at(&dd, o, GRIPPER)?.and(&put_ok(l, None)?)?,
-                    enc.moved(&dd, o, l)?,
-                    fail,
-                    d.objects[o as usize].success,
+                    Case::always(
+                        &dd,
+                        enc.moved(&dd, o, l)?,
+                        fail,
+                        d.objects[o as usize].success,
+                    ),
                 )
             }
             RobotAction::Wait => (
@@ -638,28 +741,18 @@ pub(crate) fn build_rules(
                 } else {
                     bm.f()
                 },
-                enc.unchanged(&dd)?,
-                stay_rel.clone(),
-                1.0,
+                Case::always(&dd, stay_rel.clone(), stay_rel.clone(), 1.0),
             ),
         };
         let enabled = enabled.and(&valid)?;
         if enabled.is_false() {
             continue;
         }
-        let sel = layout
-            .cube(bm, layout.action, Copy::Cur, id as u64)?
-            .and(&enabled)?;
-        succ_rel = succ_rel.or(&sel.and(&succ)?)?;
-        if ps < 1.0 {
-            fail_rel = fail_rel.or(&sel.and(&fail_r)?)?;
-        }
-        let fail = am.from_bdd(&fail_r)?;
-        let outcome = am
-            .from_bdd(&succ)?
-            .scale(ps)?
-            .plus(&fail.scale(1.0 - ps)?)?;
-        robot.push((id, enabled, outcome));
+        robot.push(RobotRule {
+            id,
+            enabled,
+            cases: vec![case],
+        });
     }
     let rules = Rules {
         terms,
@@ -681,8 +774,6 @@ pub(crate) fn build_rules(
         super::model::Parts {
             initial,
             labels,
-            succ: succ_rel,
-            fail: fail_rel,
             classes: None,
         },
     )

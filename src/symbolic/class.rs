@@ -18,7 +18,7 @@
 //! `else` stands for one move per object of the class there, so its weight is multiplied
 //! by that count, as the concrete model sums them.
 
-use super::build::{state_cube, HumanTerm, Rules};
+use super::build::{state_cube, Case, HumanTerm, RobotRule, Rules};
 use super::model::{Dd, SymAction, SymbolicMdp};
 use crate::dd::{Add, Bdd, DdError};
 use crate::domain::{Classes, Domain, DomainAtom, LocId, OnFailure, PosId, State, ELSE, GRIPPER};
@@ -241,8 +241,6 @@ pub(crate) fn build_class(
         });
     }
     let stay_rel = e.unchanged_but(&dd, &[])?;
-    let stay = am.from_bdd(&stay_rel)?;
-    let (mut succ_rel, mut fail_rel) = (bm.f(), bm.f());
     let actions = class_actions(d, classes);
     let mut robot = Vec::new();
     // Per class of the moved object: the condition, success and failure relations.
@@ -250,7 +248,7 @@ pub(crate) fn build_class(
                  from: LocId,
                  to: LocId,
                  drop_on_failure: bool|
-     -> Result<Vec<(Bdd, Bdd, Bdd, f64)>, DdError> {
+     -> Result<Vec<Case>, DdError> {
         (0..k)
             .map(|c| {
                 let fail = if drop_on_failure {
@@ -258,12 +256,12 @@ pub(crate) fn build_class(
                 } else {
                     stay_rel.clone()
                 };
-                Ok((
-                    cond(c)?,
-                    e.moved(&dd, c, from, to)?,
+                Ok(Case {
+                    cond: cond(c)?,
+                    succ: e.moved(&dd, c, from, to)?,
                     fail,
-                    d.objects[first(c)].success,
-                ))
+                    ps: d.objects[first(c)].success,
+                })
             })
             .collect()
     };
@@ -274,8 +272,8 @@ pub(crate) fn build_class(
                 let ps = d.objects[first(c)].success;
                 (
                     en,
-                    vec![(
-                        bm.t(),
+                    vec![Case::always(
+                        &dd,
                         e.moved(&dd, c, ELSE, GRIPPER)?,
                         stay_rel.clone(),
                         ps,
@@ -300,38 +298,25 @@ pub(crate) fn build_class(
                 } else {
                     bm.f()
                 },
-                Vec::new(),
+                vec![Case::always(&dd, stay_rel.clone(), stay_rel.clone(), 1.0)],
             ),
             SymAction::Robot(_) => unreachable!("quotient actions are abstract"),
         };
         if enabled.is_false() {
             continue;
         }
-        let sel = layout
-            .cube(bm, layout.action, Copy::Cur, id as u64)?
-            .and(&enabled)?;
-        let mut outcome = if cases.is_empty() {
-            succ_rel = succ_rel.or(&sel.and(&stay_rel)?)?;
-            stay.clone()
-        } else {
-            am.zero()?
-        };
-        for (cond, succ_b, fail_b, ps) in cases {
-            let here = sel.and(&cond)?;
-            if here.is_false() {
-                continue;
+        // A case whose condition never meets the enabled states adds nothing.
+        let mut kept = Vec::with_capacity(cases.len());
+        for c in cases {
+            if !enabled.and(&c.cond)?.is_false() {
+                kept.push(c);
             }
-            succ_rel = succ_rel.or(&here.and(&succ_b)?)?;
-            if ps < 1.0 {
-                fail_rel = fail_rel.or(&here.and(&fail_b)?)?;
-            }
-            let o = am
-                .from_bdd(&succ_b)?
-                .scale(ps)?
-                .plus(&am.from_bdd(&fail_b)?.scale(1.0 - ps)?)?;
-            outcome = outcome.plus(&am.from_bdd(&cond)?.times(&o)?)?;
         }
-        robot.push((id, enabled, outcome));
+        robot.push(RobotRule {
+            id,
+            enabled,
+            cases: kept,
+        });
     }
     let rules = Rules {
         terms,
@@ -361,8 +346,6 @@ pub(crate) fn build_class(
         super::model::Parts {
             initial,
             labels,
-            succ: succ_rel,
-            fail: fail_rel,
             classes: Some(classes.clone()),
         },
     )

@@ -70,6 +70,7 @@ pub fn solve_game(
         limits,
         progress,
     )?;
+    let moves = m.game().map_err(|x| SymbolicError::from_dd("build", x))?;
     times.build = clock.lap();
     ck.phase("game", progress);
     let e = |x: DdError| SymbolicError::from_dd("game", x);
@@ -86,14 +87,14 @@ pub fn solve_game(
     let v = GameVars::new(bm, lay, &gs).map_err(e)?;
     let mono = cfg.relation == crate::config::Relation::Monolithic;
     let step_keep = delta.and(&keep).map_err(e)?;
-    let succ = Kind::new(&m.game.succ, &step_keep, &live, mono).map_err(e)?;
+    let succ = Kind::new(&moves.succ, &step_keep, &live, mono).map_err(e)?;
     let fail = if game.adversarial_failures {
-        Kind::new(&m.game.fail, &step_keep, &live, mono).map_err(e)?
+        Kind::new(&moves.fail, &step_keep, &live, mono).map_err(e)?
     } else {
         Kind::new(&bm.f(), &bm.f(), &live, mono).map_err(e)?
     };
     let step_dec = delta.and(&dec).map_err(e)?;
-    let human = Kind::new(&m.game.human, &step_dec, &live, mono).map_err(e)?;
+    let human = Kind::new(&moves.human, &step_dec, &live, mono).map_err(e)?;
     let act_cube = v.act.clone();
     let enabled = succ.moves_into(&v, &bm.t()).map_err(e)?;
     let q_init = dfa.step(dfa.initial, d.label_bits(&d.initial, atoms));
@@ -237,11 +238,10 @@ impl SymbolicGame {
             let act = dd.bm.cube(&lay.vars(&[lay.action], Copy::Cur)).map_err(e)?;
             let (delta, _) = dfa_relation(&self.mdp, &Conjuncts::single(dfa.clone())).map_err(e)?;
             let keep = lay.unchanged(&dd.bm, c).map_err(e)?;
-            let robot = self
-                .mdp
-                .game
+            let moves = self.mdp.game().map_err(e)?;
+            let robot = moves
                 .succ
-                .or(&self.mdp.game.fail)
+                .or(&moves.fail)
                 .and_then(|r| r.and(&self.strategy))
                 .and_then(|r| r.exists(&act))
                 .and_then(|r| r.and(&keep))
@@ -249,9 +249,7 @@ impl SymbolicGame {
             let dec = decrement(&dd.bm, lay, lay.metas[c].domain.saturating_sub(1)).map_err(e)?;
             let moving = self.strategy.exists(&act).map_err(e)?;
             let rel = robot
-                .or(&self
-                    .mdp
-                    .game
+                .or(&moves
                     .human
                     .and(&dec)
                     .and_then(|h| h.and(&moving))

@@ -98,13 +98,15 @@ pub(crate) fn build_integer(
                 human,
             },
             enabled,
-            legal_human,
+            super::model::GameRelations {
+                succ,
+                fail,
+                human: legal_human,
+            },
         ),
         super::model::Parts {
             initial,
             labels,
-            succ,
-            fail,
             classes: None,
         },
         mdp.states.clone(),

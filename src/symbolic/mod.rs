@@ -125,8 +125,13 @@ pub struct SymbolicConfig {
     pub node_capacity: usize,
     /// Terminal capacity of the ADD manager.
     pub terminal_capacity: usize,
-    /// Apply-cache entries of each manager.
+    /// Apply-cache entries of the ADD manager.
     pub cache_capacity: usize,
+    /// Apply-cache entries of the BDD manager (`None`: from the number of variables, see
+    /// [`bdd_cache_entries`]).
+    pub bdd_cache: Option<usize>,
+    /// Worker threads of the BDD manager's parallel apply (`--threads`).
+    pub threads: u32,
     /// The transition relation's form.
     pub relation: Relation,
     /// How the DFA enters the product (`--dfa`).
@@ -145,10 +150,28 @@ impl SymbolicConfig {
             node_capacity: 1 << 26,
             terminal_capacity: 1 << 21,
             cache_capacity: 1 << 18,
+            bdd_cache: None,
+            threads: default_threads(),
             relation: Relation::Partitioned,
             dfa: crate::config::DfaForm::Auto,
         }
     }
+}
+
+/// The default number of the BDD manager's worker threads: the machine's cores, at most 8.
+/// On this 2-core machine two threads solve tower11 under `object` in 0.62 times the time
+/// of one (docs/RESULTS.md); on the smallest scenarios they cost a few milliseconds.
+pub fn default_threads() -> u32 {
+    std::thread::available_parallelism().map_or(1, |n| n.get().min(8) as u32)
+}
+
+/// The BDD manager's apply-cache entries for a layout of `vars` variables: 2^(vars/4),
+/// between 2^18 and 2^22. OxiDD's cache is a fixed direct-mapped table allocated at once
+/// (2^22 entries: about 80 MB and 0.1 s before the first node), so small models keep the
+/// small one; from about 88 variables (tower11 under `object`) the larger one spares
+/// recomputation: 0.8 times the time there, 0.4 times with two threads (docs/RESULTS.md).
+pub fn bdd_cache_entries(vars: u32) -> usize {
+    1 << (vars / 4).clamp(18, 22)
 }
 
 /// The memory the sparse solver may plan for before `--solver auto` hands the model to
@@ -377,7 +400,10 @@ pub(crate) fn build_model(
         counter,
         &cfg.ordering,
     )?;
-    let bm = BddManager::new(cfg.node_capacity, cfg.cache_capacity, 1);
+    let cache = cfg
+        .bdd_cache
+        .unwrap_or_else(|| bdd_cache_entries(layout.num_vars));
+    let bm = BddManager::new(cfg.node_capacity, cache, cfg.threads);
     let am = AddManager::new(cfg.node_capacity, cfg.terminal_capacity, cfg.cache_capacity);
     bm.add_vars(layout.num_vars);
     am.add_vars(layout.num_vars);

@@ -97,8 +97,8 @@ pub struct SymbolicMdp {
     pub labels: Vec<Bdd>,
     /// The `integer` encoding's state numbers (empty otherwise).
     pub integer_states: Vec<State>,
-    /// The moves of the reactive game, as relations.
-    pub game: GameRelations,
+    /// The moves of the reactive game, as relations (made from the rules on first use).
+    game: std::sync::OnceLock<GameRelations>,
     /// The classes of the quotient (`class` and `occupancy`; `None` otherwise).
     pub classes: Option<Classes>,
     /// The transition relation's form (set by [`super::build_model`]).
@@ -110,12 +110,10 @@ pub struct SymbolicMdp {
 }
 
 /// What a builder gives besides the rules of Eq. 1: the initial state, the labels, the
-/// robot's moves of the reactive game (its adversary's come with the rules), the classes.
+/// classes.
 pub(crate) struct Parts {
     pub initial: Bdd,
     pub labels: Vec<Bdd>,
-    pub succ: Bdd,
-    pub fail: Bdd,
     pub classes: Option<Classes>,
 }
 
@@ -142,11 +140,7 @@ impl SymbolicMdp {
             initial: parts.initial,
             labels: parts.labels,
             integer_states: Vec::new(),
-            game: GameRelations {
-                succ: parts.succ,
-                fail: parts.fail,
-                human: moves.legal_human,
-            },
+            game: std::sync::OnceLock::new(),
             classes: parts.classes,
             relation: crate::config::Relation::Partitioned,
             rules: Some(rules),
@@ -155,12 +149,12 @@ impl SymbolicMdp {
     }
 
     /// The MDP from Eq. 1's ADDs given whole (the `integer` encoding's enumeration), with
-    /// the human's legal moves for the game.
+    /// the game's relations.
     pub(crate) fn from_eq1(
         dd: Dd,
         layout: Layout,
         actions: Vec<SymAction>,
-        (eq1, enabled, legal_human): (Eq1, Bdd, Bdd),
+        (eq1, enabled, game): (Eq1, Bdd, GameRelations),
         parts: Parts,
         integer_states: Vec<State>,
     ) -> Result<Self, DdError> {
@@ -168,6 +162,8 @@ impl SymbolicMdp {
         let robot01 = eq1.robot.to_bdd(&dd.bm, |v| v > 0.0)?;
         let human01 = eq1.human.to_bdd(&dd.bm, |v| v > 0.0)?;
         let _ = cell.set(eq1);
+        let game_cell = std::sync::OnceLock::new();
+        let _ = game_cell.set(game);
         Ok(SymbolicMdp {
             dd,
             layout,
@@ -180,11 +176,7 @@ impl SymbolicMdp {
             initial: parts.initial,
             labels: parts.labels,
             integer_states,
-            game: GameRelations {
-                succ: parts.succ,
-                fail: parts.fail,
-                human: legal_human,
-            },
+            game: game_cell,
             classes: parts.classes,
             relation: crate::config::Relation::Partitioned,
             rules: None,
@@ -206,6 +198,22 @@ impl SymbolicMdp {
             .expect("an MDP without Eq. 1 has its rules");
         let e = rules.eq1(&self.dd, &self.layout)?;
         Ok(self.eq1.get_or_init(|| e))
+    }
+
+    /// The reactive game's relations (made from the rules on the first call).
+    ///
+    /// # Errors
+    /// [`DdError`] when a manager is full or the deadline passes.
+    pub fn game(&self) -> Result<&GameRelations, DdError> {
+        if let Some(g) = self.game.get() {
+            return Ok(g);
+        }
+        let rules = self
+            .rules
+            .as_ref()
+            .expect("an MDP without its game's relations has its rules");
+        let g = rules.game(&self.dd, &self.layout, &self.human01)?;
+        Ok(self.game.get_or_init(|| g))
     }
 }
 

@@ -96,6 +96,7 @@ pub fn solve_stochastic_game(
     // The games run the enumerated DFA (one part).
     let parts = Conjuncts::single(dfa.clone());
     let (m, mut ck) = super::build_model(sc, &parts, cfg, Some(k_max + 1), limits, progress)?;
+    let moves = m.game().map_err(|x| SymbolicError::from_dd("build", x))?;
     times.build = clock.lap();
     ck.phase("arena", progress);
     let e = |x: DdError| SymbolicError::from_dd("arena", x);
@@ -107,9 +108,9 @@ pub fn solve_stochastic_game(
     let act = bm.cube(&lay.vars(&[lay.action], Copy::Cur)).map_err(e)?;
     // The adversary's moves over product states: a legal human action, and with
     // adversarial failures the failure of the robot's action.
-    let inter = m.game.human.and(&delta).map_err(e)?;
+    let inter = moves.human.and(&delta).map_err(e)?;
     let fail = if game.adversarial_failures {
-        m.game.fail.and(&delta).map_err(e)?
+        moves.fail.and(&delta).map_err(e)?
     } else {
         bm.f()
     };
@@ -117,12 +118,12 @@ pub fn solve_stochastic_game(
     metas.push(c);
     let spend = Spend {
         mdp: if game.adversarial_failures {
-            m.game
+            moves
                 .human
-                .or(&m.game.fail.exists(&act).map_err(e)?)
+                .or(&moves.fail.exists(&act).map_err(e)?)
                 .map_err(e)?
         } else {
-            m.game.human.clone()
+            moves.human.clone()
         },
         arena: inter
             .or(&fail.exists(&act).map_err(e)?)
