@@ -640,37 +640,67 @@ pub(crate) fn build_rules(
         }
         Ok(f)
     };
+    // The valid states where an object can be put at `l`: every guard that puts one there
+    // is a conjunction with this, made once per location. The conjunctions with `valid`
+    // are the build's costly part (its 74,420 nodes on a 12-block tower, the guards' few
+    // hundred): conjoined per location and object, they made 325 copies of it, and
+    // `src` below, whose location is not yet known, has 8,359 nodes where the legal
+    // states have 191 (tower12 under `object`: the human's terms 0.43 s against 2.4 s).
+    let fit: Vec<Bdd> = (0..nl)
+        .map(|l| valid.and(&put_ok(l, None)?))
+        .collect::<Result<_, _>>()?;
+    // Object `o` can be taken from where it is (nothing on it; for the human, a location
+    // it reaches).
+    let takeable = |o: ObjId, human: bool| -> Result<Bdd, DdError> {
+        let mut src = bm.f();
+        for f in ELSE..nl {
+            let mut ok = enc.at(&dd, o, f)?.and(&frees[f as usize])?;
+            if human {
+                ok = ok.and(&reach(&dd, d, enc.as_ref(), f)?)?;
+            }
+            src = src.or(&ok)?;
+        }
+        Ok(src)
+    };
     // Human actions.
     let h = &d.human;
     let mut terms = Vec::new();
     let every_from = (ELSE..nl).all(|f| h.w_from[f as usize] > 0.0);
+    // One weight for every source (the default): a constant factor, as each object is at
+    // exactly one location in the valid states the terms are legal in.
+    let same_from = (ELSE..nl).all(|f| h.w_from[f as usize] == h.w_from[ELSE as usize]);
     for o in 0..no {
-        let (mut from_w, mut from_pos) = (am.zero()?, bm.f());
-        for f in ELSE..nl {
-            let here = enc.at(&dd, o, f)?;
-            from_w = from_w.plus(&am.from_bdd(&here)?.scale(h.w_from[f as usize])?)?;
-            if h.w_from[f as usize] > 0.0 {
-                from_pos = from_pos.or(&here)?;
+        let (mut from_w, mut from_pos) = (None, bm.f());
+        if !same_from {
+            let mut w = am.zero()?;
+            for f in ELSE..nl {
+                let here = enc.at(&dd, o, f)?;
+                w = w.plus(&am.from_bdd(&here)?.scale(h.w_from[f as usize])?)?;
+                if h.w_from[f as usize] > 0.0 {
+                    from_pos = from_pos.or(&here)?;
+                }
             }
+            from_w = Some(w);
         }
+        let src = takeable(o, true)?;
         for t in ELSE..nl {
             dd.step()?;
-            let mut src = bm.f();
-            for f in (ELSE..nl).filter(|&f| f != t) {
-                let ok = enc
-                    .at(&dd, o, f)?
-                    .and(&reach(&dd, d, enc.as_ref(), f)?)?
-                    .and(&frees[f as usize])?;
-                src = src.or(&ok)?;
+            // `put_ok(t, Some(o))` is `put_ok(t, None)` with `o` on none of `t`'s
+            // supports; `o` moves from elsewhere.
+            let mut here = reach(&dd, d, enc.as_ref(), t)?.and_not(&enc.at(&dd, o, t)?)?;
+            if t != ELSE {
+                for &r in &d.locations[t as usize].rests_on {
+                    here = here.and_not(&enc.at(&dd, o, r)?)?;
+                }
             }
-            let legal = src
-                .and(&reach(&dd, d, enc.as_ref(), t)?)?
-                .and(&put_ok(t, Some(o))?)?
-                .and(&valid)?;
+            let legal = fit[t as usize].and(&here)?.and(&src)?;
             if legal.is_false() {
                 continue;
             }
-            let w = h.w_object[o as usize] * h.w_to[t as usize];
+            let mut w = h.w_object[o as usize] * h.w_to[t as usize];
+            if same_from {
+                w *= h.w_from[ELSE as usize];
+            }
             let positive = match (w > 0.0, every_from) {
                 (false, _) => bm.f(),
                 (true, true) => legal.clone(),
@@ -680,7 +710,7 @@ pub(crate) fn build_rules(
                 legal,
                 positive,
                 effect: enc.moved(&dd, o, t)?,
-                factor: Some(from_w.clone()),
+                factor: from_w.clone(),
                 scale: w,
             });
         }
@@ -705,28 +735,25 @@ pub(crate) fn build_rules(
         let a = d.action_of(id);
         actions.push(SymAction::Robot(a));
         let (enabled, case) = match a {
-            RobotAction::Pick(o) => {
-                let mut src = bm.f();
-                for f in ELSE..nl {
-                    src = src.or(&enc.at(&dd, o, f)?.and(&frees[f as usize])?)?;
-                }
-                (
-                    occ[GRIPPER as usize].not()?.and(&src)?,
-                    Case::always(
-                        &dd,
-                        enc.moved(&dd, o, GRIPPER)?,
-                        stay_rel.clone(),
-                        d.objects[o as usize].success,
-                    ),
-                )
-            }
+            RobotAction::Pick(o) => (
+                occ[GRIPPER as usize]
+                    .not()?
+                    .and(&takeable(o, false)?)?
+                    .and(&valid)?,
+                Case::always(
+                    &dd,
+                    enc.moved(&dd, o, GRIPPER)?,
+                    stay_rel.clone(),
+                    d.objects[o as usize].success,
+                ),
+            ),
             RobotAction::Place(o, l) => {
                 let fail = match d.robot.on_failure {
                     OnFailure::Stay => stay_rel.clone(),
                     OnFailure::Drop => enc.moved(&dd, o, ELSE)?,
                 };
                 (
-                    enc.at(&dd, o, GRIPPER)?.and(&put_ok(l, None)?)?,
+                    enc.at(&dd, o, GRIPPER)?.and(&fit[l as usize])?,
                     Case::always(
                         &dd,
                         enc.moved(&dd, o, l)?,
@@ -737,14 +764,13 @@ pub(crate) fn build_rules(
             }
             RobotAction::Wait => (
                 if d.robot.wait || no == 0 {
-                    bm.t()
+                    valid.clone()
                 } else {
                     bm.f()
                 },
                 Case::always(&dd, stay_rel.clone(), stay_rel.clone(), 1.0),
             ),
         };
-        let enabled = enabled.and(&valid)?;
         if enabled.is_false() {
             continue;
         }

@@ -109,7 +109,13 @@ pub(crate) fn prob1e(
 ) -> Result<(Bdd, Bdd), SymbolicError> {
     let mut x = p.reach.and_not(prob0).map_err(ck_err)?;
     loop {
-        let valid = surely_in(p, &x).map_err(ck_err)?;
+        // The reachable states are closed under the choices: with no state of value 0,
+        // every choice surely stays (and the pre-image of the rest is not needed).
+        let valid = if x == p.reach {
+            p.rel.choices().clone()
+        } else {
+            surely_in(p, &x).map_err(ck_err)?
+        };
         let (y, choice) = positive_attractor(p, sp, &p.target, &valid, "precompute", ck, progress)?;
         if y == x {
             return Ok((y, choice));

@@ -179,10 +179,17 @@ impl Transitions {
             r.form = Form::Monolithic(t.and(&r.choices)?);
         } else {
             // Every enabled choice has a move (Eq. 1 gives the robot's outcome or the
-            // human's moves positive mass), so a row keeps all its choices or none; the
-            // unit test below compares the result with the monolithic form's.
-            r.rows = r.pre(&bm.t())?;
-            r.choices = r.choices.and(&r.rows)?;
+            // human's moves positive mass), and the DFA is complete: `delta(q, x', .)` is
+            // one step for every `x'` where `q` is live, none where it is accepting or out
+            // of range. So a row keeps all its choices or none, and the rows are the
+            // states with a choice whose `q` has a step, no pre-image needed (tower11
+            // under `object`: two pre-images of 1.3 M-node pieces); the unit test below
+            // compares the result with the monolithic form's, made choice by choice.
+            if let (Form::Partitioned { delta: Some(d), .. }, Some(qn)) = (&r.form, &r.vars.qn) {
+                let live = d.exists(&r.vars.xn.and(qn)?)?;
+                r.rows = r.rows.and(&live)?;
+                r.choices = r.choices.and(&live)?;
+            }
         }
         Ok(r)
     }
