@@ -644,8 +644,9 @@ pub(crate) fn build_rules(
     // is a conjunction with this, made once per location. The conjunctions with `valid`
     // are the build's costly part (its 74,420 nodes on a 12-block tower, the guards' few
     // hundred): conjoined per location and object, they made 325 copies of it, and
-    // `src` below, whose location is not yet known, has 8,359 nodes where the legal
-    // states have 191 (tower12 under `object`: the human's terms 0.43 s against 2.4 s).
+    // a human source whose location is not yet known has 8,359 nodes where the legal
+    // states have 191 (tower12 under `object`, one thread: the human's terms 0.86 s
+    // against 2.0 s, the whole build 3.8 s against 5.4 s).
     let fit: Vec<Bdd> = (0..nl)
         .map(|l| valid.and(&put_ok(l, None)?))
         .collect::<Result<_, _>>()?;

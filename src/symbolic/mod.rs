@@ -159,7 +159,7 @@ impl SymbolicConfig {
 }
 
 /// The default number of the BDD manager's worker threads: the machine's cores, at most 8.
-/// On this 2-core machine two threads solve tower11 under `object` in 0.62 times the time
+/// On this 2-core machine two threads solve tower12 under `object` in 0.65 times the time
 /// of one (docs/RESULTS.md); on the smallest scenarios they cost a few milliseconds.
 pub fn default_threads() -> u32 {
     std::thread::available_parallelism().map_or(1, |n| n.get().min(8) as u32)
@@ -168,8 +168,8 @@ pub fn default_threads() -> u32 {
 /// The BDD manager's apply-cache entries for a layout of `vars` variables: 2^(vars/4),
 /// between 2^18 and 2^22. OxiDD's cache is a fixed direct-mapped table allocated at once
 /// (2^22 entries: about 80 MB and 0.1 s before the first node), so small models keep the
-/// small one; from about 88 variables (tower11 under `object`) the larger one spares
-/// recomputation: 0.8 times the time there, 0.4 times with two threads (docs/RESULTS.md).
+/// small one; from 88 variables (tower10 under `object`) the larger one spares
+/// recomputation: tower11 in 0.8 times the time of the 2^18 cache (docs/RESULTS.md).
 pub fn bdd_cache_entries(vars: u32) -> usize {
     1 << (vars / 4).clamp(18, 22)
 }
