@@ -189,15 +189,7 @@ impl SymbolicMdp {
     /// # Errors
     /// [`DdError`] when a manager is full or the deadline passes.
     pub(crate) fn eq1(&self) -> Result<&Eq1, DdError> {
-        if let Some(e) = self.eq1.get() {
-            return Ok(e);
-        }
-        let rules = self
-            .rules
-            .as_ref()
-            .expect("an MDP without Eq. 1 has its rules");
-        let e = rules.eq1(&self.dd, &self.layout)?;
-        Ok(self.eq1.get_or_init(|| e))
+        self.from_rules_once(&self.eq1, |r| r.eq1(&self.dd, &self.layout))
     }
 
     /// The reactive game's relations (made from the rules on the first call).
@@ -205,15 +197,27 @@ impl SymbolicMdp {
     /// # Errors
     /// [`DdError`] when a manager is full or the deadline passes.
     pub fn game(&self) -> Result<&GameRelations, DdError> {
-        if let Some(g) = self.game.get() {
-            return Ok(g);
+        self.from_rules_once(&self.game, |r| {
+            r.game(&self.dd, &self.layout, &self.human01)
+        })
+    }
+
+    /// The value in `cell`, made from the rules on the first call (an MDP built whole, by
+    /// [`SymbolicMdp::from_eq1`], has every cell set).
+    fn from_rules_once<'a, T>(
+        &'a self,
+        cell: &'a std::sync::OnceLock<T>,
+        make: impl FnOnce(&Rules) -> Result<T, DdError>,
+    ) -> Result<&'a T, DdError> {
+        if let Some(v) = cell.get() {
+            return Ok(v);
         }
         let rules = self
             .rules
             .as_ref()
-            .expect("an MDP without its game's relations has its rules");
-        let g = rules.game(&self.dd, &self.layout, &self.human01)?;
-        Ok(self.game.get_or_init(|| g))
+            .expect("an MDP without its rules has every part given whole");
+        let v = make(rules)?;
+        Ok(cell.get_or_init(|| v))
     }
 }
 
