@@ -189,7 +189,7 @@ impl SymbolicMdp {
     /// # Errors
     /// [`DdError`] when a manager is full or the deadline passes.
     pub(crate) fn eq1(&self) -> Result<&Eq1, DdError> {
-        self.from_rules_once(&self.eq1, |r| r.eq1(&self.dd, &self.layout))
+        self.made_once(&self.eq1, |r| r.eq1(&self.dd, &self.layout))
     }
 
     /// The reactive game's relations (made from the rules on the first call).
@@ -197,14 +197,14 @@ impl SymbolicMdp {
     /// # Errors
     /// [`DdError`] when a manager is full or the deadline passes.
     pub fn game(&self) -> Result<&GameRelations, DdError> {
-        self.from_rules_once(&self.game, |r| {
+        self.made_once(&self.game, |r| {
             r.game(&self.dd, &self.layout, &self.human01)
         })
     }
 
     /// The value in `cell`, made from the rules on the first call (an MDP built whole, by
     /// [`SymbolicMdp::from_eq1`], has every cell set).
-    fn from_rules_once<'a, T>(
+    fn made_once<'a, T>(
         &'a self,
         cell: &'a std::sync::OnceLock<T>,
         make: impl FnOnce(&Rules) -> Result<T, DdError>,
