@@ -626,17 +626,14 @@ pub(crate) fn build_rules(
             }
         }
     }
-    let put_ok = |l: LocId, without: Option<ObjId>| -> Result<Bdd, DdError> {
+    // Something can be put at `l`: it is empty and its supports are occupied.
+    let put_ok = |l: LocId| -> Result<Bdd, DdError> {
         if l == ELSE {
             return Ok(bm.t());
         }
         let mut f = occ[l as usize].not()?;
         for &r in &d.locations[l as usize].rests_on {
-            let mut still = occ[r as usize].clone();
-            if let Some(o) = without {
-                still = still.and_not(&enc.at(&dd, o, r)?)?;
-            }
-            f = f.and(&still)?;
+            f = f.and(&occ[r as usize])?;
         }
         Ok(f)
     };
@@ -648,7 +645,7 @@ pub(crate) fn build_rules(
     // states have 191 (tower12 under `object`, one thread: the human's terms 0.86 s
     // against 2.0 s, the whole build 3.8 s against 5.4 s).
     let fit: Vec<Bdd> = (0..nl)
-        .map(|l| valid.and(&put_ok(l, None)?))
+        .map(|l| valid.and(&put_ok(l)?))
         .collect::<Result<_, _>>()?;
     // Object `o` can be taken from where it is (nothing on it; for the human, a location
     // it reaches).
@@ -686,8 +683,7 @@ pub(crate) fn build_rules(
         let src = takeable(o, true)?;
         for t in ELSE..nl {
             dd.step()?;
-            // `put_ok(t, Some(o))` is `put_ok(t, None)` with `o` on none of `t`'s
-            // supports; `o` moves from elsewhere.
+            // `o` moves from elsewhere and is none of `t`'s supports.
             let mut here = reach(&dd, d, enc.as_ref(), t)?.and_not(&enc.at(&dd, o, t)?)?;
             if t != ELSE {
                 for &r in &d.locations[t as usize].rests_on {

@@ -125,11 +125,8 @@ pub struct SymbolicConfig {
     pub node_capacity: usize,
     /// Terminal capacity of the ADD manager.
     pub terminal_capacity: usize,
-    /// Apply-cache entries of the ADD manager.
+    /// Apply-cache entries of the ADD manager (the BDD manager's: [`bdd_cache_entries`]).
     pub cache_capacity: usize,
-    /// Apply-cache entries of the BDD manager (`None`: from the number of variables, see
-    /// [`bdd_cache_entries`]).
-    pub bdd_cache: Option<usize>,
     /// Worker threads of the BDD manager's parallel apply (`--threads`).
     pub threads: u32,
     /// The transition relation's form.
@@ -150,7 +147,6 @@ impl SymbolicConfig {
             node_capacity: 1 << 26,
             terminal_capacity: 1 << 21,
             cache_capacity: 1 << 18,
-            bdd_cache: None,
             threads: default_threads(),
             relation: Relation::Partitioned,
             dfa: crate::config::DfaForm::Auto,
@@ -400,10 +396,11 @@ pub(crate) fn build_model(
         counter,
         &cfg.ordering,
     )?;
-    let cache = cfg
-        .bdd_cache
-        .unwrap_or_else(|| bdd_cache_entries(layout.num_vars));
-    let bm = BddManager::new(cfg.node_capacity, cache, cfg.threads);
+    let bm = BddManager::new(
+        cfg.node_capacity,
+        bdd_cache_entries(layout.num_vars),
+        cfg.threads,
+    );
     let am = AddManager::new(cfg.node_capacity, cfg.terminal_capacity, cfg.cache_capacity);
     bm.add_vars(layout.num_vars);
     am.add_vars(layout.num_vars);
