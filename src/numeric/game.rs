@@ -116,13 +116,7 @@ pub fn solve(
     let n = sys.num_states();
     let mut lo = vec![0.0f64; n];
     let mut hi = vec![1.0f64; n];
-    let mut budget = Budget {
-        iterations: 0,
-        block_start: 0,
-        cfg,
-        limits,
-        progress,
-    };
+    let mut budget = Budget::new(cfg, limits, progress);
     let tol = inherited + 2.0 * cfg.epsilon;
     let width = |lo: &[f64], hi: &[f64]| {
         (0..n)
@@ -238,14 +232,14 @@ mod tests {
     fn deflation_finds_the_value_inside_end_components() {
         let mut b = SystemBuilder::new();
         b.own(1, 1.0); // A -> B, capped
-        b.end_choice(0.0, false);
+        b.end_choice(0.0, 0.0);
         b.own(0, 1.0); // A -> A
-        b.end_choice(0.0, false);
-        b.end_state(0.0, false);
+        b.end_choice(0.0, 0.0);
+        b.end_state(0.0, 0.0);
         b.own(0, 1.0); // B -> A
-        b.end_choice(0.0, false);
-        b.end_choice(0.9, true); // B: 0.9 to value 1, 0.1 to value 0
-        b.end_state(0.0, false);
+        b.end_choice(0.0, 0.0);
+        b.end_choice(0.9, 0.1); // B: 0.9 to value 1, 0.1 to value 0
+        b.end_state(0.0, 0.0);
         let sys = b.finish();
         let caps = Caps {
             lo: vec![0.2, f64::INFINITY, f64::INFINITY, f64::INFINITY],
@@ -418,10 +412,11 @@ mod tests {
                             b.own(t as u32, w * scale);
                         }
                         let to_one = if total > 0.0 { one * scale } else { 0.0 };
-                        b.end_choice(to_one, to_one > 0.0 || *zero > 0.0 || total == 0.0);
+                        let to_zero = if total > 0.0 { zero * scale } else { 1.0 - sh };
+                        b.end_choice(to_one, to_zero);
                         caps.push(cap.unwrap_or(f64::INFINITY));
                     }
-                    b.end_state(0.0, false);
+                    b.end_state(0.0, 0.0);
                 }
                 (b.finish(), caps)
             })

@@ -1,130 +1,305 @@
 //! The exact solution of a Markov chain's reachability equations `x = A x + b` on a set
 //! of states, by Gaussian state elimination (as Storm's `elimination` solver does):
 //! eliminating a state folds its self-loop into its row and its row into its
-//! predecessors' rows, and back-substitution in reverse order gives every value. The
-//! eliminations are recorded, so that a residual can be solved again for iterative
-//! refinement: slowly mixing chains (expected times to leave of millions of steps) are
-//! ill-conditioned, and one refinement step brings the Bellman residual of the solution
-//! back to rounding, which the sound bounds around it need. Used by policy iteration
-//! where value iteration converges slowly. Written by hand: none of the project's
-//! dependencies solves sparse linear systems, and elimination needs nothing but rows in
-//! hash maps. Fill-in is bounded; past the bound the caller falls back to iteration.
+//! predecessors' rows, and back-substitution in reverse order gives every value.
+//!
+//! Pivots without cancellation (Grassmann, Taksar and Heyman's variant): a state's pivot
+//! `1 - A(s, s)` is never formed by a subtraction but summed from the mass its row sends
+//! elsewhere, its other entries plus its exit mass (to value 1, to value 0, out of the
+//! chain), which elimination carries along like the entries. Every quantity of the
+//! elimination is then a sum, product or quotient of positive numbers, so it keeps its
+//! relative accuracy however slowly the chain mixes: a pivot of 1e-14 (a state that
+//! leaves after 1e14 steps) is as accurate as one of 1/2, where `1 - A(s, s)` would keep
+//! two digits of it. The chain is the one whose self-loops are what the other entries and
+//! the exit leave, which is the model when its rows sum to 1.
+//!
+//! The eliminations are recorded ([`Chain`]), so that a residual can be solved again for
+//! iterative refinement, with the residual in double-double arithmetic
+//! ([`super::ddouble`]) and in difference form (`b - e x + sum A(s,t) (x_t - x_s)`, which
+//! never reads a self-loop): the values of a slowly mixing chain come out correct to
+//! nearly 32 digits, which the certificates of [`super::sound`] need. Used by policy
+//! iteration where value iteration converges slowly. Written by hand: none of the
+//! project's dependencies solves sparse linear systems, and elimination needs nothing but
+//! rows in hash maps. Fill-in is bounded; past the bound the caller falls back to
+//! iteration.
 
+use super::ddouble::DDouble;
 use rustc_hash::{FxHashMap, FxHashSet};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
-/// Refinement steps after the first solution.
-const REFINEMENTS: usize = 2;
+/// Refinement steps after the first solution, at most (they stop once the residual is
+/// at the target, or when two steps in a row did not halve it). Each costs one forward
+/// and back substitution, far less than the elimination; a chain that leaves after 1e15
+/// expected steps gains one to two digits a step.
+const REFINEMENTS: usize = 40;
 
-/// The eliminated chain: the order, each state's scaling and the predecessors its
-/// right-hand side was added to, and the final rows for back-substitution.
-struct Eliminated {
-    order: Vec<u32>,
-    /// Per eliminated state (in order): `1 / (1 - self-loop)` and `(u, weight)`.
-    ops: Vec<(f64, Vec<(u32, f64)>)>,
-    rows: Vec<FxHashMap<u32, f64>>,
+/// The numbers an elimination runs in: `f64` (policy evaluation for the policy phase) or
+/// [`DDouble`] (the certificates of [`super::sound`]: the elimination of a chain that
+/// leaves after 1e17 expected steps must itself carry more than 17 digits, for the
+/// refinement of a residual to converge).
+pub trait Scalar:
+    Copy + Default + std::ops::Add<Output = Self> + std::ops::Mul<Output = Self>
+{
+    /// The `f64` `x`.
+    fn of(x: f64) -> Self;
+    /// `1 / self`.
+    fn inv(self) -> Self;
+    /// The nearest `f64`.
+    fn to_f64(self) -> f64;
+    /// The nearest `T` to a double-double.
+    fn of_dd(x: DDouble) -> Self;
+    /// As a double-double.
+    fn to_dd(self) -> DDouble;
 }
 
-impl Eliminated {
-    fn solve<const K: usize>(&self, mut b: Vec<[f64; K]>) -> Vec<[f64; K]> {
-        for (&s, (f, preds)) in self.order.iter().zip(&self.ops) {
+impl Scalar for f64 {
+    fn of(x: f64) -> f64 {
+        x
+    }
+    fn inv(self) -> f64 {
+        1.0 / self
+    }
+    fn to_f64(self) -> f64 {
+        self
+    }
+    fn of_dd(x: DDouble) -> f64 {
+        x.to_f64()
+    }
+    fn to_dd(self) -> DDouble {
+        DDouble::from(self)
+    }
+}
+
+impl Scalar for DDouble {
+    fn of(x: f64) -> DDouble {
+        DDouble::from(x)
+    }
+    fn inv(self) -> DDouble {
+        self.recip()
+    }
+    fn to_f64(self) -> f64 {
+        DDouble::to_f64(self)
+    }
+    fn of_dd(x: DDouble) -> DDouble {
+        x
+    }
+    fn to_dd(self) -> DDouble {
+        self
+    }
+}
+
+/// The eliminated chain: the order, each state's scaling and the predecessors its
+/// right-hand side was added to, and the final rows for back-substitution; with the
+/// rows and exit masses it was made from, for residuals.
+pub struct Chain<T> {
+    order: Vec<u32>,
+    /// Per eliminated state (in order): `1 / pivot` and `(u, weight)`.
+    ops: Vec<(T, Vec<(u32, T)>)>,
+    rows: Vec<FxHashMap<u32, T>>,
+    /// The chain as given (entries to other states; self-loops are ignored).
+    input: Vec<Vec<(u32, f64)>>,
+    /// The exit mass of each row as given.
+    exit: Vec<f64>,
+}
+
+impl<T: Scalar> Chain<T> {
+    /// Eliminates the chain on local states `0..rows.len()`: `rows[s]` its entries inside
+    /// (a self-loop among them is ignored: it is whatever the others and the exit leave),
+    /// `exit[s]` the mass leaving it (every state must leave with positive probability
+    /// eventually). `None` when the rows would grow past `max_entries` entries in all,
+    /// the elimination would take more than `8 * max_entries` row updates, a state could
+    /// never leave, or the deadline passes.
+    pub fn new(
+        rows: Vec<Vec<(u32, f64)>>,
+        exit: Vec<f64>,
+        max_entries: usize,
+        deadline: &crate::config::Stop,
+    ) -> Option<Chain<T>> {
+        eliminate(rows, exit, max_entries, deadline)
+    }
+
+    /// Number of states.
+    pub fn len(&self) -> usize {
+        self.input.len()
+    }
+
+    /// Whether the chain has no states.
+    pub fn is_empty(&self) -> bool {
+        self.input.is_empty()
+    }
+
+    /// `x = A x + b` for `K` right-hand sides at once (for a non-negative `b`, accurate
+    /// to a few units of `T`'s rounding relative to each value).
+    pub fn solve<const K: usize>(&self, mut b: Vec<[T; K]>) -> Vec<[T; K]> {
+        for (&s, &(f, ref preds)) in self.order.iter().zip(&self.ops) {
             let s = s as usize;
             for v in &mut b[s] {
-                *v *= f;
+                *v = *v * f;
             }
             let bs = b[s];
             for &(u, w) in preds {
                 for (v, x) in b[u as usize].iter_mut().zip(bs) {
-                    *v += w * x;
+                    *v = *v + w * x;
                 }
             }
         }
         // Back-substitution: a state's row names only states eliminated after it.
-        let mut x = vec![[0.0; K]; b.len()];
+        let mut x = vec![[T::default(); K]; b.len()];
         for &s in self.order.iter().rev() {
             let s = s as usize;
             let mut v = b[s];
             for (&t, &p) in &self.rows[s] {
                 for (a, y) in v.iter_mut().zip(x[t as usize]) {
-                    *a += p * y;
+                    *a = *a + p * y;
                 }
             }
             x[s] = v;
         }
         x
     }
+
+    /// The residual `b - e x + sum A(s, t) (x_t - x_s)` of each state, in double-double.
+    pub fn residual(&self, b: &[DDouble], x: &[DDouble]) -> Vec<DDouble> {
+        self.input
+            .iter()
+            .enumerate()
+            .map(|(s, row)| {
+                let xs = x[s];
+                let mut r = b[s] - xs * self.exit[s];
+                for &(t, p) in row {
+                    if t as usize != s {
+                        r = r.add_mul(p, x[t as usize] - xs);
+                    }
+                }
+                r
+            })
+            .collect()
+    }
+
+    /// The solution of `x = A x + b` in double-double: solved in `T`, then refined with
+    /// residuals in double-double (their positive and negative parts solved apart, each
+    /// as accurate as a non-negative right-hand side is) until the largest residual is
+    /// at most `target` (`None`: double-double rounding of the largest value) or the
+    /// refinement steps run out; the iterate of least residual is kept (a refinement
+    /// whose corrections are less accurate than the residual stops improving it).
+    pub fn solve_refined(&self, b: &[DDouble], target: Option<f64>) -> Vec<DDouble> {
+        self.refine(b, target).0
+    }
+
+    /// [`Chain::solve_refined`], and whether the residual reached the target.
+    fn refine(&self, b: &[DDouble], target: Option<f64>) -> (Vec<DDouble>, bool) {
+        let split = |v: DDouble| -> [T; 2] {
+            if v.hi >= 0.0 {
+                [T::of_dd(v), T::default()]
+            } else {
+                [T::default(), T::of_dd(-v)]
+            }
+        };
+        let first = self.solve(b.iter().map(|&v| [split(v)[0]]).collect());
+        let mut x: Vec<DDouble> = first.iter().map(|v| v[0].to_dd()).collect();
+        let target = target.unwrap_or_else(|| {
+            64.0 * super::ddouble::REL * x.iter().map(|v| v.hi.abs()).fold(1e-300, f64::max)
+        });
+        let (mut best, mut best_r) = (x.clone(), f64::INFINITY);
+        let mut slow = 0;
+        for _ in 0..=REFINEMENTS {
+            let r = self.residual(b, &x);
+            let worst = r.iter().map(|v| v.hi.abs()).fold(0.0, f64::max);
+            slow = if worst > best_r / 2.0 { slow + 1 } else { 0 };
+            if worst < best_r {
+                best.clone_from(&x);
+                best_r = worst;
+            }
+            if worst <= target || slow == 2 {
+                break;
+            }
+            let d = self.solve(r.into_iter().map(split).collect());
+            for (xs, d) in x.iter_mut().zip(d) {
+                *xs = *xs + d[0].to_dd() - d[1].to_dd();
+            }
+        }
+        (best, best_r <= target)
+    }
 }
 
-/// Solves `x = A x + b` for the `rows` of a chain on local states `0..rows.len()` (`A`
-/// substochastic with `I - A` invertible: every state leaves with positive probability
-/// eventually), for `K` right-hand sides at once (the columns of `b`'s entries), with
-/// iterative refinement. `None` when the rows would grow past `max_entries` entries in
-/// all, or the elimination would take more than `8 * max_entries` row updates, or the
-/// deadline passes.
+/// The solution of `x = A x + b` for the `rows` and `exit` masses of a chain (see
+/// [`Chain::new`]) in double-double, refined to `target` as [`Chain::solve_refined`]:
+/// eliminated in `f64` first, and again in double-double only when the refinement on the
+/// `f64` elimination stops short of the target (a chain leaving after more expected steps
+/// than `f64` has digits: its corrections are then less accurate than its residual).
+/// `None` as [`Chain::new`].
+pub fn solve_accurate(
+    rows: Vec<Vec<(u32, f64)>>,
+    exit: Vec<f64>,
+    b: &[DDouble],
+    target: Option<f64>,
+    max_entries: usize,
+    deadline: &crate::config::Stop,
+) -> Option<Vec<DDouble>> {
+    let fast = Chain::<f64>::new(rows.clone(), exit.clone(), max_entries, deadline)?;
+    let (x, reached) = fast.refine(b, target);
+    if reached {
+        return Some(x);
+    }
+    drop(fast);
+    let exact = Chain::<DDouble>::new(rows, exit, max_entries, deadline)?;
+    Some(exact.solve_refined(b, target))
+}
+
+/// Solves `x = A x + b` for the `rows` and `exit` masses of a chain (see [`Chain::new`])
+/// for `K` right-hand sides at once in `f64`, refined until the residual is within `f64`
+/// rounding of the values. `None` as [`Chain::new`].
 pub fn solve_chain<const K: usize>(
     rows: Vec<Vec<(u32, f64)>>,
+    exit: Vec<f64>,
     b: Vec<[f64; K]>,
     max_entries: usize,
     deadline: &crate::config::Stop,
 ) -> Option<Vec<[f64; K]>> {
-    let el = eliminate(&rows, max_entries, deadline)?;
-    let mut x = el.solve(b.clone());
-    for _ in 0..REFINEMENTS {
-        // r = b + A x - x, then x += (I - A)^-1 r.
-        let r: Vec<[f64; K]> = rows
-            .iter()
-            .enumerate()
-            .map(|(s, row)| {
-                let mut v = b[s];
-                for (a, y) in v.iter_mut().zip(x[s]) {
-                    *a -= y;
-                }
-                for &(t, p) in row {
-                    for (a, y) in v.iter_mut().zip(x[t as usize]) {
-                        *a += p * y;
-                    }
-                }
-                v
-            })
-            .collect();
-        for (xs, d) in x.iter_mut().zip(el.solve(r)) {
-            for (a, y) in xs.iter_mut().zip(d) {
-                *a += y;
-            }
+    let chain = Chain::<f64>::new(rows, exit, max_entries, deadline)?;
+    let mut x = vec![[0.0; K]; b.len()];
+    for k in 0..K {
+        let col: Vec<DDouble> = b.iter().map(|v| DDouble::from(v[k])).collect();
+        let scale = b.iter().map(|v| v[k].abs()).fold(1e-300, f64::max);
+        let target = 4.0 * f64::EPSILON * scale;
+        for (xs, v) in x.iter_mut().zip(chain.solve_refined(&col, Some(target))) {
+            xs[k] = v.to_f64();
         }
     }
     Some(x)
 }
 
-fn eliminate(
-    rows: &[Vec<(u32, f64)>],
+fn eliminate<T: Scalar>(
+    input: Vec<Vec<(u32, f64)>>,
+    exit: Vec<f64>,
     max_entries: usize,
     deadline: &crate::config::Stop,
-) -> Option<Eliminated> {
-    let n = rows.len();
-    let mut out: Vec<FxHashMap<u32, f64>> = Vec::with_capacity(n);
+) -> Option<Chain<T>> {
+    let n = input.len();
+    let mut out: Vec<FxHashMap<u32, T>> = Vec::with_capacity(n);
     let mut pred: Vec<FxHashSet<u32>> = vec![FxHashSet::default(); n];
     let mut entries = 0usize;
-    for (s, r) in rows.iter().enumerate() {
-        let mut m = FxHashMap::default();
+    for (s, r) in input.iter().enumerate() {
+        let mut m: FxHashMap<u32, T> = FxHashMap::default();
         for &(t, p) in r {
-            *m.entry(t).or_insert(0.0) += p;
+            if t as usize != s {
+                let e = m.entry(t).or_default();
+                *e = *e + T::of(p);
+            }
         }
         for &t in m.keys() {
-            if t as usize != s {
-                pred[t as usize].insert(s as u32);
-            }
+            pred[t as usize].insert(s as u32);
         }
         entries += m.len();
         out.push(m);
     }
+    let mut out_exit: Vec<T> = exit.iter().map(|&e| T::of(e)).collect();
     // Fewest fill-in first: Markowitz's count (live predecessors times successors),
     // kept current as elimination changes it, so the order depends on the chain's shape
     // and not on how the caller numbered its states (a heap with stale entries skipped).
-    let cost = |s: usize, out: &[FxHashMap<u32, f64>], pred: &[FxHashSet<u32>]| {
-        pred[s].len() * out[s].len()
-    };
+    let cost =
+        |s: usize, out: &[FxHashMap<u32, T>], pred: &[FxHashSet<u32>]| pred[s].len() * out[s].len();
     let mut heap: BinaryHeap<Reverse<(usize, u32)>> = (0..n)
         .map(|s| Reverse((cost(s, &out, &pred), s as u32)))
         .collect();
@@ -142,15 +317,17 @@ fn eliminate(
         }
         order.push(s as u32);
         gone[s] = true;
-        let own = out[s].remove(&(s as u32)).unwrap_or(0.0);
-        if own >= 1.0 {
+        // The pivot: what the row sends elsewhere (no self-loop is stored).
+        let pivot = out[s].values().fold(out_exit[s], |a, &p| a + p);
+        if !(pivot.to_f64() > 0.0 && pivot.to_f64().is_finite()) {
             return None;
         }
-        let f = 1.0 / (1.0 - own);
+        let f = pivot.inv();
         for p in out[s].values_mut() {
-            *p *= f;
+            *p = *p * f;
         }
-        let row: Vec<(u32, f64)> = out[s].iter().map(|(&t, &p)| (t, p)).collect();
+        let leave = out_exit[s] * f;
+        let row: Vec<(u32, T)> = out[s].iter().map(|(&t, &p)| (t, p)).collect();
         let preds: Vec<u32> = std::mem::take(&mut pred[s])
             .into_iter()
             .filter(|&u| !gone[u as usize])
@@ -168,15 +345,18 @@ fn eliminate(
             if entries > max_entries || work > 8 * max_entries {
                 return None;
             }
+            out_exit[u] = out_exit[u] + w * leave;
             for &(t, p) in &row {
+                // `u`'s self-loop is what its row leaves: never stored.
+                if t as usize == u {
+                    continue;
+                }
                 let e = out[u].entry(t).or_insert_with(|| {
                     entries += 1;
-                    0.0
+                    T::default()
                 });
-                *e += w * p;
-                if t as usize != u {
-                    pred[t as usize].insert(u as u32);
-                }
+                *e = *e + w * p;
+                pred[t as usize].insert(u as u32);
             }
             added.push((u as u32, w));
         }
@@ -188,10 +368,12 @@ fn eliminate(
             }
         }
     }
-    Some(Eliminated {
+    Some(Chain {
         order,
         ops,
         rows: out,
+        input,
+        exit,
     })
 }
 
@@ -218,7 +400,10 @@ mod tests {
         let b: Vec<[f64; 2]> = (1..=9)
             .map(|i| [if i == 9 { 0.5 } else { 0.0 }, 1.0])
             .collect();
-        let x = solve_chain(rows, b, 1000, &crate::config::Stop::default()).unwrap();
+        let exit = (1..=9)
+            .map(|i| if i == 1 || i == 9 { 0.5 } else { 0.0 })
+            .collect();
+        let x = solve_chain(rows, exit, b, 1000, &crate::config::Stop::default()).unwrap();
         for (k, v) in x.iter().enumerate() {
             let i = (k + 1) as f64;
             assert!((v[0] - i / 10.0).abs() < 1e-12, "{k}: {v:?}");
@@ -231,6 +416,7 @@ mod tests {
         // x0 = 0.5 x0 + 0.25 x1 + 0.25, x1 = 0.5 x0: x0 = 0.25 / (0.5 - 0.125) = 2/3.
         let x = solve_chain(
             vec![vec![(0, 0.5), (1, 0.25)], vec![(0, 0.5)]],
+            vec![0.25, 0.5],
             vec![[0.25], [0.0]],
             100,
             &crate::config::Stop::default(),
@@ -242,10 +428,52 @@ mod tests {
         );
         assert!(solve_chain(
             vec![vec![(1, 0.5)], vec![(0, 0.5)]],
+            vec![0.5, 0.5],
             vec![[0.5], [0.5]],
             1,
             &crate::config::Stop::default()
         )
         .is_none());
+    }
+
+    #[test]
+    fn a_state_that_leaves_once_in_1e15_steps_keeps_its_digits() {
+        // s0 stays with 1 - 3e-15 (a double that is 3e-15 off by several percent), moves
+        // to s1 with 1e-15 and to value 1 with 2e-15; s1 leaves to value 0 with 4e-15.
+        // x1 = 0 and x0 = 2e-15 / 3e-15 = 2/3; expected steps y1 = 1 / 4e-15 = 2.5e14
+        // and y0 = (1 + 1e-15 y1) / 3e-15 = (1 + 0.25) / 3e-15.
+        let rows = vec![vec![(0, 1.0 - 3e-15), (1, 1e-15)], vec![(1, 1.0 - 4e-15)]];
+        let exit = vec![2e-15, 4e-15];
+        let x = solve_chain(
+            rows,
+            exit,
+            vec![[2e-15, 1.0], [0.0, 1.0]],
+            100,
+            &crate::config::Stop::default(),
+        )
+        .unwrap();
+        assert!((x[0][0] - 2.0 / 3.0).abs() < 1e-14, "{x:?}");
+        assert_eq!(x[1][0], 0.0);
+        assert!((x[1][1] / 2.5e14 - 1.0).abs() < 1e-14, "{x:?}");
+        assert!((x[0][1] / (1.25 / 3e-15) - 1.0).abs() < 1e-14, "{x:?}");
+    }
+
+    #[test]
+    fn refinement_brings_the_residual_to_double_double_rounding() {
+        // A slow ring of 50 states: each moves on with 1e-9, leaves to value 1 with
+        // 1e-12 (the last one also to value 0 with 1e-12), stays otherwise.
+        let n = 50u32;
+        let rows: Vec<Vec<(u32, f64)>> = (0..n).map(|i| vec![((i + 1) % n, 1e-9)]).collect();
+        let exit: Vec<f64> = (0..n)
+            .map(|i| if i == n - 1 { 2e-12 } else { 1e-12 })
+            .collect();
+        let chain: Chain<DDouble> =
+            Chain::new(rows, exit, 10_000, &crate::config::Stop::default()).unwrap();
+        let b: Vec<DDouble> = (0..n).map(|_| DDouble::from(1e-12)).collect();
+        let x = chain.solve_refined(&b, None);
+        let r = chain.residual(&b, &x);
+        let worst = r.iter().map(|v| v.hi.abs()).fold(0.0, f64::max);
+        assert!(worst < 1e-28, "residual {worst:e}");
+        assert!(x.iter().all(|v| v.hi > 0.9 && v.hi < 1.0), "{:?}", x[0]);
     }
 }

@@ -13,6 +13,7 @@
 //! read back a vector per state. Settings come in [`crate::config::SolveConfig`] and
 //! [`crate::config::Limits`]; progress goes to a [`crate::progress::Progress`].
 
+pub mod ddouble;
 pub mod game;
 pub mod graph;
 pub mod layered;

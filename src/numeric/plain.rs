@@ -35,13 +35,7 @@ pub fn value_iteration(
     let mut x = vec![0.0; n];
     let mut old = x.clone();
     let mut residual = 0.0;
-    let mut budget = super::sound::Budget {
-        iterations: 0,
-        block_start: 0,
-        cfg,
-        limits,
-        progress,
-    };
+    let mut budget = super::sound::Budget::new(cfg, limits, progress);
     loop {
         if n == 0 {
             break;

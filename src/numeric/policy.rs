@@ -52,9 +52,11 @@ pub fn evaluate(
     }
     let mut rows = Vec::with_capacity(states.len());
     let mut b = Vec::with_capacity(states.len());
+    let mut exit = Vec::with_capacity(states.len());
     for &s in &states {
         let c = choice[s];
         b.push([sys.sh_const[s] + sys.own_const[c]]);
+        exit.push(sys.exit_mass(s, c, &|t| good[t]));
         rows.push(
             sys.shared(s)
                 .chain(sys.own.entries(c))
@@ -63,7 +65,7 @@ pub fn evaluate(
                 .collect(),
         );
     }
-    let x = solve_chain(rows, b, max_entries, deadline)?;
+    let x = solve_chain(rows, exit, b, max_entries, deadline)?;
     let mut v = vec![0.0; n];
     for (i, &s) in states.iter().enumerate() {
         v[s] = x[i][0];
@@ -101,15 +103,7 @@ pub fn greedy(sys: &System, x: &[f64], tol: f64) -> Vec<usize> {
         }
     }
     let optimal = |c: usize, s: usize| sys.own_value(c, x) >= best[s] - tol;
-    let top = |s: usize| {
-        sys.choices(s)
-            .max_by(|&a, &b| {
-                sys.own_value(a, x)
-                    .total_cmp(&sys.own_value(b, x))
-                    .then(b.cmp(&a))
-            })
-            .unwrap_or(sys.choices(s).start)
-    };
+    let top = |s: usize| sys.best_choice(s, x);
     let mut choice: Vec<Option<usize>> = vec![None; n];
     let mut queue = std::collections::VecDeque::new();
     for (s, slot) in choice.iter_mut().enumerate() {

@@ -16,6 +16,7 @@
 //! states enforces the configured stopping rule (absolute or relative) with further
 //! sweeps if it is not met.
 
+use super::ddouble::{DDouble, REL};
 use super::graph::{maximal_end_components, sccs};
 use super::{NumericError, Solution, System};
 use crate::config::{Limits, SolveConfig, SoundMethod, Stopping};
@@ -171,6 +172,14 @@ const SLACK: f64 = 1.0 / (1u64 << 50) as f64;
 /// the block, and past this size it rarely pays (measured in docs/RESULTS.md).
 pub const PI_MAX_STATES: usize = 500_000;
 
+/// Sweeps of a block after which `auto` tries policy iteration.
+const SLOW: u64 = 64;
+
+/// Sweeps of a block after which interval and optimistic value iteration count as
+/// stalled and try policy iteration (a block that leaves after millions of expected steps
+/// would need that many sweeps; one that converges does so long before).
+const STALLED: u64 = 256;
+
 /// One cyclic block being solved: its states, end components and stopping target.
 struct Block<'a> {
     sys: &'a System,
@@ -188,6 +197,8 @@ struct Block<'a> {
 /// as the `subgoals` family's 65,535 at N = 16, needs more sweeps in all than any one block).
 pub(super) struct Budget<'a> {
     pub(super) iterations: u64,
+    /// Blocks whose bounds policy iteration proved.
+    pub(super) policy_blocks: usize,
     /// The sweep count when the current block began.
     pub(super) block_start: u64,
     pub(super) cfg: &'a SolveConfig,
@@ -195,7 +206,23 @@ pub(super) struct Budget<'a> {
     pub(super) progress: &'a dyn Progress,
 }
 
-impl Budget<'_> {
+impl<'a> Budget<'a> {
+    /// No sweeps yet.
+    pub(super) fn new(
+        cfg: &'a SolveConfig,
+        limits: &'a Limits,
+        progress: &'a dyn Progress,
+    ) -> Budget<'a> {
+        Budget {
+            iterations: 0,
+            block_start: 0,
+            policy_blocks: 0,
+            cfg,
+            limits,
+            progress,
+        }
+    }
+
     /// Counts a sweep of the plain rule, whose residual `r` is a change, not a bound.
     pub(super) fn plain(&mut self, r: f64) -> Result<(), NumericError> {
         if self.iterations - self.block_start >= self.cfg.max_iterations {
@@ -263,15 +290,20 @@ impl Block<'_> {
         self.gap(lo, hi) <= self.inherited + self.tol
     }
 
-    /// Interval iteration: both bounds swept together.
+    /// Interval iteration: both bounds swept together (policy iteration once they stall,
+    /// see [`Block::unstall`]).
     fn interval(
         &self,
         lo: &mut [f64],
         hi: &mut [f64],
         budget: &mut Budget<'_>,
+        mut switch: Option<u64>,
     ) -> Result<(), NumericError> {
         let sys = self.sys;
         loop {
+            if self.unstall(lo, hi, budget, &mut switch)? {
+                return Ok(());
+            }
             for &s in self.states {
                 let s = s as usize;
                 lo[s] = lo[s].max(sys.bellman(s, lo));
@@ -291,12 +323,15 @@ impl Block<'_> {
     /// its guess proves the guess inductive (`B(u) <= u`), hence above the least fixpoint,
     /// which is the value. A failed guess halves the threshold and goes on from the
     /// lower bound reached.
+    ///
+    /// Once the block has taken `switch` sweeps, policy iteration is tried instead
+    /// ([`Block::unstall`]).
     fn optimistic(
         &self,
         lo: &mut [f64],
         hi: &mut [f64],
         budget: &mut Budget<'_>,
-        switch: bool,
+        switch: Option<u64>,
     ) -> Result<(), NumericError> {
         let sys = self.sys;
         let mut switch = switch;
@@ -306,6 +341,9 @@ impl Block<'_> {
             // Lower phase.
             let mut sweeps = 0u64;
             loop {
+                if self.unstall(lo, hi, budget, &mut switch)? {
+                    return Ok(());
+                }
                 let mut change: f64 = 0.0;
                 for &s in self.states {
                     let s = s as usize;
@@ -317,12 +355,6 @@ impl Block<'_> {
                 budget.sweep(change)?;
                 if change < threshold {
                     break;
-                }
-                if switch && sweeps == 64 && self.states.len() <= PI_MAX_STATES {
-                    switch = false;
-                    if self.policy_iteration(lo, hi, budget)? && self.done(lo, hi) {
-                        return Ok(());
-                    }
                 }
             }
             // The guess, within the known upper bounds.
@@ -378,14 +410,132 @@ impl Block<'_> {
     }
 }
 
+/// The advantage `Q(c) - x_s` of the part of a row given by `entries`, `one` and `zero`
+/// (its mass to states, to value 1 and to value 0) at the values `at` of the system's
+/// states, in difference form: each entry times its successor's gap to `x_s`, never a
+/// self-loop, so that a row's self-loop is what its other entries leave. Returns the sum
+/// in double-double, the sum of its terms' magnitudes and the number of terms (for the
+/// rounding bound). `one_at` is the value of the value-1 states (1 for probabilities, 0
+/// for the expected steps before leaving).
+fn advantage(
+    s: usize,
+    entries: impl Iterator<Item = (usize, f64)>,
+    (one, zero): (f64, f64),
+    (xs, one_at): (DDouble, DDouble),
+    at: &dyn Fn(usize) -> DDouble,
+) -> (DDouble, f64, usize) {
+    let mut r = DDouble::ZERO;
+    let (mut mag, mut k) = (0.0, 2usize);
+    // A term that is not exactly zero adds the least positive double to the magnitudes,
+    // so that a product rounded to zero still counts; terms that are exactly zero are
+    // exact (a state at its bound 1 with every successor at 1 has advantage exactly 0).
+    let term = |p: f64, d: DDouble| {
+        if d.hi == 0.0 || p == 0.0 {
+            0.0
+        } else {
+            p * d.hi.abs() + f64::MIN_POSITIVE
+        }
+    };
+    for (t, p) in entries {
+        if t != s {
+            let d = at(t) - xs;
+            r = r.add_mul(p, d);
+            mag += term(p, d);
+            k += 1;
+        }
+    }
+    let up = one_at - xs;
+    r = r.add_mul(one, up) - xs * zero;
+    (r, mag + term(one, up) + term(zero, xs), k)
+}
+
+/// A bound on the rounding error of an [`advantage`] of `k` terms of magnitudes `mag`.
+fn rounding(mag: f64, k: usize) -> f64 {
+    (2 * k + 8) as f64 * REL * mag
+}
+
+/// A strict improvement of policy iteration: a choice must beat the current one by more
+/// than this (double-double rounding of advantages of magnitude at most 1 is far below).
+const IMPROVEMENT: f64 = 1e-30;
+
+/// Policy iteration on a block's local states: `solve` evaluates a policy (`None` when it
+/// cannot), then each state switches to the option of `options` whose `gain` beats its
+/// current choice's by more than `threshold`, until none does (at most 64 rounds). Returns
+/// the last policy's values.
+fn iterate(
+    policy: &mut [usize],
+    options: &[Vec<usize>],
+    threshold: f64,
+    budget: &mut Budget<'_>,
+    mut solve: impl FnMut(&[usize]) -> Option<Vec<DDouble>>,
+    gain: impl Fn(usize, usize, &[DDouble]) -> DDouble,
+) -> Result<Option<Vec<DDouble>>, NumericError> {
+    for _ in 0..64 {
+        let Some(x) = solve(policy) else {
+            return Ok(None);
+        };
+        budget.sweep(f64::NAN)?;
+        let mut changed = false;
+        for (i, chosen) in policy.iter_mut().enumerate() {
+            let mut cur = gain(i, *chosen, &x);
+            for &c in &options[i] {
+                let g = gain(i, c, &x);
+                if (g - cur).hi > threshold {
+                    *chosen = c;
+                    cur = g;
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            return Ok(Some(x));
+        }
+    }
+    Ok(solve(policy))
+}
+
 impl Block<'_> {
-    /// Policy iteration with exact evaluation (state elimination, [`super::linear`]): a
-    /// policy greedy for the current lower bounds, its chain solved exactly, improved
-    /// until no choice is better; then bounds just below and above its values, each
-    /// proven by one Gauss-Seidel sweep (`B(l) >= l` and `B(u) <= u`, which in a system
-    /// without end components bound the unique fixpoint from below and above). Returns
-    /// whether the bounds were proven; when elimination grows past its fill bound or a
-    /// check fails, the bounds are left as they were.
+    /// The advantage of choice `c` of `s` at the values `x_s` and `at` (shared part and
+    /// own part), with its rounding bound.
+    fn choice_advantage(
+        &self,
+        s: usize,
+        c: usize,
+        xs: DDouble,
+        at: &dyn Fn(usize) -> DDouble,
+    ) -> (DDouble, f64) {
+        self.advantage_at(s, c, (xs, DDouble::from(1.0)), at)
+    }
+
+    /// [`Block::choice_advantage`] with the value-1 states valued `xs.1`.
+    fn advantage_at(
+        &self,
+        s: usize,
+        c: usize,
+        xs: (DDouble, DDouble),
+        at: &dyn Fn(usize) -> DDouble,
+    ) -> (DDouble, f64) {
+        let sys = self.sys;
+        let (a, m, k) = advantage(s, sys.shared(s), (sys.sh_const[s], sys.sh_zero[s]), xs, at);
+        let own = (sys.own_const[c], sys.own_zero[c]);
+        let (b, n, j) = advantage(s, sys.own.entries(c), own, xs, at);
+        (a + b, rounding(m + n, k + j))
+    }
+
+    /// Policy iteration with exact evaluation, certified in double-double. A policy greedy
+    /// for the current lower bounds, its chain solved by elimination without cancellation
+    /// ([`super::linear::Chain`]) and refined to double-double, improved until no choice
+    /// is better by more than [`IMPROVEMENT`]. Then bounds `w - z` and `w + z` (plus the
+    /// inherited gap above) around its values `w`, with `z = f r y`: `y` the expected
+    /// steps before the chain leaves the block, `r` the largest advantage of any choice
+    /// at `w` (rounding included), so `(I - A) z = f r` leaves room for it at every state.
+    /// Each bound is proven by checking every state's advantage in double-double with its
+    /// rounding bound (`B_policy(l) >= l`, and `B(u) <= u` over all choices, which in a
+    /// block without end components bound the unique fixpoint), then rounded outward to
+    /// `f64`. The certificate needs nothing of `f64` rounding: a block leaving after
+    /// 1e14 expected steps is bounded as tightly as one leaving after ten. Returns whether
+    /// the bounds were proven; when elimination grows past its fill bound or no offset
+    /// fits the block's tolerance, the bounds are left as they were.
     fn policy_iteration(
         &self,
         lo: &mut [f64],
@@ -393,29 +543,26 @@ impl Block<'_> {
         budget: &mut Budget<'_>,
     ) -> Result<bool, NumericError> {
         let sys = self.sys;
+        if self
+            .states
+            .iter()
+            .any(|&s| sys.choices(s as usize).is_empty())
+        {
+            return Ok(false);
+        }
         let local: rustc_hash::FxHashMap<u32, u32> = self
             .states
             .iter()
             .enumerate()
             .map(|(i, &s)| (s, i as u32))
             .collect();
-        let mut w = lo.to_vec();
-        let best = |w: &[f64], s: usize, keep: Option<usize>| -> usize {
-            let mut choice = keep.unwrap_or_else(|| sys.choices(s).start);
-            let mut val = sys.own_value(choice, w);
-            for c in sys.choices(s) {
-                let q = sys.own_value(c, w);
-                if q > val + 4.0 * SLACK {
-                    choice = c;
-                    val = q;
-                }
-            }
-            choice
-        };
+        let idx = |t: usize| local.get(&(t as u32)).map(|&j| j as usize);
+        let inside = |t: usize| local.contains_key(&(t as u32));
+        let m = self.states.len();
         let mut policy: Vec<usize> = self
             .states
             .iter()
-            .map(|&s| best(&w, s as usize, None))
+            .map(|&s| sys.best_choice(s as usize, lo))
             .collect();
         let budget_entries = 8 * self
             .states
@@ -423,96 +570,187 @@ impl Block<'_> {
             .map(|&s| sys.sh_start[s as usize + 1] - sys.sh_start[s as usize] + 4)
             .sum::<usize>()
             + (1 << 18);
-        // The second column: the expected steps before the chain leaves the block, which
-        // scales the offsets of the bounds below.
-        let mut steps = vec![0.0; self.states.len()];
-        for _round in 0..64 {
-            let mut rows = Vec::with_capacity(self.states.len());
-            let mut b = Vec::with_capacity(self.states.len());
+        let stop = budget.limits.stop();
+        // The chain of a policy: its rows inside the block, exit masses, and the mass to
+        // value 1 plus the lower bounds outside (the right-hand side of its values); solved
+        // for `b` (`None`: its own right-hand side) to `target`.
+        let solve_for = |policy: &[usize], ones: bool, target: Option<f64>| {
+            let mut rows = Vec::with_capacity(m);
+            let mut exit = Vec::with_capacity(m);
+            let mut b = Vec::with_capacity(m);
             for (i, &s) in self.states.iter().enumerate() {
                 let (s, c) = (s as usize, policy[i]);
                 let mut row = Vec::new();
-                let mut k = sys.sh_const[s] + sys.own_const[c];
+                let mut k = DDouble::from(sys.sh_const[s]) + DDouble::from(sys.own_const[c]);
                 for (t, p) in sys.shared(s).chain(sys.own.entries(c)) {
-                    match local.get(&(t as u32)) {
-                        Some(&j) => row.push((j, p)),
-                        None => k += p * lo[t],
+                    match idx(t) {
+                        Some(j) => row.push((j as u32, p)),
+                        None => k = k.add_mul(p, DDouble::from(lo[t])),
                     }
                 }
                 rows.push(row);
-                b.push([k, 1.0]);
+                exit.push(sys.exit_mass(s, c, &inside));
+                b.push(if ones { DDouble::from(1.0) } else { k });
             }
-            let Some(v) =
-                super::linear::solve_chain(rows, b, budget_entries, &budget.limits.stop())
-            else {
-                return Ok(false);
-            };
-            for (i, &s) in self.states.iter().enumerate() {
-                w[s as usize] = v[i][0];
-                steps[i] = v[i][1];
-            }
-            budget.sweep(f64::NAN)?;
-            let mut changed = false;
-            for (i, &s) in self.states.iter().enumerate() {
-                let c = best(&w, s as usize, Some(policy[i]));
-                changed |= c != policy[i];
-                policy[i] = c;
-            }
-            if !changed {
-                break;
+            super::linear::solve_accurate(rows, exit, &b, target, budget_entries, &stop)
+        };
+        let all: Vec<Vec<usize>> = self
+            .states
+            .iter()
+            .map(|&s| sys.choices(s as usize).collect())
+            .collect();
+        let Some(w) = iterate(
+            &mut policy,
+            &all,
+            IMPROVEMENT,
+            budget,
+            |policy| solve_for(policy, false, None),
+            |i, c, w| {
+                let at = |t: usize| idx(t).map_or(DDouble::from(lo[t]), |j| w[j]);
+                self.choice_advantage(self.states[i] as usize, c, w[i], &at)
+                    .0
+            },
+        )?
+        else {
+            return Ok(false);
+        };
+        // The residual to leave room for: the policy's advantage below 0 (lower bound)
+        // and any choice's above 0 (upper bound), with their rounding.
+        let at_lo = |t: usize| idx(t).map_or(DDouble::from(lo[t]), |j| w[j]);
+        let mut r: f64 = REL;
+        for (i, &s) in self.states.iter().enumerate() {
+            let s = s as usize;
+            let (a, e) = self.choice_advantage(s, policy[i], w[i], &at_lo);
+            r = r.max(e - a.hi);
+            for c in sys.choices(s) {
+                let (a, e) = self.choice_advantage(s, c, w[i], &at_lo);
+                r = r.max(a.hi + e);
             }
         }
-        // Candidate bounds `w -/+ z` around the last policy's values, each proven by one
-        // Gauss-Seidel sweep (`B(l) >= l`, `B(u) <= u`). A constant offset `z` proves
-        // nothing where the chain leaves the block slowly (a state's update gains only the
-        // small exit mass times `z`, less than the rounding of `w`), so `z` grows with the
-        // expected steps `y` before leaving: `z = r y` with `(I - A) y = 1` gives
-        // `(I - A) z = r`, room for a Bellman residual `r` of `w` at every state. `r`
-        // starts from the measured residual and grows while `z` stays within the block's
-        // tolerance; past it, the constant offset is the last try.
+        // The offsets follow the longest expected time before leaving the block over the
+        // choices that are within the room of optimal (a policy iteration maximising the
+        // expected steps, from the optimal policy): then `(I - A_c) y >= 1/2` for each of
+        // them, and the other choices are worse by more than any offset can make up.
+        let room = 0.45 * self.tol;
+        // How far from optimal a choice must be for no offset to matter: the offsets are
+        // at most the room, and far less when the policy's own chain leaves quickly.
+        let Some(own_steps) = solve_for(&policy, true, Some(0.05)) else {
+            return Ok(false);
+        };
+        let own_longest = own_steps.iter().map(|y| y.hi).fold(1.0, f64::max);
+        let near_gap = room.min(1e6 * r * own_longest);
+        let at_w = |t: usize| idx(t).map_or(DDouble::from(lo[t]), |j| w[j]);
+        let near: Vec<Vec<usize>> = self
+            .states
+            .iter()
+            .enumerate()
+            .map(|(i, &s)| {
+                let s = s as usize;
+                sys.choices(s)
+                    .filter(|&c| self.choice_advantage(s, c, w[i], &at_w).0.hi > -near_gap)
+                    .collect()
+            })
+            .collect();
+        let mut slow = policy.clone();
+        let Some(steps) = iterate(
+            &mut slow,
+            &near,
+            0.25,
+            budget,
+            |policy| solve_for(policy, true, Some(0.05)),
+            |i, c, y| {
+                let at = |t: usize| idx(t).map_or(DDouble::ZERO, |j| y[j]);
+                let s = self.states[i] as usize;
+                self.advantage_at(s, c, (y[i], DDouble::ZERO), &at).0
+            },
+        )?
+        else {
+            return Ok(false);
+        };
+        let longest = steps.iter().map(|y| y.hi).fold(1.0, f64::max);
+        // The offsets must stay below the gap that keeps the other choices out.
+        let room = room.min(near_gap / 2.0);
+        if 4.0 * r * longest > room {
+            // No offset fits: value iteration would need about `longest` sweeps.
+            return Err(NumericError::Limit {
+                limit: "precision",
+                phase: "solve (sound)",
+                detail: format!(
+                    "a block of {m} states leaves after up to {longest:.1e} expected steps, so \
+                     bounds within the tolerance {:.1e} need residuals below {:.1e}, and \
+                     double-double reaches {r:.1e}; raise --epsilon, or solve it exactly \
+                     with another tool",
+                    self.tol,
+                    room / (4.0 * longest)
+                ),
+            });
+        }
+        let mut factors: Vec<f64> = [4.0, 16.0, 256.0]
+            .into_iter()
+            .filter(|f| f * r * longest <= room)
+            .collect();
+        if factors.last().is_none_or(|&f| f < 256.0) {
+            factors.push(room / (r * longest));
+        }
         let saved: Vec<(f64, f64)> = self
             .states
             .iter()
             .map(|&s| (lo[s as usize], hi[s as usize]))
             .collect();
-        let residual = self
-            .states
-            .iter()
-            .map(|&s| (sys.bellman(s as usize, &w) - w[s as usize]).abs())
-            .fold(0.0, f64::max)
-            .max(SLACK);
-        let longest = steps.iter().copied().fold(1.0, f64::max);
-        let mut offsets: Vec<Vec<f64>> = [2.0, 64.0, 2048.0]
-            .iter()
-            .map(|f| f * residual)
-            .filter(|r| r * longest <= self.tol / 4.0)
-            .map(|r| steps.iter().map(|y| r * y.max(1.0)).collect())
-            .collect();
-        offsets.push(vec![self.tol / 4.0; self.states.len()]);
-        for z in offsets {
-            for (i, &s) in self.states.iter().enumerate() {
+        let inherited = DDouble::from(self.inherited);
+        for f in factors {
+            let z: Vec<DDouble> = steps.iter().map(|y| *y * (f * r)).collect();
+            let l: Vec<DDouble> = (0..m)
+                .map(|i| (w[i] - z[i]).max(DDouble::from(saved[i].0)))
+                .collect();
+            let u: Vec<DDouble> = (0..m)
+                .map(|i| (w[i] + inherited + z[i]).min(DDouble::from(saved[i].1)))
+                .collect();
+            let at_l = |t: usize| idx(t).map_or(DDouble::from(lo[t]), |j| l[j]);
+            let at_u = |t: usize| idx(t).map_or(DDouble::from(hi[t]), |j| u[j]);
+            let proven = self.states.iter().enumerate().all(|(i, &s)| {
                 let s = s as usize;
-                lo[s] = saved[i].0.max(w[s] - z[i]).min(saved[i].1);
-                hi[s] = saved[i].1.min(w[s] + self.inherited + z[i]).max(lo[s]);
-            }
-            let mut proven = true;
-            for &s in self.states {
-                let s = s as usize;
-                let l = sys.bellman(s, lo);
-                let u = sys.bellman(s, hi);
-                proven &= l + SLACK >= lo[s] && u <= hi[s] + SLACK;
-                lo[s] = lo[s].max(l);
-                hi[s] = hi[s].min(u);
-            }
-            budget.sweep(self.gap(lo, hi))?;
+                let (a, e) = self.choice_advantage(s, policy[i], l[i], &at_l);
+                a.hi >= e
+                    && sys.choices(s).all(|c| {
+                        let (a, e) = self.choice_advantage(s, c, u[i], &at_u);
+                        a.hi <= -e
+                    })
+            });
+            budget.sweep(f64::NAN)?;
             if proven {
+                for (i, &s) in self.states.iter().enumerate() {
+                    let s = s as usize;
+                    lo[s] = l[i].round_down().max(saved[i].0);
+                    hi[s] = u[i].round_up().min(saved[i].1).max(lo[s]);
+                }
+                budget.policy_blocks += 1;
                 return Ok(true);
             }
         }
-        for (i, &s) in self.states.iter().enumerate() {
-            (lo[s as usize], hi[s as usize]) = saved[i];
-        }
         Ok(false)
+    }
+
+    /// Policy iteration in place of sweeps that stall: once the block has taken `after`
+    /// sweeps (and is small enough for elimination, and was not tried yet). Returns
+    /// whether the block is done.
+    fn unstall(
+        &self,
+        lo: &mut [f64],
+        hi: &mut [f64],
+        budget: &mut Budget<'_>,
+        after: &mut Option<u64>,
+    ) -> Result<bool, NumericError> {
+        match *after {
+            Some(k)
+                if budget.iterations - budget.block_start >= k
+                    && self.states.len() <= PI_MAX_STATES =>
+            {
+                *after = None;
+                Ok(self.policy_iteration(lo, hi, budget)? && self.done(lo, hi))
+            }
+            _ => Ok(false),
+        }
     }
 }
 
@@ -537,13 +775,7 @@ pub fn solve(
     let mut lo = vec![0.0; n];
     let mut hi = vec![1.0; n];
     let tol = 2.0 * cfg.epsilon / blocks.chain as f64;
-    let mut budget = Budget {
-        iterations: 0,
-        block_start: 0,
-        cfg,
-        limits,
-        progress,
-    };
+    let mut budget = Budget::new(cfg, limits, progress);
     let mut buf = Vec::new();
     for (i, states) in blocks.blocks.iter().enumerate() {
         if !blocks.cyclic[i] {
@@ -572,13 +804,17 @@ pub fn solve(
         };
         budget.block_start = budget.iterations;
         match cfg.sound_method {
-            SoundMethod::Interval => block.interval(&mut lo, &mut hi, &mut budget)?,
-            SoundMethod::Optimistic => block.optimistic(&mut lo, &mut hi, &mut budget, false)?,
-            SoundMethod::Auto => block.optimistic(&mut lo, &mut hi, &mut budget, true)?,
+            SoundMethod::Interval => {
+                block.interval(&mut lo, &mut hi, &mut budget, Some(STALLED))?
+            }
+            SoundMethod::Optimistic => {
+                block.optimistic(&mut lo, &mut hi, &mut budget, Some(STALLED))?
+            }
+            SoundMethod::Auto => block.optimistic(&mut lo, &mut hi, &mut budget, Some(SLOW))?,
             SoundMethod::Policy => {
                 if !(block.policy_iteration(&mut lo, &mut hi, &mut budget)? && block.done(&lo, &hi))
                 {
-                    block.optimistic(&mut lo, &mut hi, &mut budget, false)?
+                    block.optimistic(&mut lo, &mut hi, &mut budget, None)?
                 }
             }
         }
@@ -594,14 +830,23 @@ pub fn solve(
     };
     if !everything.done(&lo, &hi) {
         budget.block_start = budget.iterations;
-        everything.interval(&mut lo, &mut hi, &mut budget)?;
+        everything.interval(&mut lo, &mut hi, &mut budget, None)?;
     }
     progress.finish();
+    let stalled = match budget.policy_blocks {
+        0 => String::new(),
+        1 => ", policy iteration on 1 stalled block".to_string(),
+        k => format!(", policy iteration on {k} stalled blocks"),
+    };
     let name = match cfg.sound_method {
-        SoundMethod::Interval => "interval iteration",
-        SoundMethod::Optimistic => "optimistic value iteration",
-        SoundMethod::Auto => "optimistic value iteration with policy iteration on slow blocks",
-        SoundMethod::Policy => "policy iteration with exact evaluation (state elimination)",
+        SoundMethod::Interval => format!("interval iteration{stalled}"),
+        SoundMethod::Optimistic => format!("optimistic value iteration{stalled}"),
+        SoundMethod::Auto => {
+            "optimistic value iteration with policy iteration on slow blocks".to_string()
+        }
+        SoundMethod::Policy => {
+            "policy iteration with exact evaluation (state elimination)".to_string()
+        }
     };
     let back = |x: &[f64]| -> Vec<f64> { map.iter().map(|&q| x[q as usize]).collect() };
     Ok(Solution {

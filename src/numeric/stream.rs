@@ -280,13 +280,7 @@ pub fn solve<S: Stream>(
     let n = shape.sh_const.len();
     let mut w = Work::new(m, shape, None);
     let all: Vec<usize> = (0..shape.blocks.len()).collect();
-    let mut budget = Budget {
-        iterations: 0,
-        block_start: 0,
-        cfg,
-        limits,
-        progress,
-    };
+    let mut budget = Budget::new(cfg, limits, progress);
     if !cfg.sound || cfg.horizon.is_some() {
         // The plain rule or the horizon: one vector (in both lanes), over all blocks.
         let mut x = vec![[0.0; 2]; n];
@@ -416,13 +410,7 @@ pub fn solve_game<S: GameStream>(
     for &s in shape.parts.iter().flatten() {
         x[s as usize] = [0.0, 1.0];
     }
-    let mut budget = Budget {
-        iterations: 0,
-        block_start: 0,
-        cfg,
-        limits,
-        progress,
-    };
+    let mut budget = Budget::new(cfg, limits, progress);
     let tol = inherited + 2.0 * cfg.epsilon;
     let all: Vec<usize> = (0..shape.blocks.len()).collect();
     let width = |w: &Work<'_, S>, x: &[[f64; 2]]| {
@@ -647,19 +635,22 @@ mod tests {
             if i > 0 {
                 b.own(i - 1, 0.6);
             }
-            b.end_choice(if i == 4 { 0.4 } else { 0.0 }, i == 0 || i == 4);
+            b.end_choice(
+                if i == 4 { 0.4 } else { 0.0 },
+                if i == 0 { 0.6 } else { 0.0 },
+            );
             // stay
             b.own(i, 1.0);
-            b.end_choice(0.0, false);
+            b.end_choice(0.0, 0.0);
             if i == 0 {
                 b.own(5, 1.0);
-                b.end_choice(0.0, false);
+                b.end_choice(0.0, 0.0);
             }
-            b.end_state(0.0, false);
+            b.end_state(0.0, 0.0);
         }
         b.own(0, 1.0);
-        b.end_choice(0.0, false);
-        b.end_state(0.0, false);
+        b.end_choice(0.0, 0.0);
+        b.end_state(0.0, 0.0);
         b.finish()
     }
 
@@ -724,22 +715,22 @@ mod tests {
                     }
                     // The rest: to value 1, to a state, or lost (value 0); both of the
                     // first and the last leave the system.
-                    let (to_one, kept) = match rng.gen_range(0..10) {
-                        0..=2 => (left, false),
-                        3..=8 => (0.0, true),
-                        _ => (0.0, false),
+                    let (to_one, to_zero, kept) = match rng.gen_range(0..10) {
+                        0..=2 => (left, 0.0, false),
+                        3..=8 => (0.0, 0.0, true),
+                        _ => (0.0, left, false),
                     };
                     if kept {
                         b.own(rng.gen_range(0..n) as u32, left);
                     }
-                    b.end_choice(to_one, !kept);
+                    b.end_choice(to_one, to_zero);
                     lo_caps.push(if rng.gen_bool(0.4) {
                         rng.gen_range(0.0..1.0f64)
                     } else {
                         f64::INFINITY
                     });
                 }
-                b.end_state(0.0, false);
+                b.end_state(0.0, 0.0);
             }
             let sys = b.finish();
             let caps = Caps {

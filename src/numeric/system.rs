@@ -7,8 +7,11 @@ use super::Sparse;
 /// `0..n`: the shared part of a row is what every choice of the state has in common
 /// (Eq. 1's human part: the same for every robot action), the own part what is left of
 /// each choice (the robot's outcomes). `b` collects the probability of moving to a state
-/// whose value is 1; mass moving to a state of value 0 is dropped, and both are flagged as
-/// leaving the system (`*_exit`), which end components need to know.
+/// whose value is 1, `z` the probability of moving to a state whose value is 0 (kept, so
+/// that a row's mass leaving the system is a sum of stored probabilities, never `1 -` the
+/// mass staying: [`super::linear`] and the certificates of [`super::sound`] need it without
+/// cancellation); both are flagged as leaving the system (`*_exit`), which end components
+/// need to know.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct System {
     /// State `s`'s shared entries are `sh_start[s]..sh_start[s+1]` of `sh_col`/`sh_prob`.
@@ -19,12 +22,16 @@ pub struct System {
     pub sh_prob: Vec<f64>,
     /// Shared probability of moving to a value-1 state.
     pub sh_const: Vec<f64>,
+    /// Shared probability of moving to a value-0 state.
+    pub sh_zero: Vec<f64>,
     /// Whether the shared part moves outside the system with positive probability.
     pub sh_exit: Vec<bool>,
     /// The choices of each state and their own entries.
     pub own: Sparse,
     /// Own probability of each choice of moving to a value-1 state.
     pub own_const: Vec<f64>,
+    /// Own probability of each choice of moving to a value-0 state.
+    pub own_zero: Vec<f64>,
     /// Whether a choice's own part moves outside the system with positive probability.
     pub own_exit: Vec<bool>,
 }
@@ -78,6 +85,18 @@ impl System {
     /// The value of choice `c` of state `s` under `x`.
     pub fn choice_value(&self, s: usize, c: usize, x: &[f64]) -> f64 {
         self.shared_value(s, x) + self.own_value(c, x)
+    }
+
+    /// The choice of `s` of the largest value under `x` (ties to the first; the first
+    /// choice's number when `s` has none).
+    pub fn best_choice(&self, s: usize, x: &[f64]) -> usize {
+        self.choices(s)
+            .max_by(|&a, &b| {
+                self.own_value(a, x)
+                    .total_cmp(&self.own_value(b, x))
+                    .then(b.cmp(&a))
+            })
+            .unwrap_or(self.choices(s).start)
     }
 
     /// The Bellman update of state `s`: its best choice's value under `x` (0 without
@@ -147,9 +166,9 @@ impl System {
                         for (t, p) in self.own.entries(c) {
                             b.own(map[t], p);
                         }
-                        b.end_choice(self.own_const[c], self.own_exit[c]);
+                        b.end_choice(self.own_const[c], self.own_zero[c]);
                     }
-                    b.end_state(self.sh_const[s], self.sh_exit[s]);
+                    b.end_state(self.sh_const[s], self.sh_zero[s]);
                 }
                 Some(e) => {
                     for &(s, c) in &ecs[e].exits {
@@ -159,10 +178,10 @@ impl System {
                         }
                         b.end_choice(
                             self.sh_const[s] + self.own_const[c],
-                            self.sh_exit[s] || self.own_exit[c],
+                            self.sh_zero[s] + self.own_zero[c],
                         );
                     }
-                    b.end_state(0.0, false);
+                    b.end_state(0.0, 0.0);
                 }
             }
         }
@@ -175,6 +194,21 @@ impl System {
         for c in self.choices(s) {
             out.extend_from_slice(&self.own.succ[self.own.col_start[c]..self.own.col_start[c + 1]]);
         }
+    }
+
+    /// The mass of a row leaving a set of states: to value 1, to value 0 and to the
+    /// states outside the set (`inside` says which), summed from stored probabilities.
+    pub fn exit_mass(&self, s: usize, c: usize, inside: &dyn Fn(usize) -> bool) -> f64 {
+        self.sh_const[s]
+            + self.own_const[c]
+            + self.sh_zero[s]
+            + self.own_zero[c]
+            + self
+                .shared(s)
+                .chain(self.own.entries(c))
+                .filter(|&(t, _)| !inside(t))
+                .map(|(_, p)| p)
+                .sum::<f64>()
     }
 
     /// Whether choice `c` of `s` stays, with probability 1, among the states `inside` says.
@@ -221,20 +255,23 @@ impl SystemBuilder {
         self.sys.own.push_entry(t, p);
     }
 
-    /// Closes the choice being built, with its probability `to_one` of reaching a value-1
-    /// state and whether it leaves the system.
-    pub fn end_choice(&mut self, to_one: f64, exit: bool) {
+    /// Closes the choice being built, with its probabilities `to_one` and `to_zero` of
+    /// reaching a value-1 and a value-0 state (it leaves the system when either is
+    /// positive).
+    pub fn end_choice(&mut self, to_one: f64, to_zero: f64) {
         self.sys.own.end_choice();
         self.sys.own_const.push(to_one);
-        self.sys.own_exit.push(exit);
+        self.sys.own_zero.push(to_zero);
+        self.sys.own_exit.push(to_one > 0.0 || to_zero > 0.0);
     }
 
-    /// Closes the state being built, with its shared probability `to_one` of reaching a
-    /// value-1 state and whether its shared part leaves the system.
-    pub fn end_state(&mut self, to_one: f64, exit: bool) {
+    /// Closes the state being built, with its shared probabilities `to_one` and `to_zero`
+    /// of reaching a value-1 and a value-0 state.
+    pub fn end_state(&mut self, to_one: f64, to_zero: f64) {
         self.sys.sh_start.push(self.sys.sh_col.len());
         self.sys.sh_const.push(to_one);
-        self.sys.sh_exit.push(exit);
+        self.sys.sh_zero.push(to_zero);
+        self.sys.sh_exit.push(to_one > 0.0 || to_zero > 0.0);
         self.sys.own.end_state();
     }
 
@@ -295,7 +332,7 @@ impl System {
                    p: f64,
                    shared: bool,
                    one: &mut f64,
-                   exit: &mut bool| match class[t] {
+                   zero: &mut f64| match class[t] {
             Class::Maybe(j) => {
                 if shared {
                     b.shared(j, p)
@@ -303,11 +340,8 @@ impl System {
                     b.own(j, p)
                 }
             }
-            Class::One => {
-                *one += p;
-                *exit = true;
-            }
-            Class::Zero => *exit = true,
+            Class::One => *one += p,
+            Class::Zero => *zero += p,
         };
         for (s, cl) in class.iter().enumerate() {
             if !matches!(cl, Class::Maybe(_)) {
@@ -331,25 +365,25 @@ impl System {
                     }
                 }
             }
-            let (mut one, mut exit) = (0.0, false);
+            let (mut one, mut zero) = (0.0, 0.0);
             for &(t, n, p) in &seen {
                 if n == k && p > 0.0 {
-                    add(&mut b, t as usize, p, true, &mut one, &mut exit);
+                    add(&mut b, t as usize, p, true, &mut one, &mut zero);
                 }
             }
-            let (sh_one, sh_exit) = (one, exit);
+            let (sh_one, sh_zero) = (one, zero);
             for c in cs {
-                let (mut one, mut exit) = (0.0, false);
+                let (mut one, mut zero) = (0.0, 0.0);
                 for (t, p) in m.entries(c) {
                     let (_, n, least) = seen[slot[t] as usize];
                     let rest = if n == k { p - least } else { p };
                     if rest > 0.0 {
-                        add(&mut b, t, rest, false, &mut one, &mut exit);
+                        add(&mut b, t, rest, false, &mut one, &mut zero);
                     }
                 }
-                b.end_choice(one, exit);
+                b.end_choice(one, zero);
             }
-            b.end_state(sh_one, sh_exit);
+            b.end_state(sh_one, sh_zero);
             for &(t, _, _) in &seen {
                 slot[t as usize] = u32::MAX;
             }

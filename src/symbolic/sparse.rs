@@ -113,7 +113,7 @@ pub(super) struct Numbering {
     pub next: Vec<u32>,
     pub action_vars: Vec<u32>,
     one_next: Add,
-    out_next: Add,
+    zero_next: Add,
 }
 
 impl Numbering {
@@ -128,7 +128,7 @@ impl Numbering {
         let odd_next = Odd::new(&maybe.relabel(&to_next)?, &next)?;
         let am = &inp.dd.am;
         let one_next = am.from_bdd(&inp.one.relabel(&to_next)?)?;
-        let out_next = am.from_bdd(&maybe.not()?.relabel(&to_next)?)?;
+        let zero_next = am.from_bdd(&maybe.or(inp.one)?.not()?.relabel(&to_next)?)?;
         Ok(Numbering {
             maybe,
             odd,
@@ -136,7 +136,7 @@ impl Numbering {
             next,
             action_vars: lay.vars(&[lay.action], Copy::Cur),
             one_next,
-            out_next,
+            zero_next,
         })
     }
 
@@ -159,20 +159,20 @@ impl Numbering {
         Ok(to_one)
     }
 
-    /// Per row of `dims` (`len` rows): whether `f` moves outside the numbered states with
-    /// positive probability.
-    fn exits(
+    /// Per row of `dims` (`len` rows): the probability `f` moves to a state outside the
+    /// numbered ones that is not a value-1 state (value 0).
+    fn to_zero(
         &self,
         f: &Add,
         dims: &[Dim<'_>],
         index: &dyn Fn(&[u64]) -> usize,
         len: usize,
-    ) -> Result<Vec<bool>, DdError> {
-        let mut exit = vec![false; len];
-        f.times(&self.out_next)?
+    ) -> Result<Vec<f64>, DdError> {
+        let mut zero = vec![0.0; len];
+        f.times(&self.zero_next)?
             .sum_abstract(&self.next)?
-            .for_each_entry(dims, &mut |k, v| exit[index(k)] = v > 0.0)?;
-        Ok(exit)
+            .for_each_entry(dims, &mut |k, v| zero[index(k)] = v)?;
+        Ok(zero)
     }
 
     /// The lower bounds back as an ADD over all product states (1 on `one`), and the
@@ -234,7 +234,7 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
     let rows = [Dim::Numbered(odd)];
     let by_state = |k: &[u64]| k[0] as usize;
     let sh_const = num.to_one(&mx.human, &rows, &by_state, n).map_err(e)?;
-    let sh_exit = num.exits(&mx.human, &rows, &by_state, n).map_err(e)?;
+    let sh_zero = num.to_zero(&mx.human, &rows, &by_state, n).map_err(e)?;
     ck.check()?;
     // The choices (enabled actions) and their own parts.
     let mut choices: Vec<(u32, u32)> = Vec::new();
@@ -264,8 +264,8 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
     let own_const = num
         .to_one(&mx.robot, &choice_dims, &by_choice, choices.len())
         .map_err(e)?;
-    let own_exit = num
-        .exits(&mx.robot, &choice_dims, &by_choice, choices.len())
+    let own_zero = num
+        .to_zero(&mx.robot, &choice_dims, &by_choice, choices.len())
         .map_err(e)?;
     ck.check()?;
     // Into rows: entries sorted by state (shared) and by choice (own).
@@ -283,10 +283,10 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
                 b.own(own[oi].1, own[oi].2);
                 oi += 1;
             }
-            b.end_choice(own_const[ci], own_exit[ci]);
+            b.end_choice(own_const[ci], own_zero[ci]);
             ci += 1;
         }
-        b.end_state(sh_const[s as usize], sh_exit[s as usize]);
+        b.end_state(sh_const[s as usize], sh_zero[s as usize]);
     }
     drop((shared, own));
     let sys = b.finish();
