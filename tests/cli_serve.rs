@@ -9,6 +9,11 @@ use std::process::{Command, Stdio};
 
 /// Runs `serve ARGS` with `input` on stdin; the JSON lines it printed and its exit status.
 fn serve(args: &[&str], input: &str) -> (Vec<serde_json::Value>, std::process::ExitStatus) {
+    serve_bytes(args, input.as_bytes())
+}
+
+/// [`serve`] with any bytes on stdin.
+fn serve_bytes(args: &[&str], input: &[u8]) -> (Vec<serde_json::Value>, std::process::ExitStatus) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_probsynth"))
         .arg("serve")
         .args(args)
@@ -19,12 +24,7 @@ fn serve(args: &[&str], input: &str) -> (Vec<serde_json::Value>, std::process::E
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(input.as_bytes())
-        .unwrap();
+    child.stdin.take().unwrap().write_all(input).unwrap();
     let out = child.wait_with_output().unwrap();
     let lines = String::from_utf8(out.stdout)
         .unwrap()
@@ -233,4 +233,34 @@ fn serve_answers_from_a_policy_file() {
     assert!(status.success());
     assert_eq!(lines[1]["action"], synth["initial_action"]);
     std::fs::remove_file(pf).ok();
+}
+
+#[test]
+fn a_line_that_is_not_utf8_or_too_long_is_answered_and_the_session_goes_on() {
+    let mut input = Vec::new();
+    input.extend_from_slice(TRACE[0].as_bytes());
+    input.extend_from_slice(b"\nred=le\xfft,yellow=else\n");
+    input.extend(std::iter::repeat_n(b'x', 70 * 1024));
+    input.push(b'\n');
+    input.extend_from_slice(TRACE[1].as_bytes());
+    input.push(b'\n');
+    let (lines, status) = serve_bytes(&["specs/temporal3.toml"], &input);
+    assert!(status.success());
+    assert_eq!(lines.len(), 5, "{lines:?}");
+    assert!(lines[1]["action"].is_string(), "{}", lines[1]);
+    assert_eq!(lines[2]["line"], 2);
+    assert!(
+        lines[2]["error"].as_str().unwrap().contains("UTF-8"),
+        "{}",
+        lines[2]
+    );
+    assert_eq!(lines[3]["line"], 3);
+    assert!(
+        lines[3]["error"].as_str().unwrap().contains("longer than"),
+        "{}",
+        lines[3]
+    );
+    // The lines after them are answered, the DFA tracked across the bad ones.
+    assert_eq!(lines[4]["line"], 4);
+    assert!(lines[4]["action"].is_string(), "{}", lines[4]);
 }

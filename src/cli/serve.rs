@@ -3,7 +3,7 @@
 //! is one JSON line with the action to take. The DFA state is tracked across the lines, as
 //! `policy --trace` replays it from a file, so the caller sends only what it observes.
 
-use std::io::BufRead;
+use std::io::{BufRead, Read};
 use std::path::PathBuf;
 
 use clap::Args;
@@ -88,6 +88,58 @@ pub(super) fn policy_source(
     }
 }
 
+/// The longest line `serve` reads (bytes, without its end); a longer one is answered with
+/// an error and skipped without being held in memory.
+pub const MAX_LINE: usize = 64 * 1024;
+
+/// A line of `serve`'s input.
+enum Line {
+    /// UTF-8 text, without its line end.
+    Text(String),
+    /// Bytes that are not UTF-8.
+    NotUtf8,
+    /// Past [`MAX_LINE`] bytes.
+    TooLong,
+}
+
+/// The next line of `r` (`None` at the end), read as bytes so that no line, however
+/// long or malformed, ends the session.
+fn next_line(r: &mut impl BufRead) -> std::io::Result<Option<Line>> {
+    let mut buf = Vec::new();
+    if (&mut *r)
+        .take(MAX_LINE as u64 + 1)
+        .read_until(b'\n', &mut buf)?
+        == 0
+    {
+        return Ok(None);
+    }
+    if buf.last() == Some(&b'\n') {
+        buf.pop();
+        if buf.last() == Some(&b'\r') {
+            buf.pop();
+        }
+    } else if buf.len() > MAX_LINE {
+        // Skip the rest of the line.
+        loop {
+            let avail = r.fill_buf()?;
+            if avail.is_empty() {
+                break;
+            }
+            if let Some(i) = avail.iter().position(|&b| b == b'\n') {
+                r.consume(i + 1);
+                break;
+            }
+            let k = avail.len();
+            r.consume(k);
+        }
+        return Ok(Some(Line::TooLong));
+    }
+    Ok(Some(match String::from_utf8(buf) {
+        Ok(t) => Line::Text(t),
+        Err(_) => Line::NotUtf8,
+    }))
+}
+
 /// Solves once, then answers observed states from stdin until it closes.
 pub(super) fn serve(a: ServeArgs, progress: &StderrProgress) -> Result<(), Error> {
     let (sc, dfa, source, pmax) =
@@ -101,10 +153,28 @@ pub(super) fn serve(a: ServeArgs, progress: &StderrProgress) -> Result<(), Error
         dfa: q,
     })?;
     let stdin = std::io::stdin();
-    for (i, line) in stdin.lock().lines().enumerate() {
-        let line = line.map_err(|e| Error::Usage(format!("cannot read stdin: {e}")))?;
+    let mut input = stdin.lock();
+    let mut n = 0;
+    while let Some(line) =
+        next_line(&mut input).map_err(|e| Error::Usage(format!("cannot read stdin: {e}")))?
+    {
+        n += 1;
+        let line = match line {
+            Line::Text(t) => t,
+            bad => {
+                let error = match bad {
+                    Line::TooLong => format!("the line is longer than {MAX_LINE} bytes"),
+                    _ => "the line is not UTF-8 text".to_string(),
+                };
+                report::print_json_line(&LineError {
+                    line: n,
+                    error,
+                    dfa: q,
+                })?;
+                continue;
+            }
+        };
         let text = line.split('#').next().unwrap_or("").trim();
-        let n = i + 1;
         if text.is_empty() {
             continue;
         }

@@ -224,27 +224,48 @@ impl<T: Scalar> Chain<T> {
 }
 
 /// The solution of `x = A x + b` for the `rows` and `exit` masses of a chain (see
-/// [`Chain::new`]) in double-double, refined to `target` as [`Chain::solve_refined`]:
-/// eliminated in `f64` first, and again in double-double only when the refinement on the
-/// `f64` elimination stops short of the target (a chain leaving after more expected steps
-/// than `f64` has digits: its corrections are then less accurate than its residual).
-/// `None` as [`Chain::new`].
+/// [`Chain::new`]) in double-double, refined to `target` as [`Chain::solve_refined`],
+/// and with `steps` also the expected steps before leaving (`b = 1`, residual within
+/// 0.05: all the offsets of a certificate need): eliminated in `f64` first, and again in
+/// double-double only when the refinement on the `f64` elimination stops short of a
+/// target (a chain leaving after more expected steps than `f64` has digits: its
+/// corrections are then less accurate than its residual). `None` as [`Chain::new`].
 pub fn solve_accurate(
     rows: Vec<Vec<(u32, f64)>>,
     exit: Vec<f64>,
     b: &[DDouble],
     target: Option<f64>,
+    steps: bool,
     max_entries: usize,
     deadline: &crate::config::Stop,
-) -> Option<Vec<DDouble>> {
+) -> Option<(Vec<DDouble>, Vec<DDouble>)> {
     let fast = Chain::<f64>::new(rows.clone(), exit.clone(), max_entries, deadline)?;
-    let (x, reached) = fast.refine(b, target);
+    let (x, y, reached) = fast.values_and_steps(b, target, steps);
     if reached {
-        return Some(x);
+        return Some((x, y));
     }
     drop(fast);
     let exact = Chain::<DDouble>::new(rows, exit, max_entries, deadline)?;
-    Some(exact.solve_refined(b, target))
+    let (x, y, _) = exact.values_and_steps(b, target, steps);
+    Some((x, y))
+}
+
+impl<T: Scalar> Chain<T> {
+    /// The values for `b` refined to `target`, with `steps` the expected steps (residual
+    /// within 0.05) too, and whether both reached their targets.
+    fn values_and_steps(
+        &self,
+        b: &[DDouble],
+        target: Option<f64>,
+        steps: bool,
+    ) -> (Vec<DDouble>, Vec<DDouble>, bool) {
+        let (x, a) = self.refine(b, target);
+        if !steps {
+            return (x, Vec::new(), a);
+        }
+        let (y, c) = self.refine(&vec![DDouble::from(1.0); b.len()], Some(0.05));
+        (x, y, a && c)
+    }
 }
 
 /// Solves `x = A x + b` for the `rows` and `exit` masses of a chain (see [`Chain::new`])

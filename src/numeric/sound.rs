@@ -454,27 +454,30 @@ fn rounding(mag: f64, k: usize) -> f64 {
     (2 * k + 8) as f64 * REL * mag
 }
 
-/// A strict improvement of policy iteration: a choice must beat the current one by more
-/// than this (double-double rounding of advantages of magnitude at most 1 is far below).
+/// The least improvement policy iteration switches for: a choice must beat the current
+/// one by more than this (double-double rounding of advantages of magnitude at most 1 is
+/// far below).
 const IMPROVEMENT: f64 = 1e-30;
 
 /// Policy iteration on a block's local states: `solve` evaluates a policy (`None` when it
-/// cannot), then each state switches to the option of `options` whose `gain` beats its
-/// current choice's by more than `threshold`, until none does (at most 64 rounds). Returns
-/// the last policy's values.
-fn iterate(
+/// cannot; its values and whatever else it computed), then each state switches to the
+/// option of `options` whose `gain` beats its current choice's by more than `threshold`,
+/// until none does (at most 64 rounds; `threshold` may depend on the evaluation). Returns
+/// the last policy's evaluation.
+fn iterate<E>(
     policy: &mut [usize],
     options: &[Vec<usize>],
-    threshold: f64,
+    threshold: impl Fn(&E) -> f64,
     budget: &mut Budget<'_>,
-    mut solve: impl FnMut(&[usize]) -> Option<Vec<DDouble>>,
+    mut solve: impl FnMut(&[usize]) -> Option<(Vec<DDouble>, E)>,
     gain: impl Fn(usize, usize, &[DDouble]) -> DDouble,
-) -> Result<Option<Vec<DDouble>>, NumericError> {
+) -> Result<Option<(Vec<DDouble>, E)>, NumericError> {
     for _ in 0..64 {
-        let Some(x) = solve(policy) else {
+        let Some((x, extra)) = solve(policy) else {
             return Ok(None);
         };
         budget.sweep(f64::NAN)?;
+        let threshold = threshold(&extra);
         let mut changed = false;
         for (i, chosen) in policy.iter_mut().enumerate() {
             let mut cur = gain(i, *chosen, &x);
@@ -488,10 +491,19 @@ fn iterate(
             }
         }
         if !changed {
-            return Ok(Some(x));
+            return Ok(Some((x, extra)));
         }
     }
     Ok(solve(policy))
+}
+
+/// A block's optimal policy as policy iteration found it: its choices and values (local
+/// states), the residual to leave room for, and the local number of each state.
+struct Evaluated<'a> {
+    policy: &'a [usize],
+    w: &'a [DDouble],
+    r: f64,
+    local: &'a rustc_hash::FxHashMap<u32, u32>,
 }
 
 impl Block<'_> {
@@ -542,6 +554,25 @@ impl Block<'_> {
         hi: &mut [f64],
         budget: &mut Budget<'_>,
     ) -> Result<bool, NumericError> {
+        // Improvements are first taken down to what the optimal chain's own offsets could
+        // absorb; where the certificate needs the longest steps of the near-optimal choices
+        // instead, they may need finer values: once more down to double-double rounding.
+        match self.policy_iteration_to(lo, hi, budget, false) {
+            Err(NumericError::Limit {
+                limit: "precision", ..
+            }) => self.policy_iteration_to(lo, hi, budget, true),
+            other => other,
+        }
+    }
+
+    /// [`Block::policy_iteration`], improving down to [`IMPROVEMENT`] when `finest`.
+    fn policy_iteration_to(
+        &self,
+        lo: &mut [f64],
+        hi: &mut [f64],
+        budget: &mut Budget<'_>,
+        finest: bool,
+    ) -> Result<bool, NumericError> {
         let sys = self.sys;
         if self
             .states
@@ -572,9 +603,10 @@ impl Block<'_> {
             + (1 << 18);
         let stop = budget.limits.stop();
         // The chain of a policy: its rows inside the block, exit masses, and the mass to
-        // value 1 plus the lower bounds outside (the right-hand side of its values); solved
-        // for `b` (`None`: its own right-hand side) to `target`.
-        let solve_for = |policy: &[usize], ones: bool, target: Option<f64>| {
+        // value 1 plus the lower bounds outside (the right-hand side of its values), or 1
+        // everywhere for the expected steps (`ones`); solved to `target`, with the expected
+        // steps as well when `steps`.
+        let solve_for = |policy: &[usize], ones: bool, target: Option<f64>, steps: bool| {
             let mut rows = Vec::with_capacity(m);
             let mut exit = Vec::with_capacity(m);
             let mut b = Vec::with_capacity(m);
@@ -592,19 +624,31 @@ impl Block<'_> {
                 exit.push(sys.exit_mass(s, c, &inside));
                 b.push(if ones { DDouble::from(1.0) } else { k });
             }
-            super::linear::solve_accurate(rows, exit, &b, target, budget_entries, &stop)
+            super::linear::solve_accurate(rows, exit, &b, target, steps, budget_entries, &stop)
         };
         let all: Vec<Vec<usize>> = self
             .states
             .iter()
             .map(|&s| sys.choices(s as usize).collect())
             .collect();
-        let Some(w) = iterate(
+        // A switch must gain more than the certificate could absorb: the offsets leave room
+        // for residuals up to `room / (4 longest)`, so gains below a sixteenth of that are
+        // not worth another elimination (and below double-double rounding none is real).
+        let room = 0.45 * self.tol;
+        let worth = |steps: &Vec<DDouble>| {
+            let longest = steps.iter().map(|y| y.hi).fold(1.0, f64::max);
+            if finest {
+                IMPROVEMENT
+            } else {
+                (room / (64.0 * longest)).clamp(IMPROVEMENT, 1e-12)
+            }
+        };
+        let Some((w, own_steps)) = iterate(
             &mut policy,
             &all,
-            IMPROVEMENT,
+            worth,
             budget,
-            |policy| solve_for(policy, false, None),
+            |policy| solve_for(policy, false, None, true),
             |i, c, w| {
                 let at = |t: usize| idx(t).map_or(DDouble::from(lo[t]), |j| w[j]);
                 self.choice_advantage(self.states[i] as usize, c, w[i], &at)
@@ -627,69 +671,106 @@ impl Block<'_> {
                 r = r.max(a.hi + e);
             }
         }
-        // The offsets follow the longest expected time before leaving the block over the
-        // choices that are within the room of optimal (a policy iteration maximising the
-        // expected steps, from the optimal policy): then `(I - A_c) y >= 1/2` for each of
-        // them, and the other choices are worse by more than any offset can make up.
-        let room = 0.45 * self.tol;
-        // How far from optimal a choice must be for no offset to matter: the offsets are
-        // at most the room, and far less when the policy's own chain leaves quickly.
-        let Some(own_steps) = solve_for(&policy, true, Some(0.05)) else {
-            return Ok(false);
+        let precision = |longest: f64| NumericError::Limit {
+            limit: "precision",
+            phase: "solve (sound)",
+            detail: format!(
+                "a block of {m} states leaves after up to {longest:.1e} expected steps, so \
+                 bounds within the tolerance {:.1e} need residuals below {:.1e}, and \
+                 double-double reaches {r:.1e}; raise --epsilon, or solve it exactly with \
+                 another tool",
+                self.tol,
+                room / (4.0 * longest)
+            ),
         };
+        // The offsets follow the expected steps before leaving the block of the optimal
+        // policy's chain; when they cannot prove the upper bound (a choice tied with the
+        // optimal one leads where leaving takes longer), the longest expected steps over
+        // the choices near optimal (a policy iteration maximising them, from the optimal
+        // policy): then `(I - A_c) y >= 1/2` for each of them, and the other choices are
+        // worse by more than any offset can make up.
         let own_longest = own_steps.iter().map(|y| y.hi).fold(1.0, f64::max);
-        let near_gap = room.min(1e6 * r * own_longest);
-        let at_w = |t: usize| idx(t).map_or(DDouble::from(lo[t]), |j| w[j]);
-        let near: Vec<Vec<usize>> = self
-            .states
-            .iter()
-            .enumerate()
-            .map(|(i, &s)| {
-                let s = s as usize;
-                sys.choices(s)
-                    .filter(|&c| self.choice_advantage(s, c, w[i], &at_w).0.hi > -near_gap)
-                    .collect()
-            })
-            .collect();
-        let mut slow = policy.clone();
-        let Some(steps) = iterate(
-            &mut slow,
-            &near,
-            0.25,
-            budget,
-            |policy| solve_for(policy, true, Some(0.05)),
-            |i, c, y| {
-                let at = |t: usize| idx(t).map_or(DDouble::ZERO, |j| y[j]);
-                let s = self.states[i] as usize;
-                self.advantage_at(s, c, (y[i], DDouble::ZERO), &at).0
-            },
-        )?
-        else {
+        if 4.0 * r * own_longest > room {
+            // No offset fits: value iteration would need about that many sweeps.
+            return Err(precision(own_longest));
+        }
+        let ev = Evaluated {
+            policy: &policy,
+            w: &w,
+            r,
+            local: &local,
+        };
+        let mut proven = self.prove((lo, hi), budget, &ev, &own_steps, room)?;
+        if proven.is_none() {
+            let near_gap = room.min(1e6 * r * own_longest);
+            let at_w = |t: usize| idx(t).map_or(DDouble::from(lo[t]), |j| w[j]);
+            let near: Vec<Vec<usize>> = self
+                .states
+                .iter()
+                .enumerate()
+                .map(|(i, &s)| {
+                    let s = s as usize;
+                    sys.choices(s)
+                        .filter(|&c| self.choice_advantage(s, c, w[i], &at_w).0.hi > -near_gap)
+                        .collect()
+                })
+                .collect();
+            let mut slow = policy.clone();
+            let Some((steps, ())) = iterate(
+                &mut slow,
+                &near,
+                |_: &()| 0.25,
+                budget,
+                |policy| solve_for(policy, true, Some(0.05), false).map(|(y, _)| (y, ())),
+                |i, c, y| {
+                    let at = |t: usize| idx(t).map_or(DDouble::ZERO, |j| y[j]);
+                    let s = self.states[i] as usize;
+                    self.advantage_at(s, c, (y[i], DDouble::ZERO), &at).0
+                },
+            )?
+            else {
+                return Ok(false);
+            };
+            let longest = steps.iter().map(|y| y.hi).fold(1.0, f64::max);
+            // The offsets must stay below the gap that keeps the other choices out.
+            let room = room.min(near_gap / 2.0);
+            if 4.0 * r * longest > room {
+                return Err(precision(longest));
+            }
+            proven = self.prove((lo, hi), budget, &ev, &steps, room)?;
+        }
+        let Some(bounds) = proven else {
             return Ok(false);
         };
-        let longest = steps.iter().map(|y| y.hi).fold(1.0, f64::max);
-        // The offsets must stay below the gap that keeps the other choices out.
-        let room = room.min(near_gap / 2.0);
-        if 4.0 * r * longest > room {
-            // No offset fits: value iteration would need about `longest` sweeps.
-            return Err(NumericError::Limit {
-                limit: "precision",
-                phase: "solve (sound)",
-                detail: format!(
-                    "a block of {m} states leaves after up to {longest:.1e} expected steps, so \
-                     bounds within the tolerance {:.1e} need residuals below {:.1e}, and \
-                     double-double reaches {r:.1e}; raise --epsilon, or solve it exactly \
-                     with another tool",
-                    self.tol,
-                    room / (4.0 * longest)
-                ),
-            });
+        for (&s, (l, u)) in self.states.iter().zip(bounds) {
+            (lo[s as usize], hi[s as usize]) = (l, u);
         }
+        budget.policy_blocks += 1;
+        Ok(true)
+    }
+
+    /// Tries bounds `w - z` and `w + z` (plus the inherited gap above) around the values
+    /// of `ev` with `z = f r y` for a few factors `f` (the largest with `2 z` within
+    /// `room`), each checked at every state in double-double. Returns the proven bounds
+    /// of the block's states, rounded outward.
+    fn prove(
+        &self,
+        (lo, hi): (&[f64], &[f64]),
+        budget: &mut Budget<'_>,
+        ev: &Evaluated<'_>,
+        steps: &[DDouble],
+        room: f64,
+    ) -> Result<Option<Vec<(f64, f64)>>, NumericError> {
+        let sys = self.sys;
+        let (policy, w, r) = (ev.policy, ev.w, ev.r);
+        let m = self.states.len();
+        let idx = |t: usize| ev.local.get(&(t as u32)).map(|&j| j as usize);
+        let longest = steps.iter().map(|y| y.hi).fold(1.0, f64::max);
         let mut factors: Vec<f64> = [4.0, 16.0, 256.0]
             .into_iter()
             .filter(|f| f * r * longest <= room)
             .collect();
-        if factors.last().is_none_or(|&f| f < 256.0) {
+        if factors.last().is_none_or(|&f| f < 256.0) && 4.0 * r * longest <= room {
             factors.push(room / (r * longest));
         }
         let saved: Vec<(f64, f64)> = self
@@ -719,16 +800,17 @@ impl Block<'_> {
             });
             budget.sweep(f64::NAN)?;
             if proven {
-                for (i, &s) in self.states.iter().enumerate() {
-                    let s = s as usize;
-                    lo[s] = l[i].round_down().max(saved[i].0);
-                    hi[s] = u[i].round_up().min(saved[i].1).max(lo[s]);
-                }
-                budget.policy_blocks += 1;
-                return Ok(true);
+                return Ok(Some(
+                    (0..m)
+                        .map(|i| {
+                            let l = l[i].round_down().max(saved[i].0);
+                            (l, u[i].round_up().min(saved[i].1).max(l))
+                        })
+                        .collect(),
+                ));
             }
         }
-        Ok(false)
+        Ok(None)
     }
 
     /// Policy iteration in place of sweeps that stall: once the block has taken `after`
