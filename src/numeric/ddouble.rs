@@ -4,8 +4,8 @@
 //! steps: towers of named blocks with a safety clause) amplifies a residual by its
 //! expected time, so a certificate whose vectors and Bellman updates are rounded to `f64`
 //! cannot be tighter than 1e-16 times that time; in double-double it can be, by 16 more
-//! digits. Written by hand: only addition, multiplication by an `f64` and rounding out to
-//! `f64` are needed (Dekker's and Knuth's error-free transformations, as in Bailey's QD);
+//! digits. Written by hand: only sums, products, a reciprocal and rounding out to `f64`
+//! are needed (Dekker's and Knuth's error-free transformations, as in Bailey's QD);
 //! Dekker's product needs no fused multiply-add, which this target lacks in hardware.
 
 use std::cmp::Ordering;
@@ -84,15 +84,6 @@ impl DDouble {
             self.hi.next_up()
         } else {
             self.hi
-        }
-    }
-
-    /// `|self|`.
-    pub fn abs(self) -> DDouble {
-        if self.hi < 0.0 {
-            -self
-        } else {
-            self
         }
     }
 

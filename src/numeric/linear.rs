@@ -92,18 +92,18 @@ impl Scalar for DDouble {
 /// The eliminated chain: the order, each state's scaling and the predecessors its
 /// right-hand side was added to, and the final rows for back-substitution; with the
 /// rows and exit masses it was made from, for residuals.
-pub struct Chain<T> {
+pub struct Chain<'a, T> {
     order: Vec<u32>,
     /// Per eliminated state (in order): `1 / pivot` and `(u, weight)`.
     ops: Vec<(T, Vec<(u32, T)>)>,
     rows: Vec<FxHashMap<u32, T>>,
     /// The chain as given (entries to other states; self-loops are ignored).
-    input: Vec<Vec<(u32, f64)>>,
+    input: &'a [Vec<(u32, f64)>],
     /// The exit mass of each row as given.
-    exit: Vec<f64>,
+    exit: &'a [f64],
 }
 
-impl<T: Scalar> Chain<T> {
+impl<'a, T: Scalar> Chain<'a, T> {
     /// Eliminates the chain on local states `0..rows.len()`: `rows[s]` its entries inside
     /// (a self-loop among them is ignored: it is whatever the others and the exit leave),
     /// `exit[s]` the mass leaving it (every state must leave with positive probability
@@ -111,22 +111,12 @@ impl<T: Scalar> Chain<T> {
     /// the elimination would take more than `8 * max_entries` row updates, a state could
     /// never leave, or the deadline passes.
     pub fn new(
-        rows: Vec<Vec<(u32, f64)>>,
-        exit: Vec<f64>,
+        rows: &'a [Vec<(u32, f64)>],
+        exit: &'a [f64],
         max_entries: usize,
         deadline: &crate::config::Stop,
-    ) -> Option<Chain<T>> {
+    ) -> Option<Chain<'a, T>> {
         eliminate(rows, exit, max_entries, deadline)
-    }
-
-    /// Number of states.
-    pub fn len(&self) -> usize {
-        self.input.len()
-    }
-
-    /// Whether the chain has no states.
-    pub fn is_empty(&self) -> bool {
-        self.input.is_empty()
     }
 
     /// `x = A x + b` for `K` right-hand sides at once (for a non-negative `b`, accurate
@@ -239,18 +229,18 @@ pub fn solve_accurate(
     max_entries: usize,
     deadline: &crate::config::Stop,
 ) -> Option<(Vec<DDouble>, Vec<DDouble>)> {
-    let fast = Chain::<f64>::new(rows.clone(), exit.clone(), max_entries, deadline)?;
+    let fast = Chain::<f64>::new(&rows, &exit, max_entries, deadline)?;
     let (x, y, reached) = fast.values_and_steps(b, target, steps);
     if reached {
         return Some((x, y));
     }
     drop(fast);
-    let exact = Chain::<DDouble>::new(rows, exit, max_entries, deadline)?;
+    let exact = Chain::<DDouble>::new(&rows, &exit, max_entries, deadline)?;
     let (x, y, _) = exact.values_and_steps(b, target, steps);
     Some((x, y))
 }
 
-impl<T: Scalar> Chain<T> {
+impl<T: Scalar> Chain<'_, T> {
     /// The values for `b` refined to `target`, with `steps` the expected steps (residual
     /// within 0.05) too, and whether both reached their targets.
     fn values_and_steps(
@@ -278,7 +268,7 @@ pub fn solve_chain<const K: usize>(
     max_entries: usize,
     deadline: &crate::config::Stop,
 ) -> Option<Vec<[f64; K]>> {
-    let chain = Chain::<f64>::new(rows, exit, max_entries, deadline)?;
+    let chain = Chain::<f64>::new(&rows, &exit, max_entries, deadline)?;
     let mut x = vec![[0.0; K]; b.len()];
     for k in 0..K {
         let col: Vec<DDouble> = b.iter().map(|v| DDouble::from(v[k])).collect();
@@ -291,12 +281,12 @@ pub fn solve_chain<const K: usize>(
     Some(x)
 }
 
-fn eliminate<T: Scalar>(
-    input: Vec<Vec<(u32, f64)>>,
-    exit: Vec<f64>,
+fn eliminate<'a, T: Scalar>(
+    input: &'a [Vec<(u32, f64)>],
+    exit: &'a [f64],
     max_entries: usize,
     deadline: &crate::config::Stop,
-) -> Option<Chain<T>> {
+) -> Option<Chain<'a, T>> {
     let n = input.len();
     let mut out: Vec<FxHashMap<u32, T>> = Vec::with_capacity(n);
     let mut pred: Vec<FxHashSet<u32>> = vec![FxHashSet::default(); n];
@@ -489,7 +479,7 @@ mod tests {
             .map(|i| if i == n - 1 { 2e-12 } else { 1e-12 })
             .collect();
         let chain: Chain<DDouble> =
-            Chain::new(rows, exit, 10_000, &crate::config::Stop::default()).unwrap();
+            Chain::new(&rows, &exit, 10_000, &crate::config::Stop::default()).unwrap();
         let b: Vec<DDouble> = (0..n).map(|_| DDouble::from(1e-12)).collect();
         let x = chain.solve_refined(&b, None);
         let r = chain.residual(&b, &x);

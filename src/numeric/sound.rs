@@ -99,11 +99,8 @@ impl Blocks {
                     let s = s as usize;
                     buf.clear();
                     sys.successors(s, &mut buf);
-                    sys.sh_const[s] > 0.0
-                        || sys.sh_exit[s]
-                        || sys
-                            .choices(s)
-                            .any(|c| sys.own_const[c] > 0.0 || sys.own_exit[c])
+                    sys.sh_exits(s)
+                        || sys.choices(s).any(|c| sys.own_exits(c))
                         || buf.iter().any(|&t| block_of[t as usize] as usize != i)
                 })
                 .collect();
@@ -449,6 +446,11 @@ fn advantage(
     (r, mag + term(one, up) + term(zero, xs), k)
 }
 
+/// The longest expected steps before leaving a block (at least 1).
+fn longest(steps: &[DDouble]) -> f64 {
+    steps.iter().map(|y| y.hi).fold(1.0, f64::max)
+}
+
 /// A bound on the rounding error of an [`advantage`] of `k` terms of magnitudes `mag`.
 fn rounding(mag: f64, k: usize) -> f64 {
     (2 * k + 8) as f64 * REL * mag
@@ -588,7 +590,7 @@ impl Block<'_> {
             .map(|(i, &s)| (s, i as u32))
             .collect();
         let idx = |t: usize| local.get(&(t as u32)).map(|&j| j as usize);
-        let inside = |t: usize| local.contains_key(&(t as u32));
+        let inside = |t: usize| idx(t).is_some();
         let m = self.states.len();
         let mut policy: Vec<usize> = self
             .states
@@ -636,11 +638,10 @@ impl Block<'_> {
         // not worth another elimination (and below double-double rounding none is real).
         let room = 0.45 * self.tol;
         let worth = |steps: &Vec<DDouble>| {
-            let longest = steps.iter().map(|y| y.hi).fold(1.0, f64::max);
             if finest {
                 IMPROVEMENT
             } else {
-                (room / (64.0 * longest)).clamp(IMPROVEMENT, 1e-12)
+                (room / (64.0 * longest(steps))).clamp(IMPROVEMENT, 1e-12)
             }
         };
         let Some((w, own_steps)) = iterate(
@@ -689,7 +690,7 @@ impl Block<'_> {
         // the choices near optimal (a policy iteration maximising them, from the optimal
         // policy): then `(I - A_c) y >= 1/2` for each of them, and the other choices are
         // worse by more than any offset can make up.
-        let own_longest = own_steps.iter().map(|y| y.hi).fold(1.0, f64::max);
+        let own_longest = longest(&own_steps);
         if 4.0 * r * own_longest > room {
             // No offset fits: value iteration would need about that many sweeps.
             return Err(precision(own_longest));
@@ -703,7 +704,6 @@ impl Block<'_> {
         let mut proven = self.prove((lo, hi), budget, &ev, &own_steps, room)?;
         if proven.is_none() {
             let near_gap = room.min(1e6 * r * own_longest);
-            let at_w = |t: usize| idx(t).map_or(DDouble::from(lo[t]), |j| w[j]);
             let near: Vec<Vec<usize>> = self
                 .states
                 .iter()
@@ -711,7 +711,7 @@ impl Block<'_> {
                 .map(|(i, &s)| {
                     let s = s as usize;
                     sys.choices(s)
-                        .filter(|&c| self.choice_advantage(s, c, w[i], &at_w).0.hi > -near_gap)
+                        .filter(|&c| self.choice_advantage(s, c, w[i], &at_lo).0.hi > -near_gap)
                         .collect()
                 })
                 .collect();
@@ -731,11 +731,10 @@ impl Block<'_> {
             else {
                 return Ok(false);
             };
-            let longest = steps.iter().map(|y| y.hi).fold(1.0, f64::max);
             // The offsets must stay below the gap that keeps the other choices out.
             let room = room.min(near_gap / 2.0);
-            if 4.0 * r * longest > room {
-                return Err(precision(longest));
+            if 4.0 * r * longest(&steps) > room {
+                return Err(precision(longest(&steps)));
             }
             proven = self.prove((lo, hi), budget, &ev, &steps, room)?;
         }
@@ -765,7 +764,7 @@ impl Block<'_> {
         let (policy, w, r) = (ev.policy, ev.w, ev.r);
         let m = self.states.len();
         let idx = |t: usize| ev.local.get(&(t as u32)).map(|&j| j as usize);
-        let longest = steps.iter().map(|y| y.hi).fold(1.0, f64::max);
+        let longest = longest(steps);
         let mut factors: Vec<f64> = [4.0, 16.0, 256.0]
             .into_iter()
             .filter(|f| f * r * longest <= room)

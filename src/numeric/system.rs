@@ -10,8 +10,8 @@ use super::Sparse;
 /// whose value is 1, `z` the probability of moving to a state whose value is 0 (kept, so
 /// that a row's mass leaving the system is a sum of stored probabilities, never `1 -` the
 /// mass staying: [`super::linear`] and the certificates of [`super::sound`] need it without
-/// cancellation); both are flagged as leaving the system (`*_exit`), which end components
-/// need to know.
+/// cancellation); a part with either positive leaves the system ([`System::sh_exits`],
+/// [`System::own_exits`]), which end components need to know.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct System {
     /// State `s`'s shared entries are `sh_start[s]..sh_start[s+1]` of `sh_col`/`sh_prob`.
@@ -24,16 +24,12 @@ pub struct System {
     pub sh_const: Vec<f64>,
     /// Shared probability of moving to a value-0 state.
     pub sh_zero: Vec<f64>,
-    /// Whether the shared part moves outside the system with positive probability.
-    pub sh_exit: Vec<bool>,
     /// The choices of each state and their own entries.
     pub own: Sparse,
     /// Own probability of each choice of moving to a value-1 state.
     pub own_const: Vec<f64>,
     /// Own probability of each choice of moving to a value-0 state.
     pub own_zero: Vec<f64>,
-    /// Whether a choice's own part moves outside the system with positive probability.
-    pub own_exit: Vec<bool>,
 }
 
 impl System {
@@ -211,10 +207,20 @@ impl System {
                 .sum::<f64>()
     }
 
+    /// Whether the shared part of `s` moves outside the system with positive probability.
+    pub fn sh_exits(&self, s: usize) -> bool {
+        self.sh_const[s] > 0.0 || self.sh_zero[s] > 0.0
+    }
+
+    /// Whether choice `c`'s own part moves outside the system with positive probability.
+    pub fn own_exits(&self, c: usize) -> bool {
+        self.own_const[c] > 0.0 || self.own_zero[c] > 0.0
+    }
+
     /// Whether choice `c` of `s` stays, with probability 1, among the states `inside` says.
     pub fn stays(&self, s: usize, c: usize, inside: &dyn Fn(usize) -> bool) -> bool {
-        !self.sh_exit[s]
-            && !self.own_exit[c]
+        !self.sh_exits(s)
+            && !self.own_exits(c)
             && self.shared(s).all(|(t, _)| inside(t))
             && self.own.entries(c).all(|(t, _)| inside(t))
     }
@@ -262,7 +268,6 @@ impl SystemBuilder {
         self.sys.own.end_choice();
         self.sys.own_const.push(to_one);
         self.sys.own_zero.push(to_zero);
-        self.sys.own_exit.push(to_one > 0.0 || to_zero > 0.0);
     }
 
     /// Closes the state being built, with its shared probabilities `to_one` and `to_zero`
@@ -271,7 +276,6 @@ impl SystemBuilder {
         self.sys.sh_start.push(self.sys.sh_col.len());
         self.sys.sh_const.push(to_one);
         self.sys.sh_zero.push(to_zero);
-        self.sys.sh_exit.push(to_one > 0.0 || to_zero > 0.0);
         self.sys.own.end_state();
     }
 

@@ -152,11 +152,7 @@ impl Numbering {
         index: &dyn Fn(&[u64]) -> usize,
         len: usize,
     ) -> Result<Vec<f64>, DdError> {
-        let mut to_one = vec![0.0; len];
-        f.times(&self.one_next)?
-            .sum_abstract(&self.next)?
-            .for_each_entry(dims, &mut |k, v| to_one[index(k)] = v)?;
-        Ok(to_one)
+        Self::mass_into(f, &self.one_next, &self.next, dims, index, len)
     }
 
     /// Per row of `dims` (`len` rows): the probability `f` moves to a state outside the
@@ -168,11 +164,23 @@ impl Numbering {
         index: &dyn Fn(&[u64]) -> usize,
         len: usize,
     ) -> Result<Vec<f64>, DdError> {
-        let mut zero = vec![0.0; len];
-        f.times(&self.zero_next)?
-            .sum_abstract(&self.next)?
-            .for_each_entry(dims, &mut |k, v| zero[index(k)] = v)?;
-        Ok(zero)
+        Self::mass_into(f, &self.zero_next, &self.next, dims, index, len)
+    }
+
+    /// Per row of `dims`: the probability `f` moves into the next-state set `into`.
+    fn mass_into(
+        f: &Add,
+        into: &Add,
+        next: &[u32],
+        dims: &[Dim<'_>],
+        index: &dyn Fn(&[u64]) -> usize,
+        len: usize,
+    ) -> Result<Vec<f64>, DdError> {
+        let mut mass = vec![0.0; len];
+        f.times(into)?
+            .sum_abstract(next)?
+            .for_each_entry(dims, &mut |k, v| mass[index(k)] = v)?;
+        Ok(mass)
     }
 
     /// The lower bounds back as an ADD over all product states (1 on `one`), and the
