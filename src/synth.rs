@@ -35,6 +35,25 @@ pub struct Options {
     pub limits: Limits,
 }
 
+impl Options {
+    /// These options for one scenario: under `--encoding auto` (symbolic engine) with the
+    /// encoding chosen, and the reason the report gives; otherwise unchanged and `None`.
+    pub fn for_scenario(&self, sc: &Scenario) -> (Options, Option<String>) {
+        if self.engine != Engine::Symbolic {
+            return (self.clone(), None);
+        }
+        let (symbolic, choice) = self.symbolic.for_scenario(sc);
+        let o = Options {
+            symbolic,
+            ..self.clone()
+        };
+        (
+            o,
+            choice.map(|c| format!("auto chose {}: {}", c.kind.name(), c.reason)),
+        )
+    }
+}
+
 /// The most product states a symbolic policy is enumerated into for a policy file.
 pub const MAX_POLICY_TABLE: usize = 5_000_000;
 
@@ -71,6 +90,8 @@ pub fn synthesize(
 ) -> Result<Solved, Error> {
     let mut clock = Stopwatch::start();
     let t0 = Instant::now();
+    let (o, encoding_choice) = o.for_scenario(&sc);
+    let o = &o;
     let cfg = &o.solve;
     let limits = &o.limits;
     let horizon = cfg.horizon;
@@ -127,11 +148,19 @@ pub fn synthesize(
                 }
                 _ => None,
             };
-            let initial_action = if has_policy {
-                sol.initial_entry(&sc.domain).action
-            } else {
-                None
-            };
+            // A quotient's action (`pick_from(else,o)`) made concrete in the initial state.
+            let initial_action = has_policy
+                .then(|| {
+                    let e = sol.initial_entry(&sc.domain);
+                    let a = crate::policy::concrete_action(
+                        &sc.domain,
+                        sol.classes(),
+                        &e,
+                        &sc.domain.initial,
+                    );
+                    a.map(|a| sc.domain.show_action(a)).or(e.action)
+                })
+                .flatten();
             times.policy += clock.lap();
             times.parse = parse;
             times.dfa = dfa_time;
@@ -141,6 +170,7 @@ pub fn synthesize(
                 scenario: sc.name.clone(),
                 engine: "symbolic".into(),
                 encoding: scfg.encoding.name().into(),
+                encoding_choice: encoding_choice.clone(),
                 ordering: Some(scfg.ordering.describe()),
                 pmax: sol.pmax(),
                 pmax_bounds: sol.bounds().map(|(a, b)| [a, b]),
@@ -213,6 +243,7 @@ pub fn synthesize(
                 scenario: sc.name.clone(),
                 engine: "explicit".into(),
                 encoding: "explicit".into(),
+                encoding_choice: None,
                 ordering: None,
                 pmax: sol.pmax(),
                 pmax_bounds: sol.bounds().map(|(a, b)| [a, b]),
@@ -316,6 +347,8 @@ pub fn reactive(
 ) -> Result<(SynthReport, Option<PolicyTable>), Error> {
     let t0 = Instant::now();
     let mut clock = Stopwatch::start();
+    let (o, encoding_choice) = o.for_scenario(sc);
+    let o = &o;
     let limits = &o.limits;
     let parse = parse_s;
     let dfa = Dfa::from_formula(&sc.task.formula, &limits.dfa())?;
@@ -426,6 +459,7 @@ pub fn reactive(
         scenario: sc.name.clone(),
         engine: o.engine.name().into(),
         encoding: enc,
+        encoding_choice,
         ordering,
         pmax: if realizable { 1.0 } else { 0.0 },
         pmax_bounds: Some(if realizable { [1.0, 1.0] } else { [0.0, 0.0] }),
@@ -576,6 +610,8 @@ pub fn stochastic(
     }
     let t0 = Instant::now();
     let mut clock = Stopwatch::start();
+    let (o, encoding_choice) = o.for_scenario(sc);
+    let o = &o;
     let limits = &o.limits;
     let dfa = Dfa::from_formula(&sc.task.formula, &limits.dfa())?;
     let dfa_time = clock.lap();
@@ -691,6 +727,7 @@ pub fn stochastic(
         scenario: sc.name.clone(),
         engine: o.engine.name().into(),
         encoding: run.encoding,
+        encoding_choice,
         ordering: run.ordering,
         pmax: (lo + hi) / 2.0,
         pmax_bounds: Some([lo, hi]),

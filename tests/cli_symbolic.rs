@@ -14,10 +14,33 @@ fn json(args: &[&str]) -> serde_json::Value {
 
 #[test]
 fn symbolic_is_the_default_engine_and_reports_node_counts() {
-    let v = json(&["synth", "specs/compound5.toml", "--json"]);
-    assert_eq!(v["engine"], "symbolic");
+    // The default encoding is `auto`: compound5's five blocks are alike, so `class`.
+    let a = json(&["synth", "specs/compound5.toml", "--json"]);
+    assert_eq!(a["engine"], "symbolic");
+    assert_eq!(a["encoding"], "class");
+    let why = a["encoding_choice"].as_str().unwrap();
+    assert!(
+        why.starts_with("auto chose class: 5 objects in 1 class"),
+        "{why}"
+    );
+    let v = json(&[
+        "synth",
+        "specs/compound5.toml",
+        "--encoding",
+        "object",
+        "--json",
+    ]);
     assert_eq!(v["encoding"], "object");
+    assert!(v["encoding_choice"].is_null());
     assert!(v["ordering"].as_str().unwrap().contains("default"));
+    // The quotient is exact: its sound bounds overlap the concrete model's.
+    let b = |r: &serde_json::Value, i: usize| r["pmax_bounds"][i].as_f64().unwrap();
+    assert!(
+        b(&a, 0) <= b(&v, 1) && b(&v, 0) <= b(&a, 1),
+        "class {} object {}",
+        a["pmax_bounds"],
+        v["pmax_bounds"]
+    );
     for k in ["transition", "reachable", "peak_live"] {
         assert!(v["dd"][k].as_u64().unwrap() > 0, "dd.{k}");
     }
@@ -37,6 +60,8 @@ fn symbolic_is_the_default_engine_and_reports_node_counts() {
     let m = json(&[
         "synth",
         "specs/compound5.toml",
+        "--encoding",
+        "object",
         "--relation",
         "monolithic",
         "--json",
@@ -143,7 +168,14 @@ fn symbolic_user_errors_and_limits() {
         common::assert_user_error(&common::run(args), expect, &format!("{args:?}"));
     }
     std::fs::remove_file(bad).ok();
-    let out = common::run(&["synth", "specs/blocks6.toml", "--max-nodes", "2000"]);
+    let out = common::run(&[
+        "synth",
+        "specs/blocks6.toml",
+        "--encoding",
+        "object",
+        "--max-nodes",
+        "2000",
+    ]);
     assert_eq!(
         out.status.code(),
         Some(2),

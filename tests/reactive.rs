@@ -235,6 +235,8 @@ fn compare_reports_the_fig7_situation() {
     let out = common::run(&[
         "synth",
         "specs/arch3.toml",
+        "--encoding",
+        "object",
         "--human",
         "adversarial",
         "--max-interventions",

@@ -151,11 +151,18 @@ fn every_limit_ends_the_run_with_status_2() {
     // A node limit below the model: the manager is made that small, so the build runs out
     // of decision-diagram memory; a limit just above the capacity floor trips the count.
     limit_run(
-        &["synth", b, "--max-nodes", "1000"],
+        &["synth", b, "--encoding", "object", "--max-nodes", "1000"],
         &["decision-diagram memory", "build"],
     );
     limit_run(
-        &["synth", "specs/blocks6.toml", "--max-nodes", "40000"],
+        &[
+            "synth",
+            "specs/blocks6.toml",
+            "--encoding",
+            "object",
+            "--max-nodes",
+            "40000",
+        ],
         &["--max-nodes"],
     );
     std::fs::remove_file(big).ok();

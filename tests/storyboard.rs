@@ -70,6 +70,9 @@ fn a_simulated_run_draws_a_panel_per_step_with_the_policys_actions() {
     common::run_ok(&[
         "synth",
         "specs/temporal3.toml",
+        // A concrete table, whose entries name the panels' states as they are.
+        "--encoding",
+        "location",
         "--policy",
         policy.to_str().unwrap(),
         "--quiet",

@@ -160,9 +160,12 @@ pub use crate::config::Engine;
 /// Encoding and ordering of the symbolic engine.
 #[derive(Args, Debug, Clone)]
 pub struct EncodingArgs {
-    /// The state encoding (default: the ordering file's, else `object`).
+    /// The state encoding. `auto` (the default without an ordering file): `class` when
+    /// some objects are interchangeable (the exact quotient is smaller), else `object`
+    /// when the locations form one stack, else `location`; the report says which and why.
+    /// With an ordering file, the file's.
     #[arg(long, value_enum)]
-    pub encoding: Option<EncodingKind>,
+    pub encoding: Option<EncodingArg>,
     /// An ordering file (`encodings/*.toml`); its encoding must match `--encoding` when
     /// both are given.
     #[arg(long, value_name = "FILE")]
@@ -203,11 +206,44 @@ pub struct EncodingArgs {
     pub threads: Option<u32>,
 }
 
+/// `--encoding`: one of the encodings, or `auto` (chosen per scenario by
+/// [`crate::encoding::choose`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum EncodingArg {
+    /// Chosen per scenario: `class`, `object` or `location` (see `--help`).
+    Auto,
+    /// Reachable states numbered breadth-first.
+    Integer,
+    /// One variable per object holding its location.
+    Object,
+    /// One variable per location holding its occupant.
+    Location,
+    /// One bit per location: occupied or not (all objects alike).
+    Occupancy,
+    /// One variable per location holding its occupant's class: the exact quotient.
+    Class,
+}
+
+impl EncodingArg {
+    /// The encoding named, `None` for `auto`.
+    pub fn kind(self) -> Option<EncodingKind> {
+        match self {
+            EncodingArg::Auto => None,
+            EncodingArg::Integer => Some(EncodingKind::Integer),
+            EncodingArg::Object => Some(EncodingKind::Object),
+            EncodingArg::Location => Some(EncodingKind::Location),
+            EncodingArg::Occupancy => Some(EncodingKind::Occupancy),
+            EncodingArg::Class => Some(EncodingKind::Class),
+        }
+    }
+}
+
 impl EncodingArgs {
     /// The symbolic engine's settings: the ordering and the relation's form.
     pub fn symbolic_config(&self) -> Result<SymbolicConfig, Error> {
         let ordering = self.ordering()?;
         let mut c = SymbolicConfig::new(ordering.encoding);
+        c.auto = self.ordering.is_none() && self.encoding.and_then(EncodingArg::kind).is_none();
         c.ordering = ordering;
         c.relation = self.relation;
         c.dfa = self.dfa_form;
@@ -225,7 +261,7 @@ impl EncodingArgs {
                 let text = read_input(path, "ordering file")?;
                 let o = Ordering::from_toml(&text, &path.display().to_string())
                     .map_err(|e| Error::Usage(e.to_string()))?;
-                if let Some(enc) = self.encoding {
+                if let Some(enc) = self.encoding.and_then(EncodingArg::kind) {
                     if o.encoding != enc {
                         return Err(Error::Usage(format!(
                             "{}: the ordering file is for the {} encoding but --encoding is {}",
@@ -237,7 +273,12 @@ impl EncodingArgs {
                 }
                 o
             }
-            None => Ordering::default_for(self.encoding.unwrap_or(EncodingKind::Object)),
+            // Under `auto` a placeholder, replaced once the scenario is known.
+            None => Ordering::default_for(
+                self.encoding
+                    .and_then(EncodingArg::kind)
+                    .unwrap_or(EncodingKind::Object),
+            ),
         };
         if let Some(g) = &self.groups {
             o.groups =

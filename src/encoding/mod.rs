@@ -7,10 +7,12 @@
 //! only this module turns them into variable numbers. The variable number is the level
 //! (managers are created with this order and never reordered).
 
+mod auto;
 mod layout;
 mod ordering;
 mod parts;
 
+pub use auto::{choose, Choice};
 pub use layout::{Copy, DfaBits, Layout, MetaVar};
 pub use ordering::{EncodingKind, Group, Ordering, OrderingError};
 pub use parts::{part_reads, state_names, with_parts};

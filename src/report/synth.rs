@@ -29,6 +29,9 @@ pub struct SynthReport {
     pub engine: String,
     /// The encoding (`explicit` for the explicit engine, which enumerates states).
     pub encoding: String,
+    /// Under `--encoding auto`: the encoding chosen and why (`auto chose class: ...`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub encoding_choice: Option<String>,
     /// The ordering file or description used (`null` for the explicit engine).
     pub ordering: Option<String>,
     /// The maximal probability of satisfying the task from the initial state (for
@@ -100,6 +103,9 @@ pub fn synth_text(r: &SynthReport) -> String {
         s.push_str(&format!(", ordering {o}"));
     }
     s.push_str(")\n");
+    if let Some(c) = &r.encoding_choice {
+        s.push_str(&format!("encoding: {c}\n"));
+    }
     if let Some(c) = &r.classes {
         s.push_str(&format!("classes: {}\n", c.join("; ")));
     }

@@ -133,6 +133,9 @@ pub struct SymbolicConfig {
     pub relation: Relation,
     /// How the DFA enters the product (`--dfa`).
     pub dfa: crate::config::DfaForm,
+    /// `--encoding auto`: `encoding` is a placeholder until [`SymbolicConfig::for_scenario`]
+    /// chooses it.
+    pub auto: bool,
 }
 
 impl SymbolicConfig {
@@ -150,7 +153,24 @@ impl SymbolicConfig {
             threads: default_threads(),
             relation: Relation::Partitioned,
             dfa: crate::config::DfaForm::Auto,
+            auto: false,
         }
+    }
+
+    /// The settings for one scenario: under `--encoding auto` the encoding
+    /// [`crate::encoding::choose`] picks (with its default ordering, keeping any explicit
+    /// group, state and DFA order, interleaving and bit order) and the choice; otherwise
+    /// these settings and `None`.
+    pub fn for_scenario(&self, sc: &Scenario) -> (SymbolicConfig, Option<crate::encoding::Choice>) {
+        if !self.auto {
+            return (self.clone(), None);
+        }
+        let choice = crate::encoding::choose(&sc.domain, &sc.task.resolved, &self.ordering.state);
+        let mut c = self.clone();
+        c.auto = false;
+        c.encoding = choice.kind;
+        c.ordering.encoding = choice.kind;
+        (c, Some(choice))
     }
 }
 
