@@ -15,16 +15,17 @@ pub struct Solved<'a> {
     pub sys: &'a crate::numeric::System,
     /// Where each product state goes in it.
     pub class: &'a [crate::numeric::Class],
-    /// Lower bounds per state of the system.
-    pub lower: &'a [f64],
+    /// The numeric core's solution of it (lower bounds and, from a sound solve, the
+    /// policy).
+    pub solution: &'a crate::numeric::Solution,
 }
 
 /// An optimal policy that makes progress. Value-1 states follow their almost-sure choice
 /// (the `prob1e` attractor's, or [`fastest_almost_sure`]'s); `prob0` states take their
 /// first choice; the undecided states (the rows of `sys`, in `class`'s numbering) take the
-/// numeric core's choices for the lower bounds `lower`: greedy within `tol` with progress
-/// through ties, then made optimal by policy iteration where elimination allows
-/// ([`crate::numeric::policy`], the code the symbolic engine's sparse solver runs too).
+/// numeric core's policy ([`crate::numeric::policy::optimal`]: a sound solve's own, whose
+/// value is at least its lower bounds; else greedy with progress through ties, made
+/// optimal by policy iteration), the code the symbolic engine's sparse solver runs too.
 pub fn extract(
     m: &Sparse,
     target: &[bool],
@@ -33,10 +34,13 @@ pub fn extract(
     tol: f64,
     deadline: &crate::config::Stop,
 ) -> Choices {
-    let Solved { sys, class, lower } = solved;
+    let Solved {
+        sys,
+        class,
+        solution,
+    } = solved;
     use crate::numeric::{policy, Class};
-    let mut local = policy::greedy(sys, lower, tol);
-    let _ = policy::improve(sys, &mut local, deadline);
+    let local = policy::optimal(sys, solution, tol, deadline);
     (0..m.num_states())
         .map(|s| match class[s] {
             _ if target[s] || m.choices(s).is_empty() => None,

@@ -138,7 +138,7 @@ pub fn solve(
                 policy::Solved {
                     sys: &sys,
                     class: &class,
-                    lower: &sol.lower,
+                    solution: &sol,
                 },
                 cfg.epsilon.max(1e-12),
                 &limits.stop(),

@@ -142,6 +142,7 @@ pub fn solve(
     }
     progress.finish();
     Ok(Solution {
+        choice: None,
         residual: width(&lo, &hi),
         lower: lo,
         upper: Some(hi),

@@ -132,11 +132,7 @@ pub fn solve(
         let tol = cfg.epsilon.max(1e-12);
         let local = match &ls.caps {
             Some(caps) => game::greedy(sys, &caps.lo, &sol.lower, tol),
-            None => {
-                let mut ch = policy::greedy(sys, &sol.lower, tol);
-                let _ = policy::improve(sys, &mut ch, &limits.stop());
-                ch
-            }
+            None => policy::optimal(sys, &sol, tol, &limits.stop()),
         };
         let mut choice = vec![None; n];
         for (j, &g) in local.iter().enumerate() {

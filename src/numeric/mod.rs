@@ -62,6 +62,11 @@ pub struct Solution {
     pub end_components: usize,
     /// The method, as reports name it.
     pub method: String,
+    /// The sound methods' policy, a choice of every state read off what the solve holds
+    /// ([`sound::solve`]): its value is at least `lower` everywhere. `None` for the plain
+    /// rule, the bounded horizon and the streamed solver, whose policy
+    /// [`policy::optimal`] finds afterwards.
+    pub choice: Option<Vec<usize>>,
 }
 
 /// Solves `sys` as `cfg` says: the bounded horizon, sound bounds ([`sound::solve`]), or

@@ -74,6 +74,7 @@ pub fn value_iteration(
         }
     );
     Ok(Solution {
+        choice: None,
         lower: x,
         upper: None,
         iterations,
@@ -118,6 +119,7 @@ pub fn bounded(
     }
     progress.finish();
     Ok(Solution {
+        choice: None,
         lower: x.clone(),
         upper: Some(x),
         iterations: k,

@@ -80,14 +80,47 @@ pub fn evaluate(
 /// The twin of the explicit engine's extraction, on a system's numbering; the start of
 /// [`improve`].
 pub fn greedy(sys: &System, x: &[f64], tol: f64) -> Vec<usize> {
-    let n = sys.num_states();
-    let best: Vec<f64> = (0..n)
+    let best = best_own(sys, x);
+    greedy_among(sys, x, &|c, s| sys.own_value(c, x) >= best[s] - tol)
+}
+
+/// Each state's largest own-part value `own_value(c, x)` over its choices.
+fn best_own(sys: &System, x: &[f64]) -> Vec<f64> {
+    (0..sys.num_states())
         .map(|s| {
             sys.choices(s)
                 .map(|c| sys.own_value(c, x))
                 .fold(f64::NEG_INFINITY, f64::max)
         })
-        .collect();
+        .collect()
+}
+
+/// A policy that keeps the lower bounds `lo`: every state takes a choice `c` with
+/// `Bellman_c(lo) >= lo` (the best one always counts, against rounding), preferring, as
+/// [`greedy`] does, one through which mass reaches value 1 in the fewest hops. Where the
+/// system has no end components, such a policy's value is at least `lo` (its operator,
+/// iterated from `lo`, only rises towards its value), and among those values it avoids
+/// the slow ones: an arg-max with ties to the smallest choice may wait where acting is
+/// just as good (temporal3: 5,926 mean steps of a success against 32).
+pub fn keeping(sys: &System, lo: &[f64]) -> Vec<usize> {
+    let floor = keeping_floor(sys, lo);
+    greedy_among(sys, lo, &|c, s| sys.own_value(c, lo) >= floor[s])
+}
+
+/// The own-part value a choice of each state needs to keep `lo` ([`keeping`]):
+/// `lo - shared part`, or the best choice's when rounding puts that above it.
+pub fn keeping_floor(sys: &System, lo: &[f64]) -> Vec<f64> {
+    let best = best_own(sys, lo);
+    (0..sys.num_states())
+        .map(|s| best[s].min(lo[s] - sys.shared_value(s, lo)))
+        .collect()
+}
+
+/// [`greedy`] with the admissible choices given: breadth-first from the states with an
+/// admissible choice that reaches value 1 in a step, over admissible choices (through the
+/// shared part, any choice's best), the rest their best choice for `x`.
+fn greedy_among(sys: &System, x: &[f64], optimal: &dyn Fn(usize, usize) -> bool) -> Vec<usize> {
+    let n = sys.num_states();
     let mut owner = vec![0u32; sys.num_choices()];
     let mut sh_pred: Vec<Vec<u32>> = vec![Vec::new(); n];
     let mut own_pred: Vec<Vec<u32>> = vec![Vec::new(); n];
@@ -102,7 +135,6 @@ pub fn greedy(sys: &System, x: &[f64], tol: f64) -> Vec<usize> {
             }
         }
     }
-    let optimal = |c: usize, s: usize| sys.own_value(c, x) >= best[s] - tol;
     let top = |s: usize| sys.best_choice(s, x);
     let mut choice: Vec<Option<usize>> = vec![None; n];
     let mut queue = std::collections::VecDeque::new();
@@ -135,6 +167,26 @@ pub fn greedy(sys: &System, x: &[f64], tol: f64) -> Vec<usize> {
     (0..n)
         .map(|s| choice[s].unwrap_or_else(|| top(s)))
         .collect()
+}
+
+/// The policy of a solution of `sys`: the one the sound solve read off its bounds
+/// ([`super::Solution::choice`]), else (plain rule, streamed solver) greedy for the lower
+/// bounds with progress through ties ([`greedy`]), made optimal by policy iteration where
+/// elimination allows ([`improve`]).
+pub fn optimal(
+    sys: &System,
+    sol: &super::Solution,
+    tol: f64,
+    deadline: &crate::config::Stop,
+) -> Vec<usize> {
+    match &sol.choice {
+        Some(c) => c.clone(),
+        None => {
+            let mut local = greedy(sys, &sol.lower, tol);
+            let _ = improve(sys, &mut local, deadline);
+            local
+        }
+    }
 }
 
 /// Improves `choice` in place by policy iteration (at most 32 evaluations, systems of at

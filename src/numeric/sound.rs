@@ -198,6 +198,9 @@ pub(super) struct Budget<'a> {
     pub(super) policy_blocks: usize,
     /// The sweep count when the current block began.
     pub(super) block_start: u64,
+    /// The choices of the policies that policy iteration proved bounds for (state,
+    /// choice): their values are at least the proven lower bounds.
+    pub(super) proven: Vec<(u32, usize)>,
     pub(super) cfg: &'a SolveConfig,
     pub(super) limits: &'a Limits,
     pub(super) progress: &'a dyn Progress,
@@ -214,6 +217,7 @@ impl<'a> Budget<'a> {
             iterations: 0,
             block_start: 0,
             policy_blocks: 0,
+            proven: Vec::new(),
             cfg,
             limits,
             progress,
@@ -745,6 +749,9 @@ impl Block<'_> {
             (lo[s as usize], hi[s as usize]) = (l, u);
         }
         budget.policy_blocks += 1;
+        budget
+            .proven
+            .extend(self.states.iter().copied().zip(policy.iter().copied()));
         Ok(true)
     }
 
@@ -815,6 +822,23 @@ impl Block<'_> {
     /// Policy iteration in place of sweeps that stall: once the block has taken `after`
     /// sweeps (and is small enough for elimination, and was not tried yet). Returns
     /// whether the block is done.
+    /// [`Block::policy_iteration`], and whether the bounds it proved are done. When they
+    /// are not, value iteration goes on from them and the block's policy is read off the
+    /// final lower bounds instead: its proven choices are dropped.
+    fn policy_iteration_done(
+        &self,
+        lo: &mut [f64],
+        hi: &mut [f64],
+        budget: &mut Budget<'_>,
+    ) -> Result<bool, NumericError> {
+        let mark = budget.proven.len();
+        let done = self.policy_iteration(lo, hi, budget)? && self.done(lo, hi);
+        if !done {
+            budget.proven.truncate(mark);
+        }
+        Ok(done)
+    }
+
     fn unstall(
         &self,
         lo: &mut [f64],
@@ -828,7 +852,7 @@ impl Block<'_> {
                     && self.states.len() <= PI_MAX_STATES =>
             {
                 *after = None;
-                Ok(self.policy_iteration(lo, hi, budget)? && self.done(lo, hi))
+                self.policy_iteration_done(lo, hi, budget)
             }
             _ => Ok(false),
         }
@@ -893,8 +917,7 @@ pub fn solve(
             }
             SoundMethod::Auto => block.optimistic(&mut lo, &mut hi, &mut budget, Some(SLOW))?,
             SoundMethod::Policy => {
-                if !(block.policy_iteration(&mut lo, &mut hi, &mut budget)? && block.done(&lo, &hi))
-                {
+                if !block.policy_iteration_done(&mut lo, &mut hi, &mut budget)? {
                     block.optimistic(&mut lo, &mut hi, &mut budget, None)?
                 }
             }
@@ -912,7 +935,28 @@ pub fn solve(
     if !everything.done(&lo, &hi) {
         budget.block_start = budget.iterations;
         everything.interval(&mut lo, &mut hi, &mut budget, None)?;
+        budget.proven.clear();
     }
+    // The policy, read off what the solve holds. Every lower bound came from `max(lo,
+    // Bellman(lo))` updates starting below the values, or from policy iteration's
+    // certificate; so at the end `lo <= Bellman_c(lo)` for the choice `c` maximising
+    // `Bellman_c(lo)`, and since the quotient has no end components, a policy of such
+    // choices leaves every set of states and its value is at least `lo` (iterating its
+    // operator from `lo` only rises towards its value); `keeping` picks among them the
+    // ones that reach value 1 in the fewest hops. Blocks whose bounds policy iteration proved
+    // keep its policy, whose value is at least the double-double bound before rounding
+    // down (in slowly mixing blocks the arg-max of rounded bounds need not be). The
+    // choices then return to the states of each end component (`lift_choices`), where
+    // every state with an exit that keeps the bound takes it.
+    let mut qchoice = super::policy::keeping(sys, &lo);
+    let mut floor = super::policy::keeping_floor(sys, &lo);
+    for &(s, c) in &budget.proven {
+        qchoice[s as usize] = c;
+        floor[s as usize] = f64::INFINITY;
+    }
+    let choice = full.lift_choices(&ecs, &map, sys, &qchoice, &|c, q| {
+        sys.own_value(c, &lo) >= floor[q]
+    });
     progress.finish();
     let stalled = match budget.policy_blocks {
         0 => String::new(),
@@ -937,6 +981,7 @@ pub fn solve(
         iterations: budget.iterations,
         blocks: blocks.blocks.len(),
         end_components: ecs.len(),
+        choice: Some(choice),
         method: format!(
             "{name} (Gauss-Seidel{}, end components collapsed)",
             if cfg.topological {

@@ -330,6 +330,7 @@ pub fn solve<S: Stream>(
             ),
         };
         return Ok(Solution {
+            choice: None,
             lower: x,
             upper,
             iterations: done,
@@ -349,6 +350,7 @@ pub fn solve<S: Stream>(
     let residual = w.interval(&all, &mut x, 2.0 * cfg.epsilon, &mut budget)?;
     progress.finish();
     Ok(Solution {
+        choice: None,
         lower: x.iter().map(|v| v[0]).collect(),
         upper: Some(x.iter().map(|v| v[1]).collect()),
         iterations: budget.iterations,
@@ -461,6 +463,7 @@ pub fn solve_game<S: GameStream>(
     progress.finish();
     let residual = width(&w, &x);
     Ok(Solution {
+        choice: None,
         lower: x.iter().map(|v| v[0]).collect(),
         upper: Some(x.iter().map(|v| v[1]).collect()),
         iterations: sweeps,

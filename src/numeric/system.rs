@@ -184,6 +184,89 @@ impl System {
         (b.finish(), map)
     }
 
+    /// Choices of this system from the choices `q` of its [`System::quotient`] by `ecs`
+    /// (`map` as it returned): a state outside every end component takes the choice at
+    /// the same position among its own. In an end component, the state of the chosen exit
+    /// takes it, as does every state with an exit that `also(quotient choice, quotient
+    /// state)` admits (its first); every other state a choice that stays inside and
+    /// reaches, with positive probability, a state nearer to one of those (breadth-first
+    /// backwards over such choices). The component is then left almost surely, through
+    /// exits each as good as `also` asks, instead of waiting for one chosen state.
+    pub fn lift_choices(
+        &self,
+        ecs: &[super::graph::EndComponent],
+        map: &[u32],
+        quotient: &System,
+        q: &[usize],
+        also: &dyn Fn(usize, usize) -> bool,
+    ) -> Vec<usize> {
+        let n = self.num_states();
+        let mut out: Vec<usize> = (0..n).map(|s| self.choices(s).start).collect();
+        let mut of_ec = vec![u32::MAX; n];
+        for (i, ec) in ecs.iter().enumerate() {
+            for &s in &ec.states {
+                of_ec[s as usize] = i as u32;
+            }
+        }
+        let position = |s: usize| q[map[s] as usize] - quotient.choices(map[s] as usize).start;
+        for (s, o) in out.iter_mut().enumerate() {
+            if of_ec[s] == u32::MAX && !self.choices(s).is_empty() {
+                *o = self.choices(s).start + position(s);
+            }
+        }
+        for (i, ec) in ecs.iter().enumerate() {
+            // A component without exits never reaches value 1 (no choice matters).
+            let Some(&(s0, c0)) = ec.exits.get(position(ec.states[0] as usize)) else {
+                continue;
+            };
+            let at = |s: usize| ec.states.binary_search(&(s as u32)).ok();
+            let inside = |t: usize| of_ec[t] == i as u32;
+            // Predecessors through the choices that stay inside: (state, choice).
+            let mut pred: Vec<Vec<(u32, u32)>> = vec![Vec::new(); ec.states.len()];
+            for &t in &ec.states {
+                let t = t as usize;
+                for c in self.choices(t) {
+                    if self.exit_mass(t, c, &inside) > 0.0 {
+                        continue;
+                    }
+                    for (u, p) in self.shared(t).chain(self.own.entries(c)) {
+                        if let (true, Some(j)) = (p > 0.0, at(u)) {
+                            pred[j].push((t as u32, c as u32));
+                        }
+                    }
+                }
+            }
+            let mut set = vec![false; ec.states.len()];
+            let mut queue = std::collections::VecDeque::from([s0 as usize]);
+            set[at(s0 as usize).expect("an exit of the component")] = true;
+            out[s0 as usize] = c0 as usize;
+            let qs = map[s0 as usize] as usize;
+            for (j, &(t, c)) in ec.exits.iter().enumerate() {
+                let k = at(t as usize).expect("an exit of the component");
+                if !set[k] && also(quotient.choices(qs).start + j, qs) {
+                    set[k] = true;
+                    out[t as usize] = c as usize;
+                    queue.push_back(t as usize);
+                }
+            }
+            while let Some(u) = queue.pop_front() {
+                for &(t, c) in &pred[at(u).expect("a member")] {
+                    let j = at(t as usize).expect("a member");
+                    if !set[j] {
+                        set[j] = true;
+                        out[t as usize] = c as usize;
+                        queue.push_back(t as usize);
+                    }
+                }
+            }
+            debug_assert!(
+                set.iter().all(|&b| b),
+                "an end component is strongly connected"
+            );
+        }
+        out
+    }
+
     /// Every successor of `s` inside the system, through any choice (with repetitions).
     pub fn successors(&self, s: usize, out: &mut Vec<u32>) {
         out.extend_from_slice(&self.sh_col[self.sh_start[s]..self.sh_start[s + 1]]);

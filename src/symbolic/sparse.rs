@@ -33,12 +33,10 @@ pub(crate) struct SparseOutcome {
 }
 
 impl SparseOutcome {
-    /// An optimal policy of the undecided states, found on the sparse system: greedy for
-    /// the lower bounds with progress through ties ([`numeric::policy::greedy`]), then
-    /// made optimal by policy iteration with exact evaluation
-    /// ([`numeric::policy::improve`]; the greedy choices stay when the system is too
-    /// large or elimination fills in past its bound), and written back as a BDD over
-    /// action and current variables beside `decided`, the choices of the other states.
+    /// The policy of the undecided states, the one the sound solve read off its bounds
+    /// ([`numeric::policy::optimal`]; greedy and policy iteration only after the plain
+    /// rule), written back as a BDD over action and current variables beside `decided`,
+    /// the choices of the other states.
     pub(crate) fn policy(
         &self,
         dd: &Dd,
@@ -50,8 +48,7 @@ impl SparseOutcome {
         if self.sys.num_states() == 0 {
             return Ok(decided.clone());
         }
-        let mut local = numeric::policy::greedy(&self.sys, &self.solution.lower, tol);
-        let _ = numeric::policy::improve(&self.sys, &mut local, &limits.stop());
+        let local = numeric::policy::optimal(&self.sys, &self.solution, tol, &limits.stop());
         // Back into a BDD: the chosen action bits (plus one) of every state as an ADD, one
         // threshold per action value.
         let code: Vec<f64> = local
