@@ -302,9 +302,12 @@ pub fn evaluate_chain(
         |s| policy[s].is_none() || zero[s],
     );
     let sys = System::from_rows(&chain, &class);
+    // A chain has one policy: policy iteration is one exact evaluation and its proof,
+    // without the sweeps value iteration spends before a slow block switches to it.
     let cfg = crate::config::SolveConfig {
         sound: true,
         horizon: None,
+        sound_method: crate::config::SoundMethod::Policy,
         ..cfg.clone()
     };
     let sol = super::solve(&sys, &cfg, limits, &crate::progress::Silent)?;
