@@ -189,12 +189,13 @@ class Report(_ToDict):
     winning_states: Optional[int] = None
     max_interventions: Optional[int] = None
     classes: Optional[List[str]] = None
+    encoding_choice: Optional[str] = None
 
     def to_dict(self) -> Dict[str, Any]:
         """The report as the CLI's ``synth --json`` writes it (the reactive-only and the
         class-only keys only where they apply)."""
         d = asdict(self)
-        for k in ("realizable", "winning_states", "max_interventions", "classes"):
+        for k in ("realizable", "winning_states", "max_interventions", "classes", "encoding_choice"):
             if d[k] is None:
                 del d[k]
         return d

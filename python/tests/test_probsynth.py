@@ -352,7 +352,8 @@ def test_ctrl_c_ends_a_long_synthesis_at_its_next_check(ctrl_c):
     sc = ps.from_toml(ps.generate("tower", 12), "tower12")
     interrupt_after(0.5)
     with pytest.raises(KeyboardInterrupt) as e:
-        ps.synth(sc, timeout=300)
+        # `object`: the default would take the quotient and finish at once.
+        ps.synth(sc, encoding="object", timeout=300)
     # The run stopped part-way, at a check of the cancel flag, and said where.
     assert "interrupted during" in str(e.value), str(e.value)
     # The package still works afterwards.
