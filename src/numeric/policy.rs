@@ -99,11 +99,9 @@ fn best_own(sys: &System, x: &[f64]) -> Vec<f64> {
 /// `Bellman_c(lo) >= lo` (the best one always counts, against rounding), preferring, as
 /// [`greedy`] does, one through which mass reaches value 1 in the fewest hops. Where the
 /// system has no end components, such a policy's value is at least `lo` (its operator,
-/// iterated from `lo`, only rises towards its value), and among those values it avoids
-/// the slow ones: an arg-max with ties to the smallest choice may wait where acting is
-/// just as good (temporal3: 5,926 mean steps of a success against 32).
-pub fn keeping(sys: &System, lo: &[f64]) -> Vec<usize> {
-    let floor = keeping_floor(sys, lo);
+/// iterated from `lo`, only rises towards its value), and the fewest hops keep it from
+/// waiting where acting is just as good. `floor` is [`keeping_floor`]'s for `lo`.
+pub fn keeping(sys: &System, lo: &[f64], floor: &[f64]) -> Vec<usize> {
     greedy_among(sys, lo, &|c, s| sys.own_value(c, lo) >= floor[s])
 }
 

@@ -948,8 +948,8 @@ pub fn solve(
     // down (in slowly mixing blocks the arg-max of rounded bounds need not be). The
     // choices then return to the states of each end component (`lift_choices`), where
     // every state with an exit that keeps the bound takes it.
-    let mut qchoice = super::policy::keeping(sys, &lo);
     let mut floor = super::policy::keeping_floor(sys, &lo);
+    let mut qchoice = super::policy::keeping(sys, &lo, &floor);
     for &(s, c) in &budget.proven {
         qchoice[s as usize] = c;
         floor[s as usize] = f64::INFINITY;

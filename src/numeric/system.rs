@@ -191,7 +191,8 @@ impl System {
     /// state)` admits (its first); every other state a choice that stays inside and
     /// reaches, with positive probability, a state nearer to one of those (breadth-first
     /// backwards over such choices). The component is then left almost surely, through
-    /// exits each as good as `also` asks, instead of waiting for one chosen state.
+    /// exits each as good as `also` asks, instead of waiting for one chosen state (which
+    /// took temporal3's simulated successes 5,926 steps on average instead of 28).
     pub fn lift_choices(
         &self,
         ecs: &[super::graph::EndComponent],
