@@ -334,7 +334,8 @@ def test_long_calls_release_the_gil():
     result = {}
 
     def work():
-        result["r"] = ps.synth(sc)
+        # `object`: the default would take the quotient and finish within milliseconds.
+        result["r"] = ps.synth(sc, encoding="object")
         done.set()
 
     t = threading.Thread(target=work)
