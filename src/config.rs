@@ -160,6 +160,9 @@ pub struct Limits {
     pub max_states: Option<usize>,
     /// Symbolic engine: stop when the decision-diagram manager holds more nodes than this.
     pub max_nodes: Option<usize>,
+    /// The games with many interventions: refuse, before building it, a game whose memory
+    /// estimate passes this many bytes (`None`: the machine's physical memory).
+    pub max_memory: Option<u64>,
     /// Set when the run starts, from `timeout`.
     pub deadline: Option<Instant>,
     /// Set from outside (the Python package's Ctrl-C) to end the run at the next check; the

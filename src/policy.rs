@@ -58,6 +58,12 @@ pub struct PolicyTable {
     /// The quotient's classes by member names (empty for `occupancy`: one class).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub classes: Vec<Vec<String>>,
+    /// A game's table whose values saturated in the interventions left, solved on a
+    /// smaller game: `(s, m)` says that the entries with `s` interventions left stand for
+    /// every count from `s` to `m` (the game's layers there are alike; see SPEC 8,
+    /// `saturated_at`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub saturated_at: Option<(u32, u32)>,
     #[serde(skip)]
     index: HashMap<(String, usize), usize>,
 }
@@ -79,13 +85,14 @@ impl PolicyTable {
             entries,
             quotient: false,
             classes: Vec::new(),
+            saturated_at: None,
             index: HashMap::new(),
         };
         t.reindex();
         t
     }
 
-    fn reindex(&mut self) {
+    pub(crate) fn reindex(&mut self) {
         self.index = self
             .entries
             .iter()

@@ -13,6 +13,7 @@ use crate::dfa::{Conjuncts, Dfa, DfaLimits};
 use crate::domain::{Domain, State};
 use crate::encoding::EncodingKind;
 use crate::explicit::game::GameConfig;
+use crate::explicit::ExplicitError;
 use crate::metrics::Stopwatch;
 use crate::numeric::graph::breadth_first;
 use crate::policy::{concrete_action, PolicyEntry, PolicyTable};
@@ -198,6 +199,8 @@ pub fn synthesize(
                 realizable: None,
                 winning_states: None,
                 max_interventions: None,
+                saturated_at: horizon_saturation(horizon, sol.iterations),
+                solved_with: None,
                 classes: (scfg.encoding == EncodingKind::Class).then(|| sc.classes().1),
             };
             Ok(Solved {
@@ -265,6 +268,8 @@ pub fn synthesize(
                 realizable: None,
                 winning_states: None,
                 max_interventions: None,
+                saturated_at: horizon_saturation(horizon, sol.iterations),
+                solved_with: None,
                 classes: None,
             };
             Ok(Solved {
@@ -286,6 +291,15 @@ pub fn synthesize(
 /// # Errors
 /// The DFA's errors; [`Error::Usage`] for `--dfa-form symbolic` with the explicit engine
 /// or with a policy table (whose DFA states are the enumerated DFA's).
+/// Where the bounded horizon's values saturated: the solvers stop at a step that changes
+/// nothing, so fewer steps than the horizon means the values after one step fewer are those
+/// of every longer horizon ([`crate::numeric::plain::bounded`]).
+fn horizon_saturation(horizon: Option<u64>, steps: u64) -> Option<u64> {
+    horizon
+        .filter(|&k| steps < k)
+        .map(|_| steps.saturating_sub(1))
+}
+
 fn task_dfa(
     sc: &Scenario,
     o: &Options,
@@ -354,103 +368,132 @@ pub fn reactive(
     let dfa = Dfa::from_formula(&sc.task.formula, &limits.dfa())?;
     let dfa_time = clock.lap();
     let d = &sc.domain;
-    let (
+    let k = gcfg.max_interventions;
+    let run_at = |kk: u32| -> Result<ReactiveRun, Error> {
+        let mut clock = Stopwatch::start();
+        let gcfg = gcfg.with_interventions(kk);
+        Ok(match o.engine {
+            Engine::Explicit => {
+                let g =
+                    explicit::game::solve_game(d, &sc.task.resolved, &dfa, gcfg, limits, progress)?;
+                let mdp_states = g
+                    .nodes
+                    .iter()
+                    .map(|n| &n.state)
+                    .collect::<std::collections::HashSet<_>>()
+                    .len() as u128;
+                let first = g.strategy[0].map(|a| d.show_action(a));
+                let table = if want_table {
+                    Some(explicit_strategy_table(sc, &dfa, &g))
+                } else {
+                    None
+                };
+                let shape = LevelShape::of(&g.levels(kk));
+                ReactiveRun {
+                    times: crate::metrics::PhaseTimes {
+                        solve: clock.lap(),
+                        ..Default::default()
+                    },
+                    realizable: g.realizable(),
+                    winning: g.winning_states() as u128,
+                    states: g.nodes.len() as u128,
+                    mdp_states,
+                    iterations: g.iterations,
+                    first,
+                    table,
+                    dd: None,
+                    enc: "explicit".to_string(),
+                    ordering: None,
+                    shape,
+                }
+            }
+            Engine::Symbolic => {
+                let scfg = &o.symbolic;
+                let g = crate::symbolic::game::solve_game(sc, &dfa, scfg, gcfg, limits, progress)?;
+                let q0 = dfa.step(dfa.initial, d.label_bits(&d.initial, &sc.task.resolved));
+                let first = g
+                    .lookup(d, &d.initial, q0, gcfg.max_interventions)
+                    .and_then(|e| e.action);
+                let table = if want_table {
+                    Some(g.strategy_table(&sc.name, d, &dfa, 5_000_000)?)
+                } else {
+                    None
+                };
+                let lay = &g.mdp.layout;
+                let mdp_states = g
+                    .reach
+                    .exists(
+                        &g.mdp
+                            .dd
+                            .bm
+                            .cube(&lay.vars(
+                                &[lay.dfa, lay.counter.expect("counter")],
+                                crate::encoding::Copy::Cur,
+                            ))
+                            .map_err(|e| crate::symbolic::SymbolicError::from_dd("game", e))?,
+                    )
+                    .and_then(|r| r.count(&lay.vars(&lay.state, crate::encoding::Copy::Cur)))
+                    .map_err(|e| crate::symbolic::SymbolicError::from_dd("game", e))?;
+                let moves = g
+                    .mdp
+                    .game()
+                    .map_err(|e| crate::symbolic::SymbolicError::from_dd("game", e))?;
+                let dd = report::DdSizes {
+                    transition: moves.succ.node_count() as u64 + moves.human.node_count() as u64,
+                    relation: "by-kind".into(),
+                    reachable: g.reach.node_count() as u64,
+                    peak_live: g.peak_nodes as u64,
+                };
+                let shape = LevelShape::of(&g.levels(kk)?);
+                ReactiveRun {
+                    times: g.times.clone(),
+                    realizable: g.realizable,
+                    winning: g.winning_states,
+                    states: g.game_states,
+                    mdp_states,
+                    iterations: g.iterations,
+                    first,
+                    table,
+                    dd: Some(dd),
+                    enc: scfg.encoding.name().to_string(),
+                    ordering: Some(scfg.ordering.describe()),
+                    shape,
+                }
+            }
+        })
+    };
+    let (run, with) = probing(k, limits, run_at, |r: &ReactiveRun| {
+        (
+            r.shape.saturated_at.is_some() && r.shape.at_rest,
+            r.states,
+            r.shape.bottom,
+        )
+    })?;
+    let ReactiveRun {
         mut times,
         realizable,
-        winning,
-        states,
+        mut winning,
+        mut states,
         mdp_states,
         iterations,
         first,
-        table,
+        mut table,
         dd,
         enc,
         ordering,
-    ) = match o.engine {
-        Engine::Explicit => {
-            let g = explicit::game::solve_game(d, &sc.task.resolved, &dfa, gcfg, limits, progress)?;
-            let mdp_states = g
-                .nodes
-                .iter()
-                .map(|n| &n.state)
-                .collect::<std::collections::HashSet<_>>()
-                .len() as u128;
-            let first = g.strategy[0].map(|a| d.show_action(a));
-            let table = if want_table {
-                Some(explicit_strategy_table(sc, &dfa, &g))
-            } else {
-                None
-            };
-            let times = crate::metrics::PhaseTimes {
-                solve: clock.lap(),
-                ..Default::default()
-            };
-            (
-                times,
-                g.realizable(),
-                g.winning_states() as u128,
-                g.nodes.len() as u128,
-                mdp_states,
-                g.iterations,
-                first,
-                table,
-                None,
-                "explicit".to_string(),
-                None,
-            )
+        shape,
+    } = run;
+    let extra = k - with;
+    if extra > 0 {
+        // See `probing`: the game with K has `extra` more bottom layers.
+        states += u128::from(extra) * shape.bottom;
+        winning += u128::from(extra) * shape.bottom_winning;
+        if let Some(t) = &mut table {
+            shift_saturated(t, shape.saturated_at, shape.rest_top, extra);
         }
-        Engine::Symbolic => {
-            let scfg = &o.symbolic;
-            let g = crate::symbolic::game::solve_game(sc, &dfa, scfg, gcfg, limits, progress)?;
-            let q0 = dfa.step(dfa.initial, d.label_bits(&d.initial, &sc.task.resolved));
-            let first = g
-                .lookup(d, &d.initial, q0, gcfg.max_interventions)
-                .and_then(|e| e.action);
-            let table = if want_table {
-                Some(g.strategy_table(&sc.name, d, &dfa, 5_000_000)?)
-            } else {
-                None
-            };
-            let lay = &g.mdp.layout;
-            let mdp_states = g
-                .reach
-                .exists(
-                    &g.mdp
-                        .dd
-                        .bm
-                        .cube(&lay.vars(
-                            &[lay.dfa, lay.counter.expect("counter")],
-                            crate::encoding::Copy::Cur,
-                        ))
-                        .map_err(|e| crate::symbolic::SymbolicError::from_dd("game", e))?,
-                )
-                .and_then(|r| r.count(&lay.vars(&lay.state, crate::encoding::Copy::Cur)))
-                .map_err(|e| crate::symbolic::SymbolicError::from_dd("game", e))?;
-            let moves = g
-                .mdp
-                .game()
-                .map_err(|e| crate::symbolic::SymbolicError::from_dd("game", e))?;
-            let dd = report::DdSizes {
-                transition: moves.succ.node_count() as u64 + moves.human.node_count() as u64,
-                relation: "by-kind".into(),
-                reachable: g.reach.node_count() as u64,
-                peak_live: g.peak_nodes as u64,
-            };
-            (
-                g.times.clone(),
-                g.realizable,
-                g.winning_states,
-                g.game_states,
-                mdp_states,
-                g.iterations,
-                first,
-                table,
-                Some(dd),
-                scfg.encoding.name().to_string(),
-                Some(scfg.ordering.describe()),
-            )
-        }
-    };
+    }
+    let saturated_at = answer_from(shape.at_rest, shape.saturated_at, shape.rest_top, with);
+    let solved_with = (with < k).then_some(with);
     times.parse = parse;
     times.dfa = dfa_time;
     times.total = parse + t0.elapsed().as_secs_f64();
@@ -481,9 +524,76 @@ pub fn reactive(
         realizable: Some(realizable),
         winning_states: Some(winning),
         max_interventions: Some(gcfg.max_interventions),
+        saturated_at,
+        solved_with,
         classes,
     };
     Ok((report, table))
+}
+
+/// One level of a reactive game: the product states of its nodes (those with one count
+/// of interventions left) and of its winning nodes, and their numbers, in a form two levels
+/// can be compared in (sorted lists, or BDDs).
+pub struct Level<T> {
+    /// The product states of the level's nodes.
+    pub nodes: T,
+    /// Those of its winning nodes.
+    pub winning: T,
+    /// How many nodes.
+    pub size: u128,
+    /// How many winning nodes.
+    pub winning_size: u128,
+}
+
+/// What a reactive game's levels say about saturation (see [`probing`]).
+struct LevelShape {
+    /// Whether levels 0 and 1 have the same nodes (see [`LayerShape`]).
+    at_rest: bool,
+    /// The highest level `m` such that levels 0 to `m` have the same nodes.
+    rest_top: usize,
+    /// The first level `s >= 1` of that region whose winning region is level `s - 1`'s.
+    /// The winning region of a level of the region is a fixed function of the level
+    /// below's (its nodes' moves are the same), so every level from `s - 1` to `m` has it;
+    /// the strategy of level `s` wins at each of them (between two interventions it is the
+    /// attractor strategy of level `s`, and each intervention leads into the same winning
+    /// region; the adversary has finitely many).
+    saturated_at: Option<usize>,
+    /// Nodes of level 0.
+    bottom: u128,
+    /// Winning nodes of the bottom region's levels from `s - 1` up.
+    bottom_winning: u128,
+}
+
+impl LevelShape {
+    fn of<T: PartialEq>(levels: &[Level<T>]) -> Self {
+        let rest_top = (1..levels.len())
+            .take_while(|&k| levels[k].nodes == levels[k - 1].nodes)
+            .count();
+        let saturated_at = (1..=rest_top).find(|&k| levels[k].winning == levels[k - 1].winning);
+        LevelShape {
+            at_rest: rest_top >= 1,
+            rest_top,
+            saturated_at,
+            bottom: levels.first().map_or(0, |l| l.size),
+            bottom_winning: saturated_at.map_or(0, |s| levels[s].winning_size),
+        }
+    }
+}
+
+/// A reactive game's run, for either engine.
+struct ReactiveRun {
+    times: crate::metrics::PhaseTimes,
+    realizable: bool,
+    winning: u128,
+    states: u128,
+    mdp_states: u128,
+    iterations: u64,
+    first: Option<String>,
+    table: Option<PolicyTable>,
+    dd: Option<report::DdSizes>,
+    enc: String,
+    ordering: Option<String>,
+    shape: LevelShape,
 }
 
 /// The explicit game's winning strategy as a table (the nodes reachable under it).
@@ -617,106 +727,137 @@ pub fn stochastic(
     let dfa_time = clock.lap();
     let d = &sc.domain;
     let atoms = &sc.task.resolved;
-    let run = match o.engine {
-        Engine::Explicit => {
-            let g = explicit::sgame::solve_stochastic_game(
-                d, atoms, &dfa, gcfg, &o.solve, limits, progress,
-            )?;
-            let solve = clock.lap();
-            let (elo, _) = explicit::sgame::evaluate_strategies(&g, &o.solve, limits)?;
-            let ar = &g.arena;
-            let table = want_table.then(|| {
-                layered_table(
-                    sc,
-                    &dfa,
-                    "explicit-stochastic-game",
-                    (&g.layers, &g.layered),
-                    (g.layers.len() - 1, 0),
-                    &|k, v| {
-                        let a = g.members[k][v] as usize;
-                        (ar.state(a).clone(), ar.q(a) as usize)
+    let k = gcfg.max_interventions;
+    let run_at = |kk: u32| -> Result<StochasticRun, Error> {
+        let mut clock = Stopwatch::start();
+        let gcfg = gcfg.with_interventions(kk);
+        Ok(match o.engine {
+            Engine::Explicit => {
+                let g = explicit::sgame::solve_stochastic_game(
+                    d, atoms, &dfa, gcfg, &o.solve, limits, progress,
+                )?;
+                let solve = clock.lap();
+                let (elo, _) = explicit::sgame::evaluate_strategies(&g, &o.solve, limits)?;
+                let ar = &g.arena;
+                let table = want_table.then(|| {
+                    layered_table(
+                        sc,
+                        &dfa,
+                        "explicit-stochastic-game",
+                        (&g.layers, &g.layered),
+                        (g.layers.len() - 1, 0),
+                        &|k, v| {
+                            let a = g.members[k][v] as usize;
+                            (ar.state(a).clone(), ar.q(a) as usize)
+                        },
+                        &|k, v, c| d.show_action(ar.actions[g.arena_choice(k, v, c)]),
+                        &|k, v, c| g.answer[g.arena_choice(k, v, c)].show(d),
+                    )
+                });
+                StochasticRun {
+                    bounds: g.bounds(),
+                    chain: elo,
+                    first: g.action(0).map(|a| d.show_action(a)),
+                    table,
+                    mdp_states: ar
+                        .states
+                        .iter()
+                        .map(|(s, _)| s)
+                        .collect::<std::collections::HashSet<_>>()
+                        .len() as u128,
+                    nodes: ar.nodes.len() as u128,
+                    layered: g.layered.clone(),
+                    times: crate::metrics::PhaseTimes {
+                        solve,
+                        policy: clock.lap(),
+                        ..Default::default()
                     },
-                    &|k, v, c| d.show_action(ar.actions[g.arena_choice(k, v, c)]),
-                    &|k, v, c| g.answer[g.arena_choice(k, v, c)].show(d),
-                )
-            });
-            StochasticRun {
-                bounds: g.bounds(),
-                chain: elo,
-                first: g.action(0).map(|a| d.show_action(a)),
-                table,
-                mdp_states: ar
-                    .states
-                    .iter()
-                    .map(|(s, _)| s)
-                    .collect::<std::collections::HashSet<_>>()
-                    .len() as u128,
-                nodes: ar.nodes.len() as u128,
-                layered: g.layered.clone(),
-                times: crate::metrics::PhaseTimes {
-                    solve,
-                    policy: clock.lap(),
-                    ..Default::default()
-                },
-                solver: None,
-                dd: None,
-                encoding: "explicit".into(),
-                ordering: None,
+                    solver: None,
+                    dd: None,
+                    encoding: "explicit".into(),
+                    ordering: None,
+                    shape: LayerShape::of(&g.layers),
+                }
             }
-        }
-        Engine::Symbolic => {
-            let scfg = &o.symbolic;
-            let g = crate::symbolic::sgame::solve_stochastic_game(
-                sc, &dfa, scfg, gcfg, &o.solve, limits, progress,
-            )?;
-            let mut times = g.times.clone();
-            clock.lap();
-            let (elo, _) = crate::numeric::layered::evaluate(
-                &g.layers,
-                &g.layered,
-                g.start(),
-                &o.solve,
-                limits,
-            )
-            .map_err(crate::symbolic::SymbolicError::from)?;
-            let (top, v0) = g.start();
-            let first = g.layered.layers[top].choice[v0].map(|c| g.action_name(d, top, c as usize));
-            let table = want_table.then(|| {
-                let mut t = layered_table(
-                    sc,
-                    &dfa,
-                    "symbolic-stochastic-game",
-                    (&g.layers, &g.layered),
+            Engine::Symbolic => {
+                let scfg = &o.symbolic;
+                let g = crate::symbolic::sgame::solve_stochastic_game(
+                    sc, &dfa, scfg, gcfg, &o.solve, limits, progress,
+                )?;
+                let mut times = g.times.clone();
+                clock.lap();
+                let (elo, _) = crate::numeric::layered::evaluate(
+                    &g.layers,
+                    &g.layered,
                     g.start(),
-                    &|k, v| g.node(d, k, v),
-                    &|k, _, c| g.action_name(d, k, c),
-                    &|k, v, c| g.answer_name(d, &dfa, atoms, k, v, c),
-                );
-                g.mdp.mark_quotient(d, &mut t);
-                t
-            });
-            times.policy = clock.lap();
-            StochasticRun {
-                bounds: g.bounds(),
-                chain: elo,
-                first,
-                table,
-                mdp_states: g.mdp_states,
-                nodes: g.nodes,
-                layered: g.layered.clone(),
-                solver: Some(g.solver.name().into()),
-                dd: Some(report::DdSizes {
-                    transition: g.product.relation_nodes() as u64,
-                    relation: scfg.relation.name().into(),
-                    reachable: g.arena.node_count() as u64,
-                    peak_live: g.peak_nodes as u64,
-                }),
-                times,
-                encoding: scfg.encoding.name().to_string(),
-                ordering: Some(scfg.ordering.describe()),
+                    &o.solve,
+                    limits,
+                )
+                .map_err(crate::symbolic::SymbolicError::from)?;
+                let (top, v0) = g.start();
+                let first =
+                    g.layered.layers[top].choice[v0].map(|c| g.action_name(d, top, c as usize));
+                let table = want_table.then(|| {
+                    let mut t = layered_table(
+                        sc,
+                        &dfa,
+                        "symbolic-stochastic-game",
+                        (&g.layers, &g.layered),
+                        g.start(),
+                        &|k, v| g.node(d, k, v),
+                        &|k, _, c| g.action_name(d, k, c),
+                        &|k, v, c| g.answer_name(d, &dfa, atoms, k, v, c),
+                    );
+                    g.mdp.mark_quotient(d, &mut t);
+                    t
+                });
+                times.policy = clock.lap();
+                StochasticRun {
+                    bounds: g.bounds(),
+                    chain: elo,
+                    first,
+                    table,
+                    mdp_states: g.mdp_states,
+                    nodes: g.nodes,
+                    layered: g.layered.clone(),
+                    solver: Some(g.solver.name().into()),
+                    dd: Some(report::DdSizes {
+                        transition: g.product.relation_nodes() as u64,
+                        relation: scfg.relation.name().into(),
+                        reachable: g.arena.node_count() as u64,
+                        peak_live: g.peak_nodes as u64,
+                    }),
+                    times,
+                    encoding: scfg.encoding.name().to_string(),
+                    ordering: Some(scfg.ordering.describe()),
+                    shape: LayerShape::of(&g.layers),
+                }
             }
-        }
+        })
     };
+    let (mut run, with) = probing(k, limits, run_at, |r: &StochasticRun| {
+        (
+            r.layered.saturated_at.is_some() && r.shape.at_rest,
+            r.nodes,
+            r.shape.bottom,
+        )
+    })?;
+    let extra = u128::from(k - with);
+    if extra > 0 {
+        // The game with K: the probe's top layers, shifted up, over as many more copies of
+        // its bottom layer's nodes as K has more layers (see `probing`).
+        run.nodes += extra * run.shape.bottom;
+        if let Some(t) = &mut run.table {
+            shift_saturated(t, run.layered.saturated_at, run.shape.rest_top, k - with);
+        }
+    }
+    let saturated_at = answer_from(
+        run.shape.at_rest,
+        run.layered.saturated_at,
+        run.shape.rest_top,
+        with,
+    );
+    let solved_with = (with < k).then_some(with);
     let (lo, hi) = run.bounds;
     let mut times = run.times;
     times.parse = parse_s;
@@ -742,7 +883,7 @@ pub fn stochastic(
             }
         ),
         solver: run.solver,
-        blocks: run.layered.layers.len(),
+        blocks: run.layered.layers.len() + extra as usize,
         horizon: None,
         dfa_states: dfa.num_states() as u64,
         dfa_parts: None,
@@ -758,6 +899,8 @@ pub fn stochastic(
         realizable: None,
         winning_states: None,
         max_interventions: Some(gcfg.max_interventions),
+        saturated_at,
+        solved_with,
         classes,
     };
     Ok((report, run.table))
@@ -778,6 +921,145 @@ struct StochasticRun {
     dd: Option<report::DdSizes>,
     encoding: String,
     ordering: Option<String>,
+    shape: LayerShape,
+}
+
+/// Which of a layered game's layers share their nodes (see
+/// [`crate::numeric::layered::Layered::saturated_at`]).
+struct LayerShape {
+    /// Whether layers 0 and 1 have the same nodes. A layer's nodes are what the layer above
+    /// reaches by Eq. 1 after one adversarial move, a fixed function of the layer above's
+    /// nodes; layer 1's nodes reaching themselves means every lower layer of a game with
+    /// more interventions has them too.
+    at_rest: bool,
+    /// The highest layer `m` such that layers 0 to `m` have the same nodes.
+    rest_top: usize,
+    /// Nodes of layer 0.
+    bottom: u128,
+}
+
+impl LayerShape {
+    fn of(layers: &[crate::numeric::layered::Layer]) -> Self {
+        let rest_top = layers
+            .iter()
+            .skip(1)
+            .take_while(|l| l.same_as_below)
+            .count();
+        LayerShape {
+            at_rest: rest_top >= 1,
+            rest_top,
+            bottom: layers.first().map_or(0, |l| l.len() as u128),
+        }
+    }
+}
+
+/// The first K' at which a game with more interventions is solved (see [`probing`]).
+const FIRST_PROBE: u32 = 8;
+
+/// Bytes per game node assumed at least when the memory estimate is made.
+const MIN_NODE_BYTES: f64 = 64.0;
+
+/// Solves a game with `k` interventions, or with fewer when its values saturate: the
+/// games K' = 8, 16, 32, ... (then `k`) are solved in turn until one's answer carries over
+/// to `k`. `look` says of a solved game whether it does, its nodes and the nodes of its
+/// bottom layer.
+///
+/// Why a smaller game's answer holds for `k`: write `T_j` for the product states of the
+/// layer `j` below the top (a fixed function of `T_{j-1}`, the same in every game). When
+/// layers 0 and 1 of the game with K' share their nodes, `T_j` has come to rest by
+/// `j = K' - 1`, so the game with `k` has the same top layers (those with `T_j` not yet
+/// at rest) over the same bottom region, only with more layers in it. Bottom layers whose
+/// bounds (or winning region) equal the layer below's hold for every higher layer of the
+/// region, whichever K ([`crate::numeric::layered::Layered::saturated_at`] for the
+/// stochastic game; for the reactive game the winning region is a function of the region
+/// below and shrinks with `k`), so the top layers see the same layer below in both games
+/// and answer alike. Counts of the game with `k` follow: the probe's, plus the bottom
+/// layer's nodes once per extra layer.
+///
+/// Where no probe saturates, the memory of the next one (and of `k`) is estimated from the
+/// last: its nodes plus the bottom layer's per extra layer, at the bytes per node the
+/// probe's resident memory grew by. A game with `k` past `--max-memory` (default: the
+/// physical memory) ends with the memory limit error before it is built.
+///
+/// # Errors
+/// The solver's errors, and [`ExplicitError::Limit`] (`--max-memory`).
+fn probing<R>(
+    k: u32,
+    limits: &Limits,
+    mut solve: impl FnMut(u32) -> Result<R, Error>,
+    look: impl Fn(&R) -> (bool, u128, u128),
+) -> Result<(R, u32), Error> {
+    let budget = limits.max_memory.or_else(report::physical_memory_bytes);
+    let mut kk = k.min(FIRST_PROBE);
+    loop {
+        let before = report::rss_bytes();
+        let r = solve(kk)?;
+        let (carries, nodes, bottom) = look(&r);
+        if kk == k || carries {
+            return Ok((r, kk));
+        }
+        let grown = report::peak_rss_bytes().saturating_sub(before) as f64;
+        let per_node = (grown / nodes.max(1) as f64).max(MIN_NODE_BYTES);
+        let estimate =
+            before as f64 + per_node * (nodes as f64 + f64::from(k - kk) * bottom as f64);
+        if let Some(b) = budget {
+            if estimate > b as f64 {
+                return Err(ExplicitError::Limit {
+                    limit: "--max-memory",
+                    phase: "game",
+                    detail: format!(
+                        "K = {k}: the values had not saturated by K = {kk}, and the game with K = {k} would need about {:.3e} bytes ({bottom} nodes per further layer at about {per_node:.0} bytes each, measured on K = {kk}) against {b}",
+                        estimate
+                    ),
+                }
+                .into());
+            }
+        }
+        kk = kk.saturating_mul(2).min(k);
+    }
+}
+
+/// The K from which on a game's answer no longer changes, as far as a game built with
+/// `with` interventions shows: the bottom region's saturated layer `s` plus the layers
+/// above the region (`with - rest_top`, those whose nodes are not yet at rest). A game
+/// with K has `K - (with - rest_top) + 1` layers in the region, so from that K on its
+/// region reaches the saturated layer and its top layers see what this game's do (see
+/// [`probing`]). `None` unless the nodes came to rest and a layer saturated.
+fn answer_from(at_rest: bool, s: Option<usize>, rest_top: usize, with: u32) -> Option<u64> {
+    s.filter(|_| at_rest)
+        .map(|s| (s + with as usize - rest_top) as u64)
+}
+
+/// A probe's strategy table as the table of the game with `extra` more interventions:
+/// the layers above the bottom region (`rest_top`) move up by `extra`, and the copies of
+/// the saturated layer above it are dropped (its entries stand for every count of
+/// interventions from `saturated_at` up to the region's top, [`PolicyTable::saturated_at`]).
+fn shift_saturated(t: &mut PolicyTable, saturated_at: Option<usize>, rest_top: usize, extra: u32) {
+    let Some(sat) = saturated_at else { return };
+    let initial = t.entries.first().map(|e| (e.state.clone(), e.dfa));
+    t.entries.retain(|e| {
+        e.interventions
+            .is_none_or(|k| (k as usize) <= sat || (k as usize) > rest_top)
+    });
+    for e in &mut t.entries {
+        if let Some(k) = &mut e.interventions {
+            if *k as usize > rest_top {
+                *k += extra;
+            }
+        }
+    }
+    // The initial node's entry first, as tables have it (when the initial node was a copy,
+    // its product state's entry at the saturated layer stands for it).
+    if let Some(i) = initial.and_then(|(s, q)| {
+        (0..t.entries.len())
+            .filter(|&i| t.entries[i].state == s && t.entries[i].dfa == q)
+            .max_by_key(|&i| t.entries[i].interventions)
+    }) {
+        let e = t.entries.remove(i);
+        t.entries.insert(0, e);
+    }
+    t.saturated_at = Some((sat as u32, rest_top as u32 + extra));
+    t.reindex();
 }
 
 /// The stochastic game's strategies as a table, for either engine: the robot's choice at
@@ -823,4 +1105,86 @@ fn layered_table(
         dfa.atom_names(),
         entries,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A probe: whether it carries, its nodes and its bottom layer's.
+    type Fake = (bool, u128, u128);
+
+    #[test]
+    fn probing_doubles_until_an_answer_carries() {
+        let mut seen = Vec::new();
+        let (r, with) = probing(
+            1000,
+            &Limits::default(),
+            |kk| {
+                seen.push(kk);
+                Ok::<Fake, Error>((kk >= 32, 10 * (u128::from(kk) + 1), 10))
+            },
+            |r| *r,
+        )
+        .unwrap();
+        assert_eq!(seen, [8, 16, 32]);
+        assert_eq!((with, r.0), (32, true));
+        // Small K are solved directly, once.
+        let mut seen = Vec::new();
+        let (_, with) = probing(
+            5,
+            &Limits::default(),
+            |kk| {
+                seen.push(kk);
+                Ok::<Fake, Error>((false, 1, 1))
+            },
+            |r| *r,
+        )
+        .unwrap();
+        assert_eq!((seen, with), (vec![5], 5));
+    }
+
+    #[test]
+    fn probing_refuses_a_k_past_the_memory_limit_before_building_it() {
+        let limits = Limits {
+            max_memory: Some(64 << 20),
+            ..Limits::default()
+        };
+        let mut seen = Vec::new();
+        let err = probing(
+            99_999_999,
+            &limits,
+            |kk| {
+                seen.push(kk);
+                Ok::<Fake, Error>((false, 1000 * (u128::from(kk) + 1), 1000))
+            },
+            |r| *r,
+        )
+        .unwrap_err();
+        // 10^8 layers of 1000 nodes at 64 bytes or more: far past 64 MiB, refused after
+        // the first probe.
+        assert_eq!(seen, [8]);
+        assert_eq!(err.exit_code(), 2, "{err}");
+        let m = err.to_string();
+        assert!(
+            m.contains("--max-memory") && m.contains("K = 99999999") && m.contains("K = 8"),
+            "{m}"
+        );
+        // Where the estimate fits, the probes go on up to K.
+        let mut seen = Vec::new();
+        probing(
+            20,
+            &Limits {
+                max_memory: Some(u64::MAX),
+                ..Limits::default()
+            },
+            |kk| {
+                seen.push(kk);
+                Ok::<Fake, Error>((false, 10, 1))
+            },
+            |r| *r,
+        )
+        .unwrap();
+        assert_eq!(seen, [8, 16, 20]);
+    }
 }

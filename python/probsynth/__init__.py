@@ -190,12 +190,22 @@ class Report(_ToDict):
     max_interventions: Optional[int] = None
     classes: Optional[List[str]] = None
     encoding_choice: Optional[str] = None
+    saturated_at: Optional[int] = None
+    solved_with: Optional[int] = None
 
     def to_dict(self) -> Dict[str, Any]:
         """The report as the CLI's ``synth --json`` writes it (the reactive-only and the
         class-only keys only where they apply)."""
         d = asdict(self)
-        for k in ("realizable", "winning_states", "max_interventions", "classes", "encoding_choice"):
+        for k in (
+            "realizable",
+            "winning_states",
+            "max_interventions",
+            "classes",
+            "encoding_choice",
+            "saturated_at",
+            "solved_with",
+        ):
             if d[k] is None:
                 del d[k]
         return d

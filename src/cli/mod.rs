@@ -87,6 +87,36 @@ pub struct LimitArgs {
     /// live nodes than this (exit status 2).
     #[arg(long, value_name = "N")]
     pub max_nodes: Option<usize>,
+    /// The games (`--human adversarial`, `stochastic-adversarial`) whose values do not
+    /// saturate: refuse a K whose memory estimate passes this many bytes (a number with
+    /// an optional K, M, G or T suffix, powers of 1024; default: the physical memory), with
+    /// exit status 2 before allocating.
+    #[arg(long, value_name = "BYTES", value_parser = parse_bytes)]
+    pub max_memory: Option<u64>,
+}
+
+/// A size in bytes: digits with an optional K, M, G or T suffix (powers of 1024).
+fn parse_bytes(s: &str) -> Result<u64, String> {
+    let t = s.trim();
+    let (digits, shift) = match t.char_indices().last() {
+        Some((i, c)) if c.is_ascii_alphabetic() => {
+            let shift = match c.to_ascii_uppercase() {
+                'K' => 10,
+                'M' => 20,
+                'G' => 30,
+                'T' => 40,
+                _ => return Err(format!("`{s}`: the suffix must be K, M, G or T")),
+            };
+            (&t[..i], shift)
+        }
+        _ => (t, 0),
+    };
+    let n: u64 = digits
+        .parse()
+        .map_err(|_| format!("`{s}`: expected a number of bytes such as 512M or 4G"))?;
+    n.checked_mul(1u64 << shift)
+        .filter(|&b| b > 0)
+        .ok_or_else(|| format!("`{s}`: expected a positive size below 16 EiB"))
 }
 
 impl LimitArgs {
@@ -108,6 +138,7 @@ impl LimitArgs {
             timeout,
             max_states: self.max_states,
             max_nodes: self.max_nodes,
+            max_memory: self.max_memory,
             ..Limits::default()
         }
         .started())
@@ -453,6 +484,14 @@ pub struct CompareArgs {
     #[command(flatten)]
     #[allow(missing_docs)]
     pub game: GameArgs,
+    /// List `Pmaxmin_K` of the stochastic game for K = 0, 1, 2, ... until the game's values
+    /// saturate (every larger K has the same answer, see `saturated_at` in the report), at
+    /// most up to MAX (default 64), instead of K = 1..3.
+    #[arg(long, value_name = "MAX", num_args = 0..=1, default_missing_value = "64")]
+    pub until_saturated: Option<u32>,
+    /// With `--until-saturated`: plot the bounds on `Pmaxmin_K` against K to this SVG file.
+    #[arg(long, value_name = "FILE", requires = "until_saturated")]
+    pub svg: Option<PathBuf>,
     #[command(flatten)]
     #[allow(missing_docs)]
     pub solve: SolveArgs,
@@ -1196,29 +1235,63 @@ fn compare(a: CompareArgs, progress: &StderrProgress) -> Result<(), Error> {
         "neither finds a way: Pmax is 0 and no strategy wins".to_string()
     };
     // The stochastic game between the two: the model's human, adversarial up to K times
-    // (K = 1..3, on the engine and solver chosen).
+    // (K = 1..3, or K = 0, 1, ... until saturated, on the engine and solver chosen).
     let o = a.solve.options(None)?;
     let sc = scenario::load(&a.scenario)?;
-    let mut games = Vec::new();
-    for kk in 1..=3 {
+    let mut games: Vec<(u32, [f64; 2], Option<u64>)> = Vec::new();
+    let ks: Box<dyn Iterator<Item = u32>> = match a.until_saturated {
+        Some(max) => Box::new(0..=max),
+        None => Box::new(1..=3),
+    };
+    for kk in ks {
         let g = GameArgs {
             max_interventions: kk,
             adversarial_failures: a.game.adversarial_failures,
         };
         let (r, _) = crate::synth::stochastic(&sc, &o, g.config(), false, 0.0, progress)?;
-        games.push((kk, r.pmax_bounds.unwrap_or([r.pmax, r.pmax])));
+        games.push((
+            kk,
+            r.pmax_bounds.unwrap_or([r.pmax, r.pmax]),
+            r.saturated_at,
+        ));
+        if a.until_saturated.is_some() && r.saturated_at.is_some_and(|s| s <= u64::from(kk)) {
+            break;
+        }
     }
-    let cost = games[0].1[0];
-    let game_verdict = if p - games[0].1[1] > 1e-6 {
+    // Where the stochastic game's answer stops changing, as the last run saw it.
+    let game_saturated = games.last().and_then(|g| g.2);
+    if let Some(path) = &a.svg {
+        let lower: Vec<(f64, f64)> = games.iter().map(|g| (f64::from(g.0), g.1[0])).collect();
+        let upper: Vec<(f64, f64)> = games.iter().map(|g| (f64::from(g.0), g.1[1])).collect();
+        report::harness::plot_steps_svg(
+            path,
+            &format!("{}: Pmaxmin_K against K", sc.name),
+            "K (adversarial interventions)",
+            "Pmaxmin_K",
+            &[("lower bound", lower), ("upper bound", upper)],
+        )?;
+    }
+    let one = games.iter().find(|g| g.0 == 1).map_or([p, p], |g| g.1);
+    let game_verdict = if p - one[1] > 1e-6 {
         format!(
             "one adversarial step costs the robot {:.4} (Pmax {p:.4}, Pmaxmin_1 <= {:.4})",
-            p - games[0].1[1],
-            games[0].1[1]
+            p - one[1],
+            one[1]
         )
     } else {
-        format!("one adversarial step costs nothing measurable (Pmaxmin_1 >= {cost:.4})")
+        format!(
+            "one adversarial step costs nothing measurable (Pmaxmin_1 >= {:.4})",
+            one[0]
+        )
     };
-    let verdict = format!("{verdict}; {game_verdict}");
+    let saturation = match (game_saturated, a.until_saturated) {
+        (Some(s), _) => format!("; Pmaxmin_K is the same for every K >= {s}"),
+        (None, Some(max)) => {
+            format!("; the stochastic game's values had not saturated by K = {max}")
+        }
+        (None, None) => String::new(),
+    };
+    let verdict = format!("{verdict}; {game_verdict}{saturation}");
     if a.json {
         let v = serde_json::json!({
             "scenario": prob.report.scenario,
@@ -1229,23 +1302,37 @@ fn compare(a: CompareArgs, progress: &StderrProgress) -> Result<(), Error> {
             "winning_states": react.winning_states,
             "game_states": react.product_states,
             "reactive_first_action": react.initial_action,
-            "pmaxmin": games.iter().map(|(kk, b)| serde_json::json!({"k": kk, "bounds": b})).collect::<Vec<_>>(),
+            "reactive_saturated_at": react.saturated_at,
+            "pmaxmin": games.iter().map(|(kk, b, s)| serde_json::json!({"k": kk, "bounds": b, "saturated_at": s})).collect::<Vec<_>>(),
+            "pmaxmin_saturated_at": game_saturated,
             "verdict": verdict,
         });
         report::print_json(&v)
     } else {
         let rows: String = games
             .iter()
-            .map(|(kk, b)| format!("  Pmaxmin_{kk} in [{:.6}, {:.6}]\n", b[0], b[1]))
+            .map(|(kk, b, s)| {
+                format!(
+                    "  Pmaxmin_{kk} in [{:.6}, {:.6}]{}\n",
+                    b[0],
+                    b[1],
+                    s.map(|s| format!(" (the same for every K >= {s})"))
+                        .unwrap_or_default()
+                )
+            })
             .collect();
         report::print_text(&format!(
-            "probabilistic synthesis: Pmax = {p:.6}, first action {}\nstochastic game (the model's human, adversarial up to K times{}):\n{rows}reactive synthesis (at most {k} interventions): {}, the robot wins from {} of {} game states, first action {}\n{verdict}\n",
+            "probabilistic synthesis: Pmax = {p:.6}, first action {}\nstochastic game (the model's human, adversarial up to K times{}):\n{rows}reactive synthesis (at most {k} interventions): {}, the robot wins from {} of {} game states, first action {}{}\n{verdict}\n",
             prob.report.initial_action.as_deref().unwrap_or("none"),
             if a.game.adversarial_failures { ", failures too" } else { "" },
             if real { "realizable" } else { "not realizable" },
             react.winning_states.unwrap_or(0),
             react.product_states,
             react.initial_action.as_deref().unwrap_or("none"),
+            react
+                .saturated_at
+                .map(|s| format!(" (the same answer for every K >= {s})"))
+                .unwrap_or_default(),
         ))
     }
 }

@@ -23,6 +23,16 @@ pub struct GameConfig {
     pub adversarial_failures: bool,
 }
 
+impl GameConfig {
+    /// The same game with `k` interventions.
+    pub fn with_interventions(self, k: u32) -> Self {
+        GameConfig {
+            max_interventions: k,
+            ..self
+        }
+    }
+}
+
 /// A game node: domain state, DFA state (after reading the state's label), interventions
 /// left.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
@@ -61,6 +71,34 @@ impl GameSolution {
     /// Number of winning nodes.
     pub fn winning_states(&self) -> usize {
         self.winning.iter().filter(|&&w| w).count()
+    }
+
+    /// Per count of interventions left `k = 0..=K`: the product states of the nodes with
+    /// `k` left and of the winning ones, with their numbers (what saturation compares,
+    /// see `synth::probing`).
+    pub fn levels(&self, k_max: u32) -> Vec<crate::synth::Level<Vec<(&State, u32)>>> {
+        let mut nodes: Vec<Vec<(&State, u32)>> = vec![Vec::new(); k_max as usize + 1];
+        let mut winning = nodes.clone();
+        for (n, &w) in self.nodes.iter().zip(&self.winning) {
+            nodes[n.left as usize].push((&n.state, n.q));
+            if w {
+                winning[n.left as usize].push((&n.state, n.q));
+            }
+        }
+        nodes
+            .into_iter()
+            .zip(winning)
+            .map(|(mut nodes, mut winning)| {
+                nodes.sort_unstable();
+                winning.sort_unstable();
+                crate::synth::Level {
+                    size: nodes.len() as u128,
+                    winning_size: winning.len() as u128,
+                    nodes,
+                    winning,
+                }
+            })
+            .collect()
     }
 }
 

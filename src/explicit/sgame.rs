@@ -357,7 +357,7 @@ impl Arena {
     }
 
     /// The layers of the numeric core ([`numeric::layered`]): the nodes of each layer in
-    /// arena order with their choices in arena order, the adversary's options as
+    /// product-state order with their choices in arena order, the adversary's options as
     /// [`Arena::options`] lists them; and the arena node of every node of every layer.
     pub fn layers(
         &self,
@@ -368,18 +368,36 @@ impl Arena {
     ) -> (Vec<Layer>, Vec<Vec<u32>>) {
         let n = self.nodes.len();
         let mut members: Vec<Vec<u32>> = vec![Vec::new(); max_interventions as usize + 1];
-        let mut local = vec![0u32; n];
         for v in 0..n {
-            let m = &mut members[self.left(v) as usize];
-            local[v] = m.len() as u32;
-            m.push(v as u32);
+            members[self.left(v) as usize].push(v as u32);
         }
+        // Each layer in product-state order, so that two layers over the same product
+        // states are numbered alike (the initial node, product state 0, comes first).
+        let mut local = vec![0u32; n];
+        for m in &mut members {
+            m.sort_unstable_by_key(|&v| self.nodes[v as usize].0);
+            for (i, &v) in m.iter().enumerate() {
+                local[v as usize] = i as u32;
+            }
+        }
+        let same: Vec<bool> = (0..members.len())
+            .map(|k| {
+                k > 0 && {
+                    let pid = |m: &Vec<u32>| -> Vec<u32> {
+                        m.iter().map(|&v| self.nodes[v as usize].0).collect()
+                    };
+                    pid(&members[k]) == pid(&members[k - 1])
+                }
+            })
+            .collect();
         let layers = members
             .iter()
-            .map(|m| {
+            .zip(same)
+            .map(|(m, same_as_below)| {
                 let mut l = Layer {
                     rows: Sparse::new(),
                     option_start: vec![0],
+                    same_as_below,
                     ..Layer::default()
                 };
                 for &v in m {

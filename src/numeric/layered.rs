@@ -33,6 +33,11 @@ pub struct Layer {
     pub options: Vec<u32>,
     /// An almost-sure winning choice at each value-1 non-target node (the attractor's).
     pub sure: Vec<Option<u32>>,
+    /// Whether the layer's nodes are the layer below's (the same product states, numbered
+    /// alike). Two such layers above layer 0 have the same rows and options, so once a
+    /// layer's bounds equal the layer below's, every higher layer of the run has them too
+    /// ([`solve`] copies them up; see [`Layered::saturated_at`]).
+    pub same_as_below: bool,
 }
 
 impl Layer {
@@ -77,6 +82,19 @@ pub struct Layered {
     pub residual: f64,
     /// End components deflated in the last deflation of each layer, summed.
     pub end_components: usize,
+    /// The first layer `k` whose bounds equal layer `k - 1`'s to the last bit, on the same
+    /// nodes, when there is one. From there up, as long as the layers keep the same
+    /// nodes, [`solve`] copies layer `k`'s bounds and strategies instead of solving.
+    ///
+    /// Why that is sound for every higher layer `j` (of this run or of the same game with
+    /// a larger K): the layers from `k - 1` up share their game (the same product states,
+    /// moves and options) and differ only in the caps, the values of the layer below.
+    /// Layer `k`'s lower bound is at most the value of its game with caps from layer
+    /// `k - 1`'s lower bound (the solver's soundness), and the value of a layer's game
+    /// grows with its caps. If `lo_k = lo_{k-1} <= V_{j-1}`, then `lo_k <= value(caps of
+    /// lo_{k-1}) <= value(caps of V_{j-1}) = V_j`; likewise `hi_k >= V_j`. By induction
+    /// from `j - 1 = k - 1`, `[lo_k, hi_k]` contains `V_j` for every `j >= k - 1`.
+    pub saturated_at: Option<usize>,
 }
 
 /// Solves the layers `k = 0` up. The bounds are sound; their gap is at most
@@ -102,7 +120,17 @@ pub fn solve(
     };
     let mut out = Layered::default();
     let mut inherited: f64 = 0.0;
+    // Whether every layer from the saturated one up has had the same nodes.
+    let mut copying = false;
     for (k, layer) in layers.iter().enumerate() {
+        copying &= layer.same_as_below;
+        if copying && k >= 2 {
+            // Saturated: the layer below's game, caps and so bounds and strategies (see
+            // `Layered::saturated_at`).
+            let copy = out.layers[k - 1].clone();
+            out.layers.push(copy);
+            continue;
+        }
         progress.phase(if k == 0 {
             "solve (k = 0: the MDP)"
         } else {
@@ -159,6 +187,12 @@ pub fn solve(
                         *a = Some(i as u32);
                     }
                 }
+            }
+        }
+        if let (Some(b), true, None) = (below, layer.same_as_below, out.saturated_at) {
+            if b.lower == lower && b.upper == upper {
+                out.saturated_at = Some(k);
+                copying = true;
             }
         }
         out.layers.push(LayerSolution {

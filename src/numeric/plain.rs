@@ -88,6 +88,13 @@ pub fn value_iteration(
 /// The best probability of reaching a value-1 state within `k` steps: `k` Jacobi steps
 /// from 0 (the system's constants are the one-step probabilities of reaching a target).
 ///
+/// A step that leaves every value unchanged to the last bit ends the iteration: the step
+/// is a fixed function of the vector, so every later step would leave it unchanged too,
+/// and the values are those of every horizon from there on. `iterations` then counts the
+/// steps taken, the last one the step that changed nothing (fewer than `k`). In floating
+/// point the vector rises monotonically (the step is monotone, and so is rounding), so it
+/// always comes to rest; how soon is what the chain's mixing says.
+///
 /// # Errors
 /// [`NumericError::Limit`] on the deadline.
 pub fn bounded(
@@ -100,6 +107,7 @@ pub fn bounded(
     let mut x = vec![0.0; n];
     let mut old = x.clone();
     let mut residual = 0.0;
+    let mut done = 0;
     for i in 0..k {
         if i % 64 == 0 && limits.expired() {
             return Err(NumericError::Limit {
@@ -116,13 +124,17 @@ pub fn bounded(
             x[s] = v;
         }
         progress.tick(i + 1, Some(residual));
+        done = i + 1;
+        if residual == 0.0 {
+            break;
+        }
     }
     progress.finish();
     Ok(Solution {
         choice: None,
         lower: x.clone(),
         upper: Some(x),
-        iterations: k,
+        iterations: done,
         residual,
         blocks: 1,
         end_components: 0,

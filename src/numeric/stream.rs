@@ -312,6 +312,10 @@ pub fn solve<S: Stream>(
             done += 1;
             if cfg.horizon.is_some() {
                 progress.tick(done, Some(residual));
+                if residual == 0.0 {
+                    // Saturated (see `plain::bounded`).
+                    break;
+                }
             }
             if cfg.horizon.is_none() && residual < cfg.epsilon {
                 break;

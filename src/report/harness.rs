@@ -228,6 +228,27 @@ const COLORS: [RGBColor; 8] = [
     RGBColor(127, 127, 127),
 ];
 
+/// A line through `line` with a legend entry `name`, and a dot of `radius` at each of
+/// `dots`.
+fn labelled_line<DB: DrawingBackend, CT: CoordTranslate<From = (f64, f64)>>(
+    chart: &mut ChartContext<'_, DB, CT>,
+    name: &str,
+    color: RGBColor,
+    line: Vec<(f64, f64)>,
+    dots: &[(f64, f64)],
+    radius: u32,
+) -> Result<(), String> {
+    chart
+        .draw_series(LineSeries::new(line, color.stroke_width(2)))
+        .map_err(|e| e.to_string())?
+        .label(name.to_string())
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2)));
+    chart
+        .draw_series(dots.iter().map(|&p| Circle::new(p, radius, color.filled())))
+        .map_err(|e| e.to_string())?;
+    Ok(())
+}
+
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
@@ -285,16 +306,7 @@ fn draw_panel<DB: DrawingBackend>(
             .enumerate()
             .filter_map(|(i, y)| y.filter(|&y| y > 0.0).map(|y| (i as f64, y)))
             .collect();
-        chart
-            .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
-            .map_err(|e| e.to_string())?
-            .label(name.clone())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
-            });
-        chart
-            .draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled())))
-            .map_err(|e| e.to_string())?;
+        labelled_line(&mut chart, name, color, pts.clone(), &pts, 4)?;
     }
     chart
         .configure_series_labels()
@@ -347,6 +359,70 @@ pub fn plot_panels(
         root.present().map_err(|e| fail(e.to_string()))?;
     }
     Ok(())
+}
+
+/// Step lines on linear axes with y in [0, 1] (probabilities against a count), written as
+/// the SVG file `path`; each series is a name and its points in x order.
+///
+/// # Errors
+/// [`Error::Output`] when the file cannot be written or drawn.
+pub fn plot_steps_svg(
+    path: &Path,
+    title: &str,
+    xdesc: &str,
+    ydesc: &str,
+    series: &[(&str, Vec<(f64, f64)>)],
+) -> Result<(), Error> {
+    let fail = |m: String| Error::Output {
+        path: path.display().to_string(),
+        message: m,
+    };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| fail(e.to_string()))?;
+    }
+    ensure_font()?;
+    let x1 = series
+        .iter()
+        .flat_map(|(_, v)| v.iter().map(|p| p.0))
+        .fold(1.0, f64::max);
+    let draw = || -> Result<(), String> {
+        let root = SVGBackend::new(path, (720, 480)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(-0.25f64..x1 + 0.25, 0f64..1.05)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc(xdesc)
+            .y_desc(ydesc)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        for (k, (name, pts)) in series.iter().enumerate() {
+            let color = COLORS[k % COLORS.len()];
+            // A step: each value holds until the next count.
+            let mut steps = Vec::with_capacity(2 * pts.len());
+            for (i, &(x, y)) in pts.iter().enumerate() {
+                steps.push((x, y));
+                if let Some(&(nx, _)) = pts.get(i + 1) {
+                    steps.push((nx, y));
+                }
+            }
+            labelled_line(&mut chart, name, color, steps, pts, 3)?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerLeft)
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())
+    };
+    draw().map_err(fail)
 }
 
 /// A log-log scatter plot (`stem.svg` and `stem.png`), for diagram size against time.

@@ -21,7 +21,9 @@ use crate::Error;
 
 pub use dfa::{dfa_dot, dfa_json, dfa_text, DfaJson};
 pub use progress_bar::StderrProgress;
-pub use synth::{peak_rss_bytes, synth_text, DdSizes, SynthReport};
+pub use synth::{
+    peak_rss_bytes, physical_memory_bytes, rss_bytes, synth_text, DdSizes, SynthReport,
+};
 
 /// The figures of `probsynth explore`.
 #[derive(Clone, Debug, Serialize)]

@@ -87,6 +87,20 @@ pub struct SynthReport {
     /// make (with `stochastic-adversarial`, `pmax` and `pmax_bounds` are `Pmaxmin_K`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_interventions: Option<u32>,
+    /// Where the values stopped changing, when they did. `--horizon`: the horizon `t`
+    /// whose values step `t + 1` left unchanged to the last bit, so every longer horizon
+    /// has them. The games: a K from which on every K has this answer (the layers of the
+    /// game's bottom region, whose nodes are at rest, stopped changing there: winning
+    /// region, or bounds and strategy, equal to the layer below's; see
+    /// `synth::probing`). The answer may have stopped changing at a smaller K already.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub saturated_at: Option<u64>,
+    /// The games: the interventions the game was built with, when its values saturated
+    /// below `max_interventions` and the answer for `max_interventions` was read off this
+    /// smaller game (the state counts are still those of the game with
+    /// `max_interventions`, see SPEC 8).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub solved_with: Option<u32>,
     /// The `class` encoding: its classes of interchangeable objects, one sentence each
     /// saying what sets the class apart.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -138,6 +152,18 @@ pub fn synth_text(r: &SynthReport) -> String {
         )),
         None => s.push_str(&format!("method: {} ({} blocks)\n", r.method, r.blocks)),
     }
+    match (r.saturated_at, r.horizon, r.solved_with) {
+        (Some(t), Some(_), _) => s.push_str(&format!(
+            "saturated: step {} changed no value, so every horizon from {t} on has these values\n",
+            t + 1
+        )),
+        (Some(k), None, with) => s.push_str(&format!(
+            "saturated: every K from {k} on has this answer{}\n",
+            with.map(|w| format!(" (read off the game with K = {w})"))
+                .unwrap_or_default()
+        )),
+        _ => {}
+    }
     if let Some(a) = &r.initial_action {
         s.push_str(&format!("first action: {a}\n"));
     }
@@ -164,15 +190,27 @@ pub fn synth_text(r: &SynthReport) -> String {
 
 /// Peak resident set size of this process (`VmHWM` on Linux), 0 where unavailable.
 pub fn peak_rss_bytes() -> u64 {
-    std::fs::read_to_string("/proc/self/status")
-        .ok()
-        .and_then(|s| {
-            s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| {
-                l.split_whitespace()
-                    .nth(1)
-                    .and_then(|kb| kb.parse::<u64>().ok())
-            })
+    kib_field("/proc/self/status", "VmHWM:").unwrap_or(0)
+}
+
+/// Resident set size of this process now (`VmRSS` on Linux), 0 where unavailable.
+pub fn rss_bytes() -> u64 {
+    kib_field("/proc/self/status", "VmRSS:").unwrap_or(0)
+}
+
+/// The machine's physical memory (`MemTotal`), where Linux says.
+pub fn physical_memory_bytes() -> Option<u64> {
+    kib_field("/proc/meminfo", "MemTotal:")
+}
+
+/// A `name: <n> kB` line of a `/proc` file, in bytes.
+fn kib_field(file: &str, name: &str) -> Option<u64> {
+    std::fs::read_to_string(file).ok().and_then(|s| {
+        s.lines().find(|l| l.starts_with(name)).and_then(|l| {
+            l.split_whitespace()
+                .nth(1)
+                .and_then(|kb| kb.parse::<u64>().ok())
+                .map(|kb| kb * 1024)
         })
-        .map(|kb| kb * 1024)
-        .unwrap_or(0)
+    })
 }

@@ -165,6 +165,38 @@ pub fn solve_game(
 }
 
 impl SymbolicGame {
+    /// Per count of interventions left `k = 0..=K`: the product states of the reachable
+    /// game states with `k` left and of the winning ones, with their numbers (what
+    /// saturation compares, see `synth::probing`).
+    ///
+    /// # Errors
+    /// [`SymbolicError::Dd`] when the diagrams pass their limits.
+    pub fn levels(&self, k_max: u32) -> Result<Vec<crate::synth::Level<Bdd>>, SymbolicError> {
+        let e = |x: DdError| SymbolicError::from_dd("game", x);
+        let lay = &self.mdp.layout;
+        let bm = &self.mdp.dd.bm;
+        let c = lay.counter.expect("the game layout has a counter");
+        let ccube = bm.cube(&lay.vars(&[c], Copy::Cur)).map_err(e)?;
+        let vars = lay.vars(&lay.product_state(), Copy::Cur);
+        let at = |set: &Bdd, k: u32| -> Result<Bdd, DdError> {
+            set.and(&lay.cube(bm, c, Copy::Cur, u64::from(k))?)?
+                .exists(&ccube)
+        };
+        (0..=k_max)
+            .map(|k| {
+                let nodes = at(&self.reach, k)?;
+                let winning = at(&self.winning, k)?;
+                Ok(crate::synth::Level {
+                    size: nodes.count(&vars)?,
+                    winning_size: winning.count(&vars)?,
+                    nodes,
+                    winning,
+                })
+            })
+            .collect::<Result<_, DdError>>()
+            .map_err(e)
+    }
+
     /// The strategy's entry for a game state (`None` when it is not reachable), with the
     /// interventions left in the entry.
     pub fn lookup(

@@ -188,10 +188,30 @@ pub fn solve_stochastic_game(
     };
     let ps = lay.product_state();
     let (to_next, next_vars) = (lay.cur_to_next(&ps), lay.vars(&ps, Copy::Next));
+    // The layer below's nodes, and whether the streamed layers copy the one below (see
+    // `layered::Layered::saturated_at`: layers over the same nodes as a saturated one).
+    let mut prev_nodes: Option<Bdd> = None;
+    let mut copying = false;
     for k in 0..=k_max {
         let r = in_layer(&arena, k).map_err(e)?;
         let r_next = r.relabel(&to_next).map_err(e)?;
         let odd_next = Odd::new(&r_next, &next_vars).map_err(e)?;
+        let same_as_below = prev_nodes.as_ref() == Some(&r);
+        copying &= same_as_below;
+        if streamed && copying && k >= 2 {
+            fn last<T: Clone>(v: &[T]) -> T {
+                v.last().cloned().expect("a layer below")
+            }
+            layers.push(last(&layers));
+            streamed_sol.layers.push(last(&streamed_sol.layers));
+            actions.push(last(&actions));
+            interventions.push(last(&interventions));
+            odds.push(last(&odds));
+            below = Some((r_next, odd_next));
+            prev_nodes = Some(r);
+            ck.check()?;
+            continue;
+        }
         let sets = LayerSets {
             nodes: r.clone(),
             zero: in_layer(&zero, k).map_err(e)?,
@@ -239,7 +259,18 @@ pub fn solve_stochastic_game(
             l.target = st.target;
             l.class = st.class;
             l.sure = vec![None; idx.len()];
+            l.same_as_below = same_as_below;
             let mut sol = st.sol;
+            if let (Some(b), true, None) = (
+                streamed_sol.layers.last(),
+                same_as_below,
+                streamed_sol.saturated_at,
+            ) {
+                if b.lower == sol.lower && b.upper == sol.upper {
+                    streamed_sol.saturated_at = Some(k as usize);
+                    copying = true;
+                }
+            }
             let mut acts = Vec::new();
             let mut answer = Vec::new();
             for v in 0..idx.len() {
@@ -256,14 +287,16 @@ pub fn solve_stochastic_game(
             interventions.push(inter_k.iter().map(|x| x.len() as u32).collect());
             odds.push(idx.odd);
         } else {
-            let (layer, odd, acts, inters) =
+            let (mut layer, odd, acts, inters) =
                 read_layer(&m, &p, &sets, &odd_next, &rel, below.as_ref()).map_err(e)?;
+            layer.same_as_below = same_as_below;
             layers.push(layer);
             actions.push(acts);
             interventions.push(inters);
             odds.push(odd);
         }
         below = Some((r_next, odd_next));
+        prev_nodes = Some(r);
         ck.check()?;
     }
     drop(below);

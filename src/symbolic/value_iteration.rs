@@ -145,19 +145,27 @@ pub(crate) fn bounded(
     let st = Stepper::new(inp.mx().map_err(e)?, lay, &rows, am, sp).map_err(e)?;
     let mut v = one.clone();
     let mut residual = 0.0;
+    let mut done = 0;
     for i in 0..k {
         let nv = st
             .step(&v)
             .and_then(|x| x.plus(&one))
             .map_err(|x| ck.dd_at("solve", x))?;
+        // The same diagram: the step changed nothing, nor will any later one (saturated,
+        // see `numeric::plain::bounded`).
+        let same = nv == v;
         residual = nv.sup_norm(&v, false);
         v = nv;
         progress.tick(i + 1, Some(residual));
+        done = i + 1;
+        if same {
+            break;
+        }
         ck.iteration()?;
     }
     Ok(SymbolicVi {
         values: v,
-        iterations: k,
+        iterations: done,
         residual,
     })
 }
