@@ -2,12 +2,14 @@
 //! 3^12 transitions), the compound5 task, and nested response patterns, by progression of
 //! the whole formula and compositionally (the default); and (issue 15) the translation to
 //! the symbolic DFA's conjuncts (`dfa::Conjuncts`, never enumerated) of `F a1 & ... & F aN`
-//! for N = 12 and 16.
+//! for N = 12 and 16; and (issue 29) the minimal DFA of those conjunctions held as its
+//! parts (`dfa::Translated`, what `dfa` reports as `time_s`), whose transitions are
+//! only written out when printed.
 
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use probsynth::dfa::{Conjuncts, Dfa, DfaLimits, Translation};
+use probsynth::dfa::{Conjuncts, Dfa, DfaLimits, Translated, Translation};
 use probsynth::ltlf::{parse_formula, Formula};
 
 fn inputs() -> Vec<(String, Formula)> {
@@ -72,6 +74,17 @@ fn bench(c: &mut Criterion) {
     for n in [12, 16] {
         let conj: Vec<String> = (1..=n).map(|i| format!("F a{i}")).collect();
         let f = parse_formula(&conj.join(" & ")).unwrap();
+        g.bench_with_input(
+            BenchmarkId::from_parameter(format!("F-conj-{n}/held")),
+            &f,
+            |b, f| {
+                b.iter(|| {
+                    Translated::new(f, &DfaLimits::default())
+                        .unwrap()
+                        .num_states()
+                })
+            },
+        );
         g.bench_with_input(
             BenchmarkId::from_parameter(format!("F-conj-{n}/conjuncts")),
             &f,

@@ -7,7 +7,7 @@
 
 use std::collections::HashMap;
 
-use probsynth::dfa::{Dfa, DfaLimits, Translation};
+use probsynth::dfa::{Dfa, DfaLimits, Translated, Translation};
 use probsynth::ltlf::{parse_formula, satisfies, Atom, Formula};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
@@ -588,11 +588,16 @@ fn hand_written_dfas_are_complete_and_minimal() {
 }
 
 fn arb_formula() -> impl Strategy<Value = Formula> {
+    arb_formula_over(vec!["a", "b", "c"])
+}
+
+/// Random formulas over the atoms `names`.
+fn arb_formula_over(names: Vec<&'static str>) -> impl Strategy<Value = Formula> {
     let leaf = prop_oneof![
         Just(Formula::True),
         Just(Formula::False),
         Just(Formula::Last),
-        prop::sample::select(vec!["a", "b", "c"]).prop_map(|n| Formula::Atom(Atom::prop(n))),
+        prop::sample::select(names).prop_map(|n| Formula::Atom(Atom::prop(n))),
     ];
     leaf.prop_recursive(5, 40, 2, |inner| {
         let b = |x: Formula| Box::new(x);
@@ -643,6 +648,29 @@ proptest! {
         check(&f, 4);
     }
 
+    /// Conjunctions of parts over disjoint atoms, which the translation may hold as the
+    /// product of their minimal DFAs (`dfa::disjoint`, where its claim's conditions hold):
+    /// the written-out DFA is complete, minimal, progression's and the semantics', and the
+    /// sizes reported before writing it out are its sizes.
+    #[test]
+    fn conjunctions_over_disjoint_atoms_agree(
+        f in arb_formula_over(vec!["a", "b"]),
+        g in arb_formula_over(vec!["c"]),
+        h in arb_formula_over(vec!["d"]),
+        eventually in any::<bool>(),
+    ) {
+        let e = |x: Formula| if eventually { Formula::Eventually(Box::new(x)) } else { x };
+        let conj = Formula::and(Formula::and(e(f), e(g)), e(h));
+        let t = Translated::new(&conj, &DfaLimits::default()).unwrap();
+        let (states, accepting, edges) = (t.num_states(), t.num_accepting(), t.num_edges());
+        let dfa = t.into_dfa(&DfaLimits::default()).unwrap();
+        prop_assert_eq!(states, dfa.num_states() as u128);
+        prop_assert_eq!(accepting, dfa.accepting.iter().filter(|&&a| a).count() as u128);
+        prop_assert_eq!(edges, dfa.num_edges() as u128);
+        assert_complete_and_minimal(&dfa, &conj.to_string());
+        check(&conj, 3);
+    }
+
     #[test]
     fn printing_then_parsing_gives_the_same_formula(f in arb_formula()) {
         let printed = f.to_string();
@@ -662,4 +690,51 @@ fn twelve_eventualities_give_4096_states() {
     assert_eq!(dfa.num_states(), 4096);
     // Each state with k pending eventualities has 2^k successors: sum C(12,k) 2^k = 3^12.
     assert_eq!(dfa.num_edges(), 531_441);
+    assert_complete_and_minimal_sampled(&dfa);
+}
+
+#[test]
+fn sixteen_eventualities_are_held_as_their_parts() {
+    let s: Vec<String> = (1..=16).map(|i| format!("F a{i}")).collect();
+    let t = Translated::new(
+        &parse_formula(&s.join(" & ")).unwrap(),
+        &DfaLimits::default(),
+    )
+    .unwrap();
+    assert!(t.is_product());
+    // 2^16 states (every set of pending eventualities), one accepting (none pending), and
+    // 3^16 transitions.
+    assert_eq!(
+        (t.num_states(), t.num_accepting(), t.num_edges()),
+        (65_536, 1, 43_046_721)
+    );
+    // Shared atoms or a part without every length: not held as a product.
+    for f in ["F a & F (a & b)", "F a & X b", "F a & G b"] {
+        let t = Translated::new(&parse_formula(f).unwrap(), &DfaLimits::default()).unwrap();
+        assert!(!t.is_product(), "{f}");
+    }
+}
+
+/// The 4096-state DFA of twelve eventualities: each state's edges partition the alphabet
+/// (on a sample of letters), and states differ (two states with distinct pending sets
+/// reach acceptance on different letters).
+fn assert_complete_and_minimal_sampled(dfa: &Dfa) {
+    let mut rng = ChaCha8Rng::seed_from_u64(29);
+    for q in (0..dfa.num_states()).step_by(97) {
+        for _ in 0..16 {
+            let l: u64 = rng.gen::<u64>() & 0xfff;
+            let hits = dfa.edges[q].iter().filter(|e| e.guard.eval(l)).count();
+            assert_eq!(hits, 1, "state {q}, letter {l:b}");
+        }
+    }
+    // The pending set of a state: the atoms whose single letter does not accept from it.
+    let mut sets = std::collections::HashSet::new();
+    for q in 0..dfa.num_states() {
+        let all = dfa.step(q, 0xfff);
+        assert!(dfa.accepting[all], "state {q}: all atoms at once finish");
+        let pending: Vec<bool> = (0..12)
+            .map(|j| !dfa.accepting[dfa.step(q, 0xfff & !(1 << j))])
+            .collect();
+        assert!(sets.insert(pending), "state {q} repeats a pending set");
+    }
 }

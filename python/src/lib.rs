@@ -308,11 +308,17 @@ fn dfa(py: Python<'_>, formula: &str) -> PyResult<String> {
         ..DfaLimits::default()
     };
     let t0 = Instant::now();
-    let d = interruptible(py, &cancel, || Ok(Dfa::from_formula(&f, &limits)?))?;
+    let t = interruptible(py, &cancel, || {
+        Ok(probsynth::dfa::Translated::new(&f, &limits)?)
+    })?;
+    let secs = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let d = interruptible(py, &cancel, || Ok(t.clone().into_dfa(&limits)?))?;
     json(&report::dfa_json(
         &d,
         &f.to_string(),
-        t0.elapsed().as_secs_f64(),
+        secs,
+        t1.elapsed().as_secs_f64(),
     ))
 }
 

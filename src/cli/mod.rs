@@ -46,6 +46,13 @@ pub enum Command {
     /// Write a scenario file of a scalable family.
     Gen(GenArgs),
     /// Translate a task (of a scenario, or given with --formula) into its minimal DFA.
+    ///
+    /// Input limits: at most 64 distinct atoms; at most 4,000,000 tokens; nesting at most
+    /// 1000 deep, where each operand of a chain of `&` or `|` of up to 256 operands counts
+    /// as one level and a longer chain is read as a balanced tree (about log2 of its length
+    /// deep). Construction limits: `--timeout`, `--max-nodes` (the construction's decision
+    /// diagrams) and `--max-states` (the automaton before minimisation, default 2,000,000);
+    /// each ends the run with exit status 2.
     Dfa(DfaArgs),
     /// Compute Pmax and an optimal policy (the main job).
     Synth(SynthArgs),
@@ -168,14 +175,29 @@ pub struct DfaArgs {
     #[arg(conflicts_with = "formula")]
     pub scenario: Option<PathBuf>,
     /// An LTLf formula to translate instead of a scenario's task.
-    #[arg(long, short)]
+    #[arg(long, short, conflicts_with = "formula_file")]
     pub formula: Option<String>,
+    /// Read the formula to translate from this file (`-`: standard input), as with
+    /// `--formula`.
+    #[arg(long, value_name = "FILE", conflicts_with = "scenario")]
+    pub formula_file: Option<PathBuf>,
     /// Write a Graphviz picture of the DFA to this file.
     #[arg(long, value_name = "FILE")]
     pub dot: Option<PathBuf>,
-    /// Print the SPEC 8 JSON instead of text.
+    /// Print the SPEC 8 JSON instead of text (`--format json`); errors too are then a JSON
+    /// object (`status` `error` or `limit`, `error`, and for limits `limit` and `phase`).
     #[arg(long)]
     pub json: bool,
+    /// What to print: `text`, `json` (as `--json`) or `hoa` (the Hanoi Omega-Automata
+    /// format that Spot and Owl read: state-based acceptance, the accepting states in set 0,
+    /// guards as labels over the atoms' numbers).
+    #[arg(long, value_enum, default_value_t = DfaFormat::Text)]
+    pub format: DfaFormat,
+    /// Sizes only (states, accepting states, transitions), without writing the
+    /// transitions out: for DFAs whose guards are too many to print (`F a1 & ... & F a16`
+    /// has 3^16).
+    #[arg(long)]
+    pub no_transitions: bool,
     /// How to translate: progression of the whole formula, or its Boolean structure by
     /// products of minimal DFAs (the same minimal DFA either way).
     #[arg(long, value_enum, default_value_t = Translation::Compositional)]
@@ -187,6 +209,17 @@ pub struct DfaArgs {
 }
 
 pub use crate::config::Engine;
+
+/// What `dfa` prints.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum DfaFormat {
+    /// Readable text: sizes, then each transition with its guard.
+    Text,
+    /// The SPEC 8 JSON object.
+    Json,
+    /// HOA v1 (Spot, Owl).
+    Hoa,
+}
 
 /// Encoding and ordering of the symbolic engine.
 #[derive(Args, Debug, Clone)]
@@ -775,10 +808,45 @@ fn gen(a: GenArgs) -> Result<(), Error> {
 }
 
 fn dfa(a: DfaArgs) -> Result<(), Error> {
-    let formula = match (&a.scenario, &a.formula) {
-        (_, Some(f)) => ltlf::parse_formula(f)?,
-        (Some(path), None) => scenario::load(path)?.task.formula,
-        (None, None) => return Err(Error::Usage("give a scenario file or --formula".into())),
+    let json = a.json || a.format == DfaFormat::Json;
+    match dfa_run(&a, json) {
+        Ok(()) => Ok(()),
+        Err(e) if json => {
+            // As the solving commands do: a JSON object for the error, then its status.
+            let mut v = serde_json::json!({
+                "status": if e.limit().is_some() { "limit" } else { "error" },
+                "error": e.to_string(),
+            });
+            if let Some((limit, phase)) = e.limit() {
+                v["limit"] = limit.into();
+                v["phase"] = phase.into();
+            }
+            report::print_json(&v)?;
+            Err(e)
+        }
+        Err(e) => Err(e),
+    }
+}
+
+fn dfa_run(a: &DfaArgs, json: bool) -> Result<(), Error> {
+    if a.no_transitions && (a.format == DfaFormat::Hoa || a.dot.is_some()) {
+        return Err(Error::Usage(
+            "--no-transitions prints sizes only; --format hoa and --dot need the transitions"
+                .into(),
+        ));
+    }
+    if json && a.format == DfaFormat::Hoa {
+        return Err(Error::Usage("--json and --format hoa: choose one".into()));
+    }
+    let formula = match (&a.scenario, &a.formula, &a.formula_file) {
+        (_, Some(f), _) => ltlf::parse_formula(f)?,
+        (_, None, Some(path)) => ltlf::parse_formula(&read_formula_file(path)?)?,
+        (Some(path), None, None) => scenario::load(path)?.task.formula,
+        (None, None, None) => {
+            return Err(Error::Usage(
+                "give a scenario file, --formula or --formula-file".into(),
+            ))
+        }
     };
     let t0 = Instant::now();
     let mut limits = a.limits.limits()?.dfa();
@@ -786,16 +854,44 @@ fn dfa(a: DfaArgs) -> Result<(), Error> {
         limits.max_states = n;
     }
     limits.method = a.translation;
-    let d = Dfa::from_formula(&formula, &limits)?;
+    let t = crate::dfa::Translated::new(&formula, &limits)?;
     let secs = t0.elapsed().as_secs_f64();
     let shown = formula.to_string();
+    if a.no_transitions {
+        return if json {
+            report::print_json(&report::dfa_sizes_json(&t, &shown, secs))
+        } else {
+            report::print_text(&report::dfa_sizes_text(&t, &shown, secs))
+        };
+    }
+    let t1 = Instant::now();
+    let d = t.into_dfa(&limits)?;
     if let Some(path) = &a.dot {
         report::write_file(path, &report::dfa_dot(&d, &shown))?;
     }
-    if a.json {
-        report::print_json(&report::dfa_json(&d, &shown, secs))
+    match (json, a.format) {
+        (true, _) => {
+            let mut j = report::dfa_json(&d, &shown, secs, 0.0);
+            j.output_s = t1.elapsed().as_secs_f64();
+            report::print_json(&j)
+        }
+        (false, DfaFormat::Hoa) => report::print_text(&report::dfa_hoa(&d, &shown)),
+        (false, _) => {
+            let text = report::dfa_text(&d, &shown, secs, t1.elapsed().as_secs_f64());
+            report::print_text(&text)
+        }
+    }
+}
+
+/// A formula file's text (`-`: standard input).
+fn read_formula_file(path: &std::path::Path) -> Result<String, Error> {
+    if path.as_os_str() == "-" {
+        let mut s = String::new();
+        std::io::Read::read_to_string(&mut std::io::stdin(), &mut s)
+            .map_err(|e| Error::Usage(format!("cannot read the formula from stdin: {e}")))?;
+        Ok(s)
     } else {
-        report::print_text(&report::dfa_text(&d, &shown, secs))
+        read_input(path, "formula file")
     }
 }
 

@@ -84,20 +84,39 @@ fn parts(
     Some((j, out))
 }
 
-/// The minimal DFA of `id` as a raw automaton (state 0 initial, every state distinct).
-pub(crate) fn translate(
+/// The minimal DFA of `id`, held as its parts where it is a conjunction whose product is
+/// minimal as it stands ([`super::disjoint`]), else as a raw automaton (state 0 initial,
+/// every state distinct).
+pub(crate) fn translate_held(
     arena: &mut Arena,
     id: NodeId,
     n_atoms: u32,
     limits: &DfaLimits,
-) -> Result<RawDfa, DfaError> {
-    go(
-        arena,
-        id,
-        &mut Translator::new(n_atoms),
-        limits,
-        &mut Memo::default(),
-    )
+) -> Result<Held, DfaError> {
+    let mut memo = Memo::default();
+    let mut t = Translator::new(n_atoms);
+    match parts(arena, id, &mut memo.temporal, 2) {
+        Some((Junction::And, cs)) => {
+            let parts = cs
+                .into_iter()
+                .map(|c| go(arena, c, &mut t, limits, &mut memo))
+                .collect::<Result<Vec<_>, _>>()?;
+            match super::disjoint::Product::of(&parts) {
+                Some(p) => Ok(Held::Product(p)),
+                None => Ok(Held::Raw(combine(parts, Junction::And, limits)?)),
+            }
+        }
+        _ => Ok(Held::Raw(go(arena, id, &mut t, limits, &mut memo)?)),
+    }
+}
+
+/// A minimal DFA before its transitions are written out.
+#[derive(Clone, Debug)]
+pub(crate) enum Held {
+    /// Every state's successor diagram.
+    Raw(RawDfa),
+    /// The parts of a conjunction whose product is minimal.
+    Product(super::disjoint::Product),
 }
 
 /// The minimal DFAs of the top-level conjuncts of `id` (its temporal conjuncts, the

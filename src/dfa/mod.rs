@@ -12,6 +12,7 @@
 mod build;
 mod compose;
 mod conjuncts;
+mod disjoint;
 mod minimize;
 mod nnf;
 mod operators;
@@ -160,20 +161,101 @@ fn nnf_of(f: &Formula) -> Result<(Vec<Atom>, nnf::Arena, nnf::NodeId), DfaError>
     Ok((atoms, arena, root))
 }
 
+/// A formula's minimal DFA with its transition function held as decision diagrams, not
+/// yet written out as guarded edges ([`Translated::into_dfa`]): what `dfa` times as the
+/// translation, apart from the output.
+#[derive(Clone, Debug)]
+pub struct Translated {
+    atoms: Vec<Atom>,
+    held: compose::Held,
+}
+
+impl Translated {
+    /// Translates `f` (macros already expanded) into its minimal complete DFA, held as
+    /// diagrams: every state's successor diagram, or for a conjunction over disjoint atoms
+    /// whose product is provably minimal, its parts ([`disjoint`]).
+    ///
+    /// # Errors
+    /// [`DfaError`] when the formula has too many atoms or a limit is reached.
+    pub fn new(f: &Formula, limits: &DfaLimits) -> Result<Translated, DfaError> {
+        let (atoms, mut arena, root) = nnf_of(f)?;
+        let n = atoms.len() as u32;
+        let held = match limits.method {
+            Translation::Progression => {
+                compose::Held::Raw(compose::minimal(&build::build(&arena, root, n, limits)?))
+            }
+            Translation::Compositional => compose::translate_held(&mut arena, root, n, limits)?,
+        };
+        Ok(Translated { atoms, held })
+    }
+
+    /// Number of states.
+    pub fn num_states(&self) -> u128 {
+        match &self.held {
+            compose::Held::Raw(r) => r.dags.len() as u128,
+            compose::Held::Product(p) => p.states,
+        }
+    }
+
+    /// Number of accepting states.
+    pub fn num_accepting(&self) -> u128 {
+        match &self.held {
+            compose::Held::Raw(r) => r.accepting.iter().filter(|&&a| a).count() as u128,
+            compose::Held::Product(p) => p.accepting,
+        }
+    }
+
+    /// Number of transitions (edges with distinct targets).
+    pub fn num_edges(&self) -> u128 {
+        match &self.held {
+            compose::Held::Raw(r) => r
+                .dags
+                .iter()
+                .map(|d| {
+                    let mut t = compose::successors(d);
+                    t.sort_unstable();
+                    t.dedup();
+                    t.len() as u128
+                })
+                .sum(),
+            compose::Held::Product(p) => p.transitions,
+        }
+    }
+
+    /// The atoms as strings, in letter-bit order.
+    pub fn atom_names(&self) -> Vec<String> {
+        self.atoms.iter().map(|a| a.to_string()).collect()
+    }
+
+    /// Whether the DFA is held as the parts of a product (its transitions never built).
+    pub fn is_product(&self) -> bool {
+        matches!(self.held, compose::Held::Product(_))
+    }
+
+    /// The DFA with its transitions written out as guarded edges, states numbered
+    /// breadth-first from the initial one.
+    ///
+    /// # Errors
+    /// [`DfaError`] when writing out a product passes `limits`.
+    pub fn into_dfa(self, limits: &DfaLimits) -> Result<Dfa, DfaError> {
+        match self.held {
+            compose::Held::Raw(r) => Ok(Dfa::from_raw(self.atoms, &r)),
+            compose::Held::Product(p) => {
+                // Minimal as it stands: only the dead tuples are merged (the sink).
+                let (raw, block, count) = compose::conjoin_with_sink(&p.parts, limits)?;
+                Ok(Dfa::quotient(self.atoms, &raw, &block, count))
+            }
+        }
+    }
+}
+
 impl Dfa {
     /// Translates `f` (macros already expanded) into its minimal complete DFA.
     ///
     /// # Errors
     /// [`DfaError`] when the formula has too many atoms or a limit is reached.
     pub fn from_formula(f: &Formula, limits: &DfaLimits) -> Result<Dfa, DfaError> {
-        let (atoms, mut arena, root) = nnf_of(f)?;
-        let n = atoms.len() as u32;
-        let raw = match limits.method {
-            Translation::Progression => build::build(&arena, root, n, limits)?,
-            Translation::Compositional => compose::translate(&mut arena, root, n, limits)?,
-        };
-        let (block, count) = minimize::refine(&raw.dags, &raw.accepting);
-        Ok(Self::quotient(atoms, &raw, &block, count as usize))
+        Translated::new(f, limits)?.into_dfa(limits)
     }
 
     /// The DFA of an automaton whose states are all distinct (kept as they are, numbered
