@@ -88,7 +88,7 @@ def from_toml(text: str, name: str = "inline") -> Scenario:
     return Scenario.from_toml(text, name)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Dfa(_ToDict):
     """The minimal DFA of a task (the CLI's ``dfa --json``)."""
 
@@ -99,6 +99,15 @@ class Dfa(_ToDict):
     atoms: List[str]
     transitions: List[Dict[str, Any]]
     time_s: float
+    output_s: float = 0.0
+    accepting_count: int = 0
+    transition_count: int = 0
+
+    def __repr__(self) -> str:
+        return (
+            f"Dfa({self.formula!r}: {self.states} states, {len(self.accepting)} accepting, "
+            f"{len(self.transitions)} transitions, {self.time_s:.3f} s)"
+        )
 
 
 def generate(family: str, blocks: int, **options: Any) -> str:
@@ -108,8 +117,27 @@ def generate(family: str, blocks: int, **options: Any) -> str:
     return _native.generate(family, blocks, **options)
 
 
-def dfa(task: Union[str, Scenario]) -> Dfa:
-    """The minimal DFA of an LTLf formula, or of a scenario's task."""
+ScenarioLike = Union[Scenario, str, "os.PathLike[str]"]
+"""A scenario, or the path of a scenario file (``str`` or :class:`os.PathLike`)."""
+
+
+def _scenario(scenario: ScenarioLike) -> Scenario:
+    """The scenario itself, or the one a path names (read with :func:`load`)."""
+    if isinstance(scenario, Scenario):
+        return scenario
+    if isinstance(scenario, (str, os.PathLike)):
+        return load(scenario)
+    raise TypeError(
+        f"expected a Scenario or the path of a scenario file, not {type(scenario).__name__}"
+    )
+
+
+def dfa(task: Union[str, "os.PathLike[str]", Scenario]) -> Dfa:
+    """The minimal DFA of an LTLf formula, or of a scenario's task: a :class:`Scenario`,
+    an :class:`os.PathLike`, or a ``str`` that names an existing file are scenarios; any
+    other ``str`` is a formula."""
+    if isinstance(task, os.PathLike) or (isinstance(task, str) and os.path.isfile(task)):
+        task = load(task)
     formula = task.task if isinstance(task, Scenario) else task
     return _from_dict(Dfa, json.loads(_native.dfa(formula)))
 
@@ -125,10 +153,12 @@ class Explored(_ToDict):
     time_s: float
 
 
-def explore(scenario: Scenario, *, progress: bool = False, **options: Any) -> Explored:
+def explore(scenario: ScenarioLike, *, progress: bool = False, **options: Any) -> Explored:
     """Enumerates the reachable MDP (explicit engine); options ``timeout``,
     ``max_states``, ``max_nodes``."""
-    return _from_dict(Explored, json.loads(_native.explore(scenario, progress, **options)))
+    return _from_dict(
+        Explored, json.loads(_native.explore(_scenario(scenario), progress, **options))
+    )
 
 
 @dataclass(frozen=True)
@@ -156,7 +186,7 @@ class PhaseTimes(_ToDict):
     total: float = 0.0
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Report(_ToDict):
     """The report of a synthesis run (SPEC 8, the CLI's ``synth --json``).
 
@@ -209,6 +239,44 @@ class Report(_ToDict):
             if d[k] is None:
                 del d[k]
         return d
+
+    def _rows(self) -> List[tuple]:
+        """The report's headline as (name, value) rows, for its repr and HTML."""
+        name = "Pmaxmin" if self.max_interventions is not None and self.realizable is None else "Pmax"
+        if self.realizable is not None:
+            answer = "realizable" if self.realizable else "not realizable"
+        elif self.pmax_bounds is not None:
+            lo, hi = self.pmax_bounds
+            answer = f"{lo:.9g} <= {name} <= {hi:.9g}"
+        else:
+            answer = f"{name} ~ {self.pmax:.9g} (plain rule: no bound)"
+        rows = [
+            ("scenario", self.scenario),
+            ("answer", answer),
+            ("engine", f"{self.engine}, encoding {self.encoding}"),
+            ("method", self.method),
+            ("states", f"{self.mdp_states} MDP, {self.product_states} product, {self.dfa_states} DFA"),
+            ("time", f"{self.times_s.total:.3f} s (solve {self.times_s.solve:.3f} s)"),
+        ]
+        if self.initial_action is not None:
+            rows.insert(2, ("first action", self.initial_action))
+        if self.saturated_at is not None:
+            rows.append(("saturated at", str(self.saturated_at)))
+        return rows
+
+    def __repr__(self) -> str:
+        rows = self._rows()
+        return "Report(" + ", ".join(f"{k}: {v}" for k, v in rows) + ")"
+
+    def _repr_html_(self) -> str:
+        import html
+
+        cells = "".join(
+            f"<tr><th style='text-align:left'>{html.escape(k)}</th>"
+            f"<td style='text-align:left'>{html.escape(str(v))}</td></tr>"
+            for k, v in self._rows()
+        )
+        return f"<table>{cells}</table>"
 
     @staticmethod
     def from_dict(d: Mapping[str, Any]) -> "Report":
@@ -289,7 +357,7 @@ class PolicySession:
         self.dfa_state = self.policy.initial_dfa_state
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Synthesis:
     """What :func:`synth` returns: the report and, for the unbounded probabilistic
     objective, the policy."""
@@ -297,8 +365,14 @@ class Synthesis:
     report: Report
     policy: Optional[Policy]
 
+    def __repr__(self) -> str:
+        return f"Synthesis({self.report!r}, policy={'yes' if self.policy else 'none'})"
 
-def synth(scenario: Scenario, *, progress: bool = False, **options: Any) -> Synthesis:
+    def _repr_html_(self) -> str:
+        return self.report._repr_html_()
+
+
+def synth(scenario: ScenarioLike, *, progress: bool = False, **options: Any) -> Synthesis:
     """Pmax and an optimal policy. Options are the CLI's ``synth`` flags: ``engine``,
     ``encoding``, ``ordering`` (a file), ``groups``, ``state_order``, ``interleave``,
     ``bits``, ``relation``, ``solver``, ``epsilon``, ``relative``, ``max_iterations``,
@@ -306,9 +380,10 @@ def synth(scenario: Scenario, *, progress: bool = False, **options: Any) -> Synt
     ``human`` (``"adversarial"`` for reactive synthesis, ``"stochastic-adversarial"`` for
     the stochastic game, either engine: ``pmax`` is then ``Pmaxmin_K``),
     ``max_interventions``,
-    ``adversarial_failures``, ``timeout``, ``max_states``, ``max_nodes``.
+    ``adversarial_failures``, ``timeout``, ``max_states``, ``max_nodes``, ``max_memory``.
+    ``scenario`` is a :class:`Scenario` or the path of a scenario file.
     ``progress=True`` draws the phases on stderr."""
-    text, native = _native.synth(scenario, progress, **options)
+    text, native = _native.synth(_scenario(scenario), progress, **options)
     return Synthesis(
         Report.from_dict(json.loads(text)), Policy(native) if native is not None else None
     )

@@ -112,7 +112,8 @@ def test_dfa_of_a_scenario_equals_the_cli():
     sc = ps.load(SPECS / "temporal3.toml")
     d = ps.dfa(sc).to_dict()
     c = cli("dfa", str(SPECS / "temporal3.toml"))
-    d.pop("time_s"), c.pop("time_s")
+    for k in ("time_s", "output_s"):
+        d.pop(k), c.pop(k)
     assert d == c
     assert d["states"] >= 4
 
@@ -380,3 +381,28 @@ def test_the_readme_example_runs(at_root, capsys):
     exec(compile(code, "README.md", "exec"), {})
     out = capsys.readouterr().out
     assert out.strip(), "the example prints something"
+
+
+def test_paths_are_accepted_wherever_a_scenario_is():
+    path = SPECS / "temporal3.toml"
+    by_object = ps.synth(ps.load(path), encoding="object").report.to_dict()
+    for given in (path, str(path)):
+        r = ps.synth(given, encoding="object").report.to_dict()
+        assert r["pmax_bounds"] == by_object["pmax_bounds"], given
+        assert r["product_states"] == by_object["product_states"], given
+    assert ps.explore(path).mdp_states == ps.explore(ps.load(path)).mdp_states
+    assert ps.dfa(path).states == ps.dfa(ps.load(path)).states == ps.dfa(str(path)).states
+    # A str that names no file is a formula.
+    assert ps.dfa("F a & F b").states == 4
+    with pytest.raises(TypeError):
+        ps.synth(42)
+
+
+def test_reports_read_well_in_a_shell_and_a_notebook():
+    r = ps.synth(SPECS / "games" / "handoff.toml", human="stochastic-adversarial", max_interventions=1000)
+    text = repr(r.report)
+    assert text.startswith("Report(scenario: handoff")
+    assert "Pmaxmin" in text and "saturated at: 2" in text, text
+    html = r._repr_html_()
+    assert html.startswith("<table>") and "Pmaxmin" in html and "&lt;=" in html, html
+    assert repr(ps.dfa("F a")).startswith("Dfa('F a': 2 states")
