@@ -221,16 +221,6 @@ impl Limits {
             .as_ref()
             .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
     }
-
-    /// The limits of the DFA construction: the same deadline and cancel flag.
-    pub fn dfa(&self) -> crate::dfa::DfaLimits {
-        crate::dfa::DfaLimits {
-            deadline: self.deadline,
-            cancel: self.cancel.clone(),
-            max_nodes: self.max_nodes,
-            ..crate::dfa::DfaLimits::default()
-        }
-    }
 }
 
 /// Settings of the numerical solution (SPEC 5).

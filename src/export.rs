@@ -606,97 +606,147 @@ fn schema(
         .collect()
 }
 
-/// The product MDP in explicit files: PRISM's (`.tra`, `.sta`, `.lab`) and Storm's (the
-/// same transitions with an `mdp` first line, labels with a `#DECLARATION` block), so that
-/// PRISM and Storm solve exactly the product probsynth solves.
-pub struct ExplicitFiles {
+/// The files of the product MDP in explicit form: PRISM's (`.tra`, `.sta`, `.lab`) and
+/// Storm's (the same transitions with an `mdp` first line, labels with a `#DECLARATION`
+/// block), so that PRISM and Storm solve exactly the product probsynth solves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExplicitFile {
     /// PRISM `.tra`: `states choices transitions`, then `state choice successor
     /// probability action` lines.
-    pub tra: String,
+    Tra,
     /// PRISM `.sta`: the variables, then `index:(values)` per state.
-    pub sta: String,
+    Sta,
     /// PRISM `.lab`: `0="init" 1="accept"`, then `index: labels` lines.
-    pub lab: String,
+    Lab,
     /// Storm's transitions file.
-    pub storm_tra: String,
+    StormTra,
     /// Storm's labelling file.
-    pub storm_lab: String,
+    StormLab,
     /// The property, `Pmax=? [ F "accept" ]`.
-    pub properties: String,
+    Properties,
 }
 
-/// Writes the explicit engine's product (state 0 initial; each target gets one self-loop
-/// `done` so that no state deadlocks, which leaves every reachability probability as it
-/// is). State variables: each object's location index, the human's position, the DFA state.
-pub fn explicit_product(
+impl ExplicitFile {
+    /// Every file, in the order they are written.
+    pub const ALL: [ExplicitFile; 6] = [
+        ExplicitFile::Tra,
+        ExplicitFile::Sta,
+        ExplicitFile::Lab,
+        ExplicitFile::StormTra,
+        ExplicitFile::StormLab,
+        ExplicitFile::Properties,
+    ];
+
+    /// The file's name for a scenario called `name`.
+    pub fn name(self, name: &str) -> String {
+        match self {
+            ExplicitFile::Tra => format!("{name}.tra"),
+            ExplicitFile::Sta => format!("{name}.sta"),
+            ExplicitFile::Lab => format!("{name}.lab"),
+            ExplicitFile::StormTra => format!("{name}.storm.tra"),
+            ExplicitFile::StormLab => format!("{name}.storm.lab"),
+            ExplicitFile::Properties => format!("{name}-explicit.props"),
+        }
+    }
+}
+
+/// Writes one file of the explicit engine's product to `out`, line by line, so that no
+/// file is ever held in memory whole (the 5-spot temporal task's 6.4 M states took 23.5 GB
+/// as strings). State 0 is initial; each target gets one self-loop `done` so that no state
+/// deadlocks, which leaves every reachability probability as it is. State variables: each
+/// object's location index, the human's position, the DFA state. The caller opens and
+/// buffers `out` (this module does no I/O of its own).
+///
+/// # Errors
+/// What writing to `out` returns.
+pub fn write_explicit(
     d: &Domain,
     mdp: &ExplicitMdp,
     product: &crate::explicit::Product,
-) -> ExplicitFiles {
+    file: ExplicitFile,
+    out: &mut dyn std::io::Write,
+) -> std::io::Result<()> {
     let n = product.num_states();
     let m = &product.matrix;
-    let choices: usize = (0..n)
-        .map(|s| m.choices(s).len().max(usize::from(product.target[s])))
-        .sum();
-    let transitions = m.num_entries() + product.target.iter().filter(|&&t| t).count();
-    let mut tra = format!("{n} {choices} {transitions}\n");
-    let mut storm_tra = String::from("mdp\n");
-    for s in 0..n {
-        if product.target[s] {
-            let _ = writeln!(tra, "{s} 0 {s} 1 done");
-            let _ = writeln!(storm_tra, "{s} 0 {s} 1");
-            continue;
-        }
-        for (k, c) in m.choices(s).enumerate() {
-            let a = action_label(d, mdp.choice_action[product.choice_mdp[c] as usize]);
-            for (t, p) in m.entries(c) {
-                let _ = writeln!(tra, "{s} {k} {t} {} {a}", num(p));
-                let _ = writeln!(storm_tra, "{s} {k} {t} {}", num(p));
+    match file {
+        ExplicitFile::Tra | ExplicitFile::StormTra => {
+            let prism = file == ExplicitFile::Tra;
+            if prism {
+                let choices: usize = (0..n)
+                    .map(|s| m.choices(s).len().max(usize::from(product.target[s])))
+                    .sum();
+                let transitions = m.num_entries() + product.target.iter().filter(|&&t| t).count();
+                writeln!(out, "{n} {choices} {transitions}")?;
+            } else {
+                writeln!(out, "mdp")?;
+            }
+            for s in 0..n {
+                if product.target[s] {
+                    if prism {
+                        writeln!(out, "{s} 0 {s} 1 done")?;
+                    } else {
+                        writeln!(out, "{s} 0 {s} 1")?;
+                    }
+                    continue;
+                }
+                for (k, c) in m.choices(s).enumerate() {
+                    let a = if prism {
+                        format!(
+                            " {}",
+                            action_label(d, mdp.choice_action[product.choice_mdp[c] as usize])
+                        )
+                    } else {
+                        String::new()
+                    };
+                    for (t, p) in m.entries(c) {
+                        writeln!(out, "{s} {k} {t} {}{a}", num(p))?;
+                    }
+                }
             }
         }
-    }
-    let mut vars: Vec<String> = d.objects.iter().map(|o| o.name.clone()).collect();
-    vars.push("human".into());
-    vars.push("q".into());
-    let mut sta = format!("({})\n", vars.join(","));
-    for (i, &(s, q)) in product.states.iter().enumerate() {
-        let st = &mdp.states[s as usize];
-        let mut vals: Vec<String> = (0..d.num_objects())
-            .map(|o| st.loc(o as ObjId).to_string())
-            .collect();
-        vals.push(st.human().to_string());
-        vals.push(q.to_string());
-        let _ = writeln!(sta, "{i}:({})", vals.join(","));
-    }
-    let mut lab = String::from("0=\"init\" 1=\"accept\"\n");
-    let mut storm_lab = String::from("#DECLARATION\ninit accept\n#END\n");
-    for s in 0..n {
-        let init = s == 0;
-        let acc = product.target[s];
-        match (init, acc) {
-            (true, true) => {
-                lab.push_str("0: 0 1\n");
-                storm_lab.push_str("0 init accept\n");
+        ExplicitFile::Sta => {
+            let mut vars: Vec<String> = d.objects.iter().map(|o| o.name.clone()).collect();
+            vars.push("human".into());
+            vars.push("q".into());
+            writeln!(out, "({})", vars.join(","))?;
+            for (i, &(s, q)) in product.states.iter().enumerate() {
+                let st = &mdp.states[s as usize];
+                let mut vals: Vec<String> = (0..d.num_objects())
+                    .map(|o| st.loc(o as ObjId).to_string())
+                    .collect();
+                vals.push(st.human().to_string());
+                vals.push(q.to_string());
+                writeln!(out, "{i}:({})", vals.join(","))?;
             }
-            (true, false) => {
-                lab.push_str("0: 0\n");
-                storm_lab.push_str("0 init\n");
-            }
-            (false, true) => {
-                let _ = writeln!(lab, "{s}: 1");
-                let _ = writeln!(storm_lab, "{s} accept");
-            }
-            (false, false) => {}
         }
+        ExplicitFile::Lab | ExplicitFile::StormLab => {
+            let prism = file == ExplicitFile::Lab;
+            if prism {
+                writeln!(out, "0=\"init\" 1=\"accept\"")?;
+            } else {
+                write!(out, "#DECLARATION\ninit accept\n#END\n")?;
+            }
+            for s in 0..n {
+                let acc = product.target[s];
+                let labels = match (s == 0, acc, prism) {
+                    (true, true, true) => "0 1",
+                    (true, false, true) => "0",
+                    (false, true, true) => "1",
+                    (true, true, false) => "init accept",
+                    (true, false, false) => "init",
+                    (false, true, false) => "accept",
+                    (false, false, _) => continue,
+                };
+                if prism {
+                    writeln!(out, "{s}: {labels}")?;
+                } else {
+                    writeln!(out, "{s} {labels}")?;
+                }
+            }
+        }
+        ExplicitFile::Properties => writeln!(out, "Pmax=? [ F \"accept\" ]")?,
     }
-    ExplicitFiles {
-        tra,
-        sta,
-        lab,
-        storm_tra,
-        storm_lab,
-        properties: "Pmax=? [ F \"accept\" ]\n".into(),
-    }
+    Ok(())
 }
 
 /// The stochastic game of `--human stochastic-adversarial` as a PRISM-games model

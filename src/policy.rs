@@ -65,7 +65,7 @@ pub struct PolicyTable {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub saturated_at: Option<(u32, u32)>,
     #[serde(skip)]
-    index: HashMap<(String, usize), usize>,
+    index: HashMap<(String, usize, Option<u32>), usize>,
 }
 
 impl PolicyTable {
@@ -97,8 +97,14 @@ impl PolicyTable {
             .entries
             .iter()
             .enumerate()
-            .map(|(i, e)| ((e.state.clone(), e.dfa), i))
+            .map(|(i, e)| ((e.state.clone(), e.dfa, e.interventions), i))
             .collect();
+    }
+
+    /// A game's table: the most interventions any entry has left (the count a run starts
+    /// with); `None` for a policy of the MDP.
+    pub fn interventions(&self) -> Option<u32> {
+        self.entries.iter().filter_map(|e| e.interventions).max()
     }
 
     /// Reads a policy file's JSON text.
@@ -117,12 +123,34 @@ impl PolicyTable {
 
     /// The entry of a domain state and DFA state.
     pub fn lookup(&self, domain: &Domain, s: &State, q: usize) -> Option<&PolicyEntry> {
+        self.lookup_at(domain, s, q, None)
+    }
+
+    /// The entry of product state (`s`, `q`) with `left` interventions left, for a game's
+    /// table (a game holds a state at several counts). Without `left`, the count a run
+    /// starts with ([`PolicyTable::interventions`]); a count inside a saturated range
+    /// ([`PolicyTable::saturated_at`]) reads the range's first layer. A policy of the MDP
+    /// ignores `left`.
+    pub fn lookup_at(
+        &self,
+        domain: &Domain,
+        s: &State,
+        q: usize,
+        left: Option<u32>,
+    ) -> Option<&PolicyEntry> {
         let key = match self.quotient_classes(domain) {
             Some(c) => domain.canonical_in(s, &c),
             None => s.clone(),
         };
+        let count = self.interventions().map(|top| {
+            let k = left.unwrap_or(top);
+            match self.saturated_at {
+                Some((from, to)) if k >= from && k <= to => from,
+                _ => k,
+            }
+        });
         self.index
-            .get(&(domain.state_assignment(&key), q))
+            .get(&(domain.state_assignment(&key), q, count))
             .map(|&i| &self.entries[i])
     }
 

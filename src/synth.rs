@@ -12,7 +12,7 @@ use crate::config::{Engine, Limits, SolveConfig};
 use crate::dfa::{Conjuncts, Dfa, DfaLimits};
 use crate::domain::{Domain, State};
 use crate::encoding::EncodingKind;
-use crate::explicit::game::GameConfig;
+use crate::explicit::game::{GameConfig, Level};
 use crate::explicit::ExplicitError;
 use crate::metrics::Stopwatch;
 use crate::numeric::graph::breadth_first;
@@ -305,7 +305,7 @@ fn task_dfa(
     o: &Options,
     want_table: bool,
 ) -> Result<(Option<Dfa>, Option<Conjuncts>), Error> {
-    let limits = o.limits.dfa();
+    let limits = DfaLimits::of(&o.limits);
     let form = o.symbolic.dfa;
     if form == DfaForm::Symbolic && o.engine == Engine::Explicit {
         return Err(Error::Usage(
@@ -365,7 +365,7 @@ pub fn reactive(
     let o = &o;
     let limits = &o.limits;
     let parse = parse_s;
-    let dfa = Dfa::from_formula(&sc.task.formula, &limits.dfa())?;
+    let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::of(limits))?;
     let dfa_time = clock.lap();
     let d = &sc.domain;
     let k = gcfg.max_interventions;
@@ -531,20 +531,6 @@ pub fn reactive(
     Ok((report, table))
 }
 
-/// One level of a reactive game: the product states of its nodes (those with one count
-/// of interventions left) and of its winning nodes, and their numbers, in a form two levels
-/// can be compared in (sorted lists, or BDDs).
-pub struct Level<T> {
-    /// The product states of the level's nodes.
-    pub nodes: T,
-    /// Those of its winning nodes.
-    pub winning: T,
-    /// How many nodes.
-    pub size: u128,
-    /// How many winning nodes.
-    pub winning_size: u128,
-}
-
 /// What a reactive game's levels say about saturation (see [`probing`]).
 struct LevelShape {
     /// Whether levels 0 and 1 have the same nodes (see [`LayerShape`]).
@@ -666,11 +652,26 @@ impl PolicySource {
         Ok((s.scenario, dfa, source, p))
     }
 
-    /// The entry of product state (`s`, `q`), `None` when it is not reachable.
-    pub fn lookup(&self, d: &Domain, s: &State, q: usize) -> Option<PolicyEntry> {
+    /// The entry of product state (`s`, `q`), `None` when it is not reachable; a game's
+    /// table reads the entry with `left` interventions left ([`PolicyTable::lookup_at`]).
+    pub fn lookup(
+        &self,
+        d: &Domain,
+        s: &State,
+        q: usize,
+        left: Option<u32>,
+    ) -> Option<PolicyEntry> {
         match self {
-            PolicySource::Table(t) => t.lookup(d, s, q).cloned(),
+            PolicySource::Table(t) => t.lookup_at(d, s, q, left).cloned(),
             PolicySource::Symbolic(sym) => sym.lookup(d, s, q),
+        }
+    }
+
+    /// A game's table: the interventions a run starts with; `None` for a policy of the MDP.
+    pub fn interventions(&self) -> Option<u32> {
+        match self {
+            PolicySource::Table(t) => t.interventions(),
+            PolicySource::Symbolic(_) => None,
         }
     }
 
@@ -723,7 +724,7 @@ pub fn stochastic(
     let (o, encoding_choice) = o.for_scenario(sc);
     let o = &o;
     let limits = &o.limits;
-    let dfa = Dfa::from_formula(&sc.task.formula, &limits.dfa())?;
+    let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::of(limits))?;
     let dfa_time = clock.lap();
     let d = &sc.domain;
     let atoms = &sc.task.resolved;

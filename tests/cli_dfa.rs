@@ -267,20 +267,10 @@ fn formula_files_stdin_sizes_only_and_json_errors() {
     assert_eq!(from_file["states"], inline["states"]);
     assert_eq!(from_file["transitions"], inline["transitions"]);
     // `-` reads standard input.
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_probsynth"))
-        .args(["dfa", "--json", "--formula-file", "-"])
-        .stdin(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    use std::io::Write;
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(b"F a & G (b -> X c)")
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
+    let out = common::run_stdin(
+        &["dfa", "--json", "--formula-file", "-"],
+        b"F a & G (b -> X c)",
+    );
     assert!(out.status.success());
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["transitions"], inline["transitions"]);

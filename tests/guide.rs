@@ -119,6 +119,28 @@ fn the_table_of_contents_names_every_chapter_and_no_other() {
 }
 
 #[test]
+fn the_guides_links_lead_somewhere() {
+    for ch in chapters().into_iter().chain([guide().join("SUMMARY.md")]) {
+        let text = std::fs::read_to_string(&ch).unwrap();
+        for target in text
+            .split("](")
+            .skip(1)
+            .map(|s| s.split(')').next().unwrap())
+        {
+            if target.starts_with("http") || target.starts_with('#') {
+                continue;
+            }
+            let path = target.split('#').next().unwrap();
+            assert!(
+                ch.parent().unwrap().join(path).exists(),
+                "{}: the link `{target}` leads nowhere",
+                ch.display()
+            );
+        }
+    }
+}
+
+#[test]
 fn the_worked_example_is_the_example_file() {
     let text = std::fs::read_to_string(guide().join("scenarios.md")).unwrap();
     let mut found = 0;

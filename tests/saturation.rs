@@ -269,3 +269,130 @@ fn max_memory_is_parsed_and_checked() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("K, M, G or T"), "{stderr}");
 }
+
+#[test]
+fn game_policies_answer_by_the_interventions_left() {
+    let dir = std::env::temp_dir().join(format!("probsynth-sat-pol-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("handoff-game.json");
+    let f = file.to_str().unwrap();
+    // K = 2 with failures: the value at G (b held) is 72/77 with 0 left, 27/77 with 1,
+    // 0 with 2 (the header's derivation).
+    common::run_ok(&[
+        "synth",
+        "specs/games/handoff.toml",
+        "--human",
+        "stochastic-adversarial",
+        "--max-interventions",
+        "2",
+        "--adversarial-failures",
+        "--policy",
+        f,
+        "-q",
+    ]);
+    let value_at = |left: Option<&str>| -> f64 {
+        let mut a = vec![
+            "policy",
+            "specs/games/handoff.toml",
+            "--policy",
+            f,
+            "--state",
+            "b=gripper",
+            "--json",
+            "-q",
+        ];
+        if let Some(k) = left {
+            a.extend(["--interventions", k]);
+        }
+        let out = common::run_ok(&a);
+        let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+        v["value"].as_f64().unwrap()
+    };
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-6;
+    assert!(
+        close(value_at(Some("0")), 72.0 / 77.0),
+        "{}",
+        value_at(Some("0"))
+    );
+    assert!(
+        close(value_at(Some("1")), 27.0 / 77.0),
+        "{}",
+        value_at(Some("1"))
+    );
+    assert!(close(value_at(Some("2")), 0.0));
+    // Without a count: the run's start, 2 left.
+    assert!(close(value_at(None), 0.0));
+    // `serve` likewise, the count set by a line of its own.
+    let out = common::run_stdin(
+        &["serve", "specs/games/handoff.toml", "--policy", f, "-q"],
+        b"interventions 1\nb=gripper\nreset\ninterventions 0\nb=gripper\ninterventions x\n",
+    );
+    let lines: Vec<Value> = String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let values: Vec<f64> = lines.iter().filter_map(|l| l["value"].as_f64()).collect();
+    assert_eq!(values.len(), 2, "{lines:?}");
+    assert!(
+        close(values[0], 27.0 / 77.0) && close(values[1], 72.0 / 77.0),
+        "{values:?}"
+    );
+    assert!(lines.last().unwrap()["error"].is_string(), "{lines:?}");
+    // A saturated table: counts from the saturated layer up read that layer.
+    let sat = dir.join("handoff-sat.json");
+    common::run_ok(&[
+        "synth",
+        "specs/games/handoff.toml",
+        "--human",
+        "stochastic-adversarial",
+        "--max-interventions",
+        "1000000",
+        "--adversarial-failures",
+        "--policy",
+        sat.to_str().unwrap(),
+        "-q",
+    ]);
+    for k in ["0", "1", "500", "1000000"] {
+        let out = common::run_ok(&[
+            "policy",
+            "specs/games/handoff.toml",
+            "--policy",
+            sat.to_str().unwrap(),
+            "--state",
+            "b=gripper",
+            "--interventions",
+            k,
+            "--json",
+            "-q",
+        ]);
+        let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+        let want = match k {
+            "0" => 72.0 / 77.0,
+            "1" => 27.0 / 77.0,
+            _ => 0.0,
+        };
+        assert!(close(v["value"].as_f64().unwrap(), want), "K left {k}: {v}");
+    }
+    // An MDP's policy has no counts.
+    let mdp = dir.join("handoff-mdp.json");
+    common::run_ok(&[
+        "synth",
+        "specs/games/handoff.toml",
+        "--policy",
+        mdp.to_str().unwrap(),
+        "-q",
+    ]);
+    let out = common::run(&[
+        "policy",
+        "specs/games/handoff.toml",
+        "--policy",
+        mdp.to_str().unwrap(),
+        "--state",
+        "b=gripper",
+        "--interventions",
+        "1",
+    ]);
+    common::assert_user_error(&out, &["--interventions", "MDP"], "MDP table with a count");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -430,7 +430,7 @@ impl PyPolicy {
         let s = d
             .parse_state(state)
             .map_err(|e| to_py(py, Error::Usage(format!("state {state:?}: {e}")), None))?;
-        let Some(e) = self.source.lookup(d, &s, q) else {
+        let Some(e) = self.source.lookup(d, &s, q, None) else {
             return Ok(None);
         };
         let concrete = self.source.action(d, &e, &s);

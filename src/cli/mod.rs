@@ -73,8 +73,8 @@ pub enum Command {
     Sweep(harness::SweepArgs),
     /// Solve growing members of a family until the limits; table and plots against size.
     Scale(harness::ScaleArgs),
-    /// Probabilistic synthesis, the stochastic game (K = 1..3) and reactive
-    /// synthesis on one scenario.
+    /// Probabilistic synthesis, the stochastic game (K = 1..3, or until its values
+    /// saturate) and reactive synthesis on one scenario.
     Compare(CompareArgs),
     /// Make the tables, CSV, JSON and plots of a job list's results (`--emit-jobs`), as a
     /// local run of the same command writes them.
@@ -596,6 +596,10 @@ pub struct PolicyArgs {
     /// first of the run).
     #[arg(long, value_name = "Q", conflicts_with = "trace")]
     pub dfa: Option<usize>,
+    /// A game's policy file (`--human adversarial` or `stochastic-adversarial`): the
+    /// interventions the human has left (default: as many as the run starts with).
+    #[arg(long, value_name = "K")]
+    pub interventions: Option<u32>,
     /// A file of the states seen so far, one per line (`#` comments), the last one being
     /// the current state; its labels give the DFA state.
     #[arg(long, value_name = "FILE")]
@@ -849,7 +853,7 @@ fn dfa_run(a: &DfaArgs, json: bool) -> Result<(), Error> {
         }
     };
     let t0 = Instant::now();
-    let mut limits = a.limits.limits()?.dfa();
+    let mut limits = crate::dfa::DfaLimits::of(&a.limits.limits()?);
     if let Some(n) = a.limits.max_states {
         limits.max_states = n;
     }
@@ -1161,7 +1165,7 @@ fn policy(a: PolicyArgs, progress: &StderrProgress) -> Result<(), Error> {
                     .iter()
                     .map(|s| {
                         q = dfa.step(q, d.label_bits(s, &sc.task.resolved));
-                        let e = source.lookup(d, s, q);
+                        let e = source.lookup(d, s, q, a.interventions);
                         report::storyboard::Panel {
                             state: s.clone(),
                             dfa: q,
@@ -1183,14 +1187,21 @@ fn policy(a: PolicyArgs, progress: &StderrProgress) -> Result<(), Error> {
             crate::policy::dfa_after(d, &dfa, &sc.task.resolved, std::slice::from_ref(&state))
         }
     };
-    let e = source.lookup(d, &state, q).ok_or_else(|| {
-        Error::Usage(crate::synth::unreachable_message(
-            d,
-            &state,
-            q,
-            a.policy.is_some(),
-        ))
-    })?;
+    if a.interventions.is_some() && source.interventions().is_none() {
+        return Err(Error::Usage(
+            "--interventions applies to a game's policy file (--human adversarial or stochastic-adversarial); this policy is the MDP's".into(),
+        ));
+    }
+    let e = source
+        .lookup(d, &state, q, a.interventions)
+        .ok_or_else(|| {
+            Error::Usage(crate::synth::unreachable_message(
+                d,
+                &state,
+                q,
+                a.policy.is_some(),
+            ))
+        })?;
     // A quotient table holds abstract actions (`pick_from(l)`): say the concrete one.
     let concrete = source.action(d, &e, &state);
     if a.json {
@@ -1266,22 +1277,15 @@ fn export_prism(a: ExportPrismArgs, progress: &StderrProgress) -> Result<(), Err
 fn export_explicit(a: ExportExplicitArgs, progress: &StderrProgress) -> Result<(), Error> {
     let limits = a.limits.limits()?;
     let sc = scenario::load(&a.scenario)?;
-    let dfa = Dfa::from_formula(&sc.task.formula, &limits.dfa())?;
+    let dfa = Dfa::from_formula(&sc.task.formula, &crate::dfa::DfaLimits::of(&limits))?;
     let mdp = explicit::explore(&sc.domain, &limits, progress)?;
     let letters = explicit::letters(&sc.domain, &mdp, &sc.task.resolved);
     let product = explicit::build_product(&mdp, &letters, &dfa, &limits, progress)?;
-    let f = crate::export::explicit_product(&sc.domain, &mdp, &product);
     let name = &sc.name;
-    let files = [
-        (format!("{name}.tra"), &f.tra),
-        (format!("{name}.sta"), &f.sta),
-        (format!("{name}.lab"), &f.lab),
-        (format!("{name}.storm.tra"), &f.storm_tra),
-        (format!("{name}.storm.lab"), &f.storm_lab),
-        (format!("{name}-explicit.props"), &f.properties),
-    ];
-    for (file, text) in &files {
-        report::write_file(&a.output.join(file), text)?;
+    for file in crate::export::ExplicitFile::ALL {
+        report::write_with(&a.output.join(file.name(name)), &mut |out| {
+            crate::export::write_explicit(&sc.domain, &mdp, &product, file, out)
+        })?;
     }
     report::print_text(&format!("wrote {} product states to {}/{name}.{{tra,sta,lab,storm.tra,storm.lab}} and {name}-explicit.props\n", product.num_states(), a.output.display()))
 }

@@ -2,6 +2,8 @@
 //! file read) once; then every line on stdin is an observed state, and every answer on stdout
 //! is one JSON line with the action to take. The DFA state is tracked across the lines, as
 //! `policy --trace` replays it from a file, so the caller sends only what it observes.
+//! `reset` starts a new run; with a game's policy file (which holds a state at several
+//! counts of interventions left), `interventions N` says how many the human has left.
 
 use std::io::{BufRead, Read};
 use std::path::PathBuf;
@@ -146,6 +148,9 @@ pub(super) fn serve(a: ServeArgs, progress: &StderrProgress) -> Result<(), Error
         policy_source(&a.scenario, a.policy.as_deref(), &a.solve, progress)?;
     let d = &sc.domain;
     let mut q = dfa.initial;
+    // A game's table: the interventions left, as the caller last said (`None`: the count the
+    // run starts with).
+    let mut left: Option<u32> = None;
     report::print_json_line(&Ready {
         ready: true,
         scenario: &sc.name,
@@ -180,7 +185,30 @@ pub(super) fn serve(a: ServeArgs, progress: &StderrProgress) -> Result<(), Error
         }
         if text == "reset" {
             q = dfa.initial;
+            left = None;
             report::print_json_line(&serde_json::json!({ "line": n, "reset": true, "dfa": q }))?;
+            continue;
+        }
+        if let Some(k) = text.strip_prefix("interventions ") {
+            // A game's table holds a state at several counts: the caller says how many
+            // interventions the human has left (until the next `reset`).
+            let reply = match (k.trim().parse::<u32>(), source.interventions()) {
+                (Ok(k), Some(_)) => {
+                    left = Some(k);
+                    serde_json::json!({ "line": n, "interventions": k, "dfa": q })
+                }
+                (Err(_), _) => serde_json::json!({
+                    "line": n,
+                    "error": format!("`{text}`: expected `interventions N` with a count N"),
+                    "dfa": q,
+                }),
+                (Ok(_), None) => serde_json::json!({
+                    "line": n,
+                    "error": "`interventions N` applies to a game's policy file; this policy is the MDP's",
+                    "dfa": q,
+                }),
+            };
+            report::print_json_line(&reply)?;
             continue;
         }
         let state = match d.parse_state(text) {
@@ -196,7 +224,7 @@ pub(super) fn serve(a: ServeArgs, progress: &StderrProgress) -> Result<(), Error
         };
         // The observation happened whatever the policy knows of it: the DFA reads it.
         q = dfa.step(q, d.label_bits(&state, &sc.task.resolved));
-        match source.lookup(d, &state, q) {
+        match source.lookup(d, &state, q, left) {
             Some(e) => {
                 let action = source.action(d, &e, &state);
                 let policy_action = e.action.clone().filter(|p| Some(p) != action.as_ref());

@@ -278,3 +278,21 @@ fn walk(
     memo.insert(f.clone(), c);
     Ok(c)
 }
+
+/// The states of `raw` from which no accepting state is reachable.
+pub(crate) fn dead_states(raw: &RawDfa) -> Vec<bool> {
+    super::dead_of(&raw.accepting, |s| successors(&raw.dags[s]))
+}
+
+/// The successor states a diagram names.
+pub(crate) fn successors(d: &AtomDag) -> Vec<usize> {
+    d.nodes
+        .iter()
+        .flat_map(|&(_, h, l)| [h, l])
+        .chain(d.root)
+        .filter_map(|c| match c {
+            Child::Leaf(t) => Some(t as usize),
+            Child::Node(_) => None,
+        })
+        .collect()
+}

@@ -27,10 +27,11 @@ use std::collections::BinaryHeap;
 
 use rustc_hash::FxHashMap as HashMap;
 
-use super::build::{AtomDag, Child, RawDfa, Translator};
+use super::build::{dead_states, AtomDag, Child, RawDfa, Translator};
+use super::minimize::minimal;
 use super::nnf::{Arena, Node, NodeId};
 use super::operators::{self, Binary};
-use super::{minimize, DfaError, DfaLimits};
+use super::{DfaError, DfaLimits};
 
 /// How a junction's acceptance combines its parts'.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -181,24 +182,6 @@ pub(crate) fn conjoin_with_sink(
     Ok((acc, block, count as usize))
 }
 
-/// The states of `raw` from which no accepting state is reachable.
-pub(crate) fn dead_states(raw: &RawDfa) -> Vec<bool> {
-    super::dead_of(&raw.accepting, |s| successors(&raw.dags[s]))
-}
-
-/// The successor states a diagram names.
-pub(crate) fn successors(d: &AtomDag) -> Vec<usize> {
-    d.nodes
-        .iter()
-        .flat_map(|&(_, h, l)| [h, l])
-        .chain(d.root)
-        .filter_map(|c| match c {
-            Child::Leaf(t) => Some(t as usize),
-            Child::Node(_) => None,
-        })
-        .collect()
-}
-
 /// Whether `id` is translated by composition: a junction of at least two temporal parts,
 /// or of one that composes; `X`/`WX` of a temporal formula; `U`/`R` with a propositional
 /// left side and a temporal right side. Everything else goes to progression whole (where
@@ -302,58 +285,6 @@ fn combine(parts: Vec<RawDfa>, j: Junction, limits: &DfaLimits) -> Result<RawDfa
         heap.push(std::cmp::Reverse((p.dags.len(), slots.len())));
         slots.push(Some(p));
     }
-}
-
-/// The minimal automaton of `raw`, states numbered breadth-first from the initial one.
-pub(crate) fn minimal(raw: &RawDfa) -> RawDfa {
-    let (block, count) = minimize::refine(&raw.dags, &raw.accepting);
-    let count = count as usize;
-    // Breadth-first over blocks, from a representative of each.
-    let mut rep = vec![usize::MAX; count];
-    for (s, &b) in block.iter().enumerate() {
-        if rep[b as usize] == usize::MAX {
-            rep[b as usize] = s;
-        }
-    }
-    let mut number = vec![u32::MAX; count];
-    let mut order: Vec<usize> = vec![block[0] as usize];
-    number[block[0] as usize] = 0;
-    let mut dags = Vec::with_capacity(count);
-    let mut accepting = Vec::with_capacity(count);
-    let mut next = 0;
-    while next < order.len() {
-        let s = rep[order[next]];
-        let src = &raw.dags[s];
-        // Copy the representative's diagram with its leaves renamed to block numbers.
-        let mut dag = AtomDag {
-            nodes: Vec::with_capacity(src.nodes.len()),
-            root: None,
-        };
-        let mut rename = |c: Child, order: &mut Vec<usize>| match c {
-            Child::Node(k) => Child::Node(k),
-            Child::Leaf(t) => {
-                let b = block[t as usize] as usize;
-                if number[b] == u32::MAX {
-                    number[b] = order.len() as u32;
-                    order.push(b);
-                }
-                Child::Leaf(number[b])
-            }
-        };
-        for &(v, h, l) in &src.nodes {
-            let h = rename(h, &mut order);
-            let l = rename(l, &mut order);
-            dag.nodes.push((v, h, l));
-        }
-        dag.root = Some(rename(
-            src.root.expect("a built state has a root"),
-            &mut order,
-        ));
-        dags.push(dag);
-        accepting.push(raw.accepting[s]);
-        next += 1;
-    }
-    RawDfa { dags, accepting }
 }
 
 /// The reachable synchronous product of `x` and `y`, accepting as the junction says, and

@@ -119,19 +119,6 @@ impl Conjuncts {
         self.widths.iter().sum::<u32>() + u32::from(self.sink.is_some())
     }
 
-    /// The DFA variable of the product's layout: its values and each part's bits.
-    pub fn layout_bits(&self) -> crate::encoding::DfaBits {
-        crate::encoding::DfaBits {
-            domain: self.domain(),
-            parts: self
-                .offsets
-                .iter()
-                .copied()
-                .zip(self.widths.iter().copied())
-                .collect(),
-        }
-    }
-
     /// The number of values a code's variable ranges over: the part's state count for
     /// one part, else every bit pattern of the parts' bits.
     pub fn domain(&self) -> u64 {

@@ -49,7 +49,7 @@
 use rustc_hash::FxHashSet as HashSet;
 
 use super::build::RawDfa;
-use super::compose::{dead_states, successors};
+use super::build::{dead_states, successors};
 use super::minimize::Reduced;
 
 /// Most states a part may have for the checks here (bit sets of one word per part).

@@ -7,7 +7,7 @@
 
 use rustc_hash::FxHashMap as HashMap;
 
-use super::build::{AtomDag, Child};
+use super::build::{AtomDag, Child, RawDfa};
 
 /// Identifier in a round's unique table: leaves are block numbers, inner nodes start at
 /// `INNER`.
@@ -98,4 +98,56 @@ pub(crate) fn refine(dags: &[AtomDag], accepting: &[bool]) -> (Vec<u32>, u32) {
         }
         count = new_count;
     }
+}
+
+/// The minimal automaton of `raw`, states numbered breadth-first from the initial one.
+pub(crate) fn minimal(raw: &RawDfa) -> RawDfa {
+    let (block, count) = refine(&raw.dags, &raw.accepting);
+    let count = count as usize;
+    // Breadth-first over blocks, from a representative of each.
+    let mut rep = vec![usize::MAX; count];
+    for (s, &b) in block.iter().enumerate() {
+        if rep[b as usize] == usize::MAX {
+            rep[b as usize] = s;
+        }
+    }
+    let mut number = vec![u32::MAX; count];
+    let mut order: Vec<usize> = vec![block[0] as usize];
+    number[block[0] as usize] = 0;
+    let mut dags = Vec::with_capacity(count);
+    let mut accepting = Vec::with_capacity(count);
+    let mut next = 0;
+    while next < order.len() {
+        let s = rep[order[next]];
+        let src = &raw.dags[s];
+        // Copy the representative's diagram with its leaves renamed to block numbers.
+        let mut dag = AtomDag {
+            nodes: Vec::with_capacity(src.nodes.len()),
+            root: None,
+        };
+        let mut rename = |c: Child, order: &mut Vec<usize>| match c {
+            Child::Node(k) => Child::Node(k),
+            Child::Leaf(t) => {
+                let b = block[t as usize] as usize;
+                if number[b] == u32::MAX {
+                    number[b] = order.len() as u32;
+                    order.push(b);
+                }
+                Child::Leaf(number[b])
+            }
+        };
+        for &(v, h, l) in &src.nodes {
+            let h = rename(h, &mut order);
+            let l = rename(l, &mut order);
+            dag.nodes.push((v, h, l));
+        }
+        dag.root = Some(rename(
+            src.root.expect("a built state has a root"),
+            &mut order,
+        ));
+        dags.push(dag);
+        accepting.push(raw.accepting[s]);
+        next += 1;
+    }
+    RawDfa { dags, accepting }
 }

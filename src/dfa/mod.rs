@@ -109,6 +109,16 @@ pub enum Translation {
 }
 
 impl DfaLimits {
+    /// The limits of a run's DFA construction: its deadline, cancel flag and `--max-nodes`.
+    pub fn of(limits: &crate::config::Limits) -> DfaLimits {
+        DfaLimits {
+            deadline: limits.deadline,
+            cancel: limits.cancel.clone(),
+            max_nodes: limits.max_nodes,
+            ..DfaLimits::default()
+        }
+    }
+
     /// Whether the deadline has passed or the run was cancelled.
     pub(crate) fn expired(&self) -> bool {
         self.deadline
@@ -182,7 +192,7 @@ impl Translated {
         let n = atoms.len() as u32;
         let held = match limits.method {
             Translation::Progression => {
-                compose::Held::Raw(compose::minimal(&build::build(&arena, root, n, limits)?))
+                compose::Held::Raw(minimize::minimal(&build::build(&arena, root, n, limits)?))
             }
             Translation::Compositional => compose::translate_held(&mut arena, root, n, limits)?,
         };
@@ -212,7 +222,7 @@ impl Translated {
                 .dags
                 .iter()
                 .map(|d| {
-                    let mut t = compose::successors(d);
+                    let mut t = build::successors(d);
                     t.sort_unstable();
                     t.dedup();
                     t.len() as u128

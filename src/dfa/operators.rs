@@ -31,8 +31,8 @@
 
 use rustc_hash::FxHashMap as HashMap;
 
+use super::build::{dead_states, successors};
 use super::build::{AtomDag, Child, RawDfa};
-use super::compose::{dead_states, successors};
 use super::{DfaError, DfaLimits};
 
 /// The automaton of `X f` (or `WX f` when `weak`) from the minimal DFA of `f`.
@@ -466,7 +466,7 @@ impl<E: Clone, F: FnMut(&[u32]) -> Result<u32, E>> Walk<'_, F, E> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::dfa::compose::minimal;
+    use crate::dfa::minimize::minimal;
 
     /// The state reached from `s` on `letter` (bit `j` for atom `j`).
     fn step(f: &RawDfa, s: usize, letter: u64) -> usize {

@@ -79,6 +79,20 @@ pub struct DfaBits {
 }
 
 impl DfaBits {
+    /// The DFA variable of a product with the task's conjuncts: its values and each
+    /// part's bits.
+    pub fn of(parts: &crate::dfa::Conjuncts) -> DfaBits {
+        DfaBits {
+            domain: parts.domain(),
+            parts: parts
+                .offsets
+                .iter()
+                .copied()
+                .zip(parts.widths.iter().copied())
+                .collect(),
+        }
+    }
+
     /// An enumerated DFA of `n` states (one part).
     pub fn states(n: u64) -> DfaBits {
         DfaBits {

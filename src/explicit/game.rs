@@ -33,6 +33,20 @@ impl GameConfig {
     }
 }
 
+/// One level of a reactive game: the product states of its nodes (those with one count
+/// of interventions left) and of its winning nodes, and their numbers, in a form two levels
+/// can be compared in (sorted lists, or BDDs).
+pub struct Level<T> {
+    /// The product states of the level's nodes.
+    pub nodes: T,
+    /// Those of its winning nodes.
+    pub winning: T,
+    /// How many nodes.
+    pub size: u128,
+    /// How many winning nodes.
+    pub winning_size: u128,
+}
+
 /// A game node: domain state, DFA state (after reading the state's label), interventions
 /// left.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
@@ -76,7 +90,7 @@ impl GameSolution {
     /// Per count of interventions left `k = 0..=K`: the product states of the nodes with
     /// `k` left and of the winning ones, with their numbers (what saturation compares,
     /// see `synth::probing`).
-    pub fn levels(&self, k_max: u32) -> Vec<crate::synth::Level<Vec<(&State, u32)>>> {
+    pub fn levels(&self, k_max: u32) -> Vec<Level<Vec<(&State, u32)>>> {
         let mut nodes: Vec<Vec<(&State, u32)>> = vec![Vec::new(); k_max as usize + 1];
         let mut winning = nodes.clone();
         for (n, &w) in self.nodes.iter().zip(&self.winning) {
@@ -91,7 +105,7 @@ impl GameSolution {
             .map(|(mut nodes, mut winning)| {
                 nodes.sort_unstable();
                 winning.sort_unstable();
-                crate::synth::Level {
+                Level {
                     size: nodes.len() as u128,
                     winning_size: winning.len() as u128,
                     nodes,

@@ -9,6 +9,10 @@
 use super::linear::solve_chain;
 use super::{Class, NumericError, Sparse, System};
 
+/// The largest block `auto` hands to policy iteration: elimination's fill-in grows with
+/// the block, and past this size it rarely pays (measured in docs/RESULTS.md).
+pub const PI_MAX_STATES: usize = 500_000;
+
 /// The value of the policy `choice` (a choice of every state) on its chain, or `None`
 /// when elimination fills in past its bound or the deadline passes. States whose chain never leaves the system
 /// towards value 1 get 0.
@@ -188,7 +192,7 @@ pub fn optimal(
 }
 
 /// Improves `choice` in place by policy iteration (at most 32 evaluations, systems of at
-/// most [`super::sound::PI_MAX_STATES`] states); returns the values of the final policy, or
+/// most [`PI_MAX_STATES`] states); returns the values of the final policy, or
 /// `None` (and `choice` as it was) when the system is larger, an evaluation fills in past
 /// twice the system's entries, or the deadline passes.
 pub fn improve(
@@ -196,7 +200,7 @@ pub fn improve(
     choice: &mut [usize],
     deadline: &crate::config::Stop,
 ) -> Option<Vec<f64>> {
-    if sys.num_states() > super::sound::PI_MAX_STATES {
+    if sys.num_states() > PI_MAX_STATES {
         return None;
     }
     let (rounds, max_entries) = (32, 2 * sys.num_entries() + (1 << 18));

@@ -165,9 +165,7 @@ pub(super) fn gap(lo: f64, hi: f64, stopping: Stopping) -> f64 {
 /// came from by this much and still count as not rising (doubles carry ~16 digits).
 const SLACK: f64 = 1.0 / (1u64 << 50) as f64;
 
-/// The largest block `auto` hands to policy iteration: elimination's fill-in grows with
-/// the block, and past this size it rarely pays (measured in docs/RESULTS.md).
-pub const PI_MAX_STATES: usize = 500_000;
+pub use super::policy::PI_MAX_STATES;
 
 /// Sweeps of a block after which `auto` tries policy iteration.
 const SLOW: u64 = 64;

@@ -111,6 +111,28 @@ pub fn write_file(path: &Path, text: &str) -> Result<(), Error> {
     std::fs::write(path, text).map_err(fail)
 }
 
+/// Writes a file by a function that streams into a buffered writer, so that a large
+/// file is never held in memory (the parent folder is made first).
+///
+/// # Errors
+/// [`Error::Output`] naming the file when it cannot be made or written.
+pub fn write_with(
+    path: &Path,
+    write: &mut dyn FnMut(&mut dyn std::io::Write) -> std::io::Result<()>,
+) -> Result<(), Error> {
+    let fail = |e: std::io::Error| Error::Output {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(fail)?;
+    }
+    let mut out =
+        std::io::BufWriter::with_capacity(1 << 20, std::fs::File::create(path).map_err(fail)?);
+    write(&mut out).map_err(fail)?;
+    std::io::Write::flush(&mut out).map_err(fail)
+}
+
 /// The text summary of an exploration.
 pub fn explore_text(r: &ExploreReport) -> String {
     format!(

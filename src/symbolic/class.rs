@@ -18,8 +18,9 @@
 //! `else` stands for one move per object of the class there, so its weight is multiplied
 //! by that count, as the concrete model sums them.
 
-use super::build::{state_cube, Case, HumanTerm, RobotRule, Rules};
+use super::build::state_cube;
 use super::model::{Dd, SymAction, SymbolicMdp};
+use super::rules::{Case, HumanTerm, RobotRule, Rules};
 use crate::dd::{Add, Bdd, DdError};
 use crate::domain::{Classes, Domain, DomainAtom, LocId, OnFailure, PosId, State, ELSE, GRIPPER};
 use crate::encoding::{Copy, EncodingKind, Layout};

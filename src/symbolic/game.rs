@@ -171,7 +171,10 @@ impl SymbolicGame {
     ///
     /// # Errors
     /// [`SymbolicError::Dd`] when the diagrams pass their limits.
-    pub fn levels(&self, k_max: u32) -> Result<Vec<crate::synth::Level<Bdd>>, SymbolicError> {
+    pub fn levels(
+        &self,
+        k_max: u32,
+    ) -> Result<Vec<crate::explicit::game::Level<Bdd>>, SymbolicError> {
         let e = |x: DdError| SymbolicError::from_dd("game", x);
         let lay = &self.mdp.layout;
         let bm = &self.mdp.dd.bm;
@@ -186,7 +189,7 @@ impl SymbolicGame {
             .map(|k| {
                 let nodes = at(&self.reach, k)?;
                 let winning = at(&self.winning, k)?;
-                Ok(crate::synth::Level {
+                Ok(crate::explicit::game::Level {
                     size: nodes.count(&vars)?,
                     winning_size: winning.count(&vars)?,
                     nodes,

@@ -93,7 +93,7 @@ pub(crate) fn build_integer(
         layout,
         actions,
         (
-            super::build::Eq1 {
+            super::rules::Eq1 {
                 robot: trans,
                 human,
             },

@@ -16,11 +16,13 @@ mod class;
 pub mod game;
 mod hybrid;
 mod integer;
+mod managers;
 mod model;
 mod policy;
 mod precompute;
 mod product;
 mod relation;
+mod rules;
 pub mod sgame;
 mod sound;
 mod sparse;
@@ -411,7 +413,7 @@ pub(crate) fn build_model(
     );
     let layout = Layout::with_counter(
         &metas,
-        &dfa.layout_bits(),
+        &crate::encoding::DfaBits::of(dfa),
         n_actions as u64,
         counter,
         &cfg.ordering,

@@ -1,37 +1,11 @@
 //! The symbolic MDP: a plain bundle of decision diagrams and the variable layout.
 
-use super::build::{Eq1, Rules};
-use crate::dd::{Add, AddManager, Bdd, BddManager, DdError};
+pub use super::managers::Dd;
+pub use super::rules::GameRelations;
+use super::rules::{Eq1, Rules};
+use crate::dd::{Add, Bdd, DdError};
 use crate::domain::{Classes, Domain, LocId, RobotAction, State, ELSE};
 use crate::encoding::{EncodingKind, Layout};
-
-/// A BDD manager and an ADD manager created with the same variable order, and the run's
-/// deadline, which long loops over the domain's rules check.
-#[derive(Clone)]
-pub struct Dd {
-    /// Qualitative sets and relations.
-    pub bm: BddManager,
-    /// Probabilities and values.
-    pub am: AddManager,
-    /// When the run must stop (its deadline or cancel flag).
-    pub stop: crate::config::Stop,
-}
-
-impl Dd {
-    /// Between steps of a long build: collects garbage when a manager is half full, and
-    /// stops at the deadline.
-    ///
-    /// # Errors
-    /// [`DdError::Interrupted`] once the deadline has passed.
-    pub fn step(&self) -> Result<(), crate::dd::DdError> {
-        self.bm.maybe_gc();
-        self.am.maybe_gc();
-        if self.stop.passed() {
-            return Err(crate::dd::DdError::Interrupted);
-        }
-        Ok(())
-    }
-}
 
 /// What a value of the action variable means.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -219,17 +193,6 @@ impl SymbolicMdp {
         let v = make(rules)?;
         Ok(cell.get_or_init(|| v))
     }
-}
-
-/// The moves of the reactive game as BDD relations over `(action,) x, x'`.
-#[derive(Clone)]
-pub struct GameRelations {
-    /// `(a, x, x')`: action `a` is enabled in `x` and succeeding leads to `x'`.
-    pub succ: Bdd,
-    /// `(a, x, x')`: action `a` is enabled in `x`, can fail, and failing leads to `x'`.
-    pub fail: Bdd,
-    /// `(x, x')`: some legal human action leads from `x` to `x'`.
-    pub human: Bdd,
 }
 
 impl SymbolicMdp {

@@ -42,6 +42,21 @@ pub fn run(args: &[&str]) -> Output {
         .unwrap()
 }
 
+/// Runs the binary with `input` on its standard input.
+pub fn run_stdin(args: &[&str], input: &[u8]) -> Output {
+    use std::io::Write;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_probsynth"))
+        .args(args)
+        .current_dir(root())
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(input).unwrap();
+    child.wait_with_output().unwrap()
+}
+
 /// Runs the binary with a path argument.
 pub fn run_path(args: &[&str], path: &Path) -> Output {
     let mut a: Vec<String> = args.iter().map(|s| s.to_string()).collect();
