@@ -655,7 +655,8 @@ impl ExplicitFile {
 /// as strings). State 0 is initial; each target gets one self-loop `done` so that no state
 /// deadlocks, which leaves every reachability probability as it is. State variables: each
 /// object's location index, the human's position, the DFA state. The caller opens and
-/// buffers `out` (this module does no I/O of its own).
+/// buffers `out` (this module does no I/O of its own); the transitions files tick
+/// `progress` with the states written.
 ///
 /// # Errors
 /// What writing to `out` returns.
@@ -665,6 +666,7 @@ pub fn write_explicit(
     product: &crate::explicit::Product,
     file: ExplicitFile,
     out: &mut dyn std::io::Write,
+    progress: &dyn crate::progress::Progress,
 ) -> std::io::Result<()> {
     let n = product.num_states();
     let m = &product.matrix;
@@ -681,6 +683,9 @@ pub fn write_explicit(
                 writeln!(out, "mdp")?;
             }
             for s in 0..n {
+                if s % (1 << 16) == 0 {
+                    progress.tick(s as u64, None);
+                }
                 if product.target[s] {
                     if prism {
                         writeln!(out, "{s} 0 {s} 1 done")?;

@@ -325,7 +325,7 @@ fn game_policies_answer_by_the_interventions_left() {
     // `serve` likewise, the count set by a line of its own.
     let out = common::run_stdin(
         &["serve", "specs/games/handoff.toml", "--policy", f, "-q"],
-        b"interventions 1\nb=gripper\nreset\ninterventions 0\nb=gripper\ninterventions x\n",
+        b"interventions 1\nb=gripper\nreset\ninterventions 0\nb=gripper\nreset\nintervened\nb=gripper\ninterventions x\n",
     );
     let lines: Vec<Value> = String::from_utf8(out.stdout)
         .unwrap()
@@ -333,9 +333,12 @@ fn game_policies_answer_by_the_interventions_left() {
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
     let values: Vec<f64> = lines.iter().filter_map(|l| l["value"].as_f64()).collect();
-    assert_eq!(values.len(), 2, "{lines:?}");
+    // The third: the run starts with 2 left, the adversary spends one: 1 left.
+    assert_eq!(values.len(), 3, "{lines:?}");
     assert!(
-        close(values[0], 27.0 / 77.0) && close(values[1], 72.0 / 77.0),
+        close(values[0], 27.0 / 77.0)
+            && close(values[1], 72.0 / 77.0)
+            && close(values[2], 27.0 / 77.0),
         "{values:?}"
     );
     assert!(lines.last().unwrap()["error"].is_string(), "{lines:?}");

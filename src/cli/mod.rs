@@ -1275,6 +1275,7 @@ fn export_prism(a: ExportPrismArgs, progress: &StderrProgress) -> Result<(), Err
 }
 
 fn export_explicit(a: ExportExplicitArgs, progress: &StderrProgress) -> Result<(), Error> {
+    use crate::progress::Progress as _;
     let limits = a.limits.limits()?;
     let sc = scenario::load(&a.scenario)?;
     let dfa = Dfa::from_formula(&sc.task.formula, &crate::dfa::DfaLimits::of(&limits))?;
@@ -1283,9 +1284,12 @@ fn export_explicit(a: ExportExplicitArgs, progress: &StderrProgress) -> Result<(
     let product = explicit::build_product(&mdp, &letters, &dfa, &limits, progress)?;
     let name = &sc.name;
     for file in crate::export::ExplicitFile::ALL {
-        report::write_with(&a.output.join(file.name(name)), &mut |out| {
-            crate::export::write_explicit(&sc.domain, &mdp, &product, file, out)
+        let path = a.output.join(file.name(name));
+        progress.phase(&format!("export {}", path.display()));
+        report::write_with(&path, &mut |out| {
+            crate::export::write_explicit(&sc.domain, &mdp, &product, file, out, progress)
         })?;
+        progress.finish();
     }
     report::print_text(&format!("wrote {} product states to {}/{name}.{{tra,sta,lab,storm.tra,storm.lab}} and {name}-explicit.props\n", product.num_states(), a.output.display()))
 }

@@ -3,7 +3,8 @@
 //! is one JSON line with the action to take. The DFA state is tracked across the lines, as
 //! `policy --trace` replays it from a file, so the caller sends only what it observes.
 //! `reset` starts a new run; with a game's policy file (which holds a state at several
-//! counts of interventions left), `interventions N` says how many the human has left.
+//! counts of interventions left), `interventions N` says how many the human has left and
+//! `intervened` that it spent one (the count a run starts with, until told otherwise).
 
 use std::io::{BufRead, Read};
 use std::path::PathBuf;
@@ -187,6 +188,23 @@ pub(super) fn serve(a: ServeArgs, progress: &StderrProgress) -> Result<(), Error
             q = dfa.initial;
             left = None;
             report::print_json_line(&serde_json::json!({ "line": n, "reset": true, "dfa": q }))?;
+            continue;
+        }
+        if text == "intervened" {
+            // The adversary spent one of a game's interventions: one fewer from here on.
+            let reply = match source.interventions() {
+                Some(top) => {
+                    let k = left.unwrap_or(top).saturating_sub(1);
+                    left = Some(k);
+                    serde_json::json!({ "line": n, "interventions": k, "dfa": q })
+                }
+                None => serde_json::json!({
+                    "line": n,
+                    "error": "`intervened` applies to a game's policy file; this policy is the MDP's",
+                    "dfa": q,
+                }),
+            };
+            report::print_json_line(&reply)?;
             continue;
         }
         if let Some(k) = text.strip_prefix("interventions ") {
