@@ -66,6 +66,9 @@ pub struct PolicyTable {
     pub saturated_at: Option<(u32, u32)>,
     #[serde(skip)]
     index: HashMap<(String, usize, Option<u32>), usize>,
+    /// The most interventions any entry has left (set with the index).
+    #[serde(skip)]
+    top: Option<u32>,
 }
 
 impl PolicyTable {
@@ -87,6 +90,7 @@ impl PolicyTable {
             classes: Vec::new(),
             saturated_at: None,
             index: HashMap::new(),
+            top: None,
         };
         t.reindex();
         t
@@ -99,12 +103,13 @@ impl PolicyTable {
             .enumerate()
             .map(|(i, e)| ((e.state.clone(), e.dfa, e.interventions), i))
             .collect();
+        self.top = self.entries.iter().filter_map(|e| e.interventions).max();
     }
 
     /// A game's table: the most interventions any entry has left (the count a run starts
     /// with); `None` for a policy of the MDP.
     pub fn interventions(&self) -> Option<u32> {
-        self.entries.iter().filter_map(|e| e.interventions).max()
+        self.top
     }
 
     /// Reads a policy file's JSON text.

@@ -552,9 +552,7 @@ struct LevelShape {
 
 impl LevelShape {
     fn of<T: PartialEq>(levels: &[Level<T>]) -> Self {
-        let rest_top = (1..levels.len())
-            .take_while(|&k| levels[k].nodes == levels[k - 1].nodes)
-            .count();
+        let rest_top = rest_top(levels.len(), |k| levels[k].nodes == levels[k - 1].nodes);
         let saturated_at = (1..=rest_top).find(|&k| levels[k].winning == levels[k - 1].winning);
         LevelShape {
             at_rest: rest_top >= 1,
@@ -941,17 +939,19 @@ struct LayerShape {
 
 impl LayerShape {
     fn of(layers: &[crate::numeric::layered::Layer]) -> Self {
-        let rest_top = layers
-            .iter()
-            .skip(1)
-            .take_while(|l| l.same_as_below)
-            .count();
+        let rest_top = rest_top(layers.len(), |k| layers[k].same_as_below);
         LayerShape {
             at_rest: rest_top >= 1,
             rest_top,
             bottom: layers.first().map_or(0, |l| l.len() as u128),
         }
     }
+}
+
+/// The highest layer `m` of `n` such that layers 0 to `m` have the same nodes, given
+/// whether each layer `k >= 1` has the nodes of the layer below.
+fn rest_top(n: usize, same_as_below: impl Fn(usize) -> bool) -> usize {
+    (1..n).take_while(|&k| same_as_below(k)).count()
 }
 
 /// The first K' at which a game with more interventions is solved (see [`probing`]).

@@ -189,11 +189,10 @@ pub fn solve(
                 }
             }
         }
-        if let (Some(b), true, None) = (below, layer.same_as_below, out.saturated_at) {
-            if b.lower == lower && b.upper == upper {
-                out.saturated_at = Some(k);
-                copying = true;
-            }
+        if out.saturated_at.is_none() && below.is_some_and(|b| saturates(layer, b, &lower, &upper))
+        {
+            out.saturated_at = Some(k);
+            copying = true;
         }
         out.layers.push(LayerSolution {
             lower,
@@ -204,6 +203,13 @@ pub fn solve(
     }
     progress.finish();
     Ok(out)
+}
+
+/// Whether a layer with bounds `lower` and `upper` saturates the game: its nodes are the
+/// layer below's and its bounds equal `below`'s to the last bit
+/// ([`Layered::saturated_at`]).
+pub fn saturates(layer: &Layer, below: &LayerSolution, lower: &[f64], upper: &[f64]) -> bool {
+    layer.same_as_below && below.lower == lower && below.upper == upper
 }
 
 /// The system of a layer's undecided nodes with the adversary's caps on its choices

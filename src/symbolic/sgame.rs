@@ -261,15 +261,14 @@ pub fn solve_stochastic_game(
             l.sure = vec![None; idx.len()];
             l.same_as_below = same_as_below;
             let mut sol = st.sol;
-            if let (Some(b), true, None) = (
-                streamed_sol.layers.last(),
-                same_as_below,
-                streamed_sol.saturated_at,
-            ) {
-                if b.lower == sol.lower && b.upper == sol.upper {
-                    streamed_sol.saturated_at = Some(k as usize);
-                    copying = true;
-                }
+            if streamed_sol.saturated_at.is_none()
+                && streamed_sol
+                    .layers
+                    .last()
+                    .is_some_and(|b| layered::saturates(&l, b, &sol.lower, &sol.upper))
+            {
+                streamed_sol.saturated_at = Some(k as usize);
+                copying = true;
             }
             let mut acts = Vec::new();
             let mut answer = Vec::new();
