@@ -54,25 +54,17 @@ fn bench(c: &mut Criterion) {
     ] {
         let (sc, dfa) = common::load(name);
         for (label, solver) in [("sparse", Solver::Sparse), ("add", Solver::Add)] {
-            let cfg = SolveConfig {
-                solver,
-                ..SolveConfig::default()
-            };
+            let cfg = SolveConfig::default();
+            let mut sym = SymbolicConfig::new(enc);
+            sym.solver = solver;
             g.bench_with_input(
                 BenchmarkId::new(label, format!("{name}-{}", enc.name())),
                 &(&sc, &dfa),
                 |b, (sc, dfa)| {
                     b.iter(|| {
-                        symbolic::solve(
-                            sc,
-                            dfa,
-                            &SymbolicConfig::new(enc),
-                            &cfg,
-                            &Limits::default(),
-                            &Silent,
-                        )
-                        .unwrap()
-                        .pmax()
+                        symbolic::solve(sc, dfa, &sym, &cfg, &Limits::default(), &Silent)
+                            .unwrap()
+                            .pmax()
                     })
                 },
             );

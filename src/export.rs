@@ -18,8 +18,9 @@
 //! are exactly probsynth's MDP states and PRISM's and Storm's engines can be timed on the
 //! same model. [`PrismSteps::Three`] splits each step into three (the robot commits, the
 //! human interrupts or not, the action takes effect): more states, the same Pmax, and a
-//! model Storm's sparse builder reads much faster. Generation is pure; writing the files
-//! is the command line's job.
+//! model Storm's sparse builder reads much faster. Every model is written as it is made
+//! to a writer the caller opens (this module does no I/O of its own), so no file is held in
+//! memory whole.
 
 use std::fmt::Write;
 
@@ -40,12 +41,36 @@ pub enum PrismEncoding {
     Location,
 }
 
-/// The model and properties text.
-pub struct PrismFiles {
-    /// The `.nm` model.
-    pub model: String,
-    /// The `.props` properties.
-    pub properties: String,
+/// The properties file of [`write_prism`]'s models.
+pub const PRISM_PROPERTIES: &str = "Pmax=? [ F \"accept\" ]\n";
+
+/// The properties file of [`write_prism_game`]'s models.
+pub const GAME_PROPERTIES: &str = "<<robot>> Pmax=? [ F \"goal\" ]\n";
+
+/// The model text is made with `write!` into a `std::fmt::Write` and goes to the caller's
+/// `std::io::Write` as it is made; the first I/O error is kept and returned at the end.
+/// (The standard library has no such adapter, and none of the project's crates offers one.)
+struct Sink<'a> {
+    out: &'a mut dyn std::io::Write,
+    error: Option<std::io::Error>,
+}
+
+impl Sink<'_> {
+    fn finish(self) -> std::io::Result<()> {
+        self.error.map_or(Ok(()), Err)
+    }
+}
+
+impl Write for Sink<'_> {
+    fn write_str(&mut self, s: &str) -> std::fmt::Result {
+        if self.error.is_some() {
+            return Err(std::fmt::Error);
+        }
+        self.out.write_all(s.as_bytes()).map_err(|e| {
+            self.error = Some(e);
+            std::fmt::Error
+        })
+    }
 }
 
 /// A PRISM number literal for a probability or weight.
@@ -122,7 +147,13 @@ fn guard_expr(cubes: &[Cube], n_atoms: usize) -> String {
 }
 
 /// The DFA module, the atom formulas and the accept label.
-fn dfa_part(out: &mut String, dfa: &Dfa, atom_exprs: &[String], labels: &[String], decision: &str) {
+fn dfa_part(
+    out: &mut dyn Write,
+    dfa: &Dfa,
+    atom_exprs: &[String],
+    labels: &[String],
+    decision: &str,
+) {
     let n = dfa.atoms.len();
     for (j, (a, e)) in dfa.atoms.iter().zip(atom_exprs).enumerate() {
         let _ = writeln!(out, "// ap_{j} is {a}\nformula ap_{j} = {e};");
@@ -179,16 +210,44 @@ pub enum PrismSteps {
     Three,
 }
 
-/// PRISM files of a scenario under an encoding. `mdp` (the explored MDP) is needed for the
-/// integer encoding only; `steps` applies to the schema encodings.
-pub fn prism(
+/// What [`write_prism`] writes: the encoding, the steps of the schema encodings and the
+/// explored MDP, which the integer encoding enumerates.
+#[derive(Clone, Copy)]
+pub enum PrismModel<'a> {
+    /// Enumerated states, one command per state-action pair.
+    Integer(&'a ExplicitMdp),
+    /// Guarded commands per action schema over the object or location variables.
+    Schema(PrismEncoding, PrismSteps),
+}
+
+/// Writes the PRISM model of a scenario to `out` as it is made (the integer encoding state
+/// by state, ticking `progress`); its properties file is [`PRISM_PROPERTIES`].
+///
+/// # Errors
+/// What writing to `out` returns.
+pub fn write_prism(
     sc: &Scenario,
     dfa: &Dfa,
-    enc: PrismEncoding,
-    steps: PrismSteps,
-    mdp: Option<&ExplicitMdp>,
-) -> Result<PrismFiles, String> {
-    let mut out = String::new();
+    model: PrismModel,
+    out: &mut dyn std::io::Write,
+    progress: &dyn crate::progress::Progress,
+) -> std::io::Result<()> {
+    let mut sink = Sink { out, error: None };
+    prism(&mut sink, sc, dfa, model, progress);
+    sink.finish()
+}
+
+fn prism(
+    out: &mut dyn Write,
+    sc: &Scenario,
+    dfa: &Dfa,
+    model: PrismModel,
+    progress: &dyn crate::progress::Progress,
+) {
+    let (enc, steps) = match model {
+        PrismModel::Integer(_) => (PrismEncoding::Integer, PrismSteps::One),
+        PrismModel::Schema(enc, steps) => (enc, steps),
+    };
     let _ = writeln!(
         out,
         "// probsynth export of scenario {} ({:?} encoding)\n// task: {}\nmdp\n",
@@ -198,25 +257,16 @@ pub fn prism(
     let labels: Vec<String> = (0..d.num_action_ids())
         .map(|i| action_label(d, d.action_of(i)))
         .collect();
-    let atom_exprs = match enc {
-        PrismEncoding::Integer => {
-            let m = mdp.ok_or("the integer encoding needs the explored MDP")?;
-            integer(&mut out, d, m, &sc.task.resolved)
-        }
-        PrismEncoding::Object | PrismEncoding::Location => {
-            schema(&mut out, d, enc, steps, &sc.task.resolved)
-        }
+    let atom_exprs = match model {
+        PrismModel::Integer(m) => integer(out, d, m, &sc.task.resolved, progress),
+        PrismModel::Schema(..) => schema(out, d, enc, steps, &sc.task.resolved),
     };
     // Under three phases only phase 0 is a decision state.
     let decision = match (enc, steps) {
         (PrismEncoding::Integer, _) | (_, PrismSteps::One) => "true",
         _ => "phase=0",
     };
-    dfa_part(&mut out, dfa, &atom_exprs, &labels, decision);
-    Ok(PrismFiles {
-        model: out,
-        properties: "Pmax=? [ F \"accept\" ]\n".into(),
-    })
+    dfa_part(out, dfa, &atom_exprs, &labels, decision);
 }
 
 /// `s=3 | (s>=5 & s<=9) | ...` for a sorted list of state numbers.
@@ -238,13 +288,22 @@ fn ranges(states: &[usize]) -> String {
     or_all(parts)
 }
 
-fn integer(out: &mut String, d: &Domain, m: &ExplicitMdp, atoms: &[DomainAtom]) -> Vec<String> {
+fn integer(
+    out: &mut dyn Write,
+    d: &Domain,
+    m: &ExplicitMdp,
+    atoms: &[DomainAtom],
+    progress: &dyn crate::progress::Progress,
+) -> Vec<String> {
     let _ = writeln!(
         out,
         "module world\n  s : [0..{}] init 0;",
         m.num_states().max(2) - 1
     );
     for s in 0..m.num_states() {
+        if s % (1 << 16) == 0 {
+            progress.tick(s as u64, None);
+        }
         let _ = writeln!(out, "  // {s}: {}", d.show_state(&m.states[s]));
         for c in m.choices(s) {
             let ups: Vec<String> = m
@@ -366,7 +425,7 @@ impl Vars<'_> {
 }
 
 fn schema(
-    out: &mut String,
+    out: &mut dyn Write,
     d: &Domain,
     enc: PrismEncoding,
     steps: PrismSteps,
@@ -650,108 +709,149 @@ impl ExplicitFile {
     }
 }
 
-/// Writes one file of the explicit engine's product to `out`, line by line, so that no
-/// file is ever held in memory whole (the 5-spot temporal task's 6.4 M states took 23.5 GB
-/// as strings). State 0 is initial; each target gets one self-loop `done` so that no state
-/// deadlocks, which leaves every reachability probability as it is. State variables: each
-/// object's location index, the human's position, the DFA state. The caller opens and
-/// buffers `out` (this module does no I/O of its own); the transitions files tick
-/// `progress` with the states written.
-///
-/// # Errors
-/// What writing to `out` returns.
-pub fn write_explicit(
-    d: &Domain,
-    mdp: &ExplicitMdp,
-    product: &crate::explicit::Product,
-    file: ExplicitFile,
-    out: &mut dyn std::io::Write,
-    progress: &dyn crate::progress::Progress,
-) -> std::io::Result<()> {
-    let n = product.num_states();
-    let m = &product.matrix;
-    match file {
-        ExplicitFile::Tra | ExplicitFile::StormTra => {
-            let prism = file == ExplicitFile::Tra;
-            if prism {
-                let choices: usize = (0..n)
-                    .map(|s| m.choices(s).len().max(usize::from(product.target[s])))
-                    .sum();
-                let transitions = m.num_entries() + product.target.iter().filter(|&&t| t).count();
-                writeln!(out, "{n} {choices} {transitions}")?;
-            } else {
-                writeln!(out, "mdp")?;
-            }
-            for s in 0..n {
-                if s % (1 << 16) == 0 {
-                    progress.tick(s as u64, None);
-                }
-                if product.target[s] {
-                    if prism {
-                        writeln!(out, "{s} 0 {s} 1 done")?;
-                    } else {
-                        writeln!(out, "{s} 0 {s} 1")?;
-                    }
-                    continue;
-                }
-                for (k, c) in m.choices(s).enumerate() {
-                    let a = if prism {
-                        format!(
-                            " {}",
-                            action_label(d, mdp.choice_action[product.choice_mdp[c] as usize])
-                        )
-                    } else {
-                        String::new()
-                    };
-                    for (t, p) in m.entries(c) {
-                        writeln!(out, "{s} {k} {t} {}{a}", num(p))?;
-                    }
-                }
-            }
-        }
-        ExplicitFile::Sta => {
-            let mut vars: Vec<String> = d.objects.iter().map(|o| o.name.clone()).collect();
-            vars.push("human".into());
-            vars.push("q".into());
-            writeln!(out, "({})", vars.join(","))?;
-            for (i, &(s, q)) in product.states.iter().enumerate() {
-                let st = &mdp.states[s as usize];
-                let mut vals: Vec<String> = (0..d.num_objects())
-                    .map(|o| st.loc(o as ObjId).to_string())
-                    .collect();
-                vals.push(st.human().to_string());
-                vals.push(q.to_string());
-                writeln!(out, "{i}:({})", vals.join(","))?;
-            }
-        }
-        ExplicitFile::Lab | ExplicitFile::StormLab => {
-            let prism = file == ExplicitFile::Lab;
-            if prism {
-                writeln!(out, "0=\"init\" 1=\"accept\"")?;
-            } else {
-                write!(out, "#DECLARATION\ninit accept\n#END\n")?;
-            }
-            for s in 0..n {
-                let acc = product.target[s];
-                let labels = match (s == 0, acc, prism) {
-                    (true, true, true) => "0 1",
-                    (true, false, true) => "0",
-                    (false, true, true) => "1",
-                    (true, true, false) => "init accept",
-                    (true, false, false) => "init",
-                    (false, true, false) => "accept",
-                    (false, false, _) => continue,
-                };
+/// The explicit engine's product as the exporter reads it: the explored MDP, its letters
+/// and the product's states ([`crate::explicit::product_states`]); each state's row is made
+/// again from the MDP as it is written, so the export holds vectors over states and the MDP,
+/// never the product's transitions nor a whole file.
+pub struct ExplicitModel<'a> {
+    /// The domain (names of actions and objects).
+    pub domain: &'a Domain,
+    /// The explored MDP.
+    pub mdp: &'a ExplicitMdp,
+    /// The label of every MDP state as a DFA letter ([`crate::explicit::letters`]).
+    pub letters: &'a [u64],
+    /// The product's states.
+    pub product: &'a crate::explicit::ProductStates,
+}
+
+impl ExplicitModel<'_> {
+    /// Writes one file of the product to `out`, line by line. State 0 is initial; each
+    /// target gets one self-loop `done` so that no state deadlocks, which leaves every
+    /// reachability probability as it is. State variables: each object's location index,
+    /// the human's position, the DFA state. The caller opens and buffers `out` (this module
+    /// does no I/O of its own); the transitions files tick `progress` with the states
+    /// written.
+    ///
+    /// # Errors
+    /// What writing to `out` returns.
+    pub fn write(
+        &self,
+        file: ExplicitFile,
+        out: &mut dyn std::io::Write,
+        progress: &dyn crate::progress::Progress,
+    ) -> std::io::Result<()> {
+        let (d, mdp, product) = (self.domain, self.mdp, self.product);
+        let n = product.num_states();
+        match file {
+            ExplicitFile::Tra | ExplicitFile::StormTra => {
+                let prism = file == ExplicitFile::Tra;
                 if prism {
-                    writeln!(out, "{s}: {labels}")?;
+                    let (mut choices, mut transitions) = (0usize, 0usize);
+                    for (&(s, _), &target) in product.states.iter().zip(&product.target) {
+                        if target {
+                            choices += 1;
+                            transitions += 1;
+                        } else {
+                            let cs = mdp.choices(s as usize);
+                            choices += cs.len();
+                            transitions += cs.map(|c| mdp.transitions(c).count()).sum::<usize>();
+                        }
+                    }
+                    writeln!(out, "{n} {choices} {transitions}")?;
                 } else {
-                    writeln!(out, "{s} {labels}")?;
+                    writeln!(out, "mdp")?;
+                }
+                // A state's lines are made in one buffer (integers by `itoa`, each distinct
+                // probability formatted once) and written at once: the 5-spot task's two
+                // transitions files have 1.6 G lines.
+                let labels: Vec<String> = (0..d.num_action_ids())
+                    .map(|i| format!(" {}", action_label(d, d.action_of(i))))
+                    .collect();
+                let mut probabilities: rustc_hash::FxHashMap<u64, String> = Default::default();
+                let mut ints = itoa::Buffer::new();
+                let mut line: Vec<u8> = Vec::new();
+                for s in 0..n {
+                    if s % (1 << 16) == 0 {
+                        progress.tick(s as u64, None);
+                    }
+                    line.clear();
+                    let from = ints.format(s).as_bytes().to_vec();
+                    if product.target[s] {
+                        line.extend_from_slice(&from);
+                        line.extend_from_slice(b" 0 ");
+                        line.extend_from_slice(&from);
+                        line.extend_from_slice(if prism { b" 1 done\n" } else { b" 1\n" });
+                        out.write_all(&line)?;
+                        continue;
+                    }
+                    // `k` numbers the state's choices from 0.
+                    let (mut choice, mut k) = (None, 0usize);
+                    product.row(mdp, self.letters, s, &mut |c, t, p| {
+                        if choice.is_some_and(|before| before != c) {
+                            k += 1;
+                        }
+                        choice = Some(c);
+                        line.extend_from_slice(&from);
+                        line.push(b' ');
+                        line.extend_from_slice(ints.format(k).as_bytes());
+                        line.push(b' ');
+                        line.extend_from_slice(ints.format(t).as_bytes());
+                        line.push(b' ');
+                        let p = probabilities.entry(p.to_bits()).or_insert_with(|| num(p));
+                        line.extend_from_slice(p.as_bytes());
+                        if prism {
+                            let a = &labels[d.action_id(mdp.choice_action[c])];
+                            line.extend_from_slice(a.as_bytes());
+                        }
+                        line.push(b'\n');
+                    });
+                    out.write_all(&line)?;
                 }
             }
+            ExplicitFile::Sta => {
+                let mut vars: Vec<String> = d.objects.iter().map(|o| o.name.clone()).collect();
+                vars.push("human".into());
+                vars.push("q".into());
+                writeln!(out, "({})", vars.join(","))?;
+                for (i, &(s, q)) in product.states.iter().enumerate() {
+                    let st = &mdp.states[s as usize];
+                    let mut vals: Vec<String> = (0..d.num_objects())
+                        .map(|o| st.loc(o as ObjId).to_string())
+                        .collect();
+                    vals.push(st.human().to_string());
+                    vals.push(q.to_string());
+                    writeln!(out, "{i}:({})", vals.join(","))?;
+                }
+            }
+            ExplicitFile::Lab | ExplicitFile::StormLab => {
+                let prism = file == ExplicitFile::Lab;
+                if prism {
+                    writeln!(out, "0=\"init\" 1=\"accept\"")?;
+                } else {
+                    write!(out, "#DECLARATION\ninit accept\n#END\n")?;
+                }
+                for s in 0..n {
+                    let acc = product.target[s];
+                    let labels = match (s == 0, acc, prism) {
+                        (true, true, true) => "0 1",
+                        (true, false, true) => "0",
+                        (false, true, true) => "1",
+                        (true, true, false) => "init accept",
+                        (true, false, false) => "init",
+                        (false, true, false) => "accept",
+                        (false, false, _) => continue,
+                    };
+                    if prism {
+                        writeln!(out, "{s}: {labels}")?;
+                    } else {
+                        writeln!(out, "{s} {labels}")?;
+                    }
+                }
+            }
+            ExplicitFile::Properties => writeln!(out, "Pmax=? [ F \"accept\" ]")?,
         }
-        ExplicitFile::Properties => writeln!(out, "Pmax=? [ F \"accept\" ]")?,
+        Ok(())
     }
-    Ok(())
 }
 
 /// The stochastic game of `--human stochastic-adversarial` as a PRISM-games model
@@ -762,16 +862,35 @@ pub fn write_explicit(
 /// command per legal human action, into the layer below) and `fail` (adversarial
 /// failures). Targets and nodes without a robot action loop on `done`. The property is
 /// rPATL's `<<robot>> Pmax=? [ F "goal" ]`, which is `Pmaxmin_K`.
-pub fn prism_game(
+///
+/// Written to `out` as it is made, ticking `progress` with the nodes written; the
+/// properties file is [`GAME_PROPERTIES`].
+///
+/// # Errors
+/// What writing to `out` returns.
+pub fn write_prism_game(
     sc: &Scenario,
     arena: &crate::explicit::sgame::Arena,
     game: crate::explicit::game::GameConfig,
-) -> PrismFiles {
+    out: &mut dyn std::io::Write,
+    progress: &dyn crate::progress::Progress,
+) -> std::io::Result<()> {
+    let mut sink = Sink { out, error: None };
+    prism_game(&mut sink, sc, arena, game, progress);
+    sink.finish()
+}
+
+fn prism_game(
+    out: &mut dyn Write,
+    sc: &Scenario,
+    arena: &crate::explicit::sgame::Arena,
+    game: crate::explicit::game::GameConfig,
+    progress: &dyn crate::progress::Progress,
+) {
     let d = &sc.domain;
     let ar = arena;
     let n = ar.nodes.len();
     let m = ar.actions.len();
-    let mut out = String::new();
     let _ = writeln!(
         out,
         "// probsynth export of scenario {} as a stochastic game: at most {} adversarial intervention(s){}\n// task: {}\n// s numbers the arena's nodes (product state and interventions left), breadth-first\nsmg\n",
@@ -823,6 +942,9 @@ pub fn prism_game(
     }
     let back = "(turn'=0) & (c'=0)";
     for v in 0..n {
+        if v % (1 << 16) == 0 {
+            progress.tick(v as u64, None);
+        }
         for c in ar.eq1.choices(v) {
             let row: Vec<String> = ar
                 .eq1
@@ -858,8 +980,4 @@ pub fn prism_game(
             ranges(&targets)
         }
     );
-    PrismFiles {
-        model: out,
-        properties: "<<robot>> Pmax=? [ F \"goal\" ]\n".into(),
-    }
 }

@@ -43,6 +43,7 @@ pub mod error;
 pub mod explicit;
 pub mod export;
 pub mod gen;
+pub mod limits;
 pub mod ltlf;
 pub mod metrics;
 pub mod numeric;

@@ -7,21 +7,42 @@
 
 use std::time::Instant;
 
-use crate::config::{DfaForm, AUTO_DFA_STATES};
-use crate::config::{Engine, Limits, SolveConfig};
 use crate::dfa::{Conjuncts, Dfa, DfaLimits};
 use crate::domain::{Domain, State};
 use crate::encoding::EncodingKind;
 use crate::explicit::game::{GameConfig, Level};
 use crate::explicit::ExplicitError;
+use crate::limits::Limits;
 use crate::metrics::Stopwatch;
 use crate::numeric::graph::breadth_first;
+use crate::numeric::SolveConfig;
 use crate::policy::{concrete_action, PolicyEntry, PolicyTable};
 use crate::progress::Progress;
 use crate::report::{self, SynthReport};
 use crate::scenario::Scenario;
+use crate::symbolic::{DfaForm, AUTO_DFA_STATES};
 use crate::symbolic::{SymbolicConfig, SymbolicSolution};
 use crate::{explicit, Error};
+
+/// Which engine computes the result.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Engine {
+    /// Decision diagrams end to end (the default).
+    Symbolic,
+    /// Enumerated states in sparse matrices (the reference).
+    Explicit,
+}
+
+impl Engine {
+    /// The engine's name as the command line and the report spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Engine::Symbolic => "symbolic",
+            Engine::Explicit => "explicit",
+        }
+    }
+}
 
 /// Everything a synthesis run is configured by.
 #[derive(Clone, Debug)]

@@ -205,3 +205,27 @@ fn the_engines_and_the_dd_crates_stay_in_their_places() {
         }
     }
 }
+
+/// `config` only gathers the settings types (every line of its code a `pub use` of a type
+/// from the module that owns it), and no stage of the pipeline reaches them through it:
+/// only `cli` (and the Python package and the tests, outside `src/`) may.
+#[test]
+fn config_only_gathers_the_settings_their_modules_own() {
+    for (path, text) in sources() {
+        let me = path.join("::");
+        let first = path.first().map(String::as_str).unwrap_or("");
+        if first == "config" {
+            for line in text.lines().map(str::trim).filter(|l| !l.is_empty()) {
+                assert!(
+                    line.starts_with("pub use crate::"),
+                    "config holds more than re-exports: {line}"
+                );
+            }
+        } else if first != "cli" {
+            assert!(
+                !text.contains("crate::config"),
+                "{me} imports crate::config; import the settings from the module that owns them"
+            );
+        }
+    }
+}

@@ -77,10 +77,10 @@ fn symbolic_with(
 ) -> SymbolicSolution {
     let mut cfg = SymbolicConfig::new(o.encoding);
     cfg.ordering = o.clone();
+    cfg.solver = solver;
     let scfg = SolveConfig {
         epsilon: EPS,
         horizon,
-        solver,
         ..SolveConfig::default()
     };
     symbolic::solve(sc, dfa, &cfg, &scfg, &Limits::default(), &Silent)
@@ -514,10 +514,8 @@ fn partitioned_and_monolithic_relations_agree_exactly() {
                 let run = |relation| {
                     let mut cfg = SymbolicConfig::new(enc);
                     cfg.relation = relation;
-                    let scfg = SolveConfig {
-                        solver,
-                        ..SolveConfig::default()
-                    };
+                    cfg.solver = solver;
+                    let scfg = SolveConfig::default();
                     symbolic::solve(&sc, &dfa, &cfg, &scfg, &Limits::default(), &Silent)
                         .unwrap_or_else(|e| panic!("{} {enc:?}: {e}", sc.name))
                 };

@@ -309,3 +309,33 @@ fn the_policy_file_is_closed_under_the_policy() {
         }
     }
 }
+
+/// The exporter's product (its states alone, each row made again from the MDP as it is
+/// written) is the product the engine solves: the same states in the same order, the same
+/// targets, and row by row the same choices (by MDP choice), successors and probabilities,
+/// on every bundled scenario.
+#[test]
+fn the_streamed_product_rows_are_the_stored_ones() {
+    use probsynth::explicit::{build_product, explore, letters, product_states};
+    for path in common::bundled() {
+        let sc = probsynth::scenario::load(&path).unwrap();
+        let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
+        let mdp = explore(&sc.domain, &Limits::default(), &Silent).unwrap();
+        let l = letters(&sc.domain, &mdp, &sc.task.resolved);
+        let stored = build_product(&mdp, &l, &dfa, &Limits::default(), &Silent).unwrap();
+        let streamed = product_states(&mdp, &l, &dfa, &Limits::default(), &Silent).unwrap();
+        assert_eq!(stored.states, streamed.states, "{}", sc.name);
+        assert_eq!(stored.target, streamed.target, "{}", sc.name);
+        for s in 0..stored.num_states() {
+            let mut want = Vec::new();
+            for c in stored.matrix.choices(s) {
+                for (t, p) in stored.matrix.entries(c) {
+                    want.push((stored.choice_mdp[c] as usize, t as u32, p.to_bits()));
+                }
+            }
+            let mut got = Vec::new();
+            streamed.row(&mdp, &l, s, &mut |c, t, p| got.push((c, t, p.to_bits())));
+            assert_eq!(want, got, "{} state {s}", sc.name);
+        }
+    }
+}

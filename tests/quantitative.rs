@@ -58,14 +58,12 @@ fn symbolic_run(
 ) -> probsynth::symbolic::SymbolicSolution {
     let mut cfg = SymbolicConfig::new(enc);
     cfg.ordering = Ordering::default_for(enc);
+    cfg.solver = solver;
     symbolic::solve(
         sc,
         d,
         &cfg,
-        &SolveConfig {
-            solver,
-            ..SolveConfig::default()
-        },
+        &SolveConfig::default(),
         &Limits::default(),
         &Silent,
     )

@@ -236,13 +236,10 @@ fn the_symbolic_engine_agrees_with_the_explicit_one() {
         if mono {
             scfg.relation = probsynth::config::Relation::Monolithic;
         }
-        let cfg = SolveConfig {
-            solver: if hybrid {
-                probsynth::config::Solver::Hybrid
-            } else {
-                probsynth::config::Solver::Sparse
-            },
-            ..cfg.clone()
+        scfg.solver = if hybrid {
+            probsynth::config::Solver::Hybrid
+        } else {
+            probsynth::config::Solver::Sparse
         };
         let s = sgame::solve_stochastic_game(sc, dfa, &scfg, g, &cfg, &Limits::default(), &Silent)
             .unwrap_or_else(|e| panic!("{} {enc:?}: {e}", sc.name));

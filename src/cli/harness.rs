@@ -106,7 +106,7 @@ pub struct Runner {
     pub quiet: bool,
     /// Raised from outside (the Python package's Ctrl-C): the running child is killed and
     /// the command ends with [`Error::Interrupted`].
-    pub cancel: Option<crate::config::Cancel>,
+    pub cancel: Option<crate::limits::Cancel>,
     /// The command line after the program name (`sweep x.toml --orderings 5`), kept in
     /// `jobs.json` by `--emit-jobs` so that `collect` can make the same plan again.
     pub command: Vec<String>,
@@ -685,15 +685,15 @@ pub struct ReproArgs {
     /// Solvers of the symbolic engine, a column per encoding and solver (`auto` keeps the
     /// encoding's name as the column).
     #[arg(long, value_delimiter = ',', default_value = "auto")]
-    pub solvers: Vec<crate::config::Solver>,
+    pub solvers: Vec<crate::symbolic::Solver>,
     /// Transition relations of the symbolic engine, a column per form (`monolithic` and
     /// `split` add `+monolithic` and `+split` to the column's name).
     #[arg(long, value_delimiter = ',', default_value = "partitioned")]
-    pub relations: Vec<crate::config::Relation>,
+    pub relations: Vec<crate::symbolic::Relation>,
     /// How the symbolic engine's product holds the DFA, a column per form (`enumerated`
     /// and `symbolic` add `+dfa-enumerated` and `+dfa-symbolic` to the column's name).
     #[arg(long, value_delimiter = ',', default_value = "auto")]
-    pub dfa_forms: Vec<crate::config::DfaForm>,
+    pub dfa_forms: Vec<crate::symbolic::DfaForm>,
     /// Also run reactive synthesis (symbolic, object encoding) with at most these numbers of
     /// interventions, one column per number.
     #[arg(long, value_delimiter = ',')]
@@ -764,9 +764,9 @@ fn scenario_paths(
 fn combos(
     engines: &[super::Engine],
     encodings: &[EncodingKind],
-    solvers: &[crate::config::Solver],
-    relations: &[crate::config::Relation],
-    forms: &[crate::config::DfaForm],
+    solvers: &[crate::symbolic::Solver],
+    relations: &[crate::symbolic::Relation],
+    forms: &[crate::symbolic::DfaForm],
 ) -> Vec<(String, String)> {
     let mut v = Vec::new();
     for e in engines {
@@ -777,13 +777,13 @@ fn combos(
                         for r in relations {
                             for f in forms {
                                 let mut col = k.name().to_string();
-                                if *s != crate::config::Solver::Auto {
+                                if *s != crate::symbolic::Solver::Auto {
                                     col = format!("{col}+{}", s.name());
                                 }
-                                if *r != crate::config::Relation::Partitioned {
+                                if *r != crate::symbolic::Relation::Partitioned {
                                     col = format!("{col}+{}", r.name());
                                 }
-                                if *f != crate::config::DfaForm::Auto {
+                                if *f != crate::symbolic::DfaForm::Auto {
                                     col = format!("{col}+dfa-{}", f.name());
                                 }
                                 v.push(("symbolic".to_string(), col));
@@ -829,8 +829,8 @@ fn synth_args(path: &Path, engine: &str, encoding: &str) -> Vec<String> {
                 continue;
             }
             let relation = [
-                crate::config::Relation::Monolithic,
-                crate::config::Relation::Split,
+                crate::symbolic::Relation::Monolithic,
+                crate::symbolic::Relation::Split,
             ]
             .iter()
             .any(|r| r.name() == p);
@@ -956,11 +956,11 @@ pub struct SweepArgs {
     /// transition ADD under `monolithic`, of the relation's BDD pieces under
     /// `partitioned`).
     #[arg(long, value_enum, default_value = "partitioned")]
-    pub relation: crate::config::Relation,
+    pub relation: crate::symbolic::Relation,
     /// How the product holds the DFA in every run (`symbolic`: the conjuncts' DFAs in
     /// their own bits, placed together where the ordering puts the `dfa` group).
     #[arg(long, value_enum, default_value = "auto")]
-    pub dfa_form: crate::config::DfaForm,
+    pub dfa_form: crate::symbolic::DfaForm,
     #[command(flatten)]
     #[allow(missing_docs)]
     pub limits: HarnessLimits,
@@ -1249,14 +1249,14 @@ pub struct ScaleArgs {
     pub engines: Vec<super::Engine>,
     /// Solvers of the symbolic engine (as for `repro`).
     #[arg(long, value_delimiter = ',', default_value = "auto")]
-    pub solvers: Vec<crate::config::Solver>,
+    pub solvers: Vec<crate::symbolic::Solver>,
     /// Transition relations of the symbolic engine (as for `repro`).
     #[arg(long, value_delimiter = ',', default_value = "partitioned")]
-    pub relations: Vec<crate::config::Relation>,
+    pub relations: Vec<crate::symbolic::Relation>,
     /// How the symbolic engine's product holds the DFA, a column per form (`enumerated`
     /// and `symbolic` add `+dfa-enumerated` and `+dfa-symbolic` to the column's name).
     #[arg(long, value_delimiter = ',', default_value = "auto")]
-    pub dfa_forms: Vec<crate::config::DfaForm>,
+    pub dfa_forms: Vec<crate::symbolic::DfaForm>,
     #[command(flatten)]
     #[allow(missing_docs)]
     pub limits: HarnessLimits,

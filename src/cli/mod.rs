@@ -13,17 +13,17 @@ mod serve;
 
 use clap::{Args, Parser, Subcommand};
 
-use crate::config::{
-    DfaForm, Limits, Relation, SolveConfig, Solver, SoundMethod, Stopping, ViMethod,
-};
 use crate::dfa::{Dfa, DfaLimits, Translation};
 use crate::encoding::{EncodingKind, Ordering};
 use crate::gen::{Family, GenParams, GridGoal};
+use crate::limits::Limits;
+use crate::numeric::{SolveConfig, SoundMethod, Stopping, ViMethod};
 use crate::policy::PolicyTable;
 use crate::report::SynthReport;
 use crate::report::{self, ExploreReport, StderrProgress};
 use crate::scenario::Scenario;
 use crate::symbolic::SymbolicConfig;
+use crate::symbolic::{DfaForm, Relation, Solver};
 use crate::{explicit, ltlf, scenario, Error};
 
 /// probsynth: probabilistic synthesis for robot manipulation domains.
@@ -208,7 +208,7 @@ pub struct DfaArgs {
     pub limits: LimitArgs,
 }
 
-pub use crate::config::Engine;
+pub use crate::synth::Engine;
 
 /// What `dfa` prints.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -436,7 +436,11 @@ impl SolveArgs {
     pub fn options(&self, horizon: Option<u64>) -> Result<crate::synth::Options, Error> {
         Ok(crate::synth::Options {
             engine: self.engine,
-            symbolic: self.enc.symbolic_config()?,
+            symbolic: {
+                let mut c = self.enc.symbolic_config()?;
+                c.solver = self.solver;
+                c
+            },
             solve: self.config(horizon)?,
             limits: self.limits.limits()?,
         })
@@ -466,7 +470,6 @@ impl SolveArgs {
             sound: !self.plain,
             sound_method: self.sound_method,
             topological: !self.no_topological,
-            solver: self.solver,
             fastest: self.fastest,
         })
     }
@@ -1230,6 +1233,7 @@ fn policy(a: PolicyArgs, progress: &StderrProgress) -> Result<(), Error> {
 
 fn export_prism(a: ExportPrismArgs, progress: &StderrProgress) -> Result<(), Error> {
     use crate::export::PrismEncoding;
+    use crate::progress::Progress as _;
     let sc = scenario::load(&a.scenario)?;
     let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default())?;
     if a.game {
@@ -1242,11 +1246,14 @@ fn export_prism(a: ExportPrismArgs, progress: &StderrProgress) -> Result<(), Err
             &Limits::default(),
             progress,
         )?;
-        let files = crate::export::prism_game(&sc, &arena, cfg);
         let model = a.output.join(format!("{}-game.prism", sc.name));
         let props = a.output.join(format!("{}-game.props", sc.name));
-        report::write_file(&model, &files.model)?;
-        report::write_file(&props, &files.properties)?;
+        progress.phase(&format!("export {}", model.display()));
+        report::write_with(&model, &mut |out| {
+            crate::export::write_prism_game(&sc, &arena, cfg, out, progress)
+        })?;
+        progress.finish();
+        report::write_file(&props, crate::export::GAME_PROPERTIES)?;
         return report::print_text(&format!(
             "wrote {} ({} nodes) and {}\n",
             model.display(),
@@ -1260,13 +1267,19 @@ fn export_prism(a: ExportPrismArgs, progress: &StderrProgress) -> Result<(), Err
         }
         _ => None,
     };
-    let files =
-        crate::export::prism(&sc, &dfa, a.encoding, a.steps, mdp.as_ref()).map_err(Error::Usage)?;
+    let source = match &mdp {
+        Some(m) => crate::export::PrismModel::Integer(m),
+        None => crate::export::PrismModel::Schema(a.encoding, a.steps),
+    };
     let enc = format!("{:?}", a.encoding).to_lowercase();
     let model = a.output.join(format!("{}-{enc}.nm", sc.name));
     let props = a.output.join(format!("{}.props", sc.name));
-    report::write_file(&model, &files.model)?;
-    report::write_file(&props, &files.properties)?;
+    progress.phase(&format!("export {}", model.display()));
+    report::write_with(&model, &mut |out| {
+        crate::export::write_prism(&sc, &dfa, source, out, progress)
+    })?;
+    progress.finish();
+    report::write_file(&props, crate::export::PRISM_PROPERTIES)?;
     report::print_text(&format!(
         "wrote {} and {}\n",
         model.display(),
@@ -1281,14 +1294,18 @@ fn export_explicit(a: ExportExplicitArgs, progress: &StderrProgress) -> Result<(
     let dfa = Dfa::from_formula(&sc.task.formula, &crate::dfa::DfaLimits::of(&limits))?;
     let mdp = explicit::explore(&sc.domain, &limits, progress)?;
     let letters = explicit::letters(&sc.domain, &mdp, &sc.task.resolved);
-    let product = explicit::build_product(&mdp, &letters, &dfa, &limits, progress)?;
+    let product = explicit::product_states(&mdp, &letters, &dfa, &limits, progress)?;
+    let model = crate::export::ExplicitModel {
+        domain: &sc.domain,
+        mdp: &mdp,
+        letters: &letters,
+        product: &product,
+    };
     let name = &sc.name;
     for file in crate::export::ExplicitFile::ALL {
         let path = a.output.join(file.name(name));
         progress.phase(&format!("export {}", path.display()));
-        report::write_with(&path, &mut |out| {
-            crate::export::write_explicit(&sc.domain, &mdp, &product, file, out, progress)
-        })?;
+        report::write_with(&path, &mut |out| model.write(file, out, progress))?;
         progress.finish();
     }
     report::print_text(&format!("wrote {} product states to {}/{name}.{{tra,sta,lab,storm.tra,storm.lab}} and {name}-explicit.props\n", product.num_states(), a.output.display()))

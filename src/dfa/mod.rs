@@ -87,7 +87,7 @@ pub struct DfaLimits {
     /// When the construction must stop.
     pub deadline: Option<std::time::Instant>,
     /// Raised from outside to stop the construction (as the deadline does).
-    pub cancel: Option<crate::config::Cancel>,
+    pub cancel: Option<crate::limits::Cancel>,
     /// Most live decision-diagram nodes (`--max-nodes`); without it the manager grows
     /// until its node store (2^26 nodes, reserved virtually) or the memory is exhausted.
     pub max_nodes: Option<usize>,
@@ -110,7 +110,7 @@ pub enum Translation {
 
 impl DfaLimits {
     /// The limits of a run's DFA construction: its deadline, cancel flag and `--max-nodes`.
-    pub fn of(limits: &crate::config::Limits) -> DfaLimits {
+    pub fn of(limits: &crate::limits::Limits) -> DfaLimits {
         DfaLimits {
             deadline: limits.deadline,
             cancel: limits.cancel.clone(),

@@ -9,9 +9,9 @@
 use rustc_hash::FxHashMap;
 
 use super::ExplicitError;
-use crate::config::Limits;
 use crate::dfa::Dfa;
 use crate::domain::{Domain, DomainAtom, RobotAction, State};
+use crate::limits::Limits;
 use crate::progress::Progress;
 
 /// Settings of the game.

@@ -3,8 +3,8 @@
 use rustc_hash::FxHashMap;
 
 use super::{ExplicitError, Sparse};
-use crate::config::Limits;
 use crate::domain::{Domain, RobotAction, State};
+use crate::limits::Limits;
 use crate::progress::Progress;
 
 /// The reachable part of MDP_manip: states numbered in breadth-first order from the

@@ -19,7 +19,7 @@ mod table;
 
 pub use crate::numeric::Sparse;
 pub use mdp::{explore, ExplicitMdp};
-pub use product::{build_product, letters, Product};
+pub use product::{build_product, letters, product_states, Product, ProductStates};
 pub use solve::{solve, ExplicitSolution};
 
 /// Why the explicit engine stopped.

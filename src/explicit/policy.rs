@@ -32,7 +32,7 @@ pub fn extract(
     attractor: &[Option<u32>],
     solved: Solved<'_>,
     tol: f64,
-    deadline: &crate::config::Stop,
+    deadline: &crate::limits::Stop,
 ) -> Choices {
     let Solved {
         sys,
@@ -70,7 +70,7 @@ pub fn fastest_almost_sure(
     prob1: &[bool],
     epsilon: f64,
     max_iterations: u64,
-    deadline: &crate::config::Stop,
+    deadline: &crate::limits::Stop,
 ) -> Result<(Choices, u64), ExplicitError> {
     let n = m.num_states();
     let region: Vec<usize> = (0..n).filter(|&s| prob1[s] && !target[s]).collect();
@@ -160,7 +160,7 @@ pub fn evaluate(
         policy,
         from,
         max_iterations,
-        &crate::config::Stop::default(),
+        &crate::limits::Stop::default(),
     )
 }
 
@@ -174,7 +174,7 @@ pub fn evaluate_until(
     policy: &Choices,
     from: usize,
     max_iterations: u64,
-    deadline: &crate::config::Stop,
+    deadline: &crate::limits::Stop,
 ) -> Result<PolicyValue, ExplicitError> {
     let n = m.num_states();
     let mut reachable = vec![false; n];
@@ -294,8 +294,8 @@ pub fn evaluate_sound(
     target: &[bool],
     policy: &Choices,
     from: usize,
-    cfg: &crate::config::SolveConfig,
-    limits: &crate::config::Limits,
+    cfg: &crate::numeric::SolveConfig,
+    limits: &crate::limits::Limits,
 ) -> Result<(f64, f64), ExplicitError> {
     Ok(crate::numeric::policy::evaluate_chain(
         m, target, policy, from, cfg, limits,

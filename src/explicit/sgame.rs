@@ -25,10 +25,11 @@ use rustc_hash::FxHashMap;
 use super::game::GameConfig;
 use super::policy::Choices;
 use super::{ExplicitError, Sparse};
-use crate::config::{Limits, SolveConfig};
 use crate::dfa::Dfa;
 use crate::domain::{Domain, DomainAtom, HumanAction, RobotAction, State};
+use crate::limits::Limits;
 use crate::numeric::layered::{Layer, Layered};
+use crate::numeric::SolveConfig;
 use crate::numeric::{self, Class};
 use crate::progress::Progress;
 

@@ -2,10 +2,11 @@
 
 use super::policy::{self, Choices};
 use super::{build_product, explore, letters, precompute, ExplicitError, ExplicitMdp, Product};
-use crate::config::{Limits, SolveConfig};
 use crate::dfa::Dfa;
 use crate::domain::{Domain, DomainAtom};
+use crate::limits::Limits;
 use crate::metrics::{PhaseTimes, Stopwatch};
+use crate::numeric::SolveConfig;
 use crate::numeric::{self, Class, System};
 use crate::progress::Progress;
 

@@ -31,7 +31,8 @@
 use super::graph::maximal_end_components_among;
 use super::sound::{gap, Budget};
 use super::{NumericError, Solution, System};
-use crate::config::{Limits, SolveConfig};
+use crate::limits::Limits;
+use crate::numeric::SolveConfig;
 use crate::progress::Progress;
 
 /// The adversary's caps on the choices of a [`System`], lower and upper bounds of the

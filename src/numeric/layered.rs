@@ -13,7 +13,8 @@
 
 use super::game::{self, Caps};
 use super::{policy, Class, NumericError, Sparse, System};
-use crate::config::{Limits, SolveConfig};
+use crate::limits::Limits;
+use crate::numeric::SolveConfig;
 use crate::progress::Progress;
 
 /// One layer of the game, over the layer's own node numbers.

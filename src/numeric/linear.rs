@@ -114,7 +114,7 @@ impl<'a, T: Scalar> Chain<'a, T> {
         rows: &'a [Vec<(u32, f64)>],
         exit: &'a [f64],
         max_entries: usize,
-        deadline: &crate::config::Stop,
+        deadline: &crate::limits::Stop,
     ) -> Option<Chain<'a, T>> {
         eliminate(rows, exit, max_entries, deadline)
     }
@@ -227,7 +227,7 @@ pub fn solve_accurate(
     target: Option<f64>,
     steps: bool,
     max_entries: usize,
-    deadline: &crate::config::Stop,
+    deadline: &crate::limits::Stop,
 ) -> Option<(Vec<DDouble>, Vec<DDouble>)> {
     let fast = Chain::<f64>::new(&rows, &exit, max_entries, deadline)?;
     let (x, y, reached) = fast.values_and_steps(b, target, steps);
@@ -266,7 +266,7 @@ pub fn solve_chain<const K: usize>(
     exit: Vec<f64>,
     b: Vec<[f64; K]>,
     max_entries: usize,
-    deadline: &crate::config::Stop,
+    deadline: &crate::limits::Stop,
 ) -> Option<Vec<[f64; K]>> {
     let chain = Chain::<f64>::new(&rows, &exit, max_entries, deadline)?;
     let mut x = vec![[0.0; K]; b.len()];
@@ -285,7 +285,7 @@ fn eliminate<'a, T: Scalar>(
     input: &'a [Vec<(u32, f64)>],
     exit: &'a [f64],
     max_entries: usize,
-    deadline: &crate::config::Stop,
+    deadline: &crate::limits::Stop,
 ) -> Option<Chain<'a, T>> {
     let n = input.len();
     let mut out: Vec<FxHashMap<u32, T>> = Vec::with_capacity(n);
@@ -414,7 +414,7 @@ mod tests {
         let exit = (1..=9)
             .map(|i| if i == 1 || i == 9 { 0.5 } else { 0.0 })
             .collect();
-        let x = solve_chain(rows, exit, b, 1000, &crate::config::Stop::default()).unwrap();
+        let x = solve_chain(rows, exit, b, 1000, &crate::limits::Stop::default()).unwrap();
         for (k, v) in x.iter().enumerate() {
             let i = (k + 1) as f64;
             assert!((v[0] - i / 10.0).abs() < 1e-12, "{k}: {v:?}");
@@ -430,7 +430,7 @@ mod tests {
             vec![0.25, 0.5],
             vec![[0.25], [0.0]],
             100,
-            &crate::config::Stop::default(),
+            &crate::limits::Stop::default(),
         )
         .unwrap();
         assert!(
@@ -442,7 +442,7 @@ mod tests {
             vec![0.5, 0.5],
             vec![[0.5], [0.5]],
             1,
-            &crate::config::Stop::default()
+            &crate::limits::Stop::default()
         )
         .is_none());
     }
@@ -460,7 +460,7 @@ mod tests {
             exit,
             vec![[2e-15, 1.0], [0.0, 1.0]],
             100,
-            &crate::config::Stop::default(),
+            &crate::limits::Stop::default(),
         )
         .unwrap();
         assert!((x[0][0] - 2.0 / 3.0).abs() < 1e-14, "{x:?}");
@@ -479,7 +479,7 @@ mod tests {
             .map(|i| if i == n - 1 { 2e-12 } else { 1e-12 })
             .collect();
         let chain: Chain<DDouble> =
-            Chain::new(&rows, &exit, 10_000, &crate::config::Stop::default()).unwrap();
+            Chain::new(&rows, &exit, 10_000, &crate::limits::Stop::default()).unwrap();
         let b: Vec<DDouble> = (0..n).map(|_| DDouble::from(1e-12)).collect();
         let x = chain.solve_refined(&b, None);
         let r = chain.residual(&b, &x);

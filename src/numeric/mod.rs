@@ -10,8 +10,8 @@
 //! horizon ([`plain`]).
 //!
 //! It knows nothing of domains, DFAs or decision diagrams: callers build a [`System`] and
-//! read back a vector per state. Settings come in [`crate::config::SolveConfig`] and
-//! [`crate::config::Limits`]; progress goes to a [`crate::progress::Progress`].
+//! read back a vector per state. Settings come in [`SolveConfig`] and
+//! [`crate::limits::Limits`]; progress goes to a [`crate::progress::Progress`].
 
 pub mod ddouble;
 pub mod game;
@@ -20,11 +20,13 @@ pub mod layered;
 pub mod linear;
 pub mod plain;
 pub mod policy;
+mod settings;
 pub mod sound;
 mod sparse;
 pub mod stream;
 mod system;
 
+pub use settings::{SolveConfig, SoundMethod, Stopping, ViMethod};
 pub use sparse::Sparse;
 pub use system::{Class, System, SystemBuilder};
 
@@ -76,8 +78,8 @@ pub struct Solution {
 /// [`NumericError::Limit`] on the iteration bound or the deadline.
 pub fn solve(
     sys: &System,
-    cfg: &crate::config::SolveConfig,
-    limits: &crate::config::Limits,
+    cfg: &crate::numeric::SolveConfig,
+    limits: &crate::limits::Limits,
     progress: &dyn crate::progress::Progress,
 ) -> Result<Solution, NumericError> {
     match cfg.horizon {

@@ -3,7 +3,8 @@
 //! horizon, which is exact by construction.
 
 use super::{NumericError, Solution, System};
-use crate::config::{Limits, SolveConfig, Stopping, ViMethod};
+use crate::limits::Limits;
+use crate::numeric::{SolveConfig, Stopping, ViMethod};
 use crate::progress::Progress;
 
 pub(super) fn change(old: f64, new: f64, stopping: Stopping) -> f64 {

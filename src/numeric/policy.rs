@@ -20,7 +20,7 @@ pub fn evaluate(
     sys: &System,
     choice: &[usize],
     max_entries: usize,
-    deadline: &crate::config::Stop,
+    deadline: &crate::limits::Stop,
 ) -> Option<Vec<f64>> {
     let n = sys.num_states();
     // States that reach positive one-step mass through the chain.
@@ -179,7 +179,7 @@ pub fn optimal(
     sys: &System,
     sol: &super::Solution,
     tol: f64,
-    deadline: &crate::config::Stop,
+    deadline: &crate::limits::Stop,
 ) -> Vec<usize> {
     match &sol.choice {
         Some(c) => c.clone(),
@@ -198,7 +198,7 @@ pub fn optimal(
 pub fn improve(
     sys: &System,
     choice: &mut [usize],
-    deadline: &crate::config::Stop,
+    deadline: &crate::limits::Stop,
 ) -> Option<Vec<f64>> {
     if sys.num_states() > PI_MAX_STATES {
         return None;
@@ -242,8 +242,8 @@ pub fn evaluate_chain(
     target: &[bool],
     policy: &[Option<u32>],
     from: usize,
-    cfg: &crate::config::SolveConfig,
-    limits: &crate::config::Limits,
+    cfg: &crate::numeric::SolveConfig,
+    limits: &crate::limits::Limits,
 ) -> Result<(f64, f64), NumericError> {
     let n = m.num_states();
     // Only the states the policy visits from `from`.
@@ -306,10 +306,10 @@ pub fn evaluate_chain(
     let sys = System::from_rows(&chain, &class);
     // A chain has one policy: policy iteration is one exact evaluation and its proof,
     // without the sweeps value iteration spends before a slow block switches to it.
-    let cfg = crate::config::SolveConfig {
+    let cfg = crate::numeric::SolveConfig {
         sound: true,
         horizon: None,
-        sound_method: crate::config::SoundMethod::Policy,
+        sound_method: crate::numeric::SoundMethod::Policy,
         ..cfg.clone()
     };
     let sol = super::solve(&sys, &cfg, limits, &crate::progress::Silent)?;
@@ -348,8 +348,8 @@ mod chain_tests {
         m.end_state();
         let target = [false, true, false, false];
         let policy = [Some(0), None, Some(1), Some(2)];
-        let cfg = crate::config::SolveConfig::default();
-        let limits = crate::config::Limits::default();
+        let cfg = crate::numeric::SolveConfig::default();
+        let limits = crate::limits::Limits::default();
         let at = |s| evaluate_chain(&m, &target, &policy, s, &cfg, &limits).unwrap();
         let (lo, hi) = at(0);
         assert!(lo <= 0.5 && 0.5 <= hi && hi - lo <= 2e-6, "[{lo}, {hi}]");

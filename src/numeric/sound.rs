@@ -19,7 +19,8 @@
 use super::ddouble::{DDouble, REL};
 use super::graph::{maximal_end_components, sccs};
 use super::{NumericError, Solution, System};
-use crate::config::{Limits, SolveConfig, SoundMethod, Stopping};
+use crate::limits::Limits;
+use crate::numeric::{SolveConfig, SoundMethod, Stopping};
 use crate::progress::Progress;
 
 /// The blocks of a system in the order they are solved, each with its end components.

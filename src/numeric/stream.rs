@@ -23,7 +23,8 @@
 use super::game::Caps;
 use super::sound::{gap, Budget};
 use super::{NumericError, Solution};
-use crate::config::{Limits, SolveConfig};
+use crate::limits::Limits;
+use crate::numeric::SolveConfig;
 use crate::progress::Progress;
 
 /// Parts with at least this many states stream their shared and own entries on two
@@ -815,7 +816,7 @@ mod tests {
         assert_eq!(a.lower, b.lower);
         let cfg = SolveConfig {
             sound: false,
-            method: crate::config::ViMethod::Jacobi,
+            method: crate::numeric::ViMethod::Jacobi,
             epsilon: 1e-8,
             ..SolveConfig::default()
         };

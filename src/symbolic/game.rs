@@ -6,12 +6,12 @@ use super::model::SymbolicMdp;
 use super::policy::pick_min;
 use super::product::{dfa_relation, image, reachable};
 use super::{Checkpoint, SymbolicConfig, SymbolicError};
-use crate::config::Limits;
 use crate::dd::{Bdd, DdError};
 use crate::dfa::{Conjuncts, Dfa};
 use crate::encoding::Copy;
 use crate::encoding::Layout;
 use crate::explicit::game::GameConfig;
+use crate::limits::Limits;
 use crate::metrics::{PhaseTimes, Stopwatch};
 use crate::policy::PolicyEntry;
 use crate::progress::Progress;
@@ -85,7 +85,7 @@ pub fn solve_game(
     let mut gs = lay.product_state();
     gs.push(c);
     let v = GameVars::new(bm, lay, &gs).map_err(e)?;
-    let mono = cfg.relation == crate::config::Relation::Monolithic;
+    let mono = cfg.relation == super::settings::Relation::Monolithic;
     let step_keep = delta.and(&keep).map_err(e)?;
     let succ = Kind::new(&moves.succ, &step_keep, &live, mono).map_err(e)?;
     let fail = if game.adversarial_failures {

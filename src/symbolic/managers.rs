@@ -11,7 +11,7 @@ pub struct Dd {
     /// Probabilities and values.
     pub am: AddManager,
     /// When the run must stop (its deadline or cancel flag).
-    pub stop: crate::config::Stop,
+    pub stop: crate::limits::Stop,
 }
 
 impl Dd {

@@ -23,6 +23,7 @@ mod precompute;
 mod product;
 mod relation;
 mod rules;
+mod settings;
 pub mod sgame;
 mod sound;
 mod sparse;
@@ -32,14 +33,16 @@ use std::collections::HashMap;
 
 pub use model::{Dd, SymAction, SymbolicMdp};
 pub use product::SymbolicProduct;
+pub use settings::{DfaForm, Relation, Solver, AUTO_DFA_STATES};
 
-use crate::config::{Limits, Relation, SolveConfig, Solver};
 use crate::dd::{Add, AddManager, Bdd, BddManager, DdError};
 use crate::dfa::{Conjuncts, Dfa};
 use crate::domain::{Domain, LocId, ObjId, State, ELSE};
 use crate::encoding::{Copy, EncodingKind, Layout, Ordering, OrderingError};
 use crate::explicit::ExplicitError;
+use crate::limits::Limits;
 use crate::metrics::{PhaseTimes, Stopwatch};
+use crate::numeric::SolveConfig;
 use crate::policy::{PolicyEntry, PolicyTable};
 use crate::progress::Progress;
 use crate::scenario::Scenario;
@@ -131,10 +134,12 @@ pub struct SymbolicConfig {
     pub cache_capacity: usize,
     /// Worker threads of the BDD manager's parallel apply (`--threads`).
     pub threads: u32,
+    /// The solver of the undecided states.
+    pub solver: Solver,
     /// The transition relation's form.
     pub relation: Relation,
     /// How the DFA enters the product (`--dfa`).
-    pub dfa: crate::config::DfaForm,
+    pub dfa: DfaForm,
     /// `--encoding auto`: `encoding` is a placeholder until [`SymbolicConfig::for_scenario`]
     /// chooses it.
     pub auto: bool,
@@ -153,8 +158,9 @@ impl SymbolicConfig {
             terminal_capacity: 1 << 21,
             cache_capacity: 1 << 18,
             threads: default_threads(),
+            solver: Solver::Auto,
             relation: Relation::Partitioned,
-            dfa: crate::config::DfaForm::Auto,
+            dfa: DfaForm::Auto,
             auto: false,
         }
     }
@@ -570,7 +576,7 @@ pub fn solve_conjuncts(
         .and_then(|m| m.and_not(&zero_one.1))
         .map_err(|x| e(x, "solve"))?;
     let decided_all = maybe.is_false();
-    let solver = match scfg.solver {
+    let solver = match cfg.solver {
         Solver::Auto if decided_all => Solver::Sparse,
         Solver::Auto => {
             let mx = product.matrices(&mdp).map_err(|x| e(x, "solve"))?;

@@ -76,7 +76,7 @@ pub struct SymbolicMdp {
     /// The classes of the quotient (`class` and `occupancy`; `None` otherwise).
     pub classes: Option<Classes>,
     /// The transition relation's form (set by [`super::build_model`]).
-    pub(crate) relation: crate::config::Relation,
+    pub(crate) relation: super::settings::Relation,
     /// The rules Eq. 1 is assembled from (`None` when it was given whole).
     rules: Option<Rules>,
     /// Eq. 1's ADDs, made from the rules on first use.
@@ -116,7 +116,7 @@ impl SymbolicMdp {
             integer_states: Vec::new(),
             game: std::sync::OnceLock::new(),
             classes: parts.classes,
-            relation: crate::config::Relation::Partitioned,
+            relation: super::settings::Relation::Partitioned,
             rules: Some(rules),
             eq1: std::sync::OnceLock::new(),
         })
@@ -152,7 +152,7 @@ impl SymbolicMdp {
             integer_states,
             game: game_cell,
             classes: parts.classes,
-            relation: crate::config::Relation::Partitioned,
+            relation: super::settings::Relation::Partitioned,
             rules: None,
             eq1: cell,
         })

@@ -246,7 +246,7 @@ fn build_with(
         lay,
         (&m.robot01, &m.human01, &m.enabled),
         m.trans.as_ref(),
-        m.relation == crate::config::Relation::Split,
+        m.relation == super::settings::Relation::Split,
     )
     .map_err(|x| ck.dd(x))?;
     let spend_mdp = match spend {

@@ -395,11 +395,12 @@ mod tests {
     //! manager, so every set compares exactly (BDDs are canonical): the relation itself, reachability, the product, `prob0a`,
     //! `prob1e` with its choices, the DFA stages and the maximal end components, on every
     //! bundled scenario under every encoding that applies.
+    use super::super::settings::Relation;
     use super::super::{build_model, precompute, product, sound, SymbolicConfig};
     use super::Form;
-    use crate::config::{Limits, Relation};
     use crate::dfa::{Conjuncts, DfaLimits};
     use crate::encoding::EncodingKind;
+    use crate::limits::Limits;
     use crate::progress::Silent;
 
     /// A human that never idles (`noop = 0`: the robot acts only where the human has no

@@ -19,15 +19,17 @@
 
 use super::model::SymbolicMdp;
 use super::product::{dfa_relation, Spend, SymbolicProduct};
+use super::settings::Solver;
 use super::{Checkpoint, SymbolicConfig, SymbolicError};
-use crate::config::{Limits, SolveConfig, Solver};
 use crate::dd::{Bdd, DdError, Dim, Odd};
 use crate::dfa::{Conjuncts, Dfa};
 use crate::domain::{Domain, State};
 use crate::encoding::Copy;
 use crate::explicit::game::GameConfig;
+use crate::limits::Limits;
 use crate::metrics::{PhaseTimes, Stopwatch};
 use crate::numeric::layered::{self, Layer, Layered};
+use crate::numeric::SolveConfig;
 use crate::numeric::{Class, Sparse};
 use crate::progress::Progress;
 use crate::scenario::Scenario;
@@ -83,7 +85,7 @@ pub fn solve_stochastic_game(
     limits: &Limits,
     progress: &dyn Progress,
 ) -> Result<SymbolicStochasticGame, SymbolicError> {
-    if scfg.solver == Solver::Add {
+    if cfg.solver == Solver::Add {
         return Err(SymbolicError::Unsupported(
             "--solver add with --human stochastic-adversarial: the game's layers are solved by the sparse solver (decision diagrams up to the ODD numbering, then the numeric core) or the hybrid one (streamed); use --solver sparse, hybrid or auto".into(),
         ));
@@ -166,7 +168,7 @@ pub fn solve_stochastic_game(
     let mut below: Option<(Bdd, Odd)> = None;
     // `--solver hybrid`: each layer streamed and solved as it is read (the layer below's
     // bounds are its caps), each with its share of the precision as in `layered::solve`.
-    let streamed = match scfg.solver {
+    let streamed = match cfg.solver {
         Solver::Hybrid => true,
         // As for the MDP: the streamed solver once the stored rows of all layers would
         // pass the sparse solver's memory budget.

@@ -9,9 +9,9 @@ use super::product::SymbolicProduct;
 use super::relation::Transitions;
 use super::value_iteration::Stepper;
 use super::{Checkpoint, SymbolicError};
-use crate::config::{SolveConfig, Stopping};
 use crate::dd::{Add, Bdd, DdError};
 use crate::encoding::{Copy, Layout};
+use crate::numeric::{SolveConfig, Stopping};
 use crate::progress::Progress;
 
 struct Graph<'a> {

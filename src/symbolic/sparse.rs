@@ -8,9 +8,9 @@
 
 use super::model::Dd;
 use super::{Checkpoint, Inputs, SymbolicError};
-use crate::config::Limits;
 use crate::dd::{Add, Bdd, DdError, Dim, Odd};
 use crate::encoding::{Copy, Layout};
+use crate::limits::Limits;
 use crate::numeric::{self, SystemBuilder};
 
 /// What the sparse solver computed.

@@ -5,9 +5,9 @@
 use super::precompute::Spaces;
 use super::product::Matrices;
 use super::{Checkpoint, SymbolicError};
-use crate::config::Stopping;
 use crate::dd::{Add, Bdd};
 use crate::encoding::{Copy, Layout};
+use crate::numeric::Stopping;
 
 /// What value iteration computed and how it ended.
 pub(crate) struct SymbolicVi {
