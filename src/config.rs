@@ -9,5 +9,7 @@
 
 pub use crate::limits::{Cancel, Limits, Stop};
 pub use crate::numeric::{SolveConfig, SoundMethod, Stopping, ViMethod};
-pub use crate::symbolic::{DfaForm, Relation, Solver, SymbolicConfig, AUTO_DFA_STATES};
+pub use crate::symbolic::{
+    DfaForm, Relation, Reorder, ReorderMethod, ReorderWhen, Solver, SymbolicConfig, AUTO_DFA_STATES,
+};
 pub use crate::synth::{Engine, Options};

@@ -215,10 +215,10 @@ fn config_only_gathers_the_settings_their_modules_own() {
         let me = path.join("::");
         let first = path.first().map(String::as_str).unwrap_or("");
         if first == "config" {
-            for line in text.lines().map(str::trim).filter(|l| !l.is_empty()) {
+            for item in text.split(';').map(str::trim).filter(|l| !l.is_empty()) {
                 assert!(
-                    line.starts_with("pub use crate::"),
-                    "config holds more than re-exports: {line}"
+                    item.starts_with("pub use crate::"),
+                    "config holds more than re-exports: {item}"
                 );
             }
         } else if first != "cli" {

@@ -4,15 +4,7 @@ mod common;
 
 use probsynth::ltlf::{parse_formula, satisfies, Atom};
 
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = common::run(args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
+use common::json;
 
 #[test]
 fn json_guards_parse_back_and_partition_the_alphabet() {

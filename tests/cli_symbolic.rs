@@ -2,15 +2,7 @@
 
 mod common;
 
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = common::run(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
+use common::json;
 
 #[test]
 fn symbolic_is_the_default_engine_and_reports_node_counts() {

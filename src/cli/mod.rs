@@ -23,7 +23,7 @@ use crate::report::SynthReport;
 use crate::report::{self, ExploreReport, StderrProgress};
 use crate::scenario::Scenario;
 use crate::symbolic::SymbolicConfig;
-use crate::symbolic::{DfaForm, Relation, Solver};
+use crate::symbolic::{DfaForm, Relation, ReorderMethod, ReorderWhen, Solver};
 use crate::{explicit, ltlf, scenario, Error};
 
 /// probsynth: probabilistic synthesis for robot manipulation domains.
@@ -264,6 +264,22 @@ pub struct EncodingArgs {
     /// conjuncts' product has more than 4096 states and no policy table is needed.
     #[arg(long, value_enum, default_value = "auto")]
     pub dfa_form: DfaForm,
+    /// Reorder the symbolic engine's variables: `none` (the default: the ordering's levels
+    /// throughout) or `once`, after the transition relation is built and before the
+    /// product (the ADD manager then takes the same order). The report gives the method,
+    /// the nodes before and after, the time and the order reached.
+    #[arg(long, value_enum, default_value = "none")]
+    pub reorder: ReorderWhen,
+    /// The search `--reorder` runs: `sift` (Rudell's sifting; each current bit moves with
+    /// its next copy), `group-sift` (whole meta-variables move), `window2` or `window3`
+    /// (adjacent blocks permuted until a pass saves nothing), `converge` (sifting until a
+    /// pass saves nothing).
+    #[arg(long, value_enum, default_value = "sift")]
+    pub reorder_method: ReorderMethod,
+    /// A sift direction ends once the live nodes pass this factor of the best count seen
+    /// (CUDD's `maxGrowth`).
+    #[arg(long, value_name = "FACTOR", default_value_t = 1.2)]
+    pub max_growth: f64,
     /// Worker threads of the symbolic engine's BDD operations (OxiDD's parallel apply;
     /// default: the machine's cores, at most 8). `1` for single-threaded timings.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=256))]
@@ -311,6 +327,17 @@ impl EncodingArgs {
         c.ordering = ordering;
         c.relation = self.relation;
         c.dfa = self.dfa_form;
+        if !(self.max_growth.is_finite() && self.max_growth >= 1.0) {
+            return Err(Error::Usage(format!(
+                "--max-growth {}: expected a factor of at least 1",
+                self.max_growth
+            )));
+        }
+        c.reorder = crate::symbolic::Reorder {
+            when: self.reorder,
+            method: self.reorder_method,
+            max_growth: self.max_growth,
+        };
         if let Some(t) = self.threads {
             c.threads = t;
         }
@@ -553,6 +580,10 @@ pub struct SynthArgs {
     /// Print the SPEC 8 JSON report.
     #[arg(long)]
     pub json: bool,
+    /// Write the variable order the run ended with (after any `--reorder`) as an ordering
+    /// file whose `levels` replay it exactly (symbolic engine, `--human probabilistic`).
+    #[arg(long, value_name = "FILE")]
+    pub save_ordering: Option<PathBuf>,
     #[command(flatten)]
     #[allow(missing_docs)]
     pub solve: SolveArgs,
@@ -951,6 +982,13 @@ fn game(
 }
 
 fn synth(a: SynthArgs, progress: &StderrProgress) -> Result<(), Error> {
+    if a.save_ordering.is_some()
+        && (a.human != Human::Probabilistic || a.solve.engine != Engine::Symbolic)
+    {
+        return Err(Error::Usage(
+            "--save-ordering writes the symbolic engine's variable order of --human probabilistic; drop it or use --engine symbolic".into(),
+        ));
+    }
     if a.human != Human::Probabilistic {
         if a.horizon.is_some() {
             return Err(Error::Usage(
@@ -1007,6 +1045,25 @@ fn synth(a: SynthArgs, progress: &StderrProgress) -> Result<(), Error> {
             message: e.to_string(),
         })?;
         report::write_file(path, &(text + "\n"))?;
+    }
+    if let (Some(path), Some(sol)) = (&a.save_ordering, &solved.symbolic) {
+        let description = format!(
+            "the levels {} ended with on {} ({}{})",
+            env!("CARGO_PKG_NAME"),
+            solved.report.scenario,
+            solved.report.ordering.as_deref().unwrap_or("default"),
+            sol.mdp
+                .reordered
+                .as_ref()
+                .map(|r| format!(", then --reorder once --reorder-method {}", r.method.name()))
+                .unwrap_or_default()
+        );
+        let text = crate::encoding::Ordering::levels_file(
+            sol.mdp.encoding,
+            &sol.mdp.level_names(),
+            &description,
+        );
+        report::write_file(path, &text)?;
     }
     if a.json {
         report::print_json(&solved.report)

@@ -16,12 +16,14 @@ mod edges;
 mod guard;
 mod hdd;
 mod odd;
+mod reorder;
 
 pub use add::{Add, AddManager};
 pub use bdd::{Bdd, BddManager, Substitution};
 pub use guard::{Cube, Guard};
 pub use hdd::Hdd;
 pub use odd::{Dim, Odd};
+pub use reorder::{reorder, ReorderMethod, ReorderStats};
 
 /// What can go wrong inside the decision-diagram layer.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -103,6 +103,68 @@ impl DfaBits {
 }
 
 impl Layout {
+    /// The variable numbers of `names` (as [`Layout::var_names`] spells them), which must
+    /// name every variable once: an ordering file's `levels`, top first.
+    ///
+    /// # Errors
+    /// The first unknown, repeated or missing name.
+    pub fn order_of_names(&self, names: &[String]) -> Result<Vec<u32>, String> {
+        let index: std::collections::HashMap<&str, u32> = self
+            .var_names
+            .iter()
+            .enumerate()
+            .map(|(v, n)| (n.as_str(), v as u32))
+            .collect();
+        let mut seen = vec![false; self.var_names.len()];
+        let mut order = Vec::with_capacity(names.len());
+        for n in names {
+            let Some(&v) = index.get(n.as_str()) else {
+                return Err(format!(
+                    "levels: no variable `{n}` in this model (its variables: {})",
+                    self.var_names.join(", ")
+                ));
+            };
+            if std::mem::replace(&mut seen[v as usize], true) {
+                return Err(format!("levels: `{n}` is listed twice"));
+            }
+            order.push(v);
+        }
+        if let Some(v) = seen.iter().position(|&s| !s) {
+            return Err(format!(
+                "levels: `{}` is missing; list every variable of the model once ({} of {} listed)",
+                self.var_names[v],
+                names.len(),
+                self.var_names.len()
+            ));
+        }
+        Ok(order)
+    }
+
+    /// The blocks a reordering keeps together, each in the level order `order` (the
+    /// variables from the top down) gives it: each current bit with its next copy, or with
+    /// `groups` all bits of a meta-variable, both copies.
+    pub fn reorder_blocks(&self, groups: bool, order: &[u32]) -> Vec<Vec<u32>> {
+        let mut level = vec![0usize; self.num_vars as usize];
+        for (l, &v) in order.iter().enumerate() {
+            level[v as usize] = l;
+        }
+        let mut blocks: Vec<Vec<u32>> = Vec::new();
+        for m in &self.metas {
+            if groups {
+                blocks.push(m.cur.iter().chain(&m.next).copied().collect());
+            } else {
+                for (i, &c) in m.cur.iter().enumerate() {
+                    blocks.push(std::iter::once(c).chain(m.next.get(i).copied()).collect());
+                }
+            }
+        }
+        for b in &mut blocks {
+            b.sort_by_key(|&v| level[v as usize]);
+        }
+        blocks.retain(|b| !b.is_empty());
+        blocks
+    }
+
     /// Lays out the state meta-variables `state` (name and domain, in the encoding's
     /// order), the DFA variable `dfa` and an action variable with `actions` values, as
     /// `ordering` says.

@@ -4,8 +4,10 @@
 //! binary digits, in a current and, for state and DFA variables, a next copy), the
 //! [`Ordering`] that lays them out top to bottom, and the reading of ordering files
 //! (`encodings/*.toml`). Above this module, code talks in meta-variables and values;
-//! only this module turns them into variable numbers. The variable number is the level
-//! (managers are created with this order and never reordered).
+//! only this module turns them into variable numbers. The managers are created with the
+//! layout's order (variable number = level) or with an ordering file's `levels`; after
+//! `--reorder` the levels move (`dd::reorder`) but the variable numbers stay, so nothing
+//! above `dd` sees the difference.
 
 mod auto;
 mod layout;

@@ -65,6 +65,12 @@ pub struct Ordering {
     pub interleave: bool,
     /// Most significant bit first within one variable.
     pub msb_first: bool,
+    /// The levels themselves, top first, by variable name (`red.1'` is bit 1 of the next
+    /// copy of `red`; the report's `order` and `synth --save-ordering` spell them so):
+    /// when given, every variable of the model must be listed once, and this order
+    /// replaces what the other keys would give.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub levels: Vec<String>,
     /// Where the ordering came from (a file path, or `default`).
     pub source: String,
     /// Whether `groups` is the default's (no file or option set it), so that a run may
@@ -93,6 +99,7 @@ struct Raw {
     dfa: Option<Vec<String>>,
     interleave: Option<bool>,
     bits: Option<String>,
+    levels: Option<Vec<String>>,
     description: Option<String>,
 }
 
@@ -107,6 +114,7 @@ impl Ordering {
             dfa: Vec::new(),
             interleave: true,
             msb_first: true,
+            levels: Vec::new(),
             source: "default".into(),
             groups_default: true,
         }
@@ -199,6 +207,9 @@ impl Ordering {
         if let Some(i) = raw.interleave {
             o.interleave = i;
         }
+        if let Some(l) = raw.levels {
+            o.levels = l;
+        }
         match raw.bits.as_deref() {
             None | Some("msb") => {}
             Some("lsb") => o.msb_first = false,
@@ -242,6 +253,25 @@ impl Ordering {
                 "blocked"
             },
             if self.msb_first { "msb" } else { "lsb" }
+        ) + if self.levels.is_empty() {
+            ""
+        } else {
+            " (levels as listed)"
+        }
+    }
+
+    /// An ordering file that replays `levels` (variable names, top first) exactly: what
+    /// `synth --save-ordering` writes.
+    pub fn levels_file(encoding: EncodingKind, levels: &[String], description: &str) -> String {
+        let quoted: Vec<String> = levels
+            .iter()
+            .map(|l| format!("  {}", toml::Value::String(l.clone())))
+            .collect();
+        format!(
+            "# {description}\nencoding = \"{}\"\ndescription = {}\nlevels = [\n{},\n]\n",
+            encoding.name(),
+            toml::Value::String(description.into()),
+            quoted.join(",\n")
         )
     }
 }

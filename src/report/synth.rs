@@ -18,6 +18,44 @@ pub struct DdSizes {
     pub reachable: u64,
     /// Largest number of live nodes seen in the managers.
     pub peak_live: u64,
+    /// The reordering of `--reorder once`, when there was one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reordering: Option<Reordering>,
+}
+
+/// What `--reorder` did.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Reordering {
+    /// The search (`sift`, `group-sift`, `window2`, `window3`, `converge`).
+    pub method: String,
+    /// How many reorderings ran.
+    pub reorderings: u32,
+    /// Their time in seconds.
+    pub time_s: f64,
+    /// Live BDD nodes before the first.
+    pub nodes_before: u64,
+    /// Live BDD nodes after the last.
+    pub nodes_after: u64,
+    /// Block moves tried.
+    pub moves: u64,
+    /// The order the run ended with, variable names from the top level down (an ordering
+    /// file's `levels`).
+    pub order: Vec<String>,
+}
+
+impl Reordering {
+    /// The report of one reordering.
+    pub fn of(r: &crate::symbolic::Reordered) -> Self {
+        Reordering {
+            method: r.method.name().into(),
+            reorderings: 1,
+            time_s: r.stats.time_s,
+            nodes_before: r.stats.nodes_before as u64,
+            nodes_after: r.stats.nodes_after as u64,
+            moves: r.stats.moves,
+            order: r.order.clone(),
+        }
+    }
 }
 
 /// `synth --json`: one object with the SPEC 8 field names.
@@ -179,6 +217,12 @@ pub fn synth_text(r: &SynthReport) -> String {
             "nodes: transition {} ({}), reachable {}, peak live {}\n",
             d.transition, d.relation, d.reachable, d.peak_live
         ));
+        if let Some(o) = &d.reordering {
+            s.push_str(&format!(
+                "reordered ({}): {} -> {} BDD nodes in {:.3} s ({} moves)\n",
+                o.method, o.nodes_before, o.nodes_after, o.time_s, o.moves
+            ));
+        }
     }
     let t = &r.times_s;
     s.push_str(&format!(

@@ -31,9 +31,12 @@ mod value_iteration;
 
 use std::collections::HashMap;
 
+pub use model::Reordered;
 pub use model::{Dd, SymAction, SymbolicMdp};
 pub use product::SymbolicProduct;
-pub use settings::{DfaForm, Relation, Solver, AUTO_DFA_STATES};
+pub use settings::{
+    DfaForm, Relation, Reorder, ReorderMethod, ReorderWhen, Solver, AUTO_DFA_STATES,
+};
 
 use crate::dd::{Add, AddManager, Bdd, BddManager, DdError};
 use crate::dfa::{Conjuncts, Dfa};
@@ -136,6 +139,8 @@ pub struct SymbolicConfig {
     pub threads: u32,
     /// The solver of the undecided states.
     pub solver: Solver,
+    /// Dynamic reordering (`--reorder`).
+    pub reorder: Reorder,
     /// The transition relation's form.
     pub relation: Relation,
     /// How the DFA enters the product (`--dfa`).
@@ -159,6 +164,7 @@ impl SymbolicConfig {
             cache_capacity: 1 << 18,
             threads: default_threads(),
             solver: Solver::Auto,
+            reorder: Reorder::default(),
             relation: Relation::Partitioned,
             dfa: DfaForm::Auto,
             auto: false,
@@ -432,6 +438,19 @@ pub(crate) fn build_model(
     let am = AddManager::new(cfg.node_capacity, cfg.terminal_capacity, cfg.cache_capacity);
     bm.add_vars(layout.num_vars);
     am.add_vars(layout.num_vars);
+    if !cfg.ordering.levels.is_empty() {
+        // The levels listed: set on the empty managers, so nothing moves.
+        let order = layout
+            .order_of_names(&cfg.ordering.levels)
+            .map_err(|message| {
+                SymbolicError::Ordering(OrderingError {
+                    origin: cfg.ordering.source.clone(),
+                    message,
+                })
+            })?;
+        bm.set_order(&order);
+        am.set_order(&order);
+    }
     let dd = Dd {
         bm: bm.clone(),
         am: am.clone(),
@@ -477,7 +496,49 @@ pub(crate) fn build_model(
     ck.bm.gc();
     ck.am.gc();
     ck.check()?;
+    if cfg.reorder.when == ReorderWhen::Once {
+        mdp.reordered = Some(reorder_now(&mdp, &cfg.reorder, &ck, progress)?);
+        ck.check()?;
+    }
     Ok((mdp, ck))
+}
+
+/// Reorders the managers of `mdp` by `r` over the layout's blocks (each current bit with its
+/// next copy; a meta-variable's bits together for group sifting), showing the method, the
+/// nodes before and after and the time on `progress`.
+fn reorder_now(
+    mdp: &SymbolicMdp,
+    r: &Reorder,
+    ck: &Checkpoint,
+    progress: &dyn Progress,
+) -> Result<Reordered, SymbolicError> {
+    progress.phase(&format!("reorder ({})", r.method.name()));
+    let blocks = mdp
+        .layout
+        .reorder_blocks(r.method.groups(), &mdp.dd.bm.order());
+    let stop = ck.limits.stop();
+    let stats = crate::dd::reorder(
+        &mdp.dd.bm,
+        &mdp.dd.am,
+        &blocks,
+        r.method,
+        r.max_growth,
+        &|| stop.passed(),
+    )
+    .map_err(|e| ck.dd_at("reorder", e))?;
+    progress.phase(&format!(
+        "reordered ({}): {} -> {} BDD nodes in {:.2} s, {} moves",
+        r.method.name(),
+        stats.nodes_before,
+        stats.nodes_after,
+        stats.time_s,
+        stats.moves
+    ));
+    Ok(Reordered {
+        method: r.method,
+        order: mdp.level_names(),
+        stats,
+    })
 }
 
 /// The report of a solver on numbered states (sparse or hybrid): its lower-bound ADD, the

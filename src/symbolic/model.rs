@@ -46,8 +46,22 @@ impl SymAction {
     }
 }
 
+/// What a reordering did, for the report: the search, its counts and time, and the order it
+/// left (variable names from the top level down, as an ordering file's `levels`).
+#[derive(Clone, Debug)]
+pub struct Reordered {
+    /// The search.
+    pub method: super::settings::ReorderMethod,
+    /// Nodes before and after, moves, time.
+    pub stats: crate::dd::ReorderStats,
+    /// The variables from the top level down.
+    pub order: Vec<String>,
+}
+
 /// The symbolic MDP of a scenario under one encoding.
 pub struct SymbolicMdp {
+    /// The reordering done after the relation was built (`--reorder once`).
+    pub reordered: Option<Reordered>,
     /// The managers.
     pub dd: Dd,
     /// The meta-variables and their order.
@@ -92,6 +106,17 @@ pub(crate) struct Parts {
 }
 
 impl SymbolicMdp {
+    /// The variables' names from the top level down: the order the managers are in now
+    /// (after any reordering), as an ordering file's `levels` lists them.
+    pub fn level_names(&self) -> Vec<String> {
+        self.dd
+            .bm
+            .order()
+            .iter()
+            .map(|&v| self.layout.var_names[v as usize].clone())
+            .collect()
+    }
+
     /// The MDP from the rules: the relation's BDDs now, Eq. 1's ADDs on first use.
     pub(crate) fn from_rules(
         dd: Dd,
@@ -117,6 +142,7 @@ impl SymbolicMdp {
             game: std::sync::OnceLock::new(),
             classes: parts.classes,
             relation: super::settings::Relation::Partitioned,
+            reordered: None,
             rules: Some(rules),
             eq1: std::sync::OnceLock::new(),
         })
@@ -153,6 +179,7 @@ impl SymbolicMdp {
             game: game_cell,
             classes: parts.classes,
             relation: super::settings::Relation::Partitioned,
+            reordered: None,
             rules: None,
             eq1: cell,
         })

@@ -1,5 +1,7 @@
-//! Settings only the symbolic engine reads: its solver, the relation's form and the DFA's
-//! form in the product.
+//! Settings only the symbolic engine reads: its solver, the relation's form, the DFA's
+//! form in the product and when it reorders its variables.
+
+pub use crate::dd::ReorderMethod;
 
 /// Which solver the symbolic engine runs on the undecided states.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
@@ -84,6 +86,38 @@ impl DfaForm {
             DfaForm::Enumerated => "enumerated",
             DfaForm::Symbolic => "symbolic",
             DfaForm::Auto => "auto",
+        }
+    }
+}
+
+/// When the symbolic engine reorders its variables (`--reorder`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum ReorderWhen {
+    /// Never: the ordering's levels throughout.
+    None,
+    /// Once, after the transition relation is built (before the product).
+    Once,
+}
+
+/// Dynamic reordering: when, by which search, and the growth that ends a sift direction.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reorder {
+    /// When.
+    pub when: ReorderWhen,
+    /// Which search ([`crate::dd::reorder`]).
+    pub method: ReorderMethod,
+    /// A sift direction ends once the nodes pass this factor of the best count (CUDD's
+    /// `maxGrowth`).
+    pub max_growth: f64,
+}
+
+impl Default for Reorder {
+    fn default() -> Self {
+        Reorder {
+            when: ReorderWhen::None,
+            method: ReorderMethod::Sift,
+            max_growth: 1.2,
         }
     }
 }

@@ -106,3 +106,10 @@ pub fn run_ok(args: &[&str]) -> Output {
     );
     out
 }
+
+/// Runs the binary, fails the test unless it succeeds, and parses its stdout as JSON.
+pub fn json(args: &[&str]) -> serde_json::Value {
+    let out = run_ok(args);
+    serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("{args:?}: {e}\n{}", String::from_utf8_lossy(&out.stdout)))
+}

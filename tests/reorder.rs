@@ -1,0 +1,245 @@
+//! Dynamic reordering (issue 27): it changes no number. On every bundled scenario under
+//! the concrete and the quotient encodings, `--reorder once` (each search) gives the same
+//! state counts, overlapping sound bounds (equal to the last bit where the precomputation
+//! decides the task) and policies that agree but for ties; the order a run ends with, saved as an ordering file's `levels` and
+//! replayed, gives the same node counts; bad `levels` are errors naming the variable.
+//! (That functions keep their truth tables across random orders and every search is the
+//! property test in `src/dd/reorder.rs`.)
+
+mod common;
+
+use probsynth::config::{Limits, SolveConfig};
+use probsynth::dfa::{Dfa, DfaLimits};
+use probsynth::encoding::EncodingKind;
+use probsynth::progress::Silent;
+use probsynth::symbolic::{self, Reorder, ReorderMethod, ReorderWhen, SymbolicConfig};
+
+#[test]
+fn reordering_changes_no_number() {
+    let methods = [
+        ReorderMethod::Sift,
+        ReorderMethod::GroupSift,
+        ReorderMethod::Window2,
+        ReorderMethod::Window3,
+        ReorderMethod::Converge,
+    ];
+    let mut reordered = 0;
+    let (mut entries, mut same_actions) = (0usize, 0usize);
+    for (i, path) in common::bundled().iter().enumerate() {
+        let sc = probsynth::scenario::load(path).unwrap();
+        let dfa = Dfa::from_formula(&sc.task.formula, &DfaLimits::default()).unwrap();
+        let mut encs = vec![EncodingKind::Object, EncodingKind::Location];
+        if sc.classes().0.len() < sc.domain.num_objects() {
+            encs.push(EncodingKind::Class);
+        }
+        for (j, &enc) in encs.iter().enumerate() {
+            let run = |reorder: Reorder| {
+                let mut cfg = SymbolicConfig::new(enc);
+                cfg.reorder = reorder;
+                symbolic::solve(
+                    &sc,
+                    &dfa,
+                    &cfg,
+                    &SolveConfig::default(),
+                    &Limits::default(),
+                    &Silent,
+                )
+                .unwrap_or_else(|e| panic!("{} {enc:?}: {e}", sc.name))
+            };
+            let fixed = run(Reorder::default());
+            // A different search per scenario and encoding, so that all are exercised.
+            let method = methods[(i + j) % methods.len()];
+            let moved = run(Reorder {
+                when: ReorderWhen::Once,
+                method,
+                max_growth: 1.2,
+            });
+            let what = format!("{} {} {}", sc.name, enc.name(), method.name());
+            let r = moved.mdp.reordered.as_ref().expect("reordered");
+            assert!(
+                r.stats.nodes_after <= r.stats.nodes_before,
+                "{what}: {:?}",
+                r.stats
+            );
+            assert_eq!(r.order, moved.mdp.level_names(), "{what}");
+            if r.order != fixed.mdp.level_names() {
+                reordered += 1;
+            }
+            assert_eq!(fixed.mdp_states, moved.mdp_states, "{what}");
+            assert_eq!(fixed.product_states, moved.product_states, "{what}");
+            // Both intervals are sound, so they overlap; where the precomputation decides
+            // the initial state they are equal to the last bit. (Elsewhere the sparse
+            // solver numbers the undecided states by the ODD, that is by the variable
+            // order, so its sweeps run in another order and the last bits may differ.)
+            let (a, b) = (fixed.bounds().unwrap(), moved.bounds().unwrap());
+            assert!(
+                a.0 <= b.1 && b.0 <= a.1,
+                "{what}: {a:?} and {b:?} are disjoint"
+            );
+            assert!(b.1 - b.0 <= 2e-6, "{what}: {b:?}");
+            if a.0 == a.1 {
+                assert_eq!(a.0.to_bits(), b.0.to_bits(), "{what}: {a:?} {b:?}");
+                assert_eq!(a.1.to_bits(), b.1.to_bits(), "{what}: {a:?} {b:?}");
+            }
+            let table = |s: &symbolic::SymbolicSolution| {
+                s.policy_table(&sc.name, &sc.domain, &dfa, 1 << 20).unwrap()
+            };
+            // The values agree (within the bounds' gap) at every state both policies reach;
+            // the actions may differ only where optimal choices tie (the decision diagrams
+            // break ties by their order).
+            let (tf, tm) = (table(&fixed), table(&moved));
+            let at: std::collections::HashMap<(&str, usize), &probsynth::policy::PolicyEntry> = tf
+                .entries
+                .iter()
+                .map(|e| ((e.state.as_str(), e.dfa), e))
+                .collect();
+            let mut shared = 0;
+            for e in &tm.entries {
+                if let Some(f) = at.get(&(e.state.as_str(), e.dfa)) {
+                    shared += 1;
+                    assert!(
+                        (f.value - e.value).abs() <= 2e-6,
+                        "{what}: {} q{}",
+                        e.state,
+                        e.dfa
+                    );
+                    if f.action == e.action {
+                        same_actions += 1;
+                    }
+                }
+            }
+            assert!(shared > 0, "{what}");
+            entries += shared;
+        }
+    }
+    // The searches found other orders somewhere (else the test shows nothing).
+    assert!(
+        reordered >= 5,
+        "only {reordered} runs ended in another order"
+    );
+    // Ties are the exception: most states keep their action.
+    assert!(
+        2 * same_actions > entries,
+        "{same_actions} of {entries} actions kept"
+    );
+}
+
+use common::json;
+
+#[test]
+fn a_saved_order_replays_with_the_same_node_counts() {
+    let dir = std::env::temp_dir().join(format!("probsynth-reorder-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let saved = dir.join("blocks6-location.toml");
+    let saved_s = saved.to_str().unwrap();
+    let a = json(&[
+        "synth",
+        "specs/blocks6.toml",
+        "--encoding",
+        "location",
+        "--reorder",
+        "once",
+        "--reorder-method",
+        "group-sift",
+        "--save-ordering",
+        saved_s,
+        "--json",
+    ]);
+    let r = &a["dd"]["reordering"];
+    assert_eq!(r["method"], "group-sift");
+    assert_eq!(r["reorderings"], 1);
+    assert!(
+        r["nodes_after"].as_u64().unwrap() < r["nodes_before"].as_u64().unwrap(),
+        "{r}"
+    );
+    let text = std::fs::read_to_string(&saved).unwrap();
+    assert!(text.contains("levels = ["), "{text}");
+    let b = json(&[
+        "synth",
+        "specs/blocks6.toml",
+        "--ordering",
+        saved_s,
+        "--json",
+    ]);
+    assert!(b["dd"]["reordering"].is_null());
+    assert_eq!(a["dd"]["transition"], b["dd"]["transition"]);
+    assert_eq!(a["dd"]["reachable"], b["dd"]["reachable"]);
+    assert_eq!(a["pmax_bounds"], b["pmax_bounds"]);
+    assert!(
+        b["ordering"].as_str().unwrap().contains("levels as listed"),
+        "{}",
+        b["ordering"]
+    );
+    // The saved levels are the reordered run's order, and the replay keeps them.
+    let order: Vec<String> = r["order"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap().to_string())
+        .collect();
+    let replay = dir.join("replay.toml");
+    let c = json(&[
+        "synth",
+        "specs/blocks6.toml",
+        "--ordering",
+        saved_s,
+        "--save-ordering",
+        replay.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(c["dd"]["transition"], a["dd"]["transition"]);
+    let replayed = probsynth::encoding::Ordering::from_toml(
+        &std::fs::read_to_string(&replay).unwrap(),
+        "replay",
+    )
+    .unwrap();
+    assert_eq!(replayed.levels, order);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_levels_are_errors_naming_the_variable() {
+    let dir = std::env::temp_dir().join(format!("probsynth-levels-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let write = |name: &str, body: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, format!("encoding = \"location\"\n{body}\n")).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let unknown = write("unknown.toml", "levels = [\"nowhere.0\"]");
+    let out = common::run(&["synth", "specs/blocks3.toml", "--ordering", &unknown]);
+    common::assert_user_error(
+        &out,
+        &["unknown.toml", "no variable `nowhere.0`"],
+        "unknown level",
+    );
+    let twice = write("twice.toml", "levels = [\"q.0\", \"q.0\"]");
+    let out = common::run(&["synth", "specs/blocks3.toml", "--ordering", &twice]);
+    common::assert_user_error(
+        &out,
+        &["twice.toml", "`q.0` is listed twice"],
+        "repeated level",
+    );
+    let short = write("short.toml", "levels = [\"q.0\"]");
+    let out = common::run(&["synth", "specs/blocks3.toml", "--ordering", &short]);
+    common::assert_user_error(&out, &["short.toml", "is missing"], "missing level");
+    let out = common::run(&[
+        "synth",
+        "specs/blocks3.toml",
+        "--engine",
+        "explicit",
+        "--save-ordering",
+        dir.join("x.toml").to_str().unwrap(),
+    ]);
+    common::assert_user_error(&out, &["--save-ordering"], "explicit engine");
+    let out = common::run(&[
+        "synth",
+        "specs/blocks3.toml",
+        "--reorder",
+        "once",
+        "--max-growth",
+        "0.5",
+    ]);
+    common::assert_user_error(&out, &["--max-growth 0.5"], "growth below 1");
+    std::fs::remove_dir_all(&dir).ok();
+}
