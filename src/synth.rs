@@ -212,7 +212,7 @@ pub fn synthesize(
                     relation: scfg.relation.name().into(),
                     reachable: rn as u64,
                     peak_live: peak as u64,
-                    reordering: sol.mdp.reordered.as_ref().map(report::Reordering::of),
+                    reordering: sol.mdp.reordering().as_ref().map(report::Reordering::of),
                 }),
                 times_s: times,
                 peak_rss_bytes: report::peak_rss_bytes(),
@@ -465,7 +465,7 @@ pub fn reactive(
                     relation: "by-kind".into(),
                     reachable: g.reach.node_count() as u64,
                     peak_live: g.peak_nodes as u64,
-                    reordering: g.mdp.reordered.as_ref().map(report::Reordering::of),
+                    reordering: g.mdp.reordering().as_ref().map(report::Reordering::of),
                 };
                 let shape = LevelShape::of(&g.levels(kk)?);
                 ReactiveRun {
@@ -848,7 +848,7 @@ pub fn stochastic(
                         relation: scfg.relation.name().into(),
                         reachable: g.arena.node_count() as u64,
                         peak_live: g.peak_nodes as u64,
-                        reordering: g.mdp.reordered.as_ref().map(report::Reordering::of),
+                        reordering: g.mdp.reordering().as_ref().map(report::Reordering::of),
                     }),
                     times,
                     encoding: scfg.encoding.name().to_string(),

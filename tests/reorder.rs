@@ -1,5 +1,5 @@
 //! Dynamic reordering (issue 27): it changes no number. On every bundled scenario under
-//! the concrete and the quotient encodings, `--reorder once` (each search) gives the same
+//! the concrete and the quotient encodings, `--reorder once` and `auto` (each search) give the same
 //! state counts, overlapping sound bounds (equal to the last bit where the precomputation
 //! decides the task) and policies that agree but for ties; the order a run ends with, saved as an ordering file's `levels` and
 //! replayed, gives the same node counts; bad `levels` are errors naming the variable.
@@ -23,7 +23,7 @@ fn reordering_changes_no_number() {
         ReorderMethod::Window3,
         ReorderMethod::Converge,
     ];
-    let mut reordered = 0;
+    let (mut reordered, mut automatic) = (0, 0);
     let (mut entries, mut same_actions) = (0usize, 0usize);
     for (i, path) in common::bundled().iter().enumerate() {
         let sc = probsynth::scenario::load(path).unwrap();
@@ -49,21 +49,38 @@ fn reordering_changes_no_number() {
             let fixed = run(Reorder::default());
             // A different search per scenario and encoding, so that all are exercised.
             let method = methods[(i + j) % methods.len()];
+            // Once and CUDD's automatic rule in turn.
+            let when = if (i + j) % 2 == 0 {
+                ReorderWhen::Once
+            } else {
+                ReorderWhen::Auto
+            };
             let moved = run(Reorder {
-                when: ReorderWhen::Once,
+                when,
                 method,
                 max_growth: 1.2,
             });
-            let what = format!("{} {} {}", sc.name, enc.name(), method.name());
-            let r = moved.mdp.reordered.as_ref().expect("reordered");
-            assert!(
-                r.stats.nodes_after <= r.stats.nodes_before,
-                "{what}: {:?}",
-                r.stats
-            );
-            assert_eq!(r.order, moved.mdp.level_names(), "{what}");
-            if r.order != fixed.mdp.level_names() {
-                reordered += 1;
+            let what = format!("{} {} {} {when:?}", sc.name, enc.name(), method.name());
+            match moved.mdp.reordering() {
+                Some(r) => {
+                    if when == ReorderWhen::Once {
+                        assert_eq!(r.runs, 1, "{what}");
+                        assert!(
+                            r.stats.nodes_after <= r.stats.nodes_before,
+                            "{what}: {:?}",
+                            r.stats
+                        );
+                    } else {
+                        assert!(r.runs >= 1, "{what}");
+                        automatic += r.runs;
+                    }
+                    assert_eq!(r.order, moved.mdp.level_names(), "{what}");
+                    if r.order != fixed.mdp.level_names() {
+                        reordered += 1;
+                    }
+                }
+                // The automatic rule waits for 4004 live nodes.
+                None => assert_eq!(when, ReorderWhen::Auto, "{what}"),
             }
             assert_eq!(fixed.mdp_states, moved.mdp_states, "{what}");
             assert_eq!(fixed.product_states, moved.product_states, "{what}");
@@ -116,6 +133,10 @@ fn reordering_changes_no_number() {
     assert!(
         reordered >= 5,
         "only {reordered} runs ended in another order"
+    );
+    assert!(
+        automatic >= 3,
+        "the automatic rule reordered {automatic} times"
     );
     // Ties are the exception: most states keep their action.
     assert!(

@@ -265,9 +265,12 @@ pub struct EncodingArgs {
     #[arg(long, value_enum, default_value = "auto")]
     pub dfa_form: DfaForm,
     /// Reorder the symbolic engine's variables: `none` (the default: the ordering's levels
-    /// throughout) or `once`, after the transition relation is built and before the
-    /// product (the ADD manager then takes the same order). The report gives the method,
-    /// the nodes before and after, the time and the order reached.
+    /// throughout), `once` (after the transition relation is built, before the product) or
+    /// `auto` (CUDD's rule: whenever the live BDD nodes pass a threshold, first 4004, then
+    /// twice what the last reordering left; checked between the build's steps and the
+    /// product's and precomputation's fixpoint steps, never once states are numbered for
+    /// the solve). The ADD manager takes the same order. The report gives the method, the
+    /// reorderings, the nodes before and after, the time and the order reached.
     #[arg(long, value_enum, default_value = "none")]
     pub reorder: ReorderWhen,
     /// The search `--reorder` runs: `sift` (Rudell's sifting; each current bit moves with

@@ -48,7 +48,7 @@ impl Reordering {
     pub fn of(r: &crate::symbolic::Reordered) -> Self {
         Reordering {
             method: r.method.name().into(),
-            reorderings: 1,
+            reorderings: r.runs,
             time_s: r.stats.time_s,
             nodes_before: r.stats.nodes_before as u64,
             nodes_after: r.stats.nodes_after as u64,

@@ -239,11 +239,17 @@ impl Inputs<'_> {
     }
 }
 
+/// The phases in which `--reorder auto` may reorder: before anything is numbered by the
+/// variable order (ODDs, the solvers' rows, policy tables).
+const AUTO_PHASES: [&str; 4] = ["build", "reach", "product", "precompute"];
+
 /// Limits, peak tracking and garbage collection between steps.
 pub(crate) struct Checkpoint {
     phase: &'static str,
     bm: BddManager,
     am: AddManager,
+    /// `--reorder auto`, asked in [`AUTO_PHASES`].
+    auto: Option<std::sync::Arc<managers::AutoReorder>>,
     limits: Limits,
     terminal_capacity: usize,
     node_capacity: usize,
@@ -262,6 +268,7 @@ impl Checkpoint {
             phase,
             bm: dd.bm.clone(),
             am: dd.am.clone(),
+            auto: None,
             limits,
             terminal_capacity: usize::MAX,
             node_capacity: usize::MAX,
@@ -272,6 +279,14 @@ impl Checkpoint {
     }
 
     fn phase(&mut self, name: &'static str, progress: &dyn Progress) {
+        if let Some(a) = &self.auto {
+            for note in a.take_notes() {
+                progress.phase(&note);
+            }
+            if !AUTO_PHASES.contains(&name) {
+                a.turn_off();
+            }
+        }
         progress.phase(name);
         self.phase = name;
     }
@@ -313,6 +328,14 @@ impl Checkpoint {
                 phase: self.phase,
                 detail: format!("{} live nodes", self.live()),
             });
+        }
+        if let Some(a) = self
+            .auto
+            .as_ref()
+            .filter(|_| AUTO_PHASES.contains(&self.phase))
+        {
+            a.maybe(&self.bm, &self.am, &self.limits.stop())
+                .map_err(|e| SymbolicError::from_dd(self.phase, e))?;
         }
         Ok(())
     }
@@ -451,15 +474,24 @@ pub(crate) fn build_model(
         bm.set_order(&order);
         am.set_order(&order);
     }
+    let auto = (cfg.reorder.when == ReorderWhen::Auto).then(|| {
+        std::sync::Arc::new(managers::AutoReorder::new(
+            layout.reorder_blocks(cfg.reorder.method.groups(), &bm.order()),
+            cfg.reorder.method,
+            cfg.reorder.max_growth,
+        ))
+    });
     let dd = Dd {
         bm: bm.clone(),
         am: am.clone(),
         stop: limits.stop(),
+        auto: auto.clone(),
     };
     let mut ck = Checkpoint {
         phase: "build",
         bm,
         am,
+        auto,
         limits: limits.clone(),
         terminal_capacity: cfg.terminal_capacity,
         node_capacity: cfg.node_capacity,
@@ -536,6 +568,7 @@ fn reorder_now(
     ));
     Ok(Reordered {
         method: r.method,
+        runs: 1,
         order: mdp.level_names(),
         stats,
     })
@@ -953,17 +986,7 @@ impl SymbolicSolution {
         let ps = lay.product_state();
         let rel = self.product.rel.restrict_choices(policy).map_err(e)?;
         let init = self.initial_bdd().map_err(e)?;
-        let mut ck = Checkpoint {
-            phase: "policy",
-            bm: dd.bm.clone(),
-            am: dd.am.clone(),
-            limits: Limits::default(),
-            terminal_capacity: usize::MAX,
-            node_capacity: usize::MAX,
-            peak: 0,
-            iterations: 0,
-            after_gc: 0,
-        };
+        let mut ck = Checkpoint::side("policy", dd, Limits::default());
         let under = product::reachable(&init, &|s| rel.post(s), &mut ck, &crate::progress::Silent)?;
         let vars = lay.vars(&ps, Copy::Cur);
         let n = under.count(&vars).map_err(e)?;

@@ -52,7 +52,9 @@ impl SymAction {
 pub struct Reordered {
     /// The search.
     pub method: super::settings::ReorderMethod,
-    /// Nodes before and after, moves, time.
+    /// How many reorderings ran (`once`: 1).
+    pub runs: u32,
+    /// Nodes before the first and after the last, moves and time of all.
     pub stats: crate::dd::ReorderStats,
     /// The variables from the top level down.
     pub order: Vec<String>,
@@ -106,6 +108,21 @@ pub(crate) struct Parts {
 }
 
 impl SymbolicMdp {
+    /// What reordering did: `--reorder once`'s, or `--reorder auto`'s so far (every
+    /// reordering of the run, with the order now).
+    pub fn reordering(&self) -> Option<Reordered> {
+        if let Some(r) = &self.reordered {
+            return Some(r.clone());
+        }
+        let (method, runs, stats) = self.dd.auto.as_ref()?.summary()?;
+        Some(Reordered {
+            method,
+            runs,
+            stats,
+            order: self.level_names(),
+        })
+    }
+
     /// The variables' names from the top level down: the order the managers are in now
     /// (after any reordering), as an ordering file's `levels` lists them.
     pub fn level_names(&self) -> Vec<String> {

@@ -98,6 +98,10 @@ pub enum ReorderWhen {
     None,
     /// Once, after the transition relation is built (before the product).
     Once,
+    /// CUDD's rule: whenever the live BDD nodes pass a threshold (first 4004, then twice
+    /// what the last reordering left), checked between the build's steps and the
+    /// product's and the precomputation's fixpoint steps.
+    Auto,
 }
 
 /// Dynamic reordering: when, by which search, and the growth that ends a sift direction.
