@@ -219,8 +219,14 @@ pub fn synth_text(r: &SynthReport) -> String {
         ));
         if let Some(o) = &d.reordering {
             s.push_str(&format!(
-                "reordered ({}): {} -> {} BDD nodes in {:.3} s ({} moves)\n",
-                o.method, o.nodes_before, o.nodes_after, o.time_s, o.moves
+                "reordered ({}, {} time{}): {} -> {} BDD nodes in {:.3} s ({} moves)\n",
+                o.method,
+                o.reorderings,
+                if o.reorderings == 1 { "" } else { "s" },
+                o.nodes_before,
+                o.nodes_after,
+                o.time_s,
+                o.moves
             ));
         }
     }
