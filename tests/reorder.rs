@@ -2,7 +2,8 @@
 //! the concrete and the quotient encodings, `--reorder once` and `auto` (each search) give the same
 //! state counts, overlapping sound bounds (equal to the last bit where the precomputation
 //! decides the task) and policies that agree but for ties; the order a run ends with, saved as an ordering file's `levels` and
-//! replayed, gives the same node counts; bad `levels` are errors naming the variable.
+//! replayed, gives the same node counts; an ordering file's `reorder`, `reorder_method`
+//! keys are used (the flags win), and bad `levels` or keys are errors naming them.
 //! (That functions keep their truth tables across random orders and every search is the
 //! property test in `src/dd/reorder.rs`.)
 
@@ -219,7 +220,7 @@ fn a_saved_order_replays_with_the_same_node_counts() {
 }
 
 #[test]
-fn bad_levels_are_errors_naming_the_variable() {
+fn ordering_file_keys_work_and_bad_ones_are_errors_naming_them() {
     let dir = std::env::temp_dir().join(format!("probsynth-levels-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let write = |name: &str, body: &str| {
@@ -244,6 +245,50 @@ fn bad_levels_are_errors_naming_the_variable() {
     let short = write("short.toml", "levels = [\"q.0\"]");
     let out = common::run(&["synth", "specs/blocks3.toml", "--ordering", &short]);
     common::assert_user_error(&out, &["short.toml", "is missing"], "missing level");
+    let bad = write("bad.toml", "reorder = \"sometimes\"");
+    let out = common::run(&["synth", "specs/blocks3.toml", "--ordering", &bad]);
+    common::assert_user_error(
+        &out,
+        &["bad.toml", "reorder: unknown value `sometimes`"],
+        "reorder key",
+    );
+    let bad = write("bad-method.toml", "reorder_method = \"shuffle\"");
+    let out = common::run(&["synth", "specs/blocks3.toml", "--ordering", &bad]);
+    common::assert_user_error(
+        &out,
+        &[
+            "bad-method.toml",
+            "reorder_method: unknown search `shuffle`",
+        ],
+        "method key",
+    );
+    // The keys of a good file are used; the flags win over them.
+    let good = write(
+        "good.toml",
+        "reorder = \"auto\"\nreorder_method = \"window2\"",
+    );
+    let r = json(&["synth", "specs/blocks6.toml", "--ordering", &good, "--json"]);
+    assert_eq!(r["dd"]["reordering"]["method"], "window2", "{}", r["dd"]);
+    let r = json(&[
+        "synth",
+        "specs/blocks6.toml",
+        "--ordering",
+        &good,
+        "--reorder-method",
+        "sift",
+        "--json",
+    ]);
+    assert_eq!(r["dd"]["reordering"]["method"], "sift", "{}", r["dd"]);
+    let r = json(&[
+        "synth",
+        "specs/blocks6.toml",
+        "--ordering",
+        &good,
+        "--reorder",
+        "none",
+        "--json",
+    ]);
+    assert!(r["dd"]["reordering"].is_null(), "{}", r["dd"]);
     let out = common::run(&[
         "synth",
         "specs/blocks3.toml",

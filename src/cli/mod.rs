@@ -270,19 +270,20 @@ pub struct EncodingArgs {
     /// twice what the last reordering left; checked between the build's steps and the
     /// product's and precomputation's fixpoint steps, never once states are numbered for
     /// the solve). The ADD manager takes the same order. The report gives the method, the
-    /// reorderings, the nodes before and after, the time and the order reached.
-    #[arg(long, value_enum, default_value = "none")]
-    pub reorder: ReorderWhen,
+    /// reorderings, the nodes before and after, the time and the order reached. Default:
+    /// the ordering file's `reorder`, else `none`.
+    #[arg(long, value_enum)]
+    pub reorder: Option<ReorderWhen>,
     /// The search `--reorder` runs: `sift` (Rudell's sifting; each current bit moves with
     /// its next copy), `group-sift` (whole meta-variables move), `window2` or `window3`
     /// (adjacent blocks permuted until a pass saves nothing), `converge` (sifting until a
-    /// pass saves nothing).
-    #[arg(long, value_enum, default_value = "sift")]
-    pub reorder_method: ReorderMethod,
+    /// pass saves nothing). Default: the ordering file's `reorder_method`, else `sift`.
+    #[arg(long, value_enum)]
+    pub reorder_method: Option<ReorderMethod>,
     /// A sift direction ends once the live nodes pass this factor of the best count seen
-    /// (CUDD's `maxGrowth`).
-    #[arg(long, value_name = "FACTOR", default_value_t = 1.2)]
-    pub max_growth: f64,
+    /// (CUDD's `maxGrowth`). Default: the ordering file's `max_growth`, else 1.2.
+    #[arg(long, value_name = "FACTOR")]
+    pub max_growth: Option<f64>,
     /// Worker threads of the symbolic engine's BDD operations (OxiDD's parallel apply;
     /// default: the machine's cores, at most 8). `1` for single-threaded timings.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=256))]
@@ -330,16 +331,23 @@ impl EncodingArgs {
         c.ordering = ordering;
         c.relation = self.relation;
         c.dfa = self.dfa_form;
-        if !(self.max_growth.is_finite() && self.max_growth >= 1.0) {
+        let max_growth = self.max_growth.or(c.ordering.max_growth).unwrap_or(1.2);
+        if !(max_growth.is_finite() && max_growth >= 1.0) {
             return Err(Error::Usage(format!(
-                "--max-growth {}: expected a factor of at least 1",
-                self.max_growth
+                "--max-growth {max_growth}: expected a factor of at least 1"
             )));
         }
+        let from_file = c.ordering.reorder.as_deref().map(|r| {
+            use clap::ValueEnum as _;
+            ReorderWhen::from_str(r, false).unwrap_or(ReorderWhen::None)
+        });
         c.reorder = crate::symbolic::Reorder {
-            when: self.reorder,
-            method: self.reorder_method,
-            max_growth: self.max_growth,
+            when: self.reorder.or(from_file).unwrap_or(ReorderWhen::None),
+            method: self
+                .reorder_method
+                .or(c.ordering.reorder_method)
+                .unwrap_or(ReorderMethod::Sift),
+            max_growth,
         };
         if let Some(t) = self.threads {
             c.threads = t;
@@ -1056,9 +1064,13 @@ fn synth(a: SynthArgs, progress: &StderrProgress) -> Result<(), Error> {
             solved.report.scenario,
             solved.report.ordering.as_deref().unwrap_or("default"),
             sol.mdp
-                .reordered
-                .as_ref()
-                .map(|r| format!(", then --reorder once --reorder-method {}", r.method.name()))
+                .reordering()
+                .map(|r| format!(
+                    ", then {} reordering{} by {}",
+                    r.runs,
+                    if r.runs == 1 { "" } else { "s" },
+                    r.method.name()
+                ))
                 .unwrap_or_default()
         );
         let text = crate::encoding::Ordering::levels_file(

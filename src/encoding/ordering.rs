@@ -71,6 +71,15 @@ pub struct Ordering {
     /// replaces what the other keys would give.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub levels: Vec<String>,
+    /// `reorder`: `none`, `once` or `auto`, as `--reorder` (which wins when given).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reorder: Option<String>,
+    /// `reorder_method`, as `--reorder-method` (which wins when given).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reorder_method: Option<crate::dd::ReorderMethod>,
+    /// `max_growth`, as `--max-growth` (which wins when given).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_growth: Option<f64>,
     /// Where the ordering came from (a file path, or `default`).
     pub source: String,
     /// Whether `groups` is the default's (no file or option set it), so that a run may
@@ -100,6 +109,9 @@ struct Raw {
     interleave: Option<bool>,
     bits: Option<String>,
     levels: Option<Vec<String>>,
+    reorder: Option<String>,
+    reorder_method: Option<String>,
+    max_growth: Option<f64>,
     description: Option<String>,
 }
 
@@ -115,6 +127,9 @@ impl Ordering {
             interleave: true,
             msb_first: true,
             levels: Vec::new(),
+            reorder: None,
+            reorder_method: None,
+            max_growth: None,
             source: "default".into(),
             groups_default: true,
         }
@@ -209,6 +224,30 @@ impl Ordering {
         }
         if let Some(l) = raw.levels {
             o.levels = l;
+        }
+        if let Some(r) = raw.reorder {
+            if !["none", "once", "auto"].contains(&r.as_str()) {
+                return Err(err(format!(
+                    "reorder: unknown value `{r}` (use none, once or auto)"
+                )));
+            }
+            o.reorder = Some(r);
+        }
+        if let Some(m) = raw.reorder_method {
+            use clap::ValueEnum as _;
+            o.reorder_method = Some(crate::dd::ReorderMethod::from_str(&m, false).map_err(|_| {
+                err(format!(
+                    "reorder_method: unknown search `{m}` (use sift, group-sift, window2, window3 or converge)"
+                ))
+            })?);
+        }
+        if let Some(g) = raw.max_growth {
+            if !(g.is_finite() && g >= 1.0) {
+                return Err(err(format!(
+                    "max_growth: {g} (expected a factor of at least 1)"
+                )));
+            }
+            o.max_growth = Some(g);
         }
         match raw.bits.as_deref() {
             None | Some("msb") => {}
