@@ -206,6 +206,62 @@ fn sweep_saves_the_best_ordering_and_plots_size_against_time() {
     std::fs::remove_dir_all(dir).ok();
 }
 
+/// `--strategy sift`: each preset sifted once, the smallest relation found saved as a
+/// `levels` file, whose replay (no reordering) gives that relation's node count, no larger
+/// than any preset's own (the sweep of the same presets without sifting).
+#[test]
+fn sweep_sift_saves_the_smallest_sifted_order_and_it_replays() {
+    let dir = out_dir("sweep-sift");
+    let plain = out_dir("sweep-sift-plain");
+    for (strategy, d) in [("sift", &dir), ("heuristic", &plain)] {
+        common::run_ok(&[
+            "sweep",
+            "specs/blocks4.toml",
+            "--orderings",
+            "3",
+            "--strategy",
+            strategy,
+            "--encoding",
+            "location",
+            "--timeout",
+            "60",
+            "-o",
+            d.to_str().unwrap(),
+            "--quiet",
+        ]);
+    }
+    let nodes = |d: &std::path::Path| -> Vec<u64> {
+        records(&d.join("sweep.json"))
+            .iter()
+            .map(|r| r["dd_transition"].as_u64().unwrap())
+            .collect()
+    };
+    let (sifted, presets) = (nodes(&dir), nodes(&plain));
+    assert_eq!(sifted.len(), 3);
+    assert!(dir.join("sifted/0.toml").exists());
+    let best = std::fs::read_to_string(dir.join("best-ordering.toml")).unwrap();
+    assert!(best.contains("levels = ["), "{best}");
+    let replay = common::json(&[
+        "synth",
+        "specs/blocks4.toml",
+        "--ordering",
+        dir.join("best-ordering.toml").to_str().unwrap(),
+        "--json",
+    ]);
+    let least = *sifted.iter().min().unwrap();
+    assert_eq!(replay["dd"]["transition"].as_u64().unwrap(), least);
+    assert!(replay["dd"]["reordering"].is_null());
+    // Sifting keeps an order only when it saves nodes (the manager's, of which the
+    // relation is most), so the best sifted relation is no larger than the best preset's
+    // by more than what the other live diagrams account for.
+    assert!(
+        least as f64 <= 1.05 * *presets.iter().min().unwrap() as f64,
+        "{sifted:?} {presets:?}"
+    );
+    std::fs::remove_dir_all(dir).ok();
+    std::fs::remove_dir_all(plain).ok();
+}
+
 /// With a symbolic DFA of several parts, the heuristic sweep also places each part right
 /// below the state variables it reads; those orderings give the same answer, and the best
 /// one, saved with its parts in `state`, loads and runs again (issue 15).

@@ -1,8 +1,9 @@
 //! Dynamic reordering (issue 27): it changes no number. On every bundled scenario under
-//! the concrete and the quotient encodings, `--reorder once` and `auto` (each search) give the same
-//! state counts, overlapping sound bounds (equal to the last bit where the precomputation
-//! decides the task) and policies that agree but for ties; the order a run ends with, saved as an ordering file's `levels` and
-//! replayed, gives the same node counts; an ordering file's `reorder`, `reorder_method`
+//! the concrete and the quotient encodings, `--reorder once` and `auto` (each search) give
+//! the same state counts, sound bounds equal to the last bit (the sparse solver numbers
+//! the undecided states independently of the variable order) and the same values at every
+//! state of the policy table; the order a run ends with, saved as an ordering file's
+//! `levels` and replayed, gives the same node counts; an ordering file's `reorder`, `reorder_method`
 //! keys are used (the flags win), and bad `levels` or keys are errors naming them.
 //! (That functions keep their truth tables across random orders and every search is the
 //! property test in `src/dd/reorder.rs`.)
@@ -60,6 +61,8 @@ fn reordering_changes_no_number() {
                 when,
                 method,
                 max_growth: 1.2,
+                // No time budget: the same reorderings on any machine.
+                budget: None,
             });
             let what = format!("{} {} {} {when:?}", sc.name, enc.name(), method.name());
             match moved.mdp.reordering() {
@@ -85,26 +88,16 @@ fn reordering_changes_no_number() {
             }
             assert_eq!(fixed.mdp_states, moved.mdp_states, "{what}");
             assert_eq!(fixed.product_states, moved.product_states, "{what}");
-            // Both intervals are sound, so they overlap; where the precomputation decides
-            // the initial state they are equal to the last bit. (Elsewhere the sparse
-            // solver numbers the undecided states by the ODD, that is by the variable
-            // order, so its sweeps run in another order and the last bits may differ.)
+            // Equal to the last bit: the system the numeric core solves is the same.
             let (a, b) = (fixed.bounds().unwrap(), moved.bounds().unwrap());
-            assert!(
-                a.0 <= b.1 && b.0 <= a.1,
-                "{what}: {a:?} and {b:?} are disjoint"
-            );
-            assert!(b.1 - b.0 <= 2e-6, "{what}: {b:?}");
-            if a.0 == a.1 {
-                assert_eq!(a.0.to_bits(), b.0.to_bits(), "{what}: {a:?} {b:?}");
-                assert_eq!(a.1.to_bits(), b.1.to_bits(), "{what}: {a:?} {b:?}");
-            }
+            assert_eq!(a.0.to_bits(), b.0.to_bits(), "{what}: {a:?} {b:?}");
+            assert_eq!(a.1.to_bits(), b.1.to_bits(), "{what}: {a:?} {b:?}");
             let table = |s: &symbolic::SymbolicSolution| {
                 s.policy_table(&sc.name, &sc.domain, &dfa, 1 << 20).unwrap()
             };
-            // The values agree (within the bounds' gap) at every state both policies reach;
-            // the actions may differ only where optimal choices tie (the decision diagrams
-            // break ties by their order).
+            // The values are equal at every state both policies reach; the actions may
+            // differ only where optimal choices tie among the states the precomputation
+            // decides (its strategies are read off diagrams in their order).
             let (tf, tm) = (table(&fixed), table(&moved));
             let at: std::collections::HashMap<(&str, usize), &probsynth::policy::PolicyEntry> = tf
                 .entries
@@ -115,8 +108,9 @@ fn reordering_changes_no_number() {
             for e in &tm.entries {
                 if let Some(f) = at.get(&(e.state.as_str(), e.dfa)) {
                     shared += 1;
-                    assert!(
-                        (f.value - e.value).abs() <= 2e-6,
+                    assert_eq!(
+                        f.value.to_bits(),
+                        e.value.to_bits(),
                         "{what}: {} q{}",
                         e.state,
                         e.dfa
@@ -307,5 +301,78 @@ fn ordering_file_keys_work_and_bad_ones_are_errors_naming_them() {
         "0.5",
     ]);
     common::assert_user_error(&out, &["--max-growth 0.5"], "growth below 1");
+    let bad = write("bad-budget.toml", "reorder_budget = -1.0");
+    let out = common::run(&["synth", "specs/blocks3.toml", "--ordering", &bad]);
+    common::assert_user_error(
+        &out,
+        &["bad-budget.toml", "reorder_budget: -1", "above 0"],
+        "budget key",
+    );
+    let out = common::run(&[
+        "synth",
+        "specs/blocks3.toml",
+        "--reorder",
+        "auto",
+        "--reorder-budget",
+        "0",
+    ]);
+    common::assert_user_error(&out, &["--reorder-budget", "above 0"], "budget flag");
+    // `inf` from the file: CUDD's rule alone; the first reordering runs on every block.
+    let unbounded = write("unbounded.toml", "reorder = \"auto\"\nreorder_budget = inf");
+    let r = json(&[
+        "synth",
+        "specs/blocks6.toml",
+        "--ordering",
+        &unbounded,
+        "--json",
+    ]);
+    assert_eq!(r["dd"]["reordering"]["budget_cut"], false, "{}", r["dd"]);
+    // The exact search refuses models of more than 10 meta-variables, naming the limit
+    // (temporal3 under `location` has 13), before anything is built.
+    let out = common::run(&[
+        "synth",
+        "specs/temporal3.toml",
+        "--encoding",
+        "location",
+        "--reorder",
+        "once",
+        "--reorder-method",
+        "exact",
+    ]);
+    common::assert_user_error(
+        &out,
+        &["--reorder-method exact", "at most 10", "has 13"],
+        "exact too large",
+    );
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The exact search is a minimum: no group order it could take has fewer live nodes, so
+/// group sifting (which searches the same orders) never ends below it.
+#[test]
+fn the_exact_order_is_no_larger_than_group_sifting() {
+    for (sc, enc) in [
+        ("specs/blocks3.toml", "location"),
+        ("specs/blocks4.toml", "object"),
+    ] {
+        let after = |method: &str| {
+            let r = json(&[
+                "synth",
+                sc,
+                "--encoding",
+                enc,
+                "--reorder",
+                "once",
+                "--reorder-method",
+                method,
+                "--json",
+            ]);
+            r["dd"]["reordering"]["nodes_after"].as_u64().unwrap()
+        };
+        let (exact, group) = (after("exact"), after("group-sift"));
+        assert!(
+            exact <= group,
+            "{sc} {enc}: exact {exact}, group-sift {group}"
+        );
+    }
 }

@@ -933,6 +933,11 @@ pub enum Strategy {
     /// A fixed list built from the domain: every group order, with the state group in file
     /// order, reversed, and (for locations) supports before what rests on them.
     Heuristic,
+    /// The heuristic list, each preset sifted once after the build (`--reorder once
+    /// --reorder-method sift`) and its order saved (`sifted/N.toml`, `levels` files); the
+    /// best is the one with the smallest transition relation, written as
+    /// `best-ordering.toml` that replays its order exactly.
+    Sift,
 }
 
 /// Arguments of `sweep`.
@@ -1002,7 +1007,7 @@ fn candidates(
                 out.push(o);
             }
         }
-        Strategy::Heuristic => {
+        Strategy::Heuristic | Strategy::Sift => {
             let d = &sc.domain;
             let mut states: Vec<(String, Vec<String>)> = vec![
                 ("file".into(), names.clone()),
@@ -1125,8 +1130,17 @@ fn sweep_from(a: SweepArgs, runner: &Runner, from: From<'_>) -> Result<Outcome, 
             _ => Vec::new(),
         };
     let cands = candidates(&sc, a.encoding, a.orderings, a.seed, a.strategy, &reads);
+    let sift = a.strategy == Strategy::Sift;
+    let sifted = |i: usize| a.limits.output.join("sifted").join(format!("{i}.toml"));
+    if sift {
+        let d = a.limits.output.join("sifted");
+        std::fs::create_dir_all(&d).map_err(|e| Error::Output {
+            path: d.display().to_string(),
+            message: e.to_string(),
+        })?;
+    }
     let mut jobs = Vec::new();
-    for o in &cands {
+    for (i, o) in cands.iter().enumerate() {
         let mut args = synth_args(&a.scenario, "symbolic", a.encoding.name());
         args.extend([
             "--groups".to_string(),
@@ -1144,6 +1158,19 @@ fn sweep_from(a: SweepArgs, runner: &Runner, from: From<'_>) -> Result<Outcome, 
         }
         args.extend(["--relation".to_string(), a.relation.name().to_string()]);
         args.extend(["--dfa-form".to_string(), a.dfa_form.name().to_string()]);
+        if sift {
+            args.extend(
+                [
+                    "--reorder",
+                    "once",
+                    "--reorder-method",
+                    "sift",
+                    "--save-ordering",
+                ]
+                .map(String::from),
+            );
+            args.push(sifted(i).display().to_string());
+        }
         jobs.push(Job {
             scenario: sc.name.clone(),
             engine: "symbolic".into(),
@@ -1156,8 +1183,8 @@ fn sweep_from(a: SweepArgs, runner: &Runner, from: From<'_>) -> Result<Outcome, 
         Ok(r) => r,
         Err(emitted) => return Ok(emitted),
     };
-    let mut rows: Vec<(Ordering, RunRecord)> = Vec::new();
-    for (o, r) in cands.iter().zip(done) {
+    let mut rows: Vec<(Ordering, RunRecord, usize)> = Vec::new();
+    for (i, (o, r)) in cands.iter().zip(done).enumerate() {
         let Some(mut r) = r else { continue };
         // The candidate's name, then the layout as the child read it.
         r.ordering = Some(match &r.ordering {
@@ -1168,20 +1195,32 @@ fn sweep_from(a: SweepArgs, runner: &Runner, from: From<'_>) -> Result<Outcome, 
             ),
             None => o.source.clone(),
         });
-        rows.push((o.clone(), r));
+        if sift {
+            r.ordering = r.ordering.map(|d| format!("sifted from {d}"));
+        }
+        rows.push((o.clone(), r, i));
     }
     let dir = &a.limits.output;
     let records: Vec<RunRecord> = rows.iter().map(|r| r.1.clone()).collect();
     write_json(&dir.join("sweep.json"), &records)?;
     report::write_file(&dir.join("sweep.csv"), &hr::csv(&records))?;
-    let ok: Vec<&(Ordering, RunRecord)> = rows.iter().filter(|r| r.1.status == "ok").collect();
-    let best = ok.iter().min_by(|x, y| {
-        x.1.time_s
-            .partial_cmp(&y.1.time_s)
-            .unwrap_or(std::cmp::Ordering::Equal)
-    });
+    let ok: Vec<&(Ordering, RunRecord, usize)> =
+        rows.iter().filter(|r| r.1.status == "ok").collect();
+    // Sifted: the smallest relation (a run's time includes its sift, which a replay of
+    // the saved order does not pay); else the fastest.
+    let best = if sift {
+        ok.iter()
+            .filter(|r| r.1.dd_transition.is_some())
+            .min_by_key(|r| r.1.dd_transition)
+    } else {
+        ok.iter().min_by(|x, y| {
+            x.1.time_s
+                .partial_cmp(&y.1.time_s)
+                .unwrap_or(std::cmp::Ordering::Equal)
+        })
+    };
     let mut text = format!("| ordering | status | time | transition ({}) | reachable BDD | peak live |\n|---|---|---|---|---|---|\n", a.relation.name());
-    for (o, r) in &rows {
+    for (o, r, _) in &rows {
         let n = |x: Option<u64>| x.map(|v| v.to_string()).unwrap_or_else(|| "-".into());
         text.push_str(&format!(
             "| {} | {} | {} | {} | {} | {} |\n",
@@ -1193,13 +1232,30 @@ fn sweep_from(a: SweepArgs, runner: &Runner, from: From<'_>) -> Result<Outcome, 
             n(r.dd_peak)
         ));
     }
-    if let Some((o, r)) = best {
-        let note = format!("the fastest of {} orderings swept for {} ({:?} strategy, seed {}): {:.3} s, {} transition nodes ({} relation)", rows.len(), sc.name, a.strategy, a.seed, r.time_s.unwrap_or(0.0), r.dd_transition.unwrap_or(0), a.relation.name());
-        report::write_file(&dir.join("best-ordering.toml"), &ordering_toml(o, &note))?;
+    if let Some((o, r, i)) = best {
+        let by = if sift {
+            "the smallest transition relation after sifting each of"
+        } else {
+            "the fastest of"
+        };
+        let note = format!("{by} {} orderings swept for {} ({:?} strategy, seed {}): {:.3} s, {} transition nodes ({} relation)", rows.len(), sc.name, a.strategy, a.seed, r.time_s.unwrap_or(0.0), r.dd_transition.unwrap_or(0), a.relation.name());
+        let body = if sift {
+            let path = sifted(*i);
+            let saved = std::fs::read_to_string(&path).map_err(|e| Error::Output {
+                path: path.display().to_string(),
+                message: e.to_string(),
+            })?;
+            format!("# {note}\n{saved}")
+        } else {
+            ordering_toml(o, &note)
+        };
+        report::write_file(&dir.join("best-ordering.toml"), &body)?;
         text.push_str(&format!(
-            "\nbest: {} ({}), written to {}/best-ordering.toml\n",
+            "\nbest: {}{} ({}, {} transition nodes), written to {}/best-ordering.toml\n",
+            if sift { "sifted from " } else { "" },
             o.source,
             r.time_cell(),
+            r.dd_transition.unwrap_or(0),
             dir.display()
         ));
     } else {
@@ -1207,9 +1263,9 @@ fn sweep_from(a: SweepArgs, runner: &Runner, from: From<'_>) -> Result<Outcome, 
     }
     let pts: Vec<(f64, f64)> = ok
         .iter()
-        .filter_map(|(_, r)| Some((r.dd_transition? as f64, r.time_s?)))
+        .filter_map(|(_, r, _)| Some((r.dd_transition? as f64, r.time_s?)))
         .collect();
-    let best_pt = best.and_then(|(_, r)| Some((r.dd_transition? as f64, r.time_s?)));
+    let best_pt = best.and_then(|(_, r, _)| Some((r.dd_transition? as f64, r.time_s?)));
     hr::plot_scatter(
         &dir.join("sweep"),
         &format!(

@@ -277,17 +277,40 @@ pub struct EncodingArgs {
     /// The search `--reorder` runs: `sift` (Rudell's sifting; each current bit moves with
     /// its next copy), `group-sift` (whole meta-variables move), `window2` or `window3`
     /// (adjacent blocks permuted until a pass saves nothing), `converge` (sifting until a
-    /// pass saves nothing). Default: the ordering file's `reorder_method`, else `sift`.
+    /// pass saves nothing), `exact` (the minimum over all orders of whole meta-variables, by
+    /// dynamic programming; at most 10 of them). Default: the ordering file's
+    /// `reorder_method`, else `sift`.
     #[arg(long, value_enum)]
     pub reorder_method: Option<ReorderMethod>,
     /// A sift direction ends once the live nodes pass this factor of the best count seen
     /// (CUDD's `maxGrowth`). Default: the ordering file's `max_growth`, else 1.2.
     #[arg(long, value_name = "FACTOR")]
     pub max_growth: Option<f64>,
+    /// `--reorder auto`: the share of the run's time outside reordering that the
+    /// reorderings may take together (a reordering starts only while some is left and
+    /// ends, keeping the best order found, once it is used up), or `inf` for no bound
+    /// (CUDD's rule alone: the same orders on any machine, at any cost). Default: the
+    /// ordering file's `reorder_budget`, else 0.1.
+    #[arg(long, value_name = "SHARE", value_parser = parse_budget_arg)]
+    pub reorder_budget: Option<Budget>,
     /// Worker threads of the symbolic engine's BDD operations (OxiDD's parallel apply;
     /// default: the machine's cores, at most 8). `1` for single-threaded timings.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=256))]
     pub threads: Option<u32>,
+}
+
+/// `--reorder-budget`: a share, or `None` for no bound.
+#[derive(Clone, Copy, Debug)]
+pub struct Budget(Option<f64>);
+
+fn parse_budget_arg(s: &str) -> Result<Budget, String> {
+    let b: f64 = match s {
+        "inf" | "none" => f64::INFINITY,
+        _ => s
+            .parse()
+            .map_err(|_| format!("`{s}`: expected a number or inf"))?,
+    };
+    crate::encoding::parse_budget(b).map(Budget)
 }
 
 /// `--encoding`: one of the encodings, or `auto` (chosen per scenario by
@@ -341,6 +364,13 @@ impl EncodingArgs {
             use clap::ValueEnum as _;
             ReorderWhen::from_str(r, false).unwrap_or(ReorderWhen::None)
         });
+        let budget = match self.reorder_budget {
+            Some(b) => b.0,
+            None => c
+                .ordering
+                .reorder_budget
+                .unwrap_or(Some(crate::symbolic::REORDER_BUDGET)),
+        };
         c.reorder = crate::symbolic::Reorder {
             when: self.reorder.or(from_file).unwrap_or(ReorderWhen::None),
             method: self
@@ -348,6 +378,7 @@ impl EncodingArgs {
                 .or(c.ordering.reorder_method)
                 .unwrap_or(ReorderMethod::Sift),
             max_growth,
+            budget,
         };
         if let Some(t) = self.threads {
             c.threads = t;

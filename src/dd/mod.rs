@@ -23,7 +23,7 @@ pub use bdd::{Bdd, BddManager, Substitution};
 pub use guard::{Cube, Guard};
 pub use hdd::Hdd;
 pub use odd::{Dim, Odd};
-pub use reorder::{reorder, ReorderMethod, ReorderStats};
+pub use reorder::{reorder, ReorderJob, ReorderMethod, ReorderStats, EXACT_MAX_BLOCKS};
 
 /// What can go wrong inside the decision-diagram layer.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -37,6 +37,14 @@ pub enum DdError {
     /// The run's time limit passed while decision diagrams were being built.
     #[error("the time limit passed")]
     Interrupted,
+    /// The exact reordering was asked of more blocks than its dynamic programme takes.
+    #[error("the exact reordering takes at most {max} blocks (meta-variables); this model has {blocks} (use a search: sift, group-sift, window2, window3, converge)")]
+    ExactTooLarge {
+        /// The blocks asked.
+        blocks: usize,
+        /// [`reorder::EXACT_MAX_BLOCKS`].
+        max: usize,
+    },
     /// A count over a set of variables met a function depending on others.
     #[error("internal: counting over a variable set the function does not stay within")]
     Support,

@@ -190,6 +190,69 @@ impl Odd {
     }
 }
 
+impl Odd {
+    /// The numbering the assignments would have if the levels followed the variable
+    /// numbers (the order before any reordering): `rank[i]` is the place of the ODD's
+    /// `i`-th assignment when the assignments are sorted as binary numbers with the lowest
+    /// variable number as the most significant bit. `None` when the levels already follow
+    /// the variable numbers, so the ODD's numbering is that one.
+    ///
+    /// A numbering that does not depend on the level order makes everything computed
+    /// over it (a solver's sweeps, its sums, its ties) independent of reordering.
+    pub fn canonical_ranks(&self) -> Option<Vec<u32>> {
+        if self.vars.is_sorted() {
+            return None;
+        }
+        let mut sorted = self.vars.clone();
+        sorted.sort_unstable();
+        // The key's bit of each level: its variable's place among the sorted variables,
+        // most significant first, in words of 64 bits.
+        let words = self.vars.len().div_ceil(64).max(1);
+        let place: Vec<usize> = self
+            .vars
+            .iter()
+            .map(|v| sorted.binary_search(v).unwrap_or(0))
+            .collect();
+        let n = self.len() as usize;
+        let mut keys: Vec<u64> = Vec::with_capacity(n * words);
+        let mut key = vec![0u64; words];
+        // Depth-first in index order: the else-branch (bit 0) before the then-branch.
+        fn walk(
+            odd: &Odd,
+            node: u32,
+            depth: usize,
+            place: &[usize],
+            key: &mut [u64],
+            keys: &mut Vec<u64>,
+        ) {
+            if node == EMPTY {
+                return;
+            }
+            if depth == place.len() {
+                keys.extend_from_slice(key);
+                return;
+            }
+            let nd = odd.nodes[node as usize];
+            walk(odd, nd.els, depth + 1, place, key, keys);
+            let (w, b) = (place[depth] / 64, 63 - place[depth] % 64);
+            key[w] |= 1 << b;
+            walk(odd, nd.then, depth + 1, place, key, keys);
+            key[w] &= !(1 << b);
+        }
+        walk(self, self.root, 0, &place, &mut key, &mut keys);
+        let mut idx: Vec<u32> = (0..n as u32).collect();
+        idx.sort_unstable_by(|&a, &b| {
+            let (a, b) = (a as usize * words, b as usize * words);
+            keys[a..a + words].cmp(&keys[b..b + words])
+        });
+        let mut rank = vec![0u32; n];
+        for (r, &i) in idx.iter().enumerate() {
+            rank[i as usize] = r as u32;
+        }
+        Some(rank)
+    }
+}
+
 /// How one group of an ADD's variables is read by [`Add::for_each_entry`].
 #[derive(Clone, Copy, Debug)]
 pub enum Dim<'a> {
@@ -198,6 +261,9 @@ pub enum Dim<'a> {
     /// The assignment itself: bit `i` of the number is the value of variable `i` of the
     /// list.
     Bits(&'a [u32]),
+    /// Every assignment visited, none keyed (its key stays 0): entries that differ only
+    /// here come one by one, not summed.
+    Free(&'a [u32]),
 }
 
 impl Add {
@@ -221,7 +287,7 @@ impl Add {
                     Dim::Numbered(o) => {
                         order.extend(o.levels.iter().enumerate().map(|(i, &l)| (l, d, i)))
                     }
-                    Dim::Bits(vs) => order.extend(
+                    Dim::Bits(vs) | Dim::Free(vs) => order.extend(
                         vs.iter()
                             .enumerate()
                             .map(|(i, &v)| (am.var_to_level(v), d, i)),
@@ -292,6 +358,10 @@ impl Add {
                         rec(am, t, k + 1, w)?;
                         w.key[d] &= !(1 << i);
                         Ok(())
+                    }
+                    Dim::Free(_) => {
+                        rec(am, el, k + 1, w)?;
+                        rec(am, t, k + 1, w)
                     }
                 }
             }

@@ -16,5 +16,5 @@ mod parts;
 
 pub use auto::{choose, Choice};
 pub use layout::{Copy, DfaBits, Layout, MetaVar};
-pub use ordering::{EncodingKind, Group, Ordering, OrderingError};
+pub use ordering::{parse_budget, EncodingKind, Group, Ordering, OrderingError};
 pub use parts::{part_reads, state_names, with_parts};

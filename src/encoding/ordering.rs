@@ -80,6 +80,10 @@ pub struct Ordering {
     /// `max_growth`, as `--max-growth` (which wins when given).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_growth: Option<f64>,
+    /// `reorder_budget`, as `--reorder-budget` (which wins when given): `Some(None)` is
+    /// `inf`, no bound.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reorder_budget: Option<Option<f64>>,
     /// Where the ordering came from (a file path, or `default`).
     pub source: String,
     /// Whether `groups` is the default's (no file or option set it), so that a run may
@@ -112,6 +116,7 @@ struct Raw {
     reorder: Option<String>,
     reorder_method: Option<String>,
     max_growth: Option<f64>,
+    reorder_budget: Option<f64>,
     description: Option<String>,
 }
 
@@ -130,6 +135,7 @@ impl Ordering {
             reorder: None,
             reorder_method: None,
             max_growth: None,
+            reorder_budget: None,
             source: "default".into(),
             groups_default: true,
         }
@@ -237,7 +243,7 @@ impl Ordering {
             use clap::ValueEnum as _;
             o.reorder_method = Some(crate::dd::ReorderMethod::from_str(&m, false).map_err(|_| {
                 err(format!(
-                    "reorder_method: unknown search `{m}` (use sift, group-sift, window2, window3 or converge)"
+                    "reorder_method: unknown search `{m}` (use sift, group-sift, window2, window3, converge or exact)"
                 ))
             })?);
         }
@@ -248,6 +254,10 @@ impl Ordering {
                 )));
             }
             o.max_growth = Some(g);
+        }
+        if let Some(b) = raw.reorder_budget {
+            o.reorder_budget =
+                Some(parse_budget(b).map_err(|m| err(format!("reorder_budget: {m}")))?);
         }
         match raw.bits.as_deref() {
             None | Some("msb") => {}
@@ -312,5 +322,21 @@ impl Ordering {
             toml::Value::String(description.into()),
             quoted.join(",\n")
         )
+    }
+}
+
+/// A reordering budget: a share above 0, or infinity for no bound (`None`).
+///
+/// # Errors
+/// What is wrong with the number.
+pub fn parse_budget(b: f64) -> Result<Option<f64>, String> {
+    if b == f64::INFINITY {
+        Ok(None)
+    } else if b.is_finite() && b > 0.0 {
+        Ok(Some(b))
+    } else {
+        Err(format!(
+            "{b} (expected a share of the run's time above 0, or inf for no bound)"
+        ))
     }
 }

@@ -26,7 +26,7 @@ pub struct DdSizes {
 /// What `--reorder` did.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct Reordering {
-    /// The search (`sift`, `group-sift`, `window2`, `window3`, `converge`).
+    /// The search (`sift`, `group-sift`, `window2`, `window3`, `converge`, `exact`).
     pub method: String,
     /// How many reorderings ran.
     pub reorderings: u32,
@@ -38,6 +38,9 @@ pub struct Reordering {
     pub nodes_after: u64,
     /// Block moves tried.
     pub moves: u64,
+    /// Whether `--reorder-budget` ended a reordering before its search did (keeping the
+    /// best order it had found).
+    pub budget_cut: bool,
     /// The order the run ended with, variable names from the top level down (an ordering
     /// file's `levels`).
     pub order: Vec<String>,
@@ -53,6 +56,7 @@ impl Reordering {
             nodes_before: r.stats.nodes_before as u64,
             nodes_after: r.stats.nodes_after as u64,
             moves: r.stats.moves,
+            budget_cut: r.stats.cut,
             order: r.order.clone(),
         }
     }
@@ -219,14 +223,19 @@ pub fn synth_text(r: &SynthReport) -> String {
         ));
         if let Some(o) = &d.reordering {
             s.push_str(&format!(
-                "reordered ({}, {} time{}): {} -> {} BDD nodes in {:.3} s ({} moves)\n",
+                "reordered ({}, {} time{}): {} -> {} BDD nodes in {:.3} s ({} moves{})\n",
                 o.method,
                 o.reorderings,
                 if o.reorderings == 1 { "" } else { "s" },
                 o.nodes_before,
                 o.nodes_after,
                 o.time_s,
-                o.moves
+                o.moves,
+                if o.budget_cut {
+                    "; the budget ended one"
+                } else {
+                    ""
+                }
             ));
         }
     }

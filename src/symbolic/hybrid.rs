@@ -122,7 +122,7 @@ pub(crate) fn solve(
     } = *inp;
     ck.phase("solve (numbering)", progress);
     let mx = inp.mx().map_err(e)?;
-    let num = Numbering::new(inp).map_err(e)?;
+    let num = Numbering::new(inp, false).map_err(e)?;
     let n = num.len();
     // Choices numbered by an ODD over current and action variables; the k-th enabled
     // (state, action) pair read in level order is choice k, so its state is the owner.

@@ -2,7 +2,9 @@
 
 use std::sync::{Arc, Mutex};
 
-use crate::dd::{AddManager, BddManager, DdError, ReorderMethod, ReorderStats};
+use std::time::Instant;
+
+use crate::dd::{AddManager, BddManager, DdError, ReorderJob, ReorderMethod, ReorderStats};
 
 /// A BDD manager and an ADD manager created with the same variable order, and the run's
 /// deadline, which long loops over the domain's rules check.
@@ -45,10 +47,18 @@ pub const FIRST_REORDER: usize = 4004;
 /// [`FIRST_REORDER`]). Asked between the build's steps and the product's and the
 /// precomputation's fixpoint steps; off from the solve on, where the states are numbered
 /// by the order.
+///
+/// With a budget `b` (`--reorder-budget`, Sylvan's reordering time limit made relative),
+/// the reorderings together take at most `b` times the time the run spent outside them:
+/// a reordering starts only while some of that share is left and ends, keeping the best
+/// order found, when it is used up. A good order builds fast and so leaves little to
+/// reorder with; a poor one builds slowly and earns the time to mend it.
 pub struct AutoReorder {
     blocks: Vec<Vec<u32>>,
     method: ReorderMethod,
     max_growth: f64,
+    budget: Option<f64>,
+    start: Instant,
     state: Mutex<AutoState>,
 }
 
@@ -63,17 +73,31 @@ struct AutoState {
     notes: Vec<String>,
 }
 
+/// Under a budget, the first reordering sifts one block in this many (the largest) ...
+pub const FIRST_SHARE: usize = 8;
+
+/// ... and at least this many.
+pub const FIRST_MIN_BLOCKS: usize = 4;
+
+/// A reordering saving less than this share of the live nodes is unproductive ...
+pub const LITTLE_SAVED: f64 = 0.05;
+
+/// ... and the next threshold is this many times the nodes it left (twice otherwise).
+pub const UNPRODUCTIVE_FACTOR: usize = 8;
+
 impl AutoReorder {
     /// The rule over `blocks` by `method`.
-    pub fn new(blocks: Vec<Vec<u32>>, method: ReorderMethod, max_growth: f64) -> Self {
+    pub fn new(blocks: Vec<Vec<u32>>, r: &super::Reorder) -> Self {
         AutoReorder {
-            blocks,
-            method,
-            max_growth,
+            method: r.method,
+            max_growth: r.max_growth,
+            budget: r.budget,
+            start: Instant::now(),
             state: Mutex::new(AutoState {
                 threshold: FIRST_REORDER,
                 ..AutoState::default()
             }),
+            blocks,
         }
     }
 
@@ -91,24 +115,55 @@ impl AutoReorder {
         if st.off || bm.num_nodes() <= st.threshold {
             return Ok(());
         }
+        let spent = st.total.as_ref().map_or(0.0, |t| t.time_s);
+        let worked = self.start.elapsed().as_secs_f64() - spent;
+        let time_limit = match self.budget {
+            // The first reordering runs whole: at the first threshold it is cheap, and it
+            // is the one that mends a poor order before the build explodes.
+            Some(b) if st.runs > 0 => {
+                let left = b * worked - spent;
+                if left <= 0.0 {
+                    // Deferred until the run has earned more reordering time.
+                    return Ok(());
+                }
+                Some(left)
+            }
+            _ => None,
+        };
         bm.gc();
         if bm.num_nodes() <= st.threshold {
             return Ok(());
         }
-        let s = crate::dd::reorder(bm, am, &self.blocks, self.method, self.max_growth, &|| {
-            stop.passed()
-        })?;
+        let job = ReorderJob {
+            blocks: &self.blocks,
+            method: self.method,
+            max_growth: self.max_growth,
+            time_limit,
+            // The first reordering under a budget sifts the largest blocks only.
+            max_blocks: (self.budget.is_some() && st.runs == 0)
+                .then(|| (self.blocks.len() / FIRST_SHARE).max(FIRST_MIN_BLOCKS)),
+        };
+        let s = crate::dd::reorder(bm, am, &job, &|| stop.passed())?;
         let note = format!(
-            "reordered ({}, {} nodes passed {}): {} -> {} BDD nodes in {:.2} s",
+            "reordered ({}, {} nodes passed {}): {} -> {} BDD nodes in {:.2} s{}",
             self.method.name(),
             s.nodes_before,
             st.threshold,
             s.nodes_before,
             s.nodes_after,
-            s.time_s
+            s.time_s,
+            if s.cut { " (budget used up)" } else { "" }
         );
         st.notes.push(note);
-        st.threshold = (2 * s.nodes_after).max(FIRST_REORDER);
+
+        // A reordering that saved little says the order is good where the run is now:
+        // the next waits for more growth.
+        let factor = if (s.nodes_after as f64) < (1.0 - LITTLE_SAVED) * s.nodes_before as f64 {
+            2
+        } else {
+            UNPRODUCTIVE_FACTOR
+        };
+        st.threshold = (factor * s.nodes_after).max(FIRST_REORDER);
         st.runs += 1;
         st.total = Some(match st.total.take() {
             None => s,
@@ -117,6 +172,7 @@ impl AutoReorder {
                 nodes_after: s.nodes_after,
                 moves: t.moves + s.moves,
                 time_s: t.time_s + s.time_s,
+                cut: t.cut || s.cut,
             },
         });
         Ok(())

@@ -35,7 +35,7 @@ pub use model::Reordered;
 pub use model::{Dd, SymAction, SymbolicMdp};
 pub use product::SymbolicProduct;
 pub use settings::{
-    DfaForm, Relation, Reorder, ReorderMethod, ReorderWhen, Solver, AUTO_DFA_STATES,
+    DfaForm, Relation, Reorder, ReorderMethod, ReorderWhen, Solver, AUTO_DFA_STATES, REORDER_BUDGET,
 };
 
 use crate::dd::{Add, AddManager, Bdd, BddManager, DdError};
@@ -474,11 +474,22 @@ pub(crate) fn build_model(
         bm.set_order(&order);
         am.set_order(&order);
     }
+    if cfg.reorder.when != ReorderWhen::None && cfg.reorder.method == ReorderMethod::Exact {
+        let groups = layout.reorder_blocks(true, &bm.order()).len();
+        if groups > crate::dd::EXACT_MAX_BLOCKS {
+            return Err(SymbolicError::Ordering(OrderingError {
+                origin: "--reorder-method exact".into(),
+                message: format!(
+                    "the exact search takes at most {} meta-variables; this model has {groups} (use sift, group-sift, window2, window3 or converge)",
+                    crate::dd::EXACT_MAX_BLOCKS
+                ),
+            }));
+        }
+    }
     let auto = (cfg.reorder.when == ReorderWhen::Auto).then(|| {
         std::sync::Arc::new(managers::AutoReorder::new(
             layout.reorder_blocks(cfg.reorder.method.groups(), &bm.order()),
-            cfg.reorder.method,
-            cfg.reorder.max_growth,
+            &cfg.reorder,
         ))
     });
     let dd = Dd {
@@ -549,15 +560,15 @@ fn reorder_now(
         .layout
         .reorder_blocks(r.method.groups(), &mdp.dd.bm.order());
     let stop = ck.limits.stop();
-    let stats = crate::dd::reorder(
-        &mdp.dd.bm,
-        &mdp.dd.am,
-        &blocks,
-        r.method,
-        r.max_growth,
-        &|| stop.passed(),
-    )
-    .map_err(|e| ck.dd_at("reorder", e))?;
+    let job = crate::dd::ReorderJob {
+        blocks: &blocks,
+        method: r.method,
+        max_growth: r.max_growth,
+        time_limit: None,
+        max_blocks: None,
+    };
+    let stats = crate::dd::reorder(&mdp.dd.bm, &mdp.dd.am, &job, &|| stop.passed())
+        .map_err(|e| ck.dd_at("reorder", e))?;
     progress.phase(&format!(
         "reordered ({}): {} -> {} BDD nodes in {:.2} s, {} moves",
         r.method.name(),

@@ -114,7 +114,14 @@ pub struct Reorder {
     /// A sift direction ends once the nodes pass this factor of the best count (CUDD's
     /// `maxGrowth`).
     pub max_growth: f64,
+    /// `auto`: the share of the run's time outside reordering that the reorderings may
+    /// take together (`None`: no bound, CUDD's rule alone and the same order on any
+    /// machine).
+    pub budget: Option<f64>,
 }
+
+/// The default of [`Reorder::budget`].
+pub const REORDER_BUDGET: f64 = 0.1;
 
 impl Default for Reorder {
     fn default() -> Self {
@@ -122,6 +129,7 @@ impl Default for Reorder {
             when: ReorderWhen::None,
             method: ReorderMethod::Sift,
             max_growth: 1.2,
+            budget: Some(REORDER_BUDGET),
         }
     }
 }

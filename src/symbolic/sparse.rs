@@ -26,6 +26,8 @@ pub(crate) struct SparseOutcome {
     sys: crate::numeric::System,
     /// The numbering of the undecided states.
     odd: Odd,
+    /// The system's number of each ODD index (`None`: the same).
+    rank: Option<Vec<u32>>,
     /// `(state, action bits)` of every choice of the system, in its order.
     choices: Vec<(u32, u32)>,
     /// The action variables, bit `i` of a choice's bits is variable `i`.
@@ -55,6 +57,10 @@ impl SparseOutcome {
             .iter()
             .map(|&c| f64::from(self.choices[c].1) + 1.0)
             .collect();
+        let code = match &self.rank {
+            Some(r) => r.iter().map(|&j| code[j as usize]).collect(),
+            None => code,
+        };
         let chosen = dd.am.from_odd(&self.odd, &code).map_err(e)?;
         let mut actions: Vec<u32> = local.iter().map(|&c| self.choices[c].1).collect();
         actions.sort_unstable();
@@ -103,6 +109,12 @@ pub(crate) fn memory_estimate(
 /// The undecided states `reach \ (zero | one)` numbered by an ODD (over current and, for
 /// columns, next variables), with the ADDs that read a row's mass into the value-1
 /// states and out of the numbered states.
+///
+/// Canonical (the sparse solver): the system's states are the ODD's renumbered by
+/// [`Odd::canonical_ranks`] and the masses into the value-0 and value-1 states summed in
+/// the order of their values, so the system, and every number the numeric core computes
+/// from it, is the same whatever the variable order (`--reorder` changes no bit). The
+/// hybrid solver walks its diagrams in level order and keeps the ODD's numbering.
 pub(super) struct Numbering {
     pub maybe: Bdd,
     pub odd: Odd,
@@ -111,10 +123,13 @@ pub(super) struct Numbering {
     pub action_vars: Vec<u32>,
     one_next: Add,
     zero_next: Add,
+    /// The system's number of each ODD index (`None`: the same).
+    rank: Option<Vec<u32>>,
+    canonical: bool,
 }
 
 impl Numbering {
-    pub(super) fn new(inp: &Inputs<'_>) -> Result<Numbering, DdError> {
+    pub(super) fn new(inp: &Inputs<'_>, canonical: bool) -> Result<Numbering, DdError> {
         let lay = inp.lay;
         let ps = lay.product_state();
         let cur = lay.vars(&ps, Copy::Cur);
@@ -126,7 +141,14 @@ impl Numbering {
         let am = &inp.dd.am;
         let one_next = am.from_bdd(&inp.one.relabel(&to_next)?)?;
         let zero_next = am.from_bdd(&maybe.or(inp.one)?.not()?.relabel(&to_next)?)?;
+        let rank = if canonical {
+            odd.canonical_ranks()
+        } else {
+            None
+        };
         Ok(Numbering {
+            rank,
+            canonical,
             maybe,
             odd,
             odd_next,
@@ -141,6 +163,22 @@ impl Numbering {
         self.odd.len() as usize
     }
 
+    /// The system's number of the ODD's index `i`.
+    pub(super) fn at(&self, i: u64) -> u32 {
+        match &self.rank {
+            Some(r) => r[i as usize],
+            None => i as u32,
+        }
+    }
+
+    /// A vector over the system's numbers, put in the ODD's order.
+    pub(super) fn to_odd_order(&self, v: &[f64]) -> Vec<f64> {
+        match &self.rank {
+            Some(r) => r.iter().map(|&j| v[j as usize]).collect(),
+            None => v.to_vec(),
+        }
+    }
+
     /// Per row of `dims` (`len` rows): the probability `f` moves to a value-1 state.
     pub(super) fn to_one(
         &self,
@@ -149,7 +187,7 @@ impl Numbering {
         index: &dyn Fn(&[u64]) -> usize,
         len: usize,
     ) -> Result<Vec<f64>, DdError> {
-        Self::mass_into(f, &self.one_next, &self.next, dims, index, len)
+        self.mass_into(f, &self.one_next, dims, index, len)
     }
 
     /// Per row of `dims` (`len` rows): the probability `f` moves to a state outside the
@@ -161,22 +199,37 @@ impl Numbering {
         index: &dyn Fn(&[u64]) -> usize,
         len: usize,
     ) -> Result<Vec<f64>, DdError> {
-        Self::mass_into(f, &self.zero_next, &self.next, dims, index, len)
+        self.mass_into(f, &self.zero_next, dims, index, len)
     }
 
     /// Per row of `dims`: the probability `f` moves into the next-state set `into`.
+    /// Canonical: each row's entries summed from the smallest value up (the same sum under
+    /// any level order); else summed on the diagram, in level order.
     fn mass_into(
+        &self,
         f: &Add,
         into: &Add,
-        next: &[u32],
         dims: &[Dim<'_>],
         index: &dyn Fn(&[u64]) -> usize,
         len: usize,
     ) -> Result<Vec<f64>, DdError> {
         let mut mass = vec![0.0; len];
-        f.times(into)?
-            .sum_abstract(next)?
-            .for_each_entry(dims, &mut |k, v| mass[index(k)] = v)?;
+        if !self.canonical {
+            f.times(into)?
+                .sum_abstract(&self.next)?
+                .for_each_entry(dims, &mut |k, v| mass[index(k)] = v)?;
+            return Ok(mass);
+        }
+        let mut all: Vec<Dim<'_>> = dims.to_vec();
+        all.push(Dim::Free(&self.next));
+        let mut parts: Vec<(u32, f64)> = Vec::new();
+        f.times(into)?.for_each_entry(&all, &mut |k, v| {
+            parts.push((index(&k[..dims.len()]) as u32, v))
+        })?;
+        parts.sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        for (r, v) in parts {
+            mass[r as usize] += v;
+        }
         Ok(mass)
     }
 
@@ -189,11 +242,14 @@ impl Numbering {
     ) -> Result<(Add, Option<(f64, f64)>), DdError> {
         let am = &inp.dd.am;
         let values = am
-            .from_odd(&self.odd, &solution.lower)?
+            .from_odd(&self.odd, &self.to_odd_order(&solution.lower))?
             .plus(&am.from_bdd(inp.one)?)?;
         // The initial state's bounds: from the vectors when it is undecided.
         let init = inp.initial.pick_path().unwrap_or_default();
-        let at = self.odd.index(&|v| init.iter().any(|&(x, b)| x == v && b));
+        let at = self
+            .odd
+            .index(&|v| init.iter().any(|&(x, b)| x == v && b))
+            .map(|i| self.at(i));
         let initial_bounds = match (&solution.upper, at) {
             (None, _) => None,
             (Some(u), Some(i)) => Some((solution.lower[i as usize], u[i as usize])),
@@ -222,7 +278,7 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
     } = *inp;
     ck.phase("solve (numbering)", progress);
     let mx = inp.mx().map_err(e)?;
-    let num = Numbering::new(inp).map_err(e)?;
+    let num = Numbering::new(inp, true).map_err(e)?;
     let (odd, odd_next) = (&num.odd, &num.odd_next);
     let action_vars = num.action_vars.clone();
     let n = num.len();
@@ -233,11 +289,11 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
     mx.human
         .for_each_entry(
             &[Dim::Numbered(odd), Dim::Numbered(odd_next)],
-            &mut |k, v| shared.push((k[0] as u32, k[1] as u32, v)),
+            &mut |k, v| shared.push((num.at(k[0]), num.at(k[1]), v)),
         )
         .map_err(err)?;
     let rows = [Dim::Numbered(odd)];
-    let by_state = |k: &[u64]| k[0] as usize;
+    let by_state = |k: &[u64]| num.at(k[0]) as usize;
     let sh_const = num.to_one(&mx.human, &rows, &by_state, n).map_err(e)?;
     let sh_zero = num.to_zero(&mx.human, &rows, &by_state, n).map_err(e)?;
     ck.check()?;
@@ -245,13 +301,13 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
     let mut choices: Vec<(u32, u32)> = Vec::new();
     mx.enabled01
         .for_each_entry(&choice_dims, &mut |k, _| {
-            choices.push((k[0] as u32, k[1] as u32))
+            choices.push((num.at(k[0]), k[1] as u32))
         })
         .map_err(err)?;
     choices.sort_unstable();
     let index_of = |r: u64, a: u64| -> usize {
         choices
-            .binary_search(&(r as u32, a as u32))
+            .binary_search(&(num.at(r), a as u32))
             .expect("every robot entry belongs to an enabled action")
     };
     let mut own: Vec<(u32, u32, f64)> = Vec::new();
@@ -262,7 +318,7 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
                 Dim::Bits(&action_vars),
                 Dim::Numbered(odd_next),
             ],
-            &mut |k, v| own.push((index_of(k[0], k[1]) as u32, k[2] as u32, v)),
+            &mut |k, v| own.push((index_of(k[0], k[1]) as u32, num.at(k[2]), v)),
         )
         .map_err(err)?;
     let by_choice = |k: &[u64]| index_of(k[0], k[1]);
@@ -306,6 +362,7 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
         initial_bounds,
         solution,
         sys,
+        rank: num.rank.clone(),
         odd: num.odd,
         choices,
         action_vars,
