@@ -329,6 +329,9 @@ pub(crate) fn build_rules(
             let here = enc.at(&dd, o, l)?;
             valid = valid.and(&seen.and(&here)?.not()?)?;
             seen = seen.or(&here)?;
+            // A step per conjunction: under a poor order one of them can grow the set
+            // by millions of nodes, and `--reorder auto` must be asked before that.
+            dd.step()?;
         }
         for &r in &d.locations[l as usize].rests_on {
             valid = valid.and(&occ[l as usize].imp(&occ[r as usize])?)?;
@@ -344,6 +347,7 @@ pub(crate) fn build_rules(
                 let here = enc.at(&dd, o, l)?;
                 valid = valid.and(&seen.and(&here)?.not()?)?;
                 seen = seen.or(&here)?;
+                dd.step()?;
             }
         }
     }
@@ -366,13 +370,17 @@ pub(crate) fn build_rules(
     // states have 191 (tower12 under `object`, one thread: the human's terms 0.86 s
     // against 2.0 s, the whole build 3.8 s against 5.4 s).
     let fit: Vec<Bdd> = (0..nl)
-        .map(|l| valid.and(&put_ok(l)?))
+        .map(|l| {
+            dd.step()?;
+            valid.and(&put_ok(l)?)
+        })
         .collect::<Result<_, _>>()?;
     // Object `o` can be taken from where it is (nothing on it; for the human, a location
     // it reaches).
     let takeable = |o: ObjId, human: bool| -> Result<Bdd, DdError> {
         let mut src = bm.f();
         for f in ELSE..nl {
+            dd.step()?;
             let mut ok = enc.at(&dd, o, f)?.and(&frees[f as usize])?;
             if human {
                 ok = ok.and(&reach(&dd, d, enc.as_ref(), f)?)?;
