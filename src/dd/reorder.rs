@@ -93,6 +93,9 @@ pub struct ReorderJob<'a> {
     /// Seconds after which the search ends normally, keeping the best order found so far
     /// (Sylvan's reordering time limit; `None`: no bound).
     pub time_limit: Option<f64>,
+    /// The BDD manager's garbage was collected just before (so the search need not
+    /// collect again: each collection clears OxiDD's apply cache).
+    pub collected: bool,
     /// Sifting moves at most this many blocks per pass, those whose levels hold the most
     /// nodes (CUDD's `siftMaxVar`; `None`: all).
     pub max_blocks: Option<usize>,
@@ -192,15 +195,17 @@ pub fn reorder(
     let deadline = job
         .time_limit
         .map(|s| start + std::time::Duration::from_secs_f64(s.clamp(0.0, 1e9)));
-    bm.gc();
+    if !job.collected {
+        bm.gc();
+    }
     let result = bm.with_raw(|r| {
         r.with_manager_exclusive(|m| {
             m.reorder(|m| search(&mut Scope(m), job, &|| halt(stop, deadline)))
         })
     });
+    // The level swaps dropped every node they left unreferenced: nothing to collect.
     am.gc();
     am.set_order(&bm.order());
-    bm.gc();
     let (before, after, moves, cut) = result?;
     Ok(ReorderStats {
         nodes_before: before,
@@ -562,6 +567,7 @@ mod tests {
             max_growth: 1.2,
             time_limit: None,
             max_blocks: None,
+            collected: false,
         }
     }
 

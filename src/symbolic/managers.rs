@@ -71,6 +71,8 @@ struct AutoState {
     total: Option<ReorderStats>,
     /// Lines for the progress display, taken at the next phase.
     notes: Vec<String>,
+    /// No collection before the nodes (live and dead) pass this.
+    next_check: usize,
 }
 
 /// Under a budget, the first reordering sifts one block in this many (the largest) ...
@@ -112,7 +114,7 @@ impl AutoReorder {
         stop: &crate::limits::Stop,
     ) -> Result<(), DdError> {
         let mut st = self.state.lock().unwrap_or_else(|p| p.into_inner());
-        if st.off || bm.num_nodes() <= st.threshold {
+        if st.off || bm.num_nodes() <= st.threshold.max(st.next_check) {
             return Ok(());
         }
         let spent = st.total.as_ref().map_or(0.0, |t| t.time_s);
@@ -132,6 +134,10 @@ impl AutoReorder {
         };
         bm.gc();
         if bm.num_nodes() <= st.threshold {
+            // Mostly garbage: collected, and asked again once as many nodes as the
+            // threshold have been made (each collection clears OxiDD's apply cache, so
+            // collecting at every step took 27 % of temporal3's run under `location`).
+            st.next_check = bm.num_nodes() + st.threshold;
             return Ok(());
         }
         let job = ReorderJob {
@@ -140,6 +146,7 @@ impl AutoReorder {
             max_growth: self.max_growth,
             time_limit,
             // The first reordering under a budget sifts the largest blocks only.
+            collected: true,
             max_blocks: (self.budget.is_some() && st.runs == 0)
                 .then(|| (self.blocks.len() / FIRST_SHARE).max(FIRST_MIN_BLOCKS)),
         };

@@ -566,6 +566,7 @@ fn reorder_now(
         max_growth: r.max_growth,
         time_limit: None,
         max_blocks: None,
+        collected: false,
     };
     let stats = crate::dd::reorder(&mdp.dd.bm, &mdp.dd.am, &job, &|| stop.passed())
         .map_err(|e| ck.dd_at("reorder", e))?;
