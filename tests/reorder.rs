@@ -222,38 +222,42 @@ fn ordering_file_keys_work_and_bad_ones_are_errors_naming_them() {
         std::fs::write(&p, format!("encoding = \"location\"\n{body}\n")).unwrap();
         p.to_str().unwrap().to_string()
     };
-    let unknown = write("unknown.toml", "levels = [\"nowhere.0\"]");
-    let out = common::run(&["synth", "specs/blocks3.toml", "--ordering", &unknown]);
-    common::assert_user_error(
-        &out,
-        &["unknown.toml", "no variable `nowhere.0`"],
+    // A file with `body`, refused with a message naming the file and `expect`.
+    let refused = |name: &str, body: &str, expect: &[&str], what: &str| {
+        let path = write(name, body);
+        let out = common::run(&["synth", "specs/blocks3.toml", "--ordering", &path]);
+        let mut all = vec![name];
+        all.extend_from_slice(expect);
+        common::assert_user_error(&out, &all, what);
+    };
+    refused(
+        "unknown.toml",
+        "levels = [\"nowhere.0\"]",
+        &["no variable `nowhere.0`"],
         "unknown level",
     );
-    let twice = write("twice.toml", "levels = [\"q.0\", \"q.0\"]");
-    let out = common::run(&["synth", "specs/blocks3.toml", "--ordering", &twice]);
-    common::assert_user_error(
-        &out,
-        &["twice.toml", "`q.0` is listed twice"],
+    refused(
+        "twice.toml",
+        "levels = [\"q.0\", \"q.0\"]",
+        &["`q.0` is listed twice"],
         "repeated level",
     );
-    let short = write("short.toml", "levels = [\"q.0\"]");
-    let out = common::run(&["synth", "specs/blocks3.toml", "--ordering", &short]);
-    common::assert_user_error(&out, &["short.toml", "is missing"], "missing level");
-    let bad = write("bad.toml", "reorder = \"sometimes\"");
-    let out = common::run(&["synth", "specs/blocks3.toml", "--ordering", &bad]);
-    common::assert_user_error(
-        &out,
-        &["bad.toml", "reorder: unknown value `sometimes`"],
+    refused(
+        "short.toml",
+        "levels = [\"q.0\"]",
+        &["is missing"],
+        "missing level",
+    );
+    refused(
+        "bad.toml",
+        "reorder = \"sometimes\"",
+        &["reorder: unknown value `sometimes`"],
         "reorder key",
     );
-    let bad = write("bad-method.toml", "reorder_method = \"shuffle\"");
-    let out = common::run(&["synth", "specs/blocks3.toml", "--ordering", &bad]);
-    common::assert_user_error(
-        &out,
-        &[
-            "bad-method.toml",
-            "reorder_method: unknown search `shuffle`",
-        ],
+    refused(
+        "bad-method.toml",
+        "reorder_method = \"shuffle\"",
+        &["reorder_method: unknown search `shuffle`"],
         "method key",
     );
     // The keys of a good file are used; the flags win over them.
@@ -301,11 +305,10 @@ fn ordering_file_keys_work_and_bad_ones_are_errors_naming_them() {
         "0.5",
     ]);
     common::assert_user_error(&out, &["--max-growth 0.5"], "growth below 1");
-    let bad = write("bad-budget.toml", "reorder_budget = -1.0");
-    let out = common::run(&["synth", "specs/blocks3.toml", "--ordering", &bad]);
-    common::assert_user_error(
-        &out,
-        &["bad-budget.toml", "reorder_budget: -1", "above 0"],
+    refused(
+        "bad-budget.toml",
+        "reorder_budget = -1.0",
+        &["reorder_budget: -1", "above 0"],
         "budget key",
     );
     let out = common::run(&[

@@ -1131,11 +1131,11 @@ fn sweep_from(a: SweepArgs, runner: &Runner, from: From<'_>) -> Result<Outcome, 
         };
     let cands = candidates(&sc, a.encoding, a.orderings, a.seed, a.strategy, &reads);
     let sift = a.strategy == Strategy::Sift;
-    let sifted = |i: usize| a.limits.output.join("sifted").join(format!("{i}.toml"));
+    let sifted_dir = a.limits.output.join("sifted");
+    let sifted = |i: usize| sifted_dir.join(format!("{i}.toml"));
     if sift {
-        let d = a.limits.output.join("sifted");
-        std::fs::create_dir_all(&d).map_err(|e| Error::Output {
-            path: d.display().to_string(),
+        std::fs::create_dir_all(&sifted_dir).map_err(|e| Error::Output {
+            path: sifted_dir.display().to_string(),
             message: e.to_string(),
         })?;
     }

@@ -6,6 +6,8 @@ use std::time::Instant;
 
 use crate::dd::{AddManager, BddManager, DdError, ReorderJob, ReorderMethod, ReorderStats};
 
+use super::Reorder;
+
 /// A BDD manager and an ADD manager created with the same variable order, and the run's
 /// deadline, which long loops over the domain's rules check.
 #[derive(Clone)]
@@ -55,9 +57,7 @@ pub const FIRST_REORDER: usize = 4004;
 /// reorder with; a poor one builds slowly and earns the time to mend it.
 pub struct AutoReorder {
     blocks: Vec<Vec<u32>>,
-    method: ReorderMethod,
-    max_growth: f64,
-    budget: Option<f64>,
+    reorder: Reorder,
     start: Instant,
     state: Mutex<AutoState>,
 }
@@ -89,11 +89,9 @@ pub const UNPRODUCTIVE_FACTOR: usize = 8;
 
 impl AutoReorder {
     /// The rule over `blocks` by `method`.
-    pub fn new(blocks: Vec<Vec<u32>>, r: &super::Reorder) -> Self {
+    pub fn new(blocks: Vec<Vec<u32>>, r: &Reorder) -> Self {
         AutoReorder {
-            method: r.method,
-            max_growth: r.max_growth,
-            budget: r.budget,
+            reorder: *r,
             start: Instant::now(),
             state: Mutex::new(AutoState {
                 threshold: FIRST_REORDER,
@@ -119,7 +117,8 @@ impl AutoReorder {
         }
         let spent = st.total.as_ref().map_or(0.0, |t| t.time_s);
         let worked = self.start.elapsed().as_secs_f64() - spent;
-        let time_limit = match self.budget {
+        let budget = self.reorder.budget;
+        let time_limit = match budget {
             // The first reordering runs whole: at the first threshold it is cheap, and it
             // is the one that mends a poor order before the build explodes.
             Some(b) if st.runs > 0 => {
@@ -141,19 +140,18 @@ impl AutoReorder {
             return Ok(());
         }
         let job = ReorderJob {
-            blocks: &self.blocks,
-            method: self.method,
-            max_growth: self.max_growth,
             time_limit,
-            // The first reordering under a budget sifts the largest blocks only.
+            // Collected just above.
             collected: true,
-            max_blocks: (self.budget.is_some() && st.runs == 0)
+            // The first reordering under a budget sifts the largest blocks only.
+            max_blocks: (budget.is_some() && st.runs == 0)
                 .then(|| (self.blocks.len() / FIRST_SHARE).max(FIRST_MIN_BLOCKS)),
+            ..self.reorder.job(&self.blocks)
         };
         let s = crate::dd::reorder(bm, am, &job, &|| stop.passed())?;
         let note = format!(
             "reordered ({}, {} nodes passed {}): {} -> {} BDD nodes in {:.2} s{}",
-            self.method.name(),
+            self.reorder.method.name(),
             s.nodes_before,
             st.threshold,
             s.nodes_before,
@@ -198,6 +196,6 @@ impl AutoReorder {
     /// The method, how many reorderings ran and their totals (`None`: none ran).
     pub fn summary(&self) -> Option<(ReorderMethod, u32, ReorderStats)> {
         let st = self.state.lock().unwrap_or_else(|p| p.into_inner());
-        st.total.clone().map(|t| (self.method, st.runs, t))
+        st.total.clone().map(|t| (self.reorder.method, st.runs, t))
     }
 }

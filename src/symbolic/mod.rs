@@ -560,15 +560,7 @@ fn reorder_now(
         .layout
         .reorder_blocks(r.method.groups(), &mdp.dd.bm.order());
     let stop = ck.limits.stop();
-    let job = crate::dd::ReorderJob {
-        blocks: &blocks,
-        method: r.method,
-        max_growth: r.max_growth,
-        time_limit: None,
-        max_blocks: None,
-        collected: false,
-    };
-    let stats = crate::dd::reorder(&mdp.dd.bm, &mdp.dd.am, &job, &|| stop.passed())
+    let stats = crate::dd::reorder(&mdp.dd.bm, &mdp.dd.am, &r.job(&blocks), &|| stop.passed())
         .map_err(|e| ck.dd_at("reorder", e))?;
     progress.phase(&format!(
         "reordered ({}): {} -> {} BDD nodes in {:.2} s, {} moves",

@@ -120,6 +120,21 @@ pub struct Reorder {
     pub budget: Option<f64>,
 }
 
+impl Reorder {
+    /// One reordering over `blocks` by this method and growth, with no time limit, on
+    /// every block, collecting garbage first.
+    pub fn job<'a>(&self, blocks: &'a [Vec<u32>]) -> crate::dd::ReorderJob<'a> {
+        crate::dd::ReorderJob {
+            blocks,
+            method: self.method,
+            max_growth: self.max_growth,
+            time_limit: None,
+            max_blocks: None,
+            collected: false,
+        }
+    }
+}
+
 /// The default of [`Reorder::budget`].
 pub const REORDER_BUDGET: f64 = 0.1;
 

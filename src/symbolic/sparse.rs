@@ -362,7 +362,7 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
         initial_bounds,
         solution,
         sys,
-        rank: num.rank.clone(),
+        rank: num.rank,
         odd: num.odd,
         choices,
         action_vars,
