@@ -109,7 +109,12 @@ fn every_limit_ends_the_run_with_status_2() {
         &["synth", b, "--engine", "explicit", "--timeout", "0.05"],
         &["--timeout"],
     );
-    limit_run(&["synth", b, "--timeout", "0.05"], &["--timeout"]);
+    // Under `--encoding auto` the arches take the `class` quotient and end in about 0.05 s,
+    // so a timeout of 0.05 s was a race; the concrete `object` model takes about 0.35 s.
+    limit_run(
+        &["synth", b, "--encoding", "object", "--timeout", "0.02"],
+        &["--timeout"],
+    );
     limit_run(
         &["synth", b, "--engine", "explicit", "--max-states", "1000"],
         &["--max-states", "explore"],
