@@ -90,10 +90,11 @@ pub fn solve(
         Ok(())
     };
     expired("product")?;
-    let prob0 = precompute::prob0a(m, &product.target);
+    let pred = m.predecessors();
+    let prob0 = precompute::prob0a(&pred, &product.target);
     expired("precompute")?;
     let (prob1, attractor) = match cfg.horizon {
-        None => precompute::prob1e(m, &product.target),
+        None => precompute::prob1e(m, &pred, &product.target, &prob0),
         Some(_) => (product.target.clone(), vec![None; product.num_states()]),
     };
     times.precompute = clock.lap();

@@ -20,11 +20,10 @@
 //! nearly 32 digits, which the certificates of [`super::sound`] need. Used by policy
 //! iteration where value iteration converges slowly. Written by hand: none of the
 //! project's dependencies solves sparse linear systems, and elimination needs nothing but
-//! rows in hash maps. Fill-in is bounded; past the bound the caller falls back to
+//! rows in flat vectors. Fill-in is bounded; past the bound the caller falls back to
 //! iteration.
 
 use super::ddouble::DDouble;
-use rustc_hash::{FxHashMap, FxHashSet};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -94,9 +93,11 @@ impl Scalar for DDouble {
 /// rows and exit masses it was made from, for residuals.
 pub struct Chain<'a, T> {
     order: Vec<u32>,
-    /// Per eliminated state (in order): `1 / pivot` and `(u, weight)`.
-    ops: Vec<(T, Vec<(u32, T)>)>,
-    rows: Vec<FxHashMap<u32, T>>,
+    /// Per eliminated state (in order): `1 / pivot` and the end of its `(u, weight)` in
+    /// `added` (the predecessors its right-hand side goes to).
+    ops: Vec<(T, usize)>,
+    added: Vec<(u32, T)>,
+    rows: Vec<Vec<(u32, T)>>,
     /// The chain as given (entries to other states; self-loops are ignored).
     input: &'a [Vec<(u32, f64)>],
     /// The exit mass of each row as given.
@@ -122,24 +123,26 @@ impl<'a, T: Scalar> Chain<'a, T> {
     /// `x = A x + b` for `K` right-hand sides at once (for a non-negative `b`, accurate
     /// to a few units of `T`'s rounding relative to each value).
     pub fn solve<const K: usize>(&self, mut b: Vec<[T; K]>) -> Vec<[T; K]> {
-        for (&s, &(f, ref preds)) in self.order.iter().zip(&self.ops) {
+        let mut from = 0;
+        for (&s, &(f, end)) in self.order.iter().zip(&self.ops) {
             let s = s as usize;
             for v in &mut b[s] {
                 *v = *v * f;
             }
             let bs = b[s];
-            for &(u, w) in preds {
+            for &(u, w) in &self.added[from..end] {
                 for (v, x) in b[u as usize].iter_mut().zip(bs) {
                     *v = *v + w * x;
                 }
             }
+            from = end;
         }
         // Back-substitution: a state's row names only states eliminated after it.
         let mut x = vec![[T::default(); K]; b.len()];
         for &s in self.order.iter().rev() {
             let s = s as usize;
             let mut v = b[s];
-            for (&t, &p) in &self.rows[s] {
+            for &(t, p) in &self.rows[s] {
                 for (a, y) in v.iter_mut().zip(x[t as usize]) {
                     *a = *a + p * y;
                 }
@@ -281,6 +284,12 @@ pub fn solve_chain<const K: usize>(
     Some(x)
 }
 
+/// Gaussian elimination in Markowitz order. Rows are small vectors of `(successor,
+/// probability)`; `pred[t]` lists the rows that hold an entry to `t` (a row is listed
+/// when it gains the entry, so never twice while alive; eliminated ones are skipped), and
+/// `live[t]` counts the rows among them not yet eliminated. A row update scatters the
+/// updated row's positions into `slot` (stamped by `mark`), so adding a row costs its two
+/// lengths, with no hashing.
 fn eliminate<'a, T: Scalar>(
     input: &'a [Vec<(u32, f64)>],
     exit: &'a [f64],
@@ -288,39 +297,42 @@ fn eliminate<'a, T: Scalar>(
     deadline: &crate::limits::Stop,
 ) -> Option<Chain<'a, T>> {
     let n = input.len();
-    let mut out: Vec<FxHashMap<u32, T>> = Vec::with_capacity(n);
-    let mut pred: Vec<FxHashSet<u32>> = vec![FxHashSet::default(); n];
+    let mut out: Vec<Vec<(u32, T)>> = Vec::with_capacity(n);
+    let mut links = Links {
+        pred: vec![Vec::new(); n],
+        live: vec![0u32; n],
+        slot: vec![0u32; n],
+        mark: vec![u32::MAX; n],
+    };
     let mut entries = 0usize;
     for (s, r) in input.iter().enumerate() {
-        let mut m: FxHashMap<u32, T> = FxHashMap::default();
+        let mut row: Vec<(u32, T)> = Vec::with_capacity(r.len());
         for &(t, p) in r {
             if t as usize != s {
-                let e = m.entry(t).or_default();
-                *e = *e + T::of(p);
+                links.add(s, &mut row, t, T::of(p));
             }
         }
-        for &t in m.keys() {
-            pred[t as usize].insert(s as u32);
-        }
-        entries += m.len();
-        out.push(m);
+        links.close(&row);
+        entries += row.len();
+        out.push(row);
     }
     let mut out_exit: Vec<T> = exit.iter().map(|&e| T::of(e)).collect();
     // Fewest fill-in first: Markowitz's count (live predecessors times successors),
-    // kept current as elimination changes it, so the order depends on the chain's shape
-    // and not on how the caller numbered its states (a heap with stale entries skipped).
-    let cost =
-        |s: usize, out: &[FxHashMap<u32, T>], pred: &[FxHashSet<u32>]| pred[s].len() * out[s].len();
-    let mut heap: BinaryHeap<Reverse<(usize, u32)>> = (0..n)
-        .map(|s| Reverse((cost(s, &out, &pred), s as u32)))
-        .collect();
+    // kept current as elimination changes it (a queue with stale entries skipped).
+    let cost = |s: usize, out: &[Vec<(u32, T)>], live: &[u32]| live[s] as usize * out[s].len();
+    let mut queue = CostQueue::new();
+    for s in (0..n).rev() {
+        queue.push(cost(s, &out, &links.live), s as u32);
+    }
     let mut order: Vec<u32> = Vec::with_capacity(n);
     let mut ops = Vec::with_capacity(n);
+    let mut added: Vec<(u32, T)> = Vec::new();
     let mut gone = vec![false; n];
     let mut work = 0usize;
-    while let Some(Reverse((c, s))) = heap.pop() {
+    let mut preds: Vec<u32> = Vec::new();
+    while let Some((c, s)) = queue.pop() {
         let s = s as usize;
-        if gone[s] || c != cost(s, &out, &pred) {
+        if gone[s] || c != cost(s, &out, &links.live) {
             continue;
         }
         if order.len().is_multiple_of(1024) && deadline.passed() {
@@ -329,63 +341,152 @@ fn eliminate<'a, T: Scalar>(
         order.push(s as u32);
         gone[s] = true;
         // The pivot: what the row sends elsewhere (no self-loop is stored).
-        let pivot = out[s].values().fold(out_exit[s], |a, &p| a + p);
+        let pivot = out[s].iter().fold(out_exit[s], |a, &(_, p)| a + p);
         if !(pivot.to_f64() > 0.0 && pivot.to_f64().is_finite()) {
             return None;
         }
         let f = pivot.inv();
-        for p in out[s].values_mut() {
-            *p = *p * f;
+        for e in &mut out[s] {
+            e.1 = e.1 * f;
         }
         let leave = out_exit[s] * f;
-        let row: Vec<(u32, T)> = out[s].iter().map(|(&t, &p)| (t, p)).collect();
-        let preds: Vec<u32> = std::mem::take(&mut pred[s])
-            .into_iter()
-            .filter(|&u| !gone[u as usize])
-            .collect();
+        let row = std::mem::take(&mut out[s]);
+        preds.clear();
+        preds.extend(
+            std::mem::take(&mut links.pred[s])
+                .into_iter()
+                .filter(|&u| !gone[u as usize]),
+        );
         for &(t, _) in &row {
-            pred[t as usize].remove(&(s as u32));
+            links.live[t as usize] -= 1;
         }
-        let mut added = Vec::with_capacity(preds.len());
         for &u in &preds {
             let u = u as usize;
-            let Some(w) = out[u].remove(&(s as u32)) else {
+            let ur = &mut out[u];
+            let Some(k) = ur.iter().position(|&(t, _)| t as usize == s) else {
                 continue;
             };
+            let w = ur.swap_remove(k).1;
             work += row.len();
             if entries > max_entries || work > 8 * max_entries {
                 return None;
             }
             out_exit[u] = out_exit[u] + w * leave;
+            links.open(u, ur);
             for &(t, p) in &row {
                 // `u`'s self-loop is what its row leaves: never stored.
-                if t as usize == u {
-                    continue;
-                }
-                let e = out[u].entry(t).or_insert_with(|| {
+                if t as usize != u && links.add(u, ur, t, w * p) {
                     entries += 1;
-                    T::default()
-                });
-                *e = *e + w * p;
-                pred[t as usize].insert(u as u32);
+                }
             }
+            links.close(ur);
             added.push((u as u32, w));
         }
-        ops.push((f, added));
-        for u in preds.into_iter().chain(row.iter().map(|&(t, _)| t)) {
+        ops.push((f, added.len()));
+        out[s] = row;
+        for &u in preds.iter().chain(out[s].iter().map(|(t, _)| t)) {
             let u = u as usize;
             if !gone[u] {
-                heap.push(Reverse((cost(u, &out, &pred), u as u32)));
+                queue.push(cost(u, &out, &links.live), u as u32);
             }
         }
     }
     Some(Chain {
         order,
         ops,
+        added,
         rows: out,
         input,
         exit,
     })
+}
+
+/// The predecessor lists of an elimination and the scatter index of the row being
+/// built or updated: `pred[t]` the rows that gained an entry to `t`, `live[t]` how many of
+/// them are not eliminated, and `slot[t]` the position of `t` in the row `mark[t]` names.
+struct Links {
+    pred: Vec<Vec<u32>>,
+    live: Vec<u32>,
+    slot: Vec<u32>,
+    mark: Vec<u32>,
+}
+
+impl Links {
+    /// Scatters the positions of `row`, state `u`'s, before entries are added to it.
+    fn open<T>(&mut self, u: usize, row: &[(u32, T)]) {
+        for (i, &(t, _)) in row.iter().enumerate() {
+            self.mark[t as usize] = u as u32;
+            self.slot[t as usize] = i as u32;
+        }
+    }
+
+    /// Adds `v` to the entry to `t` of `row`, state `u`'s (open); a new entry makes `u` a
+    /// predecessor of `t`. Whether the entry is new.
+    fn add<T: Scalar>(&mut self, u: usize, row: &mut Vec<(u32, T)>, t: u32, v: T) -> bool {
+        let k = t as usize;
+        if self.mark[k] == u as u32 {
+            let e = &mut row[self.slot[k] as usize].1;
+            *e = *e + v;
+            return false;
+        }
+        self.mark[k] = u as u32;
+        self.slot[k] = row.len() as u32;
+        row.push((t, v));
+        self.pred[k].push(u as u32);
+        self.live[k] += 1;
+        true
+    }
+
+    /// Clears the scatter index of `row` after its update.
+    fn close<T>(&mut self, row: &[(u32, T)]) {
+        for &(t, _) in row {
+            self.mark[t as usize] = u32::MAX;
+        }
+    }
+}
+
+/// Markowitz counts below this go to buckets, larger ones to a heap.
+const BUCKETS: usize = 4096;
+
+/// A priority queue of states by Markowitz count: a bucket per small count (most are
+/// small: a pop is a step of the cursor, where a binary heap of a million entries spent
+/// a fifth of guarded-tower8's run in `pop`), a heap for the rest. Within a count, the
+/// state pushed last comes first.
+struct CostQueue {
+    buckets: Vec<Vec<u32>>,
+    /// No bucket below it holds an entry.
+    cursor: usize,
+    large: BinaryHeap<Reverse<(usize, u32)>>,
+}
+
+impl CostQueue {
+    fn new() -> CostQueue {
+        CostQueue {
+            buckets: vec![Vec::new(); BUCKETS],
+            cursor: 0,
+            large: BinaryHeap::new(),
+        }
+    }
+
+    fn push(&mut self, cost: usize, s: u32) {
+        if cost < BUCKETS {
+            self.buckets[cost].push(s);
+            self.cursor = self.cursor.min(cost);
+        } else {
+            self.large.push(Reverse((cost, s)));
+        }
+    }
+
+    /// The entry of least count (stale ones included: the caller checks).
+    fn pop(&mut self) -> Option<(usize, u32)> {
+        while self.cursor < BUCKETS {
+            if let Some(s) = self.buckets[self.cursor].pop() {
+                return Some((self.cursor, s));
+            }
+            self.cursor += 1;
+        }
+        self.large.pop().map(|Reverse(e)| e)
+    }
 }
 
 #[cfg(test)]

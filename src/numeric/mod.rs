@@ -27,7 +27,7 @@ pub mod stream;
 mod system;
 
 pub use settings::{SolveConfig, SoundMethod, Stopping, ViMethod};
-pub use sparse::Sparse;
+pub use sparse::{Predecessors, Sparse};
 pub use system::{Class, System, SystemBuilder};
 
 /// Why a numeric solution stopped.

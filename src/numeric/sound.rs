@@ -146,6 +146,37 @@ impl Blocks {
             block_of,
         }
     }
+
+    /// Every state in sweep order: the blocks one after the other, each in its own order.
+    pub fn order(&self) -> Vec<u32> {
+        self.blocks.iter().flatten().copied().collect()
+    }
+
+    /// These blocks for the system renumbered by [`Blocks::order`]
+    /// ([`System::renumbered`]): block `i` is the `i`-th range of consecutive numbers.
+    pub fn in_sweep_order(&self) -> Blocks {
+        let mut next = 0u32;
+        let blocks: Vec<Vec<u32>> = self
+            .blocks
+            .iter()
+            .map(|b| {
+                next += b.len() as u32;
+                (next - b.len() as u32..next).collect()
+            })
+            .collect();
+        let mut block_of = vec![0u32; self.block_of.len()];
+        for (i, b) in blocks.iter().enumerate() {
+            for &s in b {
+                block_of[s as usize] = i as u32;
+            }
+        }
+        Blocks {
+            blocks,
+            cyclic: self.cyclic.clone(),
+            block_of,
+            chain: self.chain,
+        }
+    }
 }
 
 pub(super) fn gap(lo: f64, hi: f64, stopping: Stopping) -> f64 {
@@ -179,6 +210,8 @@ const STALLED: u64 = 256;
 /// One cyclic block being solved: its states, end components and stopping target.
 struct Block<'a> {
     sys: &'a System,
+    /// The block's states: consecutive numbers (the system is numbered in sweep order,
+    /// [`Blocks::in_sweep_order`]), so a state's local number is a subtraction.
     states: &'a [u32],
     stopping: Stopping,
     /// The gap the block inherits from its successors.
@@ -377,8 +410,8 @@ impl Block<'_> {
                 let (mut rose, mut crossed) = (false, false);
                 for (i, &s) in self.states.iter().enumerate() {
                     let s = s as usize;
-                    lo[s] = lo[s].max(sys.bellman(s, lo));
-                    let b = sys.bellman(s, hi);
+                    let (bl, b) = sys.bellman_pair(s, lo, hi);
+                    lo[s] = lo[s].max(bl);
                     if b <= hi[s] + SLACK {
                         hi[s] = hi[s].min(b);
                     } else {
@@ -464,7 +497,8 @@ fn rounding(mag: f64, k: usize) -> f64 {
 /// far below).
 const IMPROVEMENT: f64 = 1e-30;
 
-/// Policy iteration on a block's local states: `solve` evaluates a policy (`None` when it
+/// Policy iteration on a block's local states (`gain` need only tell the choices of a
+/// state apart: what they share may be left out): `solve` evaluates a policy (`None` when it
 /// cannot; its values and whatever else it computed), then each state switches to the
 /// option of `options` whose `gain` beats its current choice's by more than `threshold`,
 /// until none does (at most 64 rounds; `threshold` may depend on the evaluation). Returns
@@ -503,15 +537,20 @@ fn iterate<E>(
 }
 
 /// A block's optimal policy as policy iteration found it: its choices and values (local
-/// states), the residual to leave room for, and the local number of each state.
+/// states) and the residual to leave room for.
 struct Evaluated<'a> {
     policy: &'a [usize],
     w: &'a [DDouble],
     r: f64,
-    local: &'a rustc_hash::FxHashMap<u32, u32>,
 }
 
 impl Block<'_> {
+    /// The local number of state `t` in the block (`None` outside it).
+    fn local(&self, t: usize) -> Option<usize> {
+        let first = *self.states.first()? as usize;
+        t.checked_sub(first).filter(|&j| j < self.states.len())
+    }
+
     /// The advantage of choice `c` of `s` at the values `x_s` and `at` (shared part and
     /// own part), with its rounding bound.
     fn choice_advantage(
@@ -522,6 +561,40 @@ impl Block<'_> {
         at: &dyn Fn(usize) -> DDouble,
     ) -> (DDouble, f64) {
         self.advantage_at(s, c, (xs, DDouble::from(1.0)), at)
+    }
+
+    /// The advantage of every choice of `s` at `xs` (value-1 states valued `xs.1`) and
+    /// `at`, with its rounding bound, as [`Block::advantage_at`] gives it, the shared part
+    /// summed once for all choices: `f(c, advantage, bound)`; stops at the first `false`
+    /// and says whether every call returned `true`.
+    fn every_advantage(
+        &self,
+        s: usize,
+        xs: (DDouble, DDouble),
+        at: &dyn Fn(usize) -> DDouble,
+        f: &mut dyn FnMut(usize, DDouble, f64) -> bool,
+    ) -> bool {
+        let sys = self.sys;
+        let (a, m, k) = advantage(s, sys.shared(s), (sys.sh_const[s], sys.sh_zero[s]), xs, at);
+        sys.choices(s).all(|c| {
+            let own = (sys.own_const[c], sys.own_zero[c]);
+            let (b, n, j) = advantage(s, sys.own.entries(c), own, xs, at);
+            f(c, a + b, rounding(m + n, k + j))
+        })
+    }
+
+    /// The own part of choice `c`'s advantage (what tells the choices of `s` apart: the
+    /// shared part is the same for all), for policy improvement.
+    fn own_advantage(
+        &self,
+        s: usize,
+        c: usize,
+        xs: (DDouble, DDouble),
+        at: &dyn Fn(usize) -> DDouble,
+    ) -> DDouble {
+        let sys = self.sys;
+        let own = (sys.own_const[c], sys.own_zero[c]);
+        advantage(s, sys.own.entries(c), own, xs, at).0
     }
 
     /// [`Block::choice_advantage`] with the value-1 states valued `xs.1`.
@@ -586,13 +659,7 @@ impl Block<'_> {
         {
             return Ok(false);
         }
-        let local: rustc_hash::FxHashMap<u32, u32> = self
-            .states
-            .iter()
-            .enumerate()
-            .map(|(i, &s)| (s, i as u32))
-            .collect();
-        let idx = |t: usize| local.get(&(t as u32)).map(|&j| j as usize);
+        let idx = |t: usize| self.local(t);
         let inside = |t: usize| idx(t).is_some();
         let m = self.states.len();
         let mut policy: Vec<usize> = self
@@ -655,8 +722,7 @@ impl Block<'_> {
             |policy| solve_for(policy, false, None, true),
             |i, c, w| {
                 let at = |t: usize| idx(t).map_or(DDouble::from(lo[t]), |j| w[j]);
-                self.choice_advantage(self.states[i] as usize, c, w[i], &at)
-                    .0
+                self.own_advantage(self.states[i] as usize, c, (w[i], DDouble::from(1.0)), &at)
             },
         )?
         else {
@@ -668,12 +734,13 @@ impl Block<'_> {
         let mut r: f64 = REL;
         for (i, &s) in self.states.iter().enumerate() {
             let s = s as usize;
-            let (a, e) = self.choice_advantage(s, policy[i], w[i], &at_lo);
-            r = r.max(e - a.hi);
-            for c in sys.choices(s) {
-                let (a, e) = self.choice_advantage(s, c, w[i], &at_lo);
+            self.every_advantage(s, (w[i], DDouble::from(1.0)), &at_lo, &mut |c, a, e| {
+                if c == policy[i] {
+                    r = r.max(e - a.hi);
+                }
                 r = r.max(a.hi + e);
-            }
+                true
+            });
         }
         let precision = |longest: f64| NumericError::Limit {
             limit: "precision",
@@ -702,7 +769,6 @@ impl Block<'_> {
             policy: &policy,
             w: &w,
             r,
-            local: &local,
         };
         let mut proven = self.prove((lo, hi), budget, &ev, &own_steps, room)?;
         if proven.is_none() {
@@ -728,7 +794,7 @@ impl Block<'_> {
                 |i, c, y| {
                     let at = |t: usize| idx(t).map_or(DDouble::ZERO, |j| y[j]);
                     let s = self.states[i] as usize;
-                    self.advantage_at(s, c, (y[i], DDouble::ZERO), &at).0
+                    self.own_advantage(s, c, (y[i], DDouble::ZERO), &at)
                 },
             )?
             else {
@@ -766,10 +832,9 @@ impl Block<'_> {
         steps: &[DDouble],
         room: f64,
     ) -> Result<Option<Vec<(f64, f64)>>, NumericError> {
-        let sys = self.sys;
         let (policy, w, r) = (ev.policy, ev.w, ev.r);
         let m = self.states.len();
-        let idx = |t: usize| ev.local.get(&(t as u32)).map(|&j| j as usize);
+        let idx = |t: usize| self.local(t);
         let longest = longest(steps);
         let mut factors: Vec<f64> = [4.0, 16.0, 256.0]
             .into_iter()
@@ -798,8 +863,7 @@ impl Block<'_> {
                 let s = s as usize;
                 let (a, e) = self.choice_advantage(s, policy[i], l[i], &at_l);
                 a.hi >= e
-                    && sys.choices(s).all(|c| {
-                        let (a, e) = self.choice_advantage(s, c, u[i], &at_u);
+                    && self.every_advantage(s, (u[i], DDouble::from(1.0)), &at_u, &mut |_, a, e| {
                         a.hi <= -e
                     })
             });
@@ -873,9 +937,15 @@ pub fn solve(
     let full = sys;
     let ecs = maximal_end_components(full, &vec![true; full.num_states()]);
     let (quotient, map) = full.quotient(&ecs);
-    let sys = &quotient;
+    // The sweeps run on the quotient renumbered in sweep order (each block's rows one
+    // range of the flat arrays, read front to back); its results go back at the end.
+    let sweep_order = Blocks::new(&quotient, cfg.topological);
+    let order = sweep_order.order();
+    let blocks = sweep_order.in_sweep_order();
+    drop(sweep_order);
+    let renumbered = quotient.renumbered(&order);
+    let sys = &renumbered;
     let n = sys.num_states();
-    let blocks = Blocks::new(sys, cfg.topological);
     let mut lo = vec![0.0; n];
     let mut hi = vec![1.0; n];
     let tol = 2.0 * cfg.epsilon / blocks.chain as f64;
@@ -923,10 +993,10 @@ pub fn solve(
         }
     }
     // The configured rule over all states; interval sweeps over everything until it holds.
-    let order: Vec<u32> = blocks.blocks.iter().flatten().copied().collect();
+    let all: Vec<u32> = (0..n as u32).collect();
     let everything = Block {
         sys,
-        states: &order,
+        states: &all,
         stopping: cfg.stopping,
         inherited: 0.0,
         tol: 2.0 * cfg.epsilon,
@@ -947,11 +1017,23 @@ pub fn solve(
     // down (in slowly mixing blocks the arg-max of rounded bounds need not be). The
     // choices then return to the states of each end component (`lift_choices`), where
     // every state with an exit that keeps the bound takes it.
+    // Back to the quotient's numbering.
+    let (lo, hi) = {
+        let mut qlo = vec![0.0; n];
+        let mut qhi = vec![0.0; n];
+        for (j, &q) in order.iter().enumerate() {
+            qlo[q as usize] = lo[j];
+            qhi[q as usize] = hi[j];
+        }
+        (qlo, qhi)
+    };
+    let sys = &quotient;
     let mut floor = super::policy::keeping_floor(sys, &lo);
     let mut qchoice = super::policy::keeping(sys, &lo, &floor);
     for &(s, c) in &budget.proven {
-        qchoice[s as usize] = c;
-        floor[s as usize] = f64::INFINITY;
+        let q = order[s as usize] as usize;
+        qchoice[q] = sys.choices(q).start + (c - renumbered.choices(s as usize).start);
+        floor[q] = f64::INFINITY;
     }
     let choice = full.lift_choices(&ecs, &map, sys, &qchoice, &|c, q| {
         sys.own_value(c, &lo) >= floor[q]

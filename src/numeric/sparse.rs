@@ -92,16 +92,89 @@ impl Sparse {
         owner
     }
 
-    /// For each state, the choices that have it as a successor (with repetitions removed).
-    pub fn predecessor_choices(&self) -> Vec<Vec<u32>> {
-        let mut pred: Vec<Vec<u32>> = vec![Vec::new(); self.num_states()];
+    /// For each state, the choices that have it as a successor, as one flat index
+    /// ([`Predecessors`]): two passes over the entries (count, then place), no vector per
+    /// state.
+    pub fn predecessors(&self) -> Predecessors {
+        let n = self.num_states();
+        // A choice listing a successor twice counts it once: `last[t]` is the last choice
+        // counted for `t` (entries of one choice come together).
+        let mut last = vec![u32::MAX; n];
+        let mut start = vec![0u32; n + 1];
         for c in 0..self.num_choices() {
-            for (t, _) in self.entries(c) {
-                if pred[t].last() != Some(&(c as u32)) {
-                    pred[t].push(c as u32);
+            for &t in &self.succ[self.col_start[c]..self.col_start[c + 1]] {
+                if last[t as usize] != c as u32 {
+                    last[t as usize] = c as u32;
+                    start[t as usize + 1] += 1;
                 }
             }
         }
-        pred
+        for s in 0..n {
+            start[s + 1] += start[s];
+        }
+        let mut fill: Vec<u32> = start[..n].to_vec();
+        let mut choice = vec![0u32; start[n] as usize];
+        last.fill(u32::MAX);
+        for c in 0..self.num_choices() {
+            for &t in &self.succ[self.col_start[c]..self.col_start[c + 1]] {
+                let t = t as usize;
+                if last[t] != c as u32 {
+                    last[t] = c as u32;
+                    choice[fill[t] as usize] = c as u32;
+                    fill[t] += 1;
+                }
+            }
+        }
+        Predecessors {
+            start,
+            choice,
+            owner: self.choice_owner(),
+        }
+    }
+}
+
+/// The predecessor choices of every state of a [`Sparse`] matrix, in compressed rows:
+/// state `t`'s are `choice[start[t]..start[t+1]]`, each choice once, in increasing order;
+/// `owner[c]` is the state of choice `c`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Predecessors {
+    start: Vec<u32>,
+    choice: Vec<u32>,
+    /// The state of each choice.
+    pub owner: Vec<u32>,
+}
+
+impl Predecessors {
+    /// The choices with `t` among their successors.
+    pub fn of(&self, t: usize) -> &[u32] {
+        &self.choice[self.start[t] as usize..self.start[t + 1] as usize]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Sparse;
+
+    #[test]
+    fn predecessors_list_each_choice_once_in_order() {
+        // State 0: choices 0 (to 1, 1 again, 2) and 1 (to 0); state 1: choice 2 (to 2);
+        // state 2: no choice.
+        let mut m = Sparse::new();
+        for t in [1, 1, 2] {
+            m.push_entry(t, 0.25);
+        }
+        m.end_choice();
+        m.push_entry(0, 1.0);
+        m.end_choice();
+        m.end_state();
+        m.push_entry(2, 1.0);
+        m.end_choice();
+        m.end_state();
+        m.end_state();
+        let p = m.predecessors();
+        assert_eq!(p.of(0), &[1]);
+        assert_eq!(p.of(1), &[0]);
+        assert_eq!(p.of(2), &[0, 2]);
+        assert_eq!(p.owner, vec![0, 0, 1]);
     }
 }

@@ -95,6 +95,32 @@ impl System {
             .unwrap_or(self.choices(s).start)
     }
 
+    /// [`System::bellman`] under two vectors at once, in one pass over the row (each
+    /// result the same to the bit as its own call): the verification sweeps of optimistic
+    /// value iteration update both bounds, and the row's entries are read once.
+    pub fn bellman_pair(&self, s: usize, x: &[f64], y: &[f64]) -> (f64, f64) {
+        let dot2 = |cols: &[u32], probs: &[f64]| {
+            cols.iter()
+                .zip(probs)
+                .fold((-0.0, -0.0), |(a, b), (&t, &p)| {
+                    (a + p * x[t as usize], b + p * y[t as usize])
+                })
+        };
+        let r = self.sh_start[s]..self.sh_start[s + 1];
+        let (mut bx, mut by) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for c in self.choices(s) {
+            let e = self.own.col_start[c]..self.own.col_start[c + 1];
+            let (vx, vy) = dot2(&self.own.succ[e.clone()], &self.own.prob[e]);
+            bx = bx.max(self.own_const[c] + vx);
+            by = by.max(self.own_const[c] + vy);
+        }
+        if bx == f64::NEG_INFINITY {
+            return (0.0, 0.0);
+        }
+        let (sx, sy) = dot2(&self.sh_col[r.clone()], &self.sh_prob[r]);
+        (self.sh_const[s] + sx + bx, self.sh_const[s] + sy + by)
+    }
+
     /// The Bellman update of state `s`: its best choice's value under `x` (0 without
     /// choices).
     pub fn bellman(&self, s: usize, x: &[f64]) -> f64 {
@@ -266,6 +292,40 @@ impl System {
             );
         }
         out
+    }
+
+    /// The same system with its states renumbered: new state `j` is old state `order[j]`
+    /// (`order` a permutation). Rows, choices and entries keep their order, so every sum a
+    /// sweep takes is the same sum; the new choice `c` of `j` is the old choice
+    /// `choices(order[j]).start + (c - new.choices(j).start)`. The numeric core sweeps
+    /// the blocks in [`super::sound::Blocks`]'s order: numbered so, each block's rows lie
+    /// one after the other in the flat arrays, and a sweep streams through them.
+    pub fn renumbered(&self, order: &[u32]) -> System {
+        let n = self.num_states();
+        debug_assert_eq!(order.len(), n);
+        let mut inv = vec![0u32; n];
+        for (j, &s) in order.iter().enumerate() {
+            inv[s as usize] = j as u32;
+        }
+        let mut b = SystemBuilder::new();
+        b.sys.sh_col.reserve(self.sh_col.len());
+        b.sys.sh_prob.reserve(self.sh_prob.len());
+        b.sys.own.succ.reserve(self.own.num_entries());
+        b.sys.own.prob.reserve(self.own.num_entries());
+        for &s in order {
+            let s = s as usize;
+            for (t, p) in self.shared(s) {
+                b.shared(inv[t], p);
+            }
+            for c in self.choices(s) {
+                for (t, p) in self.own.entries(c) {
+                    b.own(inv[t], p);
+                }
+                b.end_choice(self.own_const[c], self.own_zero[c]);
+            }
+            b.end_state(self.sh_const[s], self.sh_zero[s]);
+        }
+        b.finish()
     }
 
     /// Every successor of `s` inside the system, through any choice (with repetitions).
