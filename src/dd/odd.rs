@@ -302,9 +302,12 @@ impl Add {
                 key: Vec<u64>,
                 f: &'w mut dyn FnMut(&[u64], f64),
             }
-            fn rec<M>(
-                am: &M,
-                e: oxidd_core::util::Ref<'_, M::Edge>,
+            // The walk carries each node's view down the levels it skips, so a node is
+            // read once per path, not once per level.
+            type V<'a, M> = View<'a, <M as Manager>::Edge, F64>;
+            fn rec<'a, M>(
+                am: &'a M,
+                v: &V<'a, M>,
                 k: usize,
                 w: &mut Walk<'_, '_>,
             ) -> Result<(), DdError>
@@ -312,8 +315,7 @@ impl Add {
                 M: Manager<Terminal = F64>,
                 M::InnerNode: oxidd::HasLevel,
             {
-                let v = view(am, e);
-                if let View::Terminal(t) = &v {
+                if let View::Terminal(t) = v {
                     if f64::from(*t) == 0.0 {
                         return Ok(());
                     }
@@ -321,17 +323,30 @@ impl Add {
                 if k == w.order.len() {
                     return match v {
                         View::Terminal(t) => {
-                            (w.f)(&w.key, f64::from(t));
+                            (w.f)(&w.key, f64::from(*t));
                             Ok(())
                         }
                         View::Inner { .. } => Err(DdError::Support),
                     };
                 }
                 let (lvl, d, i) = w.order[k];
+                // The children's views at this level, or this node's for both (it does
+                // not test the level's variable).
                 let (t, el) = match v {
-                    View::Inner { level, .. } if level < lvl => return Err(DdError::Support),
-                    View::Inner { level, then, els } if level == lvl => (then, els),
-                    _ => (e, e),
+                    View::Inner { level, .. } if *level < lvl => return Err(DdError::Support),
+                    View::Inner { level, then, els } if *level == lvl => (Some(*then), Some(*els)),
+                    _ => (None, None),
+                };
+                let child = |c: Option<oxidd_core::util::Ref<'a, M::Edge>>| match c {
+                    Some(e) => view(am, e),
+                    None => match v {
+                        View::Inner { level, then, els } => View::Inner {
+                            level: *level,
+                            then: *then,
+                            els: *els,
+                        },
+                        View::Terminal(x) => View::Terminal(*x),
+                    },
                 };
                 match w.dims[d] {
                     Dim::Numbered(o) => {
@@ -340,12 +355,12 @@ impl Add {
                         let at = w.key[d];
                         if n.els != EMPTY {
                             w.node[d] = n.els;
-                            rec(am, el, k + 1, w)?;
+                            rec(am, &child(el), k + 1, w)?;
                         }
                         if n.then != EMPTY {
                             w.node[d] = n.then;
                             w.key[d] = at + n.else_count;
-                            rec(am, t, k + 1, w)?;
+                            rec(am, &child(t), k + 1, w)?;
                         }
                         // Restore this dimension for the caller's other branch.
                         w.node[d] = saved;
@@ -353,15 +368,15 @@ impl Add {
                         Ok(())
                     }
                     Dim::Bits(_) => {
-                        rec(am, el, k + 1, w)?;
+                        rec(am, &child(el), k + 1, w)?;
                         w.key[d] |= 1 << i;
-                        rec(am, t, k + 1, w)?;
+                        rec(am, &child(t), k + 1, w)?;
                         w.key[d] &= !(1 << i);
                         Ok(())
                     }
                     Dim::Free(_) => {
-                        rec(am, el, k + 1, w)?;
-                        rec(am, t, k + 1, w)
+                        rec(am, &child(el), k + 1, w)?;
+                        rec(am, &child(t), k + 1, w)
                     }
                 }
             }
@@ -382,7 +397,7 @@ impl Add {
                 key: vec![0; dims.len()],
                 f,
             };
-            rec(am, e, 0, &mut w)
+            rec(am, &view(am, e), 0, &mut w)
         })
     }
 }

@@ -44,25 +44,37 @@ pub fn sccs(
     let mut stack: Vec<u32> = Vec::new();
     let mut out = Vec::new();
     let mut counter = 0u32;
-    let succs = |s: usize| -> Vec<u32> {
-        let mut v = Vec::new();
-        succ(s, &mut v);
-        v.retain(|&t| alive(t as usize));
-        v
+    // The frames of the depth-first search share one stack of successors: a frame's are
+    // `edges[start..end]`, pushed when it is entered and dropped when it returns.
+    let mut edges: Vec<u32> = Vec::new();
+    let enter = |s: usize, edges: &mut Vec<u32>| -> (usize, usize) {
+        let start = edges.len();
+        succ(s, edges);
+        let mut k = start;
+        for i in start..edges.len() {
+            if alive(edges[i] as usize) {
+                edges[k] = edges[i];
+                k += 1;
+            }
+        }
+        edges.truncate(k);
+        (start, k)
     };
     for root in 0..n {
         if !alive(root) || index[root] != u32::MAX {
             continue;
         }
-        let mut call: Vec<(u32, Vec<u32>, usize)> = vec![(root as u32, succs(root), 0)];
+        let (a, b) = enter(root, &mut edges);
+        // (state, next successor, end of its successors)
+        let mut call: Vec<(u32, usize, usize)> = vec![(root as u32, a, b)];
         index[root] = counter;
         low[root] = counter;
         counter += 1;
         stack.push(root as u32);
         on[root] = true;
-        while let Some((v, ws, i)) = call.last_mut() {
-            if *i < ws.len() {
-                let w = ws[*i] as usize;
+        while let Some(&mut (v, ref mut i, end)) = call.last_mut() {
+            if *i < end {
+                let w = edges[*i] as usize;
                 *i += 1;
                 if index[w] == u32::MAX {
                     index[w] = counter;
@@ -70,18 +82,19 @@ pub fn sccs(
                     counter += 1;
                     stack.push(w as u32);
                     on[w] = true;
-                    let sw = succs(w);
-                    call.push((w as u32, sw, 0));
+                    let (a, b) = enter(w, &mut edges);
+                    call.push((w as u32, a, b));
                 } else if on[w] {
-                    let v = *v as usize;
+                    let v = v as usize;
                     low[v] = low[v].min(index[w]);
                 }
             } else {
-                let v = *v as usize;
+                let v = v as usize;
                 call.pop();
-                if let Some((p, _, _)) = call.last() {
-                    let p = *p as usize;
+                if let Some(&(p, _, pend)) = call.last() {
+                    let p = p as usize;
                     low[p] = low[p].min(low[v]);
+                    edges.truncate(pend);
                 }
                 if low[v] == index[v] {
                     let mut comp = Vec::new();
@@ -97,6 +110,7 @@ pub fn sccs(
                 }
             }
         }
+        edges.clear();
     }
     out
 }

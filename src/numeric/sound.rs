@@ -69,25 +69,34 @@ impl Blocks {
         // backwards from the states with mass leaving the block), so that one Gauss-Seidel
         // sweep carries values along a whole chain instead of one step of it.
         let mut blocks = blocks;
+        // Predecessors inside each block, in compressed rows (count, then place; a
+        // repeated edge is listed again, which the search's `seen` absorbs).
         let mut pred_start = vec![0usize; n + 1];
-        let mut edges: Vec<(u32, u32)> = Vec::new();
         for s in 0..n {
             buf.clear();
             sys.successors(s, &mut buf);
-            edges.extend(
-                buf.iter()
-                    .filter(|&&t| block_of[t as usize] == block_of[s])
-                    .map(|&t| (t, s as u32)),
-            );
-        }
-        edges.sort_unstable();
-        edges.dedup();
-        for &(t, _) in &edges {
-            pred_start[t as usize + 1] += 1;
+            for &t in &buf {
+                if block_of[t as usize] == block_of[s] {
+                    pred_start[t as usize + 1] += 1;
+                }
+            }
         }
         for i in 0..n {
             pred_start[i + 1] += pred_start[i];
         }
+        let mut fill = pred_start.clone();
+        let mut preds = vec![0u32; pred_start[n]];
+        for s in 0..n {
+            buf.clear();
+            sys.successors(s, &mut buf);
+            for &t in &buf {
+                if block_of[t as usize] == block_of[s] {
+                    preds[fill[t as usize]] = s as u32;
+                    fill[t as usize] += 1;
+                }
+            }
+        }
+        drop(fill);
         let mut seen = vec![false; n];
         for (i, b) in blocks.iter_mut().enumerate() {
             if !cyclic[i] {
@@ -112,7 +121,7 @@ impl Blocks {
             while k < order.len() {
                 let t = order[k] as usize;
                 k += 1;
-                for &(_, s) in &edges[pred_start[t]..pred_start[t + 1]] {
+                for &s in &preds[pred_start[t]..pred_start[t + 1]] {
                     if !seen[s as usize] {
                         seen[s as usize] = true;
                         order.push(s);

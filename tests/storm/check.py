@@ -28,10 +28,9 @@ def main():
             v.pop(k, None)
         world.add(tuple(sorted(v.items())))
     env = stormpy.environments.sound()
-    try:
-        env.solver_environment.minmax_solver_environment.precision = stormpy.Rational("1e-10")
-    except Exception:  # older bindings: keep the sound default precision
-        pass
+    # stormpy 2.0: the min-max solver's settings, by reference (the old attribute path,
+    # `solver_environment.minmax_solver_environment`, does not exist there).
+    env.solver().min_max().precision = stormpy.Rational("1e-10")
     result = stormpy.model_checking(model, props[0], environment=env)
     init = model.initial_states[0]
     bounded = result[init]
