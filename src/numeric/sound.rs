@@ -945,7 +945,14 @@ pub fn solve(
 ) -> Result<Solution, NumericError> {
     let full = sys;
     let ecs = maximal_end_components(full, &vec![true; full.num_states()]);
-    let (quotient, map) = full.quotient(&ecs);
+    // Without end components the quotient is the system itself (no copy).
+    let (quotient, map) = if ecs.is_empty() {
+        let ids = (0..full.num_states() as u32).collect();
+        (std::borrow::Cow::Borrowed(full), ids)
+    } else {
+        let (q, m) = full.quotient(&ecs);
+        (std::borrow::Cow::Owned(q), m)
+    };
     // The sweeps run on the quotient renumbered in sweep order (each block's rows one
     // range of the flat arrays, read front to back); its results go back at the end.
     let sweep_order = Blocks::new(&quotient, cfg.topological);

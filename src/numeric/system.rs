@@ -172,6 +172,10 @@ impl System {
             }
         }
         let mut b = SystemBuilder::new();
+        b.sys.sh_col.reserve(self.sh_col.len());
+        b.sys.sh_prob.reserve(self.sh_prob.len());
+        b.sys.own.succ.reserve(self.own.num_entries());
+        b.sys.own.prob.reserve(self.own.num_entries());
         let mut first = 0usize;
         for m in members {
             match m {

@@ -284,54 +284,58 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
     let n = num.len();
     let err = e;
     let choice_dims = [Dim::Numbered(odd), Dim::Bits(&action_vars)];
-    // The human's part, once per state.
-    let mut shared: Vec<(u32, u32, f64)> = Vec::new();
-    mx.human
-        .for_each_entry(
+    // The human's part (once per state) and the robot's (per choice) are read from their
+    // ADDs on two threads: the walks only read the diagrams (the masses into the value-0
+    // and value-1 states make a few nodes, which OxiDD's managers allow concurrently).
+    let human = || -> Result<_, DdError> {
+        let mut shared: Vec<(u32, u32, f64)> = Vec::new();
+        mx.human.for_each_entry(
             &[Dim::Numbered(odd), Dim::Numbered(odd_next)],
             &mut |k, v| shared.push((num.at(k[0]), num.at(k[1]), v)),
-        )
-        .map_err(err)?;
-    let rows = [Dim::Numbered(odd)];
-    let by_state = |k: &[u64]| num.at(k[0]) as usize;
-    let sh_const = num.to_one(&mx.human, &rows, &by_state, n).map_err(e)?;
-    let sh_zero = num.to_zero(&mx.human, &rows, &by_state, n).map_err(e)?;
-    ck.check()?;
-    // The choices (enabled actions) and their own parts.
-    let mut choices: Vec<(u32, u32)> = Vec::new();
-    mx.enabled01
-        .for_each_entry(&choice_dims, &mut |k, _| {
-            choices.push((num.at(k[0]), k[1] as u32))
-        })
-        .map_err(err)?;
-    choices.sort_unstable();
-    let index_of = |r: u64, a: u64| -> usize {
-        choices
-            .binary_search(&(num.at(r), a as u32))
-            .expect("every robot entry belongs to an enabled action")
+        )?;
+        let rows = [Dim::Numbered(odd)];
+        let by_state = |k: &[u64]| num.at(k[0]) as usize;
+        let sh_const = num.to_one(&mx.human, &rows, &by_state, n)?;
+        let sh_zero = num.to_zero(&mx.human, &rows, &by_state, n)?;
+        shared.sort_unstable_by_key(|x| (x.0, x.1));
+        Ok((shared, sh_const, sh_zero))
     };
-    let mut own: Vec<(u32, u32, f64)> = Vec::new();
-    mx.robot
-        .for_each_entry(
+    // The choices (enabled actions) and their own parts.
+    let robot = || -> Result<_, DdError> {
+        let mut choices: Vec<(u32, u32)> = Vec::new();
+        mx.enabled01.for_each_entry(&choice_dims, &mut |k, _| {
+            choices.push((num.at(k[0]), k[1] as u32))
+        })?;
+        choices.sort_unstable();
+        let index_of = |r: u64, a: u64| -> usize {
+            choices
+                .binary_search(&(num.at(r), a as u32))
+                .expect("every robot entry belongs to an enabled action")
+        };
+        let mut own: Vec<(u32, u32, f64)> = Vec::new();
+        mx.robot.for_each_entry(
             &[
                 Dim::Numbered(odd),
                 Dim::Bits(&action_vars),
                 Dim::Numbered(odd_next),
             ],
             &mut |k, v| own.push((index_of(k[0], k[1]) as u32, num.at(k[2]), v)),
-        )
-        .map_err(err)?;
-    let by_choice = |k: &[u64]| index_of(k[0], k[1]);
-    let own_const = num
-        .to_one(&mx.robot, &choice_dims, &by_choice, choices.len())
-        .map_err(e)?;
-    let own_zero = num
-        .to_zero(&mx.robot, &choice_dims, &by_choice, choices.len())
-        .map_err(e)?;
+        )?;
+        let by_choice = |k: &[u64]| index_of(k[0], k[1]);
+        let own_const = num.to_one(&mx.robot, &choice_dims, &by_choice, choices.len())?;
+        let own_zero = num.to_zero(&mx.robot, &choice_dims, &by_choice, choices.len())?;
+        own.sort_unstable_by_key(|x| (x.0, x.1));
+        Ok((choices, own, own_const, own_zero))
+    };
+    let (h, r) = std::thread::scope(|sc| {
+        let h = sc.spawn(human);
+        let r = robot();
+        (h.join().expect("the human part's walk does not panic"), r)
+    });
+    let (shared, sh_const, sh_zero) = h.map_err(err)?;
+    let (choices, own, own_const, own_zero) = r.map_err(err)?;
     ck.check()?;
     // Into rows: entries sorted by state (shared) and by choice (own).
-    shared.sort_unstable_by_key(|x| (x.0, x.1));
-    own.sort_unstable_by_key(|x| (x.0, x.1));
     let mut b = SystemBuilder::new();
     let (mut si, mut oi, mut ci) = (0, 0, 0);
     for s in 0..n as u32 {
