@@ -543,3 +543,52 @@ impl System {
         b.finish()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Three states, the first with two choices; renumbered by the permutation [2, 0, 1],
+    /// every Bellman update (and both of a pair) is the same to the bit at the renamed
+    /// state, and a choice keeps its position among its state's choices.
+    #[test]
+    fn renumbering_changes_no_bellman_update() {
+        let mut b = SystemBuilder::new();
+        b.shared(1, 0.125);
+        b.own(2, 0.3);
+        b.own(0, 0.1);
+        b.end_choice(0.2, 0.05);
+        b.own(1, 0.6);
+        b.end_choice(0.1, 0.0);
+        b.end_state(0.05, 0.05);
+        b.shared(0, 0.5);
+        b.own(2, 0.25);
+        b.end_choice(0.25, 0.0);
+        b.end_state(0.0, 0.0);
+        b.own(1, 0.7);
+        b.end_choice(0.0, 0.3);
+        b.end_state(0.0, 0.0);
+        let sys = b.finish();
+        let order = [2u32, 0, 1];
+        let r = sys.renumbered(&order);
+        assert_eq!(r.num_entries(), sys.num_entries());
+        let x = [0.3, 0.7, 0.11];
+        let y = [0.9, 0.8, 0.6];
+        let perm = |v: &[f64]| -> Vec<f64> { order.iter().map(|&s| v[s as usize]).collect() };
+        let (px, py) = (perm(&x), perm(&y));
+        for (j, &s) in order.iter().enumerate() {
+            let s = s as usize;
+            assert_eq!(r.bellman(j, &px).to_bits(), sys.bellman(s, &x).to_bits());
+            let (a, b) = r.bellman_pair(j, &px, &py);
+            assert_eq!(a.to_bits(), sys.bellman(s, &x).to_bits());
+            assert_eq!(b.to_bits(), sys.bellman(s, &y).to_bits());
+            assert_eq!(r.choices(j).len(), sys.choices(s).len());
+            for (c, d) in r.choices(j).zip(sys.choices(s)) {
+                assert_eq!(
+                    r.own_value(c, &px).to_bits(),
+                    sys.own_value(d, &x).to_bits()
+                );
+            }
+        }
+    }
+}
