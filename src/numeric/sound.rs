@@ -572,6 +572,35 @@ impl Block<'_> {
         self.advantage_at(s, c, (xs, DDouble::from(1.0)), at)
     }
 
+    /// The shared part of state `s`'s advantage at `xs` and `at` ([`advantage`]).
+    fn shared_part(
+        &self,
+        s: usize,
+        xs: (DDouble, DDouble),
+        at: &dyn Fn(usize) -> DDouble,
+    ) -> (DDouble, f64, usize) {
+        let sys = self.sys;
+        advantage(s, sys.shared(s), (sys.sh_const[s], sys.sh_zero[s]), xs, at)
+    }
+
+    /// The own part of choice `c` of `s`'s advantage at `xs` and `at` ([`advantage`]).
+    fn own_part(
+        &self,
+        s: usize,
+        c: usize,
+        xs: (DDouble, DDouble),
+        at: &dyn Fn(usize) -> DDouble,
+    ) -> (DDouble, f64, usize) {
+        let sys = self.sys;
+        advantage(
+            s,
+            sys.own.entries(c),
+            (sys.own_const[c], sys.own_zero[c]),
+            xs,
+            at,
+        )
+    }
+
     /// The advantage of every choice of `s` at `xs` (value-1 states valued `xs.1`) and
     /// `at`, with its rounding bound, as [`Block::advantage_at`] gives it, the shared part
     /// summed once for all choices: `f(c, advantage, bound)`; stops at the first `false`
@@ -583,11 +612,9 @@ impl Block<'_> {
         at: &dyn Fn(usize) -> DDouble,
         f: &mut dyn FnMut(usize, DDouble, f64) -> bool,
     ) -> bool {
-        let sys = self.sys;
-        let (a, m, k) = advantage(s, sys.shared(s), (sys.sh_const[s], sys.sh_zero[s]), xs, at);
-        sys.choices(s).all(|c| {
-            let own = (sys.own_const[c], sys.own_zero[c]);
-            let (b, n, j) = advantage(s, sys.own.entries(c), own, xs, at);
+        let (a, m, k) = self.shared_part(s, xs, at);
+        self.sys.choices(s).all(|c| {
+            let (b, n, j) = self.own_part(s, c, xs, at);
             f(c, a + b, rounding(m + n, k + j))
         })
     }
@@ -601,9 +628,7 @@ impl Block<'_> {
         xs: (DDouble, DDouble),
         at: &dyn Fn(usize) -> DDouble,
     ) -> DDouble {
-        let sys = self.sys;
-        let own = (sys.own_const[c], sys.own_zero[c]);
-        advantage(s, sys.own.entries(c), own, xs, at).0
+        self.own_part(s, c, xs, at).0
     }
 
     /// [`Block::choice_advantage`] with the value-1 states valued `xs.1`.
@@ -614,10 +639,8 @@ impl Block<'_> {
         xs: (DDouble, DDouble),
         at: &dyn Fn(usize) -> DDouble,
     ) -> (DDouble, f64) {
-        let sys = self.sys;
-        let (a, m, k) = advantage(s, sys.shared(s), (sys.sh_const[s], sys.sh_zero[s]), xs, at);
-        let own = (sys.own_const[c], sys.own_zero[c]);
-        let (b, n, j) = advantage(s, sys.own.entries(c), own, xs, at);
+        let (a, m, k) = self.shared_part(s, xs, at);
+        let (b, n, j) = self.own_part(s, c, xs, at);
         (a + b, rounding(m + n, k + j))
     }
 
