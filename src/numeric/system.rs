@@ -171,11 +171,7 @@ impl System {
                 _ => {}
             }
         }
-        let mut b = SystemBuilder::new();
-        b.sys.sh_col.reserve(self.sh_col.len());
-        b.sys.sh_prob.reserve(self.sh_prob.len());
-        b.sys.own.succ.reserve(self.own.num_entries());
-        b.sys.own.prob.reserve(self.own.num_entries());
+        let mut b = SystemBuilder::sized_for(self);
         let mut first = 0usize;
         for m in members {
             match m {
@@ -183,18 +179,8 @@ impl System {
                     while of_ec[first] != u32::MAX {
                         first += 1;
                     }
-                    let s = first;
+                    b.copy_state(self, first, &map);
                     first += 1;
-                    for (t, p) in self.shared(s) {
-                        b.shared(map[t], p);
-                    }
-                    for c in self.choices(s) {
-                        for (t, p) in self.own.entries(c) {
-                            b.own(map[t], p);
-                        }
-                        b.end_choice(self.own_const[c], self.own_zero[c]);
-                    }
-                    b.end_state(self.sh_const[s], self.sh_zero[s]);
                 }
                 Some(e) => {
                     for &(s, c) in &ecs[e].exits {
@@ -311,23 +297,9 @@ impl System {
         for (j, &s) in order.iter().enumerate() {
             inv[s as usize] = j as u32;
         }
-        let mut b = SystemBuilder::new();
-        b.sys.sh_col.reserve(self.sh_col.len());
-        b.sys.sh_prob.reserve(self.sh_prob.len());
-        b.sys.own.succ.reserve(self.own.num_entries());
-        b.sys.own.prob.reserve(self.own.num_entries());
+        let mut b = SystemBuilder::sized_for(self);
         for &s in order {
-            let s = s as usize;
-            for (t, p) in self.shared(s) {
-                b.shared(inv[t], p);
-            }
-            for c in self.choices(s) {
-                for (t, p) in self.own.entries(c) {
-                    b.own(inv[t], p);
-                }
-                b.end_choice(self.own_const[c], self.own_zero[c]);
-            }
-            b.end_state(self.sh_const[s], self.sh_zero[s]);
+            b.copy_state(self, s as usize, &inv);
         }
         b.finish()
     }
@@ -396,6 +368,31 @@ impl SystemBuilder {
     /// An empty system.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// An empty system with room for as many entries as `like` has.
+    pub fn sized_for(like: &System) -> Self {
+        let mut b = Self::new();
+        b.sys.sh_col.reserve(like.sh_col.len());
+        b.sys.sh_prob.reserve(like.sh_prob.len());
+        b.sys.own.succ.reserve(like.own.num_entries());
+        b.sys.own.prob.reserve(like.own.num_entries());
+        b
+    }
+
+    /// State `s` of `from`, whole (its shared part, then each choice), with every
+    /// successor `t` renamed `map[t]`.
+    pub fn copy_state(&mut self, from: &System, s: usize, map: &[u32]) {
+        for (t, p) in from.shared(s) {
+            self.shared(map[t], p);
+        }
+        for c in from.choices(s) {
+            for (t, p) in from.own.entries(c) {
+                self.own(map[t], p);
+            }
+            self.end_choice(from.own_const[c], from.own_zero[c]);
+        }
+        self.end_state(from.sh_const[s], from.sh_zero[s]);
     }
 
     /// A shared entry of the state being built (to a state of the system).
