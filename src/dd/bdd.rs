@@ -3,8 +3,8 @@
 
 use oxidd::bdd::{BDDFunction, BDDManagerRef};
 use oxidd::{
-    BooleanFunction, BooleanFunctionQuant, Function, FunctionSubst, HasLevel, Manager, ManagerRef,
-    Node,
+    BooleanFunction, BooleanFunctionQuant, Function, FunctionSubst, HasLevel, HasWorkers, Manager,
+    ManagerRef, Node, WorkerPool,
 };
 
 use super::edges::{view, Memo, View};
@@ -16,7 +16,15 @@ use super::DdError;
 pub struct BddManager {
     mref: BDDManagerRef,
     capacity: usize,
+    threads: u32,
 }
+
+/// Live nodes from which [`BddManager::parallel_if_large`] lets operations split over the
+/// worker threads. Below it every operation runs on the calling thread: each split that
+/// starts outside the pool hands work to a sleeping worker and waits for it, which costs
+/// more than small operations do (arch3 under `object`: 34 ms with 2 threads, 11 ms with
+/// 1; tower12: 9.1 s with 2, 14.3 s with 1; docs/RESULTS.md).
+const PARALLEL_FROM: usize = 1 << 17;
 
 /// A Boolean function in a [`BddManager`]. Equality is equality of functions (the diagram
 /// is canonical), and hashing is constant-time.
@@ -38,9 +46,23 @@ impl BddManager {
     /// using `threads` worker threads for large operations.
     pub fn new(capacity: usize, cache: usize, threads: u32) -> Self {
         let capacity = capacity.clamp(1 << 10, (1 << 32) - 4);
-        BddManager {
+        let m = BddManager {
             mref: oxidd::bdd::new_manager(capacity, cache.max(1 << 10), threads.max(1)),
             capacity,
+            threads: threads.max(1),
+        };
+        m.parallel_if_large();
+        m
+    }
+
+    /// Lets operations split over the worker threads while the manager holds at least
+    /// [`PARALLEL_FROM`] live nodes, and runs them on the calling thread otherwise (OxiDD's
+    /// split depth, its automatic one or 0). Cheap: call it between operations.
+    pub fn parallel_if_large(&self) {
+        if self.threads > 1 {
+            let depth = (self.num_nodes() < PARALLEL_FROM).then_some(0);
+            self.mref
+                .with_manager_shared(|m| m.workers().set_split_depth(depth));
         }
     }
 

@@ -23,14 +23,15 @@ pub struct Dd {
 }
 
 impl Dd {
-    /// Between steps of a long build: collects garbage when a manager is half full, and
-    /// stops at the deadline.
+    /// Between steps of a long build: collects garbage when a manager is half full, lets
+    /// large operations use the worker threads, and stops at the deadline.
     ///
     /// # Errors
     /// [`DdError::Interrupted`] once the deadline has passed.
     pub fn step(&self) -> Result<(), crate::dd::DdError> {
         self.bm.maybe_gc();
         self.am.maybe_gc();
+        self.bm.parallel_if_large();
         if self.stop.passed() {
             return Err(crate::dd::DdError::Interrupted);
         }

@@ -131,7 +131,8 @@ pub struct SymbolicConfig {
     pub ordering: Ordering,
     /// Inner-node capacity of each manager.
     pub node_capacity: usize,
-    /// Terminal capacity of the ADD manager.
+    /// Terminal capacity of the ADD manager under `--solver add` and `hybrid` (the
+    /// others size it by the state bits: `terminal_entries`).
     pub terminal_capacity: usize,
     /// Apply-cache entries of the ADD manager (the BDD manager's: [`bdd_cache_entries`]).
     pub cache_capacity: usize,
@@ -202,6 +203,23 @@ pub fn default_threads() -> u32 {
 /// recomputation: tower11 in 0.8 times the time of the 2^18 cache (docs/RESULTS.md).
 pub fn bdd_cache_entries(vars: u32) -> usize {
     1 << (vars / 4).clamp(18, 22)
+}
+
+/// The ADD manager's terminal slots. OxiDD writes every slot when it makes the manager
+/// (2^21 of them: about 35 ms, half of arch3's whole run), and the table never grows.
+/// Value iteration on ADDs (`--solver add`) makes a terminal per distinct value of each
+/// iterate, and the hybrid solver's policy a Q-value per state and action: they keep
+/// `cfg.terminal_capacity`. The sparse solver's ADDs hold probabilities and, at the end,
+/// one value per product state, at most 2^b for `b` state bits: it gets four times that,
+/// at least 2^14 (and `--solver auto` hands a model to the hybrid solver only when the
+/// table is whole).
+fn terminal_entries(cfg: &SymbolicConfig, layout: &Layout) -> usize {
+    if matches!(cfg.solver, Solver::Add | Solver::Hybrid) {
+        return cfg.terminal_capacity;
+    }
+    let bits = layout.vars(&layout.product_state(), Copy::Cur).len() as u32;
+    cfg.terminal_capacity
+        .min(1usize << (bits + 2).clamp(14, 40))
 }
 
 /// The memory the sparse solver may plan for before `--solver auto` hands the model to
@@ -307,6 +325,7 @@ impl Checkpoint {
     fn check(&mut self) -> Result<(), SymbolicError> {
         let live = self.live();
         self.peak = self.peak.max(live);
+        self.bm.parallel_if_large();
         if let Some(max) = self.limits.max_nodes {
             if live > max {
                 // Collect first: the count includes garbage.
@@ -458,7 +477,8 @@ pub(crate) fn build_model(
         bdd_cache_entries(layout.num_vars),
         cfg.threads,
     );
-    let am = AddManager::new(cfg.node_capacity, cfg.terminal_capacity, cfg.cache_capacity);
+    let terminals = terminal_entries(cfg, &layout);
+    let am = AddManager::new(cfg.node_capacity, terminals, cfg.cache_capacity);
     bm.add_vars(layout.num_vars);
     am.add_vars(layout.num_vars);
     if !cfg.ordering.levels.is_empty() {
@@ -504,7 +524,7 @@ pub(crate) fn build_model(
         am,
         auto,
         limits: limits.clone(),
-        terminal_capacity: cfg.terminal_capacity,
+        terminal_capacity: terminals,
         node_capacity: cfg.node_capacity,
         peak: 0,
         iterations: 0,
@@ -680,7 +700,7 @@ pub fn solve_conjuncts(
             let mx = product.matrices(&mdp).map_err(|x| e(x, "solve"))?;
             let bytes =
                 sparse::memory_estimate(mx, lay, &mdp.dd.am, &maybe).map_err(|x| e(x, "solve"))?;
-            if bytes <= SPARSE_BUDGET_BYTES {
+            if bytes <= SPARSE_BUDGET_BYTES || ck.terminal_capacity < cfg.terminal_capacity {
                 Solver::Sparse
             } else {
                 Solver::Hybrid
