@@ -266,6 +266,36 @@ impl Numbering {
     }
 }
 
+/// `items` in the order of `(row(x), key(x))` for `rows` rows, where no pair repeats:
+/// grouped by row with a counting sort (two linear passes), then each row's few items
+/// sorted by key. On temporal4 under `location` this replaced three sorts of about a
+/// million entries each (docs/RESULTS.md).
+fn by_row<T: std::marker::Copy>(
+    items: &[T],
+    rows: usize,
+    row: impl Fn(&T) -> u32,
+    key: impl Fn(&T) -> u32,
+) -> Vec<T> {
+    let mut start = vec![0usize; rows + 1];
+    for x in items {
+        start[row(x) as usize + 1] += 1;
+    }
+    for r in 0..rows {
+        start[r + 1] += start[r];
+    }
+    let mut next = start.clone();
+    let mut out: Vec<T> = items.to_vec();
+    for x in items {
+        let at = &mut next[row(x) as usize];
+        out[*at] = *x;
+        *at += 1;
+    }
+    for r in 0..rows {
+        out[start[r]..start[r + 1]].sort_unstable_by_key(&key);
+    }
+    out
+}
+
 /// Solves the undecided states `reach \ (zero | one)`: interval iteration, the plain rule,
 /// or the bounded horizon, as `cfg` says.
 pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutcome, SymbolicError> {
@@ -297,7 +327,7 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
         let by_state = |k: &[u64]| num.at(k[0]) as usize;
         let sh_const = num.to_one(&mx.human, &rows, &by_state, n)?;
         let sh_zero = num.to_zero(&mx.human, &rows, &by_state, n)?;
-        shared.sort_unstable_by_key(|x| (x.0, x.1));
+        let shared = by_row(&shared, n, |x| x.0, |x| x.1);
         Ok((shared, sh_const, sh_zero))
     };
     // The choices (enabled actions) and their own parts.
@@ -306,11 +336,22 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
         mx.enabled01.for_each_entry(&choice_dims, &mut |k, _| {
             choices.push((num.at(k[0]), k[1] as u32))
         })?;
-        choices.sort_unstable();
+        let choices = by_row(&choices, n, |c| c.0, |c| c.1);
+        // The choices of state `s` are `first[s]..first[s + 1]`, a few actions each.
+        let mut first = vec![0usize; n + 1];
+        for c in &choices {
+            first[c.0 as usize + 1] += 1;
+        }
+        for s in 0..n {
+            first[s + 1] += first[s];
+        }
         let index_of = |r: u64, a: u64| -> usize {
-            choices
-                .binary_search(&(num.at(r), a as u32))
-                .expect("every robot entry belongs to an enabled action")
+            let s = num.at(r) as usize;
+            first[s]
+                + choices[first[s]..first[s + 1]]
+                    .iter()
+                    .position(|c| c.1 == a as u32)
+                    .expect("every robot entry belongs to an enabled action")
         };
         let mut own: Vec<(u32, u32, f64)> = Vec::new();
         mx.robot.for_each_entry(
@@ -324,7 +365,7 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
         let by_choice = |k: &[u64]| index_of(k[0], k[1]);
         let own_const = num.to_one(&mx.robot, &choice_dims, &by_choice, choices.len())?;
         let own_zero = num.to_zero(&mx.robot, &choice_dims, &by_choice, choices.len())?;
-        own.sort_unstable_by_key(|x| (x.0, x.1));
+        let own = by_row(&own, choices.len(), |x| x.0, |x| x.1);
         Ok((choices, own, own_const, own_zero))
     };
     let (h, r) = std::thread::scope(|sc| {
