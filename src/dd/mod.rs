@@ -22,7 +22,7 @@ pub use add::{Add, AddManager};
 pub use bdd::{Bdd, BddManager, Substitution};
 pub use guard::{Cube, Guard};
 pub use hdd::Hdd;
-pub use odd::{Dim, Odd};
+pub use odd::{Dim, Odd, IN_NEITHER, IN_OTHER};
 pub use reorder::{reorder, ReorderJob, ReorderMethod, ReorderStats, EXACT_MAX_BLOCKS};
 
 /// What can go wrong inside the decision-diagram layer.

@@ -264,7 +264,25 @@ pub enum Dim<'a> {
     /// Every assignment visited, none keyed (its key stays 0): entries that differ only
     /// here come one by one, not summed.
     Free(&'a [u32]),
+    /// Every assignment visited, keyed by its index in `numbered` when it is in that
+    /// ODD's set, else [`IN_OTHER`] when it is in `other`'s, else [`IN_NEITHER`]. The two
+    /// ODDs number disjoint sets over the same variables. One walk reads a row's entries
+    /// into numbered states and its mass into two other sets, which would otherwise take
+    /// a product of diagrams and a walk each.
+    Split {
+        /// The numbered set.
+        numbered: &'a Odd,
+        /// The other set.
+        other: &'a Odd,
+    },
 }
+
+/// The key of a [`Dim::Split`] assignment in the other set.
+pub const IN_OTHER: u64 = u64::MAX - 1;
+/// The key of a [`Dim::Split`] assignment in neither set.
+pub const IN_NEITHER: u64 = u64::MAX;
+/// At most this many [`Dim::Split`] dimensions in one walk ([`DdError::Support`] else).
+const MAX_SPLITS: usize = 4;
 
 impl Add {
     /// Calls `f(keys, value)` for every assignment of the variables of `dims` on which this
@@ -273,7 +291,8 @@ impl Add {
     /// other variables. Entries come in the order of the variable levels.
     ///
     /// # Errors
-    /// [`DdError::Support`] when the function depends on a variable outside `dims`.
+    /// [`DdError::Support`] when the function depends on a variable outside `dims`, or
+    /// the ODDs of a [`Dim::Split`] differ in their variables.
     pub fn for_each_entry(
         &self,
         dims: &[Dim<'_>],
@@ -287,6 +306,12 @@ impl Add {
                     Dim::Numbered(o) => {
                         order.extend(o.levels.iter().enumerate().map(|(i, &l)| (l, d, i)))
                     }
+                    Dim::Split { numbered, other } => {
+                        if numbered.levels != other.levels {
+                            return Err(DdError::Support);
+                        }
+                        order.extend(numbered.levels.iter().enumerate().map(|(i, &l)| (l, d, i)))
+                    }
                     Dim::Bits(vs) | Dim::Free(vs) => order.extend(
                         vs.iter()
                             .enumerate()
@@ -299,6 +324,10 @@ impl Add {
                 order: &'w [(LevelNo, usize, usize)],
                 dims: &'w [Dim<'d>],
                 node: Vec<u32>,
+                /// The other ODD's node of each [`Dim::Split`].
+                other: Vec<u32>,
+                /// The dimensions that are [`Dim::Split`].
+                splits: Vec<usize>,
                 key: Vec<u64>,
                 f: &'w mut dyn FnMut(&[u64], f64),
             }
@@ -323,7 +352,23 @@ impl Add {
                 if k == w.order.len() {
                     return match v {
                         View::Terminal(t) => {
+                            // A split key outside the numbered set is its class for the
+                            // call, and restored after it (the levels above read it).
+                            let mut saved = [0u64; MAX_SPLITS];
+                            for (j, &d) in w.splits.iter().enumerate() {
+                                saved[j] = w.key[d];
+                                if w.node[d] == EMPTY {
+                                    w.key[d] = if w.other[d] == EMPTY {
+                                        IN_NEITHER
+                                    } else {
+                                        IN_OTHER
+                                    };
+                                }
+                            }
                             (w.f)(&w.key, f64::from(*t));
+                            for (j, &d) in w.splits.iter().enumerate() {
+                                w.key[d] = saved[j];
+                            }
                             Ok(())
                         }
                         View::Inner { .. } => Err(DdError::Support),
@@ -378,12 +423,50 @@ impl Add {
                         rec(am, &child(el), k + 1, w)?;
                         rec(am, &child(t), k + 1, w)
                     }
+                    Dim::Split { numbered, other } => {
+                        // Node EMPTY has EMPTY children: a path that left a set stays out.
+                        let (saved, saved_other, at) = (w.node[d], w.other[d], w.key[d]);
+                        let (n, m) = (
+                            numbered.nodes[saved as usize],
+                            other.nodes[saved_other as usize],
+                        );
+                        w.node[d] = n.els;
+                        w.other[d] = m.els;
+                        rec(am, &child(el), k + 1, w)?;
+                        w.node[d] = n.then;
+                        w.other[d] = m.then;
+                        w.key[d] = at + n.else_count;
+                        rec(am, &child(t), k + 1, w)?;
+                        w.node[d] = saved;
+                        w.other[d] = saved_other;
+                        w.key[d] = at;
+                        Ok(())
+                    }
                 }
             }
             let node: Vec<u32> = dims
                 .iter()
-                .map(|d| if let Dim::Numbered(o) = d { o.root } else { 0 })
+                .map(|d| match d {
+                    Dim::Numbered(o) | Dim::Split { numbered: o, .. } => o.root,
+                    _ => 0,
+                })
                 .collect();
+            let other: Vec<u32> = dims
+                .iter()
+                .map(|d| {
+                    if let Dim::Split { other, .. } = d {
+                        other.root
+                    } else {
+                        0
+                    }
+                })
+                .collect();
+            let splits: Vec<usize> = (0..dims.len())
+                .filter(|&d| matches!(dims[d], Dim::Split { .. }))
+                .collect();
+            if splits.len() > MAX_SPLITS {
+                return Err(DdError::Support);
+            }
             if dims
                 .iter()
                 .any(|d| matches!(d, Dim::Numbered(o) if o.is_empty()))
@@ -394,6 +477,8 @@ impl Add {
                 order: &order,
                 dims,
                 node,
+                other,
+                splits,
                 key: vec![0; dims.len()],
                 f,
             };

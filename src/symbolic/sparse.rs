@@ -8,7 +8,7 @@
 
 use super::model::Dd;
 use super::{Checkpoint, Inputs, SymbolicError};
-use crate::dd::{Add, Bdd, DdError, Dim, Odd};
+use crate::dd::{Add, Bdd, DdError, Dim, Odd, IN_NEITHER, IN_OTHER};
 use crate::encoding::{Copy, Layout};
 use crate::limits::Limits;
 use crate::numeric::{self, SystemBuilder};
@@ -122,10 +122,10 @@ pub(super) struct Numbering {
     pub next: Vec<u32>,
     pub action_vars: Vec<u32>,
     one_next: Add,
-    zero_next: Add,
+    /// The value-1 states over the next-state variables.
+    one_odd: Odd,
     /// The system's number of each ODD index (`None`: the same).
     rank: Option<Vec<u32>>,
-    canonical: bool,
 }
 
 impl Numbering {
@@ -139,8 +139,9 @@ impl Numbering {
         let odd = Odd::new(&maybe, &cur)?;
         let odd_next = Odd::new(&maybe.relabel(&to_next)?, &next)?;
         let am = &inp.dd.am;
-        let one_next = am.from_bdd(&inp.one.relabel(&to_next)?)?;
-        let zero_next = am.from_bdd(&maybe.or(inp.one)?.not()?.relabel(&to_next)?)?;
+        let one = inp.one.relabel(&to_next)?;
+        let one_next = am.from_bdd(&one)?;
+        let one_odd = Odd::new(&one, &next)?;
         let rank = if canonical {
             odd.canonical_ranks()
         } else {
@@ -148,14 +149,13 @@ impl Numbering {
         };
         Ok(Numbering {
             rank,
-            canonical,
             maybe,
             odd,
             odd_next,
             next,
             action_vars: lay.vars(&[lay.action], Copy::Cur),
             one_next,
-            zero_next,
+            one_odd,
         })
     }
 
@@ -179,7 +179,8 @@ impl Numbering {
         }
     }
 
-    /// Per row of `dims` (`len` rows): the probability `f` moves to a value-1 state.
+    /// Per row of `dims` (`len` rows): the probability `f` moves to a value-1 state,
+    /// summed on the diagram in level order (the hybrid solver's rows).
     pub(super) fn to_one(
         &self,
         f: &Add,
@@ -187,50 +188,20 @@ impl Numbering {
         index: &dyn Fn(&[u64]) -> usize,
         len: usize,
     ) -> Result<Vec<f64>, DdError> {
-        self.mass_into(f, &self.one_next, dims, index, len)
-    }
-
-    /// Per row of `dims` (`len` rows): the probability `f` moves to a state outside the
-    /// numbered ones that is not a value-1 state (value 0).
-    fn to_zero(
-        &self,
-        f: &Add,
-        dims: &[Dim<'_>],
-        index: &dyn Fn(&[u64]) -> usize,
-        len: usize,
-    ) -> Result<Vec<f64>, DdError> {
-        self.mass_into(f, &self.zero_next, dims, index, len)
-    }
-
-    /// Per row of `dims`: the probability `f` moves into the next-state set `into`.
-    /// Canonical: each row's entries summed from the smallest value up (the same sum under
-    /// any level order); else summed on the diagram, in level order.
-    fn mass_into(
-        &self,
-        f: &Add,
-        into: &Add,
-        dims: &[Dim<'_>],
-        index: &dyn Fn(&[u64]) -> usize,
-        len: usize,
-    ) -> Result<Vec<f64>, DdError> {
         let mut mass = vec![0.0; len];
-        if !self.canonical {
-            f.times(into)?
-                .sum_abstract(&self.next)?
-                .for_each_entry(dims, &mut |k, v| mass[index(k)] = v)?;
-            return Ok(mass);
-        }
-        let mut all: Vec<Dim<'_>> = dims.to_vec();
-        all.push(Dim::Free(&self.next));
-        let mut parts: Vec<(u32, f64)> = Vec::new();
-        f.times(into)?.for_each_entry(&all, &mut |k, v| {
-            parts.push((index(&k[..dims.len()]) as u32, v))
-        })?;
-        parts.sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
-        for (r, v) in parts {
-            mass[r as usize] += v;
-        }
+        f.times(&self.one_next)?
+            .sum_abstract(&self.next)?
+            .for_each_entry(dims, &mut |k, v| mass[index(k)] = v)?;
         Ok(mass)
+    }
+
+    /// The next state's dimension of a canonical read: numbered when undecided, else
+    /// keyed [`IN_OTHER`] for a value-1 state and [`IN_NEITHER`] for a value-0 one.
+    fn next_split(&self) -> Dim<'_> {
+        Dim::Split {
+            numbered: &self.odd_next,
+            other: &self.one_odd,
+        }
     }
 
     /// The lower bounds back as an ADD over all product states (1 on `one`), and the
@@ -264,6 +235,17 @@ impl Numbering {
         };
         Ok((values, initial_bounds))
     }
+}
+
+/// Per row (`len` rows), the masses `parts` of that row summed from the smallest up: the
+/// same sum whatever order a walk met them in (the variable order does not change it).
+fn sums_by_value(mut parts: Vec<(u32, f64)>, len: usize) -> Vec<f64> {
+    parts.sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let mut mass = vec![0.0; len];
+    for (r, v) in parts {
+        mass[r as usize] += v;
+    }
+    mass
 }
 
 /// `items` in the order of `(row(x), key(x))` for `rows` rows, where no pair repeats:
@@ -309,7 +291,7 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
     ck.phase("solve (numbering)", progress);
     let mx = inp.mx().map_err(e)?;
     let num = Numbering::new(inp, true).map_err(e)?;
-    let (odd, odd_next) = (&num.odd, &num.odd_next);
+    let odd = &num.odd;
     let action_vars = num.action_vars.clone();
     let n = num.len();
     let err = e;
@@ -319,14 +301,18 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
     // and value-1 states make a few nodes, which OxiDD's managers allow concurrently).
     let human = || -> Result<_, DdError> {
         let mut shared: Vec<(u32, u32, f64)> = Vec::new();
-        mx.human.for_each_entry(
-            &[Dim::Numbered(odd), Dim::Numbered(odd_next)],
-            &mut |k, v| shared.push((num.at(k[0]), num.at(k[1]), v)),
-        )?;
-        let rows = [Dim::Numbered(odd)];
-        let by_state = |k: &[u64]| num.at(k[0]) as usize;
-        let sh_const = num.to_one(&mx.human, &rows, &by_state, n)?;
-        let sh_zero = num.to_zero(&mx.human, &rows, &by_state, n)?;
+        let (mut one, mut zero) = (Vec::new(), Vec::new());
+        mx.human
+            .for_each_entry(&[Dim::Numbered(odd), num.next_split()], &mut |k, v| {
+                let s = num.at(k[0]);
+                match k[1] {
+                    IN_OTHER => one.push((s, v)),
+                    IN_NEITHER => zero.push((s, v)),
+                    t => shared.push((s, num.at(t), v)),
+                }
+            })?;
+        let sh_const = sums_by_value(one, n);
+        let sh_zero = sums_by_value(zero, n);
         let shared = by_row(&shared, n, |x| x.0, |x| x.1);
         Ok((shared, sh_const, sh_zero))
     };
@@ -354,17 +340,24 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
                     .expect("every robot entry belongs to an enabled action")
         };
         let mut own: Vec<(u32, u32, f64)> = Vec::new();
+        let (mut one, mut zero) = (Vec::new(), Vec::new());
         mx.robot.for_each_entry(
             &[
                 Dim::Numbered(odd),
                 Dim::Bits(&action_vars),
-                Dim::Numbered(odd_next),
+                num.next_split(),
             ],
-            &mut |k, v| own.push((index_of(k[0], k[1]) as u32, num.at(k[2]), v)),
+            &mut |k, v| {
+                let c = index_of(k[0], k[1]) as u32;
+                match k[2] {
+                    IN_OTHER => one.push((c, v)),
+                    IN_NEITHER => zero.push((c, v)),
+                    t => own.push((c, num.at(t), v)),
+                }
+            },
         )?;
-        let by_choice = |k: &[u64]| index_of(k[0], k[1]);
-        let own_const = num.to_one(&mx.robot, &choice_dims, &by_choice, choices.len())?;
-        let own_zero = num.to_zero(&mx.robot, &choice_dims, &by_choice, choices.len())?;
+        let own_const = sums_by_value(one, choices.len());
+        let own_zero = sums_by_value(zero, choices.len());
         let own = by_row(&own, choices.len(), |x| x.0, |x| x.1);
         Ok((choices, own, own_const, own_zero))
     };
