@@ -393,7 +393,7 @@ fn running_out_of_nodes_is_an_error_not_an_abort() {
 
 #[test]
 fn hybrid_decision_diagrams_hold_the_numbered_entries() {
-    use probsynth::dd::{Dim, Odd};
+    use probsynth::dd::{Dim, Odd, IN_NEITHER, IN_OTHER};
     // Rows on the even variables, columns on the odd ones (interleaved, as current and
     // next copies are), random functions and random numbered sets, some with skipped
     // variables.
@@ -472,5 +472,38 @@ fn hybrid_decision_diagrams_hold_the_numbered_entries() {
         .unwrap();
         walked.sort_unstable();
         assert_eq!(walked, want, "round {round}: the ADD's numbered entries");
+
+        // A split column: numbered in `cs`, else in a disjoint `other` set, else neither;
+        // the last two come entry by entry.
+        let os: Vec<bool> = sub(&mut rng, &cols)
+            .iter()
+            .zip(&cs)
+            .map(|(&o, &c)| o && !c)
+            .collect();
+        let oo = Odd::new(&bdd_of(&e, &os), &cols).unwrap();
+        let mut want = Vec::new();
+        for x in 0..1u32 << N {
+            let v = f.eval(&|var| bit(x, var));
+            if let (Some(r), true) = (rank(&rs, &rows, x), v != 0.0) {
+                let key = match rank(&cs, &cols, x) {
+                    Some(c) => c,
+                    None if os[x as usize] => IN_OTHER,
+                    None => IN_NEITHER,
+                };
+                want.push((r, key, v.to_bits()));
+            }
+        }
+        want.sort_unstable();
+        let mut walked = Vec::new();
+        let split = Dim::Split {
+            numbered: &co,
+            other: &oo,
+        };
+        f.for_each_entry(&[Dim::Numbered(&ro), split], &mut |k, v| {
+            walked.push((k[0], k[1], v.to_bits()))
+        })
+        .unwrap();
+        walked.sort_unstable();
+        assert_eq!(walked, want, "round {round}: the split walk's entries");
     }
 }
