@@ -293,8 +293,10 @@ pub struct EncodingArgs {
     /// ordering file's `reorder_budget`, else 0.1.
     #[arg(long, value_name = "SHARE", value_parser = parse_budget_arg)]
     pub reorder_budget: Option<Budget>,
-    /// Worker threads of the symbolic engine's BDD operations (OxiDD's parallel apply;
-    /// default: the machine's cores, at most 8). `1` for single-threaded timings.
+    /// Worker threads of the symbolic engine's BDD operations (OxiDD's parallel apply,
+    /// used while the manager holds at least 2^17 live nodes; smaller diagrams are
+    /// faster on one; default: the machine's cores, at most 8). `1` for single-threaded
+    /// timings.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=256))]
     pub threads: Option<u32>,
 }
