@@ -70,8 +70,10 @@ impl Translator {
     /// A translator for formulas over `n_atoms` atoms.
     pub(crate) fn new(n_atoms: u32) -> Translator {
         // The node store is reserved virtually, so a small translation pays nothing for it;
-        // `--max-nodes` bounds it below that (checked between states).
-        let mgr = BddManager::new(1 << 26, 1 << 18, 1);
+        // `--max-nodes` bounds it below that (checked between states). The apply cache is
+        // allocated at once: 2^14 entries (2^18 took 3 of arch3's 5 ms of translation; the
+        // 1,025-state DFA of `subgoals` 10 takes the same time with either).
+        let mgr = BddManager::new(1 << 26, 1 << 14, 1);
         mgr.add_vars(n_atoms);
         Translator {
             mgr,

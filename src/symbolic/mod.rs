@@ -200,9 +200,24 @@ pub fn default_threads() -> u32 {
 /// between 2^18 and 2^22. OxiDD's cache is a fixed direct-mapped table allocated at once
 /// (2^22 entries: about 80 MB and 0.1 s before the first node), so small models keep the
 /// small one; from 88 variables (tower10 under `object`) the larger one spares
-/// recomputation: tower11 in 0.8 times the time of the 2^18 cache (docs/RESULTS.md).
+/// recomputation: tower11 in 0.8 times the time of the 2^18 cache (docs/RESULTS.md). A
+/// smaller one for small layouts was tried and rejected: the product's work follows the
+/// DFA, not the variables (`subgoals` 12, 4,097 DFA states: 13.0 s against 4.4 s with
+/// 2^14 entries).
 pub fn bdd_cache_entries(vars: u32) -> usize {
     1 << (vars / 4).clamp(18, 22)
+}
+
+/// The ADD manager's apply-cache entries: 2^14 below 48 variables, else
+/// [`SymbolicConfig::cache_capacity`]. Outside `--solver add` the ADDs are the
+/// probabilities and the matrices read once, and allocating and clearing 2^18 entries took
+/// about 3 ms of arch3's whole run of 15 ms.
+fn add_cache_entries(cfg: &SymbolicConfig, vars: u32) -> usize {
+    if vars < 48 && cfg.solver != Solver::Add {
+        cfg.cache_capacity.min(1 << 14)
+    } else {
+        cfg.cache_capacity
+    }
 }
 
 /// The ADD manager's terminal slots. OxiDD writes every slot when it makes the manager
@@ -478,7 +493,11 @@ pub(crate) fn build_model(
         cfg.threads,
     );
     let terminals = terminal_entries(cfg, &layout);
-    let am = AddManager::new(cfg.node_capacity, terminals, cfg.cache_capacity);
+    let am = AddManager::new(
+        cfg.node_capacity,
+        terminals,
+        add_cache_entries(cfg, layout.num_vars),
+    );
     bm.add_vars(layout.num_vars);
     am.add_vars(layout.num_vars);
     if !cfg.ordering.levels.is_empty() {
