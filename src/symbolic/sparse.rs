@@ -93,8 +93,20 @@ pub(crate) fn memory_estimate(
     am: &crate::dd::AddManager,
     maybe: &Bdd,
 ) -> Result<u64, DdError> {
+    let (human, robot) = entry_counts(mx, lay, am, maybe)?;
+    // 12 bytes an entry in the system, 16 while it is sorted into rows.
+    Ok(((human + robot) as u64).saturating_mul(28))
+}
+
+/// The non-zero entries of the human's and the robot's matrices in the rows of `maybe`.
+fn entry_counts(
+    mx: &super::product::Matrices,
+    lay: &Layout,
+    am: &crate::dd::AddManager,
+    maybe: &Bdd,
+) -> Result<(u128, u128), DdError> {
     if maybe.is_false() {
-        return Ok(0);
+        return Ok((0, 0));
     }
     let m01 = am.from_bdd(maybe)?;
     let mut rows = lay.vars(&lay.product_state(), Copy::Cur);
@@ -102,8 +114,43 @@ pub(crate) fn memory_estimate(
     let human = mx.human.times(&m01)?.count_nonzero(&rows)?;
     rows.extend(lay.vars(&[lay.action], Copy::Cur));
     let robot = mx.robot.times(&m01)?.count_nonzero(&rows)?;
-    // 12 bytes an entry in the system, 16 while it is sorted into rows.
-    Ok(((human + robot) as u64).saturating_mul(28))
+    Ok((human, robot))
+}
+
+/// Reads `f`'s entries in the rows numbered by `rows` through hybrid decision diagrams,
+/// one per column set `cols` (the undecided, the value-1 and the value-0 next states):
+/// `push(row, column, value)` with the undecided successor's index, [`IN_OTHER`] or
+/// [`IN_NEITHER`] as the column. An HDD is built once with the ODD offsets on its edges
+/// and then walked at a few nanoseconds an entry, where the ODD walk of the ADD
+/// ([`Add::for_each_entry`]) took hundreds (temporal4 under `location`, docs/RESULTS.md).
+/// `false`, with nothing pushed, unless the three hold all `expected` entries (a
+/// successor outside the three sets, or a set too large to number).
+fn read_by_hdds(
+    f: &Add,
+    rows: &Odd,
+    cols: [&Odd; 3],
+    expected: u128,
+    push: &mut dyn FnMut(u32, u64, f64),
+) -> Result<bool, DdError> {
+    let mut hdds = Vec::with_capacity(3);
+    for c in cols {
+        match f.to_hdd(rows, c) {
+            Err(DdError::Support) => return Ok(false),
+            h => hdds.push(h?),
+        }
+    }
+    if hdds
+        .iter()
+        .map(|h| u128::from(h.num_entries()))
+        .sum::<u128>()
+        != expected
+    {
+        return Ok(false);
+    }
+    hdds[0].for_each(&mut |r, c, v| push(r, u64::from(c), v));
+    hdds[1].for_each(&mut |r, _, v| push(r, IN_OTHER, v));
+    hdds[2].for_each(&mut |r, _, v| push(r, IN_NEITHER, v));
+    Ok(true)
 }
 
 /// The undecided states `reach \ (zero | one)` numbered by an ODD (over current and, for
@@ -286,6 +333,7 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
         cfg,
         limits,
         progress,
+        lay,
         ..
     } = *inp;
     ck.phase("solve (numbering)", progress);
@@ -296,21 +344,50 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
     let n = num.len();
     let err = e;
     let choice_dims = [Dim::Numbered(odd), Dim::Bits(&action_vars)];
+    // The undecided states' successors are reachable: undecided, value 1 or value 0 (in
+    // the reachable set), each numbered by an ODD over the next-state variables.
+    let next = lay.vars(&lay.product_state(), Copy::Next);
+    let zero_reached = inp
+        .p
+        .reach
+        .and_not(&num.maybe)
+        .and_then(|z| z.and_not(inp.one))
+        .and_then(|z| z.relabel(&lay.cur_to_next(&lay.product_state())))
+        .and_then(|z| Odd::new(&z, &next))
+        .map_err(e)?;
+    let cols = [&num.odd_next, &num.one_odd, &zero_reached];
+    // Choices numbered by an ODD over current and action variables, in level order.
+    let mut cv = lay.vars(&lay.product_state(), Copy::Cur);
+    cv.extend(&action_vars);
+    let choice_odd = inp
+        .p
+        .enabled
+        .and(&num.maybe)
+        .and_then(|c| Odd::new(&c, &cv))
+        .map_err(e)?;
+    let (human_entries, robot_entries) =
+        entry_counts(mx, lay, &inp.dd.am, &num.maybe).map_err(e)?;
     // The human's part (once per state) and the robot's (per choice) are read from their
-    // ADDs on two threads: the walks only read the diagrams (the masses into the value-0
-    // and value-1 states make a few nodes, which OxiDD's managers allow concurrently).
+    // ADDs on two threads: the reads only look at the diagrams.
     let human = || -> Result<_, DdError> {
         let mut shared: Vec<(u32, u32, f64)> = Vec::new();
         let (mut one, mut zero) = (Vec::new(), Vec::new());
-        mx.human
-            .for_each_entry(&[Dim::Numbered(odd), num.next_split()], &mut |k, v| {
-                let s = num.at(k[0]);
-                match k[1] {
-                    IN_OTHER => one.push((s, v)),
-                    IN_NEITHER => zero.push((s, v)),
-                    t => shared.push((s, num.at(t), v)),
-                }
-            })?;
+        let mut push = |r: u64, t: u64, v: f64| {
+            let s = num.at(r);
+            match t {
+                IN_OTHER => one.push((s, v)),
+                IN_NEITHER => zero.push((s, v)),
+                t => shared.push((s, num.at(t), v)),
+            }
+        };
+        if !read_by_hdds(&mx.human, odd, cols, human_entries, &mut |r, t, v| {
+            push(u64::from(r), t, v)
+        })? {
+            mx.human
+                .for_each_entry(&[Dim::Numbered(odd), num.next_split()], &mut |k, v| {
+                    push(k[0], k[1], v)
+                })?;
+        }
         let sh_const = sums_by_value(one, n);
         let sh_zero = sums_by_value(zero, n);
         let shared = by_row(&shared, n, |x| x.0, |x| x.1);
@@ -318,11 +395,12 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
     };
     // The choices (enabled actions) and their own parts.
     let robot = || -> Result<_, DdError> {
-        let mut choices: Vec<(u32, u32)> = Vec::new();
+        // In level order, which is the choice ODD's.
+        let mut walked: Vec<(u32, u32)> = Vec::new();
         mx.enabled01.for_each_entry(&choice_dims, &mut |k, _| {
-            choices.push((num.at(k[0]), k[1] as u32))
+            walked.push((num.at(k[0]), k[1] as u32))
         })?;
-        let choices = by_row(&choices, n, |c| c.0, |c| c.1);
+        let choices = by_row(&walked, n, |c| c.0, |c| c.1);
         // The choices of state `s` are `first[s]..first[s + 1]`, a few actions each.
         let mut first = vec![0usize; n + 1];
         for c in &choices {
@@ -331,31 +409,41 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
         for s in 0..n {
             first[s + 1] += first[s];
         }
-        let index_of = |r: u64, a: u64| -> usize {
-            let s = num.at(r) as usize;
-            first[s]
+        let index_of = |s: u32, a: u32| -> u32 {
+            let s = s as usize;
+            (first[s]
                 + choices[first[s]..first[s + 1]]
                     .iter()
-                    .position(|c| c.1 == a as u32)
-                    .expect("every robot entry belongs to an enabled action")
+                    .position(|c| c.1 == a)
+                    .expect("every robot entry belongs to an enabled action")) as u32
         };
         let mut own: Vec<(u32, u32, f64)> = Vec::new();
         let (mut one, mut zero) = (Vec::new(), Vec::new());
-        mx.robot.for_each_entry(
-            &[
-                Dim::Numbered(odd),
-                Dim::Bits(&action_vars),
-                num.next_split(),
-            ],
-            &mut |k, v| {
-                let c = index_of(k[0], k[1]) as u32;
-                match k[2] {
-                    IN_OTHER => one.push((c, v)),
-                    IN_NEITHER => zero.push((c, v)),
-                    t => own.push((c, num.at(t), v)),
-                }
-            },
-        )?;
+        let mut push = |c: u32, t: u64, v: f64| match t {
+            IN_OTHER => one.push((c, v)),
+            IN_NEITHER => zero.push((c, v)),
+            t => own.push((c, num.at(t), v)),
+        };
+        let by_hdds = walked.len() as u64 == choice_odd.len() && {
+            let index: Vec<u32> = walked.iter().map(|&(s, a)| index_of(s, a)).collect();
+            read_by_hdds(
+                &mx.robot,
+                &choice_odd,
+                cols,
+                robot_entries,
+                &mut |j, t, v| push(index[j as usize], t, v),
+            )?
+        };
+        if !by_hdds {
+            mx.robot.for_each_entry(
+                &[
+                    Dim::Numbered(odd),
+                    Dim::Bits(&action_vars),
+                    num.next_split(),
+                ],
+                &mut |k, v| push(index_of(num.at(k[0]), k[1] as u32), k[2], v),
+            )?;
+        }
         let own_const = sums_by_value(one, choices.len());
         let own_zero = sums_by_value(zero, choices.len());
         let own = by_row(&own, choices.len(), |x| x.0, |x| x.1);
