@@ -295,16 +295,16 @@ fn sums_by_value(mut parts: Vec<(u32, f64)>, len: usize) -> Vec<f64> {
     mass
 }
 
-/// `items` in the order of `(row(x), key(x))` for `rows` rows, where no pair repeats:
-/// grouped by row with a counting sort (two linear passes), then each row's few items
-/// sorted by key. On temporal4 under `location` this replaced three sorts of about a
-/// million entries each (docs/RESULTS.md).
+/// `items` in the order of `(row(x), key(x))` for `rows` rows, where no pair repeats, and
+/// where each row starts (`rows + 1` offsets): grouped by row with a counting sort (two
+/// linear passes), then each row's few items sorted by key. On temporal4 under `location`
+/// this replaced three sorts of about a million entries each (docs/RESULTS.md).
 fn by_row<T: std::marker::Copy>(
     items: &[T],
     rows: usize,
     row: impl Fn(&T) -> u32,
     key: impl Fn(&T) -> u32,
-) -> Vec<T> {
+) -> (Vec<T>, Vec<usize>) {
     let mut start = vec![0usize; rows + 1];
     for x in items {
         start[row(x) as usize + 1] += 1;
@@ -322,7 +322,7 @@ fn by_row<T: std::marker::Copy>(
     for r in 0..rows {
         out[start[r]..start[r + 1]].sort_unstable_by_key(&key);
     }
-    out
+    (out, start)
 }
 
 /// Solves the undecided states `reach \ (zero | one)`: interval iteration, the plain rule,
@@ -390,7 +390,7 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
         }
         let sh_const = sums_by_value(one, n);
         let sh_zero = sums_by_value(zero, n);
-        let shared = by_row(&shared, n, |x| x.0, |x| x.1);
+        let (shared, _) = by_row(&shared, n, |x| x.0, |x| x.1);
         Ok((shared, sh_const, sh_zero))
     };
     // The choices (enabled actions) and their own parts.
@@ -400,15 +400,8 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
         mx.enabled01.for_each_entry(&choice_dims, &mut |k, _| {
             walked.push((num.at(k[0]), k[1] as u32))
         })?;
-        let choices = by_row(&walked, n, |c| c.0, |c| c.1);
         // The choices of state `s` are `first[s]..first[s + 1]`, a few actions each.
-        let mut first = vec![0usize; n + 1];
-        for c in &choices {
-            first[c.0 as usize + 1] += 1;
-        }
-        for s in 0..n {
-            first[s + 1] += first[s];
-        }
+        let (choices, first) = by_row(&walked, n, |c| c.0, |c| c.1);
         let index_of = |s: u32, a: u32| -> u32 {
             let s = s as usize;
             (first[s]
@@ -446,7 +439,7 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
         }
         let own_const = sums_by_value(one, choices.len());
         let own_zero = sums_by_value(zero, choices.len());
-        let own = by_row(&own, choices.len(), |x| x.0, |x| x.1);
+        let (own, _) = by_row(&own, choices.len(), |x| x.0, |x| x.1);
         Ok((choices, own, own_const, own_zero))
     };
     let (h, r) = std::thread::scope(|sc| {
