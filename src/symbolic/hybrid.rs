@@ -16,7 +16,6 @@ use super::precompute::Spaces;
 use super::sparse::Numbering;
 use super::{Checkpoint, Inputs, SymbolicError};
 use crate::dd::{Add, Bdd, DdError, Dim, Hdd, Odd};
-use crate::encoding::Copy;
 use crate::numeric::stream::{self, Deflate, Shape, Stream};
 use crate::numeric::{self};
 
@@ -126,9 +125,7 @@ pub(crate) fn solve(
     let n = num.len();
     // Choices numbered by an ODD over current and action variables; the k-th enabled
     // (state, action) pair read in level order is choice k, so its state is the owner.
-    let mut cv = lay.vars(&lay.product_state(), Copy::Cur);
-    cv.extend(&num.action_vars);
-    let choice_odd = Odd::new(&p.enabled.and(&num.maybe).map_err(e)?, &cv).map_err(e)?;
+    let choice_odd = num.choice_odd(inp).map_err(e)?;
     let k = choice_odd.len() as usize;
     let mut owner = Vec::with_capacity(k);
     mx.enabled01

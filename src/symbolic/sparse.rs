@@ -169,8 +169,8 @@ pub(super) struct Numbering {
     pub next: Vec<u32>,
     pub action_vars: Vec<u32>,
     one_next: Add,
-    /// The value-1 states over the next-state variables.
-    one_odd: Odd,
+    /// Current to next variables of the product state.
+    to_next: Vec<(u32, u32)>,
     /// The system's number of each ODD index (`None`: the same).
     rank: Option<Vec<u32>>,
 }
@@ -186,9 +186,7 @@ impl Numbering {
         let odd = Odd::new(&maybe, &cur)?;
         let odd_next = Odd::new(&maybe.relabel(&to_next)?, &next)?;
         let am = &inp.dd.am;
-        let one = inp.one.relabel(&to_next)?;
-        let one_next = am.from_bdd(&one)?;
-        let one_odd = Odd::new(&one, &next)?;
+        let one_next = am.from_bdd(&inp.one.relabel(&to_next)?)?;
         let rank = if canonical {
             odd.canonical_ranks()
         } else {
@@ -202,7 +200,7 @@ impl Numbering {
             next,
             action_vars: lay.vars(&[lay.action], Copy::Cur),
             one_next,
-            one_odd,
+            to_next,
         })
     }
 
@@ -242,12 +240,32 @@ impl Numbering {
         Ok(mass)
     }
 
+    /// The choices (enabled actions of the numbered states) numbered by an ODD over the
+    /// current and action variables, in level order.
+    pub(super) fn choice_odd(&self, inp: &Inputs<'_>) -> Result<Odd, DdError> {
+        let mut cv = inp.lay.vars(&inp.lay.product_state(), Copy::Cur);
+        cv.extend(&self.action_vars);
+        Odd::new(&inp.p.enabled.and(&self.maybe)?, &cv)
+    }
+
+    /// The value-1 and the reached value-0 states over the next-state variables: with the
+    /// numbered ones, every successor of a numbered state (successors are reachable).
+    fn decided_next(&self, inp: &Inputs<'_>) -> Result<[Odd; 2], DdError> {
+        let one = inp.one.relabel(&self.to_next)?;
+        let zero = inp.p.reach.and_not(&self.maybe)?.and_not(inp.one)?;
+        Ok([
+            Odd::new(&one, &self.next)?,
+            Odd::new(&zero.relabel(&self.to_next)?, &self.next)?,
+        ])
+    }
+
     /// The next state's dimension of a canonical read: numbered when undecided, else
-    /// keyed [`IN_OTHER`] for a value-1 state and [`IN_NEITHER`] for a value-0 one.
-    fn next_split(&self) -> Dim<'_> {
+    /// keyed [`IN_OTHER`] for a value-1 state (`one`, of [`Numbering::decided_next`]) and
+    /// [`IN_NEITHER`] for a value-0 one.
+    fn next_split<'a>(&'a self, one: &'a Odd) -> Dim<'a> {
         Dim::Split {
             numbered: &self.odd_next,
-            other: &self.one_odd,
+            other: one,
         }
     }
 
@@ -344,27 +362,9 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
     let n = num.len();
     let err = e;
     let choice_dims = [Dim::Numbered(odd), Dim::Bits(&action_vars)];
-    // The undecided states' successors are reachable: undecided, value 1 or value 0 (in
-    // the reachable set), each numbered by an ODD over the next-state variables.
-    let next = lay.vars(&lay.product_state(), Copy::Next);
-    let zero_reached = inp
-        .p
-        .reach
-        .and_not(&num.maybe)
-        .and_then(|z| z.and_not(inp.one))
-        .and_then(|z| z.relabel(&lay.cur_to_next(&lay.product_state())))
-        .and_then(|z| Odd::new(&z, &next))
-        .map_err(e)?;
-    let cols = [&num.odd_next, &num.one_odd, &zero_reached];
-    // Choices numbered by an ODD over current and action variables, in level order.
-    let mut cv = lay.vars(&lay.product_state(), Copy::Cur);
-    cv.extend(&action_vars);
-    let choice_odd = inp
-        .p
-        .enabled
-        .and(&num.maybe)
-        .and_then(|c| Odd::new(&c, &cv))
-        .map_err(e)?;
+    let [one_next, zero_next] = num.decided_next(inp).map_err(e)?;
+    let cols = [&num.odd_next, &one_next, &zero_next];
+    let choice_odd = num.choice_odd(inp).map_err(e)?;
     let (human_entries, robot_entries) =
         entry_counts(mx, lay, &inp.dd.am, &num.maybe).map_err(e)?;
     // The human's part (once per state) and the robot's (per choice) are read from their
@@ -383,10 +383,10 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
         if !read_by_hdds(&mx.human, odd, cols, human_entries, &mut |r, t, v| {
             push(u64::from(r), t, v)
         })? {
-            mx.human
-                .for_each_entry(&[Dim::Numbered(odd), num.next_split()], &mut |k, v| {
-                    push(k[0], k[1], v)
-                })?;
+            mx.human.for_each_entry(
+                &[Dim::Numbered(odd), num.next_split(&one_next)],
+                &mut |k, v| push(k[0], k[1], v),
+            )?;
         }
         let sh_const = sums_by_value(one, n);
         let sh_zero = sums_by_value(zero, n);
@@ -432,7 +432,7 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
                 &[
                     Dim::Numbered(odd),
                     Dim::Bits(&action_vars),
-                    num.next_split(),
+                    num.next_split(&one_next),
                 ],
                 &mut |k, v| push(index_of(num.at(k[0]), k[1] as u32), k[2], v),
             )?;
