@@ -4,6 +4,45 @@
 
 use super::System;
 
+/// Takes one `(row, item)` pair ([`Rows::from_pairs`]).
+pub type Push<'a> = &'a mut dyn FnMut(u32, u32);
+
+/// Lists of items per row in compressed form (`item[start[r]..start[r + 1]]`), built
+/// from `(row, item)` pairs in two passes over them (count, then place), with no vector
+/// per row: the predecessor lists of the numeric core, which as one `Vec` per state took
+/// a tenth of temporal4's solve in allocation. `pairs` is called twice and must give the
+/// same pairs both times.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Rows {
+    start: Vec<usize>,
+    item: Vec<u32>,
+}
+
+impl Rows {
+    /// The rows `0..n` of the pairs `pairs(push)` pushes, each row's items in the order
+    /// they were pushed.
+    pub fn from_pairs(n: usize, pairs: &dyn Fn(Push<'_>)) -> Rows {
+        let mut start = vec![0usize; n + 1];
+        pairs(&mut |r, _| start[r as usize + 1] += 1);
+        for r in 0..n {
+            start[r + 1] += start[r];
+        }
+        let mut fill = start[..n].to_vec();
+        let mut item = vec![0u32; start[n]];
+        pairs(&mut |r, x| {
+            let at = &mut fill[r as usize];
+            item[*at] = x;
+            *at += 1;
+        });
+        Rows { start, item }
+    }
+
+    /// The items of row `r`.
+    pub fn of(&self, r: usize) -> &[u32] {
+        &self.item[self.start[r]..self.start[r + 1]]
+    }
+}
+
 /// The states reachable from `start` in breadth-first order, over `n` states whose
 /// successors `succ` appends (in the order they are visited).
 pub fn breadth_first(

@@ -6,6 +6,7 @@
 //! This turns an epsilon-greedy policy, which can lose far more than epsilon where value
 //! iteration converges slowly, into an optimal one.
 
+use super::graph::Rows;
 use super::linear::solve_chain;
 use super::{Class, NumericError, Sparse, System};
 
@@ -24,21 +25,23 @@ pub fn evaluate(
 ) -> Option<Vec<f64>> {
     let n = sys.num_states();
     // States that reach positive one-step mass through the chain.
-    let mut pred: Vec<Vec<u32>> = vec![Vec::new(); n];
+    let pred = Rows::from_pairs(n, &|push| {
+        for (s, &c) in choice.iter().enumerate() {
+            for (t, _) in sys.shared(s).chain(sys.own.entries(c)) {
+                push(t as u32, s as u32);
+            }
+        }
+    });
     let mut good = vec![false; n];
     let mut stack = Vec::new();
-    for s in 0..n {
-        let c = choice[s];
+    for (s, &c) in choice.iter().enumerate() {
         if sys.sh_const[s] + sys.own_const[c] > 0.0 {
             good[s] = true;
             stack.push(s);
         }
-        for (t, _) in sys.shared(s).chain(sys.own.entries(c)) {
-            pred[t].push(s as u32);
-        }
     }
     while let Some(t) = stack.pop() {
-        for &s in &pred[t] {
+        for &s in pred.of(t) {
             if !good[s as usize] {
                 good[s as usize] = true;
                 stack.push(s as usize);
@@ -123,20 +126,15 @@ pub fn keeping_floor(sys: &System, lo: &[f64]) -> Vec<f64> {
 /// shared part, any choice's best), the rest their best choice for `x`.
 fn greedy_among(sys: &System, x: &[f64], optimal: &dyn Fn(usize, usize) -> bool) -> Vec<usize> {
     let n = sys.num_states();
-    let mut owner = vec![0u32; sys.num_choices()];
-    let mut sh_pred: Vec<Vec<u32>> = vec![Vec::new(); n];
-    let mut own_pred: Vec<Vec<u32>> = vec![Vec::new(); n];
-    for s in 0..n {
-        for (t, _) in sys.shared(s) {
-            sh_pred[t].push(s as u32);
-        }
-        for c in sys.choices(s) {
-            owner[c] = s as u32;
-            for (t, _) in sys.own.entries(c) {
-                own_pred[t].push(c as u32);
+    let sh_pred = Rows::from_pairs(n, &|push| {
+        for s in 0..n {
+            for &t in &sys.sh_col[sys.sh_start[s]..sys.sh_start[s + 1]] {
+                push(t, s as u32);
             }
         }
-    }
+    });
+    let own_pred = sys.own.predecessors();
+    let owner = &own_pred.owner;
     let top = |s: usize| sys.best_choice(s, x);
     let mut choice: Vec<Option<usize>> = vec![None; n];
     let mut queue = std::collections::VecDeque::new();
@@ -151,14 +149,14 @@ fn greedy_among(sys: &System, x: &[f64], optimal: &dyn Fn(usize, usize) -> bool)
         }
     }
     while let Some(t) = queue.pop_front() {
-        for &s in &sh_pred[t] {
+        for &s in sh_pred.of(t) {
             let s = s as usize;
             if choice[s].is_none() {
                 choice[s] = Some(top(s));
                 queue.push_back(s);
             }
         }
-        for &c in &own_pred[t] {
+        for &c in own_pred.of(t) {
             let (c, s) = (c as usize, owner[c as usize] as usize);
             if choice[s].is_none() && optimal(c, s) {
                 choice[s] = Some(c);

@@ -69,34 +69,20 @@ impl Blocks {
         // backwards from the states with mass leaving the block), so that one Gauss-Seidel
         // sweep carries values along a whole chain instead of one step of it.
         let mut blocks = blocks;
-        // Predecessors inside each block, in compressed rows (count, then place; a
-        // repeated edge is listed again, which the search's `seen` absorbs).
-        let mut pred_start = vec![0usize; n + 1];
-        for s in 0..n {
-            buf.clear();
-            sys.successors(s, &mut buf);
-            for &t in &buf {
-                if block_of[t as usize] == block_of[s] {
-                    pred_start[t as usize + 1] += 1;
+        // Predecessors inside each block (a repeated edge is listed again, which the
+        // search's `seen` absorbs).
+        let preds = super::graph::Rows::from_pairs(n, &|push| {
+            let mut buf = Vec::new();
+            for s in 0..n {
+                buf.clear();
+                sys.successors(s, &mut buf);
+                for &t in &buf {
+                    if block_of[t as usize] == block_of[s] {
+                        push(t, s as u32);
+                    }
                 }
             }
-        }
-        for i in 0..n {
-            pred_start[i + 1] += pred_start[i];
-        }
-        let mut fill = pred_start.clone();
-        let mut preds = vec![0u32; pred_start[n]];
-        for s in 0..n {
-            buf.clear();
-            sys.successors(s, &mut buf);
-            for &t in &buf {
-                if block_of[t as usize] == block_of[s] {
-                    preds[fill[t as usize]] = s as u32;
-                    fill[t as usize] += 1;
-                }
-            }
-        }
-        drop(fill);
+        });
         let mut seen = vec![false; n];
         for (i, b) in blocks.iter_mut().enumerate() {
             if !cyclic[i] {
@@ -121,7 +107,7 @@ impl Blocks {
             while k < order.len() {
                 let t = order[k] as usize;
                 k += 1;
-                for &s in &preds[pred_start[t]..pred_start[t + 1]] {
+                for &s in preds.of(t) {
                     if !seen[s as usize] {
                         seen[s as usize] = true;
                         order.push(s);
@@ -968,17 +954,11 @@ pub fn solve(
 ) -> Result<Solution, NumericError> {
     let full = sys;
     let ecs = maximal_end_components(full, &vec![true; full.num_states()]);
-    // Without end components the quotient is the system itself (no copy).
-    let (quotient, map) = if ecs.is_empty() {
-        let ids = (0..full.num_states() as u32).collect();
-        (std::borrow::Cow::Borrowed(full), ids)
-    } else {
-        let (q, m) = full.quotient(&ecs);
-        (std::borrow::Cow::Owned(q), m)
-    };
+    let collapsed = full.collapse(&ecs);
+    let quotient = &*collapsed.sys;
     // The sweeps run on the quotient renumbered in sweep order (each block's rows one
     // range of the flat arrays, read front to back); its results go back at the end.
-    let sweep_order = Blocks::new(&quotient, cfg.topological);
+    let sweep_order = Blocks::new(quotient, cfg.topological);
     let order = sweep_order.order();
     let blocks = sweep_order.in_sweep_order();
     drop(sweep_order);
@@ -1066,7 +1046,7 @@ pub fn solve(
         }
         (qlo, qhi)
     };
-    let sys = &quotient;
+    let sys = quotient;
     let mut floor = super::policy::keeping_floor(sys, &lo);
     let mut qchoice = super::policy::keeping(sys, &lo, &floor);
     for &(s, c) in &budget.proven {
@@ -1074,7 +1054,7 @@ pub fn solve(
         qchoice[q] = sys.choices(q).start + (c - renumbered.choices(s as usize).start);
         floor[q] = f64::INFINITY;
     }
-    let choice = full.lift_choices(&ecs, &map, sys, &qchoice, &|c, q| {
+    let choice = full.lift_choices(&ecs, &collapsed, &qchoice, &|c, q| {
         sys.own_value(c, &lo) >= floor[q]
     });
     progress.finish();
@@ -1093,7 +1073,7 @@ pub fn solve(
             "policy iteration with exact evaluation (state elimination)".to_string()
         }
     };
-    let back = |x: &[f64]| -> Vec<f64> { map.iter().map(|&q| x[q as usize]).collect() };
+    let back = |x: &[f64]| -> Vec<f64> { collapsed.map.iter().map(|&q| x[q as usize]).collect() };
     Ok(Solution {
         residual: (0..n).map(|s| (hi[s] - lo[s]).max(0.0)).fold(0.0, f64::max),
         lower: back(&lo),

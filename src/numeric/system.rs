@@ -135,15 +135,28 @@ impl System {
         }
     }
 
-    /// The quotient by end components: each component becomes one state whose choices are
-    /// the choices leaving it (shared and own part together, mass back into the component
-    /// kept as a self-loop), and the choices staying inside are dropped. The value of a
-    /// component's states is the value of its state in the quotient (the robot reaches any
-    /// state of an end component almost surely, so they share it), and the quotient has no
-    /// end components left (Haddad and Monmege; de Alfaro). Returns the quotient and the
-    /// state of the quotient of each state.
-    pub fn quotient(&self, ecs: &[super::graph::EndComponent]) -> (System, Vec<u32>) {
+    /// The quotient by end components ([`Collapsed`]). The value of a component's states
+    /// is the value of its state in the quotient (the robot reaches any state of an end
+    /// component almost surely, so they share it), and the quotient has no end components
+    /// left (Haddad and Monmege; de Alfaro).
+    ///
+    /// A component's state keeps the rows of its members with exits as they are, each
+    /// with its shared part once and only its choices that leave (mass back into the
+    /// component becomes a self-loop): with one such member, the component's state is that
+    /// row; with several, it has one choice per member, moving with probability 1 to a
+    /// state of the quotient that is the member's row (added after the others). Folding
+    /// each exit's shared part into its own part instead copied the shared part once per
+    /// exit: temporal4's quotient under `location` held 5.2 M entries against the
+    /// system's 2.2 M.
+    pub fn collapse(&self, ecs: &[super::graph::EndComponent]) -> Collapsed<'_> {
         let n = self.num_states();
+        if ecs.is_empty() {
+            return Collapsed {
+                sys: std::borrow::Cow::Borrowed(self),
+                map: (0..n as u32).collect(),
+                rows: Vec::new(),
+            };
+        }
         let mut map = vec![u32::MAX; n];
         let mut next = 0u32;
         let mut of_ec = vec![u32::MAX; n];
@@ -171,8 +184,44 @@ impl System {
                 _ => {}
             }
         }
+        // The members with exits of each component (`exits` lists them state by state).
+        let rows: Vec<Vec<ExitRow>> = ecs
+            .iter()
+            .map(|ec| {
+                let mut rows: Vec<ExitRow> = Vec::new();
+                for (k, &(s, _)) in ec.exits.iter().enumerate() {
+                    if rows.last().is_none_or(|r| r.member != s) {
+                        rows.push(ExitRow {
+                            member: s,
+                            state: map[s as usize],
+                            first: k as u32,
+                        });
+                    }
+                }
+                rows
+            })
+            .collect();
+        let mut rows = rows;
+        let exit_row = |b: &mut SystemBuilder, ec: &super::graph::EndComponent, r: &ExitRow| {
+            let s = r.member as usize;
+            for (t, p) in self.shared(s) {
+                b.shared(map[t], p);
+            }
+            for &(_, c) in ec.exits[r.first as usize..]
+                .iter()
+                .take_while(|&&(t, _)| t == r.member)
+            {
+                let c = c as usize;
+                for (t, p) in self.own.entries(c) {
+                    b.own(map[t], p);
+                }
+                b.end_choice(self.own_const[c], self.own_zero[c]);
+            }
+            b.end_state(self.sh_const[s], self.sh_zero[s]);
+        };
         let mut b = SystemBuilder::sized_for(self);
         let mut first = 0usize;
+        let mut extra = next;
         for m in members {
             match m {
                 None => {
@@ -182,41 +231,54 @@ impl System {
                     b.copy_state(self, first, &map);
                     first += 1;
                 }
-                Some(e) => {
-                    for &(s, c) in &ecs[e].exits {
-                        let (s, c) = (s as usize, c as usize);
-                        for (t, p) in self.shared(s).chain(self.own.entries(c)) {
-                            b.own(map[t], p);
+                Some(e) => match rows[e].as_mut_slice() {
+                    [] => b.end_state(0.0, 0.0),
+                    [only] => exit_row(&mut b, &ecs[e], only),
+                    several => {
+                        for r in several {
+                            r.state = extra;
+                            extra += 1;
+                            b.own(r.state, 1.0);
+                            b.end_choice(0.0, 0.0);
                         }
-                        b.end_choice(
-                            self.sh_const[s] + self.own_const[c],
-                            self.sh_zero[s] + self.own_zero[c],
-                        );
+                        b.end_state(0.0, 0.0);
                     }
-                    b.end_state(0.0, 0.0);
+                },
+            }
+        }
+        for (ec, rs) in ecs.iter().zip(&rows) {
+            if rs.len() > 1 {
+                for r in rs {
+                    exit_row(&mut b, ec, r);
                 }
             }
         }
-        (b.finish(), map)
+        Collapsed {
+            sys: std::borrow::Cow::Owned(b.finish()),
+            map,
+            rows,
+        }
     }
 
-    /// Choices of this system from the choices `q` of its [`System::quotient`] by `ecs`
-    /// (`map` as it returned): a state outside every end component takes the choice at
-    /// the same position among its own. In an end component, the state of the chosen exit
-    /// takes it, as does every state with an exit that `also(quotient choice, quotient
-    /// state)` admits (its first); every other state a choice that stays inside and
-    /// reaches, with positive probability, a state nearer to one of those (breadth-first
-    /// backwards over such choices). The component is then left almost surely, through
-    /// exits each as good as `also` asks, instead of waiting for one chosen state (which
-    /// took temporal3's simulated successes 5,926 steps on average instead of 28).
+    /// Choices of this system from the choices `q` of its quotient `quo` by `ecs`
+    /// ([`System::collapse`]): a state outside every end component takes the choice at
+    /// the same position among its own. In an end component, the member whose row the
+    /// quotient chose takes the exit chosen there, as does every member with an exit that
+    /// `also(quotient choice, quotient state)` admits (its first), together with the
+    /// choice into the member's row when the component has several; every other state a
+    /// choice that stays inside and reaches, with positive probability, a state nearer to
+    /// one of those (breadth-first backwards over such choices). The component is then
+    /// left almost surely, through exits each as good as `also` asks, instead of waiting
+    /// for one chosen state (which took temporal3's simulated successes 5,926 steps on
+    /// average instead of 28).
     pub fn lift_choices(
         &self,
         ecs: &[super::graph::EndComponent],
-        map: &[u32],
-        quotient: &System,
+        quo: &Collapsed<'_>,
         q: &[usize],
         also: &dyn Fn(usize, usize) -> bool,
     ) -> Vec<usize> {
+        let (map, quotient) = (&quo.map, &*quo.sys);
         let n = self.num_states();
         let mut out: Vec<usize> = (0..n).map(|s| self.choices(s).start).collect();
         let mut of_ec = vec![u32::MAX; n];
@@ -225,59 +287,72 @@ impl System {
                 of_ec[s as usize] = i as u32;
             }
         }
-        let position = |s: usize| q[map[s] as usize] - quotient.choices(map[s] as usize).start;
+        // The position of the quotient's choice of quotient state `x`.
+        let position = |x: u32| q[x as usize] - quotient.choices(x as usize).start;
         for (s, o) in out.iter_mut().enumerate() {
             if of_ec[s] == u32::MAX && !self.choices(s).is_empty() {
-                *o = self.choices(s).start + position(s);
+                *o = self.choices(s).start + position(map[s]);
             }
         }
-        for (i, ec) in ecs.iter().enumerate() {
-            // A component without exits never reaches value 1 (no choice matters).
-            let Some(&(s0, c0)) = ec.exits.get(position(ec.states[0] as usize)) else {
-                continue;
-            };
-            let at = |s: usize| ec.states.binary_search(&(s as u32)).ok();
-            let inside = |t: usize| of_ec[t] == i as u32;
-            // Predecessors through the choices that stay inside: (state, choice).
-            let mut pred: Vec<Vec<(u32, u32)>> = vec![Vec::new(); ec.states.len()];
-            for &t in &ec.states {
-                let t = t as usize;
-                for c in self.choices(t) {
-                    if self.exit_mass(t, c, &inside) > 0.0 {
-                        continue;
-                    }
-                    for (u, p) in self.shared(t).chain(self.own.entries(c)) {
-                        if let (true, Some(j)) = (p > 0.0, at(u)) {
-                            pred[j].push((t as u32, c as u32));
+        // Predecessors through the choices that stay inside their component, all
+        // components at once: the choices `c` of `t` with `u` among their successors.
+        let owner = self.own.choice_owner();
+        let pred = super::graph::Rows::from_pairs(n, &|push| {
+            for ec in ecs {
+                for &t in &ec.states {
+                    let t = t as usize;
+                    let inside = |u: usize| of_ec[u] == of_ec[t];
+                    for c in self.choices(t) {
+                        if self.stays(t, c, &inside) {
+                            for (u, _) in self.shared(t).chain(self.own.entries(c)) {
+                                push(u as u32, c as u32);
+                            }
                         }
                     }
                 }
             }
-            let mut set = vec![false; ec.states.len()];
-            let mut queue = std::collections::VecDeque::from([s0 as usize]);
-            set[at(s0 as usize).expect("an exit of the component")] = true;
+        });
+        let mut set = vec![false; n];
+        let mut queue = std::collections::VecDeque::new();
+        for (i, ec) in ecs.iter().enumerate() {
+            let rows = &quo.rows[i];
+            // A component without exits never reaches value 1 (no choice matters).
+            let qs = map[ec.states[0] as usize];
+            let chosen = match rows.len() {
+                0 => continue,
+                1 => &rows[0],
+                _ => &rows[position(qs)],
+            };
+            let (s0, c0) = ec.exits[(chosen.first as usize) + position(chosen.state)];
+            queue.push_back(s0 as usize);
+            set[s0 as usize] = true;
             out[s0 as usize] = c0 as usize;
-            let qs = map[s0 as usize] as usize;
-            for (j, &(t, c)) in ec.exits.iter().enumerate() {
-                let k = at(t as usize).expect("an exit of the component");
-                if !set[k] && also(quotient.choices(qs).start + j, qs) {
-                    set[k] = true;
-                    out[t as usize] = c as usize;
-                    queue.push_back(t as usize);
+            for (k, r) in rows.iter().enumerate() {
+                let m = r.member as usize;
+                if set[m]
+                    || rows.len() > 1 && !also(quotient.choices(qs as usize).start + k, qs as usize)
+                {
+                    continue;
+                }
+                let choices = quotient.choices(r.state as usize);
+                if let Some(x) = choices.clone().find(|&x| also(x, r.state as usize)) {
+                    set[m] = true;
+                    out[m] = ec.exits[r.first as usize + (x - choices.start)].1 as usize;
+                    queue.push_back(m);
                 }
             }
             while let Some(u) = queue.pop_front() {
-                for &(t, c) in &pred[at(u).expect("a member")] {
-                    let j = at(t as usize).expect("a member");
-                    if !set[j] {
-                        set[j] = true;
-                        out[t as usize] = c as usize;
-                        queue.push_back(t as usize);
+                for &c in pred.of(u) {
+                    let t = owner[c as usize] as usize;
+                    if !set[t] {
+                        set[t] = true;
+                        out[t] = c as usize;
+                        queue.push_back(t);
                     }
                 }
             }
             debug_assert!(
-                set.iter().all(|&b| b),
+                ec.states.iter().all(|&s| set[s as usize]),
                 "an end component is strongly connected"
             );
         }
@@ -346,6 +421,29 @@ impl System {
     }
 }
 
+/// A system with its maximal end components collapsed ([`System::collapse`]).
+#[derive(Clone, Debug)]
+pub struct Collapsed<'a> {
+    /// The quotient (the system itself when it has no end components).
+    pub sys: std::borrow::Cow<'a, System>,
+    /// The quotient state of each state of the system.
+    pub map: Vec<u32>,
+    /// Per end component, the rows of its members with exits, in the order of its
+    /// `exits`.
+    pub rows: Vec<Vec<ExitRow>>,
+}
+
+/// A member of an end component with exits, and its row in the quotient.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ExitRow {
+    /// The member.
+    pub member: u32,
+    /// The quotient state whose choices are the member's exits, in order.
+    pub state: u32,
+    /// The position of the member's first exit in the component's `exits`.
+    pub first: u32,
+}
+
 /// Builds a [`System`] state by state: a state's shared part, then its choices.
 #[derive(Debug)]
 pub struct SystemBuilder {
@@ -370,28 +468,51 @@ impl SystemBuilder {
         Self::default()
     }
 
-    /// An empty system with room for as many entries as `like` has.
+    /// An empty system with room for as many states, choices and entries as `like` has.
     pub fn sized_for(like: &System) -> Self {
         let mut b = Self::new();
-        b.sys.sh_col.reserve(like.sh_col.len());
-        b.sys.sh_prob.reserve(like.sh_prob.len());
-        b.sys.own.succ.reserve(like.own.num_entries());
-        b.sys.own.prob.reserve(like.own.num_entries());
+        let (n, k) = (like.num_states() + 1, like.num_choices() + 1);
+        let sys = &mut b.sys;
+        sys.sh_col.reserve(like.sh_col.len());
+        sys.sh_prob.reserve(like.sh_prob.len());
+        sys.own.succ.reserve(like.own.num_entries());
+        sys.own.prob.reserve(like.own.num_entries());
+        sys.own.col_start.reserve(k);
+        for v in [&mut sys.sh_start, &mut sys.own.row_start] {
+            v.reserve(n);
+        }
+        for v in [&mut sys.sh_const, &mut sys.sh_zero] {
+            v.reserve(n);
+        }
+        for v in [&mut sys.own_const, &mut sys.own_zero] {
+            v.reserve(k);
+        }
         b
     }
 
     /// State `s` of `from`, whole (its shared part, then each choice), with every
-    /// successor `t` renamed `map[t]`.
+    /// successor `t` renamed `map[t]`: its entries copied a range at a time (the shared
+    /// part's, then all its choices' at once), not entry by entry.
     pub fn copy_state(&mut self, from: &System, s: usize, map: &[u32]) {
-        for (t, p) in from.shared(s) {
-            self.shared(map[t], p);
-        }
-        for c in from.choices(s) {
-            for (t, p) in from.own.entries(c) {
-                self.own(map[t], p);
-            }
-            self.end_choice(from.own_const[c], from.own_zero[c]);
-        }
+        let sys = &mut self.sys;
+        let r = from.sh_start[s]..from.sh_start[s + 1];
+        sys.sh_col
+            .extend(from.sh_col[r.clone()].iter().map(|&t| map[t as usize]));
+        sys.sh_prob.extend_from_slice(&from.sh_prob[r]);
+        let cs = from.choices(s);
+        let (a, b) = (from.own.col_start[cs.start], from.own.col_start[cs.end]);
+        let shift = sys.own.succ.len() as isize - a as isize;
+        sys.own
+            .succ
+            .extend(from.own.succ[a..b].iter().map(|&t| map[t as usize]));
+        sys.own.prob.extend_from_slice(&from.own.prob[a..b]);
+        sys.own.col_start.extend(
+            from.own.col_start[cs.start + 1..=cs.end]
+                .iter()
+                .map(|&x| (x as isize + shift) as usize),
+        );
+        sys.own_const.extend_from_slice(&from.own_const[cs.clone()]);
+        sys.own_zero.extend_from_slice(&from.own_zero[cs]);
         self.end_state(from.sh_const[s], from.sh_zero[s]);
     }
 
@@ -586,6 +707,72 @@ mod tests {
                     sys.own_value(d, &x).to_bits()
                 );
             }
+        }
+    }
+
+    /// States 0 and 1 form an end component (each has a choice moving to the other);
+    /// both have exits, and 1's keeps a shared part back into it. State 2 moves into the
+    /// component or leaves. By hand: the component's exits are worth 0.3 (from 0) and
+    /// `0.5 v + 0.25` (from 1, half of it back inside), so `v = max(0.3, 0.5 v + 0.25)
+    /// = 0.5`; state 2 is worth `max(v, 0.4) = 0.5`. The quotient keeps 1's shared part
+    /// once, with the component's state choosing between the members' rows; every sound
+    /// method brackets the values, and the policy lifted back leaves through 1's exit,
+    /// 0 moving towards it.
+    #[test]
+    fn collapsing_an_end_component_keeps_each_member_row_once() {
+        let mut b = SystemBuilder::new();
+        b.own(1, 1.0); // 0: stay (to 1)
+        b.end_choice(0.0, 0.0);
+        b.end_choice(0.3, 0.7); // 0: exit
+        b.end_state(0.0, 0.0);
+        b.shared(0, 0.5); // 1: half back to 0 whatever it does
+        b.own(0, 0.5); // 1: stay
+        b.end_choice(0.0, 0.0);
+        b.end_choice(0.25, 0.25); // 1: exit
+        b.end_state(0.0, 0.0);
+        b.own(0, 1.0); // 2: into the component
+        b.end_choice(0.0, 0.0);
+        b.end_choice(0.4, 0.6); // 2: leave
+        b.end_state(0.0, 0.0);
+        let sys = b.finish();
+        let ecs = super::super::graph::maximal_end_components(&sys, &[true; 3]);
+        assert_eq!(ecs.len(), 1);
+        assert_eq!(ecs[0].states, vec![0, 1]);
+        assert_eq!(ecs[0].exits, vec![(0, 1), (1, 3)]);
+        let q = sys.collapse(&ecs);
+        // Component state 0 (two choices into the rows 2 and 3), state 2 as 1, the rows.
+        assert_eq!(q.map, vec![0, 0, 1]);
+        assert_eq!(q.sys.num_states(), 4);
+        assert_eq!(q.sys.sh_col.len(), 1, "1's shared part kept once");
+        assert_eq!(
+            q.rows[0].iter().map(|r| r.state).collect::<Vec<_>>(),
+            vec![2, 3]
+        );
+        for method in [
+            crate::numeric::SoundMethod::Auto,
+            crate::numeric::SoundMethod::Interval,
+            crate::numeric::SoundMethod::Optimistic,
+            crate::numeric::SoundMethod::Policy,
+        ] {
+            let cfg = crate::numeric::SolveConfig {
+                sound_method: method,
+                ..Default::default()
+            };
+            let sol = crate::numeric::solve(
+                &sys,
+                &cfg,
+                &crate::limits::Limits::default(),
+                &crate::progress::Silent,
+            )
+            .unwrap();
+            let hi = sol.upper.unwrap();
+            for (s, (&lo, &hi)) in sol.lower.iter().zip(&hi).enumerate() {
+                assert!(
+                    lo <= 0.5 && 0.5 <= hi && hi - lo <= 2e-6,
+                    "{method:?} state {s}: [{lo}, {hi}]"
+                );
+            }
+            assert_eq!(sol.choice.unwrap(), vec![0, 3, 4], "{method:?}");
         }
     }
 }

@@ -263,6 +263,10 @@ pub(crate) struct Inputs<'a> {
     pub cfg: &'a SolveConfig,
     pub limits: &'a Limits,
     pub progress: &'a dyn Progress,
+    /// The non-zero entries of the human's and the robot's matrices in the rows of the
+    /// undecided states given, when `--solver auto` counted them to choose the solver (the
+    /// sparse solver needs them again: under `object` on temporal4 they took 0.17 s).
+    pub counted: Option<(Bdd, (u128, u128))>,
 }
 
 impl Inputs<'_> {
@@ -713,12 +717,15 @@ pub fn solve_conjuncts(
         .and_then(|m| m.and_not(&zero_one.1))
         .map_err(|x| e(x, "solve"))?;
     let decided_all = maybe.is_false();
+    let mut counted = None;
     let solver = match cfg.solver {
         Solver::Auto if decided_all => Solver::Sparse,
         Solver::Auto => {
             let mx = product.matrices(&mdp).map_err(|x| e(x, "solve"))?;
-            let bytes =
-                sparse::memory_estimate(mx, lay, &mdp.dd.am, &maybe).map_err(|x| e(x, "solve"))?;
+            let counts =
+                sparse::entry_counts(mx, lay, &mdp.dd.am, &maybe).map_err(|x| e(x, "solve"))?;
+            let bytes = sparse::memory_estimate(counts);
+            counted = Some((maybe.clone(), counts));
             if bytes <= SPARSE_BUDGET_BYTES || ck.terminal_capacity < cfg.terminal_capacity {
                 Solver::Sparse
             } else {
@@ -738,6 +745,7 @@ pub fn solve_conjuncts(
         cfg: scfg,
         limits,
         progress,
+        counted,
     };
     let mut sparse_out = None;
     let (vi, method, blocks) = match (solver, scfg.horizon) {

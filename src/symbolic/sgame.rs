@@ -174,8 +174,9 @@ pub fn solve_stochastic_game(
         // pass the sparse solver's memory budget.
         Solver::Auto => {
             let mx = p.matrices(&m).map_err(e)?;
-            let per_layer =
-                super::sparse::memory_estimate(mx, lay, &m.dd.am, &p.reach).map_err(e)?;
+            let per_layer = super::sparse::memory_estimate(
+                super::sparse::entry_counts(mx, lay, &m.dd.am, &p.reach).map_err(e)?,
+            );
             per_layer.saturating_mul(k_max + 1) > super::SPARSE_BUDGET_BYTES
         }
         _ => false,
@@ -1017,6 +1018,7 @@ fn solve_streamed(
                 cfg: scfg,
                 limits,
                 progress,
+                counted: None,
             };
             let out = super::hybrid::solve(&inp, &sp, ck)?;
             let hi = out.solution.upper.clone().expect("sound bounds");

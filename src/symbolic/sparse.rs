@@ -11,7 +11,7 @@ use super::{Checkpoint, Inputs, SymbolicError};
 use crate::dd::{Add, Bdd, DdError, Dim, Odd, IN_NEITHER, IN_OTHER};
 use crate::encoding::{Copy, Layout};
 use crate::limits::Limits;
-use crate::numeric::{self, SystemBuilder};
+use crate::numeric::{self, System};
 
 /// What the sparse solver computed.
 pub(crate) struct SparseOutcome {
@@ -85,21 +85,14 @@ impl SparseOutcome {
     }
 }
 
-/// Bytes the sparse system of the undecided states `maybe` would take, from the number
-/// of non-zero entries in their rows of the product's matrices.
-pub(crate) fn memory_estimate(
-    mx: &super::product::Matrices,
-    lay: &Layout,
-    am: &crate::dd::AddManager,
-    maybe: &Bdd,
-) -> Result<u64, DdError> {
-    let (human, robot) = entry_counts(mx, lay, am, maybe)?;
+/// Bytes the sparse system would take with `counts` ([`entry_counts`]) entries.
+pub(crate) fn memory_estimate((human, robot): (u128, u128)) -> u64 {
     // 12 bytes an entry in the system, 16 while it is sorted into rows.
-    Ok(((human + robot) as u64).saturating_mul(28))
+    ((human + robot) as u64).saturating_mul(28)
 }
 
 /// The non-zero entries of the human's and the robot's matrices in the rows of `maybe`.
-fn entry_counts(
+pub(crate) fn entry_counts(
     mx: &super::product::Matrices,
     lay: &Layout,
     am: &crate::dd::AddManager,
@@ -365,8 +358,10 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
     let [one_next, zero_next] = num.decided_next(inp).map_err(e)?;
     let cols = [&num.odd_next, &one_next, &zero_next];
     let choice_odd = num.choice_odd(inp).map_err(e)?;
-    let (human_entries, robot_entries) =
-        entry_counts(mx, lay, &inp.dd.am, &num.maybe).map_err(e)?;
+    let (human_entries, robot_entries) = match &inp.counted {
+        Some((maybe, counts)) if *maybe == num.maybe => *counts,
+        _ => entry_counts(mx, lay, &inp.dd.am, &num.maybe).map_err(e)?,
+    };
     // The human's part (once per state) and the robot's (per choice) are read from their
     // ADDs on two threads: the reads only look at the diagrams.
     let human = || -> Result<_, DdError> {
@@ -390,8 +385,8 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
         }
         let sh_const = sums_by_value(one, n);
         let sh_zero = sums_by_value(zero, n);
-        let (shared, _) = by_row(&shared, n, |x| x.0, |x| x.1);
-        Ok((shared, sh_const, sh_zero))
+        let (shared, sh_start) = by_row(&shared, n, |x| x.0, |x| x.1);
+        Ok((shared, sh_start, sh_const, sh_zero))
     };
     // The choices (enabled actions) and their own parts.
     let robot = || -> Result<_, DdError> {
@@ -439,37 +434,35 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<SparseOutco
         }
         let own_const = sums_by_value(one, choices.len());
         let own_zero = sums_by_value(zero, choices.len());
-        let (own, _) = by_row(&own, choices.len(), |x| x.0, |x| x.1);
-        Ok((choices, own, own_const, own_zero))
+        let (own, own_start) = by_row(&own, choices.len(), |x| x.0, |x| x.1);
+        Ok((choices, first, own, own_start, own_const, own_zero))
     };
     let (h, r) = std::thread::scope(|sc| {
         let h = sc.spawn(human);
         let r = robot();
         (h.join().expect("the human part's walk does not panic"), r)
     });
-    let (shared, sh_const, sh_zero) = h.map_err(err)?;
-    let (choices, own, own_const, own_zero) = r.map_err(err)?;
+    let (shared, sh_start, sh_const, sh_zero) = h.map_err(err)?;
+    let (choices, first, own, own_start, own_const, own_zero) = r.map_err(err)?;
     ck.check()?;
-    // Into rows: entries sorted by state (shared) and by choice (own).
-    let mut b = SystemBuilder::new();
-    let (mut si, mut oi, mut ci) = (0, 0, 0);
-    for s in 0..n as u32 {
-        while si < shared.len() && shared[si].0 == s {
-            b.shared(shared[si].1, shared[si].2);
-            si += 1;
-        }
-        while ci < choices.len() && choices[ci].0 == s {
-            while oi < own.len() && own[oi].0 as usize == ci {
-                b.own(own[oi].1, own[oi].2);
-                oi += 1;
-            }
-            b.end_choice(own_const[ci], own_zero[ci]);
-            ci += 1;
-        }
-        b.end_state(sh_const[s as usize], sh_zero[s as usize]);
-    }
+    // The rows as they are: entries sorted by state (shared) and by choice (own), the
+    // choices by state, with where each starts.
+    let sys = System {
+        sh_start,
+        sh_col: shared.iter().map(|x| x.1).collect(),
+        sh_prob: shared.iter().map(|x| x.2).collect(),
+        sh_const,
+        sh_zero,
+        own: numeric::Sparse {
+            row_start: first,
+            col_start: own_start,
+            succ: own.iter().map(|x| x.1).collect(),
+            prob: own.iter().map(|x| x.2).collect(),
+        },
+        own_const,
+        own_zero,
+    };
     drop((shared, own));
-    let sys = b.finish();
     ck.phase("solve", progress);
     let solution = numeric::solve(&sys, cfg, limits, progress)?;
     let (values, initial_bounds) = num
