@@ -24,8 +24,9 @@ pub struct SymbolicProduct {
     /// `T(a, x, q, x', q')`, rows only at reachable non-target states (`--relation
     /// monolithic` only; the solvers read the matrices).
     pub trans: Option<Add>,
-    /// `(x, q, x', q')`: the rows (reachable non-target states) with their DFA step.
-    rows: Bdd,
+    /// `(q, x', q')`: the DFA's step; the rows of the matrices are the reachable states
+    /// with it ([`SymbolicProduct::on_rows`]).
+    delta: Bdd,
     /// The solvers' matrices, made on first use.
     matrices: std::sync::OnceLock<Matrices>,
     /// The qualitative transition relation (partitioned or monolithic), rows as `robot`.
@@ -317,10 +318,9 @@ fn build_with(
     let rel = rel.restrict_rows(&reach).map_err(|x| ck.dd(x))?;
     let enabled = rel.choices().clone();
     let target = e(reach.and(&accepting), ck)?;
-    let rows = e(delta.and(&reach), ck)?;
     let mut p = SymbolicProduct {
         trans: None,
-        rows,
+        delta,
         matrices: std::sync::OnceLock::new(),
         rel,
         enabled,
@@ -332,8 +332,7 @@ fn build_with(
     };
     if let Some(t) = &m.trans {
         // The first pipeline: the whole transition ADD and the matrices at once.
-        let rows01 = dd.am.from_bdd(&p.rows).map_err(|x| ck.dd(x))?;
-        p.trans = Some(t.times(&rows01).map_err(|x| ck.dd(x))?);
+        p.trans = Some(p.on_rows(&dd.am, t).map_err(|x| ck.dd(x))?);
         p.matrices(m).map_err(|x| ck.dd(x))?;
     }
     ck.check()?;
@@ -351,13 +350,22 @@ impl SymbolicProduct {
         }
         let eq1 = m.eq1()?;
         let am = &m.dd.am;
-        let rows01 = am.from_bdd(&self.rows)?;
         let x = Matrices {
-            robot: eq1.robot.times(&rows01)?,
-            human: eq1.human.times(&rows01)?,
+            robot: self.on_rows(am, &eq1.robot)?,
+            human: self.on_rows(am, &eq1.human)?,
             enabled01: am.from_bdd(&self.enabled)?,
         };
         Ok(self.matrices.get_or_init(|| x))
+    }
+
+    /// `f(.., x, x', ..)` on the product's rows with their DFA step: `f [reach(x, q)]
+    /// [delta(q, x', q')]`, in that order. The rows as one diagram, `reach and delta`,
+    /// are far larger than either (temporal4 under `object`: 195,384 nodes against 7,526
+    /// and 416), and the robot's matrix took 0.40 s through them against 0.23 s through
+    /// the two.
+    fn on_rows(&self, am: &crate::dd::AddManager, f: &Add) -> Result<Add, DdError> {
+        f.times(&am.from_bdd(&self.reach)?)?
+            .times(&am.from_bdd(&self.delta)?)
     }
 
     /// Node counts of the transition relation as stored: the transition ADD under
