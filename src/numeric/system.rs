@@ -185,7 +185,7 @@ impl System {
             }
         }
         // The members with exits of each component (`exits` lists them state by state).
-        let rows: Vec<Vec<ExitRow>> = ecs
+        let mut rows: Vec<Vec<ExitRow>> = ecs
             .iter()
             .map(|ec| {
                 let mut rows: Vec<ExitRow> = Vec::new();
@@ -201,7 +201,6 @@ impl System {
                 rows
             })
             .collect();
-        let mut rows = rows;
         let exit_row = |b: &mut SystemBuilder, ec: &super::graph::EndComponent, r: &ExitRow| {
             let s = r.member as usize;
             for (t, p) in self.shared(s) {
