@@ -154,7 +154,9 @@ fn every_limit_ends_the_run_with_status_2() {
         &["--max-iterations", "sound"],
     );
     // A node limit below the model: the manager is made that small, so the build runs out
-    // of decision-diagram memory; a limit just above the capacity floor trips the count.
+    // of decision-diagram memory; a limit just above the capacity floor trips the count
+    // (blocks6's build holds 23,295 live nodes under `object`; since 841f014 the product no
+    // longer builds the rows' one diagram, and the live nodes it checks stay under 40,000).
     limit_run(
         &["synth", b, "--encoding", "object", "--max-nodes", "1000"],
         &["decision-diagram memory", "build"],
@@ -166,7 +168,7 @@ fn every_limit_ends_the_run_with_status_2() {
             "--encoding",
             "object",
             "--max-nodes",
-            "40000",
+            "20000",
         ],
         &["--max-nodes"],
     );
