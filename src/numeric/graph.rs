@@ -164,6 +164,18 @@ pub struct EndComponent {
     pub exits: Vec<(u32, u32)>,
 }
 
+/// The end component of each of `n` states (its index in `ecs`; `u32::MAX` outside
+/// every one).
+pub fn component_of(n: usize, ecs: &[EndComponent]) -> Vec<u32> {
+    let mut of = vec![u32::MAX; n];
+    for (i, ec) in ecs.iter().enumerate() {
+        for &s in &ec.states {
+            of[s as usize] = i as u32;
+        }
+    }
+    of
+}
+
 /// The maximal end components among the states in `region` (de Alfaro's refinement: keep
 /// the choices that stay inside the current candidate set, split it into strongly
 /// connected components, repeat until nothing changes). An end component may stay inside

@@ -159,12 +159,7 @@ impl System {
         }
         let mut map = vec![u32::MAX; n];
         let mut next = 0u32;
-        let mut of_ec = vec![u32::MAX; n];
-        for (i, ec) in ecs.iter().enumerate() {
-            for &s in &ec.states {
-                of_ec[s as usize] = i as u32;
-            }
-        }
+        let of_ec = super::graph::component_of(n, ecs);
         // Quotient states in order of their first member.
         let mut members: Vec<Option<usize>> = Vec::new();
         for s in 0..n {
@@ -280,12 +275,7 @@ impl System {
         let (map, quotient) = (&quo.map, &*quo.sys);
         let n = self.num_states();
         let mut out: Vec<usize> = (0..n).map(|s| self.choices(s).start).collect();
-        let mut of_ec = vec![u32::MAX; n];
-        for (i, ec) in ecs.iter().enumerate() {
-            for &s in &ec.states {
-                of_ec[s as usize] = i as u32;
-            }
-        }
+        let of_ec = super::graph::component_of(n, ecs);
         // The position of the quotient's choice of quotient state `x`.
         let position = |x: u32| q[x as usize] - quotient.choices(x as usize).start;
         for (s, o) in out.iter_mut().enumerate() {

@@ -25,7 +25,7 @@ pub struct SymbolicProduct {
     /// monolithic` only; the solvers read the matrices).
     pub trans: Option<Add>,
     /// `(q, x', q')`: the DFA's step; the rows of the matrices are the reachable states
-    /// with it ([`SymbolicProduct::on_rows`]).
+    /// with it ([`on_rows`]).
     delta: Bdd,
     /// The solvers' matrices, made on first use.
     matrices: std::sync::OnceLock<Matrices>,
@@ -332,11 +332,21 @@ fn build_with(
     };
     if let Some(t) = &m.trans {
         // The first pipeline: the whole transition ADD and the matrices at once.
-        p.trans = Some(p.on_rows(&dd.am, t).map_err(|x| ck.dd(x))?);
+        let rows = p.rows01(&dd.am).map_err(|x| ck.dd(x))?;
+        p.trans = Some(on_rows(t, &rows).map_err(|x| ck.dd(x))?);
         p.matrices(m).map_err(|x| ck.dd(x))?;
     }
     ck.check()?;
     Ok((p, arena))
+}
+
+/// `f(.., x, x', ..)` on the product's rows with their DFA step, `rows` as
+/// [`SymbolicProduct::rows01`] made them: `f [reach(x, q)] [delta(q, x', q')]`, in that
+/// order. The rows as one diagram, `reach and delta`, are far larger than either
+/// (temporal4 under `object`: 195,384 nodes against 7,526 and 416), and the robot's matrix
+/// took 0.40 s through them against 0.23 s through the two.
+fn on_rows(f: &Add, (reach, delta): &(Add, Add)) -> Result<Add, DdError> {
+    f.times(reach)?.times(delta)
 }
 
 impl SymbolicProduct {
@@ -350,22 +360,19 @@ impl SymbolicProduct {
         }
         let eq1 = m.eq1()?;
         let am = &m.dd.am;
+        let rows = self.rows01(am)?;
         let x = Matrices {
-            robot: self.on_rows(am, &eq1.robot)?,
-            human: self.on_rows(am, &eq1.human)?,
+            robot: on_rows(&eq1.robot, &rows)?,
+            human: on_rows(&eq1.human, &rows)?,
             enabled01: am.from_bdd(&self.enabled)?,
         };
         Ok(self.matrices.get_or_init(|| x))
     }
 
-    /// `f(.., x, x', ..)` on the product's rows with their DFA step: `f [reach(x, q)]
-    /// [delta(q, x', q')]`, in that order. The rows as one diagram, `reach and delta`,
-    /// are far larger than either (temporal4 under `object`: 195,384 nodes against 7,526
-    /// and 416), and the robot's matrix took 0.40 s through them against 0.23 s through
-    /// the two.
-    fn on_rows(&self, am: &crate::dd::AddManager, f: &Add) -> Result<Add, DdError> {
-        f.times(&am.from_bdd(&self.reach)?)?
-            .times(&am.from_bdd(&self.delta)?)
+    /// The product's rows and their DFA step as 0/1 ADDs, `[reach(x, q)]` and `[delta(q,
+    /// x', q')]`, for [`on_rows`].
+    fn rows01(&self, am: &crate::dd::AddManager) -> Result<(Add, Add), DdError> {
+        Ok((am.from_bdd(&self.reach)?, am.from_bdd(&self.delta)?))
     }
 
     /// Node counts of the transition relation as stored: the transition ADD under
