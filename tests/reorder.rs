@@ -379,3 +379,54 @@ fn the_exact_order_is_no_larger_than_group_sifting() {
         );
     }
 }
+
+/// The poor ordering (groups dfa, state, action; current bits blocked above the
+/// next ones; lsb first) makes the frame conditions `m = m'` exponential in the unchanged
+/// bits, and `--reorder auto` must be asked between the conjunctions that make them.
+/// Asked only between whole frames, the first reordering met 2.7 M live nodes on blocks6
+/// under `location` and 1.2 M on the 8-block named tower under `class`; between the
+/// conjunctions, neither run holds 200,000, and blocks6 ends with a relation within 1.5x
+/// of the default ordering's (the tower's quotient at 1.6x: 8,215 against 5,125).
+#[test]
+fn auto_mends_a_blocked_order_before_its_frames_explode() {
+    let dir = std::env::temp_dir().join(format!("probsynth-frames-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let tower = dir.join("named-tower8.toml");
+    let tower = tower.to_str().unwrap();
+    common::run_ok(&["gen", "named-tower", "--blocks", "8", "-o", tower]);
+    for (path, encoding, factor) in [
+        ("specs/blocks6.toml", "location", 1.5),
+        (tower, "class", 2.0),
+    ] {
+        let default = json(&["synth", path, "--encoding", encoding, "--json"]);
+        let poor = json(&[
+            "synth",
+            path,
+            "--encoding",
+            encoding,
+            "--groups",
+            "dfa,state,action",
+            "--interleave",
+            "false",
+            "--bits",
+            "lsb",
+            "--reorder",
+            "auto",
+            "--max-nodes",
+            "200000",
+            "--json",
+        ]);
+        assert_eq!(poor["pmax_bounds"], default["pmax_bounds"], "{path}");
+        assert_eq!(poor["product_states"], default["product_states"], "{path}");
+        let (p, d) = (
+            poor["dd"]["transition"].as_f64().unwrap(),
+            default["dd"]["transition"].as_f64().unwrap(),
+        );
+        assert!(
+            p <= factor * d,
+            "{path}: transition nodes {p} against the default's {d}"
+        );
+        assert!(poor["dd"]["reordering"]["reorderings"].as_u64().unwrap() >= 1);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

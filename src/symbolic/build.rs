@@ -61,6 +61,28 @@ pub(crate) fn state_metas(
         .collect()
 }
 
+/// The frame: every state meta-variable of `layout` unchanged (`same[i]` is `m = m'` for
+/// the `i`-th) except those in `except`.
+pub(crate) fn unchanged_but(
+    dd: &Dd,
+    layout: &Layout,
+    same: &[Bdd],
+    except: &[usize],
+) -> Result<Bdd, DdError> {
+    let mut f = dd.bm.t();
+    for (i, &m) in layout.state.iter().enumerate() {
+        if !except.contains(&m) {
+            f = f.and(&same[i])?;
+            // A step per conjunction: the frame is exponential in the unchanged bits when
+            // the current bits lie above all next ones, and `--reorder auto` must be asked
+            // before that (asked only between whole frames, blocks6's first reordering
+            // under `location` met 2.7 M live nodes).
+            dd.step()?;
+        }
+    }
+    Ok(f)
+}
+
 /// Shared pieces: the layout and the per-meta `unchanged` relations.
 pub(crate) struct Common<'a> {
     pub d: &'a Domain,
@@ -93,13 +115,7 @@ impl<'a> Common<'a> {
 
     /// All state meta-variables unchanged except those in `except`.
     pub fn unchanged_but(&self, dd: &Dd, except: &[usize]) -> Result<Bdd, DdError> {
-        let mut f = dd.bm.t();
-        for (i, &m) in self.layout.state.iter().enumerate() {
-            if !except.contains(&m) {
-                f = f.and(&self.same[i])?;
-            }
-        }
-        Ok(f)
+        unchanged_but(dd, self.layout, &self.same, except)
     }
 
     pub fn human_at(&self, dd: &Dd, p: PosId) -> Result<Bdd, DdError> {
@@ -221,6 +237,8 @@ impl StateEnc for LocationEnc<'_> {
                 here.ite(&lay.cube(bm, m, Copy::Next, 0)?, &lay.unchanged(bm, m)?)?
             };
             f = f.and(&part)?;
+            // As in [`unchanged_but`].
+            dd.step()?;
         }
         Ok(f)
     }

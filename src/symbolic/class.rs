@@ -50,13 +50,7 @@ impl Cls<'_> {
     }
     /// Nothing changes but the given state meta-variables.
     fn unchanged_but(&self, dd: &Dd, except: &[usize]) -> Result<Bdd, DdError> {
-        let mut f = dd.bm.t();
-        for (i, &m) in self.layout.state.iter().enumerate() {
-            if !except.contains(&m) {
-                f = f.and(&self.same[i])?;
-            }
-        }
-        Ok(f)
+        super::build::unchanged_but(dd, self.layout, &self.same, except)
     }
     /// An object of class `c` leaves `from` (`else`: one of those there) and arrives at
     /// `to`.
