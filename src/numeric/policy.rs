@@ -126,14 +126,21 @@ pub fn keeping_floor(sys: &System, lo: &[f64]) -> Vec<f64> {
 /// shared part, any choice's best), the rest their best choice for `x`.
 fn greedy_among(sys: &System, x: &[f64], optimal: &dyn Fn(usize, usize) -> bool) -> Vec<usize> {
     let n = sys.num_states();
-    let sh_pred = Rows::from_pairs(n, &|push| {
-        for s in 0..n {
-            for &t in &sys.sh_col[sys.sh_start[s]..sys.sh_start[s + 1]] {
-                push(t, s as u32);
+    // The two predecessor lists on two threads: each is a pass over all entries.
+    let (sh_pred, own_pred) = std::thread::scope(|sc| {
+        let own = sc.spawn(|| sys.own.predecessors());
+        let sh = Rows::from_pairs(n, &|push| {
+            for s in 0..n {
+                for &t in &sys.sh_col[sys.sh_start[s]..sys.sh_start[s + 1]] {
+                    push(t, s as u32);
+                }
             }
-        }
+        });
+        (
+            sh,
+            own.join().expect("the predecessors' pass does not panic"),
+        )
     });
-    let own_pred = sys.own.predecessors();
     let owner = &own_pred.owner;
     let top = |s: usize| sys.best_choice(s, x);
     let mut choice: Vec<Option<usize>> = vec![None; n];

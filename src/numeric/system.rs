@@ -354,18 +354,109 @@ impl System {
     /// `choices(order[j]).start + (c - new.choices(j).start)`. The numeric core sweeps
     /// the blocks in [`super::sound::Blocks`]'s order: numbered so, each block's rows lie
     /// one after the other in the flat arrays, and a sweep streams through them.
+    ///
+    /// From [`PARALLEL_RENUMBER`] states on, the two halves of `order` are copied on two
+    /// threads, each into its own range of the arrays (the copy reads its rows in a random
+    /// order and waits on memory: 5.4 s of temporal5's 43.7 s under `location`).
     pub fn renumbered(&self, order: &[u32]) -> System {
+        let parts = if order.len() >= PARALLEL_RENUMBER {
+            2
+        } else {
+            1
+        };
+        self.renumbered_in(order, parts)
+    }
+
+    /// [`System::renumbered`] copied in `parts` ranges of `order`, one thread each.
+    fn renumbered_in(&self, order: &[u32], parts: usize) -> System {
         let n = self.num_states();
         debug_assert_eq!(order.len(), n);
         let mut inv = vec![0u32; n];
         for (j, &s) in order.iter().enumerate() {
             inv[s as usize] = j as u32;
         }
-        let mut b = SystemBuilder::sized_for(self);
-        for &s in order {
-            b.copy_state(self, s as usize, &inv);
+        // Where each part starts in every array: (state, shared entry, choice, own entry).
+        let cut: Vec<usize> = (0..=parts).map(|i| i * n / parts.max(1)).collect();
+        let mut base = vec![(0usize, 0usize, 0usize, 0usize); parts + 1];
+        for i in 0..parts {
+            let (mut e, mut k, mut f) = (base[i].1, base[i].2, base[i].3);
+            for &s in &order[cut[i]..cut[i + 1]] {
+                let (s, cs) = (s as usize, self.choices(s as usize));
+                e += self.sh_start[s + 1] - self.sh_start[s];
+                f += self.own.col_start[cs.end] - self.own.col_start[cs.start];
+                k += cs.len();
+            }
+            base[i + 1] = (cut[i + 1], e, k, f);
         }
-        b.finish()
+        let (_, ne, nk, nf) = base[parts];
+        let mut out = System {
+            sh_start: vec![0; n + 1],
+            sh_col: vec![0; ne],
+            sh_prob: vec![0.0; ne],
+            sh_const: vec![0.0; n],
+            sh_zero: vec![0.0; n],
+            own: Sparse {
+                row_start: vec![0; n + 1],
+                col_start: vec![0; nk + 1],
+                succ: vec![0; nf],
+                prob: vec![0.0; nf],
+            },
+            own_const: vec![0.0; nk],
+            own_zero: vec![0.0; nk],
+        };
+        // Each part's ranges of the arrays (a start array's part is its entries after
+        // the first: entry `j + 1` ends state or choice `j`).
+        let mut slices: Vec<RenumberPart<'_>> = Vec::with_capacity(parts);
+        {
+            let System {
+                sh_start,
+                sh_col,
+                sh_prob,
+                sh_const,
+                sh_zero,
+                own,
+                own_const,
+                own_zero,
+            } = &mut out;
+            let (mut sh_start, mut sh_col, mut sh_prob) =
+                (&mut sh_start[1..], &mut sh_col[..], &mut sh_prob[..]);
+            let (mut sh_const, mut sh_zero) = (&mut sh_const[..], &mut sh_zero[..]);
+            let (mut row_start, mut col_start) = (&mut own.row_start[1..], &mut own.col_start[1..]);
+            let (mut succ, mut prob) = (&mut own.succ[..], &mut own.prob[..]);
+            let (mut own_const, mut own_zero) = (&mut own_const[..], &mut own_zero[..]);
+            for i in 0..parts {
+                let (b0, b1) = (base[i], base[i + 1]);
+                let (states, shared, choices, entries) =
+                    (b1.0 - b0.0, b1.1 - b0.1, b1.2 - b0.2, b1.3 - b0.3);
+                slices.push(RenumberPart {
+                    order: &order[b0.0..b1.0],
+                    base: b0,
+                    sh_start: front(&mut sh_start, states),
+                    sh_col: front(&mut sh_col, shared),
+                    sh_prob: front(&mut sh_prob, shared),
+                    sh_const: front(&mut sh_const, states),
+                    sh_zero: front(&mut sh_zero, states),
+                    row_start: front(&mut row_start, states),
+                    col_start: front(&mut col_start, choices),
+                    succ: front(&mut succ, entries),
+                    prob: front(&mut prob, entries),
+                    own_const: front(&mut own_const, choices),
+                    own_zero: front(&mut own_zero, choices),
+                });
+            }
+        }
+        let inv = &inv;
+        std::thread::scope(|sc| {
+            let mut it = slices.into_iter();
+            let first = it.next();
+            for p in it {
+                sc.spawn(move || p.fill(self, inv));
+            }
+            if let Some(p) = first {
+                p.fill(self, inv);
+            }
+        });
+        out
     }
 
     /// Every successor of `s` inside the system, through any choice (with repetitions).
@@ -407,6 +498,73 @@ impl System {
             && !self.own_exits(c)
             && self.shared(s).all(|(t, _)| inside(t))
             && self.own.entries(c).all(|(t, _)| inside(t))
+    }
+}
+
+/// The first `len` items of `rest`, which keeps the others.
+fn front<'a, T>(rest: &mut &'a mut [T], len: usize) -> &'a mut [T] {
+    let (a, b) = std::mem::take(rest).split_at_mut(len);
+    *rest = b;
+    a
+}
+
+/// States from which [`System::renumbered`] copies on two threads.
+pub const PARALLEL_RENUMBER: usize = 1 << 16;
+
+/// One thread's share of [`System::renumbered`]: its states of the new order and its
+/// ranges of the new arrays, which start at `base` (state, shared entry, choice, own
+/// entry).
+struct RenumberPart<'a> {
+    order: &'a [u32],
+    base: (usize, usize, usize, usize),
+    sh_start: &'a mut [usize],
+    sh_col: &'a mut [u32],
+    sh_prob: &'a mut [f64],
+    sh_const: &'a mut [f64],
+    sh_zero: &'a mut [f64],
+    row_start: &'a mut [usize],
+    col_start: &'a mut [usize],
+    succ: &'a mut [u32],
+    prob: &'a mut [f64],
+    own_const: &'a mut [f64],
+    own_zero: &'a mut [f64],
+}
+
+impl RenumberPart<'_> {
+    /// Copies its states' rows from `from`, every successor `t` renamed `map[t]`.
+    fn fill(self, from: &System, map: &[u32]) {
+        let (_, e0, k0, f0) = self.base;
+        let (mut e, mut k, mut f) = (0usize, 0usize, 0usize);
+        for (j, &s) in self.order.iter().enumerate() {
+            let s = s as usize;
+            let r = from.sh_start[s]..from.sh_start[s + 1];
+            let len = r.len();
+            for (d, &t) in self.sh_col[e..e + len]
+                .iter_mut()
+                .zip(&from.sh_col[r.clone()])
+            {
+                *d = map[t as usize];
+            }
+            self.sh_prob[e..e + len].copy_from_slice(&from.sh_prob[r]);
+            e += len;
+            self.sh_start[j] = e0 + e;
+            self.sh_const[j] = from.sh_const[s];
+            self.sh_zero[j] = from.sh_zero[s];
+            let cs = from.choices(s);
+            let (a, b) = (from.own.col_start[cs.start], from.own.col_start[cs.end]);
+            for (d, &t) in self.succ[f..f + b - a].iter_mut().zip(&from.own.succ[a..b]) {
+                *d = map[t as usize];
+            }
+            self.prob[f..f + b - a].copy_from_slice(&from.own.prob[a..b]);
+            for (i, c) in cs.clone().enumerate() {
+                self.col_start[k + i] = f0 + f + (from.own.col_start[c + 1] - a);
+            }
+            self.own_const[k..k + cs.len()].copy_from_slice(&from.own_const[cs.clone()]);
+            self.own_zero[k..k + cs.len()].copy_from_slice(&from.own_zero[cs.clone()]);
+            f += b - a;
+            k += cs.len();
+            self.row_start[j] = k0 + k;
+        }
     }
 }
 
@@ -696,6 +854,52 @@ mod tests {
                     sys.own_value(d, &x).to_bits()
                 );
             }
+        }
+    }
+
+    /// Copied on several threads, each into its own range of the arrays, the renumbered
+    /// system is the one made state by state (`SystemBuilder::copy_state`), to the bit:
+    /// on a pseudo-random system of 500 states with 0 to 3 choices, empty rows and parts
+    /// among them, under a pseudo-random order.
+    #[test]
+    fn renumbering_in_parts_is_renumbering_in_one() {
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move |m: u64| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x % m
+        };
+        let n = 500u64;
+        let mut b = SystemBuilder::new();
+        for _ in 0..n {
+            for _ in 0..next(4) {
+                b.shared(next(n) as u32, 0.01 * (1 + next(9)) as f64);
+            }
+            for _ in 0..next(4) {
+                for _ in 0..next(5) {
+                    b.own(next(n) as u32, 0.02 * (1 + next(7)) as f64);
+                }
+                b.end_choice(0.001 * next(3) as f64, 0.002 * next(2) as f64);
+            }
+            b.end_state(0.003 * next(2) as f64, 0.004 * next(3) as f64);
+        }
+        let sys = b.finish();
+        let mut order: Vec<u32> = (0..n as u32).collect();
+        for i in (1..order.len()).rev() {
+            order.swap(i, next(i as u64 + 1) as usize);
+        }
+        let mut inv = vec![0u32; order.len()];
+        for (j, &s) in order.iter().enumerate() {
+            inv[s as usize] = j as u32;
+        }
+        let mut one = SystemBuilder::sized_for(&sys);
+        for &s in &order {
+            one.copy_state(&sys, s as usize, &inv);
+        }
+        let one = one.finish();
+        for parts in [1, 2, 3, 7] {
+            assert_eq!(sys.renumbered_in(&order, parts), one, "{parts} parts");
         }
     }
 
