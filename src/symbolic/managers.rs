@@ -82,6 +82,13 @@ pub const FIRST_SHARE: usize = 8;
 /// ... and at least this many.
 pub const FIRST_MIN_BLOCKS: usize = 4;
 
+/// ... and ends a sift's direction once the nodes pass this factor of the best count
+/// (CUDD's `maxGrowth` is 1.2): at the first threshold a good order's sifts grow the
+/// diagram from the first moves away, and a poor order's shrink it, so a tight bound
+/// keeps the mending and drops most of the moves (blocks4 `location`: 24 moves and 12 ms
+/// instead of 80 and 25 ms, to the same relation; every row of the study the same).
+pub const FIRST_MAX_GROWTH: f64 = 1.05;
+
 /// A reordering saving less than this share of the live nodes is unproductive ...
 pub const LITTLE_SAVED: f64 = 0.05;
 
@@ -140,14 +147,21 @@ impl AutoReorder {
             st.next_check = bm.num_nodes() + st.threshold;
             return Ok(());
         }
+        let first = budget.is_some() && st.runs == 0;
+        let job = self.reorder.job(&self.blocks);
         let job = ReorderJob {
             time_limit,
             // Collected just above.
             collected: true,
-            // The first reordering under a budget sifts the largest blocks only.
-            max_blocks: (budget.is_some() && st.runs == 0)
-                .then(|| (self.blocks.len() / FIRST_SHARE).max(FIRST_MIN_BLOCKS)),
-            ..self.reorder.job(&self.blocks)
+            // The first reordering under a budget sifts the largest blocks only, and ends
+            // a direction sooner.
+            max_blocks: first.then(|| (self.blocks.len() / FIRST_SHARE).max(FIRST_MIN_BLOCKS)),
+            max_growth: if first {
+                job.max_growth.min(FIRST_MAX_GROWTH)
+            } else {
+                job.max_growth
+            },
+            ..job
         };
         let s = crate::dd::reorder(bm, am, &job, &|| stop.passed())?;
         let note = format!(
