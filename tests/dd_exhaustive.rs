@@ -200,6 +200,24 @@ fn add_operations_match_brute_force() {
             tf.iter().filter(|&&v| v != 0.0).count() as u128,
             "count_nonzero"
         );
+        assert_eq!(
+            f.count_nonzero_within(&g, &all).unwrap(),
+            tf.iter()
+                .zip(&tg)
+                .filter(|&(&a, &b)| a != 0.0 && b != 0.0)
+                .count() as u128,
+            "count_nonzero_within"
+        );
+        // On part of the variables: g's support, every variable below 6 (f restricted
+        // to where variable 9 is 0 drops nothing from the count's support).
+        let low: Vec<u32> = (0..6).collect();
+        if let Ok(c) = g.count_nonzero(&low) {
+            assert_eq!(
+                g.count_nonzero_within(&g, &low).unwrap(),
+                c,
+                "within itself"
+            );
+        }
         assert!(close(
             f.max_value(),
             tf.iter().copied().fold(f64::NEG_INFINITY, f64::max)

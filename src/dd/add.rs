@@ -704,6 +704,19 @@ impl Add {
         })
     }
 
+    /// [`Add::count_nonzero`] of `self` times `mask` (both over `vars`), counted on the
+    /// pair of diagrams without making the product.
+    ///
+    /// # Errors
+    /// [`DdError::Support`] when either depends on a variable outside `vars`.
+    pub fn count_nonzero_within(&self, mask: &Add, vars: &[u32]) -> Result<u128, DdError> {
+        let levels = self.levels(vars);
+        self.0.with_manager_shared(|am, f| {
+            let g = mask.0.as_edge(am);
+            super::edges::count_within(am, f, g, &levels, &|t: &F64| f64::from(*t) != 0.0)
+        })
+    }
+
     /// The largest value.
     pub fn max_value(&self) -> f64 {
         self.fold(f64::NEG_INFINITY, f64::max)

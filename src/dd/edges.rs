@@ -271,3 +271,77 @@ where
     }
     rec(m, f, levels, 0, nonzero, &mut FxHashMap::default())
 }
+
+/// [`count`] of the assignments where both `f`'s and `g`'s terminals satisfy `nonzero`
+/// (the entries of `f` inside the set `g` stands for), walked as a pair without making
+/// the product's nodes.
+pub(crate) fn count_within<M>(
+    m: &M,
+    f: Ref<'_, M::Edge>,
+    g: Ref<'_, M::Edge>,
+    levels: &[LevelNo],
+    nonzero: &dyn Fn(&M::Terminal) -> bool,
+) -> Result<u128, super::DdError>
+where
+    M: Manager,
+    M::InnerNode: HasLevel,
+    M::Terminal: Clone,
+{
+    type PairMemo = FxHashMap<(NodeID, NodeID, usize), u128>;
+    fn rec<M>(
+        m: &M,
+        f: Ref<'_, M::Edge>,
+        g: Ref<'_, M::Edge>,
+        lv: &[LevelNo],
+        ci: usize,
+        nz: &dyn Fn(&M::Terminal) -> bool,
+        memo: &mut PairMemo,
+    ) -> Result<u128, super::DdError>
+    where
+        M: Manager,
+        M::InnerNode: HasLevel,
+        M::Terminal: Clone,
+    {
+        let zero = |e: Ref<'_, M::Edge>| matches!(view(m, e), View::Terminal(t) if !nz(&t));
+        if zero(f) || zero(g) {
+            return Ok(0);
+        }
+        let top = level(m, f).min(level(m, g));
+        let (j, k) = skip(lv, ci, top);
+        let base = if top == LevelNo::MAX {
+            1
+        } else {
+            if j >= lv.len() || lv[j] != top {
+                return Err(super::DdError::Support);
+            }
+            match memo.get(&(id(f), id(g), j)) {
+                Some(&c) => c,
+                None => {
+                    let (f1, f0) = cofactors(m, f, top);
+                    let (g1, g0) = cofactors(m, g, top);
+                    let c = rec(m, f1, g1, lv, j + 1, nz, memo)?.saturating_add(rec(
+                        m,
+                        f0,
+                        g0,
+                        lv,
+                        j + 1,
+                        nz,
+                        memo,
+                    )?);
+                    memo.insert((id(f), id(g), j), c);
+                    c
+                }
+            }
+        };
+        Ok(if k >= 128 {
+            if base == 0 {
+                0
+            } else {
+                u128::MAX
+            }
+        } else {
+            base.saturating_mul(1u128 << k)
+        })
+    }
+    rec(m, f, g, levels, 0, nonzero, &mut PairMemo::default())
+}

@@ -104,9 +104,9 @@ pub(crate) fn entry_counts(
     let m01 = am.from_bdd(maybe)?;
     let mut rows = lay.vars(&lay.product_state(), Copy::Cur);
     rows.extend(lay.vars(&lay.product_state(), Copy::Next));
-    let human = mx.human.times(&m01)?.count_nonzero(&rows)?;
+    let human = mx.human.count_nonzero_within(&m01, &rows)?;
     rows.extend(lay.vars(&[lay.action], Copy::Cur));
-    let robot = mx.robot.times(&m01)?.count_nonzero(&rows)?;
+    let robot = mx.robot.count_nonzero_within(&m01, &rows)?;
     Ok((human, robot))
 }
 
