@@ -204,6 +204,19 @@ where
     }
 }
 
+/// `base * 2^k`, saturating at `u128::MAX`: a count with `k` levels skipped above it.
+fn times_pow2(base: u128, k: u32) -> u128 {
+    if k >= 128 {
+        if base == 0 {
+            0
+        } else {
+            u128::MAX
+        }
+    } else {
+        base.saturating_mul(1u128 << k)
+    }
+}
+
 /// The number of assignments of the (sorted) `levels` on which the function's terminal
 /// satisfies `nonzero`, saturating at `u128::MAX`.
 pub(crate) fn count<M>(
@@ -259,15 +272,7 @@ where
                 }
             }
         };
-        Ok(if k >= 128 {
-            if base == 0 {
-                0
-            } else {
-                u128::MAX
-            }
-        } else {
-            base.saturating_mul(1u128 << k)
-        })
+        Ok(times_pow2(base, k))
     }
     rec(m, f, levels, 0, nonzero, &mut FxHashMap::default())
 }
@@ -333,15 +338,7 @@ where
                 }
             }
         };
-        Ok(if k >= 128 {
-            if base == 0 {
-                0
-            } else {
-                u128::MAX
-            }
-        } else {
-            base.saturating_mul(1u128 << k)
-        })
+        Ok(times_pow2(base, k))
     }
     rec(m, f, g, levels, 0, nonzero, &mut PairMemo::default())
 }
