@@ -218,7 +218,7 @@ fn times_pow2(base: u128, k: u32) -> u128 {
 }
 
 /// The number of assignments of the (sorted) `levels` on which the function's terminal
-/// satisfies `nonzero`, saturating at `u128::MAX`.
+/// satisfies `nonzero`, saturating at `u128::MAX`: [`count_within`] of `f` within itself.
 pub(crate) fn count<M>(
     m: &M,
     f: Ref<'_, M::Edge>,
@@ -230,51 +230,7 @@ where
     M::InnerNode: HasLevel,
     M::Terminal: Clone,
 {
-    fn rec<M>(
-        m: &M,
-        f: Ref<'_, M::Edge>,
-        lv: &[LevelNo],
-        ci: usize,
-        nz: &dyn Fn(&M::Terminal) -> bool,
-        memo: &mut FxHashMap<(usize, usize), u128>,
-    ) -> Result<u128, super::DdError>
-    where
-        M: Manager,
-        M::InnerNode: HasLevel,
-        M::Terminal: Clone,
-    {
-        let top = level(m, f);
-        let (j, k) = skip(lv, ci, top);
-        let base = match view(m, f) {
-            View::Terminal(t) => u128::from(nz(&t)),
-            View::Inner {
-                level: l,
-                then,
-                els,
-            } => {
-                if j >= lv.len() || lv[j] != l {
-                    return Err(super::DdError::Support);
-                }
-                match memo.get(&(id(f), j)) {
-                    Some(&c) => c,
-                    None => {
-                        let c = rec(m, then, lv, j + 1, nz, memo)?.saturating_add(rec(
-                            m,
-                            els,
-                            lv,
-                            j + 1,
-                            nz,
-                            memo,
-                        )?);
-                        memo.insert((id(f), j), c);
-                        c
-                    }
-                }
-            }
-        };
-        Ok(times_pow2(base, k))
-    }
-    rec(m, f, levels, 0, nonzero, &mut FxHashMap::default())
+    count_within(m, f, f, levels, nonzero)
 }
 
 /// [`count`] of the assignments where both `f`'s and `g`'s terminals satisfy `nonzero`
