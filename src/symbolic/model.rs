@@ -207,7 +207,25 @@ impl SymbolicMdp {
     /// # Errors
     /// [`DdError`] when a manager is full or the deadline passes.
     pub(crate) fn eq1(&self) -> Result<&Eq1, DdError> {
-        self.made_once(&self.eq1, |r| r.eq1(&self.dd, &self.layout))
+        self.made_once(&self.eq1, |r| r.eq1(&self.dd, &self.layout, None))
+    }
+
+    /// Eq. 1's ADDs within the states `care` (over current variables), equal there to
+    /// [`SymbolicMdp::eq1`]'s to the last bit: made from the rules (not kept) unless the
+    /// whole ADDs exist already. The solvers' matrices need only the reachable rows, and a
+    /// quotient's ADDs over every assignment can be far larger.
+    ///
+    /// # Errors
+    /// [`DdError`] when a manager is full or the deadline passes.
+    pub(crate) fn eq1_within(&self, care: &Bdd) -> Result<std::borrow::Cow<'_, Eq1>, DdError> {
+        match (self.eq1.get(), &self.rules) {
+            (None, Some(r)) => Ok(std::borrow::Cow::Owned(r.eq1(
+                &self.dd,
+                &self.layout,
+                Some(care),
+            )?)),
+            _ => self.eq1().map(std::borrow::Cow::Borrowed),
+        }
     }
 
     /// The reactive game's relations (made from the rules on the first call).

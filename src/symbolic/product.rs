@@ -358,7 +358,7 @@ impl SymbolicProduct {
         if let Some(x) = self.matrices.get() {
             return Ok(x);
         }
-        let eq1 = m.eq1()?;
+        let eq1 = m.eq1_within(&self.reach_mdp)?;
         let am = &m.dd.am;
         let rows = self.rows01(am)?;
         let x = Matrices {

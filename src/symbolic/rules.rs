@@ -21,8 +21,12 @@ pub(crate) struct HumanTerm {
 }
 
 impl HumanTerm {
-    fn weight(&self, am: &crate::dd::AddManager) -> Result<Add, DdError> {
-        let mut w = am.from_bdd(&self.legal)?;
+    /// The weight, 0 outside `care` (when given).
+    fn weight(&self, am: &crate::dd::AddManager, care: Option<&Bdd>) -> Result<Add, DdError> {
+        let mut w = match care {
+            Some(c) => am.from_bdd(&self.legal.and(c)?)?,
+            None => am.from_bdd(&self.legal)?,
+        };
         if let Some(f) = &self.factor {
             w = w.times(f)?;
         }
@@ -31,15 +35,21 @@ impl HumanTerm {
 }
 
 /// The human part of Eq. 1: `P_e(noop | x)` and `sum_e P_e(e | x) [x' = T_e(x)]`, with the
-/// state-dependent normalisation `W(x) = sum_e w_e [legal_e(x)]`.
-pub(crate) fn human_part(dd: &Dd, noop: f64, terms: &[HumanTerm]) -> Result<(Add, Add), DdError> {
+/// state-dependent normalisation `W(x) = sum_e w_e [legal_e(x)]`; within `care` when given
+/// (outside it the human does nothing), where both equal the whole part's.
+pub(crate) fn human_part(
+    dd: &Dd,
+    noop: f64,
+    terms: &[HumanTerm],
+    care: Option<&Bdd>,
+) -> Result<(Add, Add), DdError> {
     let am = &dd.am;
     if noop >= 1.0 || terms.is_empty() {
         return Ok((am.constant(1.0)?, am.zero()?));
     }
     let weights = terms
         .iter()
-        .map(|t| t.weight(am))
+        .map(|t| t.weight(am, care))
         .collect::<Result<Vec<_>, _>>()?;
     let w = sum_tree(dd, weights.clone())?;
     let none = w.to_bdd(&dd.bm, |x| x <= 0.0)?;
@@ -62,6 +72,7 @@ pub(crate) fn human_part(dd: &Dd, noop: f64, terms: &[HumanTerm]) -> Result<(Add
 
 /// Eq. 1 as ADDs: the robot's part `[enabled_a(x)] P_noop(x) P_s(x' | x, a)` and the
 /// human's part `H(x, x')`.
+#[derive(Clone)]
 pub(crate) struct Eq1 {
     pub robot: Add,
     pub human: Add,
@@ -228,10 +239,13 @@ impl Rules {
         Ok(GameRelations { succ, fail, human })
     }
 
-    /// The probabilities of Eq. 1.
-    pub fn eq1(&self, dd: &Dd, layout: &Layout) -> Result<Eq1, DdError> {
-        let (pnoop, human) = human_part(dd, self.noop, &self.terms)?;
-        let robot = assemble(dd, layout, &self.robot, &pnoop)?;
+    /// The probabilities of Eq. 1, everywhere or within the states `care` (over current
+    /// variables): there they equal the whole ADDs' to the last bit, and outside they are 0
+    /// but for the human's doing nothing. A quotient's weights vary with the state, so its
+    /// ADDs over every assignment can be far larger than over the reachable states.
+    pub fn eq1(&self, dd: &Dd, layout: &Layout, care: Option<&Bdd>) -> Result<Eq1, DdError> {
+        let (pnoop, human) = human_part(dd, self.noop, &self.terms, care)?;
+        let robot = assemble(dd, layout, &self.robot, &pnoop, care)?;
         Ok(Eq1 { robot, human })
     }
 }
@@ -253,15 +267,16 @@ pub(crate) fn assemble(
     layout: &Layout,
     robot: &[RobotRule],
     pnoop: &Add,
+    care: Option<&Bdd>,
 ) -> Result<Add, DdError> {
     let mut parts = Vec::with_capacity(robot.len());
     for r in robot {
         // Restricted to its enabled states first: the outcome alone spans every state.
-        parts.push(
-            dd.am
-                .from_bdd(&r.select(dd, layout)?)?
-                .times(&r.outcome(&dd.am)?)?,
-        );
+        let mut sel = r.select(dd, layout)?;
+        if let Some(c) = care {
+            sel = sel.and(c)?;
+        }
+        parts.push(dd.am.from_bdd(&sel)?.times(&r.outcome(&dd.am)?)?);
         dd.step()?;
     }
     // `P_noop` once, after the sum: it depends on the whole state.
