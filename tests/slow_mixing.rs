@@ -5,8 +5,10 @@
 //! close its bounds and an `f64` certificate cannot be tighter than 1e-16 times that
 //! time. The `class` quotient of `guarded-tower` must answer with sound bounds within
 //! 2 epsilon and few sweeps, under every sound method, and agree with `location` where
-//! `location` still answers; past what double-double certificates reach, the run ends at
-//! once with a limit error naming the precision, never at the iteration bound.
+//! `location` still answers. Past what double-double certificates reach (25 and 30
+//! blocks: 1e26 and more expected steps) quad-double ones answer, checked on a walk with
+//! a closed form; past quad-double too (a tolerance of 1e-70), the run ends at once with a
+//! limit error naming the precision, never at the iteration bound.
 
 mod common;
 
@@ -131,20 +133,124 @@ fn the_quotient_agrees_with_location_on_named_towers() {
 }
 
 #[test]
-fn past_double_double_the_run_names_the_precision_at_once() {
-    let path = std::env::temp_dir().join(format!("probsynth-g25-{}.toml", std::process::id()));
+fn past_double_double_quad_double_certificates_answer() {
+    // 25 blocks: a block of 646 states leaving after 8.7e25 expected steps (its choices
+    // near the optimum), 30 blocks: 926 states after 1.5e27, and one of 18,850.
+    for n in [25, 30] {
+        let sc = tower(n, None);
+        let (b, sweeps) = bounds(&sc, EncodingKind::Class, SoundMethod::Auto);
+        assert_tight(b, &sc.name);
+        assert!(sweeps < 1000, "{}: {sweeps} sweeps", sc.name);
+    }
+}
+
+/// A walk on `1..=n` that drifts up (15/16) away from its one exit below (state 1 to
+/// value 0 with 1/16) and leaves at the top rarely (state `n` to value 1 with 2^-96, and
+/// stays otherwise); every state has a second choice that first stays with 1/2 and then
+/// moves as the first, so the two tie and the second takes twice as long. At 25 states
+/// the walk leaves after about 5e28 expected steps: a double-double certificate ends
+/// near 1e-31 times that, far past 1e-6. The closed form below agrees with an exact
+/// rational solution of the chain (by hand, in Python's `fractions`) to 16 digits at 3,
+/// 5, 20 and 25 states.
+fn slow_walk(n: u32) -> (probsynth::numeric::System, Vec<f64>) {
+    let (up, down, top) = (15.0 / 16.0, 1.0 / 16.0, (2.0f64).powi(-96));
+    let mut b = probsynth::numeric::SystemBuilder::new();
+    for i in 1..=n {
+        let s = i - 1;
+        for slow in [1.0, 0.5] {
+            if slow < 1.0 {
+                b.own(s, 1.0 - slow);
+            }
+            let (mut one, mut zero) = (0.0, 0.0);
+            if i < n {
+                b.own(s + 1, slow * up);
+            } else {
+                one = slow * top;
+                b.own(s, slow * (up - top));
+            }
+            if i > 1 {
+                b.own(s - 1, slow * down);
+            } else {
+                zero = slow * down;
+            }
+            b.end_choice(one, zero);
+        }
+        b.end_state(0.0, 0.0);
+    }
+    // The closed form: from state j the walk reaches n before 0 with (1 - rho^j) / (1 -
+    // rho^n), rho = 1/15; from n it leaves at the top with `top` per step and falls to 0
+    // with `down` times the chance of missing n again from n - 1.
+    let rho: f64 = 1.0 / 15.0;
+    let reach = |j: u32| (1.0 - rho.powi(j as i32)) / (1.0 - rho.powi(n as i32));
+    // 1 - reach(n - 1), without the cancellation.
+    let miss = rho.powi(n as i32 - 1) * (1.0 - rho) / (1.0 - rho.powi(n as i32));
+    let at_top = top / (top + down * miss);
+    let exact = (1..=n).map(|j| reach(j) * at_top).collect();
+    (b.finish(), exact)
+}
+
+#[test]
+fn walks_past_f64_and_double_double_are_bounded_around_their_closed_form() {
+    // 3 and 10 states: optimistic value iteration (before every update was rounded
+    // outward, it "verified" [0, 9.7e-7] in two sweeps, and at 20 states the same against
+    // 4.5e-6); 20: policy iteration in double-double; 25 (5e28 expected steps):
+    // quad-double.
+    for n in [3, 10, 15, 20, 25] {
+        let (sys, exact) = slow_walk(n);
+        let sol = probsynth::numeric::sound::solve(
+            &sys,
+            &SolveConfig::default(),
+            &Limits::default(),
+            &Silent,
+        )
+        .unwrap();
+        let upper = sol.upper.unwrap();
+        for (j, &x) in exact.iter().enumerate() {
+            let (lo, hi) = (sol.lower[j], upper[j]);
+            // The closed form in f64 is within a few ulps of the exact value.
+            let slack = 1e-14 * x;
+            assert!(
+                lo - slack <= x && x <= hi + slack && hi - lo <= 2e-6,
+                "{n} states, state {}: [{lo}, {hi}] against {x}",
+                j + 1
+            );
+        }
+        assert!(sol.iterations < 1000, "{n}: {} sweeps", sol.iterations);
+    }
+    assert!(
+        slow_walk(25).1[24] > 0.5,
+        "the value at the top is not small"
+    );
+}
+
+#[test]
+fn past_quad_double_the_run_names_the_precision_at_once() {
+    let path = std::env::temp_dir().join(format!("probsynth-g11-{}.toml", std::process::id()));
     let text = gen::generate(&GenParams {
         family: Family::GuardedTower,
-        blocks: 25,
+        blocks: 11,
         ..GenParams::default()
     })
     .unwrap();
     std::fs::write(&path, text).unwrap();
-    let out = common::run_path(&["synth", "--quiet", "--encoding", "class"], &path);
+    let out = common::run_path(
+        &[
+            "synth",
+            "--quiet",
+            "--encoding",
+            "class",
+            "--epsilon",
+            "1e-70",
+        ],
+        &path,
+    );
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(
-        err.contains("precision") && err.contains("expected steps") && err.contains("solve"),
+        err.contains("precision")
+            && err.contains("expected steps")
+            && err.contains("solve")
+            && err.contains("quad-double"),
         "{err}"
     );
     assert!(!err.contains("--max-iterations"), "{err}");

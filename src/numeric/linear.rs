@@ -14,16 +14,17 @@
 //! the exit leave, which is the model when its rows sum to 1.
 //!
 //! The eliminations are recorded ([`Chain`]), so that a residual can be solved again for
-//! iterative refinement, with the residual in double-double arithmetic
-//! ([`super::ddouble`]) and in difference form (`b - e x + sum A(s,t) (x_t - x_s)`, which
+//! iterative refinement, with the residual in double-double or quad-double arithmetic
+//! ([`super::float`]) and in difference form (`b - e x + sum A(s,t) (x_t - x_s)`, which
 //! never reads a self-loop): the values of a slowly mixing chain come out correct to
-//! nearly 32 digits, which the certificates of [`super::sound`] need. Used by policy
+//! nearly 32 (or 64) digits, which the certificates of [`super::sound`] need. Used by policy
 //! iteration where value iteration converges slowly. Written by hand: none of the
 //! project's dependencies solves sparse linear systems, and elimination needs nothing but
 //! rows in flat vectors. Fill-in is bounded; past the bound the caller falls back to
 //! iteration.
 
 use super::ddouble::DDouble;
+use super::float::Float;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -32,61 +33,6 @@ use std::collections::BinaryHeap;
 /// and back substitution, far less than the elimination; a chain that leaves after 1e15
 /// expected steps gains one to two digits a step.
 const REFINEMENTS: usize = 40;
-
-/// The numbers an elimination runs in: `f64` (policy evaluation for the policy phase) or
-/// [`DDouble`] (the certificates of [`super::sound`]: the elimination of a chain that
-/// leaves after 1e17 expected steps must itself carry more than 17 digits, for the
-/// refinement of a residual to converge).
-pub trait Scalar:
-    Copy + Default + std::ops::Add<Output = Self> + std::ops::Mul<Output = Self>
-{
-    /// The `f64` `x`.
-    fn of(x: f64) -> Self;
-    /// `1 / self`.
-    fn inv(self) -> Self;
-    /// The nearest `f64`.
-    fn to_f64(self) -> f64;
-    /// The nearest `T` to a double-double.
-    fn of_dd(x: DDouble) -> Self;
-    /// As a double-double.
-    fn to_dd(self) -> DDouble;
-}
-
-impl Scalar for f64 {
-    fn of(x: f64) -> f64 {
-        x
-    }
-    fn inv(self) -> f64 {
-        1.0 / self
-    }
-    fn to_f64(self) -> f64 {
-        self
-    }
-    fn of_dd(x: DDouble) -> f64 {
-        x.to_f64()
-    }
-    fn to_dd(self) -> DDouble {
-        DDouble::from(self)
-    }
-}
-
-impl Scalar for DDouble {
-    fn of(x: f64) -> DDouble {
-        DDouble::from(x)
-    }
-    fn inv(self) -> DDouble {
-        self.recip()
-    }
-    fn to_f64(self) -> f64 {
-        DDouble::to_f64(self)
-    }
-    fn of_dd(x: DDouble) -> DDouble {
-        x
-    }
-    fn to_dd(self) -> DDouble {
-        self
-    }
-}
 
 /// The eliminated chain: the order, each state's scaling and the predecessors its
 /// right-hand side was added to, and the final rows for back-substitution; with the
@@ -104,7 +50,7 @@ pub struct Chain<'a, T> {
     exit: &'a [f64],
 }
 
-impl<'a, T: Scalar> Chain<'a, T> {
+impl<'a, T: Float> Chain<'a, T> {
     /// Eliminates the chain on local states `0..rows.len()`: `rows[s]` its entries inside
     /// (a self-loop among them is ignored: it is whatever the others and the exit leave),
     /// `exit[s]` the mass leaving it (every state must leave with positive probability
@@ -152,8 +98,8 @@ impl<'a, T: Scalar> Chain<'a, T> {
         x
     }
 
-    /// The residual `b - e x + sum A(s, t) (x_t - x_s)` of each state, in double-double.
-    pub fn residual(&self, b: &[DDouble], x: &[DDouble]) -> Vec<DDouble> {
+    /// The residual `b - e x + sum A(s, t) (x_t - x_s)` of each state, in `W`.
+    pub fn residual<W: Float>(&self, b: &[W], x: &[W]) -> Vec<W> {
         self.input
             .iter()
             .enumerate()
@@ -176,29 +122,29 @@ impl<'a, T: Scalar> Chain<'a, T> {
     /// at most `target` (`None`: double-double rounding of the largest value) or the
     /// refinement steps run out; the iterate of least residual is kept (a refinement
     /// whose corrections are less accurate than the residual stops improving it).
-    pub fn solve_refined(&self, b: &[DDouble], target: Option<f64>) -> Vec<DDouble> {
+    pub fn solve_refined<W: Float>(&self, b: &[W], target: Option<f64>) -> Vec<W> {
         self.refine(b, target).0
     }
 
     /// [`Chain::solve_refined`], and whether the residual reached the target.
-    fn refine(&self, b: &[DDouble], target: Option<f64>) -> (Vec<DDouble>, bool) {
-        let split = |v: DDouble| -> [T; 2] {
-            if v.hi >= 0.0 {
-                [T::of_dd(v), T::default()]
+    fn refine<W: Float>(&self, b: &[W], target: Option<f64>) -> (Vec<W>, bool) {
+        let split = |v: W| -> [T; 2] {
+            if v.lead() >= 0.0 {
+                [v.to::<T>(), T::default()]
             } else {
-                [T::default(), T::of_dd(-v)]
+                [T::default(), (-v).to::<T>()]
             }
         };
         let first = self.solve(b.iter().map(|&v| [split(v)[0]]).collect());
-        let mut x: Vec<DDouble> = first.iter().map(|v| v[0].to_dd()).collect();
+        let mut x: Vec<W> = first.iter().map(|v| v[0].to::<W>()).collect();
         let target = target.unwrap_or_else(|| {
-            64.0 * super::ddouble::REL * x.iter().map(|v| v.hi.abs()).fold(1e-300, f64::max)
+            64.0 * W::REL * x.iter().map(|v| v.lead().abs()).fold(1e-300, f64::max)
         });
         let (mut best, mut best_r) = (x.clone(), f64::INFINITY);
         let mut slow = 0;
         for _ in 0..=REFINEMENTS {
             let r = self.residual(b, &x);
-            let worst = r.iter().map(|v| v.hi.abs()).fold(0.0, f64::max);
+            let worst = r.iter().map(|v| v.lead().abs()).fold(0.0, f64::max);
             slow = if worst > best_r / 2.0 { slow + 1 } else { 0 };
             if worst < best_r {
                 best.clone_from(&x);
@@ -209,7 +155,7 @@ impl<'a, T: Scalar> Chain<'a, T> {
             }
             let d = self.solve(r.into_iter().map(split).collect());
             for (xs, d) in x.iter_mut().zip(d) {
-                *xs = *xs + d[0].to_dd() - d[1].to_dd();
+                *xs = *xs + d[0].to::<W>() - d[1].to::<W>();
             }
         }
         (best, best_r <= target)
@@ -217,46 +163,46 @@ impl<'a, T: Scalar> Chain<'a, T> {
 }
 
 /// The solution of `x = A x + b` for the `rows` and `exit` masses of a chain (see
-/// [`Chain::new`]) in double-double, refined to `target` as [`Chain::solve_refined`],
-/// and with `steps` also the expected steps before leaving (`b = 1`, residual within
-/// 0.05: all the offsets of a certificate need): eliminated in `f64` first, and again in
-/// double-double only when the refinement on the `f64` elimination stops short of a
-/// target (a chain leaving after more expected steps than `f64` has digits: its
-/// corrections are then less accurate than its residual). `None` as [`Chain::new`].
-pub fn solve_accurate(
+/// [`Chain::new`]) in `W` (double-double or quad-double), refined to `target` as
+/// [`Chain::solve_refined`], and with `steps` also the expected steps before leaving
+/// (`b = 1`, residual within 0.05: all the offsets of a certificate need): eliminated in
+/// `f64` first, and again in `W` only when the refinement on the `f64` elimination stops
+/// short of a target (a chain leaving after more expected steps than `f64` has digits:
+/// its corrections are then less accurate than its residual). `None` as [`Chain::new`].
+pub fn solve_accurate<W: Float>(
     rows: Vec<Vec<(u32, f64)>>,
     exit: Vec<f64>,
-    b: &[DDouble],
+    b: &[W],
     target: Option<f64>,
     steps: bool,
     max_entries: usize,
     deadline: &crate::limits::Stop,
-) -> Option<(Vec<DDouble>, Vec<DDouble>)> {
+) -> Option<(Vec<W>, Vec<W>)> {
     let fast = Chain::<f64>::new(&rows, &exit, max_entries, deadline)?;
     let (x, y, reached) = fast.values_and_steps(b, target, steps);
     if reached {
         return Some((x, y));
     }
     drop(fast);
-    let exact = Chain::<DDouble>::new(&rows, &exit, max_entries, deadline)?;
+    let exact = Chain::<W>::new(&rows, &exit, max_entries, deadline)?;
     let (x, y, _) = exact.values_and_steps(b, target, steps);
     Some((x, y))
 }
 
-impl<T: Scalar> Chain<'_, T> {
+impl<T: Float> Chain<'_, T> {
     /// The values for `b` refined to `target`, with `steps` the expected steps (residual
     /// within 0.05) too, and whether both reached their targets.
-    fn values_and_steps(
+    fn values_and_steps<W: Float>(
         &self,
-        b: &[DDouble],
+        b: &[W],
         target: Option<f64>,
         steps: bool,
-    ) -> (Vec<DDouble>, Vec<DDouble>, bool) {
+    ) -> (Vec<W>, Vec<W>, bool) {
         let (x, a) = self.refine(b, target);
         if !steps {
             return (x, Vec::new(), a);
         }
-        let (y, c) = self.refine(&vec![DDouble::from(1.0); b.len()], Some(0.05));
+        let (y, c) = self.refine(&vec![W::of(1.0); b.len()], Some(0.05));
         (x, y, a && c)
     }
 }
@@ -290,7 +236,7 @@ pub fn solve_chain<const K: usize>(
 /// `live[t]` counts the rows among them not yet eliminated. A row update scatters the
 /// updated row's positions into `slot` (stamped by `mark`), so adding a row costs its two
 /// lengths, with no hashing.
-fn eliminate<'a, T: Scalar>(
+fn eliminate<'a, T: Float>(
     input: &'a [Vec<(u32, f64)>],
     exit: &'a [f64],
     max_entries: usize,
@@ -345,7 +291,7 @@ fn eliminate<'a, T: Scalar>(
         if !(pivot.to_f64() > 0.0 && pivot.to_f64().is_finite()) {
             return None;
         }
-        let f = pivot.inv();
+        let f = pivot.recip();
         for e in &mut out[s] {
             e.1 = e.1 * f;
         }
@@ -422,7 +368,7 @@ impl Links {
 
     /// Adds `v` to the entry to `t` of `row`, state `u`'s (open); a new entry makes `u` a
     /// predecessor of `t`. Whether the entry is new.
-    fn add<T: Scalar>(&mut self, u: usize, row: &mut Vec<(u32, T)>, t: u32, v: T) -> bool {
+    fn add<T: Float>(&mut self, u: usize, row: &mut Vec<(u32, T)>, t: u32, v: T) -> bool {
         let k = t as usize;
         if self.mark[k] == u as u32 {
             let e = &mut row[self.slot[k] as usize].1;

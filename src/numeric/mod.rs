@@ -14,12 +14,14 @@
 //! [`crate::limits::Limits`]; progress goes to a [`crate::progress::Progress`].
 
 pub mod ddouble;
+pub mod float;
 pub mod game;
 pub mod graph;
 pub mod layered;
 pub mod linear;
 pub mod plain;
 pub mod policy;
+pub mod qdouble;
 mod settings;
 pub mod sound;
 mod sparse;

@@ -16,8 +16,11 @@
 //! states enforces the configured stopping rule (absolute or relative) with further
 //! sweeps if it is not met.
 
-use super::ddouble::{DDouble, REL};
+use super::ddouble::DDouble;
+use super::float::Float;
 use super::graph::{maximal_end_components, sccs};
+use super::qdouble::QDouble;
+use super::system::outward;
 use super::{NumericError, Solution, System};
 use crate::limits::Limits;
 use crate::numeric::{SolveConfig, SoundMethod, Stopping};
@@ -188,10 +191,6 @@ pub(super) fn gap(lo: f64, hi: f64, stopping: Stopping) -> f64 {
     }
 }
 
-/// Rounding slack of the inductivity check: a Bellman update may exceed the bound it
-/// came from by this much and still count as not rising (doubles carry ~16 digits).
-const SLACK: f64 = 1.0 / (1u64 << 50) as f64;
-
 pub use super::policy::PI_MAX_STATES;
 
 /// Sweeps of a block after which `auto` tries policy iteration.
@@ -334,8 +333,9 @@ impl Block<'_> {
             }
             for &s in self.states {
                 let s = s as usize;
-                lo[s] = lo[s].max(sys.bellman(s, lo));
-                hi[s] = hi[s].min(sys.bellman(s, hi));
+                let k = sys.terms(s);
+                lo[s] = lo[s].max(outward(sys.bellman(s, lo), k).0);
+                hi[s] = hi[s].min(outward(sys.bellman(s, hi), k).1);
             }
             let g = self.gap(lo, hi);
             if g <= self.inherited + self.tol {
@@ -375,7 +375,7 @@ impl Block<'_> {
                 let mut change: f64 = 0.0;
                 for &s in self.states {
                     let s = s as usize;
-                    let v = lo[s].max(sys.bellman(s, lo));
+                    let v = lo[s].max(outward(sys.bellman(s, lo), sys.terms(s)).0);
                     change = change.max(gap(lo[s], v, self.stopping));
                     lo[s] = v;
                 }
@@ -406,8 +406,10 @@ impl Block<'_> {
                 for (i, &s) in self.states.iter().enumerate() {
                     let s = s as usize;
                     let (bl, b) = sys.bellman_pair(s, lo, hi);
+                    let k = sys.terms(s);
+                    let (bl, b) = (outward(bl, k).0, outward(b, k).1);
                     lo[s] = lo[s].max(bl);
-                    if b <= hi[s] + SLACK {
+                    if b <= hi[s] {
                         hi[s] = hi[s].min(b);
                     } else {
                         rose = true;
@@ -445,23 +447,23 @@ impl Block<'_> {
 /// in double-double, the sum of its terms' magnitudes and the number of terms (for the
 /// rounding bound). `one_at` is the value of the value-1 states (1 for probabilities, 0
 /// for the expected steps before leaving).
-fn advantage(
+fn advantage<W: Float>(
     s: usize,
     entries: impl Iterator<Item = (usize, f64)>,
     (one, zero): (f64, f64),
-    (xs, one_at): (DDouble, DDouble),
-    at: &dyn Fn(usize) -> DDouble,
-) -> (DDouble, f64, usize) {
-    let mut r = DDouble::ZERO;
+    (xs, one_at): (W, W),
+    at: &dyn Fn(usize) -> W,
+) -> (W, f64, usize) {
+    let mut r = W::ZERO;
     let (mut mag, mut k) = (0.0, 2usize);
     // A term that is not exactly zero adds the least positive double to the magnitudes,
     // so that a product rounded to zero still counts; terms that are exactly zero are
     // exact (a state at its bound 1 with every successor at 1 has advantage exactly 0).
-    let term = |p: f64, d: DDouble| {
-        if d.hi == 0.0 || p == 0.0 {
+    let term = |p: f64, d: W| {
+        if d.lead() == 0.0 || p == 0.0 {
             0.0
         } else {
-            p * d.hi.abs() + f64::MIN_POSITIVE
+            p * d.lead().abs() + f64::MIN_POSITIVE
         }
     };
     for (t, p) in entries {
@@ -478,19 +480,35 @@ fn advantage(
 }
 
 /// The longest expected steps before leaving a block (at least 1).
-fn longest(steps: &[DDouble]) -> f64 {
-    steps.iter().map(|y| y.hi).fold(1.0, f64::max)
+fn longest<W: Float>(steps: &[W]) -> f64 {
+    steps.iter().map(|y| y.lead()).fold(1.0, f64::max)
 }
 
 /// A bound on the rounding error of an [`advantage`] of `k` terms of magnitudes `mag`.
-fn rounding(mag: f64, k: usize) -> f64 {
-    (2 * k + 8) as f64 * REL * mag
+fn rounding<W: Float>(mag: f64, k: usize) -> f64 {
+    (2 * k + 8) as f64 * W::REL * mag
 }
 
-/// The least improvement policy iteration switches for: a choice must beat the current
-/// one by more than this (double-double rounding of advantages of magnitude at most 1 is
-/// far below).
+/// The least improvement policy iteration switches for in double-double: a choice must
+/// beat the current one by more than this (double-double rounding of advantages of
+/// magnitude at most 1 is below).
 const IMPROVEMENT: f64 = 1e-30;
+
+/// [`IMPROVEMENT`] for the width `W` (scaled by its rounding).
+fn improvement<W: Float>() -> f64 {
+    IMPROVEMENT * (W::REL / <DDouble as Float>::REL)
+}
+
+/// Whether `e` is the precision limit of a certificate.
+fn is_precision(e: &NumericError) -> bool {
+    matches!(
+        e,
+        NumericError::Limit {
+            limit: "precision",
+            ..
+        }
+    )
+}
 
 /// Policy iteration on a block's local states (`gain` need only tell the choices of a
 /// state apart: what they share may be left out): `solve` evaluates a policy (`None` when it
@@ -498,14 +516,14 @@ const IMPROVEMENT: f64 = 1e-30;
 /// option of `options` whose `gain` beats its current choice's by more than `threshold`,
 /// until none does (at most 64 rounds; `threshold` may depend on the evaluation). Returns
 /// the last policy's evaluation.
-fn iterate<E>(
+fn iterate<W: Float, E>(
     policy: &mut [usize],
     options: &[Vec<usize>],
     threshold: impl Fn(&E) -> f64,
     budget: &mut Budget<'_>,
-    mut solve: impl FnMut(&[usize]) -> Option<(Vec<DDouble>, E)>,
-    gain: impl Fn(usize, usize, &[DDouble]) -> DDouble,
-) -> Result<Option<(Vec<DDouble>, E)>, NumericError> {
+    mut solve: impl FnMut(&[usize]) -> Option<(Vec<W>, E)>,
+    gain: impl Fn(usize, usize, &[W]) -> W,
+) -> Result<Option<(Vec<W>, E)>, NumericError> {
     for _ in 0..64 {
         let Some((x, extra)) = solve(policy) else {
             return Ok(None);
@@ -517,7 +535,7 @@ fn iterate<E>(
             let mut cur = gain(i, *chosen, &x);
             for &c in &options[i] {
                 let g = gain(i, c, &x);
-                if (g - cur).hi > threshold {
+                if (g - cur).lead() > threshold {
                     *chosen = c;
                     cur = g;
                     changed = true;
@@ -533,9 +551,9 @@ fn iterate<E>(
 
 /// A block's optimal policy as policy iteration found it: its choices and values (local
 /// states) and the residual to leave room for.
-struct Evaluated<'a> {
+struct Evaluated<'a, W> {
     policy: &'a [usize],
-    w: &'a [DDouble],
+    w: &'a [W],
     r: f64,
 }
 
@@ -548,35 +566,35 @@ impl Block<'_> {
 
     /// The advantage of choice `c` of `s` at the values `x_s` and `at` (shared part and
     /// own part), with its rounding bound.
-    fn choice_advantage(
+    fn choice_advantage<W: Float>(
         &self,
         s: usize,
         c: usize,
-        xs: DDouble,
-        at: &dyn Fn(usize) -> DDouble,
-    ) -> (DDouble, f64) {
-        self.advantage_at(s, c, (xs, DDouble::from(1.0)), at)
+        xs: W,
+        at: &dyn Fn(usize) -> W,
+    ) -> (W, f64) {
+        self.advantage_at(s, c, (xs, W::of(1.0)), at)
     }
 
     /// The shared part of state `s`'s advantage at `xs` and `at` ([`advantage`]).
-    fn shared_part(
+    fn shared_part<W: Float>(
         &self,
         s: usize,
-        xs: (DDouble, DDouble),
-        at: &dyn Fn(usize) -> DDouble,
-    ) -> (DDouble, f64, usize) {
+        xs: (W, W),
+        at: &dyn Fn(usize) -> W,
+    ) -> (W, f64, usize) {
         let sys = self.sys;
         advantage(s, sys.shared(s), (sys.sh_const[s], sys.sh_zero[s]), xs, at)
     }
 
     /// The own part of choice `c` of `s`'s advantage at `xs` and `at` ([`advantage`]).
-    fn own_part(
+    fn own_part<W: Float>(
         &self,
         s: usize,
         c: usize,
-        xs: (DDouble, DDouble),
-        at: &dyn Fn(usize) -> DDouble,
-    ) -> (DDouble, f64, usize) {
+        xs: (W, W),
+        at: &dyn Fn(usize) -> W,
+    ) -> (W, f64, usize) {
         let sys = self.sys;
         advantage(
             s,
@@ -591,53 +609,54 @@ impl Block<'_> {
     /// `at`, with its rounding bound, as [`Block::advantage_at`] gives it, the shared part
     /// summed once for all choices: `f(c, advantage, bound)`; stops at the first `false`
     /// and says whether every call returned `true`.
-    fn every_advantage(
+    fn every_advantage<W: Float>(
         &self,
         s: usize,
-        xs: (DDouble, DDouble),
-        at: &dyn Fn(usize) -> DDouble,
-        f: &mut dyn FnMut(usize, DDouble, f64) -> bool,
+        xs: (W, W),
+        at: &dyn Fn(usize) -> W,
+        f: &mut dyn FnMut(usize, W, f64) -> bool,
     ) -> bool {
         let (a, m, k) = self.shared_part(s, xs, at);
         self.sys.choices(s).all(|c| {
             let (b, n, j) = self.own_part(s, c, xs, at);
-            f(c, a + b, rounding(m + n, k + j))
+            f(c, a + b, rounding::<W>(m + n, k + j))
         })
     }
 
     /// The own part of choice `c`'s advantage (what tells the choices of `s` apart: the
     /// shared part is the same for all), for policy improvement.
-    fn own_advantage(
+    fn own_advantage<W: Float>(
         &self,
         s: usize,
         c: usize,
-        xs: (DDouble, DDouble),
-        at: &dyn Fn(usize) -> DDouble,
-    ) -> DDouble {
+        xs: (W, W),
+        at: &dyn Fn(usize) -> W,
+    ) -> W {
         self.own_part(s, c, xs, at).0
     }
 
     /// [`Block::choice_advantage`] with the value-1 states valued `xs.1`.
-    fn advantage_at(
+    fn advantage_at<W: Float>(
         &self,
         s: usize,
         c: usize,
-        xs: (DDouble, DDouble),
-        at: &dyn Fn(usize) -> DDouble,
-    ) -> (DDouble, f64) {
+        xs: (W, W),
+        at: &dyn Fn(usize) -> W,
+    ) -> (W, f64) {
         let (a, m, k) = self.shared_part(s, xs, at);
         let (b, n, j) = self.own_part(s, c, xs, at);
-        (a + b, rounding(m + n, k + j))
+        (a + b, rounding::<W>(m + n, k + j))
     }
 
-    /// Policy iteration with exact evaluation, certified in double-double. A policy greedy
+    /// Policy iteration with exact evaluation, certified in double-double, or in
+    /// quad-double where double-double cannot reach the tolerance. A policy greedy
     /// for the current lower bounds, its chain solved by elimination without cancellation
-    /// ([`super::linear::Chain`]) and refined to double-double, improved until no choice
-    /// is better by more than [`IMPROVEMENT`]. Then bounds `w - z` and `w + z` (plus the
+    /// ([`super::linear::Chain`]) and refined to the width's precision, improved until no
+    /// choice is better by more than [`improvement`]. Then bounds `w - z` and `w + z` (plus the
     /// inherited gap above) around its values `w`, with `z = f r y`: `y` the expected
     /// steps before the chain leaves the block, `r` the largest advantage of any choice
     /// at `w` (rounding included), so `(I - A) z = f r` leaves room for it at every state.
-    /// Each bound is proven by checking every state's advantage in double-double with its
+    /// Each bound is proven by checking every state's advantage in that width with its
     /// rounding bound (`B_policy(l) >= l`, and `B(u) <= u` over all choices, which in a
     /// block without end components bound the unique fixpoint), then rounded outward to
     /// `f64`. The certificate needs nothing of `f64` rounding: a block leaving after
@@ -650,19 +669,34 @@ impl Block<'_> {
         hi: &mut [f64],
         budget: &mut Budget<'_>,
     ) -> Result<bool, NumericError> {
-        // Improvements are first taken down to what the optimal chain's own offsets could
-        // absorb; where the certificate needs the longest steps of the near-optimal choices
-        // instead, they may need finer values: once more down to double-double rounding.
-        match self.policy_iteration_to(lo, hi, budget, false) {
-            Err(NumericError::Limit {
-                limit: "precision", ..
-            }) => self.policy_iteration_to(lo, hi, budget, true),
+        // A block leaving after more than about 1e20 expected steps (towers of 25 named
+        // blocks with a safety clause under `class`) amplifies double-double's residuals
+        // past the tolerance: the same certificate again in quad-double, at several times
+        // the cost, only then.
+        match self.policy_iteration_in::<DDouble>(lo, hi, budget) {
+            Err(e) if is_precision(&e) => self.policy_iteration_in::<QDouble>(lo, hi, budget),
             other => other,
         }
     }
 
-    /// [`Block::policy_iteration`], improving down to [`IMPROVEMENT`] when `finest`.
-    fn policy_iteration_to(
+    /// [`Block::policy_iteration`] in the width `W`.
+    fn policy_iteration_in<W: Float>(
+        &self,
+        lo: &mut [f64],
+        hi: &mut [f64],
+        budget: &mut Budget<'_>,
+    ) -> Result<bool, NumericError> {
+        // Improvements are first taken down to what the optimal chain's own offsets could
+        // absorb; where the certificate needs the longest steps of the near-optimal choices
+        // instead, they may need finer values: once more down to the width's rounding.
+        match self.policy_iteration_to::<W>(lo, hi, budget, false) {
+            Err(e) if is_precision(&e) => self.policy_iteration_to::<W>(lo, hi, budget, true),
+            other => other,
+        }
+    }
+
+    /// [`Block::policy_iteration`], improving down to [`improvement`] when `finest`.
+    fn policy_iteration_to<W: Float>(
         &self,
         lo: &mut [f64],
         hi: &mut [f64],
@@ -703,16 +737,16 @@ impl Block<'_> {
             for (i, &s) in self.states.iter().enumerate() {
                 let (s, c) = (s as usize, policy[i]);
                 let mut row = Vec::new();
-                let mut k = DDouble::from(sys.sh_const[s]) + DDouble::from(sys.own_const[c]);
+                let mut k = W::of(sys.sh_const[s]) + W::of(sys.own_const[c]);
                 for (t, p) in sys.shared(s).chain(sys.own.entries(c)) {
                     match idx(t) {
                         Some(j) => row.push((j as u32, p)),
-                        None => k = k.add_mul(p, DDouble::from(lo[t])),
+                        None => k = k.add_mul(p, W::of(lo[t])),
                     }
                 }
                 rows.push(row);
                 exit.push(sys.exit_mass(s, c, &inside));
-                b.push(if ones { DDouble::from(1.0) } else { k });
+                b.push(if ones { W::of(1.0) } else { k });
             }
             super::linear::solve_accurate(rows, exit, &b, target, steps, budget_entries, &stop)
         };
@@ -725,11 +759,11 @@ impl Block<'_> {
         // for residuals up to `room / (4 longest)`, so gains below a sixteenth of that are
         // not worth another elimination (and below double-double rounding none is real).
         let room = 0.45 * self.tol;
-        let worth = |steps: &Vec<DDouble>| {
+        let worth = |steps: &Vec<W>| {
             if finest {
-                IMPROVEMENT
+                improvement::<W>()
             } else {
-                (room / (64.0 * longest(steps))).clamp(IMPROVEMENT, 1e-12)
+                (room / (64.0 * longest(steps))).clamp(improvement::<W>(), 1e-12)
             }
         };
         let Some((w, own_steps)) = iterate(
@@ -739,8 +773,8 @@ impl Block<'_> {
             budget,
             |policy| solve_for(policy, false, None, true),
             |i, c, w| {
-                let at = |t: usize| idx(t).map_or(DDouble::from(lo[t]), |j| w[j]);
-                self.own_advantage(self.states[i] as usize, c, (w[i], DDouble::from(1.0)), &at)
+                let at = |t: usize| idx(t).map_or(W::of(lo[t]), |j| w[j]);
+                self.own_advantage(self.states[i] as usize, c, (w[i], W::of(1.0)), &at)
             },
         )?
         else {
@@ -748,15 +782,15 @@ impl Block<'_> {
         };
         // The residual to leave room for: the policy's advantage below 0 (lower bound)
         // and any choice's above 0 (upper bound), with their rounding.
-        let at_lo = |t: usize| idx(t).map_or(DDouble::from(lo[t]), |j| w[j]);
-        let mut r: f64 = REL;
+        let at_lo = |t: usize| idx(t).map_or(W::of(lo[t]), |j| w[j]);
+        let mut r: f64 = W::REL;
         for (i, &s) in self.states.iter().enumerate() {
             let s = s as usize;
-            self.every_advantage(s, (w[i], DDouble::from(1.0)), &at_lo, &mut |c, a, e| {
+            self.every_advantage(s, (w[i], W::of(1.0)), &at_lo, &mut |c, a, e| {
                 if c == policy[i] {
-                    r = r.max(e - a.hi);
+                    r = r.max(e - a.lead());
                 }
-                r = r.max(a.hi + e);
+                r = r.max(a.lead() + e);
                 true
             });
         }
@@ -766,10 +800,11 @@ impl Block<'_> {
             detail: format!(
                 "a block of {m} states leaves after up to {longest:.1e} expected steps, so \
                  bounds within the tolerance {:.1e} need residuals below {:.1e}, and \
-                 double-double reaches {r:.1e}; raise --epsilon, or solve it exactly with \
+                 {} reaches {r:.1e}; raise --epsilon, or solve it exactly with \
                  another tool",
                 self.tol,
-                room / (4.0 * longest)
+                room / (4.0 * longest),
+                W::NAME
             ),
         };
         // The offsets follow the expected steps before leaving the block of the optimal
@@ -798,7 +833,7 @@ impl Block<'_> {
                 .map(|(i, &s)| {
                     let s = s as usize;
                     sys.choices(s)
-                        .filter(|&c| self.choice_advantage(s, c, w[i], &at_lo).0.hi > -near_gap)
+                        .filter(|&c| self.choice_advantage(s, c, w[i], &at_lo).0.lead() > -near_gap)
                         .collect()
                 })
                 .collect();
@@ -810,9 +845,9 @@ impl Block<'_> {
                 budget,
                 |policy| solve_for(policy, true, Some(0.05), false).map(|(y, _)| (y, ())),
                 |i, c, y| {
-                    let at = |t: usize| idx(t).map_or(DDouble::ZERO, |j| y[j]);
+                    let at = |t: usize| idx(t).map_or(W::ZERO, |j| y[j]);
                     let s = self.states[i] as usize;
-                    self.own_advantage(s, c, (y[i], DDouble::ZERO), &at)
+                    self.own_advantage(s, c, (y[i], W::ZERO), &at)
                 },
             )?
             else {
@@ -842,12 +877,12 @@ impl Block<'_> {
     /// of `ev` with `z = f r y` for a few factors `f` (the largest with `2 z` within
     /// `room`), each checked at every state in double-double. Returns the proven bounds
     /// of the block's states, rounded outward.
-    fn prove(
+    fn prove<W: Float>(
         &self,
         (lo, hi): (&[f64], &[f64]),
         budget: &mut Budget<'_>,
-        ev: &Evaluated<'_>,
-        steps: &[DDouble],
+        ev: &Evaluated<'_, W>,
+        steps: &[W],
         room: f64,
     ) -> Result<Option<Vec<(f64, f64)>>, NumericError> {
         let (policy, w, r) = (ev.policy, ev.w, ev.r);
@@ -866,23 +901,23 @@ impl Block<'_> {
             .iter()
             .map(|&s| (lo[s as usize], hi[s as usize]))
             .collect();
-        let inherited = DDouble::from(self.inherited);
+        let inherited = W::of(self.inherited);
         for f in factors {
-            let z: Vec<DDouble> = steps.iter().map(|y| *y * (f * r)).collect();
-            let l: Vec<DDouble> = (0..m)
-                .map(|i| (w[i] - z[i]).max(DDouble::from(saved[i].0)))
+            let z: Vec<W> = steps.iter().map(|y| *y * (f * r)).collect();
+            let l: Vec<W> = (0..m)
+                .map(|i| (w[i] - z[i]).max(W::of(saved[i].0)))
                 .collect();
-            let u: Vec<DDouble> = (0..m)
-                .map(|i| (w[i] + inherited + z[i]).min(DDouble::from(saved[i].1)))
+            let u: Vec<W> = (0..m)
+                .map(|i| (w[i] + inherited + z[i]).min(W::of(saved[i].1)))
                 .collect();
-            let at_l = |t: usize| idx(t).map_or(DDouble::from(lo[t]), |j| l[j]);
-            let at_u = |t: usize| idx(t).map_or(DDouble::from(hi[t]), |j| u[j]);
+            let at_l = |t: usize| idx(t).map_or(W::of(lo[t]), |j| l[j]);
+            let at_u = |t: usize| idx(t).map_or(W::of(hi[t]), |j| u[j]);
             let proven = self.states.iter().enumerate().all(|(i, &s)| {
                 let s = s as usize;
                 let (a, e) = self.choice_advantage(s, policy[i], l[i], &at_l);
-                a.hi >= e
-                    && self.every_advantage(s, (u[i], DDouble::from(1.0)), &at_u, &mut |_, a, e| {
-                        a.hi <= -e
+                a.lead() >= e
+                    && self.every_advantage(s, (u[i], W::of(1.0)), &at_u, &mut |_, a, e| {
+                        a.lead() <= -e
                     })
             });
             budget.sweep(f64::NAN)?;
@@ -973,8 +1008,9 @@ pub fn solve(
     for (i, states) in blocks.blocks.iter().enumerate() {
         if !blocks.cyclic[i] {
             let s = states[0] as usize;
-            lo[s] = sys.bellman(s, &lo);
-            hi[s] = sys.bellman(s, &hi).min(1.0);
+            let k = sys.terms(s);
+            lo[s] = outward(sys.bellman(s, &lo), k).0;
+            hi[s] = outward(sys.bellman(s, &hi), k).1.min(1.0);
             continue;
         }
         // The largest gap the block inherits.

@@ -121,6 +121,17 @@ impl System {
         (self.sh_const[s] + sx + bx, self.sh_const[s] + sy + by)
     }
 
+    /// The terms of state `s`'s Bellman update at most (its shared entries, its longest
+    /// choice's own entries and the two constants), for [`outward`].
+    pub fn terms(&self, s: usize) -> usize {
+        let longest = self
+            .choices(s)
+            .map(|c| self.own.col_start[c + 1] - self.own.col_start[c])
+            .max()
+            .unwrap_or(0);
+        self.sh_start[s + 1] - self.sh_start[s] + longest + 2
+    }
+
     /// The Bellman update of state `s`: its best choice's value under `x` (0 without
     /// choices).
     pub fn bellman(&self, s: usize, x: &[f64]) -> f64 {
@@ -696,6 +707,26 @@ impl SystemBuilder {
     pub fn finish(self) -> System {
         self.sys
     }
+}
+
+/// Bounds `(below, above)` on the exact value of a sum of `k` non-negative products of
+/// non-negative `f64` that floating point gave as `v` (a Bellman update of probabilities
+/// and values in `[0, 1]`): each product and sum rounds by at most half an ulp, so the
+/// exact sum is within `k` ulps of `v` (Higham's `gamma_k`; products below the
+/// smallest normal double aside). Sound bounds round every update outward by it: without,
+/// a block whose values barely move (an exit of 2^-96, or a lower bound whose progress per
+/// sweep is below an ulp) has a floating-point fixpoint far from its value, and a
+/// stalled iteration would pass for converged.
+#[inline]
+pub fn outward(v: f64, k: usize) -> (f64, f64) {
+    if v == 0.0 {
+        return (0.0, 0.0);
+    }
+    let g = (k + 2) as f64 * f64::EPSILON;
+    (
+        (v * (1.0 - g)).next_down().max(0.0),
+        (v * (1.0 + g)).next_up(),
+    )
 }
 
 /// Where each state of a full model goes in a [`System`].
