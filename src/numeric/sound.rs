@@ -444,7 +444,7 @@ impl Block<'_> {
 /// (its mass to states, to value 1 and to value 0) at the values `at` of the system's
 /// states, in difference form: each entry times its successor's gap to `x_s`, never a
 /// self-loop, so that a row's self-loop is what its other entries leave. Returns the sum
-/// in double-double, the sum of its terms' magnitudes and the number of terms (for the
+/// in `W`, the sum of its terms' magnitudes and the number of terms (for the
 /// rounding bound). `one_at` is the value of the value-1 states (1 for probabilities, 0
 /// for the expected steps before leaving).
 fn advantage<W: Float>(
@@ -499,15 +499,17 @@ fn improvement<W: Float>() -> f64 {
     IMPROVEMENT * (W::REL / <DDouble as Float>::REL)
 }
 
-/// Whether `e` is the precision limit of a certificate.
-fn is_precision(e: &NumericError) -> bool {
-    matches!(
-        e,
-        NumericError::Limit {
-            limit: "precision",
-            ..
-        }
-    )
+/// `first`, or `then()` when `first` ended at the precision limit of a certificate.
+fn or_on_precision(
+    first: Result<bool, NumericError>,
+    then: impl FnOnce() -> Result<bool, NumericError>,
+) -> Result<bool, NumericError> {
+    match first {
+        Err(NumericError::Limit {
+            limit: "precision", ..
+        }) => then(),
+        other => other,
+    }
 }
 
 /// Policy iteration on a block's local states (`gain` need only tell the choices of a
@@ -673,10 +675,10 @@ impl Block<'_> {
         // blocks with a safety clause under `class`) amplifies double-double's residuals
         // past the tolerance: the same certificate again in quad-double, at several times
         // the cost, only then.
-        match self.policy_iteration_in::<DDouble>(lo, hi, budget) {
-            Err(e) if is_precision(&e) => self.policy_iteration_in::<QDouble>(lo, hi, budget),
-            other => other,
-        }
+        let first = self.policy_iteration_in::<DDouble>(lo, hi, budget);
+        or_on_precision(first, || {
+            self.policy_iteration_in::<QDouble>(lo, hi, budget)
+        })
     }
 
     /// [`Block::policy_iteration`] in the width `W`.
@@ -689,10 +691,10 @@ impl Block<'_> {
         // Improvements are first taken down to what the optimal chain's own offsets could
         // absorb; where the certificate needs the longest steps of the near-optimal choices
         // instead, they may need finer values: once more down to the width's rounding.
-        match self.policy_iteration_to::<W>(lo, hi, budget, false) {
-            Err(e) if is_precision(&e) => self.policy_iteration_to::<W>(lo, hi, budget, true),
-            other => other,
-        }
+        let first = self.policy_iteration_to::<W>(lo, hi, budget, false);
+        or_on_precision(first, || {
+            self.policy_iteration_to::<W>(lo, hi, budget, true)
+        })
     }
 
     /// [`Block::policy_iteration`], improving down to [`improvement`] when `finest`.
@@ -757,7 +759,7 @@ impl Block<'_> {
             .collect();
         // A switch must gain more than the certificate could absorb: the offsets leave room
         // for residuals up to `room / (4 longest)`, so gains below a sixteenth of that are
-        // not worth another elimination (and below double-double rounding none is real).
+        // not worth another elimination (and below the width's rounding none is real).
         let room = 0.45 * self.tol;
         let worth = |steps: &Vec<W>| {
             if finest {
@@ -875,7 +877,7 @@ impl Block<'_> {
 
     /// Tries bounds `w - z` and `w + z` (plus the inherited gap above) around the values
     /// of `ev` with `z = f r y` for a few factors `f` (the largest with `2 z` within
-    /// `room`), each checked at every state in double-double. Returns the proven bounds
+    /// `room`), each checked at every state in `W`. Returns the proven bounds
     /// of the block's states, rounded outward.
     fn prove<W: Float>(
         &self,
@@ -1068,7 +1070,7 @@ pub fn solve(
     // choices leaves every set of states and its value is at least `lo` (iterating its
     // operator from `lo` only rises towards its value); `keeping` picks among them the
     // ones that reach value 1 in the fewest hops. Blocks whose bounds policy iteration proved
-    // keep its policy, whose value is at least the double-double bound before rounding
+    // keep its policy, whose value is at least the wide bound before rounding
     // down (in slowly mixing blocks the arg-max of rounded bounds need not be). The
     // choices then return to the states of each end component (`lift_choices`), where
     // every state with an exit that keeps the bound takes it.
