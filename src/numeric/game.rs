@@ -30,6 +30,7 @@
 
 use super::graph::maximal_end_components_among;
 use super::sound::{gap, Budget};
+use super::system::outward;
 use super::{NumericError, Solution, System};
 use crate::limits::Limits;
 use crate::numeric::SolveConfig;
@@ -89,7 +90,10 @@ fn deflate(sys: &System, caps: &Caps, lo: &[f64], hi: &mut [f64]) -> usize {
         let best = ec
             .exits
             .iter()
-            .map(|&(s, c)| capped(sys, s as usize, c as usize, hi, caps.hi[c as usize]))
+            .map(|&(s, c)| {
+                let (s, c) = (s as usize, c as usize);
+                outward(capped(sys, s, c, hi, caps.hi[c]), sys.terms(s)).1
+            })
             .fold(0.0, f64::max);
         for &s in &ec.states {
             let s = s as usize;
@@ -128,8 +132,11 @@ pub fn solve(
     let mut end_components = 0;
     loop {
         for s in 0..n {
-            lo[s] = lo[s].max(bellman(sys, s, &lo, &caps.lo));
-            hi[s] = hi[s].min(bellman(sys, s, &hi, &caps.hi));
+            // Rounded outward as in `sound` (`outward`): a cap is exact, so the bound of
+            // the capped sum is the sum's.
+            let k = sys.terms(s);
+            lo[s] = lo[s].max(outward(bellman(sys, s, &lo, &caps.lo), k).0);
+            hi[s] = hi[s].min(outward(bellman(sys, s, &hi, &caps.hi), k).1);
         }
         sweeps += 1;
         if sweeps.is_power_of_two() || sweeps.is_multiple_of(32) {

@@ -22,6 +22,7 @@
 
 use super::game::Caps;
 use super::sound::{gap, Budget};
+use super::system::outward;
 use super::{NumericError, Solution};
 use crate::limits::Limits;
 use crate::numeric::SolveConfig;
@@ -91,6 +92,10 @@ struct Work<'a, S: Stream> {
     sh: Vec<[f64; 2]>,
     own: Vec<[f64; 2]>,
     best: Vec<[f64; 2]>,
+    /// Per state, a bound on the terms of its Bellman update (for [`outward`]), counted on
+    /// a part's first walk; whether each part's are counted.
+    terms: Vec<u32>,
+    counted: Vec<bool>,
 }
 
 impl<'a, S: Stream> Work<'a, S> {
@@ -131,7 +136,45 @@ impl<'a, S: Stream> Work<'a, S> {
             sh: vec![[0.0; 2]; n],
             own: vec![[0.0; 2]; k],
             best: vec![[0.0; 2]; n],
+            terms: vec![0; n],
+            counted: vec![false; shape.parts.len()],
         }
+    }
+
+    /// Counts the terms of the rows of part `b` (its shared entries, its longest
+    /// choice's own entries and the two constants), once: one more walk of the part, with
+    /// the accumulators as counters before `apply` resets them.
+    fn count(&mut self, b: usize) -> Result<(), S::Error> {
+        if self.counted[b] {
+            return Ok(());
+        }
+        self.counted[b] = true;
+        for &s in &self.shape.parts[b] {
+            self.sh[s as usize][0] = 0.0;
+        }
+        for &c in &self.choices[b] {
+            self.own[c as usize][0] = 0.0;
+        }
+        let (sh, own, m) = (&mut self.sh, &mut self.own, self.m);
+        m.shared(b, |s, _, _| sh[s as usize][0] += 1.0)?;
+        m.own(b, |c, _, _| own[c as usize][0] += 1.0)?;
+        for &s in &self.shape.parts[b] {
+            self.terms[s as usize] = self.sh[s as usize][0] as u32 + 2;
+        }
+        for &c in &self.choices[b] {
+            let s = self.shape.owner[c as usize] as usize;
+            let own = self.own[c as usize][0] as u32;
+            let t = &mut self.terms[s];
+            *t = (*t).max(own + self.sh[s][0] as u32 + 2);
+        }
+        Ok(())
+    }
+
+    /// `v`, state `s`'s two bounds as floating point summed them, rounded outward (see
+    /// [`outward`]).
+    fn outward(&self, s: usize, v: [f64; 2]) -> [f64; 2] {
+        let k = self.terms[s] as usize;
+        [outward(v[0], k).0, outward(v[1], k).1]
     }
 
     /// One streamed multiplication of the rows of part `b` by both lanes of `x`.
@@ -238,9 +281,11 @@ impl<'a, S: Stream> Work<'a, S> {
             budget.sweep(g)?;
             for &b in blocks {
                 for part in self.shape.blocks[b].clone() {
+                    self.count(part)?;
                     self.apply(part, x)?;
                     for &s in &self.shape.parts[part] {
-                        let (s, v) = (s as usize, self.value(s as usize));
+                        let s = s as usize;
+                        let v = self.outward(s, self.value(s));
                         x[s] = [x[s][0].max(v[0]), x[s][1].min(v[1])];
                     }
                 }
@@ -253,7 +298,8 @@ impl<'a, S: Stream> Work<'a, S> {
                     let ec = &self.shape.end_components[i];
                     let mut best = [0.0f64; 2];
                     for &c in &ec.exits {
-                        let v = self.choice(c as usize);
+                        let s = self.shape.owner[c as usize] as usize;
+                        let v = self.outward(s, self.choice(c as usize));
                         best = [best[0].max(v[0]), best[1].max(v[1])];
                     }
                     for &s in &ec.states {
@@ -434,9 +480,11 @@ pub fn solve_game<S: GameStream>(
         }
         budget.sweep(g)?;
         for part in 0..shape.parts.len() {
+            w.count(part)?;
             w.apply(part, &x)?;
             for &s in &shape.parts[part] {
-                let (s, v) = (s as usize, w.value(s as usize));
+                let s = s as usize;
+                let v = w.outward(s, w.value(s));
                 x[s] = [x[s][0].max(v[0]), x[s][1].min(v[1])];
             }
         }
@@ -456,7 +504,10 @@ pub fn solve_game<S: GameStream>(
                 let best = ec
                     .exits
                     .iter()
-                    .map(|&c| w.choice(c as usize)[1])
+                    .map(|&c| {
+                        let s = shape.owner[c as usize] as usize;
+                        w.outward(s, w.choice(c as usize))[1]
+                    })
                     .fold(0.0, f64::max);
                 for &s in &ec.states {
                     let v = &mut x[s as usize][1];
