@@ -20,7 +20,6 @@ use super::ddouble::DDouble;
 use super::float::Float;
 use super::graph::{maximal_end_components, sccs};
 use super::qdouble::QDouble;
-use super::system::outward;
 use super::{NumericError, Solution, System};
 use crate::limits::Limits;
 use crate::numeric::{SolveConfig, SoundMethod, Stopping};
@@ -333,9 +332,9 @@ impl Block<'_> {
             }
             for &s in self.states {
                 let s = s as usize;
-                let k = sys.terms(s);
-                lo[s] = lo[s].max(outward(sys.bellman(s, lo), k).0);
-                hi[s] = hi[s].min(outward(sys.bellman(s, hi), k).1);
+                let (l, u) = sys.bellman_out(s, lo, hi);
+                lo[s] = lo[s].max(l);
+                hi[s] = hi[s].min(u);
             }
             let g = self.gap(lo, hi);
             if g <= self.inherited + self.tol {
@@ -375,7 +374,7 @@ impl Block<'_> {
                 let mut change: f64 = 0.0;
                 for &s in self.states {
                     let s = s as usize;
-                    let v = lo[s].max(outward(sys.bellman(s, lo), sys.terms(s)).0);
+                    let v = lo[s].max(sys.bellman_below(s, lo));
                     change = change.max(gap(lo[s], v, self.stopping));
                     lo[s] = v;
                 }
@@ -405,9 +404,7 @@ impl Block<'_> {
                 let (mut rose, mut crossed) = (false, false);
                 for (i, &s) in self.states.iter().enumerate() {
                     let s = s as usize;
-                    let (bl, b) = sys.bellman_pair(s, lo, hi);
-                    let k = sys.terms(s);
-                    let (bl, b) = (outward(bl, k).0, outward(b, k).1);
+                    let (bl, b) = sys.bellman_out(s, lo, hi);
                     lo[s] = lo[s].max(bl);
                     if b <= hi[s] {
                         hi[s] = hi[s].min(b);
@@ -1010,9 +1007,8 @@ pub fn solve(
     for (i, states) in blocks.blocks.iter().enumerate() {
         if !blocks.cyclic[i] {
             let s = states[0] as usize;
-            let k = sys.terms(s);
-            lo[s] = outward(sys.bellman(s, &lo), k).0;
-            hi[s] = outward(sys.bellman(s, &hi), k).1.min(1.0);
+            let (l, u) = sys.bellman_out(s, &lo, &hi);
+            (lo[s], hi[s]) = (l, u.min(1.0));
             continue;
         }
         // The largest gap the block inherits.

@@ -99,6 +99,20 @@ impl System {
     /// result the same to the bit as its own call): the verification sweeps of optimistic
     /// value iteration update both bounds, and the row's entries are read once.
     pub fn bellman_pair(&self, s: usize, x: &[f64], y: &[f64]) -> (f64, f64) {
+        let (a, b, _) = self.bellman_pair_terms(s, x, y);
+        (a, b)
+    }
+
+    /// [`System::bellman_pair`] rounded outward ([`outward`]): a lower bound on the exact
+    /// update under `x` and an upper bound on the one under `y`, the row's terms counted
+    /// in the same pass.
+    pub fn bellman_out(&self, s: usize, x: &[f64], y: &[f64]) -> (f64, f64) {
+        let (a, b, k) = self.bellman_pair_terms(s, x, y);
+        (outward(a, k).0, outward(b, k).1)
+    }
+
+    /// [`System::bellman_pair`] and the terms of the update at most ([`System::terms`]).
+    fn bellman_pair_terms(&self, s: usize, x: &[f64], y: &[f64]) -> (f64, f64, usize) {
         let dot2 = |cols: &[u32], probs: &[f64]| {
             cols.iter()
                 .zip(probs)
@@ -108,17 +122,20 @@ impl System {
         };
         let r = self.sh_start[s]..self.sh_start[s + 1];
         let (mut bx, mut by) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+        let mut longest = 0;
         for c in self.choices(s) {
             let e = self.own.col_start[c]..self.own.col_start[c + 1];
+            longest = longest.max(e.len());
             let (vx, vy) = dot2(&self.own.succ[e.clone()], &self.own.prob[e]);
             bx = bx.max(self.own_const[c] + vx);
             by = by.max(self.own_const[c] + vy);
         }
         if bx == f64::NEG_INFINITY {
-            return (0.0, 0.0);
+            return (0.0, 0.0, 0);
         }
+        let k = self.terms_with(s, longest);
         let (sx, sy) = dot2(&self.sh_col[r.clone()], &self.sh_prob[r]);
-        (self.sh_const[s] + sx + bx, self.sh_const[s] + sy + by)
+        (self.sh_const[s] + sx + bx, self.sh_const[s] + sy + by, k)
     }
 
     /// The terms of state `s`'s Bellman update at most (its shared entries, its longest
@@ -129,6 +146,11 @@ impl System {
             .map(|c| self.own.col_start[c + 1] - self.own.col_start[c])
             .max()
             .unwrap_or(0);
+        self.terms_with(s, longest)
+    }
+
+    /// [`System::terms`] of `s` given its longest choice's own entries.
+    fn terms_with(&self, s: usize, longest: usize) -> usize {
         self.sh_start[s + 1] - self.sh_start[s] + longest + 2
     }
 
@@ -144,6 +166,20 @@ impl System {
         } else {
             self.shared_value(s, x) + best
         }
+    }
+
+    /// A lower bound on the exact [`System::bellman`] update of `s` under `x` (rounded
+    /// down by [`outward`], its terms counted in the same pass over the choices).
+    pub fn bellman_below(&self, s: usize, x: &[f64]) -> f64 {
+        let (mut best, mut longest) = (f64::NEG_INFINITY, 0);
+        for c in self.choices(s) {
+            longest = longest.max(self.own.col_start[c + 1] - self.own.col_start[c]);
+            best = best.max(self.own_value(c, x));
+        }
+        if best == f64::NEG_INFINITY {
+            return 0.0;
+        }
+        outward(self.shared_value(s, x) + best, self.terms_with(s, longest)).0
     }
 
     /// The quotient by end components ([`Collapsed`]). The value of a component's states
