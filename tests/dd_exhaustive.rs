@@ -525,3 +525,58 @@ fn hybrid_decision_diagrams_hold_the_numbered_entries() {
         assert_eq!(walked, want, "round {round}: the split walk's entries");
     }
 }
+
+#[test]
+fn odd_runs_are_the_numbered_members_of_a_set() {
+    use probsynth::dd::Odd;
+    // Numbered sets and query sets on the even variables, some skipping variables; the
+    // runs must be exactly the ranks of the numbered members the query holds, increasing,
+    // with no two runs touching.
+    let e = env();
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    let vars: Vec<u32> = (0..N).step_by(2).collect();
+    let key = |x: u32| vars.iter().fold(0u32, |k, &v| (k << 1) | (x >> v & 1));
+    let sub = |rng: &mut ChaCha8Rng, density: f64| -> Vec<bool> {
+        let support: Vec<u32> = vars.iter().copied().filter(|_| rng.gen_bool(0.7)).collect();
+        random_values(rng, &support, density)
+            .iter()
+            .map(|&v| v != 0.0)
+            .collect()
+    };
+    for round in 0..60 {
+        let numbered = sub(&mut rng, [0.1, 0.4, 0.7][round % 3]);
+        let query = sub(&mut rng, [0.2, 0.5, 0.9][round / 3 % 3]);
+        let odd = Odd::new(&bdd_of(&e, &numbered), &vars).unwrap();
+        let mut members: Vec<u32> = (0..1u32 << N)
+            .filter(|&x| numbered[x as usize])
+            .map(key)
+            .collect();
+        members.sort_unstable();
+        members.dedup();
+        let mut want: Vec<u64> = (0..1u32 << N)
+            .filter(|&x| numbered[x as usize] && query[x as usize])
+            .map(|x| members.binary_search(&key(x)).unwrap() as u64)
+            .collect();
+        want.sort_unstable();
+        want.dedup();
+        let mut runs = Vec::new();
+        odd.ranges_of(&bdd_of(&e, &query), &mut |s, l| runs.push((s, l)))
+            .unwrap();
+        for w in runs.windows(2) {
+            assert!(w[0].0 + w[0].1 < w[1].0, "round {round}: runs {w:?} touch");
+        }
+        assert!(
+            runs.iter().all(|&(_, l)| l > 0),
+            "round {round}: an empty run"
+        );
+        let got: Vec<u64> = runs.iter().flat_map(|&(s, l)| s..s + l).collect();
+        assert_eq!(got, want, "round {round}");
+    }
+    // A set on a variable the ODD does not number is refused.
+    let odd = Odd::new(&e.bm.t(), &vars).unwrap();
+    let other = e.bm.var(1).unwrap();
+    assert!(matches!(
+        odd.ranges_of(&other, &mut |_, _| {}),
+        Err(DdError::Support)
+    ));
+}

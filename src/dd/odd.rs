@@ -167,6 +167,80 @@ impl Odd {
         Some(at)
     }
 
+    /// The indices of the numbered assignments that satisfy `set`, as maximal runs found
+    /// by walking `set` and the ODD together: where `set` is true below a node, the node's
+    /// whole range of indices is in, without listing them. `f(start, len)` gets the runs
+    /// in increasing order (adjacent runs are merged).
+    ///
+    /// # Errors
+    /// [`DdError::Support`] when `set` depends on a variable outside the ODD's.
+    pub fn ranges_of(&self, set: &Bdd, f: &mut dyn FnMut(u64, u64)) -> Result<(), DdError> {
+        set.0.with_manager_shared(|m, e| {
+            struct Walk<'a> {
+                odd: &'a Odd,
+                run: Option<(u64, u64)>,
+                f: &'a mut dyn FnMut(u64, u64),
+            }
+            impl Walk<'_> {
+                fn push(&mut self, start: u64, len: u64) {
+                    match &mut self.run {
+                        Some((s, l)) if *s + *l == start => *l += len,
+                        run => {
+                            if let Some((s, l)) = run.replace((start, len)) {
+                                (self.f)(s, l);
+                            }
+                        }
+                    }
+                }
+            }
+            fn rec<M>(
+                m: &M,
+                e: oxidd_core::util::Ref<'_, M::Edge>,
+                n: u32,
+                i: usize,
+                at: u64,
+                w: &mut Walk<'_>,
+            ) -> Result<(), DdError>
+            where
+                M: Manager<Terminal = BDDTerminal>,
+                M::InnerNode: oxidd::HasLevel,
+            {
+                if n == EMPTY {
+                    return Ok(());
+                }
+                let top = level(m, e);
+                match view(m, e) {
+                    View::Terminal(BDDTerminal::False) => return Ok(()),
+                    View::Terminal(BDDTerminal::True) => {
+                        w.push(at, w.odd.nodes[n as usize].count);
+                        return Ok(());
+                    }
+                    View::Inner { .. } if i == w.odd.levels.len() || top < w.odd.levels[i] => {
+                        return Err(DdError::Support)
+                    }
+                    View::Inner { .. } => {}
+                }
+                let (t, el) = match view(m, e) {
+                    View::Inner { level, then, els } if level == w.odd.levels[i] => (then, els),
+                    _ => (e, e),
+                };
+                let node = w.odd.nodes[n as usize];
+                rec(m, el, node.els, i + 1, at, w)?;
+                rec(m, t, node.then, i + 1, at + node.else_count, w)
+            }
+            let mut w = Walk {
+                odd: self,
+                run: None,
+                f,
+            };
+            rec(m, e, self.root, 0, 0, &mut w)?;
+            if let Some((s, l)) = w.run {
+                (w.f)(s, l);
+            }
+            Ok(())
+        })
+    }
+
     /// The assignment of index `i` (the inverse of [`Odd::index`]): each numbered variable
     /// with its value, or `None` when `i` is out of range.
     pub fn assignment(&self, mut i: u64) -> Option<Vec<(u32, bool)>> {

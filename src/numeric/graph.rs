@@ -176,37 +176,151 @@ pub fn component_of(n: usize, ecs: &[EndComponent]) -> Vec<u32> {
     of
 }
 
+/// The graph of a system of [`System`]'s form as the end-component search reads it: the
+/// choices of each state, a state's shared successors and each choice's own, and whether
+/// either part also leaves the graph (moves to a decided state).
+pub trait ChoiceGraph {
+    /// Number of states.
+    fn num_states(&self) -> usize;
+    /// Number of choices.
+    fn num_choices(&self) -> usize;
+    /// The choices of state `s`.
+    fn choices(&self, s: usize) -> std::ops::Range<usize>;
+    /// The successors of state `s`'s shared part.
+    fn shared_succ(&self, s: usize) -> &[u32];
+    /// The successors of choice `c`'s own part.
+    fn own_succ(&self, c: usize) -> &[u32];
+    /// Whether state `s`'s shared part leaves the graph with positive probability.
+    fn shared_leaves(&self, s: usize) -> bool;
+    /// Whether choice `c`'s own part leaves the graph with positive probability.
+    fn own_leaves(&self, c: usize) -> bool;
+}
+
+impl ChoiceGraph for System {
+    fn num_states(&self) -> usize {
+        System::num_states(self)
+    }
+    fn num_choices(&self) -> usize {
+        System::num_choices(self)
+    }
+    fn choices(&self, s: usize) -> std::ops::Range<usize> {
+        System::choices(self, s)
+    }
+    fn shared_succ(&self, s: usize) -> &[u32] {
+        &self.sh_col[self.sh_start[s]..self.sh_start[s + 1]]
+    }
+    fn own_succ(&self, c: usize) -> &[u32] {
+        &self.own.succ[self.own.col_start[c]..self.own.col_start[c + 1]]
+    }
+    fn shared_leaves(&self, s: usize) -> bool {
+        self.sh_exits(s)
+    }
+    fn own_leaves(&self, c: usize) -> bool {
+        self.own_exits(c)
+    }
+}
+
+/// A [`ChoiceGraph`] without probabilities: what the hybrid solver reads from its streamed
+/// rows to search for end components (the numeric core's search instead of BDD fixpoints).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Skeleton {
+    /// The choices of state `s` are `first[s]..first[s + 1]`.
+    first: Vec<usize>,
+    shared: Rows,
+    own: Rows,
+    sh_leaves: Vec<bool>,
+    own_leaves: Vec<bool>,
+}
+
+impl Skeleton {
+    /// The graph on `sh_leaves.len()` states whose choices are numbered state by state
+    /// (`state_of[c]`, non-decreasing, is choice `c`'s state), with the successors the
+    /// `(state, successor)` pairs of `shared` and the `(choice, successor)` pairs of `own`
+    /// give (each called twice, giving the same pairs: [`Rows::from_pairs`]).
+    pub fn new(
+        state_of: &[u32],
+        sh_leaves: Vec<bool>,
+        own_leaves: Vec<bool>,
+        shared: &dyn Fn(Push<'_>),
+        own: &dyn Fn(Push<'_>),
+    ) -> Skeleton {
+        let n = sh_leaves.len();
+        let mut first = vec![0usize; n + 1];
+        for &s in state_of {
+            first[s as usize + 1] += 1;
+        }
+        for s in 0..n {
+            first[s + 1] += first[s];
+        }
+        Skeleton {
+            first,
+            shared: Rows::from_pairs(n, shared),
+            own: Rows::from_pairs(state_of.len(), own),
+            sh_leaves,
+            own_leaves,
+        }
+    }
+}
+
+impl ChoiceGraph for Skeleton {
+    fn num_states(&self) -> usize {
+        self.sh_leaves.len()
+    }
+    fn num_choices(&self) -> usize {
+        self.own_leaves.len()
+    }
+    fn choices(&self, s: usize) -> std::ops::Range<usize> {
+        self.first[s]..self.first[s + 1]
+    }
+    fn shared_succ(&self, s: usize) -> &[u32] {
+        self.shared.of(s)
+    }
+    fn own_succ(&self, c: usize) -> &[u32] {
+        self.own.of(c)
+    }
+    fn shared_leaves(&self, s: usize) -> bool {
+        self.sh_leaves[s]
+    }
+    fn own_leaves(&self, c: usize) -> bool {
+        self.own_leaves[c]
+    }
+}
+
 /// The maximal end components among the states in `region` (de Alfaro's refinement: keep
 /// the choices that stay inside the current candidate set, split it into strongly
 /// connected components, repeat until nothing changes). An end component may stay inside
 /// forever, so upper bounds do not converge there without deflation.
-pub fn maximal_end_components(sys: &System, region: &[bool]) -> Vec<EndComponent> {
-    maximal_end_components_among(sys, region, &|_| true)
+pub fn maximal_end_components<G: ChoiceGraph>(g: &G, region: &[bool]) -> Vec<EndComponent> {
+    maximal_end_components_among(g, region, &|_| true)
 }
 
 /// The maximal end components among the states in `region` using only the choices
 /// `usable` admits (the others count as leaving, so they are among the exits): the
 /// stochastic game's solver asks for the end components in which the adversary's
 /// optimal answer keeps play going ([`super::game`]).
-pub fn maximal_end_components_among(
-    sys: &System,
+pub fn maximal_end_components_among<G: ChoiceGraph>(
+    g: &G,
     region: &[bool],
     usable: &dyn Fn(usize) -> bool,
 ) -> Vec<EndComponent> {
-    let n = sys.num_states();
+    let n = g.num_states();
     let mut comp: Vec<u32> = (0..n)
         .map(|s| if region[s] { 0 } else { u32::MAX })
         .collect();
-    let mut allowed = vec![false; sys.num_choices()];
+    let mut allowed = vec![false; g.num_choices()];
     loop {
         let mut changed = false;
         for s in 0..n {
-            if comp[s] == u32::MAX {
+            let own = comp[s];
+            if own == u32::MAX {
                 continue;
             }
+            let inside = |succ: &[u32]| succ.iter().all(|&t| comp[t as usize] == own);
+            // The shared part is every choice's: when it leaves, no choice stays.
+            let shared_stays = !g.shared_leaves(s) && inside(g.shared_succ(s));
             let mut any = false;
-            for c in sys.choices(s) {
-                let stay = usable(c) && sys.stays(s, c, &|t| comp[t] == comp[s]);
+            for c in g.choices(s) {
+                let stay = shared_stays && usable(c) && !g.own_leaves(c) && inside(g.own_succ(c));
                 allowed[c] = stay;
                 any |= stay;
             }
@@ -216,10 +330,14 @@ pub fn maximal_end_components_among(
             }
         }
         let parts = sccs(n, &|s| comp[s] != u32::MAX, &|s, out| {
-            for c in sys.choices(s) {
+            let mut shared = false;
+            for c in g.choices(s) {
                 if allowed[c] {
-                    out.extend(sys.shared(s).map(|(t, _)| t as u32));
-                    out.extend(sys.own.entries(c).map(|(t, _)| t as u32));
+                    if !shared {
+                        out.extend_from_slice(g.shared_succ(s));
+                        shared = true;
+                    }
+                    out.extend_from_slice(g.own_succ(c));
                 }
             }
         });
@@ -251,14 +369,14 @@ pub fn maximal_end_components_among(
         .filter(|states| {
             states
                 .iter()
-                .any(|&s| sys.choices(s as usize).any(|c| allowed[c]))
+                .any(|&s| g.choices(s as usize).any(|c| allowed[c]))
         })
         .map(|mut states| {
             states.sort_unstable();
             let exits = states
                 .iter()
                 .flat_map(|&s| {
-                    sys.choices(s as usize)
+                    g.choices(s as usize)
                         .filter(|&c| !allowed[c])
                         .map(move |c| (s, c as u32))
                 })

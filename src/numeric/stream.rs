@@ -21,6 +21,7 @@
 //! `2 epsilon`; a final check over all blocks enforces the configured rule.
 
 use super::game::Caps;
+use super::graph;
 use super::sound::{gap, Budget};
 use super::system::outward;
 use super::{NumericError, Solution};
@@ -96,6 +97,13 @@ struct Work<'a, S: Stream> {
     /// a part's first walk; whether each part's are counted.
     terms: Vec<u32>,
     counted: Vec<bool>,
+    /// Each state's end component in the shape (`u32::MAX`: none), whether each choice
+    /// leaves its end component (a bit set), and each component's best exit so far in
+    /// this sweep, rounded outward: collected as the choices are summed, so deflation
+    /// reads no row twice.
+    ec_of: Vec<u32>,
+    exit: Vec<u64>,
+    ec_best: Vec<[f64; 2]>,
 }
 
 impl<'a, S: Stream> Work<'a, S> {
@@ -122,9 +130,20 @@ impl<'a, S: Stream> Work<'a, S> {
             }
         }
         let mut ecs = vec![Vec::new(); shape.blocks.len()];
+        let (mut ec_of, mut exit) = (Vec::new(), Vec::new());
+        if !shape.end_components.is_empty() {
+            ec_of = vec![u32::MAX; n];
+            exit = vec![0u64; k.div_ceil(64)];
+        }
         for (i, ec) in shape.end_components.iter().enumerate() {
             if let Some(&s) = ec.states.first() {
                 ecs[block_of_part[part_of[s as usize]]].push(i);
+            }
+            for &s in &ec.states {
+                ec_of[s as usize] = i as u32;
+            }
+            for &c in &ec.exits {
+                exit[c as usize / 64] |= 1 << (c % 64);
             }
         }
         Work {
@@ -138,6 +157,9 @@ impl<'a, S: Stream> Work<'a, S> {
             best: vec![[0.0; 2]; n],
             terms: vec![0; n],
             counted: vec![false; shape.parts.len()],
+            ec_of,
+            exit,
+            ec_best: vec![[0.0; 2]; shape.end_components.len()],
         }
     }
 
@@ -218,6 +240,9 @@ impl<'a, S: Stream> Work<'a, S> {
             shared()?;
             own()?;
         }
+        // Each choice's value goes to its state's best and, for a choice leaving an end
+        // component (once the part's terms are counted), to the component's best exit.
+        let deflating = !self.ec_of.is_empty() && self.counted[b];
         for &c in &self.choices[b] {
             let c = c as usize;
             let s = self.shape.owner[c] as usize;
@@ -225,6 +250,11 @@ impl<'a, S: Stream> Work<'a, S> {
             let m = &mut self.best[s];
             m[0] = m[0].max(v[0]);
             m[1] = m[1].max(v[1]);
+            if deflating && self.exit[c / 64] & (1 << (c % 64)) != 0 {
+                let v = self.outward(s, v);
+                let e = &mut self.ec_best[self.ec_of[s] as usize];
+                *e = [e[0].max(v[0]), e[1].max(v[1])];
+            }
         }
         Ok(())
     }
@@ -295,14 +325,8 @@ impl<'a, S: Stream> Work<'a, S> {
             // state of the component almost surely, so each state is worth its best exit).
             for &b in blocks {
                 for &i in &self.ecs[b] {
-                    let ec = &self.shape.end_components[i];
-                    let mut best = [0.0f64; 2];
-                    for &c in &ec.exits {
-                        let s = self.shape.owner[c as usize] as usize;
-                        let v = self.outward(s, self.choice(c as usize));
-                        best = [best[0].max(v[0]), best[1].max(v[1])];
-                    }
-                    for &s in &ec.states {
+                    let best = std::mem::replace(&mut self.ec_best[i], [0.0; 2]);
+                    for &s in &self.shape.end_components[i].states {
                         let v = &mut x[s as usize];
                         *v = [v[0].max(best[0]), v[1].min(best[1])];
                     }
@@ -530,6 +554,126 @@ pub fn solve_game<S: GameStream>(
     })
 }
 
+/// The maximal end components of each block of `shape` (whose own `end_components` are
+/// not read), found by the numeric core's search ([`graph::maximal_end_components`]) on
+/// the graph of the block's rows: read from the stream in two walks of each part, without
+/// probabilities, numbered within the block, and dropped before the next block. The
+/// stream carries only the entries between undecided states: `to_zero` are the runs of
+/// choices that may also move to a value-0 state (a value-1 state is in the constants).
+///
+/// # Errors
+/// The stream's failures.
+pub fn end_components<S: Stream>(
+    m: &S,
+    shape: &Shape,
+    to_zero: &[std::ops::Range<u32>],
+) -> Result<Vec<Deflate>, S::Error> {
+    let (n, k) = (shape.sh_const.len(), shape.owner.len());
+    let mut leaves: Vec<bool> = shape.own_const.iter().map(|&p| p > 0.0).collect();
+    for r in to_zero {
+        leaves[r.start as usize..r.end as usize].fill(true);
+    }
+    // Each state's block, and each block's choices in one pass over them.
+    let mut block_of = vec![u32::MAX; n];
+    for (b, r) in shape.blocks.iter().enumerate() {
+        for &s in shape.parts[r.clone()].iter().flatten() {
+            block_of[s as usize] = b as u32;
+        }
+    }
+    let by_block = graph::Rows::from_pairs(shape.blocks.len(), &|push| {
+        for (c, &s) in shape.owner.iter().enumerate() {
+            if block_of[s as usize] != u32::MAX {
+                push(block_of[s as usize], c as u32);
+            }
+        }
+    });
+    drop(block_of);
+    // Numbers within the current block (u32::MAX outside it).
+    let (mut local, mut local_choice) = (vec![u32::MAX; n], vec![u32::MAX; k]);
+    let failed = std::cell::RefCell::new(None);
+    let fail = |r: Result<(), S::Error>| {
+        if let Err(e) = r {
+            failed.borrow_mut().get_or_insert(e);
+        }
+    };
+    let mut out = Vec::new();
+    for (b, block) in shape.blocks.iter().enumerate() {
+        let states: Vec<u32> = shape.parts[block.clone()].concat();
+        for (i, &s) in states.iter().enumerate() {
+            local[s as usize] = i as u32;
+        }
+        // The block's choices, state by state in the block's numbering; successors
+        // outside the block are the one state outside the search's region.
+        let choices = graph::Rows::from_pairs(states.len(), &|push| {
+            for &c in by_block.of(b) {
+                push(local[shape.owner[c as usize] as usize], c);
+            }
+        });
+        let of_block: Vec<u32> = (0..states.len())
+            .flat_map(|s| choices.of(s))
+            .copied()
+            .collect();
+        let state_of: Vec<u32> = (0..states.len() as u32)
+            .flat_map(|s| std::iter::repeat_n(s, choices.of(s as usize).len()))
+            .collect();
+        drop(choices);
+        for (j, &c) in of_block.iter().enumerate() {
+            local_choice[c as usize] = j as u32;
+        }
+        let outside = states.len() as u32;
+        let to = |t: u32| match local[t as usize] {
+            u32::MAX => outside,
+            l => l,
+        };
+        let sh_leaves = states
+            .iter()
+            .map(|&s| shape.sh_const[s as usize] > 0.0)
+            .chain([false])
+            .collect();
+        let own_leaves = of_block.iter().map(|&c| leaves[c as usize]).collect();
+        let g = graph::Skeleton::new(
+            &state_of,
+            sh_leaves,
+            own_leaves,
+            &|push| {
+                for part in block.clone() {
+                    fail(m.shared(part, |s, t, _| push(local[s as usize], to(t))));
+                }
+            },
+            &|push| {
+                for part in block.clone() {
+                    fail(m.own(part, |c, t, _| push(local_choice[c as usize], to(t))));
+                }
+            },
+        );
+        if let Some(e) = failed.borrow_mut().take() {
+            return Err(e);
+        }
+        let mut region = vec![true; states.len()];
+        region.push(false);
+        for ec in graph::maximal_end_components(&g, &region) {
+            let mut d = Deflate {
+                states: ec.states.iter().map(|&s| states[s as usize]).collect(),
+                exits: ec
+                    .exits
+                    .iter()
+                    .map(|&(_, c)| of_block[c as usize])
+                    .collect(),
+            };
+            d.states.sort_unstable();
+            d.exits.sort_unstable();
+            out.push(d);
+        }
+        for &s in &states {
+            local[s as usize] = u32::MAX;
+        }
+        for &c in &of_block {
+            local_choice[c as usize] = u32::MAX;
+        }
+    }
+    Ok(out)
+}
+
 /// The value of every choice of the parts under `x` in one walk (cut at `caps` when
 /// given; `-inf` for choices outside the parts): what the strategies are read from.
 ///
@@ -742,6 +886,108 @@ mod tests {
                 assert!((stored.lower[i] - exact).abs() <= 2e-9);
             }
         }
+    }
+
+    /// The streamed search for end components ([`end_components`]), reading each block's
+    /// rows from the stream, finds the stored search's components and exits on random
+    /// systems with shared and own parts, some moving to value-1 or value-0 states, under
+    /// every cut.
+    #[test]
+    fn the_streamed_end_components_are_the_stored_searchs() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(23);
+        let mut found = 0;
+        for round in 0..200 {
+            let n = rng.gen_range(1..9usize);
+            let mut b = SystemBuilder::new();
+            // Mass out of the system, or none (mostly): to value 1 or to value 0.
+            let out = |rng: &mut rand_chacha::ChaCha8Rng| match rng.gen_range(0..8) {
+                0 => (0.25, 0.0),
+                1 => (0.0, 0.25),
+                _ => (0.0, 0.0),
+            };
+            for _ in 0..n {
+                let shared = rng.gen_bool(0.3);
+                let (sh_one, sh_zero) = if shared { out(&mut rng) } else { (0.0, 0.0) };
+                let mut sh_left = 0.0;
+                if shared {
+                    sh_left = 0.5 - sh_one - sh_zero;
+                    b.shared(rng.gen_range(0..n) as u32, sh_left);
+                }
+                for _ in 0..rng.gen_range(1..4) {
+                    let (one, zero) = out(&mut rng);
+                    let left = 1.0 - sh_left - sh_one - sh_zero - one - zero;
+                    b.own(rng.gen_range(0..n) as u32, left / 2.0);
+                    b.own(rng.gen_range(0..n) as u32, left / 2.0);
+                    b.end_choice(one, zero);
+                }
+                b.end_state(sh_one, sh_zero);
+            }
+            let sys = b.finish();
+            // By the definition, over every set of states: an end component's states each
+            // have a choice staying in the set, and those choices connect the set; the
+            // maximal ones are the components.
+            let stays = |set: u32, s: usize, c: usize| sys.stays(s, c, &|t| set >> t & 1 == 1);
+            let is_ec = |set: u32| {
+                let inside: Vec<usize> = (0..n).filter(|&s| set >> s & 1 == 1).collect();
+                let reach = |from: usize| {
+                    let mut seen = 1u32 << from;
+                    loop {
+                        let mut next = seen;
+                        for &s in &inside {
+                            for c in sys
+                                .choices(s)
+                                .filter(|&c| seen >> s & 1 == 1 && stays(set, s, c))
+                            {
+                                for t in sys
+                                    .shared(s)
+                                    .map(|e| e.0)
+                                    .chain(sys.own.entries(c).map(|e| e.0))
+                                {
+                                    next |= 1 << t;
+                                }
+                            }
+                        }
+                        if next == seen {
+                            return seen;
+                        }
+                        seen = next;
+                    }
+                };
+                set != 0
+                    && inside
+                        .iter()
+                        .all(|&s| sys.choices(s).any(|c| stays(set, s, c)))
+                    && inside.iter().all(|&s| reach(s) == set)
+            };
+            let ecs: Vec<u32> = (1..1u32 << n).filter(|&x| is_ec(x)).collect();
+            let mut brute: Vec<Vec<u32>> = ecs
+                .iter()
+                .filter(|&&x| !ecs.iter().any(|&y| y != x && y & x == x))
+                .map(|&x| (0..n as u32).filter(|&s| x >> s & 1 == 1).collect())
+                .collect();
+            brute.sort();
+            // The stream knows the value-1 constants; the value-0 mass is told apart.
+            let zero: Vec<u32> = (0..n)
+                .flat_map(|s| sys.choices(s).map(move |c| (s, c)))
+                .filter(|&(s, c)| sys.sh_zero[s] > 0.0 || sys.own_zero[c] > 0.0)
+                .map(|(_, c)| c as u32)
+                .collect();
+            let runs: Vec<std::ops::Range<u32>> = zero.iter().map(|&c| c..c + 1).collect();
+            for cut in [Cut::Whole, Cut::Components, Cut::States] {
+                let (shape, part_of) = shape_of(&sys, cut);
+                let m = (&sys, part_of.as_slice());
+                let mut got = end_components(&m, &shape, &runs).unwrap();
+                got.sort_by_key(|d| d.states[0]);
+                let mut want = shape.end_components.clone();
+                want.sort_by_key(|d| d.states[0]);
+                assert_eq!(got, want, "round {round}, {cut:?}");
+                let states: Vec<Vec<u32>> = want.iter().map(|d| d.states.clone()).collect();
+                assert_eq!(states, brute, "round {round}: the definition's components");
+                found += want.len();
+            }
+        }
+        assert!(found > 100, "only {found} end components in all");
     }
 
     /// The streamed game solver against the stored one ([`crate::numeric::game::solve`]) on

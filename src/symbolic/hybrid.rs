@@ -10,13 +10,13 @@
 //!
 //! Order: the blocks are the stages of the DFA's components (sinks first, as the ADD
 //! solver's), each cut into parts by distance from its exits ([`layers`]); maximal end
-//! components are found on BDDs and deflated in every sweep.
+//! components are found by the numeric core's search on the graph of each block's rows,
+//! read from the diagrams ([`stream::end_components`]), and deflated in every sweep.
 
-use super::precompute::Spaces;
 use super::sparse::Numbering;
 use super::{Checkpoint, Inputs, SymbolicError};
 use crate::dd::{Add, Bdd, DdError, Dim, Hdd, Odd};
-use crate::numeric::stream::{self, Deflate, Shape, Stream};
+use crate::numeric::stream::{self, Shape, Stream};
 use crate::numeric::{self};
 
 /// What the hybrid solver computed.
@@ -52,12 +52,11 @@ impl Stream for Traversal {
 }
 
 /// The indices of the members of `set` in `odd` (a set over the ODD's variables).
-fn members(inp: &Inputs<'_>, odd: &Odd, set: &Bdd) -> Result<Vec<u32>, DdError> {
+fn members(odd: &Odd, set: &Bdd) -> Result<Vec<u32>, DdError> {
     let mut out = Vec::new();
-    inp.dd
-        .am
-        .from_bdd(set)?
-        .for_each_entry(&[Dim::Numbered(odd)], &mut |k, _| out.push(k[0] as u32))?;
+    odd.ranges_of(set, &mut |start, len| {
+        out.extend(start as u32..(start + len) as u32)
+    })?;
     Ok(out)
 }
 
@@ -104,11 +103,7 @@ pub(super) fn layers(
 /// Solves the undecided states `reach \ (zero | one)` by streamed Jacobi sweeps:
 /// interval iteration with deflation, the plain rule, or the bounded horizon, as `cfg`
 /// says.
-pub(crate) fn solve(
-    inp: &Inputs<'_>,
-    sp: &Spaces,
-    ck: &mut Checkpoint,
-) -> Result<HybridOutcome, SymbolicError> {
+pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<HybridOutcome, SymbolicError> {
     let e = |x| SymbolicError::from_dd("solve (numbering)", x);
     let Inputs {
         p,
@@ -166,7 +161,7 @@ pub(crate) fn solve(
         };
         blocks.push(parts.len()..parts.len() + layers.len());
         for part in &layers {
-            parts.push(members(inp, &num.odd, part).map_err(e)?);
+            parts.push(members(&num.odd, part).map_err(e)?);
             let (h, r) = if stages.len() == 1 && layers.len() == 1 {
                 (mx.human.clone(), mx.robot.clone())
             } else {
@@ -184,26 +179,33 @@ pub(crate) fn solve(
     let hdd_nodes: usize = human.iter().chain(&robot).map(Hdd::size).sum();
     let entries: u64 = human.iter().chain(&robot).map(Hdd::num_entries).sum();
     ck.check()?;
-    // Maximal end components and their exits, for deflation.
-    let mut end_components = Vec::new();
-    if sound {
-        ck.phase("solve (end components)", progress);
-        for m in super::sound::maximal_end_components(p, sp, lay, &dd.bm, &stages, ck)? {
-            end_components.push(Deflate {
-                states: members(inp, &num.odd, &m.states).map_err(e)?,
-                exits: members(inp, &choice_odd, &m.exits).map_err(e)?,
-            });
-        }
-    }
-    let shape = Shape {
+    let mut shape = Shape {
         owner,
         sh_const,
         own_const,
         parts,
         blocks,
-        end_components,
+        end_components: Vec::new(),
     };
     let trav = Traversal { human, robot };
+    // Maximal end components and their exits, for deflation: the numeric core's search on
+    // the graph of each block's rows, read from the diagrams just made (faster than BDD
+    // fixpoints where a block holds hundreds of components: temporal5's five blocks hold
+    // 501 each). The diagrams keep only the undecided successors, so the choices that
+    // may also move to a value-0 state are found on BDDs.
+    if sound {
+        ck.phase("solve (end components)", progress);
+        let among = p.enabled.and(&num.maybe).map_err(e)?;
+        let to_zero = p.rel.some_in_among(inp.zero, &among).map_err(e)?;
+        let mut runs = Vec::new();
+        choice_odd
+            .ranges_of(&to_zero, &mut |start, len| {
+                runs.push(start as u32..(start + len) as u32)
+            })
+            .map_err(e)?;
+        ck.check()?;
+        shape.end_components = stream::end_components(&trav, &shape, &runs)?;
+    }
     ck.phase("solve", progress);
     let mut solution = stream::solve(&trav, &shape, cfg, limits, progress)?;
     solution.method = format!(

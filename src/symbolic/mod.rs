@@ -777,7 +777,7 @@ pub fn solve_conjuncts(
             r
         }
         (Solver::Hybrid, _) => {
-            let out = hybrid::solve(&inputs, &sp, &mut ck)?;
+            let out = hybrid::solve(&inputs, &mut ck)?;
             initial_bounds = out.initial_bounds;
             numbered(out.values, &out.solution)
         }

@@ -1020,7 +1020,7 @@ fn solve_streamed(
                 progress,
                 counted: None,
             };
-            let out = super::hybrid::solve(&inp, &sp, ck)?;
+            let out = super::hybrid::solve(&inp, ck)?;
             let hi = out.solution.upper.clone().expect("sound bounds");
             let (mut lower, mut upper): (Vec<f64>, Vec<f64>) =
                 start.iter().map(|x| (x[0], x[1])).unzip();
