@@ -580,3 +580,66 @@ fn odd_runs_are_the_numbered_members_of_a_set() {
         Err(DdError::Support)
     ));
 }
+
+#[test]
+fn pair_numberings_know_each_members_state() {
+    use probsynth::dd::Odd;
+    // States on the even variables, pairs on all of them (the odd ones as an action's
+    // bits), each pair's state numbered; some sets skip variables. Every pair's owner must
+    // be the rank of its state, in the pairs' order.
+    let e = env();
+    let mut rng = ChaCha8Rng::seed_from_u64(29);
+    let state_vars: Vec<u32> = (0..N).step_by(2).collect();
+    let pair_vars: Vec<u32> = (0..N).collect();
+    let key = |vars: &[u32], x: u32| vars.iter().fold(0u32, |k, &v| (k << 1) | (x >> v & 1));
+    for round in 0..60 {
+        let support: Vec<u32> = state_vars
+            .iter()
+            .copied()
+            .filter(|_| rng.gen_bool(0.7))
+            .collect();
+        let numbered: Vec<bool> = random_values(&mut rng, &support, [0.1, 0.4, 0.7][round % 3])
+            .iter()
+            .map(|&v| v != 0.0)
+            .collect();
+        let support: Vec<u32> = pair_vars
+            .iter()
+            .copied()
+            .filter(|_| rng.gen_bool(0.7))
+            .collect();
+        let pairs: Vec<bool> = random_values(&mut rng, &support, [0.2, 0.5, 0.9][round / 3 % 3])
+            .iter()
+            .zip(&numbered)
+            .map(|(&v, &s)| v != 0.0 && s)
+            .collect();
+        let (so, po) = (
+            Odd::new(&bdd_of(&e, &numbered), &state_vars).unwrap(),
+            Odd::new(&bdd_of(&e, &pairs), &pair_vars).unwrap(),
+        );
+        let sorted = |set: &[bool], vars: &[u32]| {
+            let mut m: Vec<u32> = (0..1u32 << N)
+                .filter(|&x| set[x as usize])
+                .map(|x| key(vars, x))
+                .collect();
+            m.sort_unstable();
+            m.dedup();
+            m
+        };
+        let (states, members) = (sorted(&numbered, &state_vars), sorted(&pairs, &pair_vars));
+        // The assignment of each pair (by its key over all variables), and its state's rank.
+        let want: Vec<u64> = members
+            .iter()
+            .map(|&k| {
+                let x = (0..N).fold(0u32, |x, i| x | ((k >> (N - 1 - i) & 1) << i));
+                states.binary_search(&key(&state_vars, x)).unwrap() as u64
+            })
+            .collect();
+        let mut got = Vec::new();
+        po.owners(&so, &mut |start, len, s, follows| {
+            assert_eq!(start, got.len() as u64, "round {round}: runs in order");
+            got.extend((0..len).map(|i| if follows { s + i } else { s }));
+        })
+        .unwrap();
+        assert_eq!(got, want, "round {round}");
+    }
+}

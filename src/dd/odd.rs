@@ -241,6 +241,88 @@ impl Odd {
         })
     }
 
+    /// For an ODD over pairs (`self`: a state's variables and others, such as an action's)
+    /// whose every member's state is numbered by `states` (over the state's variables
+    /// alone), the state of each member, in runs: `f(start, len, state, follows)` says that
+    /// members `start .. start + len` belong to `state` (`follows == false`) or to the
+    /// states `state .. state + len`, one each (`follows == true`). Found by walking both
+    /// ODDs together: below a point where only state variables remain and both count alike,
+    /// the two numberings coincide; below one where only the others remain, the state is
+    /// fixed.
+    ///
+    /// # Errors
+    /// [`DdError::Support`] when `states`' variables are not among this ODD's, or a
+    /// member's state is not numbered by `states`.
+    pub fn owners(
+        &self,
+        states: &Odd,
+        f: &mut dyn FnMut(u64, u64, u64, bool),
+    ) -> Result<(), DdError> {
+        // Whether each of this ODD's levels is one of the state's.
+        let mut is_state = Vec::with_capacity(self.levels.len());
+        let mut j = 0;
+        for &l in &self.levels {
+            let here = j < states.levels.len() && states.levels[j] == l;
+            j += usize::from(here);
+            is_state.push(here);
+        }
+        if j != states.levels.len() {
+            return Err(DdError::Support);
+        }
+        // State levels at or below each level, to know when only they remain.
+        let mut states_below = vec![0usize; self.levels.len() + 1];
+        for i in (0..self.levels.len()).rev() {
+            states_below[i] = states_below[i + 1] + usize::from(is_state[i]);
+        }
+        struct Walk<'a> {
+            pairs: &'a Odd,
+            states: &'a Odd,
+            is_state: Vec<bool>,
+            states_below: Vec<usize>,
+        }
+        impl Walk<'_> {
+            /// Pair node `n` and state node `m` at level `i`, the first pair below them
+            /// numbered `at` and the first state `at_state`.
+            fn rec(
+                &self,
+                (n, m): (u32, u32),
+                i: usize,
+                (at, at_state): (u64, u64),
+                f: &mut dyn FnMut(u64, u64, u64, bool),
+            ) -> Result<(), DdError> {
+                if n == EMPTY {
+                    return Ok(());
+                }
+                if m == EMPTY {
+                    return Err(DdError::Support);
+                }
+                let (pn, sn) = (self.pairs.nodes[n as usize], self.states.nodes[m as usize]);
+                if self.states_below[i] == 0 {
+                    f(at, pn.count, at_state, false);
+                    return Ok(());
+                }
+                if self.states_below[i] == self.pairs.levels.len() - i && pn.count == sn.count {
+                    f(at, pn.count, at_state, true);
+                    return Ok(());
+                }
+                let (els, then, step) = if self.is_state[i] {
+                    ((pn.els, sn.els), (pn.then, sn.then), sn.else_count)
+                } else {
+                    ((pn.els, m), (pn.then, m), 0)
+                };
+                self.rec(els, i + 1, (at, at_state), f)?;
+                self.rec(then, i + 1, (at + pn.else_count, at_state + step), f)
+            }
+        }
+        let w = Walk {
+            pairs: self,
+            states,
+            is_state,
+            states_below,
+        };
+        w.rec((self.root, states.root), 0, (0, 0), f)
+    }
+
     /// The assignment of index `i` (the inverse of [`Odd::index`]): each numbered variable
     /// with its value, or `None` when `i` is out of range.
     pub fn assignment(&self, mut i: u64) -> Option<Vec<(u32, bool)>> {

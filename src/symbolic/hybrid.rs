@@ -119,15 +119,21 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<HybridOutco
     let num = Numbering::new(inp, false).map_err(e)?;
     let n = num.len();
     // Choices numbered by an ODD over current and action variables; the k-th enabled
-    // (state, action) pair read in level order is choice k, so its state is the owner.
+    // (state, action) pair read in level order is choice k, so its state is the owner,
+    // read in runs by walking that ODD and the states' together.
     let choice_odd = num.choice_odd(inp).map_err(e)?;
     let k = choice_odd.len() as usize;
     let mut owner = Vec::with_capacity(k);
-    mx.enabled01
-        .for_each_entry(
-            &[Dim::Numbered(&num.odd), Dim::Bits(&num.action_vars)],
-            &mut |key, _| owner.push(key[0] as u32),
-        )
+    choice_odd
+        .owners(&num.odd, &mut |start, len, s, follows| {
+            debug_assert_eq!(start as usize, owner.len());
+            let s = s as u32;
+            if follows {
+                owner.extend(s..s + len as u32);
+            } else {
+                owner.extend(std::iter::repeat_n(s, len as usize));
+            }
+        })
         .map_err(e)?;
     if owner.len() != k {
         return Err(e(DdError::Support));
