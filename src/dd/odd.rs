@@ -241,6 +241,23 @@ impl Odd {
         })
     }
 
+    /// The indices of the numbered assignments that satisfy `set`, increasing: the runs
+    /// of [`Odd::ranges_of`] listed.
+    ///
+    /// # Errors
+    /// [`DdError::Support`] when `set` depends on a variable outside the ODD's, or the
+    /// ODD numbers more than `u32::MAX` assignments.
+    pub fn members(&self, set: &Bdd) -> Result<Vec<u32>, DdError> {
+        if self.len() > u64::from(u32::MAX) {
+            return Err(DdError::Support);
+        }
+        let mut out = Vec::new();
+        self.ranges_of(set, &mut |start, len| {
+            out.extend(start as u32..(start + len) as u32)
+        })?;
+        Ok(out)
+    }
+
     /// For an ODD over pairs (`self`: a state's variables and others, such as an action's)
     /// whose every member's state is numbered by `states` (over the state's variables
     /// alone), the state of each member, in runs: `f(start, len, state, follows)` says that

@@ -51,15 +51,6 @@ impl Stream for Traversal {
     }
 }
 
-/// The indices of the members of `set` in `odd` (a set over the ODD's variables).
-fn members(odd: &Odd, set: &Bdd) -> Result<Vec<u32>, DdError> {
-    let mut out = Vec::new();
-    odd.ranges_of(set, &mut |start, len| {
-        out.extend(start as u32..(start + len) as u32)
-    })?;
-    Ok(out)
-}
-
 /// The most parts a block is cut into.
 const MAX_PARTS: usize = 64;
 
@@ -167,7 +158,7 @@ pub(crate) fn solve(inp: &Inputs<'_>, ck: &mut Checkpoint) -> Result<HybridOutco
         };
         blocks.push(parts.len()..parts.len() + layers.len());
         for part in &layers {
-            parts.push(members(&num.odd, part).map_err(e)?);
+            parts.push(num.odd.members(part).map_err(e)?);
             let (h, r) = if stages.len() == 1 && layers.len() == 1 {
                 (mx.human.clone(), mx.robot.clone())
             } else {

@@ -480,12 +480,11 @@ impl LayerIndex {
     }
 
     /// Per node: whether it is in `set` (product states).
-    fn flags(&self, am: &crate::dd::AddManager, set: &Bdd) -> Result<Vec<bool>, DdError> {
+    fn flags(&self, set: &Bdd) -> Result<Vec<bool>, DdError> {
         let mut out = vec![false; self.len()];
-        am.from_bdd(set)?
-            .for_each_entry(&[Dim::Numbered(&self.odd)], &mut |k, _| {
-                out[k[0] as usize] = true
-            })?;
+        self.odd.ranges_of(set, &mut |start, len| {
+            out[start as usize..(start + len) as usize].fill(true)
+        })?;
         Ok(out)
     }
 
@@ -667,8 +666,8 @@ fn read_layer(
     let n = idx.len();
     let (inter, fail) = options(m, &idx, &sets.nodes, rel, below)?;
     let mut l = layer_rows(m, p, &idx, odd_next, (&inter, &fail), None)?;
-    let (zero, one) = (idx.flags(am, &sets.zero)?, idx.flags(am, &sets.one)?);
-    l.target = idx.flags(am, &sets.target)?;
+    let (zero, one) = (idx.flags(&sets.zero)?, idx.flags(&sets.one)?);
+    l.target = idx.flags(&sets.target)?;
     l.sure = idx.first_in(am, &action_vars, &sets.sure)?;
     l.class = Class::of_states(n, |i| one[i], |i| zero[i]);
     let acts = idx.choices.iter().map(|x| x.1).collect();
@@ -830,22 +829,9 @@ impl crate::numeric::stream::GameStream for Streamed<'_> {
         let order = &self.idx.level_order;
         let mut out = Vec::with_capacity(mecs.len());
         for mec in mecs {
-            let mut states = Vec::new();
-            am.from_bdd(&mec.states)
-                .and_then(|a| {
-                    a.for_each_entry(&[Dim::Numbered(&self.idx.odd)], &mut |k, _| {
-                        states.push(k[0] as u32)
-                    })
-                })
-                .map_err(e)?;
-            let mut exits = Vec::new();
-            am.from_bdd(&mec.exits)
-                .and_then(|a| {
-                    a.for_each_entry(&[Dim::Numbered(&self.choice_odd)], &mut |k, _| {
-                        exits.push(order[k[0] as usize])
-                    })
-                })
-                .map_err(e)?;
+            let states = self.idx.odd.members(&mec.states).map_err(e)?;
+            let exits = self.choice_odd.members(&mec.exits).map_err(e)?;
+            let exits = exits.iter().map(|&c| order[c as usize]).collect();
             out.push(crate::numeric::stream::Deflate { states, exits });
         }
         Ok(out)
@@ -895,10 +881,10 @@ fn solve_streamed(
     let n = idx.len();
     let k = idx.choices.len();
     let (zero, one) = (
-        idx.flags(am, &sets.zero).map_err(e)?,
-        idx.flags(am, &sets.one).map_err(e)?,
+        idx.flags(&sets.zero).map_err(e)?,
+        idx.flags(&sets.one).map_err(e)?,
     );
-    let target = idx.flags(am, &sets.target).map_err(e)?;
+    let target = idx.flags(&sets.target).map_err(e)?;
     let class = Class::of_states(n, |i| one[i], |i| zero[i]);
     let sure = idx.first_in(am, &action_vars, &sets.sure).map_err(e)?;
     let maybe = sets
@@ -922,7 +908,7 @@ fn solve_streamed(
     let (mut human, mut robot, mut parts) = (Vec::new(), Vec::new(), Vec::new());
     for part in &parts_bdd {
         parts.push(
-            idx.flags(am, part)
+            idx.flags(part)
                 .map_err(e)?
                 .iter()
                 .enumerate()
