@@ -1,6 +1,7 @@
 //! Graph structure of a [`System`]: strongly connected components in topological order
-//! and maximal end components; and the breadth-first order of any graph given by its
-//! successors (the states a policy or strategy visits).
+//! and maximal end components (of any [`ChoiceGraph`]: a stored system, or a [`Skeleton`]
+//! of successors read from a streamed one); and the breadth-first order of any graph
+//! given by its successors (the states a policy or strategy visits).
 
 use super::System;
 
