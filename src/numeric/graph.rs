@@ -42,6 +42,11 @@ impl Rows {
     pub fn of(&self, r: usize) -> &[u32] {
         &self.item[self.start[r]..self.start[r + 1]]
     }
+
+    /// The lists as they are stored: row `r`'s items are `item[start[r]..start[r + 1]]`.
+    pub fn into_parts(self) -> (Vec<usize>, Vec<u32>) {
+        (self.start, self.item)
+    }
 }
 
 /// The states reachable from `start` in breadth-first order, over `n` states whose
@@ -235,28 +240,21 @@ pub struct Skeleton {
 
 impl Skeleton {
     /// The graph on `sh_leaves.len()` states whose choices are numbered state by state
-    /// (`state_of[c]`, non-decreasing, is choice `c`'s state), with the successors the
+    /// (state `s`'s are `first[s]..first[s + 1]`), with the successors the
     /// `(state, successor)` pairs of `shared` and the `(choice, successor)` pairs of `own`
     /// give (each called twice, giving the same pairs: [`Rows::from_pairs`]).
     pub fn new(
-        state_of: &[u32],
+        first: Vec<usize>,
         sh_leaves: Vec<bool>,
         own_leaves: Vec<bool>,
         shared: &dyn Fn(Push<'_>),
         own: &dyn Fn(Push<'_>),
     ) -> Skeleton {
-        let n = sh_leaves.len();
-        let mut first = vec![0usize; n + 1];
-        for &s in state_of {
-            first[s as usize + 1] += 1;
-        }
-        for s in 0..n {
-            first[s + 1] += first[s];
-        }
+        let (n, k) = (sh_leaves.len(), own_leaves.len());
         Skeleton {
             first,
             shared: Rows::from_pairs(n, shared),
-            own: Rows::from_pairs(state_of.len(), own),
+            own: Rows::from_pairs(k, own),
             sh_leaves,
             own_leaves,
         }

@@ -609,14 +609,10 @@ pub fn end_components<S: Stream>(
                 push(local[shape.owner[c as usize] as usize], c);
             }
         });
-        let of_block: Vec<u32> = (0..states.len())
-            .flat_map(|s| choices.of(s))
-            .copied()
-            .collect();
-        let state_of: Vec<u32> = (0..states.len() as u32)
-            .flat_map(|s| std::iter::repeat_n(s, choices.of(s as usize).len()))
-            .collect();
-        drop(choices);
+        // Stored state by state: the block's numbering of its choices (the state outside
+        // has none).
+        let (mut first, of_block) = choices.into_parts();
+        first.push(of_block.len());
         for (j, &c) in of_block.iter().enumerate() {
             local_choice[c as usize] = j as u32;
         }
@@ -632,7 +628,7 @@ pub fn end_components<S: Stream>(
             .collect();
         let own_leaves = of_block.iter().map(|&c| leaves[c as usize]).collect();
         let g = graph::Skeleton::new(
-            &state_of,
+            first,
             sh_leaves,
             own_leaves,
             &|push| {
