@@ -104,6 +104,81 @@ struct Work<'a, S: Stream> {
     ec_of: Vec<u32>,
     exit: Vec<u64>,
     ec_best: Vec<[f64; 2]>,
+    /// Whether the accumulators are reset as they are read ([`Work::improve`]), so that a
+    /// part's next sweep need not write them first: one pass less over the choices per
+    /// sweep. Off where the sums are read after the sweep (the game's adversary, the
+    /// choices' values).
+    recycle: bool,
+    /// Per part, whether its accumulators hold their starting values (the constants, and
+    /// no best yet).
+    ready: Vec<bool>,
+    /// The second half's bests per state and per end component, where a part is large
+    /// enough to fold its choices on two threads (else empty).
+    best2: Vec<[f64; 2]>,
+    ec_best2: Vec<[f64; 2]>,
+    /// Parts with at least this many states (choices) use two threads
+    /// ([`PARALLEL_STATES`]; a test sets others).
+    parallel: usize,
+}
+
+/// What folding choices into their states' bests reads, shared by the two halves.
+struct Fold<'b> {
+    owner: &'b [u32],
+    sh: &'b [[f64; 2]],
+    own_const: &'b [f64],
+    caps: Option<&'b Caps>,
+    exit: &'b [u64],
+    ec_of: &'b [u32],
+    terms: &'b [u32],
+    deflating: bool,
+    recycle: bool,
+}
+
+impl Fold<'_> {
+    /// Folds the choices `cs` (each at least `base`; `own[i]` is choice `base + i`'s sums)
+    /// into `best` and, for exits, `ec_best`; with `recycle`, each choice's sums are reset
+    /// to its constant once read.
+    fn run(
+        &self,
+        cs: &[u32],
+        base: usize,
+        own: &mut [[f64; 2]],
+        best: &mut [[f64; 2]],
+        ec_best: &mut [[f64; 2]],
+    ) {
+        for &c in cs {
+            let c = c as usize;
+            let s = self.owner[c] as usize;
+            let o = &mut own[c - base];
+            let v = sum(self.sh[s], *o, self.caps, c);
+            if self.recycle {
+                *o = [self.own_const[c]; 2];
+            }
+            let m = &mut best[s];
+            *m = [m[0].max(v[0]), m[1].max(v[1])];
+            if self.deflating && self.exit[c / 64] & (1 << (c % 64)) != 0 {
+                let v = outward2(v, self.terms[s]);
+                let e = &mut ec_best[self.ec_of[s] as usize];
+                *e = [e[0].max(v[0]), e[1].max(v[1])];
+            }
+        }
+    }
+}
+
+/// A choice's value in both lanes: its state's shared sums `h` plus its own `o`, cut at
+/// the adversary's caps in a game layer.
+fn sum(h: [f64; 2], o: [f64; 2], caps: Option<&Caps>, c: usize) -> [f64; 2] {
+    let v = [h[0] + o[0], h[1] + o[1]];
+    match caps {
+        Some(k) => [v[0].min(k.lo[c]), v[1].min(k.hi[c])],
+        None => v,
+    }
+}
+
+/// Both lanes of an update of `k` terms rounded outward (see [`outward`]).
+fn outward2(v: [f64; 2], k: u32) -> [f64; 2] {
+    let k = k as usize;
+    [outward(v[0], k).0, outward(v[1], k).1]
 }
 
 impl<'a, S: Stream> Work<'a, S> {
@@ -160,7 +235,24 @@ impl<'a, S: Stream> Work<'a, S> {
             ec_of,
             exit,
             ec_best: vec![[0.0; 2]; shape.end_components.len()],
+            recycle: false,
+            ready: vec![false; shape.parts.len()],
+            best2: Vec::new(),
+            ec_best2: Vec::new(),
+            parallel: usize::MAX,
         }
+        .with_parallel(PARALLEL_STATES)
+    }
+
+    /// Two threads on the parts with at least `parallel` states, and on the choices of
+    /// those with at least `parallel` choices (the second half's bests allocated if any).
+    fn with_parallel(mut self, parallel: usize) -> Self {
+        self.parallel = parallel.max(2);
+        if self.choices.iter().any(|c| c.len() >= self.parallel) {
+            self.best2 = vec![[0.0; 2]; self.best.len()];
+            self.ec_best2 = vec![[0.0; 2]; self.ec_best.len()];
+        }
+        self
     }
 
     /// Counts the terms of the rows of part `b` (its shared entries, its longest
@@ -171,6 +263,7 @@ impl<'a, S: Stream> Work<'a, S> {
             return Ok(());
         }
         self.counted[b] = true;
+        self.ready[b] = false;
         for &s in &self.shape.parts[b] {
             self.sh[s as usize][0] = 0.0;
         }
@@ -195,22 +288,26 @@ impl<'a, S: Stream> Work<'a, S> {
     /// `v`, state `s`'s two bounds as floating point summed them, rounded outward (see
     /// [`outward`]).
     fn outward(&self, s: usize, v: [f64; 2]) -> [f64; 2] {
-        let k = self.terms[s] as usize;
-        [outward(v[0], k).0, outward(v[1], k).1]
+        outward2(v, self.terms[s])
     }
 
     /// One streamed multiplication of the rows of part `b` by both lanes of `x`.
     fn apply(&mut self, b: usize, x: &[[f64; 2]]) -> Result<(), S::Error> {
         let sh_const = &self.shape.sh_const;
         let own_const = &self.shape.own_const;
-        for &s in &self.shape.parts[b] {
-            let c = sh_const[s as usize];
-            self.sh[s as usize] = [c, c];
-            self.best[s as usize] = [f64::NEG_INFINITY; 2];
-        }
-        for &c in &self.choices[b] {
-            let k = own_const[c as usize];
-            self.own[c as usize] = [k, k];
+        if !std::mem::take(&mut self.ready[b]) {
+            for &s in &self.shape.parts[b] {
+                let c = sh_const[s as usize];
+                self.sh[s as usize] = [c, c];
+                self.best[s as usize] = [f64::NEG_INFINITY; 2];
+                if let Some(b2) = self.best2.get_mut(s as usize) {
+                    *b2 = [f64::NEG_INFINITY; 2];
+                }
+            }
+            for &c in &self.choices[b] {
+                let k = own_const[c as usize];
+                self.own[c as usize] = [k, k];
+            }
         }
         let (sh, own, m) = (&mut self.sh, &mut self.own, self.m);
         let mut shared = || {
@@ -228,7 +325,7 @@ impl<'a, S: Stream> Work<'a, S> {
             })
         };
         // The two parts of the rows write apart: on a large part they run on two threads.
-        if self.shape.parts[b].len() >= PARALLEL_STATES {
+        if self.shape.parts[b].len() >= self.parallel {
             let (a, o) = std::thread::scope(|sc| {
                 let h = sc.spawn(shared);
                 let o = own();
@@ -241,20 +338,34 @@ impl<'a, S: Stream> Work<'a, S> {
             own()?;
         }
         // Each choice's value goes to its state's best and, for a choice leaving an end
-        // component (once the part's terms are counted), to the component's best exit.
-        let deflating = !self.ec_of.is_empty() && self.counted[b];
-        for &c in &self.choices[b] {
-            let c = c as usize;
-            let s = self.shape.owner[c] as usize;
-            let v = self.choice(c);
-            let m = &mut self.best[s];
-            m[0] = m[0].max(v[0]);
-            m[1] = m[1].max(v[1]);
-            if deflating && self.exit[c / 64] & (1 << (c % 64)) != 0 {
-                let v = self.outward(s, v);
-                let e = &mut self.ec_best[self.ec_of[s] as usize];
-                *e = [e[0].max(v[0]), e[1].max(v[1])];
-            }
+        // component (once the part's terms are counted), to the component's best exit. On
+        // a large part the choices are folded in two halves on two threads, the second
+        // into bests of its own (`best2`, `ec_best2`, merged where they are read): a
+        // state's choices lie in both halves, as the choices are numbered action-major.
+        let fold = Fold {
+            owner: &self.shape.owner,
+            sh: &self.sh,
+            own_const,
+            caps: self.caps,
+            exit: &self.exit,
+            ec_of: &self.ec_of,
+            terms: &self.terms,
+            deflating: !self.ec_of.is_empty() && self.counted[b],
+            recycle: self.recycle,
+        };
+        let cs = &self.choices[b];
+        if cs.len() >= self.parallel && !self.best2.is_empty() {
+            let (lo, hi) = cs.split_at(cs.len() / 2);
+            let (own_lo, own_hi) = self.own.split_at_mut(hi[0] as usize);
+            let (best2, ec_best2) = (&mut self.best2, &mut self.ec_best2);
+            std::thread::scope(|sc| {
+                let fold = &fold;
+                let h = sc.spawn(move || fold.run(hi, hi[0] as usize, own_hi, best2, ec_best2));
+                fold.run(lo, 0, own_lo, &mut self.best, &mut self.ec_best);
+                h.join().unwrap_or_else(|p| std::panic::resume_unwind(p));
+            });
+        } else {
+            fold.run(cs, 0, &mut self.own, &mut self.best, &mut self.ec_best);
         }
         Ok(())
     }
@@ -262,23 +373,48 @@ impl<'a, S: Stream> Work<'a, S> {
     /// Choice `c`'s value in both lanes from the last `apply` of its part (cut at the
     /// adversary's caps in a game layer).
     fn choice(&self, c: usize) -> [f64; 2] {
-        let (h, o) = (self.sh[self.shape.owner[c] as usize], self.own[c]);
-        let v = [h[0] + o[0], h[1] + o[1]];
-        match self.caps {
-            Some(k) => [v[0].min(k.lo[c]), v[1].min(k.hi[c])],
-            None => v,
-        }
+        sum(
+            self.sh[self.shape.owner[c] as usize],
+            self.own[c],
+            self.caps,
+            c,
+        )
     }
 
     /// The Bellman update of state `s` in both lanes from the last `apply` (0 without
     /// choices).
     fn value(&self, s: usize) -> [f64; 2] {
-        let b = self.best[s];
+        let mut b = self.best[s];
+        if let Some(b2) = self.best2.get(s) {
+            b = [b[0].max(b2[0]), b[1].max(b2[1])];
+        }
         if b[0] == f64::NEG_INFINITY {
             [0.0; 2]
         } else {
             b
         }
+    }
+
+    /// One sweep of part `b`: its rows applied to `x`, and each of its states' bounds
+    /// tightened by its update, rounded outward. With `recycle`, each state's
+    /// accumulators are reset once read, so the part is ready for its next sweep.
+    fn improve(&mut self, b: usize, x: &mut [[f64; 2]]) -> Result<(), S::Error> {
+        self.count(b)?;
+        self.apply(b, x)?;
+        for &s in &self.shape.parts[b] {
+            let s = s as usize;
+            let v = self.outward(s, self.value(s));
+            x[s] = [x[s][0].max(v[0]), x[s][1].min(v[1])];
+            if self.recycle {
+                self.sh[s] = [self.shape.sh_const[s]; 2];
+                self.best[s] = [f64::NEG_INFINITY; 2];
+                if let Some(b2) = self.best2.get_mut(s) {
+                    *b2 = [f64::NEG_INFINITY; 2];
+                }
+            }
+        }
+        self.ready[b] = self.recycle;
+        Ok(())
     }
 
     fn states<'b>(&'b self, blocks: &'b [usize]) -> impl Iterator<Item = usize> + 'b {
@@ -311,13 +447,7 @@ impl<'a, S: Stream> Work<'a, S> {
             budget.sweep(g)?;
             for &b in blocks {
                 for part in self.shape.blocks[b].clone() {
-                    self.count(part)?;
-                    self.apply(part, x)?;
-                    for &s in &self.shape.parts[part] {
-                        let s = s as usize;
-                        let v = self.outward(s, self.value(s));
-                        x[s] = [x[s][0].max(v[0]), x[s][1].min(v[1])];
-                    }
+                    self.improve(part, x)?;
                 }
             }
             // Deflation: the best exit under the old upper bound caps the component, and
@@ -325,7 +455,11 @@ impl<'a, S: Stream> Work<'a, S> {
             // state of the component almost surely, so each state is worth its best exit).
             for &b in blocks {
                 for &i in &self.ecs[b] {
-                    let best = std::mem::replace(&mut self.ec_best[i], [0.0; 2]);
+                    let mut best = std::mem::replace(&mut self.ec_best[i], [0.0; 2]);
+                    if let Some(b2) = self.ec_best2.get_mut(i) {
+                        let b2 = std::mem::replace(b2, [0.0; 2]);
+                        best = [best[0].max(b2[0]), best[1].max(b2[1])];
+                    }
                     for &s in &self.shape.end_components[i].states {
                         let v = &mut x[s as usize];
                         *v = [v[0].max(best[0]), v[1].min(best[1])];
@@ -348,8 +482,18 @@ pub fn solve<S: Stream>(
     limits: &Limits,
     progress: &dyn Progress,
 ) -> Result<Solution, S::Error> {
+    solve_on(Work::new(m, shape, None), cfg, limits, progress)
+}
+
+/// [`solve`] with the accumulators `w`.
+fn solve_on<S: Stream>(
+    mut w: Work<'_, S>,
+    cfg: &SolveConfig,
+    limits: &Limits,
+    progress: &dyn Progress,
+) -> Result<Solution, S::Error> {
+    let shape = w.shape;
     let n = shape.sh_const.len();
-    let mut w = Work::new(m, shape, None);
     let all: Vec<usize> = (0..shape.blocks.len()).collect();
     let mut budget = Budget::new(cfg, limits, progress);
     if !cfg.sound || cfg.horizon.is_some() {
@@ -416,6 +560,7 @@ pub fn solve<S: Stream>(
         });
     }
     let mut x = vec![[0.0, 1.0]; n];
+    w.recycle = true;
     let tol = 2.0 * cfg.epsilon / shape.blocks.len().max(1) as f64;
     let mut inherited: f64 = 0.0;
     for b in 0..shape.blocks.len() {
@@ -504,13 +649,7 @@ pub fn solve_game<S: GameStream>(
         }
         budget.sweep(g)?;
         for part in 0..shape.parts.len() {
-            w.count(part)?;
-            w.apply(part, &x)?;
-            for &s in &shape.parts[part] {
-                let s = s as usize;
-                let v = w.outward(s, w.value(s));
-                x[s] = [x[s][0].max(v[0]), x[s][1].min(v[1])];
-            }
+            w.improve(part, &mut x)?;
         }
         sweeps += 1;
         if sweeps.is_power_of_two() || sweeps.is_multiple_of(32) {
@@ -851,6 +990,61 @@ mod tests {
         b.end_choice(0.0, 0.0);
         b.end_state(0.0, 0.0);
         b.finish()
+    }
+
+    #[test]
+    fn two_threads_give_the_one_threads_bounds_to_the_bit() {
+        // A random system large enough to split, with self-loops (end components) and
+        // mass to value 1 and 0; solved with every part on two threads and on one.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let n = 3_000u32;
+        let mut b = SystemBuilder::new();
+        for s in 0..n {
+            let sh = rng.gen_bool(0.5);
+            if sh {
+                b.shared(rng.gen_range(0..n), 0.25);
+            }
+            let left = if sh { 0.75 } else { 1.0 };
+            for _ in 0..rng.gen_range(1..4) {
+                if rng.gen_bool(0.2) {
+                    b.own(s, left);
+                    b.end_choice(0.0, 0.0);
+                } else {
+                    let t = (s + rng.gen_range(1..5)) % n;
+                    b.own(t, left * 0.9);
+                    b.end_choice(left * 0.05, left * 0.05);
+                }
+            }
+            b.end_state(0.0, 0.0);
+        }
+        let sys = b.finish();
+        let cfg = SolveConfig {
+            epsilon: 1e-9,
+            sound: true,
+            topological: true,
+            ..SolveConfig::default()
+        };
+        for cut in [Cut::Whole, Cut::Components] {
+            let (shape, part_of) = shape_of(&sys, cut);
+            assert!(!shape.end_components.is_empty());
+            let m = (&sys, part_of.as_slice());
+            let one = Work::new(&m, &shape, None).with_parallel(usize::MAX);
+            let two = Work::new(&m, &shape, None).with_parallel(2);
+            assert!(two.best2.len() == n as usize && one.best2.is_empty());
+            let a = solve_on(one, &cfg, &Limits::default(), &Silent).unwrap();
+            let b = solve_on(two, &cfg, &Limits::default(), &Silent).unwrap();
+            assert_eq!(a.lower, b.lower, "{cut:?}");
+            assert_eq!(a.upper, b.upper, "{cut:?}");
+            assert_eq!(a.iterations, b.iterations, "{cut:?}");
+            let stored =
+                crate::numeric::sound::solve(&sys, &cfg, &Limits::default(), &Silent).unwrap();
+            let (hi, stored_hi) = (b.upper.as_ref().unwrap(), stored.upper.as_ref().unwrap());
+            for (s, (&lo, &h)) in b.lower.iter().zip(hi).enumerate() {
+                assert!(lo <= stored_hi[s] + 1e-12, "{cut:?} state {s}");
+                assert!(stored.lower[s] <= h + 1e-12, "{cut:?} state {s}");
+            }
+        }
     }
 
     #[test]
