@@ -242,19 +242,25 @@ impl Skeleton {
     /// The graph on `sh_leaves.len()` states whose choices are numbered state by state
     /// (state `s`'s are `first[s]..first[s + 1]`), with the successors the
     /// `(state, successor)` pairs of `shared` and the `(choice, successor)` pairs of `own`
-    /// give (each called twice, giving the same pairs: [`Rows::from_pairs`]).
+    /// give (each called twice, giving the same pairs: [`Rows::from_pairs`]). The two
+    /// parts are read on two threads.
     pub fn new(
         first: Vec<usize>,
         sh_leaves: Vec<bool>,
         own_leaves: Vec<bool>,
-        shared: &dyn Fn(Push<'_>),
-        own: &dyn Fn(Push<'_>),
+        shared: &(dyn Fn(Push<'_>) + Sync),
+        own: &(dyn Fn(Push<'_>) + Sync),
     ) -> Skeleton {
         let (n, k) = (sh_leaves.len(), own_leaves.len());
+        let (shared, own) = std::thread::scope(|sc| {
+            let h = sc.spawn(|| Rows::from_pairs(n, shared));
+            let own = Rows::from_pairs(k, own);
+            (h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)), own)
+        });
         Skeleton {
             first,
-            shared: Rows::from_pairs(n, shared),
-            own: Rows::from_pairs(k, own),
+            shared,
+            own,
             sh_leaves,
             own_leaves,
         }

@@ -729,10 +729,11 @@ pub fn end_components<S: Stream>(
     drop(block_of);
     // Numbers within the current block (u32::MAX outside it).
     let (mut local, mut local_choice) = (vec![u32::MAX; n], vec![u32::MAX; k]);
-    let failed = std::cell::RefCell::new(None);
+    let failed = std::sync::Mutex::new(None);
     let fail = |r: Result<(), S::Error>| {
         if let Err(e) = r {
-            failed.borrow_mut().get_or_insert(e);
+            let mut f = failed.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+            f.get_or_insert(e);
         }
     };
     let mut out = Vec::new();
@@ -781,7 +782,11 @@ pub fn end_components<S: Stream>(
                 }
             },
         );
-        if let Some(e) = failed.borrow_mut().take() {
+        if let Some(e) = failed
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .take()
+        {
             return Err(e);
         }
         let mut region = vec![true; states.len()];
