@@ -99,11 +99,15 @@ struct Work<'a, S: Stream> {
     counted: Vec<bool>,
     /// Each state's end component in the shape (`u32::MAX`: none), whether each choice
     /// leaves its end component (a bit set), and each component's best exit so far in
-    /// this sweep, rounded outward: collected as the choices are summed, so deflation
-    /// reads no row twice.
+    /// this sweep as floating point summed it: collected as the choices are summed, so
+    /// deflation reads no row twice. It is rounded outward once per component, by the
+    /// most terms of any of its exits' states (`ec_terms`, 0 until known): outward
+    /// rounding grows with the value and with the terms, so this bounds every exit's
+    /// rounding at once (a few ulps looser than rounding each exit by its own state's).
     ec_of: Vec<u32>,
     exit: Vec<u64>,
     ec_best: Vec<[f64; 2]>,
+    ec_terms: Vec<u32>,
     /// Whether the accumulators are reset as they are read ([`Work::improve`]), so that a
     /// part's next sweep need not write them first: one pass less over the choices per
     /// sweep. Off where the sums are read after the sweep (the game's adversary, the
@@ -129,14 +133,13 @@ struct Fold<'b> {
     caps: Option<&'b Caps>,
     exit: &'b [u64],
     ec_of: &'b [u32],
-    terms: &'b [u32],
     deflating: bool,
     recycle: bool,
 }
 
 impl Fold<'_> {
     /// Folds the choices `cs` (each at least `base`; `own[i]` is choice `base + i`'s sums)
-    /// into `best` and, for exits, `ec_best`; with `recycle`, each choice's sums are reset
+    /// into `best` and, for exits, `ec_best` (not rounded yet); with `recycle`, each choice's sums are reset
     /// to its constant once read.
     fn run(
         &self,
@@ -157,7 +160,6 @@ impl Fold<'_> {
             let m = &mut best[s];
             *m = [m[0].max(v[0]), m[1].max(v[1])];
             if self.deflating && self.exit[c / 64] & (1 << (c % 64)) != 0 {
-                let v = outward2(v, self.terms[s]);
                 let e = &mut ec_best[self.ec_of[s] as usize];
                 *e = [e[0].max(v[0]), e[1].max(v[1])];
             }
@@ -235,6 +237,7 @@ impl<'a, S: Stream> Work<'a, S> {
             ec_of,
             exit,
             ec_best: vec![[0.0; 2]; shape.end_components.len()],
+            ec_terms: vec![0; shape.end_components.len()],
             recycle: false,
             ready: vec![false; shape.parts.len()],
             best2: Vec::new(),
@@ -349,7 +352,6 @@ impl<'a, S: Stream> Work<'a, S> {
             caps: self.caps,
             exit: &self.exit,
             ec_of: &self.ec_of,
-            terms: &self.terms,
             deflating: !self.ec_of.is_empty() && self.counted[b],
             recycle: self.recycle,
         };
@@ -460,6 +462,14 @@ impl<'a, S: Stream> Work<'a, S> {
                         let b2 = std::mem::replace(b2, [0.0; 2]);
                         best = [best[0].max(b2[0]), best[1].max(b2[1])];
                     }
+                    if self.ec_terms[i] == 0 {
+                        // Every part of the block is counted by now.
+                        let (owner, terms) = (&self.shape.owner, &self.terms);
+                        self.ec_terms[i] = (self.shape.end_components[i].exits.iter())
+                            .map(|&c| terms[owner[c as usize] as usize])
+                            .fold(2, u32::max);
+                    }
+                    let best = outward2(best, self.ec_terms[i]);
                     for &s in &self.shape.end_components[i].states {
                         let v = &mut x[s as usize];
                         *v = [v[0].max(best[0]), v[1].min(best[1])];
