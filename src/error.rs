@@ -34,6 +34,21 @@ pub enum Error {
     /// The run was cancelled from outside (the Python package's Ctrl-C).
     #[error("interrupted")]
     Interrupted,
+    /// The resident memory passed `--max-memory` (by default 90 % of the physical memory)
+    /// and the command-line run's watchdog stopped it.
+    #[error(
+        "limit reached: --max-memory during {phase} (resident memory {:.1} MiB passed {:.1} MiB)",
+        *rss as f64 / 1048576.0,
+        *limit as f64 / 1048576.0
+    )]
+    Memory {
+        /// The resident set the watchdog read.
+        rss: u64,
+        /// The limit in bytes.
+        limit: u64,
+        /// The phase the run stopped in.
+        phase: &'static str,
+    },
     /// Writing an output file failed.
     #[error("cannot write {path}: {message}")]
     Output {
@@ -60,6 +75,7 @@ impl Error {
             Error::Dfa(DfaError::Dd(_)) => Some(("decision-diagram memory", "dfa")),
             Error::Dfa(DfaError::Timeout) => Some(("--timeout", "dfa")),
             Error::Dfa(DfaError::NodeLimit { .. }) => Some(("--max-nodes", "dfa")),
+            Error::Memory { phase, .. } => Some(("--max-memory", phase)),
             _ => None,
         }
     }
@@ -76,6 +92,7 @@ impl Error {
                 | DfaError::Timeout
                 | DfaError::NodeLimit { .. },
             ) => 2,
+            Error::Memory { .. } => 2,
             Error::Interrupted => 130,
             _ => 1,
         }

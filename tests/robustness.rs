@@ -172,6 +172,17 @@ fn every_limit_ends_the_run_with_status_2() {
         ],
         &["--max-nodes"],
     );
+    // The watchdog reads the resident memory every 50 ms: a limit below what the process
+    // holds at its start ends the run at its next check (arches7's explicit run takes
+    // about 1 s).
+    limit_run(
+        &["synth", b, "--engine", "explicit", "--max-memory", "1M"],
+        &["--max-memory", "MiB passed 1.0 MiB"],
+    );
+    limit_run(
+        &["synth", b, "--encoding", "object", "--max-memory", "1M"],
+        &["--max-memory"],
+    );
     std::fs::remove_file(big).ok();
 }
 

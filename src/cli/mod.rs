@@ -10,6 +10,7 @@ use std::time::{Duration, Instant};
 
 pub mod harness;
 mod serve;
+mod watchdog;
 
 use clap::{Args, Parser, Subcommand};
 
@@ -94,10 +95,11 @@ pub struct LimitArgs {
     /// live nodes than this (exit status 2).
     #[arg(long, value_name = "N")]
     pub max_nodes: Option<usize>,
-    /// The games (`--human adversarial`, `stochastic-adversarial`) whose values do not
-    /// saturate: refuse a K whose memory estimate passes this many bytes (a number with
-    /// an optional K, M, G or T suffix, powers of 1024; default: the physical memory), with
-    /// exit status 2 before allocating.
+    /// Stop when the resident memory passes this many bytes (a number with an optional K,
+    /// M, G or T suffix, powers of 1024; default: 90 % of the physical memory), with exit
+    /// status 2 naming the phase; read every 50 ms. The games (`--human adversarial`,
+    /// `stochastic-adversarial`) whose values do not saturate also refuse, before
+    /// allocating, a K whose memory estimate passes it (default: the physical memory).
     #[arg(long, value_name = "BYTES", value_parser = parse_bytes)]
     pub max_memory: Option<u64>,
 }
@@ -146,6 +148,7 @@ impl LimitArgs {
             max_states: self.max_states,
             max_nodes: self.max_nodes,
             max_memory: self.max_memory,
+            cancel: watchdog::flag(self.max_memory),
             ..Limits::default()
         }
         .started())
@@ -816,21 +819,34 @@ where
     };
     let progress =
         StderrProgress::new(!cli.quiet && std::io::IsTerminal::is_terminal(&std::io::stderr()));
+    dispatch(cli, command, &progress).map_err(memory_limit)
+}
+
+/// A limit error as the run should report it: the memory limit where the watchdog raised
+/// the cancel flag (the engines stop at it as at the deadline).
+fn memory_limit(e: Error) -> Error {
+    match (watchdog::tripped(), e.limit()) {
+        (Some((rss, limit)), Some((_, phase))) => Error::Memory { rss, limit, phase },
+        _ => e,
+    }
+}
+
+fn dispatch(cli: Cli, command: Vec<String>, progress: &StderrProgress) -> Result<(), Error> {
     match cli.command {
-        Command::Explore(a) => explore(a, &progress),
+        Command::Explore(a) => explore(a, progress),
         Command::Gen(a) => gen(a),
         Command::Dfa(a) => dfa(a),
-        Command::Synth(a) => synth(a, &progress),
-        Command::Simulate(a) => simulate(a, &progress),
-        Command::Policy(a) => policy(a, &progress),
-        Command::Serve(a) => serve::serve(a, &progress),
-        Command::Export(ExportCommand::Prism(a)) => export_prism(a, &progress),
-        Command::Export(ExportCommand::Explicit(a)) => export_explicit(a, &progress),
+        Command::Synth(a) => synth(a, progress),
+        Command::Simulate(a) => simulate(a, progress),
+        Command::Policy(a) => policy(a, progress),
+        Command::Serve(a) => serve::serve(a, progress),
+        Command::Export(ExportCommand::Prism(a)) => export_prism(a, progress),
+        Command::Export(ExportCommand::Explicit(a)) => export_explicit(a, progress),
         Command::Repro(a) => print_outcome(harness::repro(a, &runner(cli.quiet, command))?),
         Command::Sweep(a) => print_outcome(harness::sweep(a, &runner(cli.quiet, command))?),
         Command::Scale(a) => print_outcome(harness::scale(a, &runner(cli.quiet, command))?),
         Command::Collect(a) => print_outcome(harness::collect(a, &runner(cli.quiet, command))?),
-        Command::Compare(a) => compare(a, &progress),
+        Command::Compare(a) => compare(a, progress),
     }
 }
 
@@ -894,6 +910,7 @@ fn dfa(a: DfaArgs) -> Result<(), Error> {
     match dfa_run(&a, json) {
         Ok(()) => Ok(()),
         Err(e) if json => {
+            let e = memory_limit(e);
             // As the solving commands do: a JSON object for the error, then its status.
             let mut v = serde_json::json!({
                 "status": if e.limit().is_some() { "limit" } else { "error" },
@@ -1424,6 +1441,7 @@ fn limit_json(
     solve: &SolveArgs,
     e: Error,
 ) -> Result<Error, Error> {
+    let e = memory_limit(e);
     if let (true, Some((limit, phase))) = (json, e.limit()) {
         let v = serde_json::json!({
             "scenario": scenario.display().to_string(),

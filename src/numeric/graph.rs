@@ -255,7 +255,10 @@ impl Skeleton {
         let (shared, own) = std::thread::scope(|sc| {
             let h = sc.spawn(|| Rows::from_pairs(n, shared));
             let own = Rows::from_pairs(k, own);
-            (h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)), own)
+            (
+                h.join().unwrap_or_else(|p| std::panic::resume_unwind(p)),
+                own,
+            )
         });
         Skeleton {
             first,

@@ -742,7 +742,9 @@ pub fn end_components<S: Stream>(
     let failed = std::sync::Mutex::new(None);
     let fail = |r: Result<(), S::Error>| {
         if let Err(e) = r {
-            let mut f = failed.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+            let mut f = failed
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner);
             f.get_or_insert(e);
         }
     };
