@@ -819,6 +819,7 @@ where
     };
     let progress =
         StderrProgress::new(!cli.quiet && std::io::IsTerminal::is_terminal(&std::io::stderr()));
+    watchdog::enable();
     dispatch(cli, command, &progress).map_err(memory_limit)
 }
 

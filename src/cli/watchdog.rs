@@ -18,16 +18,35 @@ const PERIOD: Duration = Duration::from_millis(50);
 
 struct Watch {
     flag: Cancel,
-    limit: u64,
+    limit: AtomicU64,
     /// The resident set that passed the limit (0: none yet).
     seen: AtomicU64,
 }
 
 static WATCH: OnceLock<Watch> = OnceLock::new();
 
+/// Set by [`super::run`], the command line's entry: library callers (the Python package,
+/// which runs many calls in one long-lived process with its own cancel flag) get no
+/// watchdog.
+static ENABLED: AtomicBool = AtomicBool::new(false);
+
+/// Lets [`flag`] start the watchdog, and re-arms it for a new command (`python -m
+/// probsynth` may run several in one process).
+pub fn enable() {
+    ENABLED.store(true, Ordering::Relaxed);
+    if let Some(w) = WATCH.get() {
+        w.seen.store(0, Ordering::Relaxed);
+        w.flag.store(false, Ordering::Relaxed);
+    }
+}
+
 /// The cancel flag the watchdog raises past `max_memory` bytes (or 90 % of the physical
-/// memory), its thread started on the first call; `None` where the memory cannot be read.
+/// memory), its thread started on the first call; `None` where the memory cannot be read
+/// or the watchdog is not enabled.
 pub fn flag(max_memory: Option<u64>) -> Option<Cancel> {
+    if !ENABLED.load(Ordering::Relaxed) {
+        return None;
+    }
     let limit = max_memory.or_else(|| report::physical_memory_bytes().map(|m| m / 10 * 9))?;
     if report::rss_bytes() == 0 {
         return None;
@@ -37,18 +56,18 @@ pub fn flag(max_memory: Option<u64>) -> Option<Cancel> {
         fresh = true;
         Watch {
             flag: Arc::new(AtomicBool::new(false)),
-            limit,
+            limit: AtomicU64::new(limit),
             seen: AtomicU64::new(0),
         }
     });
+    w.limit.store(limit, Ordering::Relaxed);
     if fresh {
         std::thread::spawn(move || loop {
             std::thread::sleep(PERIOD);
             let rss = report::rss_bytes();
-            if rss > w.limit {
+            if rss > w.limit.load(Ordering::Relaxed) && w.seen.load(Ordering::Relaxed) == 0 {
                 w.seen.store(rss, Ordering::Relaxed);
                 w.flag.store(true, Ordering::Relaxed);
-                return;
             }
         });
     }
@@ -60,6 +79,6 @@ pub fn tripped() -> Option<(u64, u64)> {
     let w = WATCH.get()?;
     match w.seen.load(Ordering::Relaxed) {
         0 => None,
-        rss => Some((rss, w.limit)),
+        rss => Some((rss, w.limit.load(Ordering::Relaxed))),
     }
 }
