@@ -139,8 +139,8 @@ struct Fold<'b> {
 
 impl Fold<'_> {
     /// Folds the choices `cs` (each at least `base`; `own[i]` is choice `base + i`'s sums)
-    /// into `best` and, for exits, `ec_best` (not rounded yet); with `recycle`, each choice's sums are reset
-    /// to its constant once read.
+    /// into `best` and, for exits, `ec_best` (not rounded yet); with `recycle`, each
+    /// choice's sums are reset to its constant once read.
     fn run(
         &self,
         cs: &[u32],
@@ -296,16 +296,10 @@ impl<'a, S: Stream> Work<'a, S> {
 
     /// One streamed multiplication of the rows of part `b` by both lanes of `x`.
     fn apply(&mut self, b: usize, x: &[[f64; 2]]) -> Result<(), S::Error> {
-        let sh_const = &self.shape.sh_const;
         let own_const = &self.shape.own_const;
         if !std::mem::take(&mut self.ready[b]) {
             for &s in &self.shape.parts[b] {
-                let c = sh_const[s as usize];
-                self.sh[s as usize] = [c, c];
-                self.best[s as usize] = [f64::NEG_INFINITY; 2];
-                if let Some(b2) = self.best2.get_mut(s as usize) {
-                    *b2 = [f64::NEG_INFINITY; 2];
-                }
+                self.reset_state(s as usize);
             }
             for &c in &self.choices[b] {
                 let k = own_const[c as usize];
@@ -408,15 +402,20 @@ impl<'a, S: Stream> Work<'a, S> {
             let v = self.outward(s, self.value(s));
             x[s] = [x[s][0].max(v[0]), x[s][1].min(v[1])];
             if self.recycle {
-                self.sh[s] = [self.shape.sh_const[s]; 2];
-                self.best[s] = [f64::NEG_INFINITY; 2];
-                if let Some(b2) = self.best2.get_mut(s) {
-                    *b2 = [f64::NEG_INFINITY; 2];
-                }
+                self.reset_state(s);
             }
         }
         self.ready[b] = self.recycle;
         Ok(())
+    }
+
+    /// State `s`'s accumulators at their start: its shared constant, no best yet.
+    fn reset_state(&mut self, s: usize) {
+        self.sh[s] = [self.shape.sh_const[s]; 2];
+        self.best[s] = [f64::NEG_INFINITY; 2];
+        if let Some(b2) = self.best2.get_mut(s) {
+            *b2 = [f64::NEG_INFINITY; 2];
+        }
     }
 
     fn states<'b>(&'b self, blocks: &'b [usize]) -> impl Iterator<Item = usize> + 'b {
