@@ -907,15 +907,7 @@ fn solve_streamed(
     };
     let (mut human, mut robot, mut parts) = (Vec::new(), Vec::new(), Vec::new());
     for part in &parts_bdd {
-        parts.push(
-            idx.flags(part)
-                .map_err(e)?
-                .iter()
-                .enumerate()
-                .filter(|x| *x.1)
-                .map(|x| x.0 as u32)
-                .collect::<Vec<u32>>(),
-        );
+        parts.push(idx.odd.members(part).map_err(e)?);
         let rows = am.from_bdd(part).map_err(e)?;
         human.push(
             mx.human
