@@ -11,7 +11,9 @@ and error messages are the CLI's.
 >>> r.report.pmax_bounds            # an interval that contains the exact Pmax
 >>> r.policy.action("b1=left,b2=right,b3=else,b4=else")
 
-Long calls release the GIL and end with ``KeyboardInterrupt`` on Ctrl-C. Errors are
+Long calls release the GIL and end with ``KeyboardInterrupt`` on Ctrl-C, or with
+:class:`LimitError` (``limit == "--max-memory"``) once the process's resident memory passes
+``max_memory`` (default: 90 % of the physical memory). Errors are
 :class:`UserError` (a malformed scenario, formula or option: the CLI's exit status 1) and
 :class:`LimitError` (a limit ended the run: exit status 2, with ``limit`` and ``phase``),
 both :class:`ProbsynthError`.

@@ -7,7 +7,10 @@
 //! Long calls run on a worker thread while this one waits without the GIL, waking every
 //! 50 ms to let Python handle signals: Ctrl-C raises the run's cancel flag (checked where the
 //! engines check their time limit), the worker ends at its next check and the call raises
-//! `KeyboardInterrupt`.
+//! `KeyboardInterrupt`. The same wake-up reads the process's resident memory: past the
+//! call's `max_memory` (default 90 % of the physical memory, the command line's rule) it
+//! raises the flag too, and the call raises `LimitError` naming the memory limit and the
+//! phase, where the kernel would otherwise kill the interpreter.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Arc};
@@ -70,13 +73,25 @@ fn to_py(py: Python<'_>, e: Error, cancel: Option<&Cancel>) -> PyErr {
     err
 }
 
+/// The error of a worker thread that ended without a result (a panic).
+fn unexpected(why: String) -> PyErr {
+    PyRuntimeError::new_err(format!(
+        "probsynth stopped unexpectedly (a bug; please report it): {why}"
+    ))
+}
+
 /// Runs `f` on a worker thread, waiting without the GIL; Ctrl-C raises `cancel` and the call
-/// raises `KeyboardInterrupt` once the worker has stopped.
+/// raises `KeyboardInterrupt` once the worker has stopped. Past `max_memory` bytes of
+/// resident memory (`None`: 90 % of the physical memory) it raises `cancel` as well, and
+/// the call raises `LimitError` for the memory limit (a run that finished first keeps its
+/// answer).
 fn interruptible<T: Send>(
     py: Python<'_>,
     cancel: &Cancel,
+    max_memory: Option<u64>,
     f: impl FnOnce() -> Result<T, Error> + Send,
 ) -> PyResult<T> {
+    let memory = report::resident_limit(max_memory);
     std::thread::scope(|s| {
         let (tx, mut rx) = mpsc::channel();
         let worker = s.spawn(move || {
@@ -102,11 +117,23 @@ fn interruptible<T: Send>(
                             .unwrap_or_default(),
                         Ok(()) => String::new(),
                     };
-                    return Err(PyRuntimeError::new_err(format!(
-                        "probsynth stopped unexpectedly (a bug; please report it): {why}"
-                    )));
+                    return Err(unexpected(why));
                 }
                 Err(mpsc::RecvTimeoutError::Timeout) => {
+                    let rss = memory.map_or(0, |_| report::rss_bytes());
+                    if let Some(limit) = memory.filter(|&l| rss > l) {
+                        cancel.store(true, Ordering::Relaxed);
+                        return match py.allow_threads(move || rx.recv()) {
+                            Ok(Ok(v)) => Ok(v),
+                            Ok(Err(stopped)) => Err(match stopped.limit() {
+                                Some((_, phase)) => {
+                                    to_py(py, Error::Memory { rss, limit, phase }, None)
+                                }
+                                None => to_py(py, stopped, None),
+                            }),
+                            Err(_) => Err(unexpected(String::new())),
+                        };
+                    }
                     if let Err(e) = py.check_signals() {
                         cancel.store(true, Ordering::Relaxed);
                         // The engines check the flag where they check their time limit; a
@@ -308,12 +335,12 @@ fn dfa(py: Python<'_>, formula: &str) -> PyResult<String> {
         ..DfaLimits::default()
     };
     let t0 = Instant::now();
-    let t = interruptible(py, &cancel, || {
+    let t = interruptible(py, &cancel, None, || {
         Ok(probsynth::dfa::Translated::new(&f, &limits)?)
     })?;
     let secs = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let d = interruptible(py, &cancel, || Ok(t.clone().into_dfa(&limits)?))?;
+    let d = interruptible(py, &cancel, None, || Ok(t.clone().into_dfa(&limits)?))?;
     json(&report::dfa_json(
         &d,
         &f.to_string(),
@@ -343,7 +370,7 @@ fn explore(
     let mut limits = o.limits.limits().map_err(|e| to_py(py, e, None))?;
     limits.cancel = Some(cancel.clone());
     let sc = scenario.inner.clone();
-    let r = interruptible(py, &cancel, move || {
+    let r = interruptible(py, &cancel, limits.max_memory, move || {
         let t0 = Instant::now();
         let mdp =
             probsynth::explicit::explore(&sc.domain, &limits, &StderrProgress::new(progress))?;
@@ -473,7 +500,7 @@ fn synth(
         } else {
             pipeline::stochastic
         };
-        let r = interruptible(py, &cancel, move || {
+        let r = interruptible(py, &cancel, opts.limits.max_memory, move || {
             let (r, _) = run(&sc, &opts, game, false, 0.0, &StderrProgress::new(progress))?;
             Ok(r)
         })?;
@@ -481,7 +508,7 @@ fn synth(
     }
     let explicit = opts.engine == probsynth::config::Engine::Explicit;
     let horizon = opts.solve.horizon.is_some();
-    let solved = interruptible(py, &cancel, move || {
+    let solved = interruptible(py, &cancel, opts.limits.max_memory, move || {
         pipeline::synthesize(
             (*sc).clone(),
             &opts,
@@ -537,7 +564,7 @@ fn harness_run(
         cancel: Some(cancel.clone()),
         command: argv,
     };
-    let out = interruptible(py, &cancel, move || match cli.command {
+    let out = interruptible(py, &cancel, None, move || match cli.command {
         probsynth::cli::Command::Repro(a) => harness::repro(a, &runner),
         probsynth::cli::Command::Sweep(a) => harness::sweep(a, &runner),
         probsynth::cli::Command::Scale(a) => harness::scale(a, &runner),

@@ -222,6 +222,20 @@ def test_synth_errors_are_typed():
     assert e.value.limit == "--max-iterations"
 
 
+@pytest.mark.parametrize("engine", ["explicit", "symbolic"])
+def test_a_call_past_its_memory_limit_raises_a_limit_error(engine):
+    # The wait for the call reads the resident memory every 50 ms: a limit below what the
+    # interpreter holds already ends the call at its engine's next check (arches7 takes
+    # about a second), as the command line's watchdog ends a run.
+    sc = ps.from_toml(ps.generate("arches", 7), "arches7")
+    with pytest.raises(ps.LimitError) as e:
+        ps.synth(sc, engine=engine, encoding=None if engine == "explicit" else "object", max_memory="1M")
+    assert (e.value.limit, e.value.kind, e.value.exit_code) == ("--max-memory", "limit", 2)
+    assert e.value.phase and "MiB passed 1.0 MiB" in str(e.value)
+    # The same call within the default limit answers.
+    assert ps.synth(ps.load(SPECS / "blocks3.toml"), engine=engine).report.pmax == 1.0
+
+
 # --- policies --------------------------------------------------------------------------
 
 

@@ -47,10 +47,7 @@ pub fn flag(max_memory: Option<u64>) -> Option<Cancel> {
     if !ENABLED.load(Ordering::Relaxed) {
         return None;
     }
-    let limit = max_memory.or_else(|| report::physical_memory_bytes().map(|m| m / 10 * 9))?;
-    if report::rss_bytes() == 0 {
-        return None;
-    }
+    let limit = report::resident_limit(max_memory)?;
     let mut fresh = false;
     let w = WATCH.get_or_init(|| {
         fresh = true;

@@ -22,7 +22,8 @@ use crate::Error;
 pub use dfa::{dfa_dot, dfa_hoa, dfa_json, dfa_sizes_json, dfa_sizes_text, dfa_text, DfaJson};
 pub use progress_bar::StderrProgress;
 pub use synth::{
-    peak_rss_bytes, physical_memory_bytes, rss_bytes, synth_text, DdSizes, Reordering, SynthReport,
+    peak_rss_bytes, physical_memory_bytes, resident_limit, rss_bytes, synth_text, DdSizes,
+    Reordering, SynthReport,
 };
 
 /// The figures of `probsynth explore`.

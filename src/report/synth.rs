@@ -262,6 +262,16 @@ pub fn physical_memory_bytes() -> Option<u64> {
     kib_field("/proc/meminfo", "MemTotal:")
 }
 
+/// The resident memory a run may reach: `max_memory`, else 90 % of the physical memory;
+/// `None` where the resident set cannot be read (nothing to watch). The rule of the
+/// command line's watchdog and of the Python package's calls.
+pub fn resident_limit(max_memory: Option<u64>) -> Option<u64> {
+    if rss_bytes() == 0 {
+        return None;
+    }
+    max_memory.or_else(|| physical_memory_bytes().map(|m| m / 10 * 9))
+}
+
 /// A `name: <n> kB` line of a `/proc` file, in bytes.
 fn kib_field(file: &str, name: &str) -> Option<u64> {
     std::fs::read_to_string(file).ok().and_then(|s| {
