@@ -284,6 +284,13 @@ fn eliminate<'a, T: Float>(
         if order.len().is_multiple_of(1024) && deadline.passed() {
             return None;
         }
+        // The cheapest pivot left costs `c` row updates, and so (about) does every other
+        // one: where even a dense block's `left^3 / 3` at this rate would pass the work
+        // bound, stop now instead of at the bound.
+        let left = (n - order.len()) as u64;
+        if (c as u64).saturating_mul(left) / 3 > (8 * max_entries).saturating_sub(work) as u64 {
+            return None;
+        }
         order.push(s as u32);
         gone[s] = true;
         // The pivot: what the row sends elsewhere (no self-loop is stored).
