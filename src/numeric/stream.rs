@@ -748,80 +748,101 @@ pub fn end_components<S: Stream>(
         }
     };
     let mut out = Vec::new();
-    for (b, block) in shape.blocks.iter().enumerate() {
-        let states: Vec<u32> = shape.parts[block.clone()].concat();
-        for (i, &s) in states.iter().enumerate() {
-            local[s as usize] = i as u32;
-        }
-        // The block's choices, state by state in the block's numbering; successors
-        // outside the block are the one state outside the search's region.
-        let choices = graph::Rows::from_pairs(states.len(), &|push| {
-            for &c in by_block.of(b) {
-                push(local[shape.owner[c as usize] as usize], c);
+    // Each block's search runs on a thread of its own while the next block's graph is
+    // read (temporal5: 0.4 s of reading and 0.42 s of search per block; the phase took
+    // 5.7 s one after the other, 4.2 s so); the components come out in the blocks'
+    // order all the same.
+    std::thread::scope(|sc| -> Result<(), S::Error> {
+        let mut pending: Option<std::thread::ScopedJoinHandle<'_, Vec<Deflate>>> = None;
+        let mut collect = |h: Option<std::thread::ScopedJoinHandle<'_, Vec<Deflate>>>| {
+            if let Some(h) = h {
+                out.extend(h.join().expect("the end-component search does not panic"));
             }
-        });
-        // Stored state by state: the block's numbering of its choices (the state outside
-        // has none).
-        let (mut first, of_block) = choices.into_parts();
-        first.push(of_block.len());
-        for (j, &c) in of_block.iter().enumerate() {
-            local_choice[c as usize] = j as u32;
-        }
-        let outside = states.len() as u32;
-        let to = |t: u32| match local[t as usize] {
-            u32::MAX => outside,
-            l => l,
         };
-        let sh_leaves = states
-            .iter()
-            .map(|&s| shape.sh_const[s as usize] > 0.0)
-            .chain([false])
-            .collect();
-        let own_leaves = of_block.iter().map(|&c| leaves[c as usize]).collect();
-        let g = graph::Skeleton::new(
-            first,
-            sh_leaves,
-            own_leaves,
-            &|push| {
-                for part in block.clone() {
-                    fail(m.shared(part, |s, t, _| push(local[s as usize], to(t))));
+        for (b, block) in shape.blocks.iter().enumerate() {
+            let states: Vec<u32> = shape.parts[block.clone()].concat();
+            for (i, &s) in states.iter().enumerate() {
+                local[s as usize] = i as u32;
+            }
+            // The block's choices, state by state in the block's numbering; successors
+            // outside the block are the one state outside the search's region.
+            let choices = graph::Rows::from_pairs(states.len(), &|push| {
+                for &c in by_block.of(b) {
+                    push(local[shape.owner[c as usize] as usize], c);
                 }
-            },
-            &|push| {
-                for part in block.clone() {
-                    fail(m.own(part, |c, t, _| push(local_choice[c as usize], to(t))));
-                }
-            },
-        );
-        if let Some(e) = failed
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner)
-            .take()
-        {
-            return Err(e);
-        }
-        let mut region = vec![true; states.len()];
-        region.push(false);
-        for ec in graph::maximal_end_components(&g, &region) {
-            let mut d = Deflate {
-                states: ec.states.iter().map(|&s| states[s as usize]).collect(),
-                exits: ec
-                    .exits
-                    .iter()
-                    .map(|&(_, c)| of_block[c as usize])
-                    .collect(),
+            });
+            // Stored state by state: the block's numbering of its choices (the state outside
+            // has none).
+            let (mut first, of_block) = choices.into_parts();
+            first.push(of_block.len());
+            for (j, &c) in of_block.iter().enumerate() {
+                local_choice[c as usize] = j as u32;
+            }
+            let outside = states.len() as u32;
+            let to = |t: u32| match local[t as usize] {
+                u32::MAX => outside,
+                l => l,
             };
-            d.states.sort_unstable();
-            d.exits.sort_unstable();
-            out.push(d);
+            let sh_leaves = states
+                .iter()
+                .map(|&s| shape.sh_const[s as usize] > 0.0)
+                .chain([false])
+                .collect();
+            let own_leaves = of_block.iter().map(|&c| leaves[c as usize]).collect();
+            let g = graph::Skeleton::new(
+                first,
+                sh_leaves,
+                own_leaves,
+                &|push| {
+                    for part in block.clone() {
+                        fail(m.shared(part, |s, t, _| push(local[s as usize], to(t))));
+                    }
+                },
+                &|push| {
+                    for part in block.clone() {
+                        fail(m.own(part, |c, t, _| push(local_choice[c as usize], to(t))));
+                    }
+                },
+            );
+            if let Some(e) = failed
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+                .take()
+            {
+                return Err(e);
+            }
+            for &s in &states {
+                local[s as usize] = u32::MAX;
+            }
+            for &c in &of_block {
+                local_choice[c as usize] = u32::MAX;
+            }
+            let search = move || {
+                let mut region = vec![true; states.len()];
+                region.push(false);
+                graph::maximal_end_components(&g, &region)
+                    .into_iter()
+                    .map(|ec| {
+                        let mut d = Deflate {
+                            states: ec.states.iter().map(|&s| states[s as usize]).collect(),
+                            exits: ec
+                                .exits
+                                .iter()
+                                .map(|&(_, c)| of_block[c as usize])
+                                .collect(),
+                        };
+                        d.states.sort_unstable();
+                        d.exits.sort_unstable();
+                        d
+                    })
+                    .collect::<Vec<_>>()
+            };
+            collect(pending.take());
+            pending = Some(sc.spawn(search));
         }
-        for &s in &states {
-            local[s as usize] = u32::MAX;
-        }
-        for &c in &of_block {
-            local_choice[c as usize] = u32::MAX;
-        }
-    }
+        collect(pending.take());
+        Ok(())
+    })?;
     Ok(out)
 }
 
