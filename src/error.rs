@@ -80,6 +80,16 @@ impl Error {
         }
     }
 
+    /// This error as the memory limit reports it, when a watcher that read `rss` past
+    /// `limit` raised the run's cancel flag and the run stopped at a limit check (the
+    /// engines stop there as at the deadline); any other error as it is.
+    pub fn past_memory(self, rss: u64, limit: u64) -> Error {
+        match self.limit() {
+            Some((_, phase)) => Error::Memory { rss, limit, phase },
+            None => self,
+        }
+    }
+
     /// The process exit status for this error: 2 when a resource limit ended the run, 1 for
     /// every user error.
     pub fn exit_code(&self) -> i32 {

@@ -120,19 +120,18 @@ fn interruptible<T: Send>(
                     return Err(unexpected(why));
                 }
                 Err(mpsc::RecvTimeoutError::Timeout) => {
-                    let rss = memory.map_or(0, |_| report::rss_bytes());
-                    if let Some(limit) = memory.filter(|&l| rss > l) {
-                        cancel.store(true, Ordering::Relaxed);
-                        return match py.allow_threads(move || rx.recv()) {
-                            Ok(Ok(v)) => Ok(v),
-                            Ok(Err(stopped)) => Err(match stopped.limit() {
-                                Some((_, phase)) => {
-                                    to_py(py, Error::Memory { rss, limit, phase }, None)
+                    if let Some(limit) = memory {
+                        let rss = report::rss_bytes();
+                        if rss > limit {
+                            cancel.store(true, Ordering::Relaxed);
+                            return match py.allow_threads(move || rx.recv()) {
+                                Ok(Ok(v)) => Ok(v),
+                                Ok(Err(stopped)) => {
+                                    Err(to_py(py, stopped.past_memory(rss, limit), None))
                                 }
-                                None => to_py(py, stopped, None),
-                            }),
-                            Err(_) => Err(unexpected(String::new())),
-                        };
+                                Err(_) => Err(unexpected(String::new())),
+                            };
+                        }
                     }
                     if let Err(e) = py.check_signals() {
                         cancel.store(true, Ordering::Relaxed);

@@ -826,9 +826,9 @@ where
 /// A limit error as the run should report it: the memory limit where the watchdog raised
 /// the cancel flag (the engines stop at it as at the deadline).
 fn memory_limit(e: Error) -> Error {
-    match (watchdog::tripped(), e.limit()) {
-        (Some((rss, limit)), Some((_, phase))) => Error::Memory { rss, limit, phase },
-        _ => e,
+    match watchdog::tripped() {
+        Some((rss, limit)) => e.past_memory(rss, limit),
+        None => e,
     }
 }
 

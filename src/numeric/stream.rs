@@ -747,18 +747,15 @@ pub fn end_components<S: Stream>(
             f.get_or_insert(e);
         }
     };
-    let mut out = Vec::new();
     // Each block's search runs on a thread of its own while the next block's graph is
     // read (temporal5: 0.4 s of reading and 0.42 s of search per block; the phase took
     // 5.7 s one after the other, 4.2 s so); the components come out in the blocks'
     // order all the same.
-    std::thread::scope(|sc| -> Result<(), S::Error> {
-        let mut pending: Option<std::thread::ScopedJoinHandle<'_, Vec<Deflate>>> = None;
-        let mut collect = |h: Option<std::thread::ScopedJoinHandle<'_, Vec<Deflate>>>| {
-            if let Some(h) = h {
-                out.extend(h.join().expect("the end-component search does not panic"));
-            }
+    std::thread::scope(|sc| {
+        let found = |h: std::thread::ScopedJoinHandle<'_, Vec<Deflate>>| {
+            h.join().expect("the end-component search does not panic")
         };
+        let (mut out, mut pending) = (Vec::new(), None);
         for (b, block) in shape.blocks.iter().enumerate() {
             let states: Vec<u32> = shape.parts[block.clone()].concat();
             for (i, &s) in states.iter().enumerate() {
@@ -837,13 +834,13 @@ pub fn end_components<S: Stream>(
                     })
                     .collect::<Vec<_>>()
             };
-            collect(pending.take());
-            pending = Some(sc.spawn(search));
+            if let Some(h) = pending.replace(sc.spawn(search)) {
+                out.extend(found(h));
+            }
         }
-        collect(pending.take());
-        Ok(())
-    })?;
-    Ok(out)
+        out.extend(pending.map(found).unwrap_or_default());
+        Ok(out)
+    })
 }
 
 /// The value of every choice of the parts under `x` in one walk (cut at `caps` when
