@@ -35,8 +35,9 @@ pub enum SoundMethod {
     /// evaluation where it does not.
     Auto,
     /// Policy iteration with each policy's chain solved exactly by state elimination,
-    /// then bounds around its values proven by one sweep; optimistic value iteration
-    /// where elimination fills in too much.
+    /// then bounds around its values proven by one sweep. Where elimination would fill a
+    /// block's rows past their own size, optimistic value iteration instead, and after 64
+    /// sweeps elimination again with room for eight times the size (as `auto`).
     Policy,
 }
 

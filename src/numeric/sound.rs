@@ -195,6 +195,20 @@ pub use super::policy::PI_MAX_STATES;
 /// Sweeps of a block after which `auto` tries policy iteration.
 const SLOW: u64 = 64;
 
+/// How much fill-in and work state elimination may spend on a block before it gives up
+/// ([`super::linear::Chain::new`]'s bound, in entries).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Effort {
+    /// The block's own size (its entries and four a state): elimination that stays
+    /// sparse (a tree-like or banded chain, where it costs a few sweeps) is the cheapest
+    /// exact answer, and one that fills in is left to iteration at once. compound5's
+    /// policy check: a block of 1,341 states gave up after 825 k row updates (21 ms) at the
+    /// full bound, where value iteration needs 17 sweeps (0.9 ms).
+    Sparse,
+    /// Eight times the block's entries, at least 2^18: once iteration has crawled.
+    Full,
+}
+
 /// Sweeps of a block after which interval and optimistic value iteration count as
 /// stalled and try policy iteration (a block that leaves after millions of expected steps
 /// would need that many sweeps; one that converges does so long before).
@@ -667,14 +681,15 @@ impl Block<'_> {
         lo: &mut [f64],
         hi: &mut [f64],
         budget: &mut Budget<'_>,
+        effort: Effort,
     ) -> Result<bool, NumericError> {
         // A block leaving after more than about 1e20 expected steps (towers of 25 named
         // blocks with a safety clause under `class`) amplifies double-double's residuals
         // past the tolerance: the same certificate again in quad-double, at several times
         // the cost, only then.
-        let first = self.policy_iteration_in::<DDouble>(lo, hi, budget);
+        let first = self.policy_iteration_in::<DDouble>(lo, hi, budget, effort);
         or_on_precision(first, || {
-            self.policy_iteration_in::<QDouble>(lo, hi, budget)
+            self.policy_iteration_in::<QDouble>(lo, hi, budget, effort)
         })
     }
 
@@ -684,13 +699,14 @@ impl Block<'_> {
         lo: &mut [f64],
         hi: &mut [f64],
         budget: &mut Budget<'_>,
+        effort: Effort,
     ) -> Result<bool, NumericError> {
         // Improvements are first taken down to what the optimal chain's own offsets could
         // absorb; where the certificate needs the longest steps of the near-optimal choices
         // instead, they may need finer values: once more down to the width's rounding.
-        let first = self.policy_iteration_to::<W>(lo, hi, budget, false);
+        let first = self.policy_iteration_to::<W>(lo, hi, budget, effort, false);
         or_on_precision(first, || {
-            self.policy_iteration_to::<W>(lo, hi, budget, true)
+            self.policy_iteration_to::<W>(lo, hi, budget, effort, true)
         })
     }
 
@@ -700,6 +716,7 @@ impl Block<'_> {
         lo: &mut [f64],
         hi: &mut [f64],
         budget: &mut Budget<'_>,
+        effort: Effort,
         finest: bool,
     ) -> Result<bool, NumericError> {
         let sys = self.sys;
@@ -718,12 +735,15 @@ impl Block<'_> {
             .iter()
             .map(|&s| sys.best_choice(s as usize, lo))
             .collect();
-        let budget_entries = 8 * self
+        let size = self
             .states
             .iter()
             .map(|&s| sys.sh_start[s as usize + 1] - sys.sh_start[s as usize] + 4)
-            .sum::<usize>()
-            + (1 << 18);
+            .sum::<usize>();
+        let budget_entries = match effort {
+            Effort::Sparse => size + (1 << 10),
+            Effort::Full => 8 * size + (1 << 18),
+        };
         let stop = budget.limits.stop();
         // The chain of a policy: its rows inside the block, exit masses, and the mass to
         // value 1 plus the lower bounds outside (the right-hand side of its values), or 1
@@ -945,9 +965,10 @@ impl Block<'_> {
         lo: &mut [f64],
         hi: &mut [f64],
         budget: &mut Budget<'_>,
+        effort: Effort,
     ) -> Result<bool, NumericError> {
         let mark = budget.proven.len();
-        let done = self.policy_iteration(lo, hi, budget)? && self.done(lo, hi);
+        let done = self.policy_iteration(lo, hi, budget, effort)? && self.done(lo, hi);
         if !done {
             budget.proven.truncate(mark);
         }
@@ -967,7 +988,7 @@ impl Block<'_> {
                     && self.states.len() <= PI_MAX_STATES =>
             {
                 *after = None;
-                self.policy_iteration_done(lo, hi, budget)
+                self.policy_iteration_done(lo, hi, budget, Effort::Full)
             }
             _ => Ok(false),
         }
@@ -1039,8 +1060,8 @@ pub fn solve(
             }
             SoundMethod::Auto => block.optimistic(&mut lo, &mut hi, &mut budget, Some(SLOW))?,
             SoundMethod::Policy => {
-                if !block.policy_iteration_done(&mut lo, &mut hi, &mut budget)? {
-                    block.optimistic(&mut lo, &mut hi, &mut budget, None)?
+                if !block.policy_iteration_done(&mut lo, &mut hi, &mut budget, Effort::Sparse)? {
+                    block.optimistic(&mut lo, &mut hi, &mut budget, Some(SLOW))?
                 }
             }
         }

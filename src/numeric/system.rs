@@ -1035,4 +1035,52 @@ mod tests {
             assert_eq!(sol.choice.unwrap(), vec![0, 3, 4], "{method:?}");
         }
     }
+
+    /// `--sound-method policy` (and the check of a reported policy, which solves its chain
+    /// so) eliminates a block while its rows stay within their own size, else iterates
+    /// first. Both chains below are worth 0.5 everywhere (`v = 0.9 v + 0.05`): a cycle,
+    /// whose elimination adds one entry a pivot, is answered by policy iteration's one
+    /// certificate sweep; a complete graph of 64 states, whose elimination costs about
+    /// `n^3 / 3` row updates, goes to value iteration (at least one sweep per 0.9's
+    /// contraction) and, past 64 sweeps, to elimination with more room.
+    #[test]
+    fn the_policy_method_iterates_first_where_elimination_fills_in() {
+        let n = 64u32;
+        let solve = |dense: bool| {
+            let mut b = SystemBuilder::new();
+            for s in 0..n {
+                if dense {
+                    for t in (0..n).filter(|&t| t != s) {
+                        b.shared(t, 0.9 / f64::from(n - 1));
+                    }
+                } else {
+                    b.shared((s + 1) % n, 0.9);
+                }
+                b.end_choice(0.0, 0.0);
+                b.end_state(0.05, 0.05);
+            }
+            let cfg = crate::numeric::SolveConfig {
+                sound_method: crate::numeric::SoundMethod::Policy,
+                ..Default::default()
+            };
+            let sys = b.finish();
+            let sol = crate::numeric::solve(
+                &sys,
+                &cfg,
+                &crate::limits::Limits::default(),
+                &crate::progress::Silent,
+            )
+            .unwrap();
+            let hi = sol.upper.unwrap();
+            for (s, (&lo, &hi)) in sol.lower.iter().zip(&hi).enumerate() {
+                assert!(
+                    lo <= 0.5 && 0.5 <= hi && hi - lo <= 2e-6,
+                    "dense {dense}, state {s}: [{lo}, {hi}]"
+                );
+            }
+            sol.iterations
+        };
+        assert!(solve(false) <= 2, "the cycle: {} sweeps", solve(false));
+        assert!(solve(true) >= 16, "the complete graph: {} sweeps", solve(true));
+    }
 }
