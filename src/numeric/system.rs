@@ -1014,24 +1014,7 @@ mod tests {
             crate::numeric::SoundMethod::Optimistic,
             crate::numeric::SoundMethod::Policy,
         ] {
-            let cfg = crate::numeric::SolveConfig {
-                sound_method: method,
-                ..Default::default()
-            };
-            let sol = crate::numeric::solve(
-                &sys,
-                &cfg,
-                &crate::limits::Limits::default(),
-                &crate::progress::Silent,
-            )
-            .unwrap();
-            let hi = sol.upper.unwrap();
-            for (s, (&lo, &hi)) in sol.lower.iter().zip(&hi).enumerate() {
-                assert!(
-                    lo <= 0.5 && 0.5 <= hi && hi - lo <= 2e-6,
-                    "{method:?} state {s}: [{lo}, {hi}]"
-                );
-            }
+            let sol = solved_to_half(&sys, method, &format!("{method:?}"));
             assert_eq!(sol.choice.unwrap(), vec![0, 3, 4], "{method:?}");
         }
     }
@@ -1059,28 +1042,42 @@ mod tests {
                 b.end_choice(0.0, 0.0);
                 b.end_state(0.05, 0.05);
             }
-            let cfg = crate::numeric::SolveConfig {
-                sound_method: crate::numeric::SoundMethod::Policy,
-                ..Default::default()
-            };
-            let sys = b.finish();
-            let sol = crate::numeric::solve(
-                &sys,
-                &cfg,
-                &crate::limits::Limits::default(),
-                &crate::progress::Silent,
-            )
-            .unwrap();
-            let hi = sol.upper.unwrap();
-            for (s, (&lo, &hi)) in sol.lower.iter().zip(&hi).enumerate() {
-                assert!(
-                    lo <= 0.5 && 0.5 <= hi && hi - lo <= 2e-6,
-                    "dense {dense}, state {s}: [{lo}, {hi}]"
-                );
-            }
-            sol.iterations
+            let what = format!("dense {dense}");
+            solved_to_half(&b.finish(), crate::numeric::SoundMethod::Policy, &what).iterations
         };
         assert!(solve(false) <= 2, "the cycle: {} sweeps", solve(false));
-        assert!(solve(true) >= 16, "the complete graph: {} sweeps", solve(true));
+        assert!(
+            solve(true) >= 16,
+            "the complete graph: {} sweeps",
+            solve(true)
+        );
+    }
+
+    /// `sys` solved by `method`, every state's bounds checked around 0.5 (the value of
+    /// every state in the tests above).
+    fn solved_to_half(
+        sys: &System,
+        method: crate::numeric::SoundMethod,
+        what: &str,
+    ) -> crate::numeric::Solution {
+        let cfg = crate::numeric::SolveConfig {
+            sound_method: method,
+            ..Default::default()
+        };
+        let sol = crate::numeric::solve(
+            sys,
+            &cfg,
+            &crate::limits::Limits::default(),
+            &crate::progress::Silent,
+        )
+        .unwrap();
+        let hi = sol.upper.as_ref().unwrap();
+        for (s, (&lo, &hi)) in sol.lower.iter().zip(hi).enumerate() {
+            assert!(
+                lo <= 0.5 && 0.5 <= hi && hi - lo <= 2e-6,
+                "{what}, state {s}: [{lo}, {hi}]"
+            );
+        }
+        sol
     }
 }
