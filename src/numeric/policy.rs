@@ -268,7 +268,7 @@ pub fn evaluate_chain(
     let mut chain = Sparse::new();
     for s in 0..n {
         if let (true, false, Some(c)) = (seen[s], target[s], policy[s]) {
-            for (t, p) in m.entries(c as usize) {
+            for (t, p) in m.entries(c as usize).filter(|&(_, p)| p > 0.0) {
                 chain.push_entry(t as u32, p);
             }
             chain.end_choice();
@@ -277,24 +277,16 @@ pub fn evaluate_chain(
     }
     // The chain's qualitative precomputation (PRISM's for DTMCs, on its graph): value 0
     // where no target is reachable, value 1 where no such state is.
-    let mut pred: Vec<Vec<u32>> = vec![Vec::new(); n];
-    for s in 0..n {
-        for c in chain.choices(s) {
-            for (t, p) in chain.entries(c) {
-                if p > 0.0 {
-                    pred[t].push(s as u32);
-                }
-            }
-        }
-    }
+    let pred = chain.predecessors();
     let backwards = |from: Vec<bool>| {
         let mut mark = from;
         let mut stack: Vec<usize> = (0..n).filter(|&s| mark[s]).collect();
         while let Some(t) = stack.pop() {
-            for &u in &pred[t] {
-                if !mark[u as usize] {
-                    mark[u as usize] = true;
-                    stack.push(u as usize);
+            for &c in pred.of(t) {
+                let u = pred.owner[c as usize] as usize;
+                if !mark[u] {
+                    mark[u] = true;
+                    stack.push(u);
                 }
             }
         }

@@ -545,6 +545,10 @@ fn iterate<W: Float, E>(
         let threshold = threshold(&extra);
         let mut changed = false;
         for (i, chosen) in policy.iter_mut().enumerate() {
+            // One option (every state of a chain's): nothing to compare.
+            if options[i].len() < 2 {
+                continue;
+            }
             let mut cur = gain(i, *chosen, &x);
             for &c in &options[i] {
                 let g = gain(i, c, &x);
