@@ -221,20 +221,51 @@ fn add_cache_entries(cfg: &SymbolicConfig, vars: u32) -> usize {
 }
 
 /// The ADD manager's terminal slots. OxiDD writes every slot when it makes the manager
-/// (2^21 of them: about 35 ms, half of arch3's whole run), and the table never grows.
-/// Value iteration on ADDs (`--solver add`) makes a terminal per distinct value of each
-/// iterate, and the hybrid solver's policy a Q-value per state and action: they keep
-/// `cfg.terminal_capacity`. The sparse solver's ADDs hold probabilities and, at the end,
-/// one value per product state, at most 2^b for `b` state bits: it gets four times that,
-/// at least 2^14 (and `--solver auto` hands a model to the hybrid solver only when the
-/// table is whole).
-fn terminal_entries(cfg: &SymbolicConfig, layout: &Layout) -> usize {
+/// (2^21 of them: about 35 ms, half of arch3's whole run, and a fifth of compound5's
+/// under `location`), and the table never grows. Value iteration on ADDs (`--solver add`)
+/// makes a terminal per distinct value of each iterate, and the hybrid solver's policy a
+/// Q-value per state and action: they keep `cfg.terminal_capacity`. The sparse solver's
+/// ADDs hold probabilities and, at the end, one value per product state: it gets four
+/// times a bound on the product states, at least 2^14. The bound is 2^b for `b` state
+/// bits, or the domain's count ([`product_state_bound`]) where the sparse solver surely
+/// fits its memory budget (`--solver auto` hands a model to the hybrid solver only when
+/// the table is whole, so a table cut by the domain's count never keeps the hybrid solver
+/// from a model that needs it).
+fn terminal_entries(cfg: &SymbolicConfig, layout: &Layout, domain_bound: Option<u128>) -> usize {
     if matches!(cfg.solver, Solver::Add | Solver::Hybrid) {
         return cfg.terminal_capacity;
     }
     let bits = layout.vars(&layout.product_state(), Copy::Cur).len() as u32;
-    cfg.terminal_capacity
-        .min(1usize << (bits + 2).clamp(14, 40))
+    let by_bits = 1usize << (bits + 2).clamp(14, 40);
+    let by_domain = domain_bound.map_or(usize::MAX, |b| {
+        usize::try_from(b.saturating_mul(4))
+            .unwrap_or(usize::MAX)
+            .max(1 << 14)
+    });
+    cfg.terminal_capacity.min(by_bits).min(by_domain)
+}
+
+/// At most how many product states (times counter values) a scenario can have, when the
+/// sparse solver's matrices could not pass its memory budget even with every state
+/// reachable: every object in the gripper, `else` or a named location, the human at any
+/// position, the DFA (`dfa_states`) and the counter (`counter` values) in any state; each
+/// state's rows at most every human move once (an object to another place, a step) and
+/// two entries per robot choice (picks and `wait`, or places and `wait`). `None` when the
+/// count or the entries pass the budget.
+fn product_state_bound(d: &crate::domain::Domain, dfa_states: u128, counter: u64) -> Option<u128> {
+    let places = d.locations.len() as u128;
+    let positions = d.human.positions.len().max(1) as u128;
+    let mut states = dfa_states
+        .checked_mul(u128::from(counter.max(1)))?
+        .checked_mul(positions)?;
+    for _ in 0..d.objects.len() {
+        states = states.checked_mul(places)?;
+    }
+    let objects = d.objects.len() as u128;
+    let choices = objects.max(places - 1) + 1;
+    let human = objects * places + positions;
+    let bytes = states.checked_mul(human + 2 * choices)?.checked_mul(28)?;
+    (bytes <= u128::from(SPARSE_BUDGET_BYTES)).then_some(states)
 }
 
 /// The memory the sparse solver may plan for before `--solver auto` hands the model to
@@ -496,7 +527,12 @@ pub(crate) fn build_model(
         bdd_cache_entries(layout.num_vars),
         cfg.threads,
     );
-    let terminals = terminal_entries(cfg, &layout);
+    let dfa_states = dfa.product_size() + u128::from(dfa.sink.is_some());
+    let terminals = terminal_entries(
+        cfg,
+        &layout,
+        product_state_bound(d, dfa_states, counter.unwrap_or(1)),
+    );
     let am = AddManager::new(
         cfg.node_capacity,
         terminals,
@@ -1175,4 +1211,48 @@ pub(crate) fn decode_state(m: &SymbolicMdp, d: &Domain, value_of: &dyn Fn(u32) -
 /// first object in `else`).
 pub fn object_at(d: &Domain, s: &State, l: LocId) -> Option<ObjId> {
     (0..d.num_objects() as ObjId).find(|&o| s.loc(o) == l)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// compound5: five objects, each in the gripper, `else` or one of five named
+    /// locations (7 places), no human positions, a DFA of 3 states: at most 7^5 * 3 =
+    /// 50,421 product states; their rows hold at most 5 * 7 + 1 human moves and 2 * 7
+    /// robot entries (six places and `wait`), 50 * 28 bytes a state, 71 MB in all, within
+    /// the sparse budget. The table gets four times the states, below the 2^21 the state
+    /// bits allow. Twelve objects would pass the budget: the bits decide then.
+    #[test]
+    fn the_terminal_table_is_cut_to_the_domains_states_where_the_sparse_solver_fits() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let sc = crate::scenario::load(&root.join("specs/compound5.toml")).unwrap();
+        let d = &sc.domain;
+        assert_eq!(product_state_bound(d, 3, 1), Some(50_421));
+        assert_eq!(product_state_bound(d, 3, 4), Some(4 * 50_421));
+        let cfg = SymbolicConfig::new(EncodingKind::Location);
+        let layout = Layout::with_counter(
+            &build::state_metas(d, EncodingKind::Location, 0, 0),
+            &crate::encoding::DfaBits {
+                domain: 3,
+                parts: Vec::new(),
+            },
+            d.num_action_ids() as u64,
+            None,
+            &cfg.ordering,
+        )
+        .unwrap();
+        assert_eq!(terminal_entries(&cfg, &layout, Some(50_421)), 4 * 50_421);
+        assert_eq!(terminal_entries(&cfg, &layout, None), 1 << 21);
+        let hybrid = SymbolicConfig {
+            solver: Solver::Hybrid,
+            ..cfg
+        };
+        assert_eq!(terminal_entries(&hybrid, &layout, Some(50_421)), 1 << 21);
+        let mut big = d.clone();
+        while big.objects.len() < 12 {
+            big.objects.push(big.objects[0].clone());
+        }
+        assert_eq!(product_state_bound(&big, 3, 1), None);
+    }
 }
