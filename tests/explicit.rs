@@ -339,3 +339,42 @@ fn the_streamed_product_rows_are_the_stored_ones() {
         }
     }
 }
+
+/// The explored MDP numbers each human result once for all actions of a state and merges
+/// outcomes by number; its rows must be Eq. 1 as `Domain::transition` computes it on
+/// states, entry for entry and to the bit, in every bundled scenario and in the guide's
+/// example with human positions, failures that drop the object and `wait` (with `noop` 0.6,
+/// 0 and 1).
+#[test]
+fn the_explored_rows_are_eq1_on_states() {
+    let example =
+        std::fs::read_to_string(common::root().join("docs/guide/examples/handover.toml")).unwrap();
+    let mut scenarios: Vec<Scenario> = common::bundled()
+        .iter()
+        .map(|p| probsynth::scenario::load(p).unwrap())
+        .collect();
+    for noop in ["0.6", "0.0", "1.0"] {
+        scenarios.push(common::parse(
+            &example.replace("noop = 0.6", &format!("noop = {noop}")),
+        ));
+    }
+    for sc in &scenarios {
+        let d = &sc.domain;
+        let m = probsynth::explicit::explore(d, &Limits::default(), &Silent).unwrap();
+        let mut rows = 0;
+        for (i, s) in m.states.iter().enumerate() {
+            let actions = d.robot_actions(s);
+            assert_eq!(m.choices(i).len(), actions.len(), "{}", sc.name);
+            for (c, a) in m.choices(i).zip(actions) {
+                assert_eq!(m.choice_action[c], a);
+                let row: Vec<(probsynth::domain::State, f64)> = m
+                    .transitions(c)
+                    .map(|(t, p)| (m.states[t].clone(), p))
+                    .collect();
+                assert_eq!(row, d.transition(s, a), "{}: {s:?}, {a:?}", sc.name);
+                rows += 1;
+            }
+        }
+        assert!(rows > 0, "{}", sc.name);
+    }
+}

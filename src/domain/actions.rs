@@ -204,22 +204,13 @@ impl Domain {
 
     /// Eq. 1 for a human distribution already computed for `s` (it does not depend on `a`).
     pub fn combine(&self, h: &HumanDistribution, s: &State, a: RobotAction) -> Vec<(State, f64)> {
-        let mut out = Vec::with_capacity(2 + h.moves.len());
+        let mut robot = Vec::with_capacity(2);
         if h.noop > 0.0 {
             for (t, p) in self.robot_outcomes(s, a) {
-                push_merged(&mut out, t, h.noop * p);
+                push_merged(&mut robot, t, h.noop * p);
             }
         }
-        // Human results differ pairwise (each changes one object or the position in its own
-        // way), so they only need merging with the at most two robot outcomes.
-        let robot = out.len();
-        for (_, t, p) in &h.moves {
-            match out[..robot].iter_mut().find(|(u, _)| u == t) {
-                Some(e) => e.1 += *p,
-                None => out.push((t.clone(), *p)),
-            }
-        }
-        out
+        merge_outcomes(robot, h.moves.iter().map(|(_, t, p)| (t.clone(), *p)))
     }
 
     /// Number of robot action identifiers: one per pick, one per (object, place target),
@@ -295,6 +286,27 @@ impl Domain {
             HumanAction::Step(p) => format!("step({})", self.human.positions[p as usize].name),
         }
     }
+}
+
+/// Eq. 1's sum of its two parts: the robot's outcomes (already scaled by `P_e(noop | s)`,
+/// pairwise different, none of probability 0) and then the human's results, each added to
+/// an equal robot outcome or appended. Outcomes are named by `K`: states, or their numbers
+/// (the explicit engine's exploration names each human result once for all actions).
+/// Human results differ pairwise (each changes one object or the position in its own
+/// way), so they only need merging with the at most two robot outcomes.
+pub fn merge_outcomes<K: PartialEq>(
+    robot: Vec<(K, f64)>,
+    human: impl IntoIterator<Item = (K, f64)>,
+) -> Vec<(K, f64)> {
+    let mut out = robot;
+    let r = out.len();
+    for (t, p) in human {
+        match out[..r].iter_mut().find(|(u, _)| *u == t) {
+            Some(e) => e.1 += p,
+            None => out.push((t, p)),
+        }
+    }
+    out
 }
 
 /// Adds an outcome, merging it with an equal one already present; drops zero probabilities.

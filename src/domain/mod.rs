@@ -18,7 +18,7 @@ mod atoms;
 mod classes;
 mod state;
 
-pub use actions::{HumanAction, HumanDistribution, RobotAction};
+pub use actions::{merge_outcomes, HumanAction, HumanDistribution, RobotAction};
 pub use atoms::DomainAtom;
 pub use classes::Classes;
 pub use state::State;

@@ -97,9 +97,32 @@ pub fn explore(
         }
         let s = m.states[next].clone();
         let human = domain.human_distribution(&s);
+        // Eq. 1 as `Domain::combine` assembles it, on state numbers: the human's results
+        // are the same for every action, so each is numbered once (after the first
+        // action's robot outcomes, where `combine`'s order first meets them: the
+        // numbering stays breadth-first in the same order), and merging equal outcomes
+        // compares numbers.
+        let mut human_ids: Option<Vec<(u32, f64)>> = None;
         for a in domain.robot_actions(&s) {
-            for (t, p) in domain.combine(&human, &s, a) {
-                let j = intern(&mut m, t)?;
+            // `robot_outcomes` merges equal outcomes and drops those of probability 0.
+            let mut robot = Vec::with_capacity(2);
+            if human.noop > 0.0 {
+                for (t, p) in domain.robot_outcomes(&s, a) {
+                    let p = human.noop * p;
+                    if p > 0.0 {
+                        robot.push((intern(&mut m, t)?, p));
+                    }
+                }
+            }
+            if human_ids.is_none() {
+                let mut ids = Vec::with_capacity(human.moves.len());
+                for (_, t, p) in &human.moves {
+                    ids.push((intern(&mut m, t.clone())?, *p));
+                }
+                human_ids = Some(ids);
+            }
+            let row = crate::domain::merge_outcomes(robot, human_ids.iter().flatten().copied());
+            for &(j, p) in &row {
                 m.matrix.push_entry(j, p);
             }
             m.choice_action.push(a);
