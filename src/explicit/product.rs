@@ -48,7 +48,11 @@ pub struct ProductStates {
     pub states: Vec<(u32, u32)>,
     /// Whether each state is a target.
     pub target: Vec<bool>,
-    index: FxHashMap<(u32, u32), u32>,
+    /// The product states of each MDP state in a list (an MDP state meets a few DFA
+    /// states): `first[s]` the first (`u32::MAX`: none), `next[i]` the one after `i`.
+    /// A lookup compares a few DFA states where a map of pairs would hash each entry.
+    first: Vec<u32>,
+    next: Vec<u32>,
     /// `delta(q, l)` for every DFA state and letter the exploration met.
     steps: FxHashMap<(u32, u64), u32>,
 }
@@ -57,6 +61,18 @@ impl ProductStates {
     /// Number of states.
     pub fn num_states(&self) -> usize {
         self.states.len()
+    }
+
+    /// The number of product state `(s, q)`, if it was found.
+    fn find(&self, s: u32, q: u32) -> Option<u32> {
+        let mut i = *self.first.get(s as usize)?;
+        while i != u32::MAX {
+            if self.states[i as usize].1 == q {
+                return Some(i);
+            }
+            i = self.next[i as usize];
+        }
+        None
     }
 
     /// Calls `entry(choice, successor, probability)` for each entry of product state `i`'s
@@ -76,7 +92,12 @@ impl ProductStates {
         for c in mdp.choices(s as usize) {
             for (t, p) in mdp.transitions(c) {
                 let q2 = self.steps[&(q, letters[t])];
-                entry(c, self.index[&(t as u32, q2)], p);
+                let j = self.find(t as u32, q2);
+                entry(
+                    c,
+                    j.expect("a successor of an explored state is explored"),
+                    p,
+                );
             }
         }
     }
@@ -167,14 +188,17 @@ fn explore_product(
     rows: &mut dyn Rows,
 ) -> Result<ProductStates, ExplicitError> {
     progress.phase("product");
-    let mut p = ProductStates::default();
+    let mut p = ProductStates {
+        first: vec![u32::MAX; mdp.num_states()],
+        ..ProductStates::default()
+    };
     let step = |steps: &mut FxHashMap<(u32, u64), u32>, q: u32, l: u64| -> u32 {
         *steps
             .entry((q, l))
             .or_insert_with(|| dfa.step(q as usize, l) as u32)
     };
     let intern = |p: &mut ProductStates, key: (u32, u32)| -> Result<u32, ExplicitError> {
-        if let Some(&i) = p.index.get(&key) {
+        if let Some(i) = p.find(key.0, key.1) {
             return Ok(i);
         }
         if let Some(max) = limits.max_states {
@@ -189,7 +213,8 @@ fn explore_product(
         let i = p.states.len() as u32;
         p.states.push(key);
         p.target.push(dfa.accepting[key.1 as usize]);
-        p.index.insert(key, i);
+        p.next.push(p.first[key.0 as usize]);
+        p.first[key.0 as usize] = i;
         Ok(i)
     };
     let q0 = step(&mut p.steps, dfa.initial as u32, letters[0]);
