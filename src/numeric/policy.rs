@@ -302,7 +302,8 @@ pub fn evaluate_chain(
     );
     let sys = System::from_rows(&chain, &class);
     // A chain has one policy: policy iteration is one exact evaluation and its proof,
-    // without the sweeps value iteration spends before a slow block switches to it.
+    // without the sweeps value iteration spends before a slow block switches to it; a
+    // block whose elimination would fill in is iterated first (`SoundMethod::Policy`).
     let cfg = crate::numeric::SolveConfig {
         sound: true,
         horizon: None,
