@@ -96,7 +96,7 @@ pub fn explore(
             }
         }
         let s = m.states[next].clone();
-        let human = domain.human_distribution(&s);
+        let mut human = domain.human_distribution(&s);
         // Eq. 1 as `Domain::combine` assembles it, on state numbers: the human's results
         // are the same for every action, so each is numbered once (after the first
         // action's robot outcomes, where `combine`'s order first meets them: the
@@ -116,8 +116,8 @@ pub fn explore(
             }
             if human_ids.is_none() {
                 let mut ids = Vec::with_capacity(human.moves.len());
-                for (_, t, p) in &human.moves {
-                    ids.push((intern(&mut m, t.clone())?, *p));
+                for (_, t, p) in std::mem::take(&mut human.moves) {
+                    ids.push((intern(&mut m, t)?, p));
                 }
                 human_ids = Some(ids);
             }

@@ -264,8 +264,8 @@ fn product_state_bound(d: &crate::domain::Domain, dfa_states: u128, counter: u64
     let objects = d.objects.len() as u128;
     let choices = objects.max(places - 1) + 1;
     let human = objects * places + positions;
-    let bytes = states.checked_mul(human + 2 * choices)?.checked_mul(28)?;
-    (bytes <= u128::from(SPARSE_BUDGET_BYTES)).then_some(states)
+    let entries = states.checked_mul(human + 2 * choices)?;
+    (sparse::memory_estimate((entries, 0)) <= SPARSE_BUDGET_BYTES).then_some(states)
 }
 
 /// The memory the sparse solver may plan for before `--solver auto` hands the model to

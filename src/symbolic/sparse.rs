@@ -88,7 +88,9 @@ impl SparseOutcome {
 /// Bytes the sparse system would take with `counts` ([`entry_counts`]) entries.
 pub(crate) fn memory_estimate((human, robot): (u128, u128)) -> u64 {
     // 12 bytes an entry in the system, 16 while it is sorted into rows.
-    ((human + robot) as u64).saturating_mul(28)
+    u64::try_from(human.saturating_add(robot))
+        .unwrap_or(u64::MAX)
+        .saturating_mul(28)
 }
 
 /// The non-zero entries of the human's and the robot's matrices in the rows of `maybe`.
